@@ -1,0 +1,408 @@
+"""Scene configuration: one TOML file for both arms, the object estimate and every gain.
+
+The schema is the set of dataclasses below; each field carries its unit and meaning in its
+metadata, and the loader checks every key against it, so an unknown key, a wrong type or a
+value out of range fails with one line that names the file, the table and the field.
+
+URDF sources (``urdf = ...`` in an arm table):
+
+- ``"package:NAME.urdf"``: a URDF shipped with modelgen (``modelgen/data/urdf/``);
+- ``"example-robot-data:ROBOT_description/urdf/FILE.urdf"``: a URDF of the PyPI package
+  ``example-robot-data`` (found with ``importlib.metadata``, no loader needed);
+- anything else: a file path, relative to the config file's folder when not absolute.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib.metadata
+import math
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from modelgen.errors import ConfigError
+
+DATA_DIR = Path(__file__).resolve().parent / "data"
+"""Folder of the data shipped with the package (URDFs, configs)."""
+
+DEFAULT_CONFIG = DATA_DIR / "configs" / "default.toml"
+"""The default scene: two 9-DOF arms 1.2 m apart, the paper's box."""
+
+HALF_PI = math.pi / 2.0
+
+
+def _f(doc: str, unit: str = "", default: Any = dataclasses.MISSING, **meta: Any) -> Any:
+    """Declare a config field with its documentation, unit and checks (``min``, ``len``...)."""
+    md = {"doc": doc, "unit": unit, **meta}
+    if isinstance(default, list | dict):
+        value = default
+        return field(default_factory=lambda: type(value)(value), metadata=md)
+    return field(default=default, metadata=md)
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A rigid placement: translation ``xyz`` (m), then roll-pitch-yaw ``rpy`` (rad)."""
+
+    xyz: tuple[float, ...] = _f("translation", "m", (0.0, 0.0, 0.0), len=3)
+    rpy: tuple[float, ...] = _f("roll, pitch, yaw; R = Rz(yaw) Ry(pitch) Rx(roll)", "rad",
+                                (0.0, 0.0, 0.0), len=3)
+
+
+@dataclass(frozen=True)
+class SceneSection:
+    """Global settings of the scene."""
+
+    name: str = _f("name of the scene, written into the generated stamp", "", "default")
+    dt: float = _f("control period", "s", 0.005, min=1e-5, max=1.0)
+    gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, min=0.0)
+
+
+@dataclass(frozen=True)
+class ArmSection:
+    """One arm: its URDF, tool frame, placement in {W}, rest posture and locked joints."""
+
+    urdf: str = _f("URDF source: 'package:F', 'example-robot-data:PATH' or a file path")
+    tool_frame: str = _f("frame of the URDF at which the tool point T_i sits")
+    base: Placement = _f("placement of the URDF root in {W}")
+    q_rest: tuple[float, ...] = _f("rest posture of the actuated joints (URDF order)", "rad|m")
+    tool_offset: Placement = _f("offset of the tool point T_i from tool_frame", "",
+                                Placement())
+    locked_joints: dict[str, float] = _f(
+        "joints held fixed at the given value and removed from q (grippers)", "rad|m", {})
+
+
+@dataclass(frozen=True)
+class ObjectSection:
+    """What the controller believes about the grasped object (the estimate, not the truth)."""
+
+    width_estimate: float = _f("estimated width along the squeeze axis y_O", "m", 0.22,
+                               min=1e-3, max=2.0)
+    mass_estimate: float = _f("estimated mass, for the gravity wrench F_G", "kg", 0.3, min=0.0)
+    pose0: tuple[float, ...] = _f("initial object pose x_o(0) = [p; rpy] in {W}", "m|rad",
+                                  [0.0, 0.0, 0.885, 0.0, 0.0, 0.0], len=6)
+    grasp1_rpy: tuple[float, ...] = _f("R_1: tool 1 orientation in {O}", "rad",
+                                       [-HALF_PI, 0.0, 0.0], len=3)
+    grasp2_rpy: tuple[float, ...] = _f("R_2: tool 2 orientation in {O}", "rad",
+                                       [HALF_PI, 0.0, 0.0], len=3)
+
+
+@dataclass(frozen=True)
+class HicSection:
+    """Object-level hybrid impedance (Eq. 19-21), diagonal per axis of x_o = [p; rpy]."""
+
+    M: tuple[float, ...] = _f("virtual inertia per axis", "kg|kg m^2", [300.0] * 6, len=6,
+                              min=1e-9)
+    B: tuple[float, ...] = _f("virtual damping per axis", "N s/m|N m s", [500.0] * 6, len=6,
+                              min=0.0)
+    K: tuple[float, ...] = _f("virtual stiffness per axis", "N/m|N m", [700.0] * 6, len=6,
+                              min=0.0)
+    mu_x: float = _f("position-mode selector (1 free space, 0 force mode)", "", 1.0,
+                     min=0.0, max=1.0)
+    mu_f: float = _f("force-mode selector (0 free space, 1 force mode)", "", 0.0,
+                     min=0.0, max=1.0)
+    f_ed: tuple[float, ...] = _f("desired external wrench in force mode", "N|N m", [0.0] * 6,
+                                 len=6)
+
+
+@dataclass(frozen=True)
+class ForceSection:
+    """Desired internal (squeeze) force."""
+
+    f_d: float = _f("desired internal force along the grasp normals (40 hard, 15 soft)", "N",
+                    40.0, min=0.0)
+
+
+@dataclass(frozen=True)
+class CicSection:
+    """Method 1, constant impedance (Table 2)."""
+
+    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
+    B: float = _f("impedance damping", "N s/m", 3000.0, min=0.0)
+    K: float = _f("impedance stiffness", "N/m", 0.0, min=0.0)
+
+
+@dataclass(frozen=True)
+class VdicSection:
+    """Method 2, variable damping impedance (Table 2)."""
+
+    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
+    B: float = _f("impedance damping", "N s/m", 3500.0, min=1e-9)
+    sigma: float = _f("update rate of the adaptive term Phi (per 5 ms sample)", "", 0.08,
+                      min=0.0)
+
+
+@dataclass(frozen=True)
+class VsicSection:
+    """Method 3, variable stiffness impedance from force feedback (Table 2)."""
+
+    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
+    B: float = _f("impedance damping", "N s/m", 3300.0, min=0.0)
+    lam: float = _f("stiffness update rate lambda (per 5 ms sample)", "1/m", 0.05, min=0.0)
+
+
+@dataclass(frozen=True)
+class NnvsicSection:
+    """Manipulator-level NNVSIC with its wavelet neural network (Table 2)."""
+
+    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
+    B: float = _f("impedance damping", "N s/m", 4600.0, min=0.0)
+    beta1: float = _f("leakage gain beta_1 of the update law", "1/s", 0.25, min=0.0)
+    beta2: float = _f("force-error gain beta_2 of the update law", "", 1.2, min=0.0)
+    n_nodes: int = _f("number of wavelet nodes n", "", 8, min=1, max=64)
+    w0: float = _f("initial output weights W(0)", "N", 10.0)
+    wavelet: str = _f("mother wavelet of the nodes", "", "mexican_hat",
+                      choices=("mexican_hat", "morlet"))
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """A whole, validated scene. ``arms`` holds arm 1 (y < 0) then arm 2 (y > 0)."""
+
+    path: Path
+    scene: SceneSection
+    arms: tuple[ArmSection, ArmSection]
+    urdf_paths: tuple[Path, Path]
+    object: ObjectSection
+    hic: HicSection
+    force: ForceSection
+    cic: CicSection
+    vdic: VdicSection
+    vsic: VsicSection
+    nnvsic: NnvsicSection
+    digest: str
+    """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
+
+
+_SECTIONS: dict[str, type] = {
+    "scene": SceneSection,
+    "arm1": ArmSection,
+    "arm2": ArmSection,
+    "object": ObjectSection,
+    "hic": HicSection,
+    "force": ForceSection,
+    "cic": CicSection,
+    "vdic": VdicSection,
+    "vsic": VsicSection,
+    "nnvsic": NnvsicSection,
+}
+_REQUIRED_SECTIONS = ("arm1", "arm2")
+
+
+def _is_number(v: object) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _check_range(v: float, md: typing.Mapping[str, Any], where: str) -> None:
+    if not math.isfinite(v):
+        raise ConfigError(f"{where}: must be finite, got {v}")
+    if "min" in md and v < md["min"]:
+        raise ConfigError(f"{where}: must be >= {md['min']}, got {v}")
+    if "max" in md and v > md["max"]:
+        raise ConfigError(f"{where}: must be <= {md['max']}, got {v}")
+
+
+def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -> Any:
+    """Check one TOML value against a field's annotated type and metadata, and convert it."""
+    if tp is float:
+        if not _is_number(value):
+            raise ConfigError(f"{where}: expected a number, got {type(value).__name__}")
+        v = float(typing.cast(float, value))
+        _check_range(v, md, where)
+        return v
+    if tp is int:
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ConfigError(f"{where}: expected an integer, got {type(value).__name__}")
+        _check_range(float(value), md, where)
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {type(value).__name__}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {type(value).__name__}")
+        if "choices" in md and value not in md["choices"]:
+            raise ConfigError(f"{where}: must be one of {', '.join(md['choices'])}, got '{value}'")
+        return value
+    if tp is Placement:
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where}: expected a table {{ xyz = [...], rpy = [...] }}")
+        return _load_table(Placement, value, where)
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        n = md.get("len")
+        if _is_number(value) and n is not None:
+            value = [value] * n
+        if not isinstance(value, list) or not all(_is_number(x) for x in value):
+            raise ConfigError(f"{where}: expected a list of numbers")
+        if n is not None and len(value) != n:
+            raise ConfigError(f"{where}: expected {n} numbers, got {len(value)}")
+        out = tuple(float(x) for x in value)
+        for i, x in enumerate(out):
+            _check_range(x, md, f"{where}[{i}]")
+        return out
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where}: expected a table of name = number")
+        res: dict[str, float] = {}
+        for k, x in value.items():
+            if not _is_number(x):
+                raise ConfigError(f"{where}.{k}: expected a number, got {type(x).__name__}")
+            res[str(k)] = float(x)
+        return res
+    raise TypeError(f"unsupported config field type {tp!r}")  # pragma: no cover - schema bug
+
+
+def _load_table(cls: type, table: dict[str, Any], where: str) -> Any:
+    """Build the dataclass ``cls`` from a TOML table, rejecting unknown or missing keys."""
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key in table:
+        if key not in fields:
+            known = ", ".join(fields)
+            raise ConfigError(f"{where}: unknown key '{key}' (known: {known})")
+    kwargs: dict[str, Any] = {}
+    for name, f in fields.items():
+        sub = f"{where} {name}" if where.endswith("]") else f"{where}.{name}"
+        if name in table:
+            kwargs[name] = _convert(table[name], hints[name], f.metadata, sub)
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise ConfigError(f"{sub}: missing (required)")
+    return cls(**kwargs)
+
+
+def resolve_urdf(spec: str, base_dir: Path, where: str) -> Path:
+    """Turn a URDF source string into an existing file path.
+
+    Parameters
+    ----------
+    spec
+        ``"package:F"``, ``"example-robot-data:PATH"`` or a file path.
+    base_dir
+        Folder that relative file paths are taken from (the config file's folder).
+    where
+        Name of the field, for the error message.
+
+    Raises
+    ------
+    ConfigError
+        When the file does not exist or the package is not installed.
+    """
+    if spec.startswith("package:"):
+        path = DATA_DIR / "urdf" / spec.removeprefix("package:")
+    elif spec.startswith("example-robot-data:"):
+        rel = spec.removeprefix("example-robot-data:")
+        try:
+            dist = importlib.metadata.distribution("example-robot-data")
+        except importlib.metadata.PackageNotFoundError as exc:
+            raise ConfigError(f"{where}: package example-robot-data is not installed") from exc
+        root = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+        path = root / rel
+    else:
+        path = Path(spec)
+        if not path.is_absolute():
+            path = base_dir / path
+    if not path.is_file():
+        raise ConfigError(f"{where}: URDF file not found: {path}")
+    return path
+
+
+def parse_config(text: str, path: Path) -> SceneConfig:
+    """Validate the TOML text of a scene config; ``path`` names it and anchors relative paths."""
+    label = path.name
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{label}: malformed TOML: {exc}") from exc
+    for key, value in raw.items():
+        if key not in _SECTIONS:
+            raise ConfigError(f"{label}: unknown table [{key}] (known: {', '.join(_SECTIONS)})")
+        if not isinstance(value, dict):
+            raise ConfigError(f"{label}: '{key}' must be a table [{key}]")
+    for key in _REQUIRED_SECTIONS:
+        if key not in raw:
+            raise ConfigError(f"{label}: missing table [{key}]")
+    sections = {k: _load_table(cls, raw.get(k, {}), f"{label} [{k}]")
+                for k, cls in _SECTIONS.items()}
+    arms = (sections["arm1"], sections["arm2"])
+    urdfs = tuple(resolve_urdf(a.urdf, path.parent, f"{label} [arm{i + 1}] urdf")
+                  for i, a in enumerate(arms))
+    h = hashlib.sha256(text.encode())
+    for u in urdfs:
+        h.update(u.read_bytes())
+    return SceneConfig(
+        path=path,
+        scene=sections["scene"],
+        arms=arms,
+        urdf_paths=(urdfs[0], urdfs[1]),
+        object=sections["object"],
+        hic=sections["hic"],
+        force=sections["force"],
+        cic=sections["cic"],
+        vdic=sections["vdic"],
+        vsic=sections["vsic"],
+        nnvsic=sections["nnvsic"],
+        digest=h.hexdigest(),
+    )
+
+
+def load_config(path: str | Path | None = None) -> SceneConfig:
+    """Read and validate a scene config file (the default scene when ``path`` is None).
+
+    Raises
+    ------
+    ConfigError
+        With one line naming the file and the field when anything is wrong.
+    """
+    p = DEFAULT_CONFIG if path is None else Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError as exc:
+        raise ConfigError(f"config file not found: {p}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read config file {p}: {exc}") from exc
+    return parse_config(text, p.resolve())
+
+
+def field_docs(cls: type) -> list[tuple[str, str, str, str]]:
+    """List ``(name, unit, default, meaning)`` of a config section, for the docs."""
+    out = []
+    for f in dataclasses.fields(cls):
+        if f.default is not dataclasses.MISSING:
+            default = repr(f.default)
+        elif f.default_factory is not dataclasses.MISSING:
+            default = repr(f.default_factory())
+        else:
+            default = "(required)"
+        out.append((f.name, f.metadata.get("unit", ""), default, f.metadata.get("doc", "")))
+    return out
+
+
+
+def reference_markdown() -> str:
+    """The config reference (every table and field, unit, default, meaning) as Markdown.
+
+    ``docs/config.md`` is this text (``make docs`` writes it; a test checks it is current).
+    """
+    out = ["# Scene config reference", "",
+           "Generated from the schema in `modelgen/config.py` by `make docs`; do not edit.", "",
+           (__doc__ or "").strip().split("\n\n", 1)[1].strip(), ""]
+    tables = [("placement (inline table)", Placement)] + [(f"[{k}]", c)
+                                                          for k, c in _SECTIONS.items()]
+    seen: set[type] = set()
+    for title, cls in tables:
+        if cls in seen:
+            continue
+        seen.add(cls)
+        names = [t for t, c in tables if c is cls]
+        out += [f"## {' '.join(names)}", "", (cls.__doc__ or "").strip(), "",
+                "| field | unit | default | meaning |", "| --- | --- | --- | --- |"]
+        for name, unit, default, doc in field_docs(cls):
+            out.append(f"| `{name}` | {unit} | `{default}` | {doc} |")
+        out.append("")
+    return "\n".join(out)

@@ -1,0 +1,197 @@
+"""Write the generated C tree (CasADi code plus Jinja2-rendered glue) and check it for drift."""
+
+from __future__ import annotations
+
+import difflib
+import importlib.metadata
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+import jinja2
+
+import modelgen
+from modelgen.config import SceneConfig
+from modelgen.export.artefacts import (
+    ARTEFACTS,
+    CASADI_FUNCTIONS,
+    CASADI_HEADER,
+    CASADI_SOURCE,
+    Artefact,
+)
+from modelgen.robots import ArmModel, build_scene
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+TEMPLATE_DIR = REPO_ROOT / "templates"
+STAMP_MARK = "nnvsic generated file"
+"""Text that opens the stamp of every generated file (also used to find stale ones)."""
+
+CODEGEN_OPTIONS: dict[str, Any] = {"with_header": True, "casadi_int": "int"}
+"""Options of CasADi's CodeGenerator: a header, and ``int`` indices (32-bit on every target)."""
+
+
+@dataclass(frozen=True)
+class FunctionInfo:
+    """Sizes of one exported CasADi function, for the header's macros."""
+
+    name: str
+    role: str
+    sz_arg: int
+    sz_res: int
+    sz_iw: int
+    sz_w: int
+    inputs: list[tuple[str, int, int]]
+    """``(name, rows, cols)`` of each input."""
+    outputs: list[tuple[str, int, int]]
+
+    @property
+    def macro(self) -> str:
+        """The function's name in upper case, the prefix of its macros."""
+        return self.name.upper()
+
+
+def _versions() -> str:
+    v = importlib.metadata.version
+    return (f"modelgen {modelgen.__version__} (CasADi {v('casadi')}, Pinocchio {v('pin')}, "
+            f"Jinja2 {v('jinja2')})")
+
+
+def stamp(artefact: Artefact, cfg: SceneConfig, made_by: str) -> str:
+    """The stamp that opens a generated file, as a comment in the file's language."""
+    lines = [
+        f"{STAMP_MARK}: DO NOT EDIT, regenerate with `make generate`.",
+        f"file:      {artefact.path} ({artefact.role})",
+        f"made by:   {made_by}",
+        f"generator: {_versions()}",
+        f"model:     scene '{cfg.scene.name}' from {cfg.path.name}",
+        f"digest:    sha256(config, URDFs) = {cfg.digest}",
+    ]
+    if artefact.path.endswith(".mk"):
+        return "".join(f"# {line}\n" for line in lines) + "\n"
+    body = "".join(f" * {line}\n" for line in lines)
+    return f"/*\n{body} */\n"
+
+
+def _function_info(f: ca.Function, role: str) -> FunctionInfo:
+    def shapes(n: int, name: Any, sp: Any) -> list[tuple[str, int, int]]:
+        return [(name(i), sp(i).size1(), sp(i).size2()) for i in range(n)]
+
+    return FunctionInfo(
+        name=f.name(), role=role, sz_arg=int(f.sz_arg()), sz_res=int(f.sz_res()),
+        sz_iw=int(f.sz_iw()), sz_w=int(f.sz_w()),
+        inputs=shapes(f.n_in(), f.name_in, f.sparsity_in),
+        outputs=shapes(f.n_out(), f.name_out, f.sparsity_out),
+    )
+
+
+def _template_env() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+
+
+def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
+                ) -> dict[str, str]:
+    """Produce the text of every artefact of :data:`ARTEFACTS` for a scene, in memory.
+
+    Parameters
+    ----------
+    cfg
+        The validated scene config.
+    arms
+        Its arm models (built from ``cfg`` when not given).
+
+    Returns
+    -------
+    dict
+        File name -> file text, one entry per artefact.
+    """
+    if arms is None:
+        arms = build_scene(cfg)
+    functions = [(cf, cf.build(arms)) for cf in CASADI_FUNCTIONS]
+    infos = [_function_info(f, cf.role) for cf, f in functions]
+
+    with tempfile.TemporaryDirectory(prefix="nnvsic-cg-") as tmp:
+        gen = ca.CodeGenerator(CASADI_SOURCE, CODEGEN_OPTIONS)
+        for _, f in functions:
+            gen.add(f)
+        gen.generate(tmp + "/")
+        casadi_text = {
+            CASADI_SOURCE: (Path(tmp) / CASADI_SOURCE).read_text(),
+            CASADI_HEADER: (Path(tmp) / CASADI_HEADER).read_text(),
+        }
+
+    context: dict[str, Any] = {
+        "scene": cfg.scene.name,
+        "config_name": cfg.path.name,
+        "digest": cfg.digest,
+        "version": modelgen.__version__,
+        "nq1": arms[0].n,
+        "nq2": arms[1].n,
+        "dt": repr(cfg.scene.dt),
+        "functions": infos,
+        "sz_arg_max": max(i.sz_arg for i in infos),
+        "sz_res_max": max(i.sz_res for i in infos),
+        "sz_iw_max": max(i.sz_iw for i in infos),
+        "sz_w_max": max(i.sz_w for i in infos),
+        "casadi_source": CASADI_SOURCE,
+        "casadi_header": CASADI_HEADER,
+        "arms": [{"name": a.name, "urdf": a.urdf_path.name,
+                  "joints": [j.name for j in a.joints]} for a in arms],
+        "artefacts": ARTEFACTS,
+    }
+    env = _template_env()
+    names = ", ".join(cf.name for cf in CASADI_FUNCTIONS)
+    out: dict[str, str] = {}
+    for art in ARTEFACTS:
+        if art.source == "casadi":
+            made_by = f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}"
+            out[art.path] = stamp(art, cfg, made_by) + casadi_text[art.path]
+        else:
+            made_by = f"template templates/{art.source}"
+            body = env.get_template(art.source).render(**context)
+            out[art.path] = stamp(art, cfg, made_by) + body
+    return out
+
+
+def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write generated files into ``out_dir``; remove stale generated files no longer listed."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for old in sorted(out_dir.iterdir()):
+        if old.is_file() and old.name not in files:
+            head = old.read_text(errors="replace")[:200]
+            if STAMP_MARK in head:
+                old.unlink()
+    written = []
+    for name, text in files.items():
+        path = out_dir / name
+        path.write_text(text)
+        written.append(path)
+    return written
+
+
+def diff_tree(files: dict[str, str], gen_dir: Path) -> str:
+    """Unified diff between freshly rendered ``files`` and the tree in ``gen_dir`` ('' if equal).
+
+    Files present on one side only count as differences too.
+    """
+    chunks: list[str] = []
+    on_disk = {p.name for p in gen_dir.iterdir() if p.is_file()} if gen_dir.is_dir() else set()
+    for name in sorted(set(files) | on_disk):
+        new = files.get(name)
+        path = gen_dir / name
+        old = path.read_text() if path.is_file() else None
+        if old == new:
+            continue
+        chunks.extend(difflib.unified_diff(
+            (old or "").splitlines(keepends=True), (new or "").splitlines(keepends=True),
+            fromfile=f"{gen_dir.name}/{name}" if old is not None else "/dev/null",
+            tofile=f"regenerated/{name}" if new is not None else "/dev/null"))
+    return "".join(chunks)

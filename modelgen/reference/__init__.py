@@ -1,0 +1,1 @@
+"""Independent numerical reference (numpy, Pinocchio numerics, sympy): never imports CasADi."""

@@ -1,0 +1,1 @@
+"""Python binding of the compiled C library (ctypes), and its build for any generated tree."""

@@ -1,0 +1,102 @@
+"""ctypes binding of ``libnnvsic.so`` and the build of the library from a generated tree."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from modelgen.config import SceneConfig
+from modelgen.errors import NnvsicError
+
+Array = npt.NDArray[np.float64]
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+RUNTIME_MAKEFILE = REPO_ROOT / "runtime" / "Makefile"
+DEFAULT_LIBRARY = REPO_ROOT / "build" / "libnnvsic.so"
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+
+
+def build_library(gen_dir: Path, build_dir: Path, opt: str = "-O2") -> Path:
+    """Compile a generated tree with the runtime into ``build_dir``; return the .so path.
+
+    Uses ``runtime/Makefile``, the one place that holds the compiler flags.
+
+    Raises
+    ------
+    NnvsicError
+        When the compiler fails (its output is in the message).
+    """
+    cmd = ["make", "-s", "-f", str(RUNTIME_MAKEFILE), f"GEN_DIR={gen_dir}",
+           f"BUILD_DIR={build_dir}", f"OPT={opt}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise NnvsicError(f"building the C library failed: {proc.stderr.strip() or proc.stdout}")
+    return build_dir / "libnnvsic.so"
+
+
+def _ptr(a: Array) -> ctypes._Pointer[ctypes.c_double]:
+    return a.ctypes.data_as(_DOUBLE_P)
+
+
+class CompiledModel:
+    """The compiled kinematics of a scene, called through ctypes.
+
+    Parameters
+    ----------
+    path
+        Path of a ``libnnvsic.so`` built by :func:`build_library` or ``make build``.
+    """
+
+    def __init__(self, path: Path) -> None:
+        if not path.is_file():
+            raise NnvsicError(f"compiled library not found: {path} (run `make build`)")
+        self.path = path
+        self.lib = ctypes.CDLL(str(path))
+        self.lib.nnvsic_kin_tool_pose.argtypes = [ctypes.c_int] + [_DOUBLE_P] * 4
+        self.lib.nnvsic_kin_tool_pose.restype = ctypes.c_int
+        self.lib.nnvsic_kin_nq.argtypes = [ctypes.c_int]
+        self.lib.nnvsic_kin_nq.restype = ctypes.c_int
+        self.lib.nnvsic_model_digest.restype = ctypes.c_char_p
+        self.nq = (int(self.lib.nnvsic_kin_nq(1)), int(self.lib.nnvsic_kin_nq(2)))
+        self.digest = self.lib.nnvsic_model_digest().decode()
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> CompiledModel:
+        """Load ``path``, else ``$NNVSIC_LIB``, else the repository's ``build/libnnvsic.so``."""
+        chosen = path or os.environ.get("NNVSIC_LIB") or DEFAULT_LIBRARY
+        return cls(Path(chosen))
+
+    def check_digest(self, cfg: SceneConfig) -> None:
+        """Fail when the library was generated from another config or URDF than ``cfg``."""
+        if self.digest != cfg.digest:
+            raise NnvsicError(f"{self.path} was generated from another scene than "
+                              f"{cfg.path.name} (digest {self.digest[:12]} != "
+                              f"{cfg.digest[:12]}): run `make generate build`")
+
+    def tool_pose(self, arm: int, q: npt.ArrayLike) -> tuple[Array, Array, Array]:
+        """Pose and Jacobian of tool ``arm`` (1 or 2) at ``q``, computed by the C library.
+
+        Returns
+        -------
+        p : (3,) position of T_i in {W} (m)
+        R : (3, 3) orientation of the tool frame in {W}
+        J : (6, n) Jacobian [v; w] in {W}
+        """
+        if arm not in (1, 2):
+            raise ValueError(f"arm must be 1 or 2, got {arm}")
+        n = self.nq[arm - 1]
+        qa = np.ascontiguousarray(q, dtype=np.float64)
+        if qa.shape != (n,):
+            raise ValueError(f"q must have shape ({n},), got {qa.shape}")
+        p = np.zeros(3)
+        r = np.zeros(9)
+        jac = np.zeros(6 * n)
+        status = self.lib.nnvsic_kin_tool_pose(arm, _ptr(qa), _ptr(p), _ptr(r), _ptr(jac))
+        if status != 0:
+            raise NnvsicError(f"nnvsic_kin_tool_pose returned status {status}")
+        return p, r.reshape(3, 3, order="F"), jac.reshape(6, n, order="F")

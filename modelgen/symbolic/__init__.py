@@ -1,0 +1,1 @@
+"""Symbolic (CasADi SX) side: kinematics, grasp split, impedance laws, WNN, control cycle."""
