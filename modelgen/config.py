@@ -395,7 +395,7 @@ def reference_markdown() -> str:
     tables = [("placement (inline table)", Placement)] + [(f"[{k}]", c)
                                                           for k, c in _SECTIONS.items()]
     seen: set[type] = set()
-    for title, cls in tables:
+    for _title, cls in tables:
         if cls in seen:
             continue
         seen.add(cls)
