@@ -55,10 +55,278 @@
 #define NNVSIC_FK_ARM2_SZ_IW 0
 #define NNVSIC_FK_ARM2_SZ_W 63
 
+/* nnvsic_grasp_split: grasp matrix, weighted pseudo-inverse and force split: (l1, l2, F1, F2) -> (G[6x12], Gpinv[12x6], fM[12], fI[12], Fnet[6])
+ *   inputs:  l1[3x1], l2[3x1], F1[6x1], F2[6x1]
+ *   outputs: G[6x12], Gpinv[12x6], fM[12x1], fI[12x1], Fnet[6x1]
+ */
+#define NNVSIC_GRASP_SPLIT_SZ_ARG 4
+#define NNVSIC_GRASP_SPLIT_SZ_RES 5
+#define NNVSIC_GRASP_SPLIT_SZ_IW 0
+#define NNVSIC_GRASP_SPLIT_SZ_W 32
+
+/* nnvsic_wnn: wavelet network and its gradient: (X[2], theta) -> (F, Gamma)
+ *   inputs:  X[2x1], theta[40x1]
+ *   outputs: F[1x1], Gamma[40x1]
+ */
+#define NNVSIC_WNN_SZ_ARG 2
+#define NNVSIC_WNN_SZ_RES 2
+#define NNVSIC_WNN_SZ_IW 0
+#define NNVSIC_WNN_SZ_W 98
+
+/* nnvsic_cycle_cic: one control cycle with the CIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+ */
+#define NNVSIC_CYCLE_CIC_SZ_ARG 9
+#define NNVSIC_CYCLE_CIC_SZ_RES 4
+#define NNVSIC_CYCLE_CIC_SZ_IW 0
+#define NNVSIC_CYCLE_CIC_SZ_W 254
+
+/* nnvsic_cycle_vdic: one control cycle with the VDIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+ */
+#define NNVSIC_CYCLE_VDIC_SZ_ARG 9
+#define NNVSIC_CYCLE_VDIC_SZ_RES 4
+#define NNVSIC_CYCLE_VDIC_SZ_IW 0
+#define NNVSIC_CYCLE_VDIC_SZ_W 254
+
+/* nnvsic_cycle_vsic: one control cycle with the VSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+ */
+#define NNVSIC_CYCLE_VSIC_SZ_ARG 9
+#define NNVSIC_CYCLE_VSIC_SZ_RES 4
+#define NNVSIC_CYCLE_VSIC_SZ_IW 0
+#define NNVSIC_CYCLE_VSIC_SZ_W 254
+
+/* nnvsic_cycle_nnvsic: one control cycle with the NNVSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+ */
+#define NNVSIC_CYCLE_NNVSIC_SZ_ARG 9
+#define NNVSIC_CYCLE_NNVSIC_SZ_RES 4
+#define NNVSIC_CYCLE_NNVSIC_SZ_IW 0
+#define NNVSIC_CYCLE_NNVSIC_SZ_W 439
+
+/** WNN: nodes and length of one arm's parameter vector theta = [c; b; W]. */
+#define NNVSIC_WNN_NODES 8
+#define NNVSIC_WNN_NTHETA 40
+
+/** Manipulator-level laws of the control cycle (chosen at run time). */
+#define NNVSIC_METHOD_CIC 0
+#define NNVSIC_METHOD_VDIC 1
+#define NNVSIC_METHOD_VSIC 2
+#define NNVSIC_METHOD_NNVSIC 3
+#define NNVSIC_N_METHODS 4
+
+/* Layout of the flat `state` vector of the control cycle (docs/cycle.md):
+ * NNVSIC_STATE_<BLOCK> is the offset of a block, NNVSIC_STATE_<BLOCK>_N its
+ * length. */
+#define NNVSIC_STATE_SIZE 108
+#define NNVSIC_STATE_X_OM 0 /**< [m|rad] commanded object pose [p; rpy] in {W} (HIC state) */
+#define NNVSIC_STATE_X_OM_N 6
+#define NNVSIC_STATE_DX_OM 6 /**< [m/s|rad/s] its rate */
+#define NNVSIC_STATE_DX_OM_N 6
+#define NNVSIC_STATE_E1 12 /**< [m] offset of arm 1's command from its reference, signed {O} axes */
+#define NNVSIC_STATE_E1_N 3
+#define NNVSIC_STATE_DE1 15 /**< [m/s] its rate */
+#define NNVSIC_STATE_DE1_N 3
+#define NNVSIC_STATE_E2 18 /**< [m] offset of arm 2's command from its reference, signed {O} axes */
+#define NNVSIC_STATE_E2_N 3
+#define NNVSIC_STATE_DE2 21 /**< [m/s] its rate */
+#define NNVSIC_STATE_DE2_N 3
+#define NNVSIC_STATE_THETA1 24 /**< [mixed] WNN parameters [c; b; W] of arm 1 (NNVSIC) */
+#define NNVSIC_STATE_THETA1_N 40
+#define NNVSIC_STATE_THETA2 64 /**< [mixed] WNN parameters [c; b; W] of arm 2 (NNVSIC) */
+#define NNVSIC_STATE_THETA2_N 40
+#define NNVSIC_STATE_PHI1 104 /**< [m/s] adaptive term Phi of arm 1 (VDIC) */
+#define NNVSIC_STATE_PHI1_N 1
+#define NNVSIC_STATE_PHI2 105 /**< [m/s] adaptive term Phi of arm 2 (VDIC) */
+#define NNVSIC_STATE_PHI2_N 1
+#define NNVSIC_STATE_K1 106 /**< [N/m] adaptive stiffness of arm 1 (VSIC) */
+#define NNVSIC_STATE_K1_N 1
+#define NNVSIC_STATE_K2 107 /**< [N/m] adaptive stiffness of arm 2 (VSIC) */
+#define NNVSIC_STATE_K2_N 1
+
+/* Layout of the flat `params` vector of the control cycle (docs/cycle.md):
+ * NNVSIC_PARAM_<BLOCK> is the offset of a block, NNVSIC_PARAM_<BLOCK>_N its
+ * length. */
+#define NNVSIC_PARAM_SIZE 189
+#define NNVSIC_PARAM_DT 0 /**< [s] control period */
+#define NNVSIC_PARAM_DT_N 1
+#define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda */
+#define NNVSIC_PARAM_T_REF_N 1
+#define NNVSIC_PARAM_GRAVITY 2 /**< [m/s^2] gravity acceleration */
+#define NNVSIC_PARAM_GRAVITY_N 1
+#define NNVSIC_PARAM_MASS 3 /**< [kg] estimated object mass */
+#define NNVSIC_PARAM_MASS_N 1
+#define NNVSIC_PARAM_HIC_M 4 /**< [kg|kg m^2] object-level inertia per axis */
+#define NNVSIC_PARAM_HIC_M_N 6
+#define NNVSIC_PARAM_HIC_B 10 /**< [N s/m|N m s] object-level damping per axis */
+#define NNVSIC_PARAM_HIC_B_N 6
+#define NNVSIC_PARAM_HIC_K 16 /**< [N/m|N m] object-level stiffness per axis */
+#define NNVSIC_PARAM_HIC_K_N 6
+#define NNVSIC_PARAM_MU_X 22 /**< [-] position-mode selector */
+#define NNVSIC_PARAM_MU_X_N 1
+#define NNVSIC_PARAM_MU_F 23 /**< [-] force-mode selector */
+#define NNVSIC_PARAM_MU_F_N 1
+#define NNVSIC_PARAM_F_ED 24 /**< [N|N m] desired external wrench (force mode) */
+#define NNVSIC_PARAM_F_ED_N 6
+#define NNVSIC_PARAM_FE_DB_FORCE 30 /**< [N] dead band of the force components of f_e */
+#define NNVSIC_PARAM_FE_DB_FORCE_N 1
+#define NNVSIC_PARAM_FE_DB_TORQUE 31 /**< [N m] dead band of the torque components of f_e */
+#define NNVSIC_PARAM_FE_DB_TORQUE_N 1
+#define NNVSIC_PARAM_FE_ACCEL 32 /**< [-] 1: add m xdd_od to f_e; 0: not */
+#define NNVSIC_PARAM_FE_ACCEL_N 1
+#define NNVSIC_PARAM_R1 33 /**< [m] grasp offset of tool 1 in {O} (estimated geometry) */
+#define NNVSIC_PARAM_R1_N 3
+#define NNVSIC_PARAM_R2 36 /**< [m] grasp offset of tool 2 in {O} */
+#define NNVSIC_PARAM_R2_N 3
+#define NNVSIC_PARAM_ROT1 39 /**< [-] grasp orientation of tool 1 in {O}, column-major */
+#define NNVSIC_PARAM_ROT1_N 9
+#define NNVSIC_PARAM_ROT2 48 /**< [-] grasp orientation of tool 2 in {O}, column-major */
+#define NNVSIC_PARAM_ROT2_N 9
+#define NNVSIC_PARAM_F_D 57 /**< [N] desired internal force */
+#define NNVSIC_PARAM_F_D_N 1
+#define NNVSIC_PARAM_F_CONTACT 58 /**< [N] normal force of contact (adaptation gate) */
+#define NNVSIC_PARAM_F_CONTACT_N 1
+#define NNVSIC_PARAM_E_MAX 59 /**< [m] bound on each component of e_i */
+#define NNVSIC_PARAM_E_MAX_N 1
+#define NNVSIC_PARAM_CIC_M 60 /**< [kg] CIC inertia */
+#define NNVSIC_PARAM_CIC_M_N 1
+#define NNVSIC_PARAM_CIC_B 61 /**< [N s/m] CIC damping */
+#define NNVSIC_PARAM_CIC_B_N 1
+#define NNVSIC_PARAM_CIC_K 62 /**< [N/m] CIC stiffness */
+#define NNVSIC_PARAM_CIC_K_N 1
+#define NNVSIC_PARAM_VDIC_M 63 /**< [kg] VDIC inertia */
+#define NNVSIC_PARAM_VDIC_M_N 1
+#define NNVSIC_PARAM_VDIC_B 64 /**< [N s/m] VDIC damping */
+#define NNVSIC_PARAM_VDIC_B_N 1
+#define NNVSIC_PARAM_VDIC_SIGMA 65 /**< [-] VDIC update rate per t_ref */
+#define NNVSIC_PARAM_VDIC_SIGMA_N 1
+#define NNVSIC_PARAM_VDIC_PHI_MAX 66 /**< [m/s] VDIC bound on |Phi| */
+#define NNVSIC_PARAM_VDIC_PHI_MAX_N 1
+#define NNVSIC_PARAM_VDIC_GATE 67 /**< [-] 1: hold Phi without contact */
+#define NNVSIC_PARAM_VDIC_GATE_N 1
+#define NNVSIC_PARAM_VSIC_M 68 /**< [kg] VSIC inertia */
+#define NNVSIC_PARAM_VSIC_M_N 1
+#define NNVSIC_PARAM_VSIC_B 69 /**< [N s/m] VSIC damping */
+#define NNVSIC_PARAM_VSIC_B_N 1
+#define NNVSIC_PARAM_VSIC_LAM 70 /**< [1/m] VSIC update rate per t_ref */
+#define NNVSIC_PARAM_VSIC_LAM_N 1
+#define NNVSIC_PARAM_VSIC_K_MAX 71 /**< [N/m] VSIC bound on K */
+#define NNVSIC_PARAM_VSIC_K_MAX_N 1
+#define NNVSIC_PARAM_VSIC_SIGN 72 /**< [-] -1: K falls with df (descent); +1: K grows (printed) */
+#define NNVSIC_PARAM_VSIC_SIGN_N 1
+#define NNVSIC_PARAM_VSIC_GATE 73 /**< [-] 1: hold K without contact */
+#define NNVSIC_PARAM_VSIC_GATE_N 1
+#define NNVSIC_PARAM_NN_M 74 /**< [kg] NNVSIC inertia */
+#define NNVSIC_PARAM_NN_M_N 1
+#define NNVSIC_PARAM_NN_B 75 /**< [N s/m] NNVSIC damping */
+#define NNVSIC_PARAM_NN_B_N 1
+#define NNVSIC_PARAM_NN_BETA1 76 /**< [1/s] leakage gain */
+#define NNVSIC_PARAM_NN_BETA1_N 1
+#define NNVSIC_PARAM_NN_BETA2 77 /**< [-] force-error gain */
+#define NNVSIC_PARAM_NN_BETA2_N 1
+#define NNVSIC_PARAM_NN_SIGN 78 /**< [-] sign of the beta2 term: -1 descent, +1 as printed */
+#define NNVSIC_PARAM_NN_SIGN_N 1
+#define NNVSIC_PARAM_NN_LEAK0 79 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) */
+#define NNVSIC_PARAM_NN_LEAK0_N 1
+#define NNVSIC_PARAM_NN_PROJECT 80 /**< [-] 1: project theta into its bounds; 0: not */
+#define NNVSIC_PARAM_NN_PROJECT_N 1
+#define NNVSIC_PARAM_NN_INV_MASS 81 /**< [-] 1: scale the Gamma e' term by 1/M */
+#define NNVSIC_PARAM_NN_INV_MASS_N 1
+#define NNVSIC_PARAM_NN_RATE_C 82 /**< [-] adaptation rate of the centres c (multiplies their rows) */
+#define NNVSIC_PARAM_NN_RATE_C_N 1
+#define NNVSIC_PARAM_NN_RATE_B 83 /**< [-] adaptation rate of the widths b */
+#define NNVSIC_PARAM_NN_RATE_B_N 1
+#define NNVSIC_PARAM_NN_RATE_W 84 /**< [-] adaptation rate of the weights W */
+#define NNVSIC_PARAM_NN_RATE_W_N 1
+#define NNVSIC_PARAM_NN_GATE 85 /**< [-] 1: hold theta without contact */
+#define NNVSIC_PARAM_NN_GATE_N 1
+#define NNVSIC_PARAM_NN_E_SCALE 86 /**< [m] e_s */
+#define NNVSIC_PARAM_NN_E_SCALE_N 1
+#define NNVSIC_PARAM_NN_F_SCALE 87 /**< [N] f_s */
+#define NNVSIC_PARAM_NN_F_SCALE_N 1
+#define NNVSIC_PARAM_NN_B_MIN 88 /**< [-] projection: lower bound of b */
+#define NNVSIC_PARAM_NN_B_MIN_N 1
+#define NNVSIC_PARAM_NN_W_MAX 89 /**< [N] projection: bound on |W| */
+#define NNVSIC_PARAM_NN_W_MAX_N 1
+#define NNVSIC_PARAM_NN_C_MAX 90 /**< [-] projection: bound on |c| */
+#define NNVSIC_PARAM_NN_C_MAX_N 1
+#define NNVSIC_PARAM_NN_K_EPS 91 /**< [m] guard of the reported stiffness */
+#define NNVSIC_PARAM_NN_K_EPS_N 1
+#define NNVSIC_PARAM_NN_THETA0 92 /**< [mixed] initial WNN parameters (and leakage target) */
+#define NNVSIC_PARAM_NN_THETA0_N 40
+#define NNVSIC_PARAM_IK_DAMPING 132 /**< [-] DLS damping lambda */
+#define NNVSIC_PARAM_IK_DAMPING_N 1
+#define NNVSIC_PARAM_IK_GAIN 133 /**< [-] fraction of the pose error removed per cycle */
+#define NNVSIC_PARAM_IK_GAIN_N 1
+#define NNVSIC_PARAM_IK_K_NULL 134 /**< [-] null-space pull towards q_rest */
+#define NNVSIC_PARAM_IK_K_NULL_N 1
+#define NNVSIC_PARAM_Q_REST1 135 /**< [rad|m] rest posture of arm 1 */
+#define NNVSIC_PARAM_Q_REST1_N 9
+#define NNVSIC_PARAM_Q_LO1 144 /**< [rad|m] lowest command of arm 1 (limit + margin) */
+#define NNVSIC_PARAM_Q_LO1_N 9
+#define NNVSIC_PARAM_Q_HI1 153 /**< [rad|m] highest command of arm 1 (limit - margin) */
+#define NNVSIC_PARAM_Q_HI1_N 9
+#define NNVSIC_PARAM_Q_REST2 162 /**< [rad|m] rest posture of arm 2 */
+#define NNVSIC_PARAM_Q_REST2_N 9
+#define NNVSIC_PARAM_Q_LO2 171 /**< [rad|m] lowest command of arm 2 */
+#define NNVSIC_PARAM_Q_LO2_N 9
+#define NNVSIC_PARAM_Q_HI2 180 /**< [rad|m] highest command of arm 2 */
+#define NNVSIC_PARAM_Q_HI2_N 9
+
+/* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):
+ * NNVSIC_DIAG_<BLOCK> is the offset of a block, NNVSIC_DIAG_<BLOCK>_N its
+ * length. */
+#define NNVSIC_DIAG_SIZE 73
+#define NNVSIC_DIAG_F_I 0 /**< [N] tracked internal force 1/2 sum_i n_i . f_Ii (compression > 0) */
+#define NNVSIC_DIAG_F_I_N 1
+#define NNVSIC_DIAG_F_E 1 /**< [N|N m] external wrench estimate on the object, {W} */
+#define NNVSIC_DIAG_F_E_N 6
+#define NNVSIC_DIAG_FI 7 /**< [N|N m] internal wrenches [f_I1; f_I2], {W} */
+#define NNVSIC_DIAG_FI_N 12
+#define NNVSIC_DIAG_FM 19 /**< [N|N m] motion wrenches [f_M1; f_M2], {W} */
+#define NNVSIC_DIAG_FM_N 12
+#define NNVSIC_DIAG_FNET 31 /**< [N|N m] net wrench G F on the object at its centre, {W} */
+#define NNVSIC_DIAG_FNET_N 6
+#define NNVSIC_DIAG_X_OM 37 /**< [m|rad] commanded object pose after this cycle */
+#define NNVSIC_DIAG_X_OM_N 6
+#define NNVSIC_DIAG_K1 43 /**< [N/m] reported stiffness of arm 1 on the squeeze axis */
+#define NNVSIC_DIAG_K1_N 1
+#define NNVSIC_DIAG_K2 44 /**< [N/m] reported stiffness of arm 2 */
+#define NNVSIC_DIAG_K2_N 1
+#define NNVSIC_DIAG_FHAT1 45 /**< [N] WNN output of arm 1 (NNVSIC; 0 otherwise) */
+#define NNVSIC_DIAG_FHAT1_N 1
+#define NNVSIC_DIAG_FHAT2 46 /**< [N] WNN output of arm 2 */
+#define NNVSIC_DIAG_FHAT2_N 1
+#define NNVSIC_DIAG_E1 47 /**< [m] offset e_1 after this cycle */
+#define NNVSIC_DIAG_E1_N 3
+#define NNVSIC_DIAG_E2 50 /**< [m] offset e_2 after this cycle */
+#define NNVSIC_DIAG_E2_N 3
+#define NNVSIC_DIAG_DF1 53 /**< [N] force error df_1 (signed {O} axes) */
+#define NNVSIC_DIAG_DF1_N 3
+#define NNVSIC_DIAG_DF2 56 /**< [N] force error df_2 */
+#define NNVSIC_DIAG_DF2_N 3
+#define NNVSIC_DIAG_CONTACT1 59 /**< [-] 1 when tool 1 is in contact */
+#define NNVSIC_DIAG_CONTACT1_N 1
+#define NNVSIC_DIAG_CONTACT2 60 /**< [-] 1 when tool 2 is in contact */
+#define NNVSIC_DIAG_CONTACT2_N 1
+#define NNVSIC_DIAG_P_T1 61 /**< [m] measured tool point 1 (FK of q1), {W} */
+#define NNVSIC_DIAG_P_T1_N 3
+#define NNVSIC_DIAG_P_T2 64 /**< [m] measured tool point 2, {W} */
+#define NNVSIC_DIAG_P_T2_N 3
+#define NNVSIC_DIAG_P_CMD1 67 /**< [m] commanded tool point 1 (x_1m), {W} */
+#define NNVSIC_DIAG_P_CMD1_N 3
+#define NNVSIC_DIAG_P_CMD2 70 /**< [m] commanded tool point 2, {W} */
+#define NNVSIC_DIAG_P_CMD2_N 3
+
 /** Work sizes that fit every exported function (entries of arg, res, iw and w). */
-#define NNVSIC_SZ_ARG_MAX 1
-#define NNVSIC_SZ_RES_MAX 3
+#define NNVSIC_SZ_ARG_MAX 9
+#define NNVSIC_SZ_RES_MAX 5
 #define NNVSIC_SZ_IW_MAX 0
-#define NNVSIC_SZ_W_MAX 63
+#define NNVSIC_SZ_W_MAX 439
 
 #endif /* NNVSIC_MODEL_H */

@@ -60,6 +60,8 @@ class SceneSection:
     name: str = _f("name of the scene, written into the generated stamp", "", "default")
     dt: float = _f("control period", "s", 0.005, min=1e-5, max=1.0)
     gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, min=0.0)
+    t_ref: float = _f("sample period that the per-sample gains sigma and lambda of Table 2 "
+                      "refer to (the paper's 5 ms)", "s", 0.005, min=1e-5)
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,21 @@ class ObjectSection:
 
 
 @dataclass(frozen=True)
+class SplitSection:
+    """Force decomposition (Eq. 10-14) and the external wrench estimate f_e."""
+
+    weighting: str = _f("weighting A of the pseudo-inverse G+ = A G^T (G A G^T)^-1: the "
+                        "paper's blockdiag(Delta, Delta) or the identity (Moore-Penrose)", "",
+                        "paper", choices=("paper", "moore_penrose"))
+    fe_deadband_force: float = _f("dead band on each force component of f_e", "N", 2.0,
+                                  min=0.0)
+    fe_deadband_torque: float = _f("dead band on each torque component of f_e", "N m", 0.2,
+                                   min=0.0)
+    fe_accel: bool = _f("add m xdd_od to f_e (the object's inertia along the desired motion)",
+                        "", False)
+
+
+@dataclass(frozen=True)
 class HicSection:
     """Object-level hybrid impedance (Eq. 19-21), diagonal per axis of x_o = [p; rpy]."""
 
@@ -115,6 +132,10 @@ class ForceSection:
 
     f_d: float = _f("desired internal force along the grasp normals (40 hard, 15 soft)", "N",
                     40.0, min=0.0)
+    f_contact: float = _f("normal force above which a tool counts as in contact (gates the "
+                          "adaptation of the laws that ask for it)", "N", 1.0, min=0.0)
+    e_max: float = _f("bound on each component of the manipulator-level offset e_i", "m", 0.1,
+                      min=1e-4)
 
 
 @dataclass(frozen=True)
@@ -132,8 +153,11 @@ class VdicSection:
 
     M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
     B: float = _f("impedance damping", "N s/m", 3500.0, min=1e-9)
-    sigma: float = _f("update rate of the adaptive term Phi (per 5 ms sample)", "", 0.08,
+    sigma: float = _f("update rate of the adaptive term Phi (per t_ref sample)", "", 0.08,
                       min=0.0)
+    phi_max: float = _f("bound on |Phi|", "m/s", 0.02, min=0.0)
+    hold_without_contact: bool = _f("hold Phi while the tool is not in contact (our reading; "
+                                    "false is the law as printed, which winds up)", "", True)
 
 
 @dataclass(frozen=True)
@@ -142,7 +166,13 @@ class VsicSection:
 
     M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
     B: float = _f("impedance damping", "N s/m", 3300.0, min=0.0)
-    lam: float = _f("stiffness update rate lambda (per 5 ms sample)", "1/m", 0.05, min=0.0)
+    lam: float = _f("stiffness update rate lambda (per t_ref sample)", "1/m", 0.05, min=0.0)
+    K0: float = _f("initial stiffness", "N/m", 0.0, min=0.0)
+    K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, min=0.0)
+    law: str = _f("'descent': K_k = K_k-1 - lambda df (K falls while the squeeze is short); "
+                  "'printed': K_k = K_k-1 + lambda df (DESIGN.md's reading, stalls)", "",
+                  "descent", choices=("descent", "printed"))
+    hold_without_contact: bool = _f("hold K while the tool is not in contact", "", True)
 
 
 @dataclass(frozen=True)
@@ -157,6 +187,39 @@ class NnvsicSection:
     w0: float = _f("initial output weights W(0)", "N", 10.0)
     wavelet: str = _f("mother wavelet of the nodes", "", "mexican_hat",
                       choices=("mexican_hat", "morlet"))
+    law: str = _f("'descent': theta' = G e' - beta1 (theta - theta0) - beta2 G df, projected "
+                  "(our default); 'paper_exact': theta' = G e' - beta1 theta + beta2 G df, "
+                  "Eq. 28 as printed, no projection", "", "descent",
+                  choices=("descent", "paper_exact"))
+    inv_mass: bool = _f("scale the G e' term by 1/M (the stability proof's form)", "", False)
+    rate_c: float = _f("adaptation rate of the centres c: multiplies their rows of the "
+                       "update (Eq. 28 is 1; law = 'paper_exact' uses 1)", "", 0.001, min=0.0)
+    rate_b: float = _f("adaptation rate of the widths b (paper_exact: 1)", "", 0.001, min=0.0)
+    rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1, min=0.0)
+    hold_without_contact: bool = _f("hold theta while the tool is not in contact", "", False)
+    e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, min=1e-9)
+    f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, min=1e-9)
+    b0: float = _f("initial widths b of every node", "", 1.0, min=1e-6)
+    c_span: float = _f("initial centres on the grid [-c_span, c_span]^2 (see docs/cycle.md)",
+                       "", 1.0, min=0.0)
+    b_min: float = _f("projection: lower bound of the widths b", "", 0.05, min=1e-9)
+    w_max: float = _f("projection: bound on |W|", "N", 1000.0, min=0.0)
+    c_max: float = _f("projection: bound on |c| (normalised input range)", "", 2.0, min=0.0)
+    k_eps: float = _f("guard of the reported stiffness K = F e / (e^2 + k_eps^2)", "m", 1e-3,
+                      min=1e-12)
+
+
+@dataclass(frozen=True)
+class IkSection:
+    """Joint command: one damped least-squares step with a null-space posture term."""
+
+    damping: float = _f("lambda of J^T (J J^T + lambda^2 I)^-1", "", 0.05, min=1e-6)
+    gain: float = _f("fraction of the pose error removed per cycle", "", 1.0, min=0.0,
+                     max=1.0)
+    k_null: float = _f("null-space pull towards q_rest per cycle", "", 0.05, min=0.0,
+                       max=1.0)
+    q_margin: float = _f("commands stay this far inside the joint limits", "rad|m", 0.02,
+                         min=0.0)
 
 
 @dataclass(frozen=True)
@@ -168,12 +231,14 @@ class SceneConfig:
     arms: tuple[ArmSection, ArmSection]
     urdf_paths: tuple[Path, Path]
     object: ObjectSection
+    split: SplitSection
     hic: HicSection
     force: ForceSection
     cic: CicSection
     vdic: VdicSection
     vsic: VsicSection
     nnvsic: NnvsicSection
+    ik: IkSection
     digest: str
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
@@ -183,12 +248,14 @@ _SECTIONS: dict[str, type] = {
     "arm1": ArmSection,
     "arm2": ArmSection,
     "object": ObjectSection,
+    "split": SplitSection,
     "hic": HicSection,
     "force": ForceSection,
     "cic": CicSection,
     "vdic": VdicSection,
     "vsic": VsicSection,
     "nnvsic": NnvsicSection,
+    "ik": IkSection,
 }
 _REQUIRED_SECTIONS = ("arm1", "arm2")
 
@@ -341,12 +408,14 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         arms=arms,
         urdf_paths=(urdfs[0], urdfs[1]),
         object=sections["object"],
+        split=sections["split"],
         hic=sections["hic"],
         force=sections["force"],
         cic=sections["cic"],
         vdic=sections["vdic"],
         vsic=sections["vsic"],
         nnvsic=sections["nnvsic"],
+        ik=sections["ik"],
         digest=h.hexdigest(),
     )
 

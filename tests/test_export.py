@@ -91,3 +91,21 @@ def test_other_config_goes_to_out_dir(tmp_path: Path) -> None:
     header = (tmp_path / "nnvsic_model.h").read_text()
     assert "#define NNVSIC_NQ1 7" in header
     assert main(["generate", "--config", str(cfg_path), "--out", str(tmp_path), "--check"]) == 0
+
+
+def test_header_layout_offsets_match_the_layout(fresh: dict[str, str]) -> None:
+    """Every block of state, params and diag has its offset and length in the header."""
+    import re
+
+    from modelgen.cycle_layout import layout_of
+    from modelgen.robots import build_scene
+
+    cfg = load_config()
+    lay = layout_of(cfg, build_scene(cfg))
+    macros = dict(re.findall(r"^#define (NNVSIC_\w+) (\d+)", fresh["nnvsic_model.h"], re.M))
+    for layout, prefix in ((lay.state, "STATE"), (lay.params, "PARAM"), (lay.diag, "DIAG")):
+        assert int(macros[f"NNVSIC_{prefix}_SIZE"]) == layout.size
+        for f in layout.fields:
+            name = f"NNVSIC_{prefix}_{f.name.upper()}"
+            assert int(macros[name]) == layout.offsets[f.name], name
+            assert int(macros[name + "_N"]) == f.size, name

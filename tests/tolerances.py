@@ -33,3 +33,29 @@ GRASP_ABS = 1e-12
 # Force split and external wrench: the same identities applied to wrenches of up to ~100 N,
 # checked relative to max|F| (error ≈ eps·12·(1 + |l|)·max|F|).
 GRASP_FORCE_REL = 1e-12
+
+# Compiled control cycle against the reference on random inputs: about a hundred products and
+# an LDL^T solve against numpy's LU (different pivoting and order): errors of 1e-13 relative
+# are usual; 1e-9 * (1 + |ref|) is the budget and leaves room for ill-conditioned
+# random postures (condition numbers of J J^T + lambda^2 I up to 1e3).
+CYCLE_RANDOM_REL = 1e-9
+
+# Along a 2,000-cycle closed loop the two backends each integrate their own plant; differences
+# at rounding level grow only through the loop's (stable) dynamics.
+CYCLE_ROLLOUT_REL = 1e-8
+
+# Reference cycle against values written out in tests/test_reference_cycle.py: the same
+# formulas in another order on forces of up to ~100 N (a few ulp of 100 N is ~1e-13), and on
+# poses of order 1 m (a few ulp ~1e-15; the one-step HIC displacements checked with it are
+# ~1e-7 m, so it still resolves them to ~1e-7 relative).
+CYCLE_REF_FORCE_ABS = 1e-11
+CYCLE_REF_POSE_ABS = 1e-14
+
+# IK convergence after 40 cycles of q <- q_cmd on a fixed target (m and rad). Without the
+# posture term the damped Newton step contracts the error by about lambda^2/(sigma_min^2 +
+# lambda^2) ~ 0.06 per cycle, so it ends at rounding level (measured 1e-16). With k_null > 0
+# the posture pull, seen through the damped inverse, balances a residual pose error (measured
+# 1.6e-4 m and 6.5e-5 rad with k_null = 0.05); 1e-3 leaves 6x margin and is still 30x below
+# the 3 cm target offset.
+CYCLE_REF_IK_PURE = 1e-12
+CYCLE_REF_IK_NULL = 1e-3

@@ -11,8 +11,15 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from modelgen.config import SceneConfig
+from modelgen.cycle_layout import METHODS
 from modelgen.robots import ArmModel
+from modelgen.symbolic.cycle import build_cycle_function
+from modelgen.symbolic.grasp import build_grasp_split
 from modelgen.symbolic.kinematics import build_fk_function
+from modelgen.symbolic.wnn import build_wnn
+
+Arms = tuple[ArmModel, ArmModel]
 
 
 @dataclass(frozen=True)
@@ -21,7 +28,7 @@ class CasadiFunction:
 
     name: str
     role: str
-    build: Callable[[tuple[ArmModel, ArmModel]], ca.Function]
+    build: Callable[[SceneConfig, Arms], ca.Function]
 
 
 @dataclass(frozen=True)
@@ -44,11 +51,26 @@ class Artefact:
     role: str
 
 
+def _cycle(method: str) -> CasadiFunction:
+    return CasadiFunction(
+        f"nnvsic_cycle_{method}",
+        f"one control cycle with the {method.upper()} law: (q1, q2, F1, F2, xod, dxod, ddxod, "
+        "state, params) -> (q_cmd1, q_cmd2, state_next, diag)",
+        lambda cfg, arms: build_cycle_function(cfg, arms, method))
+
+
 CASADI_FUNCTIONS: tuple[CasadiFunction, ...] = (
     CasadiFunction("nnvsic_fk_arm1", "pose p[3], R[3x3] and Jacobian J[6xn] of tool 1 in {W}",
-                   lambda arms: build_fk_function(arms[0], "nnvsic_fk_arm1")),
+                   lambda cfg, arms: build_fk_function(arms[0], "nnvsic_fk_arm1")),
     CasadiFunction("nnvsic_fk_arm2", "pose p[3], R[3x3] and Jacobian J[6xn] of tool 2 in {W}",
-                   lambda arms: build_fk_function(arms[1], "nnvsic_fk_arm2")),
+                   lambda cfg, arms: build_fk_function(arms[1], "nnvsic_fk_arm2")),
+    CasadiFunction("nnvsic_grasp_split",
+                   "grasp matrix, weighted pseudo-inverse and force split: (l1, l2, F1, F2) "
+                   "-> (G[6x12], Gpinv[12x6], fM[12], fI[12], Fnet[6])",
+                   lambda cfg, arms: build_grasp_split(cfg.split.weighting)),
+    CasadiFunction("nnvsic_wnn", "wavelet network and its gradient: (X[2], theta) -> (F, Gamma)",
+                   lambda cfg, arms: build_wnn(cfg.nnvsic.n_nodes, 2, cfg.nnvsic.wavelet)),
+    *(_cycle(m) for m in METHODS),
 )
 """Every CasADi function of the export, in the order they are emitted (one pass)."""
 

@@ -14,6 +14,7 @@ import jinja2
 
 import modelgen
 from modelgen.config import SceneConfig
+from modelgen.cycle_layout import METHODS, Layout, layout_of
 from modelgen.export.artefacts import (
     ARTEFACTS,
     CASADI_FUNCTIONS,
@@ -86,6 +87,18 @@ def _function_info(f: ca.Function, role: str) -> FunctionInfo:
     )
 
 
+def _layout_context(layout: Layout) -> dict[str, Any]:
+    prefix = {"state": "STATE", "params": "PARAM", "diag": "DIAG"}[layout.name]
+    return {
+        "name": layout.name,
+        "macro": prefix,
+        "size": layout.size,
+        "fields": [{"macro": f"NNVSIC_{prefix}_{f.name.upper()}", "offset": layout.offsets[f.name],
+                    "size": f.size, "unit": f.unit or "-", "doc": f.doc}
+                   for f in layout.fields],
+    }
+
+
 def _template_env() -> jinja2.Environment:
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
@@ -115,7 +128,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
     """
     if arms is None:
         arms = build_scene(cfg)
-    functions = [(cf, cf.build(arms)) for cf in CASADI_FUNCTIONS]
+    functions = [(cf, cf.build(cfg, arms)) for cf in CASADI_FUNCTIONS]
     infos = [_function_info(f, cf.role) for cf, f in functions]
 
     with tempfile.TemporaryDirectory(prefix="nnvsic-cg-") as tmp:
@@ -128,7 +141,13 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
             CASADI_HEADER: (Path(tmp) / CASADI_HEADER).read_text(),
         }
 
+    lay = layout_of(cfg, arms)
     context: dict[str, Any] = {
+        "layouts": [_layout_context(lay.state), _layout_context(lay.params),
+                    _layout_context(lay.diag)],
+        "methods": list(METHODS),
+        "n_nodes": lay.n_nodes,
+        "n_theta": lay.n_theta,
         "scene": cfg.scene.name,
         "config_name": cfg.path.name,
         "digest": cfg.digest,

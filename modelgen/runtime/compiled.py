@@ -43,6 +43,19 @@ def _ptr(a: Array) -> ctypes._Pointer[ctypes.c_double]:
     return a.ctypes.data_as(_DOUBLE_P)
 
 
+class _CycleIn(ctypes.Structure):
+    _fields_ = [(name, _DOUBLE_P) for name in
+                ("q1", "q2", "F1", "F2", "xod", "dxod", "ddxod", "state", "params")]
+
+
+class _CycleOut(ctypes.Structure):
+    _fields_ = [(name, _DOUBLE_P) for name in ("q_cmd1", "q_cmd2", "state_next", "diag")]
+
+
+METHOD_INDEX = {"cic": 0, "vdic": 1, "vsic": 2, "nnvsic": 3}
+"""C value of each method (NNVSIC_METHOD_* of the generated header)."""
+
+
 class CompiledModel:
     """The compiled kinematics of a scene, called through ctypes.
 
@@ -64,6 +77,12 @@ class CompiledModel:
         self.lib.nnvsic_model_digest.restype = ctypes.c_char_p
         self.nq = (int(self.lib.nnvsic_kin_nq(1)), int(self.lib.nnvsic_kin_nq(2)))
         self.digest = self.lib.nnvsic_model_digest().decode()
+        self.lib.nnvsic_cycle_eval.argtypes = [ctypes.c_int, ctypes.POINTER(_CycleIn),
+                                               ctypes.POINTER(_CycleOut)]
+        self.lib.nnvsic_cycle_eval.restype = ctypes.c_int
+        sizes = [ctypes.c_int() for _ in range(3)]
+        self.lib.nnvsic_cycle_sizes(*(ctypes.byref(x) for x in sizes))
+        self.state_size, self.params_size, self.diag_size = (int(x.value) for x in sizes)
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> CompiledModel:
@@ -100,3 +119,35 @@ class CompiledModel:
         if status != 0:
             raise NnvsicError(f"nnvsic_kin_tool_pose returned status {status}")
         return p, r.reshape(3, 3, order="F"), jac.reshape(6, n, order="F")
+
+    def _vec(self, name: str, value: npt.ArrayLike, n: int) -> Array:
+        a = np.ascontiguousarray(value, dtype=np.float64).reshape(-1)
+        if a.shape != (n,):
+            raise ValueError(f"{name} must have {n} values, got {a.size}")
+        return a
+
+    def cycle(self, method: str, q1: npt.ArrayLike, q2: npt.ArrayLike, F1: npt.ArrayLike,
+              F2: npt.ArrayLike, xod: npt.ArrayLike, dxod: npt.ArrayLike,
+              ddxod: npt.ArrayLike, state: npt.ArrayLike, params: npt.ArrayLike
+              ) -> tuple[Array, Array, Array, Array]:
+        """One control cycle in C (``nnvsic_cycle_eval``); arguments as in docs/cycle.md.
+
+        Returns
+        -------
+        q_cmd1 : (n1,), q_cmd2 : (n2,), state_next : (state size,), diag : (diag size,)
+        """
+        if method not in METHOD_INDEX:
+            raise ValueError(f"method must be one of {', '.join(METHOD_INDEX)}, got '{method}'")
+        n1, n2 = self.nq
+        ins = [self._vec("q1", q1, n1), self._vec("q2", q2, n2), self._vec("F1", F1, 6),
+               self._vec("F2", F2, 6), self._vec("xod", xod, 6), self._vec("dxod", dxod, 6),
+               self._vec("ddxod", ddxod, 6), self._vec("state", state, self.state_size),
+               self._vec("params", params, self.params_size)]
+        outs = [np.zeros(n1), np.zeros(n2), np.zeros(self.state_size), np.zeros(self.diag_size)]
+        c_in = _CycleIn(*(_ptr(a) for a in ins))
+        c_out = _CycleOut(*(_ptr(a) for a in outs))
+        status = self.lib.nnvsic_cycle_eval(METHOD_INDEX[method], ctypes.byref(c_in),
+                                            ctypes.byref(c_out))
+        if status != 0:
+            raise NnvsicError(f"nnvsic_cycle_eval returned status {status}")
+        return outs[0], outs[1], outs[2], outs[3]

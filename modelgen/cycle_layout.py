@@ -1,0 +1,304 @@
+"""Layout of the control cycle's flat vectors (state, params, diag) and their values from a config.
+
+This is interface, not algorithm: the symbolic cycle, the reference cycle, the generated C
+header and the runtime all index ``state``, ``params`` and ``diag`` through these layouts, so
+they agree on where each quantity sits. The equations are in ``docs/cycle.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from modelgen.config import SceneConfig
+from modelgen.robots import ArmModel
+
+Array = npt.NDArray[np.float64]
+
+METHODS = ("cic", "vdic", "vsic", "nnvsic")
+"""The manipulator-level laws of the paper's Table 2, in its order (Methods 1-3, then ours)."""
+
+N_INPUTS = 2
+"""Inputs of the WNN: X = [e / e_s, df / f_s]."""
+
+UNBOUNDED = 1e9
+"""Stand-in for an infinite joint limit (continuous joints) in the params vector (rad)."""
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named block of a flat vector."""
+
+    name: str
+    size: int
+    unit: str
+    doc: str
+
+
+class Layout:
+    """Ordered named blocks of a flat float vector, with offsets.
+
+    Parameters
+    ----------
+    name
+        ``"state"``, ``"params"`` or ``"diag"``.
+    fields
+        The blocks, in storage order.
+    """
+
+    def __init__(self, name: str, fields: list[Field]) -> None:
+        self.name = name
+        self.fields = tuple(fields)
+        self.offsets: dict[str, int] = {}
+        off = 0
+        for f in self.fields:
+            if f.name.upper() in (n.upper() for n in self.offsets):
+                raise ValueError(f"duplicate field {f.name} in layout {name} (names must "
+                                 "differ in upper case: they become C macros)")
+            self.offsets[f.name] = off
+            off += f.size
+        self.size = off
+        self._by_name = {f.name: f for f in self.fields}
+
+    def field(self, name: str) -> Field:
+        """The block called ``name``."""
+        return self._by_name[name]
+
+    def slice(self, name: str) -> slice:
+        """Index range of block ``name``."""
+        off = self.offsets[name]
+        return slice(off, off + self._by_name[name].size)
+
+    def zeros(self) -> Array:
+        """A vector of this layout, all zero."""
+        return np.zeros(self.size)
+
+    def pack(self, values: dict[str, npt.ArrayLike]) -> Array:
+        """Vector from a dict of every block (each scalar or of the block's size)."""
+        missing = set(self.offsets) - set(values)
+        extra = set(values) - set(self.offsets)
+        if missing or extra:
+            raise ValueError(f"{self.name}: missing {sorted(missing)}, unknown {sorted(extra)}")
+        out = self.zeros()
+        for f in self.fields:
+            v = np.asarray(values[f.name], dtype=float).reshape(-1)
+            if v.size != f.size:
+                raise ValueError(f"{self.name}.{f.name}: expected {f.size} values, got {v.size}")
+            out[self.slice(f.name)] = v
+        return out
+
+    def unpack(self, vec: npt.ArrayLike) -> dict[str, Array]:
+        """Dict of every block (arrays of the block's size) from a vector of this layout."""
+        v = np.asarray(vec, dtype=float).reshape(-1)
+        if v.size != self.size:
+            raise ValueError(f"{self.name}: expected {self.size} values, got {v.size}")
+        return {f.name: v[self.slice(f.name)].copy() for f in self.fields}
+
+
+@dataclass(frozen=True)
+class CycleLayout:
+    """The three layouts of one scene (they depend on the arms' sizes and the WNN size)."""
+
+    n1: int
+    n2: int
+    n_nodes: int
+    state: Layout
+    params: Layout
+    diag: Layout
+
+    @property
+    def n_theta(self) -> int:
+        """Length of one arm's WNN parameter vector theta = [c, b, W]."""
+        return self.n_nodes * (2 * N_INPUTS + 1)
+
+
+def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
+    """Build the layouts for arms of ``n1`` and ``n2`` joints and a WNN of ``n_nodes`` nodes."""
+    p = n_nodes * (2 * N_INPUTS + 1)
+    state = Layout("state", [
+        Field("x_om", 6, "m|rad", "commanded object pose [p; rpy] in {W} (HIC state)"),
+        Field("dx_om", 6, "m/s|rad/s", "its rate"),
+        Field("e1", 3, "m", "offset of arm 1's command from its reference, signed {O} axes"),
+        Field("de1", 3, "m/s", "its rate"),
+        Field("e2", 3, "m", "offset of arm 2's command from its reference, signed {O} axes"),
+        Field("de2", 3, "m/s", "its rate"),
+        Field("theta1", p, "mixed", "WNN parameters [c; b; W] of arm 1 (NNVSIC)"),
+        Field("theta2", p, "mixed", "WNN parameters [c; b; W] of arm 2 (NNVSIC)"),
+        Field("phi1", 1, "m/s", "adaptive term Phi of arm 1 (VDIC)"),
+        Field("phi2", 1, "m/s", "adaptive term Phi of arm 2 (VDIC)"),
+        Field("k1", 1, "N/m", "adaptive stiffness of arm 1 (VSIC)"),
+        Field("k2", 1, "N/m", "adaptive stiffness of arm 2 (VSIC)"),
+    ])
+    params = Layout("params", [
+        Field("dt", 1, "s", "control period"),
+        Field("t_ref", 1, "s", "sample period of the per-sample gains sigma, lambda"),
+        Field("gravity", 1, "m/s^2", "gravity acceleration"),
+        Field("mass", 1, "kg", "estimated object mass"),
+        Field("hic_M", 6, "kg|kg m^2", "object-level inertia per axis"),
+        Field("hic_B", 6, "N s/m|N m s", "object-level damping per axis"),
+        Field("hic_K", 6, "N/m|N m", "object-level stiffness per axis"),
+        Field("mu_x", 1, "", "position-mode selector"),
+        Field("mu_f", 1, "", "force-mode selector"),
+        Field("f_ed", 6, "N|N m", "desired external wrench (force mode)"),
+        Field("fe_db_force", 1, "N", "dead band of the force components of f_e"),
+        Field("fe_db_torque", 1, "N m", "dead band of the torque components of f_e"),
+        Field("fe_accel", 1, "", "1: add m xdd_od to f_e; 0: not"),
+        Field("r1", 3, "m", "grasp offset of tool 1 in {O} (estimated geometry)"),
+        Field("r2", 3, "m", "grasp offset of tool 2 in {O}"),
+        Field("rot1", 9, "", "grasp orientation of tool 1 in {O}, column-major"),
+        Field("rot2", 9, "", "grasp orientation of tool 2 in {O}, column-major"),
+        Field("f_d", 1, "N", "desired internal force"),
+        Field("f_contact", 1, "N", "normal force of contact (adaptation gate)"),
+        Field("e_max", 1, "m", "bound on each component of e_i"),
+        Field("cic_M", 1, "kg", "CIC inertia"),
+        Field("cic_B", 1, "N s/m", "CIC damping"),
+        Field("cic_K", 1, "N/m", "CIC stiffness"),
+        Field("vdic_M", 1, "kg", "VDIC inertia"),
+        Field("vdic_B", 1, "N s/m", "VDIC damping"),
+        Field("vdic_sigma", 1, "", "VDIC update rate per t_ref"),
+        Field("vdic_phi_max", 1, "m/s", "VDIC bound on |Phi|"),
+        Field("vdic_gate", 1, "", "1: hold Phi without contact"),
+        Field("vsic_M", 1, "kg", "VSIC inertia"),
+        Field("vsic_B", 1, "N s/m", "VSIC damping"),
+        Field("vsic_lam", 1, "1/m", "VSIC update rate per t_ref"),
+        Field("vsic_K_max", 1, "N/m", "VSIC bound on K"),
+        Field("vsic_sign", 1, "", "-1: K falls with df (descent); +1: K grows (printed)"),
+        Field("vsic_gate", 1, "", "1: hold K without contact"),
+        Field("nn_M", 1, "kg", "NNVSIC inertia"),
+        Field("nn_B", 1, "N s/m", "NNVSIC damping"),
+        Field("nn_beta1", 1, "1/s", "leakage gain"),
+        Field("nn_beta2", 1, "", "force-error gain"),
+        Field("nn_sign", 1, "", "sign of the beta2 term: -1 descent, +1 as printed"),
+        Field("nn_leak0", 1, "", "1: leak towards theta0; 0: towards 0 (as printed)"),
+        Field("nn_project", 1, "", "1: project theta into its bounds; 0: not"),
+        Field("nn_inv_mass", 1, "", "1: scale the Gamma e' term by 1/M"),
+        Field("nn_rate_c", 1, "", "adaptation rate of the centres c (multiplies their rows)"),
+        Field("nn_rate_b", 1, "", "adaptation rate of the widths b"),
+        Field("nn_rate_w", 1, "", "adaptation rate of the weights W"),
+        Field("nn_gate", 1, "", "1: hold theta without contact"),
+        Field("nn_e_scale", 1, "m", "e_s"),
+        Field("nn_f_scale", 1, "N", "f_s"),
+        Field("nn_b_min", 1, "", "projection: lower bound of b"),
+        Field("nn_w_max", 1, "N", "projection: bound on |W|"),
+        Field("nn_c_max", 1, "", "projection: bound on |c|"),
+        Field("nn_k_eps", 1, "m", "guard of the reported stiffness"),
+        Field("nn_theta0", p, "mixed", "initial WNN parameters (and leakage target)"),
+        Field("ik_damping", 1, "", "DLS damping lambda"),
+        Field("ik_gain", 1, "", "fraction of the pose error removed per cycle"),
+        Field("ik_k_null", 1, "", "null-space pull towards q_rest"),
+        Field("q_rest1", n1, "rad|m", "rest posture of arm 1"),
+        Field("q_lo1", n1, "rad|m", "lowest command of arm 1 (limit + margin)"),
+        Field("q_hi1", n1, "rad|m", "highest command of arm 1 (limit - margin)"),
+        Field("q_rest2", n2, "rad|m", "rest posture of arm 2"),
+        Field("q_lo2", n2, "rad|m", "lowest command of arm 2"),
+        Field("q_hi2", n2, "rad|m", "highest command of arm 2"),
+    ])
+    diag = Layout("diag", [
+        Field("f_I", 1, "N", "tracked internal force 1/2 sum_i n_i . f_Ii (compression > 0)"),
+        Field("f_e", 6, "N|N m", "external wrench estimate on the object, {W}"),
+        Field("fI", 12, "N|N m", "internal wrenches [f_I1; f_I2], {W}"),
+        Field("fM", 12, "N|N m", "motion wrenches [f_M1; f_M2], {W}"),
+        Field("Fnet", 6, "N|N m", "net wrench G F on the object at its centre, {W}"),
+        Field("x_om", 6, "m|rad", "commanded object pose after this cycle"),
+        Field("K1", 1, "N/m", "reported stiffness of arm 1 on the squeeze axis"),
+        Field("K2", 1, "N/m", "reported stiffness of arm 2"),
+        Field("Fhat1", 1, "N", "WNN output of arm 1 (NNVSIC; 0 otherwise)"),
+        Field("Fhat2", 1, "N", "WNN output of arm 2"),
+        Field("e1", 3, "m", "offset e_1 after this cycle"),
+        Field("e2", 3, "m", "offset e_2 after this cycle"),
+        Field("df1", 3, "N", "force error df_1 (signed {O} axes)"),
+        Field("df2", 3, "N", "force error df_2"),
+        Field("contact1", 1, "", "1 when tool 1 is in contact"),
+        Field("contact2", 1, "", "1 when tool 2 is in contact"),
+        Field("p_T1", 3, "m", "measured tool point 1 (FK of q1), {W}"),
+        Field("p_T2", 3, "m", "measured tool point 2, {W}"),
+        Field("p_cmd1", 3, "m", "commanded tool point 1 (x_1m), {W}"),
+        Field("p_cmd2", 3, "m", "commanded tool point 2, {W}"),
+    ])
+    return CycleLayout(n1=n1, n2=n2, n_nodes=n_nodes, state=state, params=params, diag=diag)
+
+
+def layout_of(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> CycleLayout:
+    """The layouts of a scene."""
+    return cycle_layout(arms[0].n, arms[1].n, cfg.nnvsic.n_nodes)
+
+
+def initial_theta(n_nodes: int, w0: float, b0: float, c_span: float) -> Array:
+    """theta0 = [c; b; W] of one arm (node by node; docs/cycle.md).
+
+    The centres sit on a grid of ``ceil(n/2)`` values of X_1 times 2 values of X_2 (one when
+    n = 1), both spread evenly over ``[-c_span, c_span]``; every width is ``b0``, every weight
+    ``w0``.
+    """
+    n_v = 2 if n_nodes >= 2 else 1
+    n_u = math.ceil(n_nodes / n_v)
+    us = np.linspace(-c_span, c_span, n_u) if n_u > 1 else np.zeros(1)
+    vs = np.linspace(-c_span, c_span, n_v) if n_v > 1 else np.zeros(1)
+    centres = [(u, v) for u in us for v in vs][:n_nodes]
+    c = np.array(centres, dtype=float).reshape(-1)
+    b = np.full(n_nodes * N_INPUTS, b0)
+    w = np.full(n_nodes, w0)
+    return np.concatenate([c, b, w])
+
+
+def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
+    """The params vector of a scene's config (the runtime's default parameter struct)."""
+    lay = layout_of(cfg, arms)
+    half = 0.5 * cfg.object.width_estimate
+    nn, ik = cfg.nnvsic, cfg.ik
+    exact = nn.law == "paper_exact"
+
+    def limits(arm: ArmModel) -> tuple[Array, Array]:
+        lo = np.where(np.isfinite(arm.lower), arm.lower + ik.q_margin, -UNBOUNDED)
+        hi = np.where(np.isfinite(arm.upper), arm.upper - ik.q_margin, UNBOUNDED)
+        return lo, hi
+
+    lo1, hi1 = limits(arms[0])
+    lo2, hi2 = limits(arms[1])
+    values: dict[str, npt.ArrayLike] = {
+        "dt": cfg.scene.dt, "t_ref": cfg.scene.t_ref, "gravity": cfg.scene.gravity,
+        "mass": cfg.object.mass_estimate,
+        "hic_M": cfg.hic.M, "hic_B": cfg.hic.B, "hic_K": cfg.hic.K,
+        "mu_x": cfg.hic.mu_x, "mu_f": cfg.hic.mu_f, "f_ed": cfg.hic.f_ed,
+        "fe_db_force": cfg.split.fe_deadband_force, "fe_db_torque": cfg.split.fe_deadband_torque,
+        "fe_accel": float(cfg.split.fe_accel),
+        "r1": [0.0, -half, 0.0], "r2": [0.0, half, 0.0],
+        "rot1": pin.rpy.rpyToMatrix(*cfg.object.grasp1_rpy).reshape(-1, order="F"),
+        "rot2": pin.rpy.rpyToMatrix(*cfg.object.grasp2_rpy).reshape(-1, order="F"),
+        "f_d": cfg.force.f_d, "f_contact": cfg.force.f_contact, "e_max": cfg.force.e_max,
+        "cic_M": cfg.cic.M, "cic_B": cfg.cic.B, "cic_K": cfg.cic.K,
+        "vdic_M": cfg.vdic.M, "vdic_B": cfg.vdic.B, "vdic_sigma": cfg.vdic.sigma,
+        "vdic_phi_max": cfg.vdic.phi_max, "vdic_gate": float(cfg.vdic.hold_without_contact),
+        "vsic_M": cfg.vsic.M, "vsic_B": cfg.vsic.B, "vsic_lam": cfg.vsic.lam,
+        "vsic_K_max": cfg.vsic.K_max, "vsic_sign": -1.0 if cfg.vsic.law == "descent" else 1.0,
+        "vsic_gate": float(cfg.vsic.hold_without_contact),
+        "nn_M": nn.M, "nn_B": nn.B, "nn_beta1": nn.beta1, "nn_beta2": nn.beta2,
+        "nn_sign": 1.0 if exact else -1.0, "nn_leak0": 0.0 if exact else 1.0,
+        "nn_project": 0.0 if exact else 1.0, "nn_inv_mass": float(nn.inv_mass),
+        "nn_rate_c": 1.0 if exact else nn.rate_c, "nn_rate_b": 1.0 if exact else nn.rate_b,
+        "nn_rate_w": 1.0 if exact else nn.rate_w,
+        "nn_gate": float(nn.hold_without_contact),
+        "nn_e_scale": nn.e_scale, "nn_f_scale": nn.f_scale, "nn_b_min": nn.b_min,
+        "nn_w_max": nn.w_max, "nn_c_max": nn.c_max, "nn_k_eps": nn.k_eps,
+        "nn_theta0": initial_theta(nn.n_nodes, nn.w0, nn.b0, nn.c_span),
+        "ik_damping": ik.damping, "ik_gain": ik.gain, "ik_k_null": ik.k_null,
+        "q_rest1": arms[0].q_rest, "q_lo1": lo1, "q_hi1": hi1,
+        "q_rest2": arms[1].q_rest, "q_lo2": lo2, "q_hi2": hi2,
+    }
+    return lay.params.pack(values)
+
+
+def initial_state(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
+    """The state at start: object command at ``pose0`` at rest, e = 0, theta = theta0."""
+    lay = layout_of(cfg, arms)
+    theta0 = initial_theta(cfg.nnvsic.n_nodes, cfg.nnvsic.w0, cfg.nnvsic.b0, cfg.nnvsic.c_span)
+    return lay.state.pack({
+        "x_om": cfg.object.pose0, "dx_om": np.zeros(6),
+        "e1": np.zeros(3), "de1": np.zeros(3), "e2": np.zeros(3), "de2": np.zeros(3),
+        "theta1": theta0, "theta2": theta0, "phi1": 0.0, "phi2": 0.0,
+        "k1": cfg.vsic.K0, "k2": cfg.vsic.K0,
+    })
