@@ -1,7 +1,7 @@
 /*
  * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
  * file:      nnvsic_casadi.h (prototypes of the CasADi functions)
- * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_grasp_split, nnvsic_wnn, nnvsic_cycle_cic, nnvsic_cycle_vdic, nnvsic_cycle_vsic, nnvsic_cycle_nnvsic
+ * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_grasp_split, nnvsic_wnn, nnvsic_cycle_cic, nnvsic_cycle_vdic, nnvsic_cycle_vsic, nnvsic_cycle_nnvsic, nnvsic_ik_arm1, nnvsic_ik_arm2
  * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
  * model:     scene 'default' from default.toml
  * digest:    sha256(config, URDFs) = 52503e6bde6a5dd75d3957c9726b6a5f0a710aad46a6a2a6784238915ccd759e
@@ -169,6 +169,42 @@ int nnvsic_cycle_nnvsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define nnvsic_cycle_nnvsic_SZ_RES 4
 #define nnvsic_cycle_nnvsic_SZ_IW 0
 #define nnvsic_cycle_nnvsic_SZ_W 0
+int nnvsic_ik_arm1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_ik_arm1_checkout(void);
+void nnvsic_ik_arm1_release(int mem);
+void nnvsic_ik_arm1_incref(void);
+void nnvsic_ik_arm1_decref(void);
+casadi_int nnvsic_ik_arm1_n_in(void);
+casadi_int nnvsic_ik_arm1_n_out(void);
+casadi_real nnvsic_ik_arm1_default_in(casadi_int i);
+const char* nnvsic_ik_arm1_name_in(casadi_int i);
+const char* nnvsic_ik_arm1_name_out(casadi_int i);
+const casadi_int* nnvsic_ik_arm1_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_ik_arm1_sparsity_out(casadi_int i);
+int nnvsic_ik_arm1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_ik_arm1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_ik_arm1_SZ_ARG 4
+#define nnvsic_ik_arm1_SZ_RES 1
+#define nnvsic_ik_arm1_SZ_IW 0
+#define nnvsic_ik_arm1_SZ_W 0
+int nnvsic_ik_arm2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_ik_arm2_checkout(void);
+void nnvsic_ik_arm2_release(int mem);
+void nnvsic_ik_arm2_incref(void);
+void nnvsic_ik_arm2_decref(void);
+casadi_int nnvsic_ik_arm2_n_in(void);
+casadi_int nnvsic_ik_arm2_n_out(void);
+casadi_real nnvsic_ik_arm2_default_in(casadi_int i);
+const char* nnvsic_ik_arm2_name_in(casadi_int i);
+const char* nnvsic_ik_arm2_name_out(casadi_int i);
+const casadi_int* nnvsic_ik_arm2_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_ik_arm2_sparsity_out(casadi_int i);
+int nnvsic_ik_arm2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_ik_arm2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_ik_arm2_SZ_ARG 4
+#define nnvsic_ik_arm2_SZ_RES 1
+#define nnvsic_ik_arm2_SZ_IW 0
+#define nnvsic_ik_arm2_SZ_W 0
 void nnvsic_casadi_casadi_version(int* major, int* minor, int* patch);
 int nnvsic_casadi_casadi_int_size(void);
 int nnvsic_casadi_casadi_real_size(void);

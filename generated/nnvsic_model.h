@@ -109,6 +109,24 @@
 #define NNVSIC_CYCLE_NNVSIC_SZ_IW 0
 #define NNVSIC_CYCLE_NNVSIC_SZ_W 439
 
+/* nnvsic_ik_arm1: joint-command step of arm 1 towards a pose: (q, p_cmd, R_cmd[9], params) -> q_cmd (the runtime's retreat)
+ *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[189x1]
+ *   outputs: q_cmd[9x1]
+ */
+#define NNVSIC_IK_ARM1_SZ_ARG 4
+#define NNVSIC_IK_ARM1_SZ_RES 1
+#define NNVSIC_IK_ARM1_SZ_IW 0
+#define NNVSIC_IK_ARM1_SZ_W 104
+
+/* nnvsic_ik_arm2: joint-command step of arm 2 towards a pose
+ *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[189x1]
+ *   outputs: q_cmd[9x1]
+ */
+#define NNVSIC_IK_ARM2_SZ_ARG 4
+#define NNVSIC_IK_ARM2_SZ_RES 1
+#define NNVSIC_IK_ARM2_SZ_IW 0
+#define NNVSIC_IK_ARM2_SZ_W 104
+
 /** WNN: nodes and length of one arm's parameter vector theta = [c; b; W]. */
 #define NNVSIC_WNN_NODES 8
 #define NNVSIC_WNN_NTHETA 40

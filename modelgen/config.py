@@ -76,6 +76,11 @@ class ArmSection:
                                 Placement())
     locked_joints: dict[str, float] = _f(
         "joints held fixed at the given value and removed from q (grippers)", "rad|m", {})
+    ft_frame: Placement = _f("placement of the F/T sensor frame S_i in the tool frame T_i", "",
+                             Placement())
+    ft_sign: float = _f("+1: the sensor reports the wrench the robot exerts on the object; "
+                        "-1: the wrench the object exerts on the robot", "", 1.0, min=-1.0,
+                        max=1.0)
 
 
 @dataclass(frozen=True)
@@ -223,6 +228,27 @@ class IkSection:
 
 
 @dataclass(frozen=True)
+class SafetySection:
+    """Runtime safety layer: input ranges, force limit and retreat, command limits, watchdog."""
+
+    q_fault_margin: float = _f("a measured joint beyond its limit by more than this is a fault",
+                               "rad|m", 0.05, min=0.0)
+    force_range: float = _f("a sensor force component beyond this is a fault", "N", 500.0,
+                            min=0.0)
+    torque_range: float = _f("a sensor torque component beyond this is a fault", "N m", 50.0,
+                             min=0.0)
+    f_internal_max: float = _f("internal force f_I above this latches a fault and a retreat",
+                               "N", 150.0, min=0.0)
+    retreat_speed: float = _f("speed of the retreat along the grasp normals", "m/s", 0.02,
+                              min=0.0)
+    retreat_distance: float = _f("length of the retreat", "m", 0.05, min=0.0)
+    dq_max: float = _f("largest joint command increment per cycle", "rad|m", 0.02, min=0.0)
+    v_tool_max: float = _f("largest tool-point speed of the command", "m/s", 0.5, min=0.0)
+    stale_cycles: int = _f("a sensor sequence number that does not advance for this many "
+                           "cycles is a fault", "", 10, min=1)
+
+
+@dataclass(frozen=True)
 class SceneConfig:
     """A whole, validated scene. ``arms`` holds arm 1 (y < 0) then arm 2 (y > 0)."""
 
@@ -239,6 +265,7 @@ class SceneConfig:
     vsic: VsicSection
     nnvsic: NnvsicSection
     ik: IkSection
+    safety: SafetySection
     digest: str
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
@@ -256,6 +283,7 @@ _SECTIONS: dict[str, type] = {
     "vsic": VsicSection,
     "nnvsic": NnvsicSection,
     "ik": IkSection,
+    "safety": SafetySection,
 }
 _REQUIRED_SECTIONS = ("arm1", "arm2")
 
@@ -416,6 +444,7 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         vsic=sections["vsic"],
         nnvsic=sections["nnvsic"],
         ik=sections["ik"],
+        safety=sections["safety"],
         digest=h.hexdigest(),
     )
 

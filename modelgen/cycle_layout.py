@@ -302,3 +302,57 @@ def initial_state(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
         "theta1": theta0, "theta2": theta0, "phi1": 0.0, "phi2": 0.0,
         "k1": cfg.vsic.K0, "k2": cfg.vsic.K0,
     })
+
+
+@dataclass(frozen=True)
+class RuntimeParams:
+    """Every parameter of the runtime (the C struct ``nnvsic_params``), from a config.
+
+    Attributes
+    ----------
+    cycle
+        The cycle's params vector (:func:`default_params`).
+    x_o0
+        Initial object pose [p; rpy] in {W}, (6,).
+    vsic_k0
+        Initial VSIC stiffness (N/m).
+    sensors
+        Per arm: R_ts (9, column-major), p_ts (3, m), sign (+-1).
+    safety
+        The fields of ``nnvsic_safety`` by name (joint limits as arrays).
+    """
+
+    cycle: Array
+    x_o0: Array
+    vsic_k0: float
+    sensors: tuple[tuple[Array, Array, float], tuple[Array, Array, float]]
+    safety: dict[str, Array | float | int]
+
+
+def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> RuntimeParams:
+    """The runtime parameters of a scene's config (``nnvsic_default_params`` in C)."""
+    sensors = []
+    for sec in cfg.arms:
+        rot = np.array(pin.rpy.rpyToMatrix(*sec.ft_frame.rpy)).reshape(-1, order="F")
+        sensors.append((rot, np.array(sec.ft_frame.xyz, dtype=float), float(sec.ft_sign)))
+    sf = cfg.safety
+
+    def lim(a: Array, sign: float) -> Array:
+        return np.where(np.isfinite(a), a, sign * UNBOUNDED)
+
+    safety: dict[str, Array | float | int] = {
+        "q_lower1": lim(arms[0].lower, -1.0), "q_upper1": lim(arms[0].upper, 1.0),
+        "q_lower2": lim(arms[1].lower, -1.0), "q_upper2": lim(arms[1].upper, 1.0),
+        "q_fault_margin": sf.q_fault_margin, "force_range": sf.force_range,
+        "torque_range": sf.torque_range, "f_internal_max": sf.f_internal_max,
+        "retreat_speed": sf.retreat_speed, "retreat_distance": sf.retreat_distance,
+        "dq_max": sf.dq_max, "v_tool_max": sf.v_tool_max, "stale_cycles": sf.stale_cycles,
+    }
+    return RuntimeParams(cycle=default_params(cfg, arms), x_o0=np.array(cfg.object.pose0),
+                         vsic_k0=cfg.vsic.K0, sensors=(sensors[0], sensors[1]), safety=safety)
+
+
+SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin",
+                 "force_range", "torque_range", "f_internal_max", "retreat_speed",
+                 "retreat_distance", "dq_max", "v_tool_max", "stale_cycles")
+"""Fields of ``nnvsic_safety``, in the order of the C struct."""

@@ -1,6 +1,8 @@
 # Build of the nnvsic C library: the hand-written runtime (runtime/) compiled with a
 # generated tree (GEN_DIR, default generated/) into BUILD_DIR/libnnvsic.a and .so.
 # Called by the top Makefile (`make build`) and by modelgen.runtime.compiled for other scenes.
+# FLOAT32=1 builds the single-precision library (nnvsic_real = float, the generated float
+# variant); EXTRA_CFLAGS adds flags (sanitizers, -mcpu=...), CC picks the compiler.
 
 RUNTIME_DIR := $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
 GEN_DIR ?= generated
@@ -14,13 +16,21 @@ WARNINGS := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -W
 # CasADi's generated functions take (iw, w, mem) even when they do not use them.
 GEN_WARNINGS := $(WARNINGS) -Wno-unused-parameter
 INCLUDES := -I$(RUNTIME_DIR)/include -I$(GEN_DIR)
-CFLAGS_ALL := $(OPT) -fPIC $(INCLUDES) $(EXTRA_CFLAGS)
+ifeq ($(FLOAT32),1)
+PRECISION := -DNNVSIC_FLOAT32 -Dcasadi_real=float
+GEN_SRCS := $(NNVSIC_GENERATED_SRCS_F32)
+else
+PRECISION :=
+GEN_SRCS := $(NNVSIC_GENERATED_SRCS)
+endif
+PIC ?= -fPIC
+CFLAGS_ALL := $(OPT) $(PIC) $(PRECISION) $(INCLUDES) $(EXTRA_CFLAGS)
 
 RUNTIME_SRCS := $(wildcard $(RUNTIME_DIR)/src/*.c)
 RUNTIME_HDRS := $(wildcard $(RUNTIME_DIR)/include/*.h)
 OBJ_DIR := $(BUILD_DIR)/obj
 RUNTIME_OBJS := $(patsubst $(RUNTIME_DIR)/src/%.c,$(OBJ_DIR)/rt_%.o,$(RUNTIME_SRCS))
-GEN_OBJS := $(patsubst %.c,$(OBJ_DIR)/gen_%.o,$(NNVSIC_GENERATED_SRCS))
+GEN_OBJS := $(patsubst %.c,$(OBJ_DIR)/gen_%.o,$(GEN_SRCS))
 GEN_HDR_PATHS := $(addprefix $(GEN_DIR)/,$(NNVSIC_GENERATED_HDRS))
 
 .PHONY: all

@@ -52,7 +52,7 @@ def test_every_file_is_listed_and_stamped(fresh: dict[str, str]) -> None:
 
 
 def test_every_template_is_used() -> None:
-    used = {a.source for a in ARTEFACTS if a.source != "casadi"}
+    used = {a.source for a in ARTEFACTS if not a.source.startswith("casadi")}
     on_disk = {p.name for p in TEMPLATE_DIR.glob("*.j2")}
     assert used <= on_disk
     assert on_disk - used <= {"example_main.c.j2"}  # rendered by other targets, if any

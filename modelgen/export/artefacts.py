@@ -14,7 +14,7 @@ import casadi as ca
 from modelgen.config import SceneConfig
 from modelgen.cycle_layout import METHODS
 from modelgen.robots import ArmModel
-from modelgen.symbolic.cycle import build_cycle_function
+from modelgen.symbolic.cycle import build_cycle_function, build_ik_function
 from modelgen.symbolic.grasp import build_grasp_split
 from modelgen.symbolic.kinematics import build_fk_function
 from modelgen.symbolic.wnn import build_wnn
@@ -40,8 +40,8 @@ class Artefact:
     path
         File name inside the output folder.
     source
-        ``"casadi"`` for CasADi's code generator, else the template's file name in
-        ``templates/``.
+        ``"casadi"`` for CasADi's code generator, ``"casadi-f32"`` for its single-precision
+        variant, else the template's file name in ``templates/``.
     role
         What the file holds, one line.
     """
@@ -71,17 +71,27 @@ CASADI_FUNCTIONS: tuple[CasadiFunction, ...] = (
     CasadiFunction("nnvsic_wnn", "wavelet network and its gradient: (X[2], theta) -> (F, Gamma)",
                    lambda cfg, arms: build_wnn(cfg.nnvsic.n_nodes, 2, cfg.nnvsic.wavelet)),
     *(_cycle(m) for m in METHODS),
+    CasadiFunction("nnvsic_ik_arm1", "joint-command step of arm 1 towards a pose: (q, p_cmd, "
+                   "R_cmd[9], params) -> q_cmd (the runtime's retreat)",
+                   lambda cfg, arms: build_ik_function(cfg, arms, 1)),
+    CasadiFunction("nnvsic_ik_arm2", "joint-command step of arm 2 towards a pose",
+                   lambda cfg, arms: build_ik_function(cfg, arms, 2)),
 )
 """Every CasADi function of the export, in the order they are emitted (one pass)."""
 
 CASADI_SOURCE = "nnvsic_casadi.c"
+CASADI_SOURCE_F32 = "nnvsic_casadi_f32.c"
 CASADI_HEADER = "nnvsic_casadi.h"
 
 ARTEFACTS: tuple[Artefact, ...] = (
     Artefact(CASADI_SOURCE, "casadi", "C code of every function in CASADI_FUNCTIONS"),
+    Artefact(CASADI_SOURCE_F32, "casadi-f32",
+             "the same code in single precision (float literals and math), for float32 builds"),
     Artefact(CASADI_HEADER, "casadi", "prototypes of the CasADi functions"),
     Artefact("nnvsic_model.h", "nnvsic_model.h.j2",
              "dimensions, work-vector sizes, model name and digest, as macros"),
+    Artefact("nnvsic_params.c", "nnvsic_params.c.j2",
+             "nnvsic_default_params: every parameter of the config, for nnvsic_init"),
     Artefact("nnvsic_generated.mk", "nnvsic_generated.mk.j2",
              "generated sources and headers, for the runtime's Makefile"),
 )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata
+import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,15 +12,17 @@ from typing import Any
 
 import casadi as ca
 import jinja2
+import numpy as np
 
 import modelgen
 from modelgen.config import SceneConfig
-from modelgen.cycle_layout import METHODS, Layout, layout_of
+from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
 from modelgen.export.artefacts import (
     ARTEFACTS,
     CASADI_FUNCTIONS,
     CASADI_HEADER,
     CASADI_SOURCE,
+    CASADI_SOURCE_F32,
     Artefact,
 )
 from modelgen.robots import ArmModel, build_scene
@@ -75,6 +78,31 @@ def stamp(artefact: Artefact, cfg: SceneConfig, made_by: str) -> str:
     return f"/*\n{body} */\n"
 
 
+_FLOAT_LITERAL = re.compile(r"(?<![\w.])(\d+\.\d*(?:e[+-]\d+)?)(?![\w.])")
+_MATH_CALL = re.compile(r"(?<![\w])(sin|cos|tan|exp|log|sqrt|fabs|fmin|fmax|pow|atan2|tanh|floor"
+                        r"|ceil)\(")
+
+
+def float32_variant(c_text: str) -> str:
+    """The CasADi C text made single-precision: float literals and float math functions.
+
+    CasADi prints double literals (``2.5000000000000000e+00``) and calls ``sin``, ``fmax``...
+    whatever ``casadi_real`` is; with ``casadi_real = float`` those promote to double, which
+    ``-Wdouble-promotion`` rejects and a single-precision FPU pays for in software. This adds
+    the ``f`` suffix to every literal and calls ``sinf``, ``fmaxf``...; comments are left alone.
+    """
+    out = []
+    for line in c_text.splitlines(keepends=True):
+        stripped = line.lstrip()
+        if stripped.startswith(("/*", "*", "//")):
+            out.append(line)
+            continue
+        line = line.replace("#define casadi_real double", "#define casadi_real float")
+        line = _FLOAT_LITERAL.sub(r"\1f", line)
+        out.append(_MATH_CALL.sub(r"\1f(", line))
+    return "".join(out)
+
+
 def _function_info(f: ca.Function, role: str) -> FunctionInfo:
     def shapes(n: int, name: Any, sp: Any) -> list[tuple[str, int, int]]:
         return [(name(i), sp(i).size1(), sp(i).size2()) for i in range(n)]
@@ -85,6 +113,19 @@ def _function_info(f: ca.Function, role: str) -> FunctionInfo:
         inputs=shapes(f.n_in(), f.name_in, f.sparsity_in),
         outputs=shapes(f.n_out(), f.name_out, f.sparsity_out),
     )
+
+
+def _reals(values: Any) -> list[str]:
+    """Shortest round-trip decimal text of each value (C reads them back exactly)."""
+    return [repr(float(v)) for v in np.asarray(values, dtype=float).reshape(-1)]
+
+
+def _safety_field(name: str, value: Any) -> dict[str, Any]:
+    if name == "stale_cycles":
+        return {"name": name, "kind": "int", "vals": [str(int(value))]}
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    kind = "array" if name.startswith("q_") and name != "q_fault_margin" else "real"
+    return {"name": name, "kind": kind, "vals": _reals(arr)}
 
 
 def _layout_context(layout: Layout) -> dict[str, Any]:
@@ -136,13 +177,24 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         for _, f in functions:
             gen.add(f)
         gen.generate(tmp + "/")
+        source = (Path(tmp) / CASADI_SOURCE).read_text()
         casadi_text = {
-            CASADI_SOURCE: (Path(tmp) / CASADI_SOURCE).read_text(),
+            CASADI_SOURCE: source,
+            CASADI_SOURCE_F32: float32_variant(source),
             CASADI_HEADER: (Path(tmp) / CASADI_HEADER).read_text(),
         }
 
     lay = layout_of(cfg, arms)
+    rt = runtime_params(cfg, arms)
     context: dict[str, Any] = {
+        "param_fields": [{"name": f.name, "unit": f.unit or "-", "doc": f.doc,
+                          "vals": _reals(rt.cycle[lay.params.slice(f.name)])}
+                         for f in lay.params.fields],
+        "x_o0": _reals(rt.x_o0),
+        "vsic_k0": repr(float(rt.vsic_k0)),
+        "sensors": [{"R_ts": _reals(r), "p_ts": _reals(p), "sign": repr(float(sg))}
+                    for r, p, sg in rt.sensors],
+        "safety": [_safety_field(name, rt.safety[name]) for name in SAFETY_FIELDS],
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],
         "methods": list(METHODS),
@@ -161,6 +213,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         "sz_iw_max": max(i.sz_iw for i in infos),
         "sz_w_max": max(i.sz_w for i in infos),
         "casadi_source": CASADI_SOURCE,
+        "casadi_source_f32": CASADI_SOURCE_F32,
         "casadi_header": CASADI_HEADER,
         "arms": [{"name": a.name, "urdf": a.urdf_path.name,
                   "joints": [j.name for j in a.joints]} for a in arms],
@@ -170,8 +223,10 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
     names = ", ".join(cf.name for cf in CASADI_FUNCTIONS)
     out: dict[str, str] = {}
     for art in ARTEFACTS:
-        if art.source == "casadi":
+        if art.source in ("casadi", "casadi-f32"):
             made_by = f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}"
+            if art.source == "casadi-f32":
+                made_by += f"; made single-precision by float32_variant() from {CASADI_SOURCE}"
             out[art.path] = stamp(art, cfg, made_by) + casadi_text[art.path]
         else:
             made_by = f"template templates/{art.source}"

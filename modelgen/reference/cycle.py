@@ -814,3 +814,38 @@ class ReferenceCycle:
                 "contact" + k: contact[i], "p_T" + k: p_T[i], "p_cmd" + k: p_cmd,
             })
         return q_cmd[0], q_cmd[1], state_next, lay.diag.pack(diag)
+
+
+def ik_command(cycle: ReferenceCycle, arm_index: int, q: npt.ArrayLike, p_cmd: npt.ArrayLike,
+               rot_cmd: npt.ArrayLike, params: npt.ArrayLike) -> Array:
+    """The joint-command step of §8 alone, for arm ``arm_index`` (1 or 2).
+
+    The runtime's retreat uses it (docs/runtime.md); the generated ``nnvsic_ik_arm<i>`` is
+    its compiled twin.
+
+    Parameters
+    ----------
+    cycle
+        The reference cycle of the scene (its arm kinematics and layout).
+    arm_index
+        1 or 2.
+    q
+        Measured joints (n,).
+    p_cmd, rot_cmd
+        Commanded tool point (3,) and orientation (3, 3) in {W}.
+    params
+        The cycle's params vector.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        q_cmd.
+    """
+    lay = cycle.layout
+    n = lay.n1 if arm_index == 1 else lay.n2
+    qa = _as_input("q", q, n)
+    p = _Params(lay, _as_input("params", params, lay.params.size))
+    p_t, r_t, jac = cycle._kin[arm_index - 1](qa)
+    return _ik_step(qa, p_t, r_t, jac, _as_input("p_cmd", p_cmd, 3),
+                    np.asarray(rot_cmd, dtype=float).reshape(3, 3), p.v(f"q_rest{arm_index}"),
+                    p.v(f"q_lo{arm_index}"), p.v(f"q_hi{arm_index}"), p)

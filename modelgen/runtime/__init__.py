@@ -1,1 +1,221 @@
-"""Python binding of the compiled C library (ctypes), and its build for any generated tree."""
+"""Python binding of the compiled C library: ``Controller`` over ``nnvsic_init``/``nnvsic_step``.
+
+``Controller.from_config(path=None, method="nnvsic")`` loads the library of the default scene
+(``build/libnnvsic.so``, from ``make build``); for another config it generates and compiles
+that scene's library once into ``build/scenes/<digest>/``. ``.step(q1, q2, w1, w2, xod, dxod,
+ddxod)`` runs one cycle (docs/runtime.md) and returns a
+:class:`modelgen.reference.controller.StepResult`; ``.reset()`` starts over.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from modelgen.config import SceneConfig, load_config
+from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, CycleLayout, layout_of, runtime_params
+from modelgen.errors import NnvsicError
+from modelgen.reference.controller import STATUS_NAMES, StepResult
+from modelgen.robots import ArmModel, build_scene
+from modelgen.runtime.compiled import (
+    DEFAULT_LIBRARY,
+    METHOD_INDEX,
+    REPO_ROOT,
+    CompiledModel,
+    build_library,
+)
+
+Array = npt.NDArray[np.float64]
+__all__ = ["Controller", "StepResult", "library_for"]
+
+_real = ctypes.c_double
+
+
+def _arr(n: int) -> type[ctypes.Array[ctypes.c_double]]:
+    return _real * n
+
+
+def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, type, type]:
+    """The ctypes mirrors of nnvsic_sensor, nnvsic_safety, nnvsic_params, input and output."""
+
+    class Sensor(ctypes.Structure):
+        _fields_ = [("R_ts", _arr(9)), ("p_ts", _arr(3)), ("sign", _real)]
+
+    class Safety(ctypes.Structure):
+        _fields_ = [("q_lower1", _arr(n1)), ("q_upper1", _arr(n1)), ("q_lower2", _arr(n2)),
+                    ("q_upper2", _arr(n2)),
+                    *((name, _real) for name in SAFETY_FIELDS[4:-1]),
+                    ("stale_cycles", ctypes.c_int32)]
+
+    class Params(ctypes.Structure):
+        _fields_ = [("cycle", _arr(n_params)), ("x_o0", _arr(6)), ("vsic_K0", _real),
+                    ("sensor", Sensor * 2), ("safety", Safety)]
+
+    class Input(ctypes.Structure):
+        _fields_ = [("q1", _arr(n1)), ("q2", _arr(n2)), ("w1", _arr(6)), ("w2", _arr(6)),
+                    ("seq1", ctypes.c_uint32), ("seq2", ctypes.c_uint32), ("xod", _arr(6)),
+                    ("dxod", _arr(6)), ("ddxod", _arr(6))]
+
+    class Output(ctypes.Structure):
+        _fields_ = [("q_cmd1", _arr(n1)), ("q_cmd2", _arr(n2)), ("diag", _arr(n_diag)),
+                    ("have_command", ctypes.c_int32), ("status", ctypes.c_int32)]
+
+    return Safety, Params, Input, Output
+
+
+def library_for(cfg: SceneConfig) -> Path:
+    """The compiled library of ``cfg``'s scene, generating and building it when needed.
+
+    The default scene's library is ``build/libnnvsic.so`` (``make build``); any other config is
+    generated into ``build/scenes/<digest>/generated`` and compiled next to it, once.
+    """
+    if DEFAULT_LIBRARY.is_file() and CompiledModel(DEFAULT_LIBRARY).digest == cfg.digest:
+        return DEFAULT_LIBRARY
+    from modelgen.export.generate import render_tree, write_tree
+
+    root = REPO_ROOT / "build" / "scenes" / cfg.digest[:16]
+    lib = root / "build" / "libnnvsic.so"
+    if not lib.is_file():
+        write_tree(render_tree(cfg), root / "generated")
+        build_library(root / "generated", root / "build")
+    return lib
+
+
+class Controller:
+    """The C controller of a scene (``nnvsic_ctx`` and ``nnvsic_params`` owned here).
+
+    Attributes
+    ----------
+    cfg, arms, layout
+        The scene, its arm models and the cycle's layouts.
+    c_params
+        The ``nnvsic_params`` struct given to ``nnvsic_init`` (edit ``c_params.safety`` fields
+        to change the safety layer; changes take effect at the next step).
+    """
+
+    def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
+                 method: str = "nnvsic", lib_path: Path | None = None) -> None:
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+        self.cfg = cfg
+        self.arms = arms
+        self.method = method
+        self.layout: CycleLayout = layout_of(cfg, arms)
+        self.model = CompiledModel(lib_path or library_for(cfg))
+        self.model.check_digest(cfg)
+        lib = self.model.lib
+        lay = self.layout
+        safety_t, params_t, input_t, output_t = _structs(lay.n1, lay.n2, lay.params.size,
+                                                         lay.diag.size)
+        sizes = [ctypes.c_int32() for _ in range(4)]
+        lib.nnvsic_struct_sizes(*(ctypes.byref(x) for x in sizes))
+        mirror = (ctypes.sizeof(params_t), ctypes.sizeof(input_t), ctypes.sizeof(output_t))
+        if tuple(int(x.value) for x in sizes[1:]) != mirror:
+            raise NnvsicError(f"{self.model.path}: struct sizes {[x.value for x in sizes]} "
+                              f"differ from the binding's {mirror}")
+        self._ctx = (ctypes.c_double * (int(sizes[0].value) // 8 + 1))()
+        self.c_params = params_t()
+        self._in = input_t()
+        self._out = output_t()
+        rt = runtime_params(cfg, arms)
+        self.c_params.cycle[:] = rt.cycle.tolist()
+        self.c_params.x_o0[:] = rt.x_o0.tolist()
+        self.c_params.vsic_K0 = rt.vsic_k0
+        for k, (rot, pos, sign) in enumerate(rt.sensors):
+            self.c_params.sensor[k].R_ts[:] = rot.tolist()
+            self.c_params.sensor[k].p_ts[:] = pos.tolist()
+            self.c_params.sensor[k].sign = sign
+        for name in SAFETY_FIELDS:
+            value = rt.safety[name]
+            if isinstance(value, np.ndarray):
+                getattr(self.c_params.safety, name)[:] = value.tolist()
+            else:
+                setattr(self.c_params.safety, name, value)
+        lib.nnvsic_init.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t), ctypes.c_int]
+        lib.nnvsic_init.restype = ctypes.c_int
+        lib.nnvsic_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(input_t),
+                                    ctypes.POINTER(output_t)]
+        lib.nnvsic_step.restype = ctypes.c_int
+        lib.nnvsic_reset.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_reset.restype = ctypes.c_int
+        lib.nnvsic_state.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_state.restype = ctypes.POINTER(ctypes.c_double)
+        lib.nnvsic_set_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)]
+        lib.nnvsic_set_state.restype = ctypes.c_int
+        self._seq = 0
+        status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
+        if status != 0:
+            raise NnvsicError(f"nnvsic_init failed: {STATUS_NAMES.get(status, status)}")
+
+    @classmethod
+    def from_config(cls, path: str | Path | None = None, method: str = "nnvsic") -> Controller:
+        """The controller of the scene in ``path`` (default: the 9-DOF scene)."""
+        cfg = load_config(path)
+        return cls(cfg, build_scene(cfg), method)
+
+    @property
+    def params(self) -> Array:
+        """The cycle's params vector (a copy; assign a whole vector to change it)."""
+        return np.array(self.c_params.cycle[:], dtype=float)
+
+    @params.setter
+    def params(self, value: npt.ArrayLike) -> None:
+        v = np.asarray(value, dtype=float).reshape(-1)
+        if v.size != self.layout.params.size:
+            raise ValueError(f"params must have {self.layout.params.size} values, got {v.size}")
+        self.c_params.cycle[:] = v.tolist()
+
+    @property
+    def state(self) -> Array:
+        """The controller state (a copy, NNVSIC_STATE_* layout)."""
+        ptr = self.model.lib.nnvsic_state(self._ctx)
+        return np.ctypeslib.as_array(ptr, shape=(self.layout.state.size,)).copy()
+
+    @state.setter
+    def state(self, value: npt.ArrayLike) -> None:
+        v = np.ascontiguousarray(value, dtype=np.float64).reshape(self.layout.state.size)
+        status = self.model.lib.nnvsic_set_state(
+            self._ctx, v.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        if status != 0:
+            raise NnvsicError(f"nnvsic_set_state: {STATUS_NAMES.get(status, status)}")
+
+    def reset(self) -> None:
+        """``nnvsic_reset``: back to the initial state, latched fault cleared."""
+        self._seq = 0
+        status = self.model.lib.nnvsic_reset(self._ctx)
+        if status != 0:
+            raise NnvsicError(f"nnvsic_reset: {STATUS_NAMES.get(status, status)}")
+
+    def step(self, q1: npt.ArrayLike, q2: npt.ArrayLike, w1: npt.ArrayLike, w2: npt.ArrayLike,
+             xod: npt.ArrayLike, dxod: npt.ArrayLike, ddxod: npt.ArrayLike,
+             seq1: int | None = None, seq2: int | None = None) -> StepResult:
+        """One control cycle (``nnvsic_step``) with raw sensor wrenches.
+
+        ``seq1``/``seq2`` are the sensors' sequence numbers (the watchdog's input); None counts
+        up by itself, one per call.
+        """
+        lay = self.layout
+        if seq1 is None or seq2 is None:
+            self._seq += 1
+        inp = self._in
+        for name, value, n in (("q1", q1, lay.n1), ("q2", q2, lay.n2), ("w1", w1, 6),
+                               ("w2", w2, 6), ("xod", xod, 6), ("dxod", dxod, 6),
+                               ("ddxod", ddxod, 6)):
+            v = np.asarray(value, dtype=float).reshape(-1)
+            if v.size != n:
+                raise ValueError(f"{name} must have {n} values, got {v.size}")
+            getattr(inp, name)[:] = v.tolist()
+        inp.seq1 = (self._seq if seq1 is None else int(seq1)) & 0xFFFFFFFF
+        inp.seq2 = (self._seq if seq2 is None else int(seq2)) & 0xFFFFFFFF
+        status = int(self.model.lib.nnvsic_step(self._ctx, ctypes.byref(inp),
+                                                ctypes.byref(self._out)))
+        out = self._out
+        return StepResult(
+            q_cmd1=np.array(out.q_cmd1[:], dtype=float),
+            q_cmd2=np.array(out.q_cmd2[:], dtype=float), status=status,
+            status_name=STATUS_NAMES.get(status, f"unknown {status}"),
+            diag=lay.diag.unpack(np.array(out.diag[:], dtype=float)),
+            have_command=bool(out.have_command))

@@ -291,3 +291,24 @@ def build_cycle_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
     return ca.Function(f"nnvsic_cycle_{method}", [inputs[n] for n in INPUT_NAMES],
                        [ca.densify(out[n]) for n in OUTPUT_NAMES], list(INPUT_NAMES),
                        list(OUTPUT_NAMES))
+
+
+def build_ik_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
+                      arm_index: int) -> ca.Function:
+    """CasADi Function ``nnvsic_ik_arm<i>(q, p_cmd[3], R_cmd[9], params) -> q_cmd``.
+
+    The joint-command step of docs/cycle.md §8 alone (the runtime's retreat uses it):
+    ``R_cmd`` is column-major, the gains and limits come from ``params``.
+    """
+    lay = layout_of(cfg, arms)
+    arm = arms[arm_index - 1]
+    q = ca.SX.sym("q", arm.n)
+    p_cmd = ca.SX.sym("p_cmd", 3)
+    r_cmd = ca.SX.sym("R_cmd", 9)
+    params = ca.SX.sym("params", lay.params.size)
+    p = _Blocks(lay.params, params)
+    p_t, r_t, jac = tool_kinematics(arm, q)
+    q_cmd = _ik_step(q, p_t, r_t, jac, p_cmd, ca.reshape(r_cmd, 3, 3), p[f"q_rest{arm_index}"],
+                     p[f"q_lo{arm_index}"], p[f"q_hi{arm_index}"], p)
+    return ca.Function(f"nnvsic_ik_arm{arm_index}", [q, p_cmd, r_cmd, params],
+                       [ca.densify(q_cmd)], ["q", "p_cmd", "R_cmd", "params"], ["q_cmd"])

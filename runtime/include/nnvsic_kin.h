@@ -8,19 +8,11 @@
 #ifndef NNVSIC_KIN_H
 #define NNVSIC_KIN_H
 
+#include "nnvsic_types.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/** Floating-point type of every nnvsic interface (the generated code's casadi_real). */
-typedef double nnvsic_real;
-
-/** Status codes: 0 ok, negative a fault (the outputs are then left untouched). */
-typedef enum {
-    NNVSIC_OK = 0,          /**< success */
-    NNVSIC_E_ARG = -1,      /**< a NULL pointer or an arm index other than 1 or 2 */
-    NNVSIC_E_EVAL = -2      /**< a generated function reported an error */
-} nnvsic_status;
 
 /**
  * @brief Pose and Jacobian of the tool point T_i of one arm.

@@ -1,0 +1,169 @@
+/*
+ * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
+ * file:      nnvsic_params.c (nnvsic_default_params: every parameter of the config, for nnvsic_init)
+ * made by:   template templates/nnvsic_params.c.j2
+ * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
+ * model:     scene 'default' from default.toml
+ * digest:    sha256(config, URDFs) = 52503e6bde6a5dd75d3957c9726b6a5f0a710aad46a6a2a6784238915ccd759e
+ */
+/**
+ * @file nnvsic_params.c
+ * @brief nnvsic_default_params: every parameter of scene 'default' from default.toml.
+ *
+ * Copy it into a caller-owned nnvsic_params and change fields to tune: no regeneration.
+ */
+#include "nnvsic.h"
+
+const nnvsic_params nnvsic_default_params = {
+    .cycle = {
+        /* dt [s]: control period */
+        NNVSIC_R(0.005),
+        /* t_ref [s]: sample period of the per-sample gains sigma, lambda */
+        NNVSIC_R(0.005),
+        /* gravity [m/s^2]: gravity acceleration */
+        NNVSIC_R(9.81),
+        /* mass [kg]: estimated object mass */
+        NNVSIC_R(0.3),
+        /* hic_M [kg|kg m^2]: object-level inertia per axis */
+        NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0),
+        /* hic_B [N s/m|N m s]: object-level damping per axis */
+        NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0),
+        /* hic_K [N/m|N m]: object-level stiffness per axis */
+        NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0),
+        /* mu_x [-]: position-mode selector */
+        NNVSIC_R(1.0),
+        /* mu_f [-]: force-mode selector */
+        NNVSIC_R(0.0),
+        /* f_ed [N|N m]: desired external wrench (force mode) */
+        NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0),
+        /* fe_db_force [N]: dead band of the force components of f_e */
+        NNVSIC_R(2.0),
+        /* fe_db_torque [N m]: dead band of the torque components of f_e */
+        NNVSIC_R(0.2),
+        /* fe_accel [-]: 1: add m xdd_od to f_e; 0: not */
+        NNVSIC_R(0.0),
+        /* r1 [m]: grasp offset of tool 1 in {O} (estimated geometry) */
+        NNVSIC_R(0.0), NNVSIC_R(-0.11), NNVSIC_R(0.0),
+        /* r2 [m]: grasp offset of tool 2 in {O} */
+        NNVSIC_R(0.0), NNVSIC_R(0.11), NNVSIC_R(0.0),
+        /* rot1 [-]: grasp orientation of tool 1 in {O}, column-major */
+        NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(-0.0), NNVSIC_R(-0.0), NNVSIC_R(2.220446049250313e-16), NNVSIC_R(-1.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(2.220446049250313e-16),
+        /* rot2 [-]: grasp orientation of tool 2 in {O}, column-major */
+        NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(2.220446049250313e-16), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(-1.0), NNVSIC_R(2.220446049250313e-16),
+        /* f_d [N]: desired internal force */
+        NNVSIC_R(40.0),
+        /* f_contact [N]: normal force of contact (adaptation gate) */
+        NNVSIC_R(1.0),
+        /* e_max [m]: bound on each component of e_i */
+        NNVSIC_R(0.1),
+        /* cic_M [kg]: CIC inertia */
+        NNVSIC_R(200.0),
+        /* cic_B [N s/m]: CIC damping */
+        NNVSIC_R(3000.0),
+        /* cic_K [N/m]: CIC stiffness */
+        NNVSIC_R(0.0),
+        /* vdic_M [kg]: VDIC inertia */
+        NNVSIC_R(200.0),
+        /* vdic_B [N s/m]: VDIC damping */
+        NNVSIC_R(3500.0),
+        /* vdic_sigma [-]: VDIC update rate per t_ref */
+        NNVSIC_R(0.08),
+        /* vdic_phi_max [m/s]: VDIC bound on |Phi| */
+        NNVSIC_R(0.02),
+        /* vdic_gate [-]: 1: hold Phi without contact */
+        NNVSIC_R(1.0),
+        /* vsic_M [kg]: VSIC inertia */
+        NNVSIC_R(200.0),
+        /* vsic_B [N s/m]: VSIC damping */
+        NNVSIC_R(3300.0),
+        /* vsic_lam [1/m]: VSIC update rate per t_ref */
+        NNVSIC_R(0.05),
+        /* vsic_K_max [N/m]: VSIC bound on K */
+        NNVSIC_R(20000.0),
+        /* vsic_sign [-]: -1: K falls with df (descent); +1: K grows (printed) */
+        NNVSIC_R(-1.0),
+        /* vsic_gate [-]: 1: hold K without contact */
+        NNVSIC_R(1.0),
+        /* nn_M [kg]: NNVSIC inertia */
+        NNVSIC_R(200.0),
+        /* nn_B [N s/m]: NNVSIC damping */
+        NNVSIC_R(4600.0),
+        /* nn_beta1 [1/s]: leakage gain */
+        NNVSIC_R(0.25),
+        /* nn_beta2 [-]: force-error gain */
+        NNVSIC_R(1.2),
+        /* nn_sign [-]: sign of the beta2 term: -1 descent, +1 as printed */
+        NNVSIC_R(-1.0),
+        /* nn_leak0 [-]: 1: leak towards theta0; 0: towards 0 (as printed) */
+        NNVSIC_R(1.0),
+        /* nn_project [-]: 1: project theta into its bounds; 0: not */
+        NNVSIC_R(1.0),
+        /* nn_inv_mass [-]: 1: scale the Gamma e' term by 1/M */
+        NNVSIC_R(0.0),
+        /* nn_rate_c [-]: adaptation rate of the centres c (multiplies their rows) */
+        NNVSIC_R(0.001),
+        /* nn_rate_b [-]: adaptation rate of the widths b */
+        NNVSIC_R(0.001),
+        /* nn_rate_w [-]: adaptation rate of the weights W */
+        NNVSIC_R(0.1),
+        /* nn_gate [-]: 1: hold theta without contact */
+        NNVSIC_R(0.0),
+        /* nn_e_scale [m]: e_s */
+        NNVSIC_R(0.05),
+        /* nn_f_scale [N]: f_s */
+        NNVSIC_R(40.0),
+        /* nn_b_min [-]: projection: lower bound of b */
+        NNVSIC_R(0.05),
+        /* nn_w_max [N]: projection: bound on |W| */
+        NNVSIC_R(1000.0),
+        /* nn_c_max [-]: projection: bound on |c| */
+        NNVSIC_R(2.0),
+        /* nn_k_eps [m]: guard of the reported stiffness */
+        NNVSIC_R(0.001),
+        /* nn_theta0 [mixed]: initial WNN parameters (and leakage target) */
+        NNVSIC_R(-1.0), NNVSIC_R(-1.0), NNVSIC_R(-1.0), NNVSIC_R(1.0), NNVSIC_R(-0.33333333333333337), NNVSIC_R(-1.0), NNVSIC_R(-0.33333333333333337), NNVSIC_R(1.0), NNVSIC_R(0.33333333333333326), NNVSIC_R(-1.0), NNVSIC_R(0.33333333333333326), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(-1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0),
+        /* ik_damping [-]: DLS damping lambda */
+        NNVSIC_R(0.05),
+        /* ik_gain [-]: fraction of the pose error removed per cycle */
+        NNVSIC_R(1.0),
+        /* ik_k_null [-]: null-space pull towards q_rest */
+        NNVSIC_R(0.05),
+        /* q_rest1 [rad|m]: rest posture of arm 1 */
+        NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.1491), NNVSIC_R(0.0), NNVSIC_R(1.3468), NNVSIC_R(0.0), NNVSIC_R(-0.9251), NNVSIC_R(0.0),
+        /* q_lo1 [rad|m]: lowest command of arm 1 (limit + margin) */
+        NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.598), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-3.0343),
+        /* q_hi1 [rad|m]: highest command of arm 1 (limit - margin) */
+        NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.598), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(3.0343),
+        /* q_rest2 [rad|m]: rest posture of arm 2 */
+        NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.1491), NNVSIC_R(0.0), NNVSIC_R(1.3468), NNVSIC_R(0.0), NNVSIC_R(-0.9251), NNVSIC_R(0.0),
+        /* q_lo2 [rad|m]: lowest command of arm 2 */
+        NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.598), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-3.0343),
+        /* q_hi2 [rad|m]: highest command of arm 2 */
+        NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.598), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(3.0343),
+    },
+    .x_o0 = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.885), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
+    .vsic_K0 = NNVSIC_R(0.0),
+    .sensor = {
+        { .R_ts = { NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0) },
+          .p_ts = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
+          .sign = NNVSIC_R(1.0) },
+        { .R_ts = { NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0) },
+          .p_ts = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
+          .sign = NNVSIC_R(1.0) },
+    },
+    .safety = {
+        .q_lower1 = { NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.618), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-3.0543) },
+        .q_upper1 = { NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(2.9671), NNVSIC_R(2.618), NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(3.0543) },
+        .q_lower2 = { NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.618), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-3.0543) },
+        .q_upper2 = { NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(2.9671), NNVSIC_R(2.618), NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(2.9671), NNVSIC_R(2.0944), NNVSIC_R(3.0543) },
+        .q_fault_margin = NNVSIC_R(0.05),
+        .force_range = NNVSIC_R(500.0),
+        .torque_range = NNVSIC_R(50.0),
+        .f_internal_max = NNVSIC_R(150.0),
+        .retreat_speed = NNVSIC_R(0.02),
+        .retreat_distance = NNVSIC_R(0.05),
+        .dq_max = NNVSIC_R(0.02),
+        .v_tool_max = NNVSIC_R(0.5),
+        .stale_cycles = 10,
+    },
+};

@@ -1,0 +1,245 @@
+"""The runtime's ``nnvsic_step`` (docs/runtime.md) in Python, over the reference cycle.
+
+``ReferenceController`` has the API of :class:`modelgen.runtime.Controller` (the C library),
+so the simulator runs either backend; the safety layer here follows docs/runtime.md step by
+step, like ``runtime/src/nnvsic.c``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from modelgen.config import SceneConfig, load_config
+from modelgen.cycle_layout import METHODS, CycleLayout, RuntimeParams, layout_of, runtime_params
+from modelgen.reference.cycle import ReferenceCycle, ik_command
+from modelgen.reference.kinematics import ToolKinematics
+from modelgen.robots import ArmModel, build_scene
+
+Array = npt.NDArray[np.float64]
+
+STATUS_NAMES = {
+    0: "NNVSIC_OK", 1: "NNVSIC_W_CMD_LIMITED", -1: "NNVSIC_E_ARG", -2: "NNVSIC_E_EVAL",
+    -3: "NNVSIC_E_NONFINITE", -4: "NNVSIC_E_JOINT_RANGE", -5: "NNVSIC_E_WRENCH_RANGE",
+    -6: "NNVSIC_E_STALE_SENSOR", -7: "NNVSIC_E_FORCE_LIMIT", -8: "NNVSIC_E_PARAMS",
+    -9: "NNVSIC_E_NOT_INIT",
+}
+"""The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
+STATUS = {name: code for code, name in STATUS_NAMES.items()}
+SIDES = (1.0, -1.0)
+"""sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
+
+
+@dataclass
+class StepResult:
+    """Outputs of one step (both backends).
+
+    Attributes
+    ----------
+    q_cmd1, q_cmd2
+        Joint commands (rad|m): new, or the last safe command on a fault.
+    status
+        ``nnvsic_status`` (0 ok, > 0 warning, < 0 fault); ``status_name`` its name.
+    diag
+        Diagnostics by name (docs/cycle.md §9), the last good ones on a fault.
+    have_command
+        False until a command was ever computed.
+    """
+
+    q_cmd1: Array
+    q_cmd2: Array
+    status: int
+    status_name: str
+    diag: dict[str, Array]
+    have_command: bool
+
+
+@dataclass
+class _Latch:
+    s: float = 0.0
+    p0: list[Array] = field(default_factory=list)
+    n: list[Array] = field(default_factory=list)
+    rot: list[Array] = field(default_factory=list)
+
+
+class ReferenceController:
+    """Python twin of the C runtime (``nnvsic_init``/``nnvsic_step``/``nnvsic_reset``).
+
+    Parameters
+    ----------
+    cfg, arms
+        The scene and its arm models.
+    method
+        ``"cic"``, ``"vdic"``, ``"vsic"`` or ``"nnvsic"``.
+
+    Attributes
+    ----------
+    params
+        The cycle's params vector (assign a modified copy to tune; read at every step).
+    runtime
+        Every runtime parameter (sensors, safety), as ``nnvsic_default_params``.
+    """
+
+    def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
+                 method: str = "nnvsic") -> None:
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+        self.cfg = cfg
+        self.arms = arms
+        self.method = method
+        self.layout: CycleLayout = layout_of(cfg, arms)
+        self.runtime: RuntimeParams = runtime_params(cfg, arms)
+        self.params: Array = self.runtime.cycle.copy()
+        self._cycle = ReferenceCycle(cfg, arms, method)
+        self._kin = (ToolKinematics(arms[0]), ToolKinematics(arms[1]))
+        self.reset()
+
+    @classmethod
+    def from_config(cls, path: str | Path | None = None,
+                    method: str = "nnvsic") -> ReferenceController:
+        """Controller of the scene in ``path`` (default: the 9-DOF scene)."""
+        cfg = load_config(path)
+        return cls(cfg, build_scene(cfg), method)
+
+    def reset(self) -> None:
+        """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
+        lay = self.layout
+        theta0 = self.params[lay.params.slice("nn_theta0")]
+        self.state = lay.state.pack({
+            "x_om": self.runtime.x_o0, "dx_om": np.zeros(6), "e1": np.zeros(3),
+            "de1": np.zeros(3), "e2": np.zeros(3), "de2": np.zeros(3), "theta1": theta0,
+            "theta2": theta0, "phi1": 0.0, "phi2": 0.0, "k1": self.runtime.vsic_k0,
+            "k2": self.runtime.vsic_k0,
+        })
+        self._last_cmd = [self.params[lay.params.slice("q_rest1")].copy(),
+                          self.params[lay.params.slice("q_rest2")].copy()]
+        self._diag = lay.diag.zeros()
+        self._have_command = False
+        self._last_seq = [0, 0]
+        self._stale = [0, 0]
+        self._seen_seq = False
+        self._latch: _Latch | None = None
+        self._auto_seq = 0
+        self.cycles = self.faults = self.warnings = 0
+
+    # -- docs/runtime.md, step by step -------------------------------------------------------
+
+    def _result(self, status: int, q1: Array, q2: Array) -> StepResult:
+        if status < 0:
+            self.faults += 1
+        elif status > 0:
+            self.warnings += 1
+        return StepResult(q_cmd1=q1.copy(), q_cmd2=q2.copy(), status=status,
+                          status_name=STATUS_NAMES[status],
+                          diag=self.layout.diag.unpack(self._diag),
+                          have_command=self._have_command)
+
+    def _fault(self, status: int) -> StepResult:
+        return self._result(status, self._last_cmd[0], self._last_cmd[1])
+
+    def _sensor_to_world(self, k: int, w: Array, rot_t: Array) -> Array:
+        r_ts, p_ts, sign = self.runtime.sensors[k]
+        rot_ws = rot_t @ r_ts.reshape(3, 3, order="F")
+        f = rot_ws @ w[:3]
+        tau = rot_ws @ w[3:] + np.cross(rot_t @ p_ts, f)
+        return sign * np.concatenate([f, tau])
+
+    def _limit(self, k: int, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
+        sf = self.runtime.safety
+        dq_max = float(sf["dq_max"])
+        d = q_cmd - q_ref
+        acted = bool(np.any(np.abs(d) > dq_max))
+        q = q_ref + np.clip(d, -dq_max, dq_max)
+        lim = float(sf["v_tool_max"]) * float(self.params[self.layout.params.offsets["dt"]])
+        dp = float(np.linalg.norm(self._kin[k](q)[0] - self._kin[k](q_ref)[0]))
+        if dp > lim:
+            q = q_ref + (lim / dp) * (q - q_ref)
+            acted = True
+        return q, acted
+
+    def _limit_both(self, q_cmd: list[Array], q_meas: list[Array]) -> tuple[list[Array], int]:
+        refs = self._last_cmd if self._have_command else q_meas
+        out = []
+        acted = False
+        for k in range(2):
+            q, a = self._limit(k, q_cmd[k], refs[k])
+            out.append(q)
+            acted = acted or a
+        return out, STATUS["NNVSIC_W_CMD_LIMITED"] if acted else STATUS["NNVSIC_OK"]
+
+    def _retreat(self, q_meas: list[Array]) -> StepResult:
+        assert self._latch is not None
+        sf = self.runtime.safety
+        latch = self._latch
+        dt = float(self.params[self.layout.params.offsets["dt"]])
+        latch.s = min(latch.s + float(sf["retreat_speed"]) * dt, float(sf["retreat_distance"]))
+        cmds = [ik_command(self._cycle, k + 1, q_meas[k], latch.p0[k] - latch.s * latch.n[k],
+                           latch.rot[k], self.params) for k in range(2)]
+        cmds, _ = self._limit_both(cmds, q_meas)
+        self._last_cmd = cmds
+        self._have_command = True
+        return self._fault(STATUS["NNVSIC_E_FORCE_LIMIT"])
+
+    def step(self, q1: npt.ArrayLike, q2: npt.ArrayLike, w1: npt.ArrayLike, w2: npt.ArrayLike,
+             xod: npt.ArrayLike, dxod: npt.ArrayLike, ddxod: npt.ArrayLike,
+             seq1: int | None = None, seq2: int | None = None) -> StepResult:
+        """One cycle with raw sensor wrenches (docs/runtime.md); seq None counts up by itself."""
+        lay = self.layout
+        sf = self.runtime.safety
+        self.cycles += 1
+        if seq1 is None or seq2 is None:
+            self._auto_seq += 1
+        seqs = [self._auto_seq if seq1 is None else int(seq1),
+                self._auto_seq if seq2 is None else int(seq2)]
+        for k in range(2):
+            self._stale[k] = self._stale[k] + 1 if (self._seen_seq
+                                                    and seqs[k] == self._last_seq[k]) else 0
+            self._last_seq[k] = seqs[k]
+        self._seen_seq = True
+
+        q = [np.array(q1, dtype=float).reshape(lay.n1), np.array(q2, dtype=float).reshape(lay.n2)]
+        w = [np.array(w1, dtype=float).reshape(6), np.array(w2, dtype=float).reshape(6)]
+        traj = [np.array(x, dtype=float).reshape(6) for x in (xod, dxod, ddxod)]
+        if not all(np.all(np.isfinite(v)) for v in (*q, *w, *traj)):
+            return self._fault(STATUS["NNVSIC_E_NONFINITE"])
+        margin = float(sf["q_fault_margin"])
+        for k, (lo, hi) in enumerate((("q_lower1", "q_upper1"), ("q_lower2", "q_upper2"))):
+            if np.any(q[k] < np.asarray(sf[lo]) - margin) or np.any(
+                    q[k] > np.asarray(sf[hi]) + margin):
+                return self._fault(STATUS["NNVSIC_E_JOINT_RANGE"])
+        for wk in w:
+            if np.any(np.abs(wk[:3]) > float(sf["force_range"])) or np.any(
+                    np.abs(wk[3:]) > float(sf["torque_range"])):
+                return self._fault(STATUS["NNVSIC_E_WRENCH_RANGE"])
+        if max(self._stale) >= int(sf["stale_cycles"]):
+            return self._fault(STATUS["NNVSIC_E_STALE_SENSOR"])
+        if self._latch is not None:
+            return self._retreat(q)
+
+        poses = [self._kin[k](q[k]) for k in range(2)]
+        forces = [self._sensor_to_world(k, w[k], poses[k][1]) for k in range(2)]
+        q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
+            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self.params)
+        if not all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next, diag)):
+            return self._fault(STATUS["NNVSIC_E_EVAL"])
+
+        d = lay.diag.unpack(diag)
+        if abs(float(d["f_I"][0])) > float(sf["f_internal_max"]):
+            self._diag = diag
+            r_o = np.array(pin.rpy.rpyToMatrix(*d["x_om"][3:6]))
+            self._latch = _Latch(
+                s=0.0, p0=[poses[k][0].copy() for k in range(2)],
+                n=[SIDES[k] * r_o[:, 1] for k in range(2)],
+                rot=[poses[k][1].copy() for k in range(2)])
+            return self._retreat(q)
+
+        cmds, status = self._limit_both([q_cmd1, q_cmd2], q)
+        self.state = state_next
+        self._last_cmd = cmds
+        self._diag = diag
+        self._have_command = True
+        return self._result(status, cmds[0], cmds[1])

@@ -1,0 +1,54 @@
+"""Reference conversion of a raw F/T sensor wrench into the wrench F_i on the object (numpy)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from modelgen.config import ArmSection
+
+Array = npt.NDArray[np.float64]
+
+
+class SensorMount:
+    """Where an arm's F/T sensor sits and which way it counts.
+
+    The sensor frame S_i is placed in the tool frame T_i by ``ft_frame`` (R_TS, p_TS); the
+    sensor reports w_S = [f_S; tau_S] at its origin, in its own axes.
+
+    Parameters
+    ----------
+    section
+        The arm's config table (``ft_frame``, ``ft_sign``).
+    """
+
+    def __init__(self, section: ArmSection) -> None:
+        self.rot_ts = np.array(pin.rpy.rpyToMatrix(*section.ft_frame.rpy))
+        self.p_ts = np.array(section.ft_frame.xyz, dtype=float)
+        self.sign = float(section.ft_sign)
+
+    def to_world(self, w_sensor: npt.ArrayLike, rot_t: Array) -> Array:
+        """F_i = sign [R_WS f_S; R_WS tau_S + (p_S - p_T) x R_WS f_S], at T_i in {W}, (6,).
+
+        Parameters
+        ----------
+        w_sensor
+            Raw wrench [f_S; tau_S] (N, N m) in the sensor frame, (6,).
+        rot_t
+            Orientation R_WT of the tool frame in {W}, (3, 3).
+        """
+        w = np.asarray(w_sensor, dtype=float).reshape(6)
+        rot_ws = rot_t @ self.rot_ts
+        f = rot_ws @ w[:3]
+        lever = rot_t @ self.p_ts
+        tau = rot_ws @ w[3:] + np.cross(lever, f)
+        return self.sign * np.concatenate([f, tau])
+
+    def from_world(self, wrench: npt.ArrayLike, rot_t: Array) -> Array:
+        """The raw sensor reading [f_S; tau_S] of a wrench F_i (inverse of :meth:`to_world`)."""
+        fw = np.asarray(wrench, dtype=float).reshape(6) * self.sign
+        rot_ws = rot_t @ self.rot_ts
+        lever = rot_t @ self.p_ts
+        tau_s_w = fw[3:] - np.cross(lever, fw[:3])
+        return np.concatenate([rot_ws.T @ fw[:3], rot_ws.T @ tau_s_w])

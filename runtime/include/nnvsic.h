@@ -1,0 +1,178 @@
+/**
+ * @file nnvsic.h
+ * @brief The nnvsic controller for firmware: caller-owned context, one control cycle per call.
+ *
+ * Hand-written API over the generated model (nnvsic_model.h). Usage:
+ * @code
+ *   static nnvsic_ctx ctx;                     // caller-owned, no heap anywhere
+ *   nnvsic_params params = nnvsic_default_params;   // generated from the config
+ *   if (nnvsic_init(&ctx, &params, NNVSIC_METHOD_NNVSIC) != NNVSIC_OK) { ... }
+ *   for (;;) {                                 // every dt (5 ms at 200 Hz)
+ *       nnvsic_input in;  nnvsic_output out;   // fill in from encoders, F/T sensors, planner
+ *       nnvsic_status st = nnvsic_step(&ctx, &in, &out);
+ *       // st >= 0: send out.q_cmd1/2; st < 0: a fault (see nnvsic_status); out.q_cmd1/2 hold
+ *       // the last safe command (out.have_command == 0 before the first good cycle)
+ *   }
+ * @endcode
+ * The context keeps a pointer to the caller's params: they must outlive it, and a change to
+ * them takes effect at the next nnvsic_step (tuning needs no regeneration). Two contexts never
+ * share state. The behaviour, step by step, is in docs/runtime.md.
+ */
+#ifndef NNVSIC_H
+#define NNVSIC_H
+
+#include <stdint.h>
+
+#include "nnvsic_model.h"
+#include "nnvsic_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** F/T sensor mounting of one arm: the sensor frame S_i in the tool frame T_i. */
+typedef struct {
+    nnvsic_real R_ts[9]; /**< rotation of S_i in T_i, column-major (-) */
+    nnvsic_real p_ts[3]; /**< origin of S_i in T_i (m) */
+    nnvsic_real sign;    /**< +1: the sensor reports the wrench the robot exerts on the object;
+                              -1: the wrench the object exerts on the robot */
+} nnvsic_sensor;
+
+/** Limits of the safety layer (docs/runtime.md). */
+typedef struct {
+    nnvsic_real q_lower1[NNVSIC_NQ1]; /**< joint lower limits of arm 1 (rad|m; -1e9: none) */
+    nnvsic_real q_upper1[NNVSIC_NQ1]; /**< joint upper limits of arm 1 (rad|m; 1e9: none) */
+    nnvsic_real q_lower2[NNVSIC_NQ2]; /**< joint lower limits of arm 2 */
+    nnvsic_real q_upper2[NNVSIC_NQ2]; /**< joint upper limits of arm 2 */
+    nnvsic_real q_fault_margin;   /**< measured joint beyond a limit by more: fault (rad|m) */
+    nnvsic_real force_range;      /**< |sensor force component| beyond: fault (N) */
+    nnvsic_real torque_range;     /**< |sensor torque component| beyond: fault (N m) */
+    nnvsic_real f_internal_max;   /**< |f_I| beyond: latched fault and retreat (N) */
+    nnvsic_real retreat_speed;    /**< speed of the retreat along -n_i (m/s) */
+    nnvsic_real retreat_distance; /**< length of the retreat (m) */
+    nnvsic_real dq_max;           /**< largest joint command increment per cycle (rad|m) */
+    nnvsic_real v_tool_max;       /**< largest speed of a commanded tool point (m/s) */
+    int32_t stale_cycles;         /**< cycles without a new sensor sequence number: fault */
+} nnvsic_safety;
+
+/** Every parameter of the controller; nnvsic_default_params holds the config's values. */
+typedef struct {
+    nnvsic_real cycle[NNVSIC_PARAM_SIZE]; /**< gains of the cycle, NNVSIC_PARAM_* offsets */
+    nnvsic_real x_o0[6];                  /**< initial object pose [p; rpy] in {W} (m, rad) */
+    nnvsic_real vsic_K0;                  /**< initial VSIC stiffness (N/m) */
+    nnvsic_sensor sensor[2];              /**< F/T sensors of arm 1 and arm 2 */
+    nnvsic_safety safety;                 /**< safety layer */
+} nnvsic_params;
+
+/** The parameters of the config the library was generated from (generated nnvsic_params.c). */
+extern const nnvsic_params nnvsic_default_params;
+
+/** Inputs of one cycle, all measured or planned at the same instant. */
+typedef struct {
+    nnvsic_real q1[NNVSIC_NQ1]; /**< measured joints of arm 1 (rad|m) */
+    nnvsic_real q2[NNVSIC_NQ2]; /**< measured joints of arm 2 (rad|m) */
+    nnvsic_real w1[6];          /**< raw F/T wrench [f; tau] of arm 1 in its sensor frame (N, N m) */
+    nnvsic_real w2[6];          /**< raw F/T wrench of arm 2 in its sensor frame (N, N m) */
+    uint32_t seq1;              /**< sequence number of sensor 1's sample (watchdog) */
+    uint32_t seq2;              /**< sequence number of sensor 2's sample */
+    nnvsic_real xod[6];         /**< desired object pose [p; rpy] in {W} (m, rad) */
+    nnvsic_real dxod[6];        /**< its rate (m/s, rad/s) */
+    nnvsic_real ddxod[6];       /**< its second derivative (m/s^2, rad/s^2) */
+} nnvsic_input;
+
+/** Outputs of one cycle. */
+typedef struct {
+    nnvsic_real q_cmd1[NNVSIC_NQ1];     /**< joint command of arm 1 (rad|m) */
+    nnvsic_real q_cmd2[NNVSIC_NQ2];     /**< joint command of arm 2 (rad|m) */
+    nnvsic_real diag[NNVSIC_DIAG_SIZE]; /**< diagnostics, NNVSIC_DIAG_* offsets (f_I, f_e,
+                                             K1, K2, x_om, ...); unchanged on a fault */
+    int32_t have_command;               /**< 1 once a command was ever computed */
+    int32_t status;                     /**< the returned nnvsic_status, again */
+} nnvsic_output;
+
+/** The controller's context. Caller-owned; fields are private (read them through the API). */
+typedef struct {
+    const nnvsic_params *params;
+    int32_t method;
+    int32_t initialised;
+    nnvsic_real state[NNVSIC_STATE_SIZE];
+    nnvsic_real state_next[NNVSIC_STATE_SIZE];
+    nnvsic_real last_cmd1[NNVSIC_NQ1];
+    nnvsic_real last_cmd2[NNVSIC_NQ2];
+    nnvsic_real diag[NNVSIC_DIAG_SIZE];
+    int32_t have_command;
+    uint32_t last_seq[2];
+    int32_t stale[2];
+    int32_t seen_seq;
+    int32_t latched;
+    nnvsic_real retreat_s;
+    nnvsic_real retreat_p0[2][3];
+    nnvsic_real retreat_n[2][3];
+    nnvsic_real retreat_R[2][9];
+    uint32_t cycles;
+    uint32_t faults;
+    uint32_t warnings;
+    /* work of the generated functions */
+    const casadi_real *arg[NNVSIC_SZ_ARG_MAX + 1];
+    casadi_real *res[NNVSIC_SZ_RES_MAX + 1];
+    casadi_int iw[NNVSIC_SZ_IW_MAX + 1];
+    casadi_real w[NNVSIC_SZ_W_MAX + 1];
+    /* scratch */
+    nnvsic_real F[2][6];
+    nnvsic_real p[2][3];
+    nnvsic_real R[2][9];
+    nnvsic_real J[6 * NNVSIC_NQ_MAX];
+    nnvsic_real q_cmd1[NNVSIC_NQ1];
+    nnvsic_real q_cmd2[NNVSIC_NQ2];
+} nnvsic_ctx;
+
+/**
+ * @brief Bind a context to its parameters and a method, and reset it.
+ * @param ctx    caller-owned context (any content).
+ * @param params parameters, kept by pointer: they must outlive ctx.
+ * @param method NNVSIC_METHOD_CIC, _VDIC, _VSIC or _NNVSIC.
+ * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method); NNVSIC_E_PARAMS (a parameter out of
+ *         range: see nnvsic_check_params). On error ctx is left uninitialised.
+ */
+nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method);
+
+/**
+ * @brief Back to the initial state: object command at x_o0, offsets zero, WNN at theta0,
+ *        VSIC stiffness K0, no command yet, counters and the latched fault cleared.
+ * @return NNVSIC_OK, NNVSIC_E_ARG or NNVSIC_E_NOT_INIT.
+ */
+nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
+
+/**
+ * @brief One control cycle (docs/runtime.md): checks, wrench conversion, the generated cycle,
+ *        force limit, command limits.
+ * @return NNVSIC_OK or NNVSIC_W_CMD_LIMITED with out->q_cmd* the new command; a negative
+ *         nnvsic_status on a fault, with the state unchanged and out->q_cmd* the last safe
+ *         command (NNVSIC_E_FORCE_LIMIT: the retreat command).
+ */
+nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out);
+
+/** @brief NNVSIC_OK if every parameter is in range, else NNVSIC_E_PARAMS (or _E_ARG). */
+nnvsic_status nnvsic_check_params(const nnvsic_params *params);
+
+/** @brief Read-only view of the controller state (NNVSIC_STATE_* offsets), NULL if ctx is. */
+const nnvsic_real *nnvsic_state(const nnvsic_ctx *ctx);
+
+/** @brief Overwrite the controller state (NNVSIC_STATE_SIZE values, checked finite). */
+nnvsic_status nnvsic_set_state(nnvsic_ctx *ctx, const nnvsic_real *state);
+
+/** @brief Cycles run, faults and warnings returned since the last reset. */
+void nnvsic_counters(const nnvsic_ctx *ctx, uint32_t *cycles, uint32_t *faults,
+                     uint32_t *warnings);
+
+/** @brief Name of a status code ("NNVSIC_OK", "NNVSIC_E_FORCE_LIMIT", ...). */
+const char *nnvsic_status_name(int status);
+
+/** @brief sizeof of the public structs, for bindings that mirror them. */
+void nnvsic_struct_sizes(int32_t *ctx, int32_t *params, int32_t *input, int32_t *output);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* NNVSIC_H */

@@ -1,0 +1,47 @@
+/**
+ * @file nnvsic_types.h
+ * @brief The real type and the status codes of every nnvsic function.
+ */
+#ifndef NNVSIC_TYPES_H
+#define NNVSIC_TYPES_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#ifdef NNVSIC_FLOAT32
+/** Floating-point type of every nnvsic interface (the generated code's casadi_real). */
+typedef float nnvsic_real;
+/** A real literal of nnvsic_real's precision: NNVSIC_R(0.5) is 0.5f in float32 builds. */
+#define NNVSIC_R(x) x##f
+#else
+typedef double nnvsic_real;
+#define NNVSIC_R(x) x
+#endif
+
+/**
+ * Status of a call: 0 ok, positive a warning (the outputs are valid), negative a fault (the
+ * controller state is left as it was and the outputs hold the last safe command).
+ */
+typedef enum {
+    NNVSIC_OK = 0,               /**< success */
+    NNVSIC_W_CMD_LIMITED = 1,    /**< a joint increment or the tool speed of the command was
+                                      limited to dq_max / v_tool_max */
+    NNVSIC_E_ARG = -1,           /**< a NULL pointer, an unknown method or arm index */
+    NNVSIC_E_EVAL = -2,          /**< a generated function failed or produced NaN/Inf */
+    NNVSIC_E_NONFINITE = -3,     /**< NaN or Inf in an input */
+    NNVSIC_E_JOINT_RANGE = -4,   /**< a measured joint beyond its limits + q_fault_margin */
+    NNVSIC_E_WRENCH_RANGE = -5,  /**< a sensor force or torque component beyond its range */
+    NNVSIC_E_STALE_SENSOR = -6,  /**< a sensor sequence number did not advance for
+                                      stale_cycles cycles */
+    NNVSIC_E_FORCE_LIMIT = -7,   /**< internal force beyond f_internal_max: latched, the arms
+                                      retreat along the grasp normals until nnvsic_reset */
+    NNVSIC_E_PARAMS = -8,        /**< invalid parameters (nnvsic_init) */
+    NNVSIC_E_NOT_INIT = -9       /**< the context was not initialised by nnvsic_init */
+} nnvsic_status;
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* NNVSIC_TYPES_H */

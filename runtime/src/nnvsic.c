@@ -1,0 +1,549 @@
+/**
+ * @file nnvsic.c
+ * @brief The firmware API of nnvsic.h: checks, wrench conversion, generated cycle, force limit
+ *        and retreat, command limits. Follows docs/runtime.md step by step.
+ */
+#include "nnvsic.h"
+
+#include <math.h>
+#include <stddef.h>
+
+#define NQ1 NNVSIC_NQ1
+#define NQ2 NNVSIC_NQ2
+
+typedef int (*gen_fn)(const casadi_real **arg, casadi_real **res, casadi_int *iw,
+                      casadi_real *w, int mem);
+
+#ifdef NNVSIC_FLOAT32
+#define R_FABS fabsf
+#define R_SQRT sqrtf
+#define R_COS cosf
+#define R_SIN sinf
+#else
+#define R_FABS fabs
+#define R_SQRT sqrt
+#define R_COS cos
+#define R_SIN sin
+#endif
+
+static int finite_all(const nnvsic_real *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void copy(nnvsic_real *dst, const nnvsic_real *src, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+static gen_fn cycle_function(int method)
+{
+    switch (method) {
+    case NNVSIC_METHOD_CIC:
+        return nnvsic_cycle_cic;
+    case NNVSIC_METHOD_VDIC:
+        return nnvsic_cycle_vdic;
+    case NNVSIC_METHOD_VSIC:
+        return nnvsic_cycle_vsic;
+    case NNVSIC_METHOD_NNVSIC:
+        return nnvsic_cycle_nnvsic;
+    default:
+        return NULL;
+    }
+}
+
+/* FK of one arm into ctx->p[arm], ctx->R[arm] (ctx->J as scratch). */
+static int tool_pose(nnvsic_ctx *ctx, int arm, const nnvsic_real *q)
+{
+    ctx->arg[0] = q;
+    ctx->res[0] = ctx->p[arm];
+    ctx->res[1] = ctx->R[arm];
+    ctx->res[2] = ctx->J;
+    if (arm == 0) {
+        return nnvsic_fk_arm1(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
+    }
+    return nnvsic_fk_arm2(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
+}
+
+/* F = sign [R_WS f_S; R_WS tau_S + (R_WT p_ts) x f], R_WS = R_WT R_ts (all column-major). */
+static void sensor_to_world(const nnvsic_sensor *s, const nnvsic_real *R_wt,
+                            const nnvsic_real *w, nnvsic_real *F)
+{
+    nnvsic_real R_ws[9], lever[3], f[3], tau[3];
+    int r, c, k;
+    for (r = 0; r < 3; ++r) {
+        for (c = 0; c < 3; ++c) {
+            nnvsic_real acc = 0;
+            for (k = 0; k < 3; ++k) {
+                acc += R_wt[r + 3 * k] * s->R_ts[k + 3 * c];
+            }
+            R_ws[r + 3 * c] = acc;
+        }
+    }
+    for (r = 0; r < 3; ++r) {
+        lever[r] = R_wt[r] * s->p_ts[0] + R_wt[r + 3] * s->p_ts[1] + R_wt[r + 6] * s->p_ts[2];
+        f[r] = R_ws[r] * w[0] + R_ws[r + 3] * w[1] + R_ws[r + 6] * w[2];
+        tau[r] = R_ws[r] * w[3] + R_ws[r + 3] * w[4] + R_ws[r + 6] * w[5];
+    }
+    tau[0] += lever[1] * f[2] - lever[2] * f[1];
+    tau[1] += lever[2] * f[0] - lever[0] * f[2];
+    tau[2] += lever[0] * f[1] - lever[1] * f[0];
+    for (r = 0; r < 3; ++r) {
+        F[r] = s->sign * f[r];
+        F[r + 3] = s->sign * tau[r];
+    }
+}
+
+static int in_range(const nnvsic_real *q, const nnvsic_real *lo, const nnvsic_real *hi, int n,
+                    nnvsic_real margin)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (q[i] < lo[i] - margin || q[i] > hi[i] + margin) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int wrench_in_range(const nnvsic_real *w, const nnvsic_safety *s)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        if (R_FABS(w[i]) > s->force_range || R_FABS(w[i + 3]) > s->torque_range) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Step 8 of docs/runtime.md for one arm: limit q_cmd in place against q_ref. Returns 1 if a
+ * limit acted, -1 on an FK failure. Uses ctx->p[arm] as scratch. */
+static int limit_command(nnvsic_ctx *ctx, int arm, nnvsic_real *q_cmd, const nnvsic_real *q_ref,
+                         int n)
+{
+    const nnvsic_safety *s = &ctx->params->safety;
+    nnvsic_real p_ref[3], dp2 = 0, dmax, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    int i, acted = 0;
+    for (i = 0; i < n; ++i) {
+        nnvsic_real d = q_cmd[i] - q_ref[i];
+        if (d > s->dq_max) {
+            d = s->dq_max;
+            acted = 1;
+        } else if (d < -s->dq_max) {
+            d = -s->dq_max;
+            acted = 1;
+        }
+        q_cmd[i] = q_ref[i] + d;
+    }
+    if (tool_pose(ctx, arm, q_ref) != 0) {
+        return -1;
+    }
+    copy(p_ref, ctx->p[arm], 3);
+    if (tool_pose(ctx, arm, q_cmd) != 0) {
+        return -1;
+    }
+    for (i = 0; i < 3; ++i) {
+        nnvsic_real d = ctx->p[arm][i] - p_ref[i];
+        dp2 += d * d;
+    }
+    dmax = R_SQRT(dp2);
+    if (dmax > lim) {
+        nnvsic_real scale = lim / dmax;
+        for (i = 0; i < n; ++i) {
+            q_cmd[i] = q_ref[i] + scale * (q_cmd[i] - q_ref[i]);
+        }
+        acted = 1;
+    }
+    return acted;
+}
+
+/* Both arms through step 8; returns NNVSIC_OK, NNVSIC_W_CMD_LIMITED or NNVSIC_E_EVAL. */
+static nnvsic_status limit_commands(nnvsic_ctx *ctx, const nnvsic_input *in)
+{
+    const nnvsic_real *ref1 = ctx->have_command ? ctx->last_cmd1 : in->q1;
+    const nnvsic_real *ref2 = ctx->have_command ? ctx->last_cmd2 : in->q2;
+    int a = limit_command(ctx, 0, ctx->q_cmd1, ref1, NQ1);
+    int b = limit_command(ctx, 1, ctx->q_cmd2, ref2, NQ2);
+    if (a < 0 || b < 0 || !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2)) {
+        return NNVSIC_E_EVAL;
+    }
+    return (a || b) ? NNVSIC_W_CMD_LIMITED : NNVSIC_OK;
+}
+
+static void hold_outputs(const nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_status st)
+{
+    copy(out->q_cmd1, ctx->last_cmd1, NQ1);
+    copy(out->q_cmd2, ctx->last_cmd2, NQ2);
+    copy(out->diag, ctx->diag, NNVSIC_DIAG_SIZE);
+    out->have_command = ctx->have_command;
+    out->status = (int32_t)st;
+}
+
+static nnvsic_status fault(nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_status st)
+{
+    ctx->faults++;
+    hold_outputs(ctx, out, st);
+    return st;
+}
+
+/* The retreat command (docs/runtime.md), into ctx->q_cmd1/2 then the last safe command. */
+static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
+{
+    const nnvsic_safety *s = &ctx->params->safety;
+    nnvsic_real target[3];
+    int arm, i;
+    nnvsic_status lim;
+    ctx->retreat_s += s->retreat_speed * ctx->params->cycle[NNVSIC_PARAM_DT];
+    if (ctx->retreat_s > s->retreat_distance) {
+        ctx->retreat_s = s->retreat_distance;
+    }
+    for (arm = 0; arm < 2; ++arm) {
+        for (i = 0; i < 3; ++i) {
+            target[i] = ctx->retreat_p0[arm][i] - ctx->retreat_s * ctx->retreat_n[arm][i];
+        }
+        ctx->arg[0] = arm == 0 ? in->q1 : in->q2;
+        ctx->arg[1] = target;
+        ctx->arg[2] = ctx->retreat_R[arm];
+        ctx->arg[3] = ctx->params->cycle;
+        ctx->res[0] = arm == 0 ? ctx->q_cmd1 : ctx->q_cmd2;
+        if ((arm == 0 ? nnvsic_ik_arm1 : nnvsic_ik_arm2)(ctx->arg, ctx->res, ctx->iw, ctx->w,
+                                                         0) != 0) {
+            return fault(ctx, out, NNVSIC_E_EVAL);
+        }
+    }
+    lim = limit_commands(ctx, in);
+    if (lim == NNVSIC_E_EVAL) {
+        return fault(ctx, out, NNVSIC_E_EVAL);
+    }
+    copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
+    copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
+    ctx->have_command = 1;
+    return fault(ctx, out, NNVSIC_E_FORCE_LIMIT);
+}
+
+nnvsic_status nnvsic_check_params(const nnvsic_params *params)
+{
+    const nnvsic_real *c;
+    const nnvsic_safety *s;
+    int i;
+    static const int positive[] = {
+        NNVSIC_PARAM_DT, NNVSIC_PARAM_T_REF, NNVSIC_PARAM_CIC_M, NNVSIC_PARAM_VDIC_M,
+        NNVSIC_PARAM_VDIC_B, NNVSIC_PARAM_VSIC_M, NNVSIC_PARAM_NN_M, NNVSIC_PARAM_NN_E_SCALE,
+        NNVSIC_PARAM_NN_F_SCALE, NNVSIC_PARAM_NN_B_MIN};
+    if (params == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    c = params->cycle;
+    s = &params->safety;
+    if (!finite_all(c, NNVSIC_PARAM_SIZE) || !finite_all(params->x_o0, 6) ||
+        !isfinite(params->vsic_K0)) {
+        return NNVSIC_E_PARAMS;
+    }
+    for (i = 0; i < (int)(sizeof positive / sizeof positive[0]); ++i) {
+        if (!(c[positive[i]] > 0)) {
+            return NNVSIC_E_PARAMS;
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        if (!(c[NNVSIC_PARAM_HIC_M + i] > 0)) {
+            return NNVSIC_E_PARAMS;
+        }
+    }
+    for (i = 0; i < NQ1; ++i) {
+        if (c[NNVSIC_PARAM_Q_LO1 + i] > c[NNVSIC_PARAM_Q_HI1 + i] ||
+            s->q_lower1[i] > s->q_upper1[i]) {
+            return NNVSIC_E_PARAMS;
+        }
+    }
+    for (i = 0; i < NQ2; ++i) {
+        if (c[NNVSIC_PARAM_Q_LO2 + i] > c[NNVSIC_PARAM_Q_HI2 + i] ||
+            s->q_lower2[i] > s->q_upper2[i]) {
+            return NNVSIC_E_PARAMS;
+        }
+    }
+    for (i = 0; i < 2; ++i) {
+        if (!finite_all(params->sensor[i].R_ts, 9) || !finite_all(params->sensor[i].p_ts, 3) ||
+            (params->sensor[i].sign != NNVSIC_R(1.0) && params->sensor[i].sign != NNVSIC_R(-1.0))) {
+            return NNVSIC_E_PARAMS;
+        }
+    }
+    if (!(s->q_fault_margin >= 0) || !(s->force_range >= 0) || !(s->torque_range >= 0) ||
+        !(s->f_internal_max >= 0) || !(s->retreat_speed >= 0) || !(s->retreat_distance >= 0) ||
+        !(s->dq_max >= 0) || !(s->v_tool_max >= 0) || s->stale_cycles < 1) {
+        return NNVSIC_E_PARAMS;
+    }
+    return NNVSIC_OK;
+}
+
+nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
+{
+    nnvsic_status st;
+    if (ctx == NULL || params == NULL || cycle_function(method) == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    ctx->initialised = 0;
+    st = nnvsic_check_params(params);
+    if (st != NNVSIC_OK) {
+        return st;
+    }
+    ctx->params = params;
+    ctx->method = method;
+    ctx->initialised = 1;
+    return nnvsic_reset(ctx);
+}
+
+nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
+{
+    const nnvsic_real *c;
+    int i;
+    if (ctx == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        return NNVSIC_E_NOT_INIT;
+    }
+    c = ctx->params->cycle;
+    for (i = 0; i < NNVSIC_STATE_SIZE; ++i) {
+        ctx->state[i] = 0;
+    }
+    copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params->x_o0, 6);
+    copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
+    copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
+    ctx->state[NNVSIC_STATE_K1] = ctx->params->vsic_K0;
+    ctx->state[NNVSIC_STATE_K2] = ctx->params->vsic_K0;
+    copy(ctx->last_cmd1, c + NNVSIC_PARAM_Q_REST1, NQ1);
+    copy(ctx->last_cmd2, c + NNVSIC_PARAM_Q_REST2, NQ2);
+    for (i = 0; i < NNVSIC_DIAG_SIZE; ++i) {
+        ctx->diag[i] = 0;
+    }
+    ctx->have_command = 0;
+    ctx->last_seq[0] = ctx->last_seq[1] = 0;
+    ctx->stale[0] = ctx->stale[1] = 0;
+    ctx->seen_seq = 0;
+    ctx->latched = 0;
+    ctx->retreat_s = 0;
+    ctx->cycles = ctx->faults = ctx->warnings = 0;
+    return NNVSIC_OK;
+}
+
+nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
+{
+    const nnvsic_params *prm;
+    const nnvsic_safety *s;
+    nnvsic_status st;
+    uint32_t seq[2];
+    int arm, i;
+
+    if (ctx == NULL || in == NULL || out == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        out->status = (int32_t)NNVSIC_E_NOT_INIT;
+        return NNVSIC_E_NOT_INIT;
+    }
+    prm = ctx->params;
+    s = &prm->safety;
+    ctx->cycles++;
+
+    /* 2. watchdog bookkeeping */
+    seq[0] = in->seq1;
+    seq[1] = in->seq2;
+    for (arm = 0; arm < 2; ++arm) {
+        if (ctx->seen_seq && seq[arm] == ctx->last_seq[arm]) {
+            ctx->stale[arm]++;
+        } else {
+            ctx->stale[arm] = 0;
+        }
+        ctx->last_seq[arm] = seq[arm];
+    }
+    ctx->seen_seq = 1;
+
+    /* 3. input checks */
+    if (!finite_all(in->q1, NQ1) || !finite_all(in->q2, NQ2) || !finite_all(in->w1, 6) ||
+        !finite_all(in->w2, 6) || !finite_all(in->xod, 6) || !finite_all(in->dxod, 6) ||
+        !finite_all(in->ddxod, 6)) {
+        return fault(ctx, out, NNVSIC_E_NONFINITE);
+    }
+    if (!in_range(in->q1, s->q_lower1, s->q_upper1, NQ1, s->q_fault_margin) ||
+        !in_range(in->q2, s->q_lower2, s->q_upper2, NQ2, s->q_fault_margin)) {
+        return fault(ctx, out, NNVSIC_E_JOINT_RANGE);
+    }
+    if (!wrench_in_range(in->w1, s) || !wrench_in_range(in->w2, s)) {
+        return fault(ctx, out, NNVSIC_E_WRENCH_RANGE);
+    }
+    if (ctx->stale[0] >= s->stale_cycles || ctx->stale[1] >= s->stale_cycles) {
+        return fault(ctx, out, NNVSIC_E_STALE_SENSOR);
+    }
+
+    /* 4. latched force fault */
+    if (ctx->latched) {
+        return retreat(ctx, in, out);
+    }
+
+    /* 5. wrenches on the object */
+    if (tool_pose(ctx, 0, in->q1) != 0 || tool_pose(ctx, 1, in->q2) != 0) {
+        return fault(ctx, out, NNVSIC_E_EVAL);
+    }
+    sensor_to_world(&prm->sensor[0], ctx->R[0], in->w1, ctx->F[0]);
+    sensor_to_world(&prm->sensor[1], ctx->R[1], in->w2, ctx->F[1]);
+
+    /* 6. the generated cycle */
+    ctx->arg[0] = in->q1;
+    ctx->arg[1] = in->q2;
+    ctx->arg[2] = ctx->F[0];
+    ctx->arg[3] = ctx->F[1];
+    ctx->arg[4] = in->xod;
+    ctx->arg[5] = in->dxod;
+    ctx->arg[6] = in->ddxod;
+    ctx->arg[7] = ctx->state;
+    ctx->arg[8] = prm->cycle;
+    ctx->res[0] = ctx->q_cmd1;
+    ctx->res[1] = ctx->q_cmd2;
+    ctx->res[2] = ctx->state_next;
+    ctx->res[3] = out->diag;
+    if (cycle_function(ctx->method)(ctx->arg, ctx->res, ctx->iw, ctx->w, 0) != 0 ||
+        !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2) ||
+        !finite_all(ctx->state_next, NNVSIC_STATE_SIZE) ||
+        !finite_all(out->diag, NNVSIC_DIAG_SIZE)) {
+        return fault(ctx, out, NNVSIC_E_EVAL);
+    }
+
+    /* 7. force limit: latch and retreat */
+    if (R_FABS(out->diag[NNVSIC_DIAG_F_I]) > s->f_internal_max) {
+        const nnvsic_real *x = out->diag + NNVSIC_DIAG_X_OM;
+        copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
+        ctx->latched = 1;
+        ctx->retreat_s = 0;
+        for (arm = 0; arm < 2; ++arm) {
+            /* n_i = R(rpy) (0, sigma_i, 0): sigma_i times the second column of R(rpy) */
+            nnvsic_real sigma = arm == 0 ? NNVSIC_R(1.0) : NNVSIC_R(-1.0);
+            nnvsic_real cr = R_COS(x[3]), sr = R_SIN(x[3]), cp = R_COS(x[4]);
+            nnvsic_real sp = R_SIN(x[4]), cy = R_COS(x[5]), sy = R_SIN(x[5]);
+            ctx->retreat_n[arm][0] = sigma * (cy * sp * sr - sy * cr);
+            ctx->retreat_n[arm][1] = sigma * (sy * sp * sr + cy * cr);
+            ctx->retreat_n[arm][2] = sigma * (cp * sr);
+            copy(ctx->retreat_p0[arm], ctx->p[arm], 3);
+            copy(ctx->retreat_R[arm], ctx->R[arm], 9);
+        }
+        return retreat(ctx, in, out);
+    }
+
+    /* 8. command limits (tool_pose below overwrites ctx->p, already used) */
+    st = limit_commands(ctx, in);
+    if (st == NNVSIC_E_EVAL) {
+        copy(out->diag, ctx->diag, NNVSIC_DIAG_SIZE);
+        return fault(ctx, out, NNVSIC_E_EVAL);
+    }
+
+    /* 9. commit */
+    copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);
+    copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
+    copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
+    copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
+    ctx->have_command = 1;
+    for (i = 0; i < NQ1; ++i) {
+        out->q_cmd1[i] = ctx->q_cmd1[i];
+    }
+    for (i = 0; i < NQ2; ++i) {
+        out->q_cmd2[i] = ctx->q_cmd2[i];
+    }
+    out->have_command = 1;
+    out->status = (int32_t)st;
+    if (st != NNVSIC_OK) {
+        ctx->warnings++;
+    }
+    return st;
+}
+
+const nnvsic_real *nnvsic_state(const nnvsic_ctx *ctx)
+{
+    return ctx == NULL ? NULL : ctx->state;
+}
+
+nnvsic_status nnvsic_set_state(nnvsic_ctx *ctx, const nnvsic_real *state)
+{
+    if (ctx == NULL || state == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        return NNVSIC_E_NOT_INIT;
+    }
+    if (!finite_all(state, NNVSIC_STATE_SIZE)) {
+        return NNVSIC_E_NONFINITE;
+    }
+    copy(ctx->state, state, NNVSIC_STATE_SIZE);
+    return NNVSIC_OK;
+}
+
+void nnvsic_counters(const nnvsic_ctx *ctx, uint32_t *cycles, uint32_t *faults,
+                     uint32_t *warnings)
+{
+    if (ctx == NULL) {
+        return;
+    }
+    if (cycles != NULL) {
+        *cycles = ctx->cycles;
+    }
+    if (faults != NULL) {
+        *faults = ctx->faults;
+    }
+    if (warnings != NULL) {
+        *warnings = ctx->warnings;
+    }
+}
+
+const char *nnvsic_status_name(int status)
+{
+    switch (status) {
+    case NNVSIC_OK:
+        return "NNVSIC_OK";
+    case NNVSIC_W_CMD_LIMITED:
+        return "NNVSIC_W_CMD_LIMITED";
+    case NNVSIC_E_ARG:
+        return "NNVSIC_E_ARG";
+    case NNVSIC_E_EVAL:
+        return "NNVSIC_E_EVAL";
+    case NNVSIC_E_NONFINITE:
+        return "NNVSIC_E_NONFINITE";
+    case NNVSIC_E_JOINT_RANGE:
+        return "NNVSIC_E_JOINT_RANGE";
+    case NNVSIC_E_WRENCH_RANGE:
+        return "NNVSIC_E_WRENCH_RANGE";
+    case NNVSIC_E_STALE_SENSOR:
+        return "NNVSIC_E_STALE_SENSOR";
+    case NNVSIC_E_FORCE_LIMIT:
+        return "NNVSIC_E_FORCE_LIMIT";
+    case NNVSIC_E_PARAMS:
+        return "NNVSIC_E_PARAMS";
+    case NNVSIC_E_NOT_INIT:
+        return "NNVSIC_E_NOT_INIT";
+    default:
+        return "NNVSIC_UNKNOWN";
+    }
+}
+
+void nnvsic_struct_sizes(int32_t *ctx, int32_t *params, int32_t *input, int32_t *output)
+{
+    if (ctx != NULL) {
+        *ctx = (int32_t)sizeof(nnvsic_ctx);
+    }
+    if (params != NULL) {
+        *params = (int32_t)sizeof(nnvsic_params);
+    }
+    if (input != NULL) {
+        *input = (int32_t)sizeof(nnvsic_input);
+    }
+    if (output != NULL) {
+        *output = (int32_t)sizeof(nnvsic_output);
+    }
+}
