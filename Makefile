@@ -10,7 +10,7 @@ GEN_DIR := generated
 BUILD_DIR := build
 DEMO_DIR ?= demo_out
 
-.PHONY: all venv generate generate-check build test demo bench lint docs clean
+.PHONY: all venv generate generate-check build runtime-tests test demo bench lint docs clean
 
 all: build
 
@@ -34,8 +34,12 @@ generate-check: $(INSTALLED)
 build: $(INSTALLED)
 	$(MAKE) --no-print-directory -f runtime/Makefile GEN_DIR=$(GEN_DIR) BUILD_DIR=$(BUILD_DIR)
 
-## test: install, check generated/ is fresh, build, run every test suite
-test: generate-check build
+## runtime-tests: the C API tests and a bounded fuzz run under -fsanitize=address,undefined
+runtime-tests: generate-check
+	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) check
+
+## test: install, check generated/ is fresh, build, C runtime tests, every Python test suite
+test: generate-check build runtime-tests
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses of the default scene (C vs Pinocchio)

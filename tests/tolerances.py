@@ -59,3 +59,27 @@ CYCLE_REF_POSE_ABS = 1e-14
 # the 3 cm target offset.
 CYCLE_REF_IK_PURE = 1e-12
 CYCLE_REF_IK_NULL = 1e-3
+
+# The C runtime against its Python twin (ReferenceController) along a closed loop with
+# faults: the same cycle tolerance, plus the command limits' FK (a few more products).
+RUNTIME_TWIN_REL = 1e-9
+
+# float32 against double on the 80 s closed loop of runtime/tests/sim_loop.c: measured
+# 0.56 mN and 1.1 urad; the budget is 0.1 % of f_d = 40 N and 1e-4 rad (a tenth of the
+# repeatability of an industrial joint), so a regression in the float export shows.
+FLOAT32_FI_ABS = 0.04
+FLOAT32_DQ_ABS = 1e-4
+
+# Firmware on QEMU (tests/test_firmware.py) against the Python ReferenceController: the 200
+# cycles of firmware/make_vectors.py (contact, a NaN fault, the force-limit retreat) replayed.
+# Cortex-M7, double: the same IEEE double arithmetic as the host library (-std=c99 turns off
+# FMA contraction), only newlib's libm instead of glibc's (both < 1 ulp) and CasADi's operation
+# order; measured 6.7e-16 rad on q_cmd and 2.8e-14 N on f_I. The budget is the compiled
+# cycle's (CYCLE_RANDOM_REL), relative to 1 + |reference|.
+FIRMWARE_DOUBLE_REL = 1e-9
+# Cortex-M4F, float32: inputs rounded to float (6e-8 relative), every operation in float and
+# the state carried over 200 cycles; measured 6.7e-7 rad on q_cmd and 1.6e-5 N on f_I (which
+# reaches 248 N). Budget: 1e-5 rad (some 80 float ulps of a 1 rad joint; 10 um at 1 m, far
+# below a servo's resolution) and 1e-3 N (2.5e-5 of f_d = 40 N): 15x and 60x margin.
+FIRMWARE_F32_Q_ABS = 1e-5
+FIRMWARE_F32_FI_ABS = 1e-3

@@ -1,0 +1,337 @@
+/**
+ * @file test_runtime.c
+ * @brief Tests of the C API and its safety layer (docs/runtime.md), one function each.
+ *        Built with -fsanitize=address,undefined by `make runtime-tests`.
+ *        Ends with the line "N passed, N failed".
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "nnvsic.h"
+#include "nnvsic_kin.h"
+
+static int n_pass, n_fail;
+
+#define CHECK(cond)                                                                    \
+    do {                                                                               \
+        if (!(cond)) {                                                                 \
+            printf("  FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                   \
+            return 0;                                                                  \
+        }                                                                              \
+    } while (0)
+
+static void run(const char *name, int (*fn)(void))
+{
+    if (fn()) {
+        n_pass++;
+        printf("ok   %s\n", name);
+    } else {
+        n_fail++;
+        printf("FAIL %s\n", name);
+    }
+}
+
+static nnvsic_params P;
+
+/* A resting, valid input: both arms at q_rest, a 30 N squeeze along each tool's z. */
+static void rest_input(nnvsic_input *in, uint32_t seq)
+{
+    int i;
+    memset(in, 0, sizeof *in);
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        in->q1[i] = P.cycle[NNVSIC_PARAM_Q_REST1 + i];
+    }
+    for (i = 0; i < NNVSIC_NQ2; ++i) {
+        in->q2[i] = P.cycle[NNVSIC_PARAM_Q_REST2 + i];
+    }
+    for (i = 0; i < 6; ++i) {
+        in->xod[i] = P.x_o0[i];
+    }
+    in->w1[2] = 30;
+    in->w2[2] = 30;
+    in->seq1 = seq;
+    in->seq2 = seq;
+}
+
+static int same(const nnvsic_real *a, const nnvsic_real *b, int n)
+{
+    return memcmp(a, b, (size_t)n * sizeof(nnvsic_real)) == 0;
+}
+
+static int test_init_rejects_bad_args(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params bad = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(NULL, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_E_ARG);
+    CHECK(nnvsic_init(&ctx, NULL, NNVSIC_METHOD_NNVSIC) == NNVSIC_E_ARG);
+    CHECK(nnvsic_init(&ctx, &P, 7) == NNVSIC_E_ARG);
+    bad.cycle[NNVSIC_PARAM_DT] = 0;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
+    bad = P;
+    bad.cycle[NNVSIC_PARAM_NN_B] = NAN;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.sensor[1].sign = 0.5;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.safety.stale_cycles = 0;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_step(&ctx, NULL, &out) == NNVSIC_E_ARG);
+    CHECK(nnvsic_step(&ctx, &in, NULL) == NNVSIC_E_ARG);
+    return 1;
+}
+
+/* Good cycles, then a bad input: the state is untouched and the last command is held. */
+static int check_fault_holds(void (*spoil)(nnvsic_input *), nnvsic_status expected)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out, good;
+    nnvsic_real state[NNVSIC_STATE_SIZE];
+    uint32_t k;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    for (k = 1; k <= 5; ++k) {
+        rest_input(&in, k);
+        CHECK(nnvsic_step(&ctx, &in, &good) >= 0);
+    }
+    memcpy(state, nnvsic_state(&ctx), sizeof state);
+    rest_input(&in, 6);
+    spoil(&in);
+    CHECK(nnvsic_step(&ctx, &in, &out) == expected);
+    CHECK(out.status == (int32_t)expected);
+    CHECK(same(nnvsic_state(&ctx), state, NNVSIC_STATE_SIZE));
+    CHECK(same(out.q_cmd1, good.q_cmd1, NNVSIC_NQ1));
+    CHECK(same(out.q_cmd2, good.q_cmd2, NNVSIC_NQ2));
+    CHECK(same(out.diag, good.diag, NNVSIC_DIAG_SIZE));
+    CHECK(out.have_command == 1);
+    /* and the next good input goes on from the same state */
+    rest_input(&in, 7);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    return 1;
+}
+
+static void nan_joint(nnvsic_input *in) { in->q2[3] = NAN; }
+static void inf_wrench(nnvsic_input *in) { in->w1[4] = INFINITY; }
+static void nan_traj(nnvsic_input *in) { in->ddxod[5] = NAN; }
+static void joint_beyond(nnvsic_input *in)
+{
+    in->q1[1] = P.safety.q_upper1[1] + P.safety.q_fault_margin + NNVSIC_R(0.01);
+}
+static void force_beyond(nnvsic_input *in) { in->w2[0] = P.safety.force_range * 2; }
+static void torque_beyond(nnvsic_input *in) { in->w1[5] = -P.safety.torque_range * 2; }
+
+static int test_nonfinite_joint(void) { return check_fault_holds(nan_joint, NNVSIC_E_NONFINITE); }
+static int test_nonfinite_wrench(void) { return check_fault_holds(inf_wrench, NNVSIC_E_NONFINITE); }
+static int test_nonfinite_trajectory(void) { return check_fault_holds(nan_traj, NNVSIC_E_NONFINITE); }
+static int test_joint_range(void) { return check_fault_holds(joint_beyond, NNVSIC_E_JOINT_RANGE); }
+static int test_force_range(void) { return check_fault_holds(force_beyond, NNVSIC_E_WRENCH_RANGE); }
+static int test_torque_range(void) { return check_fault_holds(torque_beyond, NNVSIC_E_WRENCH_RANGE); }
+
+static int test_fault_before_any_command_holds_q_rest(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.q1[0] = NAN;
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NONFINITE);
+    CHECK(out.have_command == 0);
+    CHECK(same(out.q_cmd1, P.cycle + NNVSIC_PARAM_Q_REST1, NNVSIC_NQ1));
+    return 1;
+}
+
+static int test_stale_sensor_watchdog(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    rest_input(&in, 100);
+    /* the same sequence number: fresh first, then stale_cycles - 1 repeats are tolerated */
+    for (k = 0; k < P.safety.stale_cycles; ++k) {
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    in.seq1 = 101; /* sensor 1 recovers, sensor 2 still stale */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    in.seq1 = 102;
+    in.seq2 = 102;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    return 1;
+}
+
+static int test_force_limit_latches_and_retreats(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real p0[3], R[9], J[6 * NNVSIC_NQ_MAX], p1[3];
+    nnvsic_real state[NNVSIC_STATE_SIZE];
+    uint32_t k;
+    double moved = 0, prev = 0;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    memcpy(state, nnvsic_state(&ctx), sizeof state);
+    nnvsic_kin_tool_pose(1, in.q1, p0, R, J);
+    /* 0.05 m at 0.02 m/s is 500 cycles of 5 ms; run 700 */
+    for (k = 2; k < 700; ++k) {
+        rest_input(&in, k);
+        in.w1[2] = P.safety.f_internal_max * 2; /* squeeze beyond the limit */
+        in.w2[2] = P.safety.f_internal_max * 2;
+        if (k > 2) {
+            int i;
+            for (i = 0; i < NNVSIC_NQ1; ++i) {
+                in.q1[i] = out.q_cmd1[i]; /* a perfect servo */
+            }
+            for (i = 0; i < NNVSIC_NQ2; ++i) {
+                in.q2[i] = out.q_cmd2[i];
+            }
+            in.w1[2] = 0; /* and the force drops: the latch holds anyway */
+            in.w2[2] = 0;
+        }
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+        nnvsic_kin_tool_pose(1, out.q_cmd1, p1, R, J);
+        /* arm 1 backs away along -y of the object (its inward normal is +y) */
+        moved = (double)(p0[1] - p1[1]);
+        /* the first retreat command is limited against the last (approach) command, 2.5 mm
+         * inward: from the next cycle on the retreat is monotonic */
+        CHECK(k == 2 || moved >= prev - 1e-9);
+        prev = moved;
+    }
+    CHECK(moved > 0.8 * (double)P.safety.retreat_distance);
+    CHECK(moved < 1.2 * (double)P.safety.retreat_distance);
+    CHECK(same(nnvsic_state(&ctx), state, NNVSIC_STATE_SIZE));
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    rest_input(&in, 500);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    return 1;
+}
+
+static int test_command_step_is_limited(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params tight = P;
+    nnvsic_input in;
+    nnvsic_output out, prev;
+    int i;
+    tight.safety.dq_max = NNVSIC_R(1e-4);
+    CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
+    in.xod[2] += NNVSIC_R(0.1); /* a far target: a big IK step */
+    in.seq1 = in.seq2 = 2;
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_CMD_LIMITED);
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        CHECK(fabs((double)(out.q_cmd1[i] - prev.q_cmd1[i])) <= 1e-4 + 1e-12);
+    }
+    tight = P;
+    tight.safety.v_tool_max = NNVSIC_R(1e-3); /* 5 um per cycle */
+    CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
+    in.xod[2] += NNVSIC_R(0.1);
+    in.seq1 = in.seq2 = 2;
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_CMD_LIMITED);
+    {
+        nnvsic_real pa[3], pb[3], R[9], J[6 * NNVSIC_NQ_MAX];
+        double d2 = 0;
+        nnvsic_kin_tool_pose(1, out.q_cmd1, pa, R, J);
+        nnvsic_kin_tool_pose(1, prev.q_cmd1, pb, R, J);
+        for (i = 0; i < 3; ++i) {
+            d2 += (double)((pa[i] - pb[i]) * (pa[i] - pb[i]));
+        }
+        CHECK(sqrt(d2) <= 1e-3 * 0.005 * 1.05); /* scaled in joint space: first order */
+    }
+    return 1;
+}
+
+static int test_two_contexts_do_not_interfere(void)
+{
+    nnvsic_ctx a, b;
+    nnvsic_input in;
+    nnvsic_output oa, ob, oc;
+    uint32_t k;
+    CHECK(nnvsic_init(&a, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&b, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    for (k = 1; k < 50; ++k) {
+        rest_input(&in, k);
+        nnvsic_step(&a, &in, &oa);
+        in.w1[2] = 80; /* b sees other forces */
+        nnvsic_step(&b, &in, &ob);
+    }
+    /* a third context run alone with a's inputs gives a's outputs bit for bit */
+    {
+        nnvsic_ctx c;
+        CHECK(nnvsic_init(&c, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+        for (k = 1; k < 50; ++k) {
+            rest_input(&in, k);
+            nnvsic_step(&c, &in, &oc);
+        }
+        CHECK(same(oc.q_cmd1, oa.q_cmd1, NNVSIC_NQ1));
+        CHECK(same(nnvsic_state(&c), nnvsic_state(&a), NNVSIC_STATE_SIZE));
+        CHECK(!same(nnvsic_state(&b), nnvsic_state(&a), NNVSIC_STATE_SIZE));
+    }
+    return 1;
+}
+
+static int test_reset_restores_initial_state(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real s0[NNVSIC_STATE_SIZE];
+    uint32_t k, cycles, faults, warnings;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_VSIC) == NNVSIC_OK);
+    memcpy(s0, nnvsic_state(&ctx), sizeof s0);
+    CHECK(same(s0 + NNVSIC_STATE_X_OM, P.x_o0, 6));
+    CHECK(same(s0 + NNVSIC_STATE_THETA2, P.cycle + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA));
+    for (k = 1; k < 20; ++k) {
+        rest_input(&in, k);
+        nnvsic_step(&ctx, &in, &out);
+    }
+    CHECK(!same(nnvsic_state(&ctx), s0, NNVSIC_STATE_SIZE));
+    nnvsic_counters(&ctx, &cycles, &faults, &warnings);
+    CHECK(cycles == 19);
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    CHECK(same(nnvsic_state(&ctx), s0, NNVSIC_STATE_SIZE));
+    nnvsic_counters(&ctx, &cycles, &faults, &warnings);
+    CHECK(cycles == 0 && faults == 0 && warnings == 0);
+    return 1;
+}
+
+static int test_status_names(void)
+{
+    CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
+    CHECK(strcmp(nnvsic_status_name(12345), "NNVSIC_UNKNOWN") == 0);
+    return 1;
+}
+
+int main(void)
+{
+    P = nnvsic_default_params;
+    run("init_rejects_bad_args", test_init_rejects_bad_args);
+    run("nonfinite_joint", test_nonfinite_joint);
+    run("nonfinite_wrench", test_nonfinite_wrench);
+    run("nonfinite_trajectory", test_nonfinite_trajectory);
+    run("joint_range", test_joint_range);
+    run("force_range", test_force_range);
+    run("torque_range", test_torque_range);
+    run("fault_before_any_command_holds_q_rest", test_fault_before_any_command_holds_q_rest);
+    run("stale_sensor_watchdog", test_stale_sensor_watchdog);
+    run("force_limit_latches_and_retreats", test_force_limit_latches_and_retreats);
+    run("command_step_is_limited", test_command_step_is_limited);
+    run("two_contexts_do_not_interfere", test_two_contexts_do_not_interfere);
+    run("reset_restores_initial_state", test_reset_restores_initial_state);
+    run("status_names", test_status_names);
+    printf("%d passed, %d failed\n", n_pass, n_fail);
+    return n_fail == 0 ? 0 : 1;
+}

@@ -1,0 +1,218 @@
+"""The runtime's safety layer (docs/runtime.md) through the C binding and the Python twin.
+
+Each behaviour is checked on ``modelgen.runtime.Controller`` (the C library) and on
+``modelgen.reference.controller.ReferenceController``; the two are also compared along a
+closed loop that visits the faults and warnings. The C-level tests of the same behaviours
+are runtime/tests/test_runtime.c (``make runtime-tests``).
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from modelgen.reference.controller import STATUS, ReferenceController
+from modelgen.reference.kinematics import ToolKinematics
+from modelgen.runtime import Controller
+from tests.tolerances import FLOAT32_DQ_ABS, FLOAT32_FI_ABS, RUNTIME_TWIN_REL
+
+REPO = Path(__file__).resolve().parents[1]
+Ctrl = Controller | ReferenceController
+BACKENDS: dict[str, Callable[..., Ctrl]] = {
+    "c": Controller.from_config, "python": ReferenceController.from_config}
+
+
+@pytest.fixture(params=sorted(BACKENDS))
+def backend(request: pytest.FixtureRequest) -> str:
+    return str(request.param)
+
+
+def _rest(ctrl: Ctrl) -> dict[str, Any]:
+    squeeze = np.array([0.0, 0.0, 30.0, 0.0, 0.0, 0.0])
+    return {"q1": ctrl.arms[0].q_rest.copy(), "q2": ctrl.arms[1].q_rest.copy(),
+            "w1": squeeze.copy(), "w2": squeeze.copy(),
+            "xod": np.array(ctrl.cfg.object.pose0), "dxod": np.zeros(6), "ddxod": np.zeros(6)}
+
+
+def _good_steps(ctrl: Ctrl, n: int = 5) -> object:
+    r = None
+    for _ in range(n):
+        r = ctrl.step(**_rest(ctrl))
+        assert r.status >= 0
+    return r
+
+
+SPOILERS: dict[str, tuple[Callable[[Ctrl, dict[str, Any]], None], str]] = {
+    "nan joint": (lambda c, a: a["q2"].__setitem__(3, np.nan), "NNVSIC_E_NONFINITE"),
+    "inf wrench": (lambda c, a: a["w1"].__setitem__(4, np.inf), "NNVSIC_E_NONFINITE"),
+    "nan trajectory": (lambda c, a: a["ddxod"].__setitem__(5, np.nan), "NNVSIC_E_NONFINITE"),
+    "joint beyond limit": (lambda c, a: a["q1"].__setitem__(1, c.arms[0].upper[1] + 0.1),
+                           "NNVSIC_E_JOINT_RANGE"),
+    "force beyond range": (lambda c, a: a["w2"].__setitem__(0, 1e4), "NNVSIC_E_WRENCH_RANGE"),
+    "torque beyond range": (lambda c, a: a["w1"].__setitem__(5, -1e3), "NNVSIC_E_WRENCH_RANGE"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SPOILERS))
+def test_bad_input_faults_and_holds(backend: str, case: str) -> None:
+    ctrl = BACKENDS[backend](method="nnvsic")
+    good = _good_steps(ctrl)
+    state = ctrl.state.copy()
+    args = _rest(ctrl)
+    spoil, expected = SPOILERS[case]
+    spoil(ctrl, args)
+    r = ctrl.step(**args)
+    assert r.status_name == expected and r.status == STATUS[expected]
+    np.testing.assert_array_equal(ctrl.state, state)
+    np.testing.assert_array_equal(r.q_cmd1, good.q_cmd1)  # type: ignore[attr-defined]
+    np.testing.assert_array_equal(r.diag["f_I"], good.diag["f_I"])  # type: ignore[attr-defined]
+    assert ctrl.step(**_rest(ctrl)).status >= 0  # and it goes on
+
+
+def test_stale_sensor_watchdog(backend: str) -> None:
+    ctrl = BACKENDS[backend](method="cic")
+    stale = ctrl.cfg.safety.stale_cycles
+    for _ in range(stale):
+        assert ctrl.step(**_rest(ctrl), seq1=7, seq2=7).status >= 0
+    assert ctrl.step(**_rest(ctrl), seq1=7, seq2=7).status_name == "NNVSIC_E_STALE_SENSOR"
+    assert ctrl.step(**_rest(ctrl), seq1=8, seq2=7).status_name == "NNVSIC_E_STALE_SENSOR"
+    assert ctrl.step(**_rest(ctrl), seq1=9, seq2=9).status >= 0
+
+
+def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:
+    ctrl = BACKENDS[backend](method="nnvsic")
+    kin = ToolKinematics(ctrl.arms[0])
+    p0 = kin(ctrl.arms[0].q_rest)[0]
+    args = _rest(ctrl)
+    ctrl.step(**args)
+    args["w1"][2] = args["w2"][2] = 2.0 * ctrl.cfg.safety.f_internal_max
+    state = ctrl.state.copy()
+    r = ctrl.step(**args)
+    assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
+    args["w1"][2] = args["w2"][2] = 0.0  # the force is gone: the latch holds all the same
+    for _ in range(700):
+        args["q1"], args["q2"] = r.q_cmd1, r.q_cmd2
+        r = ctrl.step(**args)
+        assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
+    retreat = p0[1] - kin(r.q_cmd1)[0][1]  # arm 1 backs away along -y_O
+    assert retreat == pytest.approx(ctrl.cfg.safety.retreat_distance, rel=0.1)
+    np.testing.assert_array_equal(ctrl.state, state)
+    ctrl.reset()
+    assert ctrl.step(**_rest(ctrl)).status >= 0
+
+
+def test_command_step_is_limited(backend: str) -> None:
+    ctrl = BACKENDS[backend](method="cic")
+    first = ctrl.step(**_rest(ctrl))
+    args = _rest(ctrl)
+    args["xod"][2] += 0.2
+    r = ctrl.step(**args)
+    assert r.status_name == "NNVSIC_W_CMD_LIMITED"
+    assert np.max(np.abs(r.q_cmd1 - first.q_cmd1)) <= ctrl.cfg.safety.dq_max + 1e-12
+    kin = ToolKinematics(ctrl.arms[0])
+    moved = np.linalg.norm(kin(r.q_cmd1)[0] - kin(first.q_cmd1)[0])
+    assert moved <= 1.01 * ctrl.cfg.safety.v_tool_max * ctrl.cfg.scene.dt
+
+
+def test_two_controllers_do_not_interfere() -> None:
+    a = Controller.from_config(method="nnvsic")
+    b = Controller.from_config(method="nnvsic")
+    c = Controller.from_config(method="nnvsic")
+    for _ in range(30):
+        ra = a.step(**_rest(a))
+        args = _rest(b)
+        args["w1"][2] = 80.0
+        b.step(**args)
+    for _ in range(30):
+        rc = c.step(**_rest(c))
+    np.testing.assert_array_equal(ra.q_cmd1, rc.q_cmd1)
+    np.testing.assert_array_equal(a.state, c.state)
+    assert not np.array_equal(a.state, b.state)
+
+
+def test_params_change_takes_effect_without_regeneration() -> None:
+    ctrl = Controller.from_config(method="cic")
+    lay = ctrl.layout.params
+    p = lay.unpack(ctrl.params)
+    p["f_d"] = np.array([15.0])
+    ctrl.params = lay.pack(p)  # type: ignore[arg-type]
+    r = ctrl.step(**_rest(ctrl))
+    assert r.diag["df1"][1] == pytest.approx(15.0 - 30.0)
+
+
+def test_c_and_python_twins_agree_along_a_loop_with_faults() -> None:
+    """500 cycles of a lagged servo on a spring box, with a NaN, a stale sensor and a push."""
+    c = Controller.from_config(method="nnvsic")
+    py = ReferenceController.from_config(method="nnvsic")
+    args = _rest(c)
+    centre = np.array(c.cfg.object.pose0[:3])
+    kin = (ToolKinematics(c.arms[0]), ToolKinematics(c.arms[1]))
+    seen = set()
+    worst = 0.0
+    seq = 0
+    for k in range(500):
+        seq += 0 if 200 <= k < 215 else 1  # a stale stretch
+        step = dict(args)
+        if k == 100:
+            step["q1"] = args["q1"].copy()
+            step["q1"][0] = np.nan
+        rc = c.step(**step, seq1=seq, seq2=seq)
+        rp = py.step(**step, seq1=seq, seq2=seq)
+        assert rc.status == rp.status, (k, rc.status_name, rp.status_name)
+        seen.add(rc.status_name)
+        for x, y in ((rc.q_cmd1, rp.q_cmd1), (rc.q_cmd2, rp.q_cmd2), (c.state, py.state)):
+            worst = max(worst, float(np.max(np.abs(x - y) / (1.0 + np.abs(y)))))
+        alpha = 0.22
+        args["q1"] = args["q1"] + alpha * (rc.q_cmd1 - args["q1"])
+        args["q2"] = args["q2"] + alpha * (rc.q_cmd2 - args["q2"])
+        for i, sign in ((0, 1.0), (1, -1.0)):
+            p_t, r_t, _ = kin[i](args[f"q{i + 1}"])
+            pen = max(0.0, sign * (p_t[1] - centre[1]) + 0.10)
+            f_w = np.array([0.0, sign * 4500.0 * pen, 5.0 if 300 <= k < 320 else 0.0])
+            args[f"w{i + 1}"] = np.concatenate([r_t.T @ f_w, np.zeros(3)])
+    assert {"NNVSIC_OK", "NNVSIC_W_CMD_LIMITED", "NNVSIC_E_NONFINITE",
+            "NNVSIC_E_STALE_SENSOR"} <= seen
+    assert worst <= RUNTIME_TWIN_REL
+
+
+def _sim_loop(name: str) -> Path:
+    subprocess.run(["make", "-s", "-f", str(REPO / "runtime/tests/Makefile"),
+                    f"GEN_DIR={REPO / 'generated'}", f"OUT={REPO / 'build/rt-tests'}",
+                    str(REPO / "build/rt-tests" / name)], check=True, cwd=REPO)
+    return REPO / "build/rt-tests" / name
+
+
+def _summary(text: str) -> dict[str, float]:
+    line = [x for x in text.splitlines() if x.startswith("summary")][-1]
+    return {k: float(v) for k, v in re.findall(r"(\w+)=([-\d.e+]+)", line)}
+
+
+def test_24_hours_in_simulated_time_stay_finite_and_bounded() -> None:
+    """17,280,000 cycles at 200 Hz (24 h) of the NNVSIC on the moving spring box, in C."""
+    exe = _sim_loop("sim_loop")
+    out = subprocess.run([str(exe), "17280000", "0", "3"], check=True, capture_output=True,
+                         text=True, timeout=900).stdout
+    s = _summary(out)
+    nn = Controller.from_config().cfg.nnvsic
+    assert s["cycles"] == 17280000 and s["nonfinite"] == 0 and s["faults"] == 0
+    assert s["theta_max"] <= max(nn.c_max, nn.w_max) + 1e-9  # the projection holds
+    assert abs(s["f_I_last"] - 40.0) < 4.0  # and it still tracks after a day
+
+
+def test_float32_build_stays_within_budget_of_double() -> None:
+    """The float32 library on the same 80 s closed loop as the double one."""
+    runs = []
+    for name in ("sim_loop", "sim_loop_f32"):
+        out = subprocess.run([str(_sim_loop(name)), "16000", "10", "3"], check=True,
+                             capture_output=True, text=True).stdout
+        rows = [line.split() for line in out.splitlines() if not line.startswith("summary")]
+        runs.append(np.array(rows, dtype=float))
+    d, f = runs
+    assert np.max(np.abs(d[:, 1] - f[:, 1])) <= FLOAT32_FI_ABS
+    assert np.max(np.abs(d[:, 2:4] - f[:, 2:4])) <= FLOAT32_DQ_ABS
