@@ -39,7 +39,7 @@ runtime-tests: generate-check
 	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) check
 
 ## test: install, check generated/ is fresh, build, C runtime tests, every Python test suite
-test: generate-check build runtime-tests
+test: generate-check build runtime-tests firmware-check
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses of the default scene (C vs Pinocchio)
@@ -52,7 +52,7 @@ bench: build
 
 ## lint: ruff and mypy over the package, the tests and the benchmarks
 lint: $(INSTALLED)
-	$(VENV)/bin/ruff check modelgen tests bench
+	$(VENV)/bin/ruff check modelgen tests bench firmware
 	$(VENV)/bin/mypy
 
 ## docs: rewrite docs/config.md from the config schema
@@ -61,3 +61,8 @@ docs: $(INSTALLED)
 
 clean:
 	rm -rf $(BUILD_DIR) $(DEMO_DIR) .pytest_cache .mypy_cache .ruff_cache
+
+## firmware-check: cross-compile the library for Cortex-M7 (double) and Cortex-M4F (float32), print sizes and the worst stack of nnvsic_step, fail on undefined symbols beyond libm
+.PHONY: firmware-check
+firmware-check:
+	$(PYTHON) firmware/check.py

@@ -94,5 +94,7 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "nnvsic_default_params: every parameter of the config, for nnvsic_init"),
     Artefact("nnvsic_generated.mk", "nnvsic_generated.mk.j2",
              "generated sources and headers, for the runtime's Makefile"),
+    Artefact("example_main.c", "example_main.c.j2",
+             "example firmware main: a control loop around nnvsic_step; not in the library"),
 )
 """Every file of ``generated/``."""
