@@ -1,18 +1,19 @@
 /* Timing of the compiled library, in ns per call.
- *   bench_c kin ROUNDS CALLS            FK + Jacobian of arm 1
- *   bench_c cycle METHOD ROUNDS CALLS   one control cycle (METHOD 0..3, NNVSIC_METHOD_*)
- * Prints one line per round: "<round> <ns per call>"; bench/run.py takes the medians.
- * The inputs vary from call to call (a slow joint sweep, the default params from argv[5] if
- * given, else zeros, which is a valid if idle case). */
+ *   bench_c kin ROUNDS CALLS            FK + Jacobian of arm 1 (nnvsic_kin_tool_pose)
+ *   bench_c cycle METHOD ROUNDS CALLS   the generated cycle alone (nnvsic_cycle_eval)
+ *   bench_c step METHOD ROUNDS CALLS    the full firmware call (nnvsic_step: checks, wrench
+ *                                       conversion, cycle, force and command limits)
+ * METHOD is 0..3 (NNVSIC_METHOD_*). Prints one line per round: "<round> <ns per call>".
+ * The joints sweep slowly inside their limits, each tool feels a 20 N squeeze. */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "nnvsic.h"
 #include "nnvsic_cycle.h"
 #include "nnvsic_kin.h"
-#include "nnvsic_model.h"
 
 static double now_ns(void)
 {
@@ -21,80 +22,81 @@ static double now_ns(void)
     return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
-static nnvsic_real params[NNVSIC_PARAM_SIZE];
-static nnvsic_real state[NNVSIC_STATE_SIZE];
-
-static int load(const char *path, nnvsic_real *v, int n)
-{
-    FILE *f = fopen(path, "r");
-    int i;
-    if (f == NULL) {
-        return -1;
-    }
-    for (i = 0; i < n; ++i) {
-        if (fscanf(f, "%lf", &v[i]) != 1) {
-            fclose(f);
-            return -1;
-        }
-    }
-    fclose(f);
-    return 0;
-}
+static nnvsic_ctx ctx;
+static nnvsic_params params;
 
 int main(int argc, char **argv)
 {
-    int cycle = argc > 1 && strcmp(argv[1], "cycle") == 0;
-    int method = cycle && argc > 2 ? atoi(argv[2]) : 0;
-    int a = cycle ? 3 : 2;
+    const char *mode = argc > 1 ? argv[1] : "kin";
+    int has_method = strcmp(mode, "kin") != 0;
+    int method = has_method && argc > 2 ? atoi(argv[2]) : 0;
+    int a = has_method ? 3 : 2;
     int rounds = argc > a ? atoi(argv[a]) : 15;
     int calls = argc > a + 1 ? atoi(argv[a + 1]) : 20000;
-    nnvsic_real q1[NNVSIC_NQ1], q2[NNVSIC_NQ2], p[3], R[9], J[6 * NNVSIC_NQ_MAX];
+    nnvsic_real p[3], R[9], J[6 * NNVSIC_NQ_MAX], state[NNVSIC_STATE_SIZE];
     nnvsic_real F1[6] = {0, 20, 0, 0, 0, 0}, F2[6] = {0, -20, 0, 0, 0, 0};
-    nnvsic_real xod[6] = {0, 0, 0.885, 0, 0, 0}, zero[6] = {0, 0, 0, 0, 0, 0};
+    nnvsic_real zero[6] = {0, 0, 0, 0, 0, 0};
     nnvsic_real qc1[NNVSIC_NQ1], qc2[NNVSIC_NQ2], snext[NNVSIC_STATE_SIZE];
     nnvsic_real diag[NNVSIC_DIAG_SIZE];
-    nnvsic_cycle_in in;
-    nnvsic_cycle_out out;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_cycle_in cin;
+    nnvsic_cycle_out cout;
     double sink = 0.0;
     int r, k, i;
 
-    if (cycle && (argc < 7 || load(argv[5], params, NNVSIC_PARAM_SIZE) != 0 ||
-                  load(argv[6], state, NNVSIC_STATE_SIZE) != 0)) {
-        fprintf(stderr, "usage: bench_c cycle METHOD ROUNDS CALLS PARAMS_FILE STATE_FILE\n");
+    params = nnvsic_default_params;
+    if (nnvsic_init(&ctx, &params, method) != NNVSIC_OK) {
         return 2;
     }
-    in.q1 = q1;
-    in.q2 = q2;
-    in.F1 = F1;
-    in.F2 = F2;
-    in.xod = xod;
-    in.dxod = zero;
-    in.ddxod = zero;
-    in.state = state;
-    in.params = params;
-    out.q_cmd1 = qc1;
-    out.q_cmd2 = qc2;
-    out.state_next = snext;
-    out.diag = diag;
+    memcpy(state, nnvsic_state(&ctx), sizeof state);
+    memset(&in, 0, sizeof in);
+    for (i = 0; i < 6; ++i) {
+        in.xod[i] = params.x_o0[i];
+    }
+    in.w1[2] = 20;
+    in.w2[2] = 20;
+    cin.q1 = in.q1;
+    cin.q2 = in.q2;
+    cin.F1 = F1;
+    cin.F2 = F2;
+    cin.xod = in.xod;
+    cin.dxod = zero;
+    cin.ddxod = zero;
+    cin.state = state;
+    cin.params = params.cycle;
+    cout.q_cmd1 = qc1;
+    cout.q_cmd2 = qc2;
+    cout.state_next = snext;
+    cout.diag = diag;
     for (r = 0; r < rounds; ++r) {
         double t0 = now_ns();
         for (k = 0; k < calls; ++k) {
             for (i = 0; i < NNVSIC_NQ1; ++i) {
-                q1[i] = 0.001 * (double)((k + 7 * i) % 1000) - 0.5;
+                in.q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i] +
+                           (nnvsic_real)(0.0001 * (double)((k + 7 * i) % 1000) - 0.05);
             }
             for (i = 0; i < NNVSIC_NQ2; ++i) {
-                q2[i] = 0.001 * (double)((k + 5 * i) % 1000) - 0.5;
+                in.q2[i] = params.cycle[NNVSIC_PARAM_Q_REST2 + i] +
+                           (nnvsic_real)(0.0001 * (double)((k + 5 * i) % 1000) - 0.05);
             }
-            if (cycle) {
-                if (nnvsic_cycle_eval(method, &in, &out) != NNVSIC_OK) {
+            in.seq1 = in.seq2 = (uint32_t)(r * calls + k + 1);
+            if (mode[0] == 's') {
+                if (nnvsic_step(&ctx, &in, &out) < 0) {
+                    fprintf(stderr, "step: %s\n", nnvsic_status_name(out.status));
                     return 1;
                 }
-                sink += qc1[0] + diag[0];
+                sink += (double)(out.q_cmd1[0] + out.diag[0]);
+            } else if (mode[0] == 'c') {
+                if (nnvsic_cycle_eval(method, &cin, &cout) != NNVSIC_OK) {
+                    return 1;
+                }
+                sink += (double)(qc1[0] + diag[0]);
             } else {
-                if (nnvsic_kin_tool_pose(1, q1, p, R, J) != NNVSIC_OK) {
+                if (nnvsic_kin_tool_pose(1, in.q1, p, R, J) != NNVSIC_OK) {
                     return 1;
                 }
-                sink += p[0] + J[5];
+                sink += (double)(p[0] + J[5]);
             }
         }
         printf("%d %.2f\n", r, (now_ns() - t0) / (double)calls);

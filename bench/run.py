@@ -1,18 +1,29 @@
-"""Benchmarks of the compiled library against the Python paths: medians, ratios, instructions.
+"""Benchmarks of the compiled controller against its peers, measured side by side in one run.
 
-Run by ``make bench`` (after ``make build``). Rounds of every measured path are interleaved,
-so that the machine's load hits them alike; the table gives medians over rounds and ratios
-to the compiled cycle, measured in the same run.
+``make bench`` (or ``nnvsic bench``) prints four tables:
+
+1. ns per call, median and min-max over interleaved rounds, with ratios: the full firmware call
+   ``nnvsic_step`` per method and the generated cycle alone, for the default 9-DOF scene and
+   the Panda scene; the compiled FK + Jacobian of one arm against Pinocchio's C++
+   ``forwardKinematics`` + ``computeFrameJacobian`` on the same arm; the Python reference
+   cycle; the CasADi ``Function`` called from Python.
+2. instructions per call counted by ``valgrind --tool=callgrind`` (deterministic), for code
+   built with ``-O2 -march=x86-64-v3``;
+3. memory: bytes of ctx, params and work, and heap allocations per cycle (valgrind memcheck);
+4. scaling of the cycle with the arms' degrees of freedom and with the WNN size (also a PNG).
+
+Results also go to ``build/bench/results.json``; the plot to ``build/bench/scaling.png``.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import re
 import shutil
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -20,32 +31,131 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 
-from modelgen.config import load_config  # noqa: E402
+from modelgen.config import DATA_DIR, SceneConfig, load_config, parse_config  # noqa: E402
 from modelgen.cycle_layout import METHODS, default_params, initial_state  # noqa: E402
 from modelgen.reference.cycle import ReferenceCycle  # noqa: E402
-from modelgen.reference.kinematics import ToolKinematics  # noqa: E402
-from modelgen.robots import build_scene  # noqa: E402
+from modelgen.robots import ArmModel, build_scene  # noqa: E402
+from modelgen.runtime import library_for  # noqa: E402
 from modelgen.symbolic.cycle import build_cycle_function  # noqa: E402
-from modelgen.symbolic.kinematics import build_fk_function  # noqa: E402
 
-ROUNDS = 7
+OUT = ROOT / "build" / "bench"
+CMEEL = Path(np.__file__).resolve().parents[1] / "cmeel.prefix"
+PIN_DEFINES = ["-DNDEBUG", "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+               "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30"]
 
 
-def _compile(out: Path) -> Path:
-    exe = out / "bench_c"
-    cmd = ["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-           f"-I{ROOT / 'runtime' / 'include'}", f"-I{ROOT / 'generated'}",
-           str(ROOT / "bench" / "bench_c.c"), str(ROOT / "build" / "libnnvsic.a"), "-lm",
-           "-o", str(exe)]
+def _run(cmd: list[str]) -> str:
+    return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+
+
+def _median_ns(cmd: list[str]) -> float:
+    return statistics.median(float(line.split()[1]) for line in _run(cmd).splitlines())
+
+
+def compile_bench_c(gen_dir: Path, lib_dir: Path, exe: Path, march: str | None = None) -> Path:
+    """bench/bench_c.c against a generated tree and its static library."""
+    if exe.is_file() and exe.stat().st_mtime > (ROOT / "bench" / "bench_c.c").stat().st_mtime \
+            and exe.stat().st_mtime > (lib_dir / "libnnvsic.a").stat().st_mtime:
+        return exe
+    exe.parent.mkdir(parents=True, exist_ok=True)
+    flags = ["-O2"] + ([f"-march={march}"] if march else [])
+    if march:  # rebuild the library's sources with the same -march for callgrind
+        srcs = sorted((ROOT / "runtime" / "src").glob("*.c"))
+        mk = (gen_dir / "nnvsic_generated.mk").read_text()
+        gen = re.search(r"NNVSIC_GENERATED_SRCS := (.*)", mk)
+        assert gen is not None
+        srcs += [gen_dir / s for s in gen.group(1).split()]
+        cmd = ["cc", "-std=c99", *flags, "-Wno-unused-parameter",
+               f"-I{ROOT / 'runtime' / 'include'}", f"-I{gen_dir}", str(ROOT / "bench/bench_c.c"),
+               *map(str, srcs), "-lm", "-o", str(exe)]
+    else:
+        cmd = ["cc", "-std=c99", *flags, f"-I{ROOT / 'runtime' / 'include'}", f"-I{gen_dir}",
+               str(ROOT / "bench/bench_c.c"), str(lib_dir / "libnnvsic.a"), "-lm", "-o", str(exe)]
     subprocess.run(cmd, check=True)
     return exe
 
 
-def _c_ns(cmd: list[str]) -> float:
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return statistics.median(float(line.split()[1]) for line in out.splitlines())
+def compile_pin_bench() -> Path:
+    """bench/pin_bench.cpp against the headers and library of the ``pin`` wheel (cached)."""
+    exe = OUT / "pin_bench"
+    src = ROOT / "bench" / "pin_bench.cpp"
+    if exe.is_file() and exe.stat().st_mtime > src.stat().st_mtime:
+        return exe
+    OUT.mkdir(parents=True, exist_ok=True)
+    print("compiling the Pinocchio C++ benchmark (about a minute, once)...", file=sys.stderr)
+    subprocess.run(["g++", "-O2", "-std=c++17", *PIN_DEFINES, f"-I{CMEEL / 'include'}",
+                    f"-I{CMEEL / 'include' / 'eigen3'}", str(src), f"-L{CMEEL / 'lib'}",
+                    "-lpinocchio_default", f"-Wl,-rpath,{CMEEL / 'lib'}", "-o", str(exe)],
+                   check=True)
+    return exe
+
+
+def write_pin_model(arm: ArmModel, path: Path) -> None:
+    """The arm's chain as bench/pin_bench.cpp reads it (placements and axes of our model)."""
+    model = arm.model
+    frame = model.frames[arm.tool_frame_id]
+    info = {j.joint_id: j for j in arm.joints}
+    lines = [str(len(arm.joints))]
+    for jid in range(1, model.njoints):
+        j = info[jid]
+        m = model.jointPlacements[jid]
+        kind = {"revolute": "R", "continuous": "U", "prismatic": "P"}[j.kind]
+        vals = [*m.rotation.reshape(-1).tolist(), *m.translation.tolist(), *j.axis]
+        lines.append(f"{kind} {model.parents[jid]} " + " ".join(repr(float(v)) for v in vals))
+    vals = [*frame.placement.rotation.reshape(-1).tolist(), *frame.placement.translation.tolist()]
+    lines.append(f"{frame.parentJoint} " + " ".join(repr(float(v)) for v in vals))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def callgrind_per_call(exe: Path, args: list[str], symbol: str, calls: int) -> float | None:
+    """Instructions per call of ``symbol`` (inclusive), by callgrind; None without valgrind."""
+    if shutil.which("valgrind") is None:
+        return None
+    out = OUT / "callgrind.out"
+    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                    f"--toggle-collect={symbol}", str(exe), *args, "1", str(calls)],
+                   check=True, capture_output=True)
+    m = re.search(r"^summary:\s+(\d+)", out.read_text(), re.MULTILINE)
+    return int(m.group(1)) / calls if m else None
+
+
+def heap_allocs(exe: Path, args: list[str], calls: int) -> int | None:
+    """Heap allocations of a run of ``calls`` cycles (valgrind memcheck's 'total heap usage')."""
+    if shutil.which("valgrind") is None:
+        return None
+    proc = subprocess.run(["valgrind", str(exe), *args, "1", str(calls)], check=True,
+                          capture_output=True, text=True)
+    m = re.search(r"total heap usage: ([\d,]+) allocs", proc.stderr)
+    return int(m.group(1).replace(",", "")) if m else None
+
+
+class Scene:
+    """A scene's config, arms, generated tree, library and benchmark executables."""
+
+    def __init__(self, cfg: SceneConfig, tag: str) -> None:
+        self.cfg = cfg
+        self.tag = tag
+        self.arms = build_scene(cfg)
+        lib = library_for(cfg)
+        self.lib_dir = lib.parent
+        self.gen_dir = ROOT / "generated" if lib.parent == ROOT / "build" else \
+            lib.parent.parent / "generated"
+        self.exe = compile_bench_c(self.gen_dir, self.lib_dir, OUT / tag / "bench_c")
+
+    def v3(self) -> Path:
+        """The benchmark built with -march=x86-64-v3, for callgrind."""
+        return compile_bench_c(self.gen_dir, self.lib_dir, OUT / self.tag / "bench_c_v3",
+                               march="x86-64-v3")
+
+
+def _variant(text: str, name: str) -> SceneConfig:
+    path = OUT / "configs" / f"{name}.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return parse_config(text, path)
 
 
 def _py_ns(fn: Callable[[int], object], calls: int) -> float:
@@ -55,81 +165,207 @@ def _py_ns(fn: Callable[[int], object], calls: int) -> float:
     return (time.perf_counter_ns() - t0) / calls
 
 
-def _callgrind(cmd: list[str], symbol: str, calls: int, tmp: Path) -> float | None:
-    """Instructions per call of ``symbol`` (inclusive), counted by callgrind."""
-    if shutil.which("valgrind") is None:
-        return None
-    out = tmp / "callgrind.out"
-    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-                    f"--toggle-collect={symbol}", *cmd], check=True, capture_output=True)
-    text = out.read_text()
-    m = re.search(r"^summary:\s+(\d+)", text, re.MULTILINE)
-    return int(m.group(1)) / calls if m else None
-
-
-def main() -> int:
-    """Measure every path, interleaved, and print the table."""
-    cfg = load_config()
-    arms = build_scene(cfg)
-    params = default_params(cfg, arms)
-    state = initial_state(cfg, arms)
+def timing(default: Scene, panda: Scene, rounds: int) -> dict[str, list[float]]:
+    """Table 1: every path, round after round (interleaved), ns per call."""
+    pin_exe = compile_pin_bench()
+    models = {}
+    for scene in (default, panda):
+        models[scene.tag] = OUT / scene.tag / "arm1.pinmodel"
+        write_pin_model(scene.arms[0], models[scene.tag])
+    cfg, arms = default.cfg, default.arms
+    params, state = default_params(cfg, arms), initial_state(cfg, arms)
     rng = np.random.default_rng(0)
     qs = [(arms[0].random_q(rng), arms[1].random_q(rng)) for _ in range(64)]
     f1 = np.array([0.0, 20.0, 0, 0, 0, 0])
-    f2 = -f1
-    xod = np.array(cfg.object.pose0)
-    zero = np.zeros(6)
-
-    kin_ref = ToolKinematics(arms[0])
-    kin_cas = build_fk_function(arms[0], "fk")
-    refs = {m: ReferenceCycle(cfg, arms, m) for m in METHODS}
-    cas = {m: build_cycle_function(cfg, arms, m) for m in METHODS}
+    xod, zero = np.array(cfg.object.pose0), np.zeros(6)
+    ref = ReferenceCycle(cfg, arms, "nnvsic")
+    cas = build_cycle_function(cfg, arms, "nnvsic")
 
     def args(k: int) -> tuple[np.ndarray, ...]:
         q1, q2 = qs[k % len(qs)]
-        return (q1, q2, f1, f2, xod, zero, zero, state, params)
+        return (q1, q2, f1, -f1, xod, zero, zero, state, params)
 
     rows: dict[str, list[float]] = {}
-    with tempfile.TemporaryDirectory() as tmp_s:
-        tmp = Path(tmp_s)
-        exe = _compile(tmp)
-        (tmp / "params.txt").write_text("\n".join(repr(float(x)) for x in params))
-        (tmp / "state.txt").write_text("\n".join(repr(float(x)) for x in state))
-        files = [str(tmp / "params.txt"), str(tmp / "state.txt")]
-        for _ in range(ROUNDS):
-            rows.setdefault("C  FK + J, arm 1", []).append(
-                _c_ns([str(exe), "kin", "3", "20000"]))
-            rows.setdefault("Py Pinocchio FK + J, arm 1", []).append(
-                _py_ns(lambda k: kin_ref(qs[k % 64][0]), 1000))
-            rows.setdefault("Py CasADi Function FK + J, arm 1", []).append(
-                _py_ns(lambda k: kin_cas(qs[k % 64][0]), 1000))
+    for _ in range(rounds):
+        for scene in (default, panda):
+            t = scene.tag
             for i, m in enumerate(METHODS):
-                rows.setdefault(f"C  cycle {m}", []).append(
-                    _c_ns([str(exe), "cycle", str(i), "3", "5000", *files]))
-                rows.setdefault(f"Py reference cycle {m}", []).append(
-                    _py_ns(lambda k, m=m: refs[m].step(*args(k)), 100))  # type: ignore[misc]
-                rows.setdefault(f"Py CasADi Function cycle {m}", []).append(
-                    _py_ns(lambda k, m=m: cas[m](*args(k)), 100))  # type: ignore[misc]
-        instr = {"C  FK + J, arm 1": _callgrind([str(exe), "kin", "1", "1000"],
-                                                "nnvsic_kin_tool_pose", 1000, tmp)}
-        for i, m in enumerate(METHODS):
-            instr[f"C  cycle {m}"] = _callgrind([str(exe), "cycle", str(i), "1", "200", *files],
-                                                "nnvsic_cycle_eval", 200, tmp)
+                if t == "panda" and m != "nnvsic":
+                    continue
+                rows.setdefault(f"{t}: C nnvsic_step {m}", []).append(
+                    _median_ns([str(scene.exe), "step", str(i), "3", "4000"]))
+            rows.setdefault(f"{t}: C cycle alone nnvsic", []).append(
+                _median_ns([str(scene.exe), "cycle", "3", "3", "4000"]))
+            rows.setdefault(f"{t}: C FK + J arm 1", []).append(
+                _median_ns([str(scene.exe), "kin", "3", "20000"]))
+            rows.setdefault(f"{t}: Pinocchio C++ FK + J arm 1", []).append(
+                _median_ns([str(pin_exe), str(models[t]), "3", "20000"]))
+        rows.setdefault("default: Python reference cycle nnvsic", []).append(
+            _py_ns(lambda k: ref.step(*args(k)), 60))
+        rows.setdefault("default: CasADi Function from Python nnvsic", []).append(
+            _py_ns(lambda k: cas(*args(k)), 60))
+    return rows
 
-    print(f"scene '{cfg.scene.name}': {arms[0].n} + {arms[1].n} joints, WNN of "
-          f"{cfg.nnvsic.n_nodes} nodes; median ns per call over {ROUNDS} interleaved rounds")
-    print(f"{'path':34s} {'median ns':>11s} {'min':>10s} {'max':>10s} {'x C cycle':>10s} "
-          f"{'instr/call':>11s}")
+
+def instructions(default: Scene, panda: Scene) -> dict[str, float | None]:
+    """Table 2: callgrind instructions per call (x86-64-v3 build)."""
+    out: dict[str, float | None] = {}
+    for scene in (default, panda):
+        exe = scene.v3()
+        for i, m in enumerate(METHODS):
+            out[f"{scene.tag}: nnvsic_step {m}"] = callgrind_per_call(
+                exe, ["step", str(i)], "nnvsic_step", 200)
+        out[f"{scene.tag}: cycle alone nnvsic"] = callgrind_per_call(
+            exe, ["cycle", "3"], "nnvsic_cycle_eval", 200)
+        out[f"{scene.tag}: FK + J arm 1"] = callgrind_per_call(
+            exe, ["kin"], "nnvsic_kin_tool_pose", 1000)
+    return out
+
+
+def memory(default: Scene) -> dict[str, int | None]:
+    """Table 3: bytes of the structs and work, heap allocations per cycle."""
+    import ctypes
+
+    from modelgen.runtime.compiled import CompiledModel
+
+    lib = CompiledModel(default.lib_dir / "libnnvsic.so").lib
+    sizes = [ctypes.c_int32() for _ in range(4)]
+    lib.nnvsic_struct_sizes(*(ctypes.byref(x) for x in sizes))
+    header = (default.gen_dir / "nnvsic_model.h").read_text()
+    macro = dict(re.findall(r"^#define (NNVSIC_SZ_\w+_MAX) (\d+)", header, re.M))
+    work = 8 * int(macro["NNVSIC_SZ_W_MAX"]) + 4 * int(macro["NNVSIC_SZ_IW_MAX"])
+    few, many = heap_allocs(default.exe, ["step", "3"], 10), heap_allocs(
+        default.exe, ["step", "3"], 1010)
+    return {"sizeof(nnvsic_ctx)": sizes[0].value, "sizeof(nnvsic_params)": sizes[1].value,
+            "sizeof(nnvsic_input)": sizes[2].value, "sizeof(nnvsic_output)": sizes[3].value,
+            "work of the generated code (in ctx)": work,
+            "heap allocations in 1000 cycles": None if few is None or many is None
+            else many - few}
+
+
+def scaling(rounds: int) -> list[dict[str, object]]:
+    """Table 4: the NNVSIC step against arm DOF and WNN size."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from tests.conftest import ZOO, zoo_config_text
+
+    base = (DATA_DIR / "configs" / "default.toml").read_text()
+    cases: list[tuple[str, str, SceneConfig]] = []
+    for name in ("ur5", "xarm7", "arm9"):
+        robot = next(r for r in ZOO if r.name == name)
+        cases.append(("dof", name, _variant(zoo_config_text(robot), f"dof_{name}")))
+    for n in (4, 8, 16, 32):
+        text = base.replace("n_nodes = 8", f"n_nodes = {n}")
+        cases.append(("wnn", f"n={n}", _variant(text, f"wnn_{n}")))
+    out = []
+    for kind, name, cfg in cases:
+        scene = Scene(cfg, f"scaling_{kind}_{name.replace('=', '')}")
+        ns = statistics.median(_median_ns([str(scene.exe), "step", "3", "3", "3000"])
+                               for _ in range(rounds))
+        instr = callgrind_per_call(scene.v3(), ["step", "3"], "nnvsic_step", 100)
+        out.append({"kind": kind, "case": name, "dof": scene.arms[0].n,
+                    "nodes": cfg.nnvsic.n_nodes, "ns": ns, "instructions": instr})
+    return out
+
+
+def plot_scaling(rows: list[dict[str, object]], path: Path) -> None:
+    """Two panels: ns and instructions per NNVSIC step against DOF and against WNN nodes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, kind, key, label in ((axes[0], "dof", "dof", "degrees of freedom per arm"),
+                                 (axes[1], "wnn", "nodes", "WNN nodes per arm")):
+        sel = [r for r in rows if r["kind"] == kind]
+        x = [float(r[key]) for r in sel]  # type: ignore[arg-type]
+        ax.plot(x, [float(r["ns"]) for r in sel], "o-", label="ns per step")  # type: ignore
+        ax.set_xlabel(label)
+        ax.set_ylabel("ns per nnvsic_step (median)")
+        ax.grid(alpha=0.3)
+        if all(r["instructions"] is not None for r in sel):
+            ax2 = ax.twinx()
+            ax2.plot(x, [float(r["instructions"]) / 1000 for r in sel],  # type: ignore
+                     "s--", color="tab:orange")
+            ax2.set_ylabel("thousand instructions (callgrind)", color="tab:orange")
+    fig.suptitle("Cost of one NNVSIC control cycle (nnvsic_step, -O2)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _fmt(v: float | None, digits: int = 0) -> str:
+    return "-" if v is None else f"{v:,.{digits}f}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run every benchmark and print the tables."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
+    ap.add_argument("--no-scaling", action="store_true", help="skip table 4")
+    args = ap.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    default = Scene(load_config(), "default")
+    panda = Scene(load_config(DATA_DIR / "configs" / "panda.toml"), "panda")
+
+    rows = timing(default, panda, args.rounds)
+    print(f"\n## 1. ns per call (median of {args.rounds} interleaved rounds, min-max)\n")
+    print("| path | median ns | min | max | ratio |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    base_step = statistics.median(rows["default: C nnvsic_step nnvsic"])
+    base_fk = {t: statistics.median(rows[f"{t}: C FK + J arm 1"]) for t in ("default", "panda")}
     for name, vals in rows.items():
-        method = name.split()[-1]
-        base = statistics.median(rows[f"C  cycle {method}"]) if method in METHODS else \
-            statistics.median(rows["C  FK + J, arm 1"])
         med = statistics.median(vals)
-        ins = instr.get(name)
-        ins_s = f"{ins:11.0f}" if ins is not None else f"{'':11s}"
-        print(f"{name:34s} {med:11.0f} {min(vals):10.0f} {max(vals):10.0f} {med / base:10.1f} "
-              f"{ins_s}")
-    print("ratios: to the C cycle of the same method (FK rows: to the C FK + J)")
+        tag = name.split(":")[0]
+        ref = base_fk[tag] if "FK + J" in name else base_step
+        what = "x C FK+J" if "FK + J" in name else "x C step nnvsic"
+        print(f"| {name} | {med:,.0f} | {min(vals):,.0f} | {max(vals):,.0f} | "
+              f"{med / ref:.2f} {what} |")
+
+    instr = instructions(default, panda)
+    print("\n## 2. instructions per call (callgrind, -O2 -march=x86-64-v3)\n")
+    print("| path | instructions |")
+    print("| --- | ---: |")
+    for name, v in instr.items():
+        print(f"| {name} | {_fmt(v)} |")
+
+    mem = memory(default)
+    print("\n## 3. memory (default scene)\n")
+    print("| what | bytes or count |")
+    print("| --- | ---: |")
+    for name, v in mem.items():
+        print(f"| {name} | {_fmt(None if v is None else float(v))} |")
+
+    results: dict[str, object] = {
+        "timing_ns": {k: {"median": statistics.median(v), "min": min(v), "max": max(v)}
+                      for k, v in rows.items()},
+        "instructions": instr, "memory": mem}
+    if not args.no_scaling:
+        sc = scaling(max(3, args.rounds // 2))
+        print("\n## 4. scaling of nnvsic_step (NNVSIC)\n")
+        print("| case | DOF per arm | WNN nodes | median ns | instructions |")
+        print("| --- | ---: | ---: | ---: | ---: |")
+        for r in sc:
+            print(f"| {r['case']} | {r['dof']} | {r['nodes']} | {_fmt(float(r['ns']))} | "  # type: ignore
+                  f"{_fmt(r['instructions'])} |")  # type: ignore[arg-type]
+        plot_scaling(sc, OUT / "scaling.png")
+        print(f"\nplot: {OUT / 'scaling.png'}")
+        results["scaling"] = sc
+
+    goals = [
+        ("NNVSIC step, 9-DOF scene, median <= 2000 ns", base_step <= 2000.0),
+        ("NNVSIC step <= 12,000 instructions",
+         (instr["default: nnvsic_step nnvsic"] or 1e18) <= 12000),
+        ("compiled FK + J >= 3x faster than Pinocchio C++ (9-DOF arm)",
+         statistics.median(rows["default: Pinocchio C++ FK + J arm 1"]) >= 3 * base_fk["default"]),
+        ("Python reference >= 100x slower than the C step",
+         statistics.median(rows["default: Python reference cycle nnvsic"]) >= 100 * base_step),
+    ]
+    print("\n## goals\n")
+    for text, ok in goals:
+        print(f"- [{'x' if ok else ' '}] {text}")
+    results["goals"] = {t: ok for t, ok in goals}
+    (OUT / "results.json").write_text(json.dumps(results, indent=2))
     return 0
 
 

@@ -1,7 +1,7 @@
 /*
  * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
  * file:      nnvsic_casadi.h (prototypes of the CasADi functions)
- * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_grasp_split, nnvsic_wnn, nnvsic_cycle_cic, nnvsic_cycle_vdic, nnvsic_cycle_vsic, nnvsic_cycle_nnvsic, nnvsic_ik_arm1, nnvsic_ik_arm2
+ * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_grasp_split, nnvsic_wnn, nnvsic_cycle_cic, nnvsic_cycle_vdic, nnvsic_cycle_vsic, nnvsic_cycle_nnvsic, nnvsic_ik_arm1, nnvsic_ik_arm2; min/max inlined by inline_min_max()
  * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
  * model:     scene 'default' from default.toml
  * digest:    sha256(config, URDFs) = 52503e6bde6a5dd75d3957c9726b6a5f0a710aad46a6a2a6784238915ccd759e

@@ -71,7 +71,7 @@
 #define NNVSIC_WNN_SZ_ARG 2
 #define NNVSIC_WNN_SZ_RES 2
 #define NNVSIC_WNN_SZ_IW 0
-#define NNVSIC_WNN_SZ_W 98
+#define NNVSIC_WNN_SZ_W 83
 
 /* nnvsic_cycle_cic: one control cycle with the CIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
  *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
@@ -107,7 +107,7 @@
 #define NNVSIC_CYCLE_NNVSIC_SZ_ARG 9
 #define NNVSIC_CYCLE_NNVSIC_SZ_RES 4
 #define NNVSIC_CYCLE_NNVSIC_SZ_IW 0
-#define NNVSIC_CYCLE_NNVSIC_SZ_W 439
+#define NNVSIC_CYCLE_NNVSIC_SZ_W 408
 
 /* nnvsic_ik_arm1: joint-command step of arm 1 towards a pose: (q, p_cmd, R_cmd[9], params) -> q_cmd (the runtime's retreat)
  *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[189x1]
@@ -345,6 +345,6 @@
 #define NNVSIC_SZ_ARG_MAX 9
 #define NNVSIC_SZ_RES_MAX 5
 #define NNVSIC_SZ_IW_MAX 0
-#define NNVSIC_SZ_W_MAX 439
+#define NNVSIC_SZ_W_MAX 408
 
 #endif /* NNVSIC_MODEL_H */

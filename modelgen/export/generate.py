@@ -83,6 +83,18 @@ _MATH_CALL = re.compile(r"(?<![\w])(sin|cos|tan|exp|log|sqrt|fabs|fmin|fmax|pow|
                         r"|ceil)\(")
 
 
+def inline_min_max(c_text: str) -> str:
+    """CasADi's casadi_fmin/casadi_fmax as comparisons instead of libm calls.
+
+    ``fmin``/``fmax`` are not inlined without fast-math flags, and a cycle makes hundreds of
+    calls (the clips of the laws and of the projection). The comparison gives the same
+    result for every number; it differs only when the second argument is NaN (the result is
+    then NaN, which the runtime rejects as NNVSIC_E_EVAL, instead of the first argument).
+    """
+    return (c_text.replace("  return fmax(x, y);\n", "  return x>y ? x : y;\n")
+            .replace("  return fmin(x, y);\n", "  return x<y ? x : y;\n"))
+
+
 def float32_variant(c_text: str) -> str:
     """The CasADi C text made single-precision: float literals and float math functions.
 
@@ -177,7 +189,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         for _, f in functions:
             gen.add(f)
         gen.generate(tmp + "/")
-        source = (Path(tmp) / CASADI_SOURCE).read_text()
+        source = inline_min_max((Path(tmp) / CASADI_SOURCE).read_text())
         casadi_text = {
             CASADI_SOURCE: source,
             CASADI_SOURCE_F32: float32_variant(source),
@@ -224,7 +236,8 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
     out: dict[str, str] = {}
     for art in ARTEFACTS:
         if art.source in ("casadi", "casadi-f32"):
-            made_by = f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}"
+            made_by = (f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}; "
+                       "min/max inlined by inline_min_max()")
             if art.source == "casadi-f32":
                 made_by += f"; made single-precision by float32_variant() from {CASADI_SOURCE}"
             out[art.path] = stamp(art, cfg, made_by) + casadi_text[art.path]

@@ -148,30 +148,32 @@ class ReferenceController:
         tau = rot_ws @ w[3:] + np.cross(rot_t @ p_ts, f)
         return sign * np.concatenate([f, tau])
 
-    def _limit(self, k: int, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
+    def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
+        """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""
         sf = self.runtime.safety
         dq_max = float(sf["dq_max"])
         d = q_cmd - q_ref
         acted = bool(np.any(np.abs(d) > dq_max))
-        q = q_ref + np.clip(d, -dq_max, dq_max)
+        d = np.clip(d, -dq_max, dq_max)
         lim = float(sf["v_tool_max"]) * float(self.params[self.layout.params.offsets["dt"]])
-        dp = float(np.linalg.norm(self._kin[k](q)[0] - self._kin[k](q_ref)[0]))
+        dp = float(np.linalg.norm(jac[0:3] @ d))
         if dp > lim:
-            q = q_ref + (lim / dp) * (q - q_ref)
+            d = (lim / dp) * d
             acted = True
-        return q, acted
+        return q_ref + d, acted
 
-    def _limit_both(self, q_cmd: list[Array], q_meas: list[Array]) -> tuple[list[Array], int]:
+    def _limit_both(self, q_cmd: list[Array], q_meas: list[Array],
+                    jacs: list[Array]) -> tuple[list[Array], int]:
         refs = self._last_cmd if self._have_command else q_meas
         out = []
         acted = False
         for k in range(2):
-            q, a = self._limit(k, q_cmd[k], refs[k])
+            q, a = self._limit(jacs[k], q_cmd[k], refs[k])
             out.append(q)
             acted = acted or a
         return out, STATUS["NNVSIC_W_CMD_LIMITED"] if acted else STATUS["NNVSIC_OK"]
 
-    def _retreat(self, q_meas: list[Array]) -> StepResult:
+    def _retreat(self, q_meas: list[Array], jacs: list[Array]) -> StepResult:
         assert self._latch is not None
         sf = self.runtime.safety
         latch = self._latch
@@ -179,7 +181,7 @@ class ReferenceController:
         latch.s = min(latch.s + float(sf["retreat_speed"]) * dt, float(sf["retreat_distance"]))
         cmds = [ik_command(self._cycle, k + 1, q_meas[k], latch.p0[k] - latch.s * latch.n[k],
                            latch.rot[k], self.params) for k in range(2)]
-        cmds, _ = self._limit_both(cmds, q_meas)
+        cmds, _ = self._limit_both(cmds, q_meas, jacs)
         self._last_cmd = cmds
         self._have_command = True
         return self._fault(STATUS["NNVSIC_E_FORCE_LIMIT"])
@@ -217,14 +219,17 @@ class ReferenceController:
                 return self._fault(STATUS["NNVSIC_E_WRENCH_RANGE"])
         if max(self._stale) >= int(sf["stale_cycles"]):
             return self._fault(STATUS["NNVSIC_E_STALE_SENSOR"])
-        if self._latch is not None:
-            return self._retreat(q)
-
         poses = [self._kin[k](q[k]) for k in range(2)]
+        jacs = [poses[k][2] for k in range(2)]
+        if self._latch is not None:
+            return self._retreat(q, jacs)
+
         forces = [self._sensor_to_world(k, w[k], poses[k][1]) for k in range(2)]
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
             q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self.params)
-        if not all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next, diag)):
+        f_i = diag[lay.diag.offsets["f_I"]]
+        if not (all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next))
+                and np.isfinite(f_i)):
             return self._fault(STATUS["NNVSIC_E_EVAL"])
 
         d = lay.diag.unpack(diag)
@@ -235,9 +240,9 @@ class ReferenceController:
                 s=0.0, p0=[poses[k][0].copy() for k in range(2)],
                 n=[SIDES[k] * r_o[:, 1] for k in range(2)],
                 rot=[poses[k][1].copy() for k in range(2)])
-            return self._retreat(q)
+            return self._retreat(q, jacs)
 
-        cmds, status = self._limit_both([q_cmd1, q_cmd2], q)
+        cmds, status = self._limit_both([q_cmd1, q_cmd2], q, jacs)
         self.state = state_next
         self._last_cmd = cmds
         self._diag = diag

@@ -149,16 +149,21 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
     gamma = ca.gradient(f_hat, theta)
     edd = (df - p["nn_B"] * de - f_hat) / p["nn_M"]
     g = p["nn_inv_mass"] / p["nn_M"] + (1 - p["nn_inv_mass"])
-    theta_dot = (g * gamma * de - p["nn_beta1"] * (theta - p["nn_leak0"] * p["nn_theta0"])
-                 + p["nn_sign"] * p["nn_beta2"] * gamma * df)
+    # theta_dot = g Gamma de - beta1 (theta - leak0 theta0) + sign beta2 Gamma df, with the
+    # scalar factors gathered first so that each of the n(2N+1) entries costs few operations
+    grad_coef = g * de + p["nn_sign"] * p["nn_beta2"] * df
+    leak_target = p["nn_leak0"] * p["nn_theta0"]
+    theta_dot = grad_coef * gamma - p["nn_beta1"] * (theta - leak_target)
     m = n * N_INPUTS
-    rates = ca.vertcat(ca.repmat(p["nn_rate_c"], m, 1), ca.repmat(p["nn_rate_b"], m, 1),
-                       ca.repmat(p["nn_rate_w"], n, 1))
-    raw = theta + (1 - hold) * p["dt"] * rates * theta_dot
+    step = (1 - hold) * p["dt"]
+    rates = ca.vertcat(ca.repmat(step * p["nn_rate_c"], m, 1),
+                       ca.repmat(step * p["nn_rate_b"], m, 1),
+                       ca.repmat(step * p["nn_rate_w"], n, 1))
+    raw = theta + rates * theta_dot
     projected = ca.vertcat(_clip(raw[:m], -p["nn_c_max"], p["nn_c_max"]),
                            ca.fmax(raw[m:2 * m], p["nn_b_min"]),
                            _clip(raw[2 * m:], -p["nn_w_max"], p["nn_w_max"]))
-    theta_next = p["nn_project"] * projected + (1 - p["nn_project"]) * raw
+    theta_next = ca.if_else(p["nn_project"] != 0, projected, raw)
     report_k = f_hat * e / (e * e + p["nn_k_eps"] * p["nn_k_eps"])
     return _SqueezeLaw(edd=edd, report_k=report_k, f_hat=f_hat,
                        updates={f"theta{i}": theta_next})
@@ -172,11 +177,23 @@ MB_PARAMS = {"cic": ("cic_M", "cic_B"), "vdic": ("vdic_M", "vdic_B"),
              "vsic": ("vsic_M", "vsic_B"), "nnvsic": ("nn_M", "nn_B")}
 
 
+def _gram(jac: ca.SX, damping2: ca.SX) -> ca.SX:
+    """J J^T + damping2 I, each of the 21 distinct entries built once (it is symmetric)."""
+    rows = jac.shape[0]
+    entries: dict[tuple[int, int], ca.SX] = {}
+    for i in range(rows):
+        for j in range(i, rows):
+            acc = ca.dot(jac[i, :].T, jac[j, :].T)
+            entries[(i, j)] = acc + damping2 if i == j else acc
+    return ca.vertcat(*[ca.horzcat(*[entries[(min(i, j), max(i, j))] for j in range(rows)])
+                        for i in range(rows)])
+
+
 def _ik_step(q: ca.SX, p_t: ca.SX, r_t: ca.SX, jac: ca.SX, p_cmd: ca.SX, r_cmd: ca.SX,
              q_rest: ca.SX, q_lo: ca.SX, q_hi: ca.SX, p: _Blocks) -> ca.SX:
     """One damped least-squares step towards (p_cmd, r_cmd) with a null-space posture pull."""
     err = ca.vertcat(p_cmd - p_t, 0.5 * _vee(r_cmd @ r_t.T - r_t @ r_cmd.T))
-    a = jac @ jac.T + p["ik_damping"] * p["ik_damping"] * ca.SX.eye(6)
+    a = _gram(jac, p["ik_damping"] * p["ik_damping"])
     v = q_rest - q
     sol = spd_solve(a, ca.horzcat(err, jac @ v))
     dq = p["ik_gain"] * (jac.T @ sol[:, 0]) + p["ik_k_null"] * (v - jac.T @ sol[:, 1])

@@ -50,6 +50,18 @@ WAVELETS: dict[str, WaveletBuilder] = {
 """Registry of mother wavelets: name → CasADi builder of φ(z). ``"mexican_hat"`` is the default."""
 
 
+ENVELOPES: dict[str, WaveletBuilder] = {
+    "mexican_hat": lambda z: 1 - z * z,
+    "morlet": lambda z: casadi.cos(1.75 * z),
+}
+"""Wavelets of the form φ(z) = g(z) exp(−z²/2), by their factor g.
+
+For these the product layer is built as Ψ_k = Π_j g(z_kj) · exp(−½ Σ_j z_kj²): the same
+function with one exponential per node instead of one per node and input (half of the
+``exp`` calls of the generated code). Other registered wavelets use the plain product.
+"""
+
+
 def available_wavelets() -> tuple[str, ...]:
     """Return the names of the registered wavelets, sorted.
 
@@ -165,8 +177,20 @@ def wnn_expr(
     b = theta[n * m : 2 * n * m]
     w = theta[2 * n * m :]
     x_rep = casadi.repmat(X, n, 1)  # row k*N + j holds X_j
-    phis = phi((x_rep - c) / b)  # Φ_kj at row k*N + j
+    z = (x_rep - c) / b  # z_kj at row k*N + j
+    envelope = ENVELOPES.get(wavelet)
     f_hat = casadi.SX(0)
+    if envelope is not None:  # Ψ_k = Π_j g(z_kj) · exp(−½ Σ_j z_kj²)
+        g = envelope(z)
+        for k in range(n):
+            psi_k = g[k * m]
+            z2 = z[k * m] * z[k * m]
+            for j in range(1, m):
+                psi_k = psi_k * g[k * m + j]
+                z2 = z2 + z[k * m + j] * z[k * m + j]
+            f_hat = f_hat + w[k] * (psi_k * casadi.exp(-0.5 * z2))
+        return f_hat
+    phis = phi(z)  # Φ_kj at row k*N + j
     for k in range(n):
         psi_k = phis[k * m]
         for j in range(1, m):

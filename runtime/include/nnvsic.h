@@ -121,7 +121,8 @@ typedef struct {
     nnvsic_real F[2][6];
     nnvsic_real p[2][3];
     nnvsic_real R[2][9];
-    nnvsic_real J[6 * NNVSIC_NQ_MAX];
+    nnvsic_real J1[6 * NNVSIC_NQ1];
+    nnvsic_real J2[6 * NNVSIC_NQ2];
     nnvsic_real q_cmd1[NNVSIC_NQ1];
     nnvsic_real q_cmd2[NNVSIC_NQ2];
 } nnvsic_ctx;

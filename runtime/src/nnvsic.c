@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define NQ1 NNVSIC_NQ1
 #define NQ2 NNVSIC_NQ2
@@ -39,10 +40,7 @@ static int finite_all(const nnvsic_real *v, int n)
 
 static void copy(nnvsic_real *dst, const nnvsic_real *src, int n)
 {
-    int i;
-    for (i = 0; i < n; ++i) {
-        dst[i] = src[i];
-    }
+    memcpy(dst, src, (size_t)n * sizeof(nnvsic_real));
 }
 
 static gen_fn cycle_function(int method)
@@ -61,39 +59,38 @@ static gen_fn cycle_function(int method)
     }
 }
 
-/* FK of one arm into ctx->p[arm], ctx->R[arm] (ctx->J as scratch). */
+/* FK of one arm at the measured q into ctx->p[arm], ctx->R[arm] and ctx->J1 / ctx->J2. */
 static int tool_pose(nnvsic_ctx *ctx, int arm, const nnvsic_real *q)
 {
     ctx->arg[0] = q;
     ctx->res[0] = ctx->p[arm];
     ctx->res[1] = ctx->R[arm];
-    ctx->res[2] = ctx->J;
+    ctx->res[2] = arm == 0 ? ctx->J1 : ctx->J2;
     if (arm == 0) {
         return nnvsic_fk_arm1(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
     }
     return nnvsic_fk_arm2(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
 }
 
-/* F = sign [R_WS f_S; R_WS tau_S + (R_WT p_ts) x f], R_WS = R_WT R_ts (all column-major). */
+/* y = M x for a 3 x 3 column-major M. */
+static void mv3(const nnvsic_real *M, const nnvsic_real *x, nnvsic_real *y)
+{
+    y[0] = M[0] * x[0] + M[3] * x[1] + M[6] * x[2];
+    y[1] = M[1] * x[0] + M[4] * x[1] + M[7] * x[2];
+    y[2] = M[2] * x[0] + M[5] * x[1] + M[8] * x[2];
+}
+
+/* F = sign [R_WT R_ts f_S; R_WT R_ts tau_S + (R_WT p_ts) x f] (all column-major). */
 static void sensor_to_world(const nnvsic_sensor *s, const nnvsic_real *R_wt,
                             const nnvsic_real *w, nnvsic_real *F)
 {
-    nnvsic_real R_ws[9], lever[3], f[3], tau[3];
-    int r, c, k;
-    for (r = 0; r < 3; ++r) {
-        for (c = 0; c < 3; ++c) {
-            nnvsic_real acc = 0;
-            for (k = 0; k < 3; ++k) {
-                acc += R_wt[r + 3 * k] * s->R_ts[k + 3 * c];
-            }
-            R_ws[r + 3 * c] = acc;
-        }
-    }
-    for (r = 0; r < 3; ++r) {
-        lever[r] = R_wt[r] * s->p_ts[0] + R_wt[r + 3] * s->p_ts[1] + R_wt[r + 6] * s->p_ts[2];
-        f[r] = R_ws[r] * w[0] + R_ws[r + 3] * w[1] + R_ws[r + 6] * w[2];
-        tau[r] = R_ws[r] * w[3] + R_ws[r + 3] * w[4] + R_ws[r + 6] * w[5];
-    }
+    nnvsic_real t[3], f[3], tau[3], lever[3];
+    int r;
+    mv3(s->R_ts, w, t);
+    mv3(R_wt, t, f);
+    mv3(s->R_ts, w + 3, t);
+    mv3(R_wt, t, tau);
+    mv3(R_wt, s->p_ts, lever);
     tau[0] += lever[1] * f[2] - lever[2] * f[1];
     tau[1] += lever[2] * f[0] - lever[0] * f[2];
     tau[2] += lever[0] * f[1] - lever[1] * f[0];
@@ -126,13 +123,14 @@ static int wrench_in_range(const nnvsic_real *w, const nnvsic_safety *s)
     return 1;
 }
 
-/* Step 8 of docs/runtime.md for one arm: limit q_cmd in place against q_ref. Returns 1 if a
- * limit acted, -1 on an FK failure. Uses ctx->p[arm] as scratch. */
-static int limit_command(nnvsic_ctx *ctx, int arm, nnvsic_real *q_cmd, const nnvsic_real *q_ref,
-                         int n)
+/* Step 8 of docs/runtime.md for one arm: limit q_cmd in place against q_ref, with the tool
+ * displacement taken to first order through the Jacobian J (6 x n, column-major) of the
+ * measured configuration. Returns 1 if a limit acted. */
+static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_real *q_cmd,
+                         const nnvsic_real *q_ref, int n)
 {
     const nnvsic_safety *s = &ctx->params->safety;
-    nnvsic_real p_ref[3], dp2 = 0, dmax, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    nnvsic_real dp[3] = {0, 0, 0}, dp2, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
     int i, acted = 0;
     for (i = 0; i < n; ++i) {
         nnvsic_real d = q_cmd[i] - q_ref[i];
@@ -144,21 +142,13 @@ static int limit_command(nnvsic_ctx *ctx, int arm, nnvsic_real *q_cmd, const nnv
             acted = 1;
         }
         q_cmd[i] = q_ref[i] + d;
+        dp[0] += J[6 * i] * d;
+        dp[1] += J[6 * i + 1] * d;
+        dp[2] += J[6 * i + 2] * d;
     }
-    if (tool_pose(ctx, arm, q_ref) != 0) {
-        return -1;
-    }
-    copy(p_ref, ctx->p[arm], 3);
-    if (tool_pose(ctx, arm, q_cmd) != 0) {
-        return -1;
-    }
-    for (i = 0; i < 3; ++i) {
-        nnvsic_real d = ctx->p[arm][i] - p_ref[i];
-        dp2 += d * d;
-    }
-    dmax = R_SQRT(dp2);
-    if (dmax > lim) {
-        nnvsic_real scale = lim / dmax;
+    dp2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
+    if (dp2 > lim * lim) {
+        nnvsic_real scale = lim / R_SQRT(dp2);
         for (i = 0; i < n; ++i) {
             q_cmd[i] = q_ref[i] + scale * (q_cmd[i] - q_ref[i]);
         }
@@ -172,9 +162,9 @@ static nnvsic_status limit_commands(nnvsic_ctx *ctx, const nnvsic_input *in)
 {
     const nnvsic_real *ref1 = ctx->have_command ? ctx->last_cmd1 : in->q1;
     const nnvsic_real *ref2 = ctx->have_command ? ctx->last_cmd2 : in->q2;
-    int a = limit_command(ctx, 0, ctx->q_cmd1, ref1, NQ1);
-    int b = limit_command(ctx, 1, ctx->q_cmd2, ref2, NQ2);
-    if (a < 0 || b < 0 || !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2)) {
+    int a = limit_command(ctx, ctx->J1, ctx->q_cmd1, ref1, NQ1);
+    int b = limit_command(ctx, ctx->J2, ctx->q_cmd2, ref2, NQ2);
+    if (!finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2)) {
         return NNVSIC_E_EVAL;
     }
     return (a || b) ? NNVSIC_W_CMD_LIMITED : NNVSIC_OK;
@@ -385,15 +375,17 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return fault(ctx, out, NNVSIC_E_STALE_SENSOR);
     }
 
+    /* kinematics of the measured configuration (steps 5 and 8, and the retreat) */
+    if (tool_pose(ctx, 0, in->q1) != 0 || tool_pose(ctx, 1, in->q2) != 0) {
+        return fault(ctx, out, NNVSIC_E_EVAL);
+    }
+
     /* 4. latched force fault */
     if (ctx->latched) {
         return retreat(ctx, in, out);
     }
 
     /* 5. wrenches on the object */
-    if (tool_pose(ctx, 0, in->q1) != 0 || tool_pose(ctx, 1, in->q2) != 0) {
-        return fault(ctx, out, NNVSIC_E_EVAL);
-    }
     sensor_to_world(&prm->sensor[0], ctx->R[0], in->w1, ctx->F[0]);
     sensor_to_world(&prm->sensor[1], ctx->R[1], in->w2, ctx->F[1]);
 
@@ -414,7 +406,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     if (cycle_function(ctx->method)(ctx->arg, ctx->res, ctx->iw, ctx->w, 0) != 0 ||
         !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2) ||
         !finite_all(ctx->state_next, NNVSIC_STATE_SIZE) ||
-        !finite_all(out->diag, NNVSIC_DIAG_SIZE)) {
+        !isfinite(out->diag[NNVSIC_DIAG_F_I])) {
         return fault(ctx, out, NNVSIC_E_EVAL);
     }
 
@@ -438,7 +430,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return retreat(ctx, in, out);
     }
 
-    /* 8. command limits (tool_pose below overwrites ctx->p, already used) */
+    /* 8. command limits */
     st = limit_commands(ctx, in);
     if (st == NNVSIC_E_EVAL) {
         copy(out->diag, ctx->diag, NNVSIC_DIAG_SIZE);

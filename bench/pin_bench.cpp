@@ -1,0 +1,63 @@
+// Pinocchio C++ forwardKinematics + frame Jacobian of one arm, ns per call.
+// The model is read from a text file written by bench/run.py (no URDF parser needed):
+//   line 1: njoints
+//   per joint: kind parent R(9, row-major) p(3) axis(3)   kind in R (revolute), P, U (unbounded)
+//   last line: parent_joint R(9) p(3)  (the tool frame)
+// usage: pin_bench MODEL_FILE ROUNDS CALLS  -> prints "<round> <ns per call>"
+#include <pinocchio/multibody.hpp>
+
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+static pinocchio::SE3 read_se3(std::istream& in) {
+  Eigen::Matrix3d R; Eigen::Vector3d p;
+  for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) in >> R(i, j);
+  in >> p[0] >> p[1] >> p[2];
+  return pinocchio::SE3(R, p);
+}
+
+int main(int argc, char** argv) {
+  if (argc < 4) { std::fprintf(stderr, "usage: pin_bench MODEL ROUNDS CALLS\n"); return 2; }
+  std::ifstream in(argv[1]);
+  int nj = 0; in >> nj;
+  pinocchio::Model model;
+  for (int j = 0; j < nj; ++j) {
+    std::string kind; int parent; in >> kind >> parent;
+    pinocchio::SE3 M = read_se3(in);
+    Eigen::Vector3d a; in >> a[0] >> a[1] >> a[2];
+    std::string name = "j" + std::to_string(j + 1);
+    if (kind == "R") model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(a), M, name);
+    else if (kind == "U") model.addJoint(parent, pinocchio::JointModelRevoluteUnboundedUnaligned(a), M, name);
+    else model.addJoint(parent, pinocchio::JointModelPrismaticUnaligned(a), M, name);
+  }
+  int tool_parent; in >> tool_parent;
+  pinocchio::SE3 Mt = read_se3(in);
+  auto fid = model.addFrame(pinocchio::Frame("tool", tool_parent, 0, Mt, pinocchio::OP_FRAME));
+  pinocchio::Data data(model);
+  Eigen::VectorXd q = pinocchio::neutral(model);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model.nv);
+  int rounds = std::atoi(argv[2]), calls = std::atoi(argv[3]);
+  double sink = 0;
+  for (int r = 0; r < rounds; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < calls; ++k) {
+      for (int i = 0; i < model.nq; ++i) q[i] = 0.001 * ((k + 7 * i) % 1000) - 0.5;
+      J.setZero();
+      pinocchio::forwardKinematics(model, data, q);
+      pinocchio::updateFramePlacement(model, data, fid);
+      pinocchio::computeFrameJacobian(model, data, q, fid, pinocchio::LOCAL_WORLD_ALIGNED, J);
+      sink += data.oMf[fid].translation()[0] + J(0, 5);
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    std::printf("%d %.2f\n", r, std::chrono::duration<double, std::nano>(t1 - t0).count() / calls);
+  }
+  std::fprintf(stderr, "checksum %g\n", sink);
+  return 0;
+}
