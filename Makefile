@@ -42,13 +42,16 @@ runtime-tests: generate-check
 test: generate-check build runtime-tests firmware-check
 	$(PY) -m pytest -q
 
-## demo: generate, build, print the tool poses of the default scene (C vs Pinocchio)
+## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x
+## 4 methods, C backend, about 2 minutes): table.md, results.json and figures in demo_out/
 demo: generate build
 	$(NNVSIC) poses
+	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2
+	@echo "demo: table and figures in $(DEMO_DIR)/"
 
 ## bench: timing of the compiled functions (medians and ratios, one run)
 bench: build
-	$(PY) bench/run.py
+	$(NNVSIC) bench
 
 ## lint: ruff and mypy over the package, the tests and the benchmarks
 lint: $(INSTALLED)

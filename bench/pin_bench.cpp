@@ -1,7 +1,9 @@
 // Pinocchio C++ forwardKinematics + frame Jacobian of one arm, ns per call.
 // The model is read from a text file written by bench/run.py (no URDF parser needed):
 //   line 1: njoints
-//   per joint: kind parent R(9, row-major) p(3) axis(3)   kind in R (revolute), P, U (unbounded)
+//   per joint: kind parent R(9, row-major) p(3) axis(3)
+//     kind: RX RY RZ (aligned revolute, as Pinocchio's URDF parser makes them), R (unaligned),
+//     UX UY UZ U (unbounded), PX PY PZ P (prismatic)
 //   last line: parent_joint R(9) p(3)  (the tool frame)
 // usage: pin_bench MODEL_FILE ROUNDS CALLS  -> prints "<round> <ns per call>"
 #include <pinocchio/multibody.hpp>
@@ -33,8 +35,17 @@ int main(int argc, char** argv) {
     pinocchio::SE3 M = read_se3(in);
     Eigen::Vector3d a; in >> a[0] >> a[1] >> a[2];
     std::string name = "j" + std::to_string(j + 1);
-    if (kind == "R") model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(a), M, name);
+    if (kind == "RX") model.addJoint(parent, pinocchio::JointModelRX(), M, name);
+    else if (kind == "RY") model.addJoint(parent, pinocchio::JointModelRY(), M, name);
+    else if (kind == "RZ") model.addJoint(parent, pinocchio::JointModelRZ(), M, name);
+    else if (kind == "R") model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(a), M, name);
+    else if (kind == "UX") model.addJoint(parent, pinocchio::JointModelRUBX(), M, name);
+    else if (kind == "UY") model.addJoint(parent, pinocchio::JointModelRUBY(), M, name);
+    else if (kind == "UZ") model.addJoint(parent, pinocchio::JointModelRUBZ(), M, name);
     else if (kind == "U") model.addJoint(parent, pinocchio::JointModelRevoluteUnboundedUnaligned(a), M, name);
+    else if (kind == "PX") model.addJoint(parent, pinocchio::JointModelPX(), M, name);
+    else if (kind == "PY") model.addJoint(parent, pinocchio::JointModelPY(), M, name);
+    else if (kind == "PZ") model.addJoint(parent, pinocchio::JointModelPZ(), M, name);
     else model.addJoint(parent, pinocchio::JointModelPrismaticUnaligned(a), M, name);
   }
   int tool_parent; in >> tool_parent;

@@ -103,6 +103,8 @@ def write_pin_model(arm: ArmModel, path: Path) -> None:
         j = info[jid]
         m = model.jointPlacements[jid]
         kind = {"revolute": "R", "continuous": "U", "prismatic": "P"}[j.kind]
+        aligned = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
+        kind += aligned.get(j.axis, "")  # the joint types that Pinocchio's URDF parser picks
         vals = [*m.rotation.reshape(-1).tolist(), *m.translation.tolist(), *j.axis]
         lines.append(f"{kind} {model.parents[jid]} " + " ".join(repr(float(v)) for v in vals))
     vals = [*frame.placement.rotation.reshape(-1).tolist(), *frame.placement.translation.tolist()]

@@ -74,34 +74,34 @@
 #define NNVSIC_WNN_SZ_W 83
 
 /* nnvsic_cycle_cic: one control cycle with the CIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
  *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
  */
 #define NNVSIC_CYCLE_CIC_SZ_ARG 9
 #define NNVSIC_CYCLE_CIC_SZ_RES 4
 #define NNVSIC_CYCLE_CIC_SZ_IW 0
-#define NNVSIC_CYCLE_CIC_SZ_W 254
+#define NNVSIC_CYCLE_CIC_SZ_W 255
 
 /* nnvsic_cycle_vdic: one control cycle with the VDIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
  *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
  */
 #define NNVSIC_CYCLE_VDIC_SZ_ARG 9
 #define NNVSIC_CYCLE_VDIC_SZ_RES 4
 #define NNVSIC_CYCLE_VDIC_SZ_IW 0
-#define NNVSIC_CYCLE_VDIC_SZ_W 254
+#define NNVSIC_CYCLE_VDIC_SZ_W 255
 
 /* nnvsic_cycle_vsic: one control cycle with the VSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
  *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
  */
 #define NNVSIC_CYCLE_VSIC_SZ_ARG 9
 #define NNVSIC_CYCLE_VSIC_SZ_RES 4
 #define NNVSIC_CYCLE_VSIC_SZ_IW 0
-#define NNVSIC_CYCLE_VSIC_SZ_W 254
+#define NNVSIC_CYCLE_VSIC_SZ_W 255
 
 /* nnvsic_cycle_nnvsic: one control cycle with the NNVSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[189x1]
+ *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
  *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
  */
 #define NNVSIC_CYCLE_NNVSIC_SZ_ARG 9
@@ -110,7 +110,7 @@
 #define NNVSIC_CYCLE_NNVSIC_SZ_W 408
 
 /* nnvsic_ik_arm1: joint-command step of arm 1 towards a pose: (q, p_cmd, R_cmd[9], params) -> q_cmd (the runtime's retreat)
- *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[189x1]
+ *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[190x1]
  *   outputs: q_cmd[9x1]
  */
 #define NNVSIC_IK_ARM1_SZ_ARG 4
@@ -119,7 +119,7 @@
 #define NNVSIC_IK_ARM1_SZ_W 104
 
 /* nnvsic_ik_arm2: joint-command step of arm 2 towards a pose
- *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[189x1]
+ *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[190x1]
  *   outputs: q_cmd[9x1]
  */
 #define NNVSIC_IK_ARM2_SZ_ARG 4
@@ -170,7 +170,7 @@
 /* Layout of the flat `params` vector of the control cycle (docs/cycle.md):
  * NNVSIC_PARAM_<BLOCK> is the offset of a block, NNVSIC_PARAM_<BLOCK>_N its
  * length. */
-#define NNVSIC_PARAM_SIZE 189
+#define NNVSIC_PARAM_SIZE 190
 #define NNVSIC_PARAM_DT 0 /**< [s] control period */
 #define NNVSIC_PARAM_DT_N 1
 #define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda */
@@ -211,89 +211,91 @@
 #define NNVSIC_PARAM_F_CONTACT_N 1
 #define NNVSIC_PARAM_E_MAX 59 /**< [m] bound on each component of e_i */
 #define NNVSIC_PARAM_E_MAX_N 1
-#define NNVSIC_PARAM_CIC_M 60 /**< [kg] CIC inertia */
+#define NNVSIC_PARAM_TAN_K 60 /**< [N/m] stiffness of the tangential axes of every method */
+#define NNVSIC_PARAM_TAN_K_N 1
+#define NNVSIC_PARAM_CIC_M 61 /**< [kg] CIC inertia */
 #define NNVSIC_PARAM_CIC_M_N 1
-#define NNVSIC_PARAM_CIC_B 61 /**< [N s/m] CIC damping */
+#define NNVSIC_PARAM_CIC_B 62 /**< [N s/m] CIC damping */
 #define NNVSIC_PARAM_CIC_B_N 1
-#define NNVSIC_PARAM_CIC_K 62 /**< [N/m] CIC stiffness */
+#define NNVSIC_PARAM_CIC_K 63 /**< [N/m] CIC stiffness */
 #define NNVSIC_PARAM_CIC_K_N 1
-#define NNVSIC_PARAM_VDIC_M 63 /**< [kg] VDIC inertia */
+#define NNVSIC_PARAM_VDIC_M 64 /**< [kg] VDIC inertia */
 #define NNVSIC_PARAM_VDIC_M_N 1
-#define NNVSIC_PARAM_VDIC_B 64 /**< [N s/m] VDIC damping */
+#define NNVSIC_PARAM_VDIC_B 65 /**< [N s/m] VDIC damping */
 #define NNVSIC_PARAM_VDIC_B_N 1
-#define NNVSIC_PARAM_VDIC_SIGMA 65 /**< [-] VDIC update rate per t_ref */
+#define NNVSIC_PARAM_VDIC_SIGMA 66 /**< [-] VDIC update rate per t_ref */
 #define NNVSIC_PARAM_VDIC_SIGMA_N 1
-#define NNVSIC_PARAM_VDIC_PHI_MAX 66 /**< [m/s] VDIC bound on |Phi| */
+#define NNVSIC_PARAM_VDIC_PHI_MAX 67 /**< [m/s] VDIC bound on |Phi| */
 #define NNVSIC_PARAM_VDIC_PHI_MAX_N 1
-#define NNVSIC_PARAM_VDIC_GATE 67 /**< [-] 1: hold Phi without contact */
+#define NNVSIC_PARAM_VDIC_GATE 68 /**< [-] 1: hold Phi without contact */
 #define NNVSIC_PARAM_VDIC_GATE_N 1
-#define NNVSIC_PARAM_VSIC_M 68 /**< [kg] VSIC inertia */
+#define NNVSIC_PARAM_VSIC_M 69 /**< [kg] VSIC inertia */
 #define NNVSIC_PARAM_VSIC_M_N 1
-#define NNVSIC_PARAM_VSIC_B 69 /**< [N s/m] VSIC damping */
+#define NNVSIC_PARAM_VSIC_B 70 /**< [N s/m] VSIC damping */
 #define NNVSIC_PARAM_VSIC_B_N 1
-#define NNVSIC_PARAM_VSIC_LAM 70 /**< [1/m] VSIC update rate per t_ref */
+#define NNVSIC_PARAM_VSIC_LAM 71 /**< [1/m] VSIC update rate per t_ref */
 #define NNVSIC_PARAM_VSIC_LAM_N 1
-#define NNVSIC_PARAM_VSIC_K_MAX 71 /**< [N/m] VSIC bound on K */
+#define NNVSIC_PARAM_VSIC_K_MAX 72 /**< [N/m] VSIC bound on K */
 #define NNVSIC_PARAM_VSIC_K_MAX_N 1
-#define NNVSIC_PARAM_VSIC_SIGN 72 /**< [-] -1: K falls with df (descent); +1: K grows (printed) */
+#define NNVSIC_PARAM_VSIC_SIGN 73 /**< [-] -1: K falls with df (descent); +1: K grows (printed) */
 #define NNVSIC_PARAM_VSIC_SIGN_N 1
-#define NNVSIC_PARAM_VSIC_GATE 73 /**< [-] 1: hold K without contact */
+#define NNVSIC_PARAM_VSIC_GATE 74 /**< [-] 1: hold K without contact */
 #define NNVSIC_PARAM_VSIC_GATE_N 1
-#define NNVSIC_PARAM_NN_M 74 /**< [kg] NNVSIC inertia */
+#define NNVSIC_PARAM_NN_M 75 /**< [kg] NNVSIC inertia */
 #define NNVSIC_PARAM_NN_M_N 1
-#define NNVSIC_PARAM_NN_B 75 /**< [N s/m] NNVSIC damping */
+#define NNVSIC_PARAM_NN_B 76 /**< [N s/m] NNVSIC damping */
 #define NNVSIC_PARAM_NN_B_N 1
-#define NNVSIC_PARAM_NN_BETA1 76 /**< [1/s] leakage gain */
+#define NNVSIC_PARAM_NN_BETA1 77 /**< [1/s] leakage gain */
 #define NNVSIC_PARAM_NN_BETA1_N 1
-#define NNVSIC_PARAM_NN_BETA2 77 /**< [-] force-error gain */
+#define NNVSIC_PARAM_NN_BETA2 78 /**< [-] force-error gain */
 #define NNVSIC_PARAM_NN_BETA2_N 1
-#define NNVSIC_PARAM_NN_SIGN 78 /**< [-] sign of the beta2 term: -1 descent, +1 as printed */
+#define NNVSIC_PARAM_NN_SIGN 79 /**< [-] sign of the beta2 term: -1 descent, +1 as printed */
 #define NNVSIC_PARAM_NN_SIGN_N 1
-#define NNVSIC_PARAM_NN_LEAK0 79 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) */
+#define NNVSIC_PARAM_NN_LEAK0 80 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) */
 #define NNVSIC_PARAM_NN_LEAK0_N 1
-#define NNVSIC_PARAM_NN_PROJECT 80 /**< [-] 1: project theta into its bounds; 0: not */
+#define NNVSIC_PARAM_NN_PROJECT 81 /**< [-] 1: project theta into its bounds; 0: not */
 #define NNVSIC_PARAM_NN_PROJECT_N 1
-#define NNVSIC_PARAM_NN_INV_MASS 81 /**< [-] 1: scale the Gamma e' term by 1/M */
+#define NNVSIC_PARAM_NN_INV_MASS 82 /**< [-] 1: scale the Gamma e' term by 1/M */
 #define NNVSIC_PARAM_NN_INV_MASS_N 1
-#define NNVSIC_PARAM_NN_RATE_C 82 /**< [-] adaptation rate of the centres c (multiplies their rows) */
+#define NNVSIC_PARAM_NN_RATE_C 83 /**< [-] adaptation rate of the centres c (multiplies their rows) */
 #define NNVSIC_PARAM_NN_RATE_C_N 1
-#define NNVSIC_PARAM_NN_RATE_B 83 /**< [-] adaptation rate of the widths b */
+#define NNVSIC_PARAM_NN_RATE_B 84 /**< [-] adaptation rate of the widths b */
 #define NNVSIC_PARAM_NN_RATE_B_N 1
-#define NNVSIC_PARAM_NN_RATE_W 84 /**< [-] adaptation rate of the weights W */
+#define NNVSIC_PARAM_NN_RATE_W 85 /**< [-] adaptation rate of the weights W */
 #define NNVSIC_PARAM_NN_RATE_W_N 1
-#define NNVSIC_PARAM_NN_GATE 85 /**< [-] 1: hold theta without contact */
+#define NNVSIC_PARAM_NN_GATE 86 /**< [-] 1: hold theta without contact */
 #define NNVSIC_PARAM_NN_GATE_N 1
-#define NNVSIC_PARAM_NN_E_SCALE 86 /**< [m] e_s */
+#define NNVSIC_PARAM_NN_E_SCALE 87 /**< [m] e_s */
 #define NNVSIC_PARAM_NN_E_SCALE_N 1
-#define NNVSIC_PARAM_NN_F_SCALE 87 /**< [N] f_s */
+#define NNVSIC_PARAM_NN_F_SCALE 88 /**< [N] f_s */
 #define NNVSIC_PARAM_NN_F_SCALE_N 1
-#define NNVSIC_PARAM_NN_B_MIN 88 /**< [-] projection: lower bound of b */
+#define NNVSIC_PARAM_NN_B_MIN 89 /**< [-] projection: lower bound of b */
 #define NNVSIC_PARAM_NN_B_MIN_N 1
-#define NNVSIC_PARAM_NN_W_MAX 89 /**< [N] projection: bound on |W| */
+#define NNVSIC_PARAM_NN_W_MAX 90 /**< [N] projection: bound on |W| */
 #define NNVSIC_PARAM_NN_W_MAX_N 1
-#define NNVSIC_PARAM_NN_C_MAX 90 /**< [-] projection: bound on |c| */
+#define NNVSIC_PARAM_NN_C_MAX 91 /**< [-] projection: bound on |c| */
 #define NNVSIC_PARAM_NN_C_MAX_N 1
-#define NNVSIC_PARAM_NN_K_EPS 91 /**< [m] guard of the reported stiffness */
+#define NNVSIC_PARAM_NN_K_EPS 92 /**< [m] guard of the reported stiffness */
 #define NNVSIC_PARAM_NN_K_EPS_N 1
-#define NNVSIC_PARAM_NN_THETA0 92 /**< [mixed] initial WNN parameters (and leakage target) */
+#define NNVSIC_PARAM_NN_THETA0 93 /**< [mixed] initial WNN parameters (and leakage target) */
 #define NNVSIC_PARAM_NN_THETA0_N 40
-#define NNVSIC_PARAM_IK_DAMPING 132 /**< [-] DLS damping lambda */
+#define NNVSIC_PARAM_IK_DAMPING 133 /**< [-] DLS damping lambda */
 #define NNVSIC_PARAM_IK_DAMPING_N 1
-#define NNVSIC_PARAM_IK_GAIN 133 /**< [-] fraction of the pose error removed per cycle */
+#define NNVSIC_PARAM_IK_GAIN 134 /**< [-] fraction of the pose error removed per cycle */
 #define NNVSIC_PARAM_IK_GAIN_N 1
-#define NNVSIC_PARAM_IK_K_NULL 134 /**< [-] null-space pull towards q_rest */
+#define NNVSIC_PARAM_IK_K_NULL 135 /**< [-] null-space pull towards q_rest */
 #define NNVSIC_PARAM_IK_K_NULL_N 1
-#define NNVSIC_PARAM_Q_REST1 135 /**< [rad|m] rest posture of arm 1 */
+#define NNVSIC_PARAM_Q_REST1 136 /**< [rad|m] rest posture of arm 1 */
 #define NNVSIC_PARAM_Q_REST1_N 9
-#define NNVSIC_PARAM_Q_LO1 144 /**< [rad|m] lowest command of arm 1 (limit + margin) */
+#define NNVSIC_PARAM_Q_LO1 145 /**< [rad|m] lowest command of arm 1 (limit + margin) */
 #define NNVSIC_PARAM_Q_LO1_N 9
-#define NNVSIC_PARAM_Q_HI1 153 /**< [rad|m] highest command of arm 1 (limit - margin) */
+#define NNVSIC_PARAM_Q_HI1 154 /**< [rad|m] highest command of arm 1 (limit - margin) */
 #define NNVSIC_PARAM_Q_HI1_N 9
-#define NNVSIC_PARAM_Q_REST2 162 /**< [rad|m] rest posture of arm 2 */
+#define NNVSIC_PARAM_Q_REST2 163 /**< [rad|m] rest posture of arm 2 */
 #define NNVSIC_PARAM_Q_REST2_N 9
-#define NNVSIC_PARAM_Q_LO2 171 /**< [rad|m] lowest command of arm 2 */
+#define NNVSIC_PARAM_Q_LO2 172 /**< [rad|m] lowest command of arm 2 */
 #define NNVSIC_PARAM_Q_LO2_N 9
-#define NNVSIC_PARAM_Q_HI2 180 /**< [rad|m] highest command of arm 2 */
+#define NNVSIC_PARAM_Q_HI2 181 /**< [rad|m] highest command of arm 2 */
 #define NNVSIC_PARAM_Q_HI2_N 9
 
 /* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):

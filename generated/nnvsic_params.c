@@ -56,6 +56,8 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(1.0),
         /* e_max [m]: bound on each component of e_i */
         NNVSIC_R(0.1),
+        /* tan_K [N/m]: stiffness of the tangential axes of every method */
+        NNVSIC_R(4000.0),
         /* cic_M [kg]: CIC inertia */
         NNVSIC_R(200.0),
         /* cic_B [N s/m]: CIC damping */

@@ -1,4 +1,4 @@
-"""The ``nnvsic`` command line: generate, poses (the demo), later simulate, campaign, bench."""
+"""The ``nnvsic`` command line: generate, poses, simulate, campaign, bench."""
 
 from __future__ import annotations
 
@@ -53,6 +53,21 @@ def _cmd_poses(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import importlib.util
+
+    from modelgen.export.generate import REPO_ROOT
+
+    path = REPO_ROOT / "bench" / "run.py"
+    spec = importlib.util.spec_from_file_location("nnvsic_bench", path)
+    if spec is None or spec.loader is None:
+        raise NnvsicError(f"benchmark script not found: {path}")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else [])
+    return int(module.main(argv))
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every ``nnvsic`` subcommand."""
     ap = argparse.ArgumentParser(prog="nnvsic", description=__doc__)
@@ -69,6 +84,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     p.add_argument("--lib", help="compiled libnnvsic.so (default: build/libnnvsic.so)")
     p.set_defaults(func=_cmd_poses)
+
+    from modelgen.sim.cli import add_sim_commands
+
+    add_sim_commands(sub)  # simulate, campaign
+
+    b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
+    b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
+    b.add_argument("--no-scaling", action="store_true", help="skip the scaling table")
+    b.set_defaults(func=_cmd_bench)
     return ap
 
 

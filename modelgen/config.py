@@ -141,6 +141,9 @@ class ForceSection:
                           "adaptation of the laws that ask for it)", "N", 1.0, min=0.0)
     e_max: float = _f("bound on each component of the manipulator-level offset e_i", "m", 0.1,
                       min=1e-4)
+    tangential_K: float = _f("stiffness of the manipulator-level impedance on the tangential "
+                             "axes (x, z of {O}) for every method: it keeps the grasp from "
+                             "turning the object (docs/paper.md)", "N/m", 4000.0, min=0.0)
 
 
 @dataclass(frozen=True)

@@ -432,19 +432,19 @@ def test_force_errors_live_in_the_signed_object_axes(
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_tangential_stiffness_only_for_cic(cfg: SceneConfig, arms: Arms, method: str) -> None:
-    """Tangential e with no force: CIC's K_t = cic_K pulls it back, the others leave it."""
+def test_tangential_stiffness_is_tan_k_for_every_method(cfg: SceneConfig, arms: Arms,
+                                                        method: str) -> None:
+    """Tangential e with no force: tan_K pulls it back, the same for every method."""
     e0 = np.array([0.01, 0.0, -0.02])
     state = _state(cfg, arms, e1=e0, e2=-e0)
-    params = _params(cfg, arms, cic_K=500.0)
-    _, _, s, _ = _step(_cycle(cfg, arms, method), arms, cfg, state=state, params=params)
-    for k, e in (("1", e0), ("2", -e0)):
-        got = s["e" + k][[0, 2]]
-        if method == "cic":
-            np.testing.assert_allclose(got, e[[0, 2]] * (1.0 - cfg.scene.dt**2 * 500.0
-                                                         / cfg.cic.M), rtol=1e-12)
-        else:
-            np.testing.assert_array_equal(got, e[[0, 2]])
+    m_of = {"cic": cfg.cic.M, "vdic": cfg.vdic.M, "vsic": cfg.vsic.M, "nnvsic": cfg.nnvsic.M}
+    for tan_k in (0.0, 500.0):
+        params = _params(cfg, arms, tan_K=tan_k, cic_K=123.0)  # cic_K acts on y only
+        _, _, s, _ = _step(_cycle(cfg, arms, method), arms, cfg, state=state, params=params)
+        for k, e in (("1", e0), ("2", -e0)):
+            got = s["e" + k][[0, 2]]
+            expected = e[[0, 2]] * (1.0 - cfg.scene.dt**2 * tan_k / m_of[method])
+            np.testing.assert_allclose(got, expected, rtol=1e-12)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -83,3 +83,8 @@ FIRMWARE_DOUBLE_REL = 1e-9
 # below a servo's resolution) and 1e-3 N (2.5e-5 of f_d = 40 N): 15x and 60x margin.
 FIRMWARE_F32_Q_ABS = 1e-5
 FIRMWARE_F32_FI_ABS = 1e-3
+
+# Metrics of one whole simulated case, C backend against Python backend: the two controllers
+# agree to ~1e-12 per cycle (RUNTIME_TWIN_REL budget), the plant is the same code; issue 5
+# asks for 1e-6 relative on the metrics.
+BACKEND_METRICS_REL = 1e-6

@@ -297,12 +297,10 @@ def _manipulator_errors(
 def _impedance(method: str, p: _Params) -> tuple[float, float, float]:
     """Return the method's inertia M (kg), damping B (N s/m) and tangential stiffness K_t (N/m).
 
-    K_t is ``cic_K`` for CIC and 0 for every other method (§6).
+    K_t is ``tan_K``, the same for every method (§6).
     """
-    if method == "cic":
-        return p.s("cic_M"), p.s("cic_B"), p.s("cic_K")
-    prefix = {"vdic": "vdic", "vsic": "vsic", "nnvsic": "nn"}[method]
-    return p.s(f"{prefix}_M"), p.s(f"{prefix}_B"), 0.0
+    prefix = {"cic": "cic", "vdic": "vdic", "vsic": "vsic", "nnvsic": "nn"}[method]
+    return p.s(f"{prefix}_M"), p.s(f"{prefix}_B"), p.s("tan_K")
 
 
 def _hold(method: str, contact: float, p: _Params) -> float:

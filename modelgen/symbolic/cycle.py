@@ -267,7 +267,7 @@ def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
 
         # 6. manipulator-level laws
         e, de = s[f"e{i}"], s[f"de{i}"]
-        k_t = p["cic_K"] if method == "cic" else ca.SX(0.0)
+        k_t = p["tan_K"]
         edd_t = (df - p[b_name] * de - k_t * e) / p[m_name]
         law = SQUEEZE_LAWS[method](i, e[1], de[1], df[1], hold, s, p, cfg)
         edd = ca.vertcat(edd_t[0], law.edd, edd_t[2])

@@ -1,0 +1,147 @@
+"""The ``nnvsic simulate`` and ``nnvsic campaign`` subcommands (added to ``modelgen.cli``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from modelgen.cycle_layout import METHODS
+from modelgen.errors import NnvsicError
+from modelgen.sim.scenarios import OBJECTS
+from modelgen.sim.trajectories import TRAJECTORIES
+
+__all__ = ["add_sim_commands"]
+
+_SUMMARY = ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns", "rmse_N",
+            "contact_time_s", "dropped", "status_min", "wall_time_s")
+
+
+def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise NnvsicError(f"{flag} expects NAME=VALUE, got '{item}'")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _params(items: list[str] | None) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, raw in _pairs(items, "--param").items():
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError as exc:
+            raise NnvsicError(f"--param {key}: '{raw}' is not a number or a list") from exc
+        out[key] = value
+    return out
+
+
+def _positive(name: str, value: float | None, strict: bool = True) -> None:
+    if value is None:
+        return
+    bad = not math.isfinite(value) or (value <= 0.0 if strict else value < 0.0)
+    if bad:
+        raise NnvsicError(f"{name} must be {'> 0' if strict else '>= 0'}, got {value:g}")
+
+
+def _check_config(path: str | None) -> None:
+    if path is not None and not Path(path).is_file():
+        raise NnvsicError(f"config file not found: {path}")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from modelgen.sim.run import run_case, write_case
+
+    _positive("--duration", args.duration)
+    _positive("--stiffness", args.stiffness)
+    _positive("--width", args.width)
+    _positive("--width-estimate", args.width_estimate)
+    _positive("--force", args.force, strict=False)
+    _check_config(args.config)
+    overrides = _pairs(args.set, "--set")
+    params = _params(args.param)
+    res = run_case(args.object, args.trajectory, args.method, backend=args.backend,
+                   config=args.config, duration=args.duration, seed=args.seed,
+                   stiffness=args.stiffness, width=args.width,
+                   width_estimate=args.width_estimate, force=args.force, overrides=overrides,
+                   params=params)
+    out = Path(args.out)
+    paths = write_case(res, out, plots=not args.no_plots)
+    m = res.metrics
+    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend), "
+          f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
+    for key in _SUMMARY:
+        v = m.get(key)
+        shown = "not settled" if v is None and key == "settling_time_s" else (
+            f"{v:.4g}" if isinstance(v, float) else str(v))
+        print(f"  {key:<22} {shown}")
+    print(f"wrote {len(paths)} files into {out}")
+    return 0
+
+
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    from modelgen.sim.campaign import campaign_cases, run_campaign
+
+    _positive("--duration", args.duration)
+    _check_config(args.config)
+    if args.jobs < 1:
+        raise NnvsicError(f"--jobs must be >= 1, got {args.jobs}")
+    cases = campaign_cases(objects=args.objects or tuple(OBJECTS),
+                           trajectories=args.trajectories or TRAJECTORIES,
+                           methods=args.methods or METHODS, variants=not args.no_variants)
+    out = Path(args.out)
+    run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
+                 seed=args.seed, jobs=args.jobs, cases=cases,
+                 overrides=_pairs(args.set, "--set"), progress=not args.quiet)
+    print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
+    return 0
+
+
+def add_sim_commands(sub: Any) -> None:
+    """Add ``simulate`` and ``campaign`` to the subparsers ``sub`` of the ``nnvsic`` parser."""
+    s = sub.add_parser("simulate", help="one closed-loop experiment: metrics, trace, plots")
+    s.add_argument("--object", required=True, choices=tuple(OBJECTS))
+    s.add_argument("--trajectory", required=True, choices=TRAJECTORIES)
+    s.add_argument("--method", required=True, choices=METHODS)
+    s.add_argument("--backend", default="c", choices=("c", "python"),
+                   help="c: the compiled library (default); python: the reference")
+    s.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
+    s.add_argument("--duration", type=float, help="simulated time in s (default 90)")
+    s.add_argument("--stiffness", type=float, help="true object stiffness k_e in N/m")
+    s.add_argument("--width", type=float, help="true object width along the squeeze axis, m")
+    s.add_argument("--width-estimate", type=float, help="width told to the controller, m")
+    s.add_argument("--force", type=float, help="desired internal force f_d in N")
+    s.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    s.add_argument("--set", action="append", metavar="FIELD=VALUE",
+                   help="any scenario field by dotted name, e.g. plant.obj.mu=0.4 (repeatable)")
+    s.add_argument("--param", action="append", metavar="NAME=VALUE",
+                   help="a controller params field, e.g. nn_B=5000 (repeatable)")
+    s.add_argument("--no-plots", action="store_true", help="skip the PNG files")
+    s.add_argument("--out", required=True, help="output folder")
+    s.set_defaults(func=_cmd_simulate)
+
+    c = sub.add_parser("campaign", help="4 methods x 4 objects x 2 trajectories: Tables 3-4")
+    c.add_argument("--out", required=True, help="output folder")
+    c.add_argument("--backend", default="c", choices=("c", "python"))
+    c.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
+    c.add_argument("--duration", type=float, help="simulated time per case in s (default 90)")
+    c.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    c.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    c.add_argument("--objects", nargs="+", choices=tuple(OBJECTS), help="subset of objects")
+    c.add_argument("--trajectories", nargs="+", choices=TRAJECTORIES, help="subset")
+    c.add_argument("--methods", nargs="+", choices=METHODS, help="subset of methods")
+    c.add_argument("--no-variants", action="store_true",
+                   help="skip the printed-law variants (nnvsic-paper, vsic-printed, vdic-nohold)")
+    c.add_argument("--set", action="append", metavar="FIELD=VALUE",
+                   help="a scenario field for every case (repeatable)")
+    c.add_argument("--quiet", action="store_true", help="no progress bar")
+    c.set_defaults(func=_cmd_campaign)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use: nnvsic simulate|campaign")

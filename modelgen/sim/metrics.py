@@ -1,0 +1,203 @@
+"""Force-tracking metrics of the paper's Tables 3-4 (Eq. 64-65), each defined once here.
+
+All act on the tracked internal force f_I(t) (the controller's diagnostic ``f_I``, N, as the
+controller measures it: from the sensors, noise included) sampled at the control instants
+t_k, against the desired f_d (N). Let df(t) = f_d - f_I(t). The run's windows:
+
+- the **metric window** W = [t0, t_end]: from t0 = 0, the start of the run, when the
+  controller starts to squeeze from out of contact (the paper's "not initially in touch"),
+  to the last sample;
+- the **settling window** S = [t0, t_dist): W cut at the onset t_dist of the first external
+  push (the end of the run when there is none), so that a push is not read as a slow
+  response;
+- the **steady window** = the last ``steady_window`` seconds of the run (20 s by default;
+  the second half of the run when the run is shorter than twice that).
+
+Definitions (:func:`force_metrics`):
+
+- **settling time** (s): the smallest t_s in S such that |df(t)| <= band f_d for every sample
+  of [t_s, t_dist), minus t0; band = 10 %. It needs at least ``min_hold`` (1 s) of samples in
+  the band before t_dist; else the run did not settle (``None``).
+- **steady-state error** (N): the mean of |df| over the steady window.
+- **overshoot** (%): 100 (max f_I - f_d) / f_d over the samples of S from the first one with
+  f_I >= f_d on; 0 when f_I never reaches f_d in S.
+- **IAE** (N s), Eq. 64: the integral of |df| over W (trapezoidal rule on the samples).
+- **RMSE** (N), Eq. 65: sqrt(mean of df^2) over the samples of W.
+
+Extra values: the peak |df| in the steady window, the peak f_I over W, whether f_I reached f_d.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "BAND",
+    "STEADY_WINDOW",
+    "ForceMetrics",
+    "force_metrics",
+    "iae",
+    "overshoot_pct",
+    "rmse",
+    "settling_time",
+    "steady_state_error",
+]
+
+BAND = 0.10
+"""Settling band, as a fraction of f_d."""
+
+STEADY_WINDOW = 20.0
+"""Length of the steady window at the end of a run (s)."""
+
+MIN_HOLD = 1.0
+"""Shortest stay in the band, before the settling window ends, that counts as settled (s)."""
+
+
+def _arrays(t: npt.ArrayLike, f: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    ta = np.asarray(t, dtype=float).reshape(-1)
+    fa = np.asarray(f, dtype=float).reshape(-1)
+    if ta.shape != fa.shape or ta.size == 0:
+        raise ValueError("t and f_I must be non-empty and of the same length")
+    return ta, fa
+
+
+def settling_time(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float = 0.0,
+                  t_end: float | None = None, band: float = BAND,
+                  min_hold: float = MIN_HOLD) -> float | None:
+    """Settling time (s) of f_I into ``f_d (1 +- band)``, over the window [t0, t_end).
+
+    Returns
+    -------
+    float or None
+        t_s - t0, with t_s the first sample after which every sample of the window is in the
+        band; None when the last in-band stretch is shorter than ``min_hold`` (not settled).
+    """
+    ta, fa = _arrays(t, f_i)
+    end = ta[-1] + 1e-12 if t_end is None else t_end
+    sel = (ta >= t0) & (ta < end)
+    ts, fs = ta[sel], fa[sel]
+    if ts.size == 0:
+        return None
+    inside = np.abs(fs - f_d) <= band * abs(f_d)
+    if not inside[-1]:
+        return None
+    out = np.flatnonzero(~inside)
+    k = 0 if out.size == 0 else int(out[-1]) + 1
+    if ts[-1] - ts[k] < min_hold - 1e-9:
+        return None
+    return float(ts[k] - t0)
+
+
+def overshoot_pct(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float = 0.0,
+                  t_end: float | None = None) -> tuple[float, bool]:
+    """Overshoot (%) over [t0, t_end): 100 (max f_I - f_d) / f_d after f_I first reaches f_d.
+
+    Returns
+    -------
+    (float, bool)
+        The overshoot (0 if f_I never reaches f_d) and whether it reached f_d.
+    """
+    ta, fa = _arrays(t, f_i)
+    end = ta[-1] + 1e-12 if t_end is None else t_end
+    fs = fa[(ta >= t0) & (ta < end)]
+    hit = np.flatnonzero(fs >= f_d)
+    if hit.size == 0 or f_d == 0.0:
+        return 0.0, bool(hit.size)
+    return float(100.0 * (fs[hit[0]:].max() - f_d) / f_d), True
+
+
+def steady_state_error(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *,
+                       window: float = STEADY_WINDOW) -> tuple[float, float]:
+    """Mean and peak |f_d - f_I| (N) over the last ``window`` seconds (half the run if short)."""
+    ta, fa = _arrays(t, f_i)
+    span = ta[-1] - ta[0]
+    w = window if span >= 2.0 * window else 0.5 * span
+    err = np.abs(f_d - fa[ta >= ta[-1] - w])
+    return float(err.mean()), float(err.max())
+
+
+def iae(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float = 0.0) -> float:
+    """IAE (N s), Eq. 64: the integral of |f_d - f_I| dt over [t0, end], trapezoidal rule."""
+    ta, fa = _arrays(t, f_i)
+    sel = ta >= t0
+    if np.count_nonzero(sel) < 2:
+        return 0.0
+    return float(np.trapezoid(np.abs(f_d - fa[sel]), ta[sel]))
+
+
+def rmse(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float = 0.0) -> float:
+    """RMSE (N), Eq. 65: sqrt(mean (f_d - f_I)^2) over the samples of [t0, end]."""
+    ta, fa = _arrays(t, f_i)
+    d = f_d - fa[ta >= t0]
+    return float(math.sqrt(float(np.mean(d * d)))) if d.size else 0.0
+
+
+@dataclass(frozen=True)
+class ForceMetrics:
+    """The metrics of one run (units in the names); see the module docstring."""
+
+    settling_time_s: float | None
+    steady_state_error_N: float
+    overshoot_pct: float
+    iae_Ns: float
+    rmse_N: float
+    steady_state_max_error_N: float
+    peak_f_I_N: float
+    reached_f_d: bool
+    settled: bool
+    f_d_N: float
+    t0_s: float
+    settle_window_end_s: float
+    steady_window_s: float
+
+    def as_dict(self) -> dict[str, float | bool | None]:
+        """The metrics as a plain dict (JSON-ready; a missing settling time is None)."""
+        return dict(asdict(self))
+
+
+def force_metrics(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float = 0.0,
+                  t_dist: float | None = None, band: float = BAND,
+                  steady_window: float = STEADY_WINDOW) -> ForceMetrics:
+    """All metrics of a run of f_I(t) against f_d.
+
+    Parameters
+    ----------
+    t, f_i
+        Sample times (s) and the tracked internal force (N).
+    f_d
+        Desired internal force (N).
+    t0
+        Start of the metric window (s).
+    t_dist
+        Onset of the first disturbance (s): end of the settling window; None: no push.
+    band
+        Settling band as a fraction of f_d.
+    steady_window
+        Length of the steady window (s).
+    """
+    ta, fa = _arrays(t, f_i)
+    end = float(ta[-1]) + 1e-12 if t_dist is None or t_dist > ta[-1] else float(t_dist)
+    ts = settling_time(ta, fa, f_d, t0=t0, t_end=end, band=band)
+    over, reached = overshoot_pct(ta, fa, f_d, t0=t0, t_end=end)
+    sse, sse_max = steady_state_error(ta, fa, f_d, window=steady_window)
+    sel = ta >= t0
+    return ForceMetrics(
+        settling_time_s=ts,
+        steady_state_error_N=sse,
+        overshoot_pct=over,
+        iae_Ns=iae(ta, fa, f_d, t0=t0),
+        rmse_N=rmse(ta, fa, f_d, t0=t0),
+        steady_state_max_error_N=sse_max,
+        peak_f_I_N=float(fa[sel].max()) if np.any(sel) else math.nan,
+        reached_f_d=reached,
+        settled=ts is not None,
+        f_d_N=float(f_d),
+        t0_s=float(t0),
+        settle_window_end_s=float(min(end, float(ta[-1]))),
+        steady_window_s=float(steady_window if ta[-1] - ta[0] >= 2 * steady_window
+                              else 0.5 * (ta[-1] - ta[0])),
+    )

@@ -1,0 +1,662 @@
+"""The simulated plant: two servoed arms, a compliant object held by friction grips, F/T sensors.
+
+Everything here is the "real world" that the controller does not see: the plant has its own
+kinematics (Pinocchio's numerics, ``pinocchio.framesForwardKinematics``, on *copies* of the arm
+models of :mod:`modelgen.robots`, optionally edited to inject model mismatch), never the
+generated code or :mod:`modelgen.symbolic`.
+
+Model (SI units; {W} z up; the object frame {O} sits at the object's centre, its y axis is the
+squeeze axis, arm 1 grips the face at y_O = -w/2 and arm 2 the face at y_O = +w/2):
+
+- **Arms.** Each joint follows the applied command with a first-order lag,
+  ``dq/dt = (q_cmd - q) / tau`` (integrated exactly over each sub-step, the command held
+  constant), the command being the one the controller sent ``delay_cycles`` control periods
+  earlier. The encoders report ``q`` exactly.
+- **Normal contact.** The penetration of tool i into its face is
+  ``delta_i = w(t)/2 + sigma_i (p_Ti - p_o) . y_O`` (sigma_1 = +1, sigma_2 = -1), counted only
+  when the tool point lies over the face (inside its x-z extent) and, for a new contact, when
+  it is less than ``entry_depth`` deep (else the tool has passed through). The normal force on the
+  object is ``N_i = max(0, k_e delta_i + c_n d(delta_i)/dt)`` along the inward normal
+  ``n_i = sigma_i y_O``, zero when ``delta_i <= 0``. ``k_e`` is the stiffness of *each* contact
+  (the two contacts are in series: the squeeze per metre of total compression is k_e / 2).
+- **Grip.** At the first instant of a contact the material point under the tool and the
+  relative orientation are anchored. The tangential force is a spring-damper
+  ``F_t = k_t s_t + c_t v_t`` on the tangential slip vector s_t from that anchor, capped at
+  ``mu N_i`` (Coulomb); beyond the cap the anchor slides so the spring stays at the cap
+  (stick-slip). A torsional spring-damper on the relative rotation (``k_r = k_t r_p^2``) is
+  capped at ``mu N_i r_p`` the same way (a contact patch of radius r_p). A lost squeeze
+  therefore drops the object.
+- **Object.** A rigid 6-DOF body (mass, box or thin-shell-sphere inertia) under the two
+  contact wrenches, gravity and the pushes; semi-implicit Euler on (v, omega) then (p, R),
+  with ``R <- exp(omega h) R`` (exact rotation update, R stays orthonormal).
+- **Support.** Until released, the object is held at its initial pose (a fixture: pose fixed,
+  velocity zero). It is released when both normal forces have stayed above
+  ``release_force`` for ``release_hold`` seconds, or at ``t_release`` at the latest (a hand
+  that lets go). A floor at ``floor_z`` stops a dropped object.
+- **Sensors.** Each F/T sensor reports, at the control instants, the wrench F_i that robot i
+  exerts on the object at its tool point (the wrench of the last sub-step), converted to its
+  own frame with :meth:`modelgen.reference.sensor.SensorMount.from_world` on the *true* tool
+  orientation, plus a constant bias and Gaussian noise. The tool's own weight is taken as
+  tared.
+- **Sub-steps.** The object dynamics run at ``h = dt / n_sub`` with n_sub chosen so that
+  ``omega_max h <= 0.2`` (omega_max: the fastest mode of the contact, grip and torsion
+  springs on the object's mass and inertia) and ``h <= 1 ms`` (or a fixed ``substep``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from modelgen.reference.sensor import SensorMount
+from modelgen.robots import ArmModel
+
+__all__ = [
+    "ArmMismatch",
+    "ObjectParams",
+    "Plant",
+    "PlantParams",
+    "Push",
+    "SensorParams",
+    "ServoParams",
+    "SupportParams",
+    "TrueArm",
+    "push_force",
+    "true_arm_model",
+]
+
+Array = npt.NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+Vec6 = tuple[float, float, float, float, float, float]
+
+SIGMA = (1.0, -1.0)
+"""Grasp sides: arm i's inward normal is sigma_i y_O (arm 1 at y_O < 0)."""
+
+
+@dataclass(frozen=True)
+class ServoParams:
+    """Joint servos of both arms.
+
+    Attributes
+    ----------
+    tau : float
+        Time constant of the first-order lag of every joint (s); 0 follows instantly.
+    delay_cycles : int
+        Whole control periods between a command and the servo's use of it.
+    """
+
+    tau: float = 0.02
+    delay_cycles: int = 0
+
+
+@dataclass(frozen=True)
+class ArmMismatch:
+    """How the true arm differs from the controller's model (all zero: no mismatch).
+
+    Attributes
+    ----------
+    base_xyz : tuple of 3 float
+        Offset of the true base in {W} (m), applied before the nominal base placement.
+    base_rpy : tuple of 3 float
+        Rotation of that offset, roll-pitch-yaw (rad).
+    link_scale : float
+        Factor on every link length: the translations of the joint placements past the first
+        joint and of the tool frame placement (1: none).
+    joint_bias : tuple of float
+        True joint angle minus encoder reading (rad, or m for a prismatic joint), per joint;
+        a single value applies to every joint; empty: none.
+    """
+
+    base_xyz: Vec3 = (0.0, 0.0, 0.0)
+    base_rpy: Vec3 = (0.0, 0.0, 0.0)
+    link_scale: float = 1.0
+    joint_bias: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class ObjectParams:
+    """The true object (what the controller only estimates).
+
+    Attributes
+    ----------
+    name : str
+        Label.
+    stiffness : float
+        k_e, stiffness of each contact along its normal (N/m).
+    mass : float
+        m_o (kg).
+    size : tuple of 3 float
+        Extent along x_O, y_O (the true width w, the squeeze axis) and z_O (m).
+    shape : str
+        ``"box"`` (solid-box inertia, rectangular faces) or ``"sphere"`` (thin-shell inertia
+        of diameter size[1], round contact regions).
+    width_amplitude : float
+        Amplitude A of the width variation w(t) = size[1] + A sin(2 pi t / width_period) (m).
+    width_period : float
+        Its period (s).
+    normal_damping_ratio : float
+        zeta_n of the normal contact: c_n = zeta_n sqrt(2 k_e m).
+    mu : float
+        Coulomb friction coefficient of the grip.
+    grip_frequency : float
+        Natural frequency of the object on the two tangential grip springs (Hz): per contact
+        k_t = m (2 pi f)^2 / 2, so the grip sag under gravity is g / (2 pi f)^2.
+    grip_damping_ratio : float
+        zeta_t: c_t = zeta_t sqrt(2 k_t m).
+    patch_radius : float
+        r_p of the contact patch (m): torsional stiffness k_r = k_t r_p^2, damping
+        c_r = c_t r_p^2, friction torque cap mu N r_p.
+    entry_depth : float
+        A contact can only begin with a penetration below this (m); a tool found deeper
+        inside the object without a contact has passed through it (no force), so an object
+        that falls past a tool does not explode.
+    """
+
+    name: str = "box"
+    stiffness: float = 6100.0
+    mass: float = 0.5
+    size: Vec3 = (0.2, 0.2, 0.2)
+    shape: str = "box"
+    width_amplitude: float = 0.0
+    width_period: float = 20.0
+    normal_damping_ratio: float = 0.1
+    mu: float = 0.6
+    grip_frequency: float = 25.0
+    grip_damping_ratio: float = 0.7
+    patch_radius: float = 0.02
+    entry_depth: float = 0.01
+
+    @property
+    def grip_stiffness(self) -> float:
+        """k_t, tangential stiffness of each grip (N/m)."""
+        return self.mass * (2.0 * math.pi * self.grip_frequency) ** 2 / 2.0
+
+    def width(self, t: float) -> float:
+        """True width w(t) along y_O (m)."""
+        if self.width_amplitude == 0.0:
+            return float(self.size[1])
+        return float(self.size[1] + self.width_amplitude
+                     * math.sin(2.0 * math.pi * t / self.width_period))
+
+    def width_rate(self, t: float) -> float:
+        """dw/dt (m/s)."""
+        if self.width_amplitude == 0.0:
+            return 0.0
+        om = 2.0 * math.pi / self.width_period
+        return float(self.width_amplitude * om * math.cos(om * t))
+
+    def inertia(self) -> Array:
+        """Inertia tensor about the centre in {O} (kg m^2), (3, 3)."""
+        a, b, c = self.size
+        m = self.mass
+        if self.shape == "sphere":
+            r = 0.5 * b
+            return np.eye(3) * (2.0 / 3.0) * m * r * r
+        return np.diag([m * (b * b + c * c), m * (a * a + c * c), m * (a * a + b * b)]) / 12.0
+
+
+@dataclass(frozen=True)
+class SupportParams:
+    """The fixture that holds the object at its initial pose before the grasp.
+
+    Attributes
+    ----------
+    release_force : float
+        Both normal forces above this (N) ...
+    release_hold : float
+        ... for this long (s) release the object.
+    t_release : float
+        Latest release time (s); ``inf``: only by the squeeze.
+    floor_z : float
+        Height below which a dropped object's centre cannot go (m).
+    """
+
+    release_force: float = 20.0
+    release_hold: float = 0.2
+    t_release: float = 10.0
+    floor_z: float = 0.0
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """The two F/T sensors (readings in each sensor's frame).
+
+    Attributes
+    ----------
+    noise_force, noise_torque : float
+        Standard deviation of the Gaussian noise on each force (N) and torque (N m)
+        component, independent per sample.
+    bias1, bias2 : tuple of 6 float
+        Constant offset of each sensor's reading [f; tau] (N, N m).
+    """
+
+    noise_force: float = 0.2
+    noise_torque: float = 0.01
+    bias1: Vec6 = (0.15, -0.10, 0.20, 0.005, -0.003, 0.002)
+    bias2: Vec6 = (-0.10, 0.15, -0.20, -0.004, 0.002, 0.003)
+
+
+@dataclass(frozen=True)
+class Push:
+    """A disturbance force on the object's centre along Z of {W}.
+
+    The profile is ``force sin^2(pi (t - t0) / duration)`` for t0 <= t <= t0 + duration
+    (smooth, peak ``force`` at mid-time, impulse ``force duration / 2``), zero elsewhere.
+
+    Attributes
+    ----------
+    t0 : float
+        Start (s).
+    duration : float
+        Length (s).
+    force : float
+        Peak force along +Z (N); negative pushes down.
+    """
+
+    t0: float
+    duration: float
+    force: float
+
+
+def push_force(pushes: tuple[Push, ...], t: float) -> float:
+    """Sum of the push profiles at time t (N along +Z)."""
+    total = 0.0
+    for p in pushes:
+        if p.t0 <= t <= p.t0 + p.duration and p.duration > 0.0:
+            total += p.force * math.sin(math.pi * (t - p.t0) / p.duration) ** 2
+    return total
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Every parameter of the plant.
+
+    Attributes
+    ----------
+    servo : ServoParams
+        Both arms' servos.
+    obj : ObjectParams
+        The true object.
+    support : SupportParams
+        The fixture before the grasp.
+    sensor : SensorParams
+        F/T noise and bias.
+    pushes : tuple of Push
+        External disturbances.
+    mismatch1, mismatch2 : ArmMismatch
+        True arm 1 and arm 2 against the controller's model.
+    pose0 : tuple of 6 float
+        Initial object pose [p; rpy] in {W} (m, rad).
+    gravity : float
+        Gravity acceleration along -z (m/s^2).
+    substep : float
+        Sub-step of the dynamics (s); 0 chooses it from the stiffness and mass.
+    """
+
+    servo: ServoParams = field(default_factory=ServoParams)
+    obj: ObjectParams = field(default_factory=ObjectParams)
+    support: SupportParams = field(default_factory=SupportParams)
+    sensor: SensorParams = field(default_factory=SensorParams)
+    pushes: tuple[Push, ...] = ()
+    mismatch1: ArmMismatch = field(default_factory=ArmMismatch)
+    mismatch2: ArmMismatch = field(default_factory=ArmMismatch)
+    pose0: Vec6 = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0)
+    gravity: float = 9.81
+    substep: float = 0.0
+
+
+def true_arm_model(arm: ArmModel, mismatch: ArmMismatch) -> pin.Model:
+    """A copy of the arm's Pinocchio model with the mismatch folded into its placements.
+
+    The base offset premultiplies the placements of the joints attached to the universe, the
+    link scale multiplies the translations of the other joint placements and of the tool
+    frame's placement, and a joint bias b turns joint j's placement by b about its own axis
+    (``M_j <- M_j exp(a_j b)``, so that the true joint angle is the encoder reading plus b).
+
+    Parameters
+    ----------
+    arm
+        The nominal arm (:func:`modelgen.robots.build_arm`).
+    mismatch
+        What to change.
+
+    Returns
+    -------
+    pinocchio.Model
+        The true model; its ``nnvsic_tool`` frame has the same index as in ``arm.model``.
+    """
+    model = pin.Model(arm.model)
+    offset = pin.SE3(pin.rpy.rpyToMatrix(*mismatch.base_rpy),
+                     np.array(mismatch.base_xyz, dtype=float))
+    bias = list(mismatch.joint_bias)
+    if len(bias) == 1:
+        bias = bias * arm.n
+    if bias and len(bias) != arm.n:
+        raise ValueError(f"joint_bias: expected 1 or {arm.n} values, got {len(bias)}")
+    by_joint = {j.joint_id: j for j in arm.joints}
+    for jid in range(1, model.njoints):
+        m = model.jointPlacements[jid]
+        if model.parents[jid] == 0:
+            m = offset * m
+        else:
+            m = pin.SE3(m.rotation, mismatch.link_scale * np.array(m.translation))
+        if bias and jid in by_joint:
+            j = by_joint[jid]
+            b = bias[arm.joints.index(j)]
+            axis = np.array(j.axis)
+            turn = (pin.SE3(np.eye(3), axis * b) if j.kind == "prismatic"
+                    else pin.SE3(pin.exp3(axis * b), np.zeros(3)))
+            m = m * turn
+        model.jointPlacements[jid] = m
+    for fid in range(len(model.frames)):
+        fr = model.frames[fid]
+        if fr.parentJoint == 0:
+            fr.placement = offset * fr.placement
+        else:
+            fr.placement = pin.SE3(fr.placement.rotation,
+                                   mismatch.link_scale * np.array(fr.placement.translation))
+        model.frames[fid] = fr
+    return model
+
+
+class TrueArm:
+    """Forward kinematics of a true arm (Pinocchio numerics on the mismatched model).
+
+    Parameters
+    ----------
+    arm
+        The nominal arm.
+    mismatch
+        The mismatch of the true arm.
+    """
+
+    def __init__(self, arm: ArmModel, mismatch: ArmMismatch) -> None:
+        self.arm = arm
+        self.model = true_arm_model(arm, mismatch)
+        self.data = self.model.createData()
+        self.fid = arm.tool_frame_id
+        self._q = pin.neutral(self.model)
+        self._plain = np.array([j.idx_q for j in arm.joints if j.kind != "continuous"], int)
+        self._plain_v = np.array([i for i, j in enumerate(arm.joints) if j.kind != "continuous"],
+                                 int)
+        self._cont = [(i, j.idx_q) for i, j in enumerate(arm.joints) if j.kind == "continuous"]
+
+    def tool_pose(self, q: Array) -> tuple[Array, Array]:
+        """Position (3,) and orientation (3, 3) of the true tool point in {W} at encoders q."""
+        qp = self._q
+        qp[self._plain] = q[self._plain_v]
+        for i, iq in self._cont:
+            qp[iq] = math.cos(q[i])
+            qp[iq + 1] = math.sin(q[i])
+        pin.framesForwardKinematics(self.model, self.data, qp)
+        m = self.data.oMf[self.fid]
+        return np.array(m.translation), np.array(m.rotation)
+
+
+@dataclass
+class _Grip:
+    """Stick anchors of one contact: material point in {O} and relative orientation R_o^T R_T."""
+
+    point: Array
+    rot: Array
+
+
+def _skew_cross(a: Array, b: Array) -> Array:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+class Plant:
+    """The two arms, the object, the support and the sensors, advanced one control period.
+
+    Parameters
+    ----------
+    arms
+        The nominal arm models (the true ones are built from them and the mismatch).
+    mounts
+        The F/T sensor mounts of arm 1 and arm 2.
+    params
+        Every plant parameter.
+    dt
+        Control period (s).
+    q0
+        Initial joint coordinates of both arms (encoder values).
+    rng
+        Source of the sensor noise.
+
+    Attributes
+    ----------
+    t : float
+        Plant time (s).
+    q : list of ndarray
+        Encoder values of both arms.
+    p_o, R_o, v_o, w_o : ndarray
+        Object position, orientation, velocity and angular velocity in {W}.
+    released : bool
+        False while the support holds the object.
+    t_released : float
+        Time of the release (``nan`` before).
+    n_sub : int
+        Sub-steps per control period.
+    """
+
+    def __init__(
+        self,
+        arms: tuple[ArmModel, ArmModel],
+        mounts: tuple[SensorMount, SensorMount],
+        params: PlantParams,
+        dt: float,
+        q0: tuple[Array, Array],
+        rng: np.random.Generator,
+    ) -> None:
+        self.params = params
+        self.dt = float(dt)
+        self.rng = rng
+        self.mounts = mounts
+        self.true_arms = (TrueArm(arms[0], params.mismatch1), TrueArm(arms[1], params.mismatch2))
+        self.t = 0.0
+        self.q = [np.array(q0[0], dtype=float), np.array(q0[1], dtype=float)]
+        cmds = (self.q[0].copy(), self.q[1].copy())
+        self._queue: deque[tuple[Array, Array]] = deque(
+            [cmds] * (params.servo.delay_cycles + 1), maxlen=params.servo.delay_cycles + 1)
+        ob = params.obj
+        self._inertia_o = ob.inertia()
+        self._inertia_inv = np.linalg.inv(self._inertia_o)
+        self._k_t = ob.grip_stiffness
+        self._c_t = ob.grip_damping_ratio * math.sqrt(2.0 * self._k_t * ob.mass)
+        self._c_n = ob.normal_damping_ratio * math.sqrt(2.0 * ob.stiffness * ob.mass)
+        self._k_r = self._k_t * ob.patch_radius ** 2
+        self._c_r = self._c_t * ob.patch_radius ** 2
+        self.n_sub = self._substeps()
+        self.h = self.dt / self.n_sub
+        tau = params.servo.tau
+        self._alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
+        self.p_o = np.array(params.pose0[:3], dtype=float)
+        self.R_o = np.array(pin.rpy.rpyToMatrix(*params.pose0[3:]))
+        self.v_o = np.zeros(3)
+        self.w_o = np.zeros(3)
+        self.released = False
+        self.t_released = math.nan
+        self._squeezed_since = math.nan
+        self._grips: list[_Grip | None] = [None, None]
+        poses = [ta.tool_pose(q) for ta, q in zip(self.true_arms, self.q, strict=True)]
+        self.p_T = [p for p, _ in poses]
+        self.R_T = [r for _, r in poses]
+        self.v_T = [np.zeros(3), np.zeros(3)]
+        self.w_T = [np.zeros(3), np.zeros(3)]
+        self.normal = [0.0, 0.0]
+        self.penetration = [0.0, 0.0]
+        self.wrench = [np.zeros(6), np.zeros(6)]
+        self._contacts(commit=True)
+
+    # -- set-up ------------------------------------------------------------------------------
+    def _substeps(self) -> int:
+        """Sub-steps per control period from the fastest mode of the object on its springs."""
+        p = self.params
+        if p.substep > 0.0:
+            return max(1, math.ceil(self.dt / p.substep - 1e-9))
+        ob = p.obj
+        m = max(ob.mass, 1e-6)
+        inertia = np.maximum(np.diag(self._inertia_o), 1e-12)
+        # rotation about x_O and z_O: the tangential grips at the lever w/2; about y_O: the
+        # torsional grips (the tools sit at the face centres, on the y_O axis)
+        k_tilt = 2.0 * self._k_t * (0.5 * ob.size[1]) ** 2
+        omegas = [
+            math.sqrt(2.0 * ob.stiffness / m),
+            math.sqrt(2.0 * self._k_t / m),
+            math.sqrt(k_tilt / inertia[0]), math.sqrt(k_tilt / inertia[2]),
+            math.sqrt(2.0 * self._k_r / inertia[1]),
+            2.0 * self._c_n / m, 2.0 * self._c_t / m,
+        ]
+        h = min(0.2 / max(omegas), 1e-3)
+        return max(1, math.ceil(self.dt / h - 1e-9))
+
+    # -- what the controller reads -----------------------------------------------------------
+    def read_joints(self) -> tuple[Array, Array]:
+        """Encoder readings of both arms (rad)."""
+        return self.q[0].copy(), self.q[1].copy()
+
+    def read_sensors(self) -> tuple[Array, Array]:
+        """Raw F/T readings [f; tau] of both sensors in their own frames (N, N m)."""
+        sp = self.params.sensor
+        sd = np.array([sp.noise_force] * 3 + [sp.noise_torque] * 3)
+        out = []
+        for i, bias in enumerate((sp.bias1, sp.bias2)):
+            w = self.mounts[i].from_world(self.wrench[i], self.R_T[i])
+            out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
+        return out[0], out[1]
+
+    def command(self, q_cmd1: npt.ArrayLike, q_cmd2: npt.ArrayLike) -> None:
+        """Queue the joint commands of this control cycle (applied after the delay)."""
+        self._queue.append((np.array(q_cmd1, dtype=float), np.array(q_cmd2, dtype=float)))
+
+    # -- truth, for the trace ----------------------------------------------------------------
+    @property
+    def width(self) -> float:
+        """True object width now (m)."""
+        return self.params.obj.width(self.t)
+
+    def object_pose(self) -> Array:
+        """True object pose [p; rpy] (m, rad)."""
+        return np.concatenate([self.p_o, pin.rpy.matrixToRpy(self.R_o)])
+
+    def squeeze(self) -> float:
+        """True internal force: the mean of the two normal contact forces (N)."""
+        return 0.5 * (self.normal[0] + self.normal[1])
+
+    # -- dynamics ----------------------------------------------------------------------------
+    def _contacts(self, commit: bool) -> Array:
+        """Contact wrenches on the object from the current state; net wrench at its centre."""
+        ob = self.params.obj
+        w = ob.width(self.t)
+        dw = ob.width_rate(self.t)
+        y_o = self.R_o[:, 1]
+        net = np.zeros(6)
+        a, _, c = ob.size
+        for i in range(2):
+            sig = SIGMA[i]
+            r = self.p_T[i] - self.p_o
+            r_o = self.R_o.T @ r
+            delta = 0.5 * w + sig * float(r_o[1])
+            if ob.shape == "sphere":
+                over = r_o[0] ** 2 + r_o[2] ** 2 <= (0.5 * w) ** 2
+            else:
+                over = abs(r_o[0]) <= 0.5 * a and abs(r_o[2]) <= 0.5 * c
+            entering = self._grips[i] is None and delta > ob.entry_depth
+            if delta <= 0.0 or not over or entering:
+                self.normal[i] = 0.0
+                self.penetration[i] = max(delta, 0.0) if over else 0.0
+                self.wrench[i] = np.zeros(6)
+                if commit:
+                    self._grips[i] = None
+                continue
+            n = sig * y_o
+            v_rel = self.v_T[i] - self.v_o - _skew_cross(self.w_o, r)
+            vn = float(v_rel @ n)
+            normal = max(0.0, ob.stiffness * delta + self._c_n * (0.5 * dw + vn))
+            grip = self._grips[i]
+            if grip is None:
+                grip = _Grip(point=r_o.copy(), rot=self.R_o.T @ self.R_T[i])
+            s = r - self.R_o @ grip.point
+            s_t = s - float(s @ n) * n
+            v_t = v_rel - vn * n
+            f_t = self._k_t * s_t + self._c_t * v_t
+            cap = ob.mu * normal
+            mag = math.sqrt(float(f_t @ f_t))
+            if mag > cap:
+                f_t = f_t * (cap / mag)
+                # slide the anchor so that the spring alone sits at the cap
+                anchor = self.p_T[i] - f_t / self._k_t - self.p_o
+                grip = _Grip(point=self.R_o.T @ anchor, rot=grip.rot)
+            rel = self.R_T[i] @ (self.R_o @ grip.rot).T
+            theta = pin.log3(rel)
+            tau = self._k_r * theta + self._c_r * (self.w_T[i] - self.w_o)
+            tcap = ob.mu * normal * ob.patch_radius
+            tmag = math.sqrt(float(tau @ tau))
+            if tmag > tcap:
+                tau = tau * (tcap / tmag) if tmag > 0.0 else tau
+                back = pin.exp3(-tau / self._k_r) if self._k_r > 0.0 else np.eye(3)
+                grip = _Grip(point=grip.point, rot=self.R_o.T @ back @ self.R_T[i])
+            if commit:
+                self._grips[i] = grip
+            force = normal * n + f_t
+            self.normal[i] = normal
+            self.penetration[i] = delta
+            self.wrench[i] = np.concatenate([force, tau])
+            net[:3] += force
+            net[3:] += _skew_cross(r, force) + tau
+        return net
+
+    def _check_release(self) -> None:
+        sup = self.params.support
+        squeezed = min(self.normal) >= sup.release_force
+        if squeezed and math.isnan(self._squeezed_since):
+            self._squeezed_since = self.t
+        elif not squeezed:
+            self._squeezed_since = math.nan
+        held = (not math.isnan(self._squeezed_since)
+                and self.t - self._squeezed_since >= sup.release_hold)
+        if held or self.t >= sup.t_release:
+            self.released = True
+            self.t_released = self.t
+
+    def _substep(self) -> None:
+        h = self.h
+        q_cmd = self._queue[0]
+        for i in range(2):
+            self.q[i] = self.q[i] + self._alpha * (q_cmd[i] - self.q[i])
+            p, rot = self.true_arms[i].tool_pose(self.q[i])
+            self.v_T[i] = (p - self.p_T[i]) / h
+            self.w_T[i] = pin.log3(rot @ self.R_T[i].T) / h
+            self.p_T[i], self.R_T[i] = p, rot
+        self.t += h
+        net = self._contacts(commit=True)
+        if not self.released:
+            self._check_release()
+            if not self.released:
+                return
+        ob = self.params.obj
+        force = net[:3] + np.array([0.0, 0.0, push_force(self.params.pushes, self.t)
+                                    - ob.mass * self.params.gravity])
+        rot = self.R_o
+        w_b = rot.T @ self.w_o
+        gyro = _skew_cross(w_b, self._inertia_o @ w_b)
+        self.v_o = self.v_o + (h / ob.mass) * force
+        self.w_o = self.w_o + h * (rot @ (self._inertia_inv @ (rot.T @ net[3:] - gyro)))
+        self.p_o = self.p_o + h * self.v_o
+        self.R_o = pin.exp3(self.w_o * h) @ self.R_o
+        floor = self.params.support.floor_z
+        if self.p_o[2] < floor:
+            self.p_o[2] = floor
+            self.v_o[:] = 0.0
+            self.w_o[:] = 0.0
+
+    def advance(self) -> None:
+        """Advance the plant by one control period (n_sub sub-steps)."""
+        for _ in range(self.n_sub):
+            self._substep()

@@ -1,0 +1,442 @@
+"""One closed-loop case: a controller (C or Python backend) driving the simulated plant.
+
+Each control period dt (the config's, 5 ms): the plant's encoders and F/T sensors are read,
+the desired object pose of the trajectory is evaluated, the controller steps once with the raw
+sensor wrenches, its joint commands go to the servos, and the plant advances by dt in its
+sub-steps. Every sample of the trace is taken at the control instant t_k = k dt, before the
+plant advances: f_I(t_k) is what the controller computed from the readings at t_k.
+
+Public API: :func:`make_controller`, :func:`configure_controller`, :func:`simulate`,
+:func:`run_case`, :func:`case_metrics`, :func:`write_case`, :class:`Trace`,
+:class:`CaseResult`.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from modelgen.config import SceneConfig
+from modelgen.cycle_layout import METHODS, CycleLayout
+from modelgen.errors import NnvsicError
+from modelgen.reference.sensor import SensorMount
+from modelgen.robots import ArmModel
+from modelgen.sim.metrics import force_metrics
+from modelgen.sim.plant import Plant, push_force
+from modelgen.sim.scenarios import Scenario, make_scenario
+
+__all__ = [
+    "BACKENDS",
+    "TRACE_COLUMNS",
+    "CaseResult",
+    "ControllerLike",
+    "Trace",
+    "case_metrics",
+    "configure_controller",
+    "jsonable",
+    "make_controller",
+    "run_case",
+    "simulate",
+    "write_case",
+]
+
+Array = npt.NDArray[np.float64]
+
+BACKENDS = ("c", "python")
+"""``c``: the compiled library (:class:`modelgen.runtime.Controller`); ``python``: the
+reference (:class:`modelgen.reference.controller.ReferenceController`)."""
+
+_AX = ("x", "y", "z")
+_POSE = ("x", "y", "z", "roll", "pitch", "yaw")
+
+TRACE_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("t", "s: time of the control instant"),
+    ("f_I", "N: tracked internal force (controller diag f_I, from the sensors)"),
+    ("f_d", "N: desired internal force"),
+    ("K", "N/m: mean of K1 and K2"),
+    ("K1", "N/m: reported stiffness of arm 1 on the squeeze axis"),
+    ("K2", "N/m: reported stiffness of arm 2"),
+    ("Fhat1", "N: WNN output of arm 1"),
+    ("Fhat2", "N: WNN output of arm 2"),
+    ("f_true", "N: true squeeze, mean of the two normal contact forces"),
+    ("N1", "N: true normal force of tool 1"),
+    ("N2", "N: true normal force of tool 2"),
+    ("pen1", "m: penetration of tool 1"),
+    ("pen2", "m: penetration of tool 2"),
+    ("width", "m: true object width"),
+    ("e1_y", "m: manipulator-level offset e_1 on the squeeze axis"),
+    ("e2_y", "m: offset e_2 on the squeeze axis"),
+    ("contact1", "1 when the controller sees tool 1 in contact"),
+    ("contact2", "1 when the controller sees tool 2 in contact"),
+    ("status", "controller status (0 ok, > 0 warning, < 0 fault)"),
+    ("push_z", "N: disturbance force along +Z on the object"),
+    ("released", "1 once the support has let the object go"),
+    *((f"obj_{a}", "m|rad: true object pose") for a in _POSE),
+    *((f"des_{a}", "m|rad: desired object pose x_od") for a in _POSE),
+    *((f"cmd_{a}", "m|rad: commanded object pose x_om (HIC)") for a in _POSE),
+    *((f"fe_{a}", "N|N m: external wrench estimate f_e") for a in ("fx", "fy", "fz", "tx", "ty",
+                                                                     "tz")),
+    *((f"tool1_{a}", "m: true tool point 1") for a in _AX),
+    *((f"tool2_{a}", "m: true tool point 2") for a in _AX),
+    *((f"cmdtool1_{a}", "m: commanded tool point 1") for a in _AX),
+    *((f"cmdtool2_{a}", "m: commanded tool point 2") for a in _AX),
+)
+"""Columns of ``trace.csv``: name and "unit: meaning"."""
+
+_COL = {name: k for k, (name, _) in enumerate(TRACE_COLUMNS)}
+
+
+class StepResultLike(Protocol):
+    """What ``Controller.step`` returns."""
+
+    q_cmd1: Array
+    q_cmd2: Array
+    status: int
+    diag: dict[str, Array]
+
+
+class ControllerLike(Protocol):
+    """The controller API that the simulator drives (both backends have it)."""
+
+    cfg: SceneConfig
+    arms: tuple[ArmModel, ArmModel]
+    layout: CycleLayout
+    params: Array
+
+    def step(self, q1: npt.ArrayLike, q2: npt.ArrayLike, w1: npt.ArrayLike, w2: npt.ArrayLike,
+             xod: npt.ArrayLike, dxod: npt.ArrayLike, ddxod: npt.ArrayLike,
+             seq1: int | None = None, seq2: int | None = None) -> Any:
+        """One control cycle."""
+        ...
+
+    def reset(self) -> None:
+        """Back to the initial state."""
+        ...
+
+
+def make_controller(backend: str, method: str, config: str | Path | None = None
+                    ) -> ControllerLike:
+    """Build a controller of the given backend and method from a scene config.
+
+    Raises
+    ------
+    NnvsicError
+        Unknown backend or method, missing or bad config, backend not available.
+    """
+    if method not in METHODS:
+        raise NnvsicError(f"unknown method '{method}' (known: {', '.join(METHODS)})")
+    if config is not None and not Path(config).is_file():
+        raise NnvsicError(f"config file not found: {config}")
+    if backend == "c":
+        try:
+            from modelgen.runtime import Controller
+        except ImportError as exc:  # pragma: no cover - depends on the build
+            raise NnvsicError(f"backend 'c' is not available: {exc}") from exc
+        return Controller.from_config(path=config, method=method)
+    if backend == "python":
+        from modelgen.reference.controller import ReferenceController
+
+        return ReferenceController.from_config(path=config, method=method)
+    raise NnvsicError(f"unknown backend '{backend}' (known: {', '.join(BACKENDS)})")
+
+
+def configure_controller(ctrl: ControllerLike, scenario: Scenario,
+                         params: Mapping[str, float | Sequence[float]] | None = None) -> None:
+    """Tell the controller the scenario's f_d, width estimate and mass, then any ``params``.
+
+    Only ``ctrl.params`` changes (no regeneration): ``f_d``, ``r1 = (0, -w/2, 0)``,
+    ``r2 = (0, w/2, 0)`` and ``mass``, then each entry of ``params`` by field name.
+
+    Raises
+    ------
+    NnvsicError
+        For an unknown params field or a value of the wrong size.
+    """
+    lay = ctrl.layout.params
+    vals = lay.unpack(ctrl.params)
+    half = 0.5 * scenario.width_estimate
+    vals["f_d"] = np.array([scenario.f_d])
+    vals["r1"] = np.array([0.0, -half, 0.0])
+    vals["r2"] = np.array([0.0, half, 0.0])
+    vals["mass"] = np.array([scenario.mass_estimate])
+    for name, value in (params or {}).items():
+        if name not in vals:
+            raise NnvsicError(f"unknown controller parameter '{name}'")
+        v = np.asarray(value, dtype=float).reshape(-1)
+        if v.size == 1 and vals[name].size > 1:
+            v = np.full(vals[name].size, float(v[0]))
+        if v.size != vals[name].size:
+            raise NnvsicError(f"controller parameter '{name}' takes {vals[name].size} values, "
+                              f"got {v.size}")
+        vals[name] = v
+    ctrl.params = lay.pack(vals)  # type: ignore[arg-type]
+
+
+@dataclass
+class Trace:
+    """The sampled run: one row per control instant, columns :data:`TRACE_COLUMNS`.
+
+    Attributes
+    ----------
+    data : ndarray, shape (n, len(TRACE_COLUMNS))
+        The samples.
+    """
+
+    data: Array
+
+    def __getitem__(self, name: str) -> Array:
+        """Column ``name`` (n,)."""
+        return self.data[:, _COL[name]]
+
+    def columns(self, prefix: str, names: Sequence[str]) -> Array:
+        """Columns ``prefix + name`` side by side, (n, len(names))."""
+        return np.stack([self[prefix + n] for n in names], axis=1)
+
+    def decimate(self, every: int) -> Trace:
+        """Every ``every``-th sample (for light plots)."""
+        return Trace(self.data[::max(1, every)].copy())
+
+    def to_csv(self, path: Path) -> None:
+        """Write the trace as CSV with a header row of the column names."""
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow([name for name, _ in TRACE_COLUMNS])
+            for row in self.data:
+                w.writerow([f"{x:.9g}" for x in row])
+
+
+def _scalar(d: Mapping[str, Array], name: str) -> float:
+    return float(np.asarray(d[name]).reshape(-1)[0])
+
+
+def simulate(ctrl: ControllerLike, scenario: Scenario, *,
+             params: Mapping[str, float | Sequence[float]] | None = None,
+             progress: Callable[[float], None] | None = None) -> Trace:
+    """Run one closed-loop case from the controller's reset state.
+
+    Parameters
+    ----------
+    ctrl
+        The controller (any backend); it is reset and configured for the scenario.
+    scenario
+        Plant, trajectory and what the controller is told.
+    params
+        Extra controller params by name (:func:`configure_controller`).
+    progress
+        Called now and then with the fraction done (0..1).
+
+    Returns
+    -------
+    Trace
+        One row per control period.
+    """
+    cfg = ctrl.cfg
+    dt = float(cfg.scene.dt)
+    ctrl.reset()
+    configure_controller(ctrl, scenario, params)
+    mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+    rng = np.random.default_rng(scenario.seed)
+    arms = ctrl.arms
+    plant = Plant(arms, mounts, scenario.plant, dt, (arms[0].q_rest, arms[1].q_rest), rng)
+    n = max(1, int(round(scenario.duration / dt)))
+    data = np.zeros((n, len(TRACE_COLUMNS)))
+    traj = scenario.trajectory
+    f_d = scenario.f_d
+    every = max(1, n // 100)
+    for k in range(n):
+        t = k * dt
+        q1, q2 = plant.read_joints()
+        w1, w2 = plant.read_sensors()
+        xod, dxod, ddxod = traj(t)
+        r = ctrl.step(q1, q2, w1, w2, xod, dxod, ddxod, seq1=k + 1, seq2=k + 1)
+        d = r.diag
+        k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")
+        row = [
+            t, _scalar(d, "f_I"), f_d, 0.5 * (k1 + k2), k1, k2, _scalar(d, "Fhat1"),
+            _scalar(d, "Fhat2"), plant.squeeze(), plant.normal[0], plant.normal[1],
+            plant.penetration[0], plant.penetration[1], plant.width,
+            float(d["e1"][1]), float(d["e2"][1]), _scalar(d, "contact1"),
+            _scalar(d, "contact2"), float(r.status), push_force(scenario.plant.pushes, t),
+            float(plant.released),
+        ]
+        row += list(plant.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
+        row += list(np.asarray(d["f_e"])) + list(plant.p_T[0]) + list(plant.p_T[1])
+        row += list(np.asarray(d["p_cmd1"])) + list(np.asarray(d["p_cmd2"]))
+        data[k] = row
+        plant.command(r.q_cmd1, r.q_cmd2)
+        plant.advance()
+        if progress is not None and (k % every == 0 or k == n - 1):
+            progress((k + 1) / n)
+    return Trace(data)
+
+
+def _first_time(t: Array, mask: npt.NDArray[np.bool_]) -> float | None:
+    idx = np.flatnonzero(mask)
+    return float(t[idx[0]]) if idx.size else None
+
+
+def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
+    """The metrics of a run (``modelgen.sim.metrics``) plus what else went on.
+
+    Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
+    tools in contact), ``release_time_s``, ``dropped`` (the object's centre ever more than
+    5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
+    ``object_error_rms_m`` (true object position against x_od, from the release on),
+    ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
+    ``n_faults``, ``first_fault_s``.
+    """
+    t = trace["t"]
+    fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=0.0, t_dist=scenario.first_push,
+                       band=scenario.band, steady_window=scenario.steady_window).as_dict()
+    rel = trace["released"] > 0.5
+    obj = trace.columns("obj_", _AX)
+    des = trace.columns("des_", _AX)
+    mid = 0.5 * (trace.columns("tool1_", _AX) + trace.columns("tool2_", _AX))
+    err = np.linalg.norm(obj - des, axis=1)
+    status = trace["status"]
+    both = (trace["contact1"] > 0.5) & (trace["contact2"] > 0.5)
+    f_true = trace["f_true"]
+    out: dict[str, Any] = dict(fm)
+    out.update({
+        "contact_time_s": _first_time(t, both),
+        "release_time_s": _first_time(t, rel),
+        "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),
+        "object_error_max_m": float(err[rel].max()) if np.any(rel) else None,
+        "object_error_rms_m": float(np.sqrt(np.mean(err[rel] ** 2))) if np.any(rel) else None,
+        "rmse_true_N": float(np.sqrt(np.mean((scenario.f_d - f_true) ** 2))),
+        "status_min": int(status.min()),
+        "n_warnings": int(np.count_nonzero(status > 0)),
+        "n_faults": int(np.count_nonzero(status < 0)),
+        "first_fault_s": _first_time(t, status < 0),
+        "final_f_I_N": float(trace["f_I"][-1]),
+    })
+    return out
+
+
+@dataclass
+class CaseResult:
+    """One case: what ran, its trace and its metrics.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    method : str
+    backend : str
+    trace : Trace
+    metrics : dict
+        :func:`case_metrics`, with ``wall_time_s``.
+    """
+
+    scenario: Scenario
+    method: str
+    backend: str
+    trace: Trace
+    metrics: dict[str, Any]
+
+
+def run_case(
+    obj: str,
+    trajectory: str,
+    method: str,
+    *,
+    backend: str = "c",
+    config: str | Path | None = None,
+    duration: float | None = None,
+    seed: int = 0,
+    stiffness: float | None = None,
+    width: float | None = None,
+    width_estimate: float | None = None,
+    force: float | None = None,
+    overrides: Mapping[str, str] | None = None,
+    params: Mapping[str, float | Sequence[float]] | None = None,
+    progress: Callable[[float], None] | None = None,
+    controller: ControllerLike | None = None,
+) -> CaseResult:
+    """Build the controller and the scenario, simulate, and compute the metrics.
+
+    Parameters
+    ----------
+    obj, trajectory, method
+        The case (``modelgen.sim.scenarios.OBJECTS``, ``circle``/``rectangle``,
+        ``modelgen.cycle_layout.METHODS``).
+    backend
+        ``c`` or ``python``.
+    config
+        Scene config (default: the 9-DOF scene).
+    duration, seed, stiffness, width, width_estimate, force, overrides
+        See :func:`modelgen.sim.scenarios.make_scenario`.
+    params
+        Extra controller params by name (:func:`configure_controller`).
+    progress
+        Called with the fraction done.
+    controller
+        Use this controller instead of building one (its method should be ``method``).
+
+    Raises
+    ------
+    NnvsicError
+        For any bad argument.
+    """
+    ctrl = controller if controller is not None else make_controller(backend, method, config)
+    scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
+                         seed=seed, stiffness=stiffness, width=width,
+                         width_estimate=width_estimate, force=force, overrides=overrides)
+    t0 = time.perf_counter()
+    trace = simulate(ctrl, scen, params=params, progress=progress)
+    wall = time.perf_counter() - t0
+    metrics = case_metrics(trace, scen)
+    metrics["wall_time_s"] = wall
+    return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
+                      metrics=metrics)
+
+
+def jsonable(x: Any) -> Any:
+    """``x`` with dataclasses, tuples, numpy scalars and non-finite floats made JSON-ready."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [jsonable(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, np.generic):
+        return jsonable(x.item())
+    return x
+
+
+def scenario_dict(scenario: Scenario) -> dict[str, Any]:
+    """The scenario as JSON-ready nested dicts."""
+    return dict(jsonable(scenario))
+
+
+def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Path]:
+    """Write ``metrics.json``, ``trace.csv`` and the plots of one case into ``out``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
+           "method": result.method, "backend": result.backend, **result.metrics,
+           "scenario": scenario_dict(result.scenario)}
+    paths = [out / "metrics.json", out / "trace.csv"]
+    paths[0].write_text(json.dumps(jsonable(doc), indent=2) + "\n")
+    result.trace.to_csv(paths[1])
+    if plots:
+        from modelgen.sim import plots as pl
+
+        paths += pl.case_plots(result.trace, result.scenario, result.method, out)
+    return paths

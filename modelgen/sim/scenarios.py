@@ -1,0 +1,314 @@
+"""The experiments of the paper's Section 5: the objects of Table 1, the estimates, the timeline.
+
+An object's true size and its estimate (what the controller is told, along the squeeze axis
+y_O; the other two sizes only set the inertia and the extent of the faces):
+
+| object | k_e (N/m) | m_o (kg) | size x, y, z (m) | estimate of y (m) | f_d (N) | pushes |
+| --- | --- | --- | --- | --- | --- | --- |
+| balloon | 520 | 0.02 | sphere, 0.25 +- 0.003 (period 20 s) | 0.27 | 15 | 3 N, 45 s, 60 s |
+| sponge | 1000 | 0.04 | 0.19, 0.12, 0.06 | 0.14 | 15 | 3 N, 45 s, 60 s |
+| cardboard | 4500 | 0.3 | 0.10, 0.21, 0.15 | 0.22 | 40 | 20 N, 35 s, 53 s |
+| plastic | 6100 | 0.5 | 0.20, 0.20, 0.20 | 0.22 | 40 | 20 N, 35 s, 53 s |
+
+Pushes: peak along Z, down at the first time, up at the second.
+
+The boxes use the paper's estimate of 0.22 m; the soft objects are 2 cm too wide, like the
+plastic box. Each push lasts 2 s (sin^2 profile). Timeline: 0-10 s the arms go from their rest
+posture (2 cm outside the estimated grasp points) to the object and squeeze it, the support
+lets go once both tools squeeze (or at 10 s at the latest); from 10 s the object follows the
+circle (Eq. 62) or our rectangle for one 80 s period: 90 s in all. The controller is told
+f_d, the width estimate and the mass (Table 1's mass) through its ``params``.
+
+Every field of :class:`Scenario` can be overridden by a dotted name, for example
+``plant.obj.mu=0.4``, ``plant.servo.tau=0.03``, ``trajectory.blend=2``,
+``plant.pushes=[[35, 2, -30]]`` or ``plant.mismatch1.link_scale=1.01``
+(:func:`apply_overrides`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from modelgen.errors import NnvsicError
+from modelgen.sim.plant import ObjectParams, PlantParams, Push, SupportParams
+from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+
+__all__ = [
+    "HARD",
+    "OBJECTS",
+    "SOFT",
+    "ObjectSpec",
+    "Scenario",
+    "apply_overrides",
+    "make_scenario",
+]
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One object of Table 1 with our choices for the experiment.
+
+    Attributes
+    ----------
+    obj : ObjectParams
+        The true object.
+    width_estimate : float
+        What the controller is told about the width along y_O (m).
+    f_d : float
+        Desired internal force (N).
+    pushes : tuple of Push
+        Disturbances during the run.
+    hard : bool
+        Table 3 (hard) or Table 4 (soft).
+    """
+
+    obj: ObjectParams
+    width_estimate: float
+    f_d: float
+    pushes: tuple[Push, ...]
+    hard: bool
+
+
+HARD_PUSHES = (Push(35.0, 2.0, -20.0), Push(53.0, 2.0, 20.0))
+"""Pushes on the boxes (Fig. 11/14: near 35 s and 53 s): 20 N peak, 2 s, down then up."""
+
+SOFT_PUSHES = (Push(45.0, 2.0, -3.0), Push(60.0, 2.0, 3.0))
+"""Pushes on the soft objects: 3 N peak, 2 s, after the slowest settling of Table 4 (39 s)."""
+
+OBJECTS: dict[str, ObjectSpec] = {
+    "balloon": ObjectSpec(
+        obj=ObjectParams(name="balloon", stiffness=520.0, mass=0.02, size=(0.25, 0.25, 0.25),
+                         shape="sphere", width_amplitude=0.003, width_period=20.0),
+        width_estimate=0.27, f_d=15.0, pushes=SOFT_PUSHES, hard=False),
+    "sponge": ObjectSpec(
+        obj=ObjectParams(name="sponge", stiffness=1000.0, mass=0.04, size=(0.19, 0.12, 0.06)),
+        width_estimate=0.14, f_d=15.0, pushes=SOFT_PUSHES, hard=False),
+    "cardboard": ObjectSpec(
+        obj=ObjectParams(name="cardboard", stiffness=4500.0, mass=0.3, size=(0.10, 0.21, 0.15)),
+        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True),
+    "plastic": ObjectSpec(
+        obj=ObjectParams(name="plastic", stiffness=6100.0, mass=0.5, size=(0.2, 0.2, 0.2)),
+        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True),
+}
+"""The four objects of Table 1, in the order soft to hard."""
+
+HARD = ("plastic", "cardboard")
+"""Objects of Table 3, in its order."""
+
+SOFT = ("sponge", "balloon")
+"""Objects of Table 4, in its order."""
+
+T_START = 10.0
+"""Start of the trajectory (s): the paper's 0-10 s approach."""
+
+PERIOD = 80.0
+"""Period of both trajectories (s)."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment: the plant, the desired trajectory and what the controller is told.
+
+    Attributes
+    ----------
+    name : str
+        The object's name.
+    trajectory : PaperTrajectory
+        The desired object trajectory.
+    plant : PlantParams
+        The true plant.
+    f_d : float
+        Desired internal force given to the controller (N).
+    width_estimate : float
+        Width along y_O given to the controller (m): r_1,2 = (0, -+w/2, 0).
+    mass_estimate : float
+        Object mass given to the controller (kg).
+    duration : float
+        Simulated time (s).
+    seed : int
+        Seed of the sensor noise.
+    band : float
+        Settling band of the metrics (fraction of f_d).
+    steady_window : float
+        Steady window of the metrics (s).
+    hard : bool
+        Table 3 (hard) or Table 4 (soft).
+    """
+
+    name: str
+    trajectory: PaperTrajectory
+    plant: PlantParams
+    f_d: float
+    width_estimate: float
+    mass_estimate: float
+    duration: float = T_START + PERIOD
+    seed: int = 0
+    band: float = 0.1
+    steady_window: float = 20.0
+    hard: bool = True
+
+    @property
+    def first_push(self) -> float | None:
+        """Onset of the first push inside the run (s), or None."""
+        starts = [p.t0 for p in self.plant.pushes if p.t0 < self.duration and p.force != 0.0]
+        return min(starts) if starts else None
+
+
+def _coerce(current: Any, raw: str, where: str) -> Any:
+    """Turn the text ``raw`` into a value of the type of ``current``."""
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw
+    try:
+        if isinstance(current, bool):
+            if isinstance(value, bool):
+                return value
+            if str(raw).lower() in ("true", "false", "1", "0"):
+                return str(raw).lower() in ("true", "1")
+            raise ValueError(raw)
+        if isinstance(current, int):
+            return int(value)
+        if isinstance(current, float):
+            return float(value)
+        if isinstance(current, str):
+            return str(raw)
+        if isinstance(current, tuple):
+            items = value if isinstance(value, list) else [value]
+            if current and isinstance(current[0], Push) or where.endswith("pushes"):
+                return tuple(Push(*(float(x) for x in item)) for item in items)
+            return tuple(float(x) for x in items)
+    except (TypeError, ValueError) as exc:
+        raise NnvsicError(f"override {where}: cannot read {raw!r} as "
+                          f"{type(current).__name__}") from exc
+    raise NnvsicError(f"override {where}: cannot set a {type(current).__name__}")
+
+
+def _replace_path(obj: Any, path: list[str], raw: str, where: str) -> Any:
+    if not dataclasses.is_dataclass(obj) or isinstance(obj, type):
+        raise NnvsicError(f"override {where}: not a parameter")
+    names = {f.name for f in dataclasses.fields(obj)}
+    head = path[0]
+    if head not in names:
+        raise NnvsicError(f"override {where}: unknown field '{head}' (known: "
+                          f"{', '.join(sorted(names))})")
+    current = getattr(obj, head)
+    new = (_coerce(current, raw, where) if len(path) == 1
+           else _replace_path(current, path[1:], raw, where))
+    try:
+        return dataclasses.replace(obj, **{head: new})
+    except ValueError as exc:
+        raise NnvsicError(f"override {where}: {exc}") from exc
+
+
+def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenario:
+    """Return the scenario with fields set by dotted name (``{"plant.obj.mu": "0.4"}``).
+
+    Values are read as JSON where they parse (numbers, lists, booleans), else as text, and
+    converted to the field's type; pushes take a list of ``[t0, duration, force]``.
+
+    Raises
+    ------
+    NnvsicError
+        For an unknown field or a value of the wrong type.
+    """
+    out = scenario
+    for key, raw in overrides.items():
+        out = _replace_path(out, key.split("."), raw, key)
+    _check(out)
+    return out
+
+
+def _check(s: Scenario) -> None:
+    ob = s.plant.obj
+    checks = [
+        (s.duration > 0.0, f"duration must be > 0 s, got {s.duration}"),
+        (ob.stiffness > 0.0, f"stiffness must be > 0 N/m, got {ob.stiffness}"),
+        (ob.mass > 0.0, f"object mass must be > 0 kg, got {ob.mass}"),
+        (min(ob.size) > 0.0, f"object size must be > 0 m, got {ob.size}"),
+        (ob.width_amplitude < 0.5 * ob.size[1], "width amplitude must be < half the width"),
+        (s.width_estimate > 0.0, f"width estimate must be > 0 m, got {s.width_estimate}"),
+        (s.f_d >= 0.0, f"desired force must be >= 0 N, got {s.f_d}"),
+        (ob.mu >= 0.0, f"friction coefficient must be >= 0, got {ob.mu}"),
+        (s.plant.servo.tau >= 0.0, f"servo time constant must be >= 0 s, got "
+                                   f"{s.plant.servo.tau}"),
+        (s.plant.servo.delay_cycles >= 0, "servo delay must be >= 0 cycles"),
+        (ob.shape in ("box", "sphere"), f"object shape must be box or sphere, got {ob.shape}"),
+        (math.isfinite(s.duration) and s.duration <= 3600.0, "duration must be <= 3600 s"),
+    ]
+    for ok, msg in checks:
+        if not ok:
+            raise NnvsicError(msg)
+
+
+def make_scenario(
+    name: str,
+    trajectory: str = "circle",
+    *,
+    pose0: tuple[float, ...] = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0),
+    duration: float | None = None,
+    seed: int = 0,
+    stiffness: float | None = None,
+    width: float | None = None,
+    width_estimate: float | None = None,
+    force: float | None = None,
+    overrides: Mapping[str, str] | None = None,
+) -> Scenario:
+    """The scenario of one object and trajectory, with the command line's overrides.
+
+    Parameters
+    ----------
+    name
+        ``balloon``, ``sponge``, ``cardboard`` or ``plastic``.
+    trajectory
+        ``circle`` or ``rectangle``.
+    pose0
+        Initial object pose (the controller config's ``object.pose0``), the start of the path.
+    duration
+        Simulated time (s); default 90 (10 s approach + one 80 s period).
+    seed
+        Seed of the sensor noise.
+    stiffness, width, width_estimate, force
+        Overrides of k_e (N/m), the true width (m; a sphere's diameter), the estimate given
+        to the controller (m) and f_d (N).
+    overrides
+        Any other field by dotted name (:func:`apply_overrides`).
+
+    Raises
+    ------
+    NnvsicError
+        Unknown object or trajectory, or a value out of range.
+    """
+    if name not in OBJECTS:
+        raise NnvsicError(f"unknown object '{name}' (known: {', '.join(OBJECTS)})")
+    if trajectory not in TRAJECTORIES:
+        raise NnvsicError(f"unknown trajectory '{trajectory}' (known: {', '.join(TRAJECTORIES)})")
+    spec = OBJECTS[name]
+    obj = spec.obj
+    if stiffness is not None:
+        obj = dataclasses.replace(obj, stiffness=float(stiffness))
+    if width is not None:
+        w = float(width)
+        size = (w, w, w) if obj.shape == "sphere" else (obj.size[0], w, obj.size[2])
+        obj = dataclasses.replace(obj, size=size)
+    f_d = spec.f_d if force is None else float(force)
+    plant = PlantParams(obj=obj, pushes=spec.pushes, pose0=tuple(pose0),  # type: ignore[arg-type]
+                        support=SupportParams(release_force=0.5 * f_d, t_release=T_START))
+    scen = Scenario(
+        name=name,
+        trajectory=PaperTrajectory(kind=trajectory, pose0=tuple(pose0), t_start=T_START,
+                                   period=PERIOD),
+        plant=plant,
+        f_d=f_d,
+        width_estimate=spec.width_estimate if width_estimate is None else float(width_estimate),
+        mass_estimate=obj.mass,
+        duration=T_START + PERIOD if duration is None else float(duration),
+        seed=int(seed),
+        hard=spec.hard,
+    )
+    return apply_overrides(scen, overrides or {})
