@@ -12,6 +12,7 @@
 #define NNVSIC_CYCLE_H
 
 #include "nnvsic_kin.h"
+#include "nnvsic_model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -44,6 +45,13 @@ typedef struct {
  *         NNVSIC_E_EVAL if the generated function reports an error.
  */
 nnvsic_status nnvsic_cycle_eval(int method, const nnvsic_cycle_in *in, const nnvsic_cycle_out *out);
+
+/** A generated function in CasADi's calling convention. */
+typedef int (*nnvsic_generated_fn)(const casadi_real **arg, casadi_real **res, casadi_int *iw,
+                                   casadi_real *w, int mem);
+
+/** @brief The generated cycle of `method` (nnvsic_cycle_<method>), NULL for an unknown one. */
+nnvsic_generated_fn nnvsic_cycle_function(int method);
 
 /** @brief Lengths of the flat vectors state, params and diag (for bindings). */
 void nnvsic_cycle_sizes(int *state_size, int *params_size, int *diag_size);

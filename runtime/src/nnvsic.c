@@ -4,6 +4,7 @@
  *        and retreat, command limits. Follows docs/runtime.md step by step.
  */
 #include "nnvsic.h"
+#include "nnvsic_cycle.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -11,9 +12,6 @@
 
 #define NQ1 NNVSIC_NQ1
 #define NQ2 NNVSIC_NQ2
-
-typedef int (*gen_fn)(const casadi_real **arg, casadi_real **res, casadi_int *iw,
-                      casadi_real *w, int mem);
 
 #ifdef NNVSIC_FLOAT32
 #define R_FABS fabsf
@@ -41,22 +39,6 @@ static int finite_all(const nnvsic_real *v, int n)
 static void copy(nnvsic_real *dst, const nnvsic_real *src, int n)
 {
     memcpy(dst, src, (size_t)n * sizeof(nnvsic_real));
-}
-
-static gen_fn cycle_function(int method)
-{
-    switch (method) {
-    case NNVSIC_METHOD_CIC:
-        return nnvsic_cycle_cic;
-    case NNVSIC_METHOD_VDIC:
-        return nnvsic_cycle_vdic;
-    case NNVSIC_METHOD_VSIC:
-        return nnvsic_cycle_vsic;
-    case NNVSIC_METHOD_NNVSIC:
-        return nnvsic_cycle_nnvsic;
-    default:
-        return NULL;
-    }
 }
 
 /* FK of one arm at the measured q into ctx->p[arm], ctx->R[arm] and ctx->J1 / ctx->J2. */
@@ -278,7 +260,7 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
 nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
 {
     nnvsic_status st;
-    if (ctx == NULL || params == NULL || cycle_function(method) == NULL) {
+    if (ctx == NULL || params == NULL || nnvsic_cycle_function(method) == NULL) {
         return NNVSIC_E_ARG;
     }
     ctx->initialised = 0;
@@ -403,7 +385,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     ctx->res[1] = ctx->q_cmd2;
     ctx->res[2] = ctx->state_next;
     ctx->res[3] = out->diag;
-    if (cycle_function(ctx->method)(ctx->arg, ctx->res, ctx->iw, ctx->w, 0) != 0 ||
+    if (nnvsic_cycle_function(ctx->method)(ctx->arg, ctx->res, ctx->iw, ctx->w, 0) != 0 ||
         !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2) ||
         !finite_all(ctx->state_next, NNVSIC_STATE_SIZE) ||
         !isfinite(out->diag[NNVSIC_DIAG_F_I])) {

@@ -8,10 +8,7 @@
 
 #include "nnvsic_model.h"
 
-typedef int (*cycle_fn)(const casadi_real **arg, casadi_real **res, casadi_int *iw,
-                        casadi_real *w, int mem);
-
-static cycle_fn cycle_function(int method)
+nnvsic_generated_fn nnvsic_cycle_function(int method)
 {
     switch (method) {
     case NNVSIC_METHOD_CIC:
@@ -33,7 +30,7 @@ nnvsic_status nnvsic_cycle_eval(int method, const nnvsic_cycle_in *in, const nnv
     casadi_real *res[NNVSIC_SZ_RES_MAX + 1];
     casadi_int iw[NNVSIC_SZ_IW_MAX + 1];
     casadi_real w[NNVSIC_SZ_W_MAX + 1];
-    cycle_fn f = cycle_function(method);
+    nnvsic_generated_fn f = nnvsic_cycle_function(method);
 
     if (f == NULL || in == NULL || out == NULL || in->q1 == NULL || in->q2 == NULL ||
         in->F1 == NULL || in->F2 == NULL || in->xod == NULL || in->dxod == NULL ||
