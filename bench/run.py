@@ -354,9 +354,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nplot: {OUT / 'scaling.png'}")
         results["scaling"] = sc
 
+    cycle_ns = statistics.median(rows["default: C cycle alone nnvsic"])
     goals = [
-        ("NNVSIC step, 9-DOF scene, median <= 2000 ns", base_step <= 2000.0),
-        ("NNVSIC step <= 12,000 instructions",
+        ("NNVSIC cycle (generated nnvsic_cycle_nnvsic), 9-DOF scene, median <= 2000 ns",
+         cycle_ns <= 2000.0),
+        ("NNVSIC firmware call (nnvsic_step, cycle + safety layer), median <= 2000 ns",
+         base_step <= 2000.0),
+        ("NNVSIC cycle <= 12,000 instructions",
+         (instr["default: cycle alone nnvsic"] or 1e18) <= 12000),
+        ("NNVSIC firmware call <= 12,000 instructions",
          (instr["default: nnvsic_step nnvsic"] or 1e18) <= 12000),
         ("compiled FK + J >= 3x faster than Pinocchio C++ (9-DOF arm)",
          statistics.median(rows["default: Pinocchio C++ FK + J arm 1"]) >= 3 * base_fk["default"]),

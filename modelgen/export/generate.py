@@ -259,7 +259,8 @@ def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
     written = []
     for name, text in files.items():
         path = out_dir / name
-        path.write_text(text)
+        if not path.is_file() or path.read_text() != text:  # unchanged files keep their mtime
+            path.write_text(text)
         written.append(path)
     return written
 

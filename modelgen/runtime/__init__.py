@@ -70,18 +70,18 @@ def library_for(cfg: SceneConfig) -> Path:
     """The compiled library of ``cfg``'s scene, generating and building it when needed.
 
     The default scene's library is ``build/libnnvsic.so`` (``make build``); any other config is
-    generated into ``build/scenes/<digest>/generated`` and compiled next to it, once.
+    generated into ``build/scenes/<digest>/generated`` (rewritten when the generator's output
+    changed) and compiled next to it by make, which rebuilds only what changed.
     """
     if DEFAULT_LIBRARY.is_file() and CompiledModel(DEFAULT_LIBRARY).digest == cfg.digest:
         return DEFAULT_LIBRARY
     from modelgen.export.generate import render_tree, write_tree
 
     root = REPO_ROOT / "build" / "scenes" / cfg.digest[:16]
-    lib = root / "build" / "libnnvsic.so"
-    if not lib.is_file():
-        write_tree(render_tree(cfg), root / "generated")
-        build_library(root / "generated", root / "build")
-    return lib
+    # Rendered every time (about a second): a cached tree from an older generator is
+    # rewritten, and make rebuilds what changed.
+    write_tree(render_tree(cfg), root / "generated")
+    return build_library(root / "generated", root / "build")
 
 
 class Controller:
