@@ -1,7 +1,7 @@
-"""The campaign's acceptance checks: one NNVSIC parameter set tracks all four objects, and
-the Python and C backends give the same metrics on a whole case.
+"""The campaign's acceptance checks (issue 5): one NNVSIC set tracks all objects; backends agree.
 
-Slow-ish (four 90 s closed loops with the C backend, about 10 s each, and one 20 s case on
+One NNVSIC parameter set tracks all four objects, and the Python and C backends give the same
+metrics on a whole case. Slow-ish (four 90 s closed loops with the C backend, about 10 s each, and one 20 s case on
 both backends); they are what issue 5 asks the campaign to show.
 """
 
