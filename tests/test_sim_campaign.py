@@ -1,8 +1,8 @@
 """The campaign's acceptance checks (issue 5): one NNVSIC set tracks all objects; backends agree.
 
 One NNVSIC parameter set tracks all four objects, and the Python and C backends give the same
-metrics on a whole case. Slow-ish (four 90 s closed loops with the C backend, about 10 s each, and one 20 s case on
-both backends); they are what issue 5 asks the campaign to show.
+metrics on a whole case. Slow-ish: four 90 s closed loops with the C backend (about 10 s each)
+and one 20 s case on both backends.
 """
 
 from __future__ import annotations
