@@ -216,3 +216,40 @@ def test_float32_build_stays_within_budget_of_double() -> None:
     d, f = runs
     assert np.max(np.abs(d[:, 1] - f[:, 1])) <= FLOAT32_FI_ABS
     assert np.max(np.abs(d[:, 2:4] - f[:, 2:4])) <= FLOAT32_DQ_ABS
+
+
+def test_sensor_mount_and_sign_are_applied_alike() -> None:
+    """A turned, offset, sign -1 sensor on arm 1: C and Python convert the raw wrench alike.
+
+    The mount lives in the runtime params (no regeneration): ``c_params.sensor`` in C,
+    ``runtime.sensors`` in the twin. The net wrench of the diagnostics is checked against
+    SensorMount's conversion of the same reading.
+    """
+    import dataclasses
+
+    import pinocchio as pin
+
+    from modelgen.config import Placement
+    from modelgen.reference.sensor import SensorMount
+
+    c = Controller.from_config(method="cic")
+    py = ReferenceController.from_config(method="cic")
+    rpy, xyz = (0.3, -0.2, 1.1), (0.01, -0.02, 0.05)
+    rot = np.array(pin.rpy.rpyToMatrix(*rpy)).reshape(-1, order="F")
+    c.c_params.sensor[0].R_ts[:] = rot.tolist()
+    c.c_params.sensor[0].p_ts[:] = list(xyz)
+    c.c_params.sensor[0].sign = -1.0
+    sensors = list(py.runtime.sensors)
+    sensors[0] = (rot, np.array(xyz), -1.0)
+    py.runtime = dataclasses.replace(py.runtime, sensors=(sensors[0], sensors[1]))
+    args = _rest(c)
+    args["w1"] = np.array([3.0, -30.0, 12.0, 0.4, -0.2, 0.1])
+    rc, rp = c.step(**args), py.step(**args)
+    assert rc.status == rp.status
+    np.testing.assert_allclose(rc.q_cmd1, rp.q_cmd1, rtol=0, atol=1e-12)
+    section = dataclasses.replace(c.cfg.arms[0], ft_sign=-1.0,
+                                  ft_frame=Placement(xyz=xyz, rpy=rpy))
+    rot_t = ToolKinematics(c.arms[0])(args["q1"])[1]
+    f1 = SensorMount(section).to_world(args["w1"], rot_t)
+    f2 = SensorMount(c.cfg.arms[1]).to_world(args["w2"], ToolKinematics(c.arms[1])(args["q2"])[1])
+    np.testing.assert_allclose(rc.diag["Fnet"][:3], f1[:3] + f2[:3], rtol=0, atol=1e-9)

@@ -18,6 +18,7 @@ from modelgen.config import SceneConfig, load_config
 from modelgen.cycle_layout import METHODS, CycleLayout, RuntimeParams, layout_of, runtime_params
 from modelgen.reference.cycle import ReferenceCycle, ik_command
 from modelgen.reference.kinematics import ToolKinematics
+from modelgen.reference.sensor import sensor_to_world
 from modelgen.robots import ArmModel, build_scene
 
 Array = npt.NDArray[np.float64]
@@ -143,10 +144,7 @@ class ReferenceController:
 
     def _sensor_to_world(self, k: int, w: Array, rot_t: Array) -> Array:
         r_ts, p_ts, sign = self.runtime.sensors[k]
-        rot_ws = rot_t @ r_ts.reshape(3, 3, order="F")
-        f = rot_ws @ w[:3]
-        tau = rot_ws @ w[3:] + np.cross(rot_t @ p_ts, f)
-        return sign * np.concatenate([f, tau])
+        return sensor_to_world(w, rot_t, r_ts.reshape(3, 3, order="F"), p_ts, sign)
 
     def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
         """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""

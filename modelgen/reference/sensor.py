@@ -11,6 +11,28 @@ from modelgen.config import ArmSection
 Array = npt.NDArray[np.float64]
 
 
+def sensor_to_world(w_sensor: npt.ArrayLike, rot_t: Array, rot_ts: Array, p_ts: Array,
+                    sign: float) -> Array:
+    """F_i = sign [R_WS f_S; R_WS tau_S + (R_WT p_TS) x R_WS f_S], at T_i in {W}, (6,).
+
+    Parameters
+    ----------
+    w_sensor
+        Raw wrench [f_S; tau_S] (N, N m) in the sensor frame, (6,).
+    rot_t
+        Orientation R_WT of the tool frame in {W}, (3, 3).
+    rot_ts, p_ts
+        Orientation (3, 3) and origin (3,) of the sensor frame in the tool frame.
+    sign
+        +1 or -1 (see ``ArmSection.ft_sign``).
+    """
+    w = np.asarray(w_sensor, dtype=float).reshape(6)
+    rot_ws = rot_t @ rot_ts
+    f = rot_ws @ w[:3]
+    tau = rot_ws @ w[3:] + np.cross(rot_t @ p_ts, f)
+    return np.asarray(sign * np.concatenate([f, tau]), dtype=np.float64)
+
+
 class SensorMount:
     """Where an arm's F/T sensor sits and which way it counts.
 
@@ -38,12 +60,7 @@ class SensorMount:
         rot_t
             Orientation R_WT of the tool frame in {W}, (3, 3).
         """
-        w = np.asarray(w_sensor, dtype=float).reshape(6)
-        rot_ws = rot_t @ self.rot_ts
-        f = rot_ws @ w[:3]
-        lever = rot_t @ self.p_ts
-        tau = rot_ws @ w[3:] + np.cross(lever, f)
-        return self.sign * np.concatenate([f, tau])
+        return sensor_to_world(w_sensor, rot_t, self.rot_ts, self.p_ts, self.sign)
 
     def from_world(self, wrench: npt.ArrayLike, rot_t: Array) -> Array:
         """The raw sensor reading [f_S; tau_S] of a wrench F_i (inverse of :meth:`to_world`)."""
