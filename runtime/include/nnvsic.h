@@ -90,41 +90,39 @@ typedef struct {
     int32_t status;                     /**< the returned nnvsic_status, again */
 } nnvsic_output;
 
-/** The controller's context. Caller-owned; fields are private (read them through the API). */
+/** The controller's context. Caller-owned; read it through the API, never write it. */
 typedef struct {
-    const nnvsic_params *params;
-    int32_t method;
-    int32_t initialised;
-    nnvsic_real state[NNVSIC_STATE_SIZE];
-    nnvsic_real state_next[NNVSIC_STATE_SIZE];
-    nnvsic_real last_cmd1[NNVSIC_NQ1];
-    nnvsic_real last_cmd2[NNVSIC_NQ2];
-    nnvsic_real diag[NNVSIC_DIAG_SIZE];
-    int32_t have_command;
-    uint32_t last_seq[2];
-    int32_t stale[2];
-    int32_t seen_seq;
-    int32_t latched;
-    nnvsic_real retreat_s;
-    nnvsic_real retreat_p0[2][3];
-    nnvsic_real retreat_n[2][3];
-    nnvsic_real retreat_R[2][9];
-    uint32_t cycles;
-    uint32_t faults;
-    uint32_t warnings;
-    /* work of the generated functions */
-    const casadi_real *arg[NNVSIC_SZ_ARG_MAX + 1];
-    casadi_real *res[NNVSIC_SZ_RES_MAX + 1];
-    casadi_int iw[NNVSIC_SZ_IW_MAX + 1];
-    casadi_real w[NNVSIC_SZ_W_MAX + 1];
-    /* scratch */
-    nnvsic_real F[2][6];
-    nnvsic_real p[2][3];
-    nnvsic_real R[2][9];
-    nnvsic_real J1[6 * NNVSIC_NQ1];
-    nnvsic_real J2[6 * NNVSIC_NQ2];
-    nnvsic_real q_cmd1[NNVSIC_NQ1];
-    nnvsic_real q_cmd2[NNVSIC_NQ2];
+    const nnvsic_params *params;                /**< the caller's parameters (by pointer) */
+    int32_t method;                             /**< NNVSIC_METHOD_* */
+    int32_t initialised;                        /**< 1 after a successful nnvsic_init */
+    nnvsic_real state[NNVSIC_STATE_SIZE];       /**< controller state, NNVSIC_STATE_* */
+    nnvsic_real state_next[NNVSIC_STATE_SIZE];  /**< the cycle's next state, before commit */
+    nnvsic_real last_cmd1[NNVSIC_NQ1];          /**< last safe command of arm 1 (rad|m) */
+    nnvsic_real last_cmd2[NNVSIC_NQ2];          /**< last safe command of arm 2 (rad|m) */
+    nnvsic_real diag[NNVSIC_DIAG_SIZE];         /**< last good diagnostics, NNVSIC_DIAG_* */
+    int32_t have_command;                       /**< 1 once a command was computed */
+    uint32_t last_seq[2];                       /**< previous sensor sequence numbers */
+    int32_t stale[2];                           /**< cycles each sensor's number stood still */
+    int32_t seen_seq;                           /**< 1 after the first call since reset */
+    int32_t latched;                            /**< 1 while the force-limit fault holds */
+    nnvsic_real retreat_s;                      /**< distance retreated so far (m) */
+    nnvsic_real retreat_p0[2][3];               /**< tool points at the latch, {W} (m) */
+    nnvsic_real retreat_n[2][3];                /**< inward grasp normals at the latch, {W} */
+    nnvsic_real retreat_R[2][9];                /**< tool orientations at the latch, col-major */
+    uint32_t cycles;                            /**< calls since reset */
+    uint32_t faults;                            /**< negative returns since reset */
+    uint32_t warnings;                          /**< positive returns since reset */
+    const casadi_real *arg[NNVSIC_SZ_ARG_MAX + 1]; /**< argument pointers of the generated code */
+    casadi_real *res[NNVSIC_SZ_RES_MAX + 1];    /**< result pointers of the generated code */
+    casadi_int iw[NNVSIC_SZ_IW_MAX + 1];        /**< integer work of the generated code */
+    casadi_real w[NNVSIC_SZ_W_MAX + 1];         /**< real work of the generated code */
+    nnvsic_real F[2][6];                        /**< wrenches on the object, {W} (N, N m) */
+    nnvsic_real p[2][3];                        /**< measured tool points, {W} (m) */
+    nnvsic_real R[2][9];                        /**< measured tool orientations, col-major */
+    nnvsic_real J1[6 * NNVSIC_NQ1];             /**< Jacobian of arm 1 [v; w], {W}, col-major */
+    nnvsic_real J2[6 * NNVSIC_NQ2];             /**< Jacobian of arm 2 [v; w], {W}, col-major */
+    nnvsic_real q_cmd1[NNVSIC_NQ1];             /**< command of arm 1 being built (rad|m) */
+    nnvsic_real q_cmd2[NNVSIC_NQ2];             /**< command of arm 2 being built (rad|m) */
 } nnvsic_ctx;
 
 /**
