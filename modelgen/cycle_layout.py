@@ -294,16 +294,22 @@ def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
     return lay.params.pack(values)
 
 
-def initial_state(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
-    """The state at start: object command at ``pose0`` at rest, e = 0, theta = theta0."""
-    lay = layout_of(cfg, arms)
-    theta0 = initial_theta(cfg.nnvsic.n_nodes, cfg.nnvsic.w0, cfg.nnvsic.b0, cfg.nnvsic.c_span)
+def reset_state(lay: CycleLayout, x_o0: npt.ArrayLike, theta0: npt.ArrayLike,
+                k0: float) -> Array:
+    """The state after a reset: object command at ``x_o0`` at rest, e = 0, theta = theta0,
+    phi = 0, VSIC stiffness ``k0`` (docs/runtime.md, ``nnvsic_reset``).
+    """
     return lay.state.pack({
-        "x_om": cfg.object.pose0, "dx_om": np.zeros(6),
+        "x_om": x_o0, "dx_om": np.zeros(6),
         "e1": np.zeros(3), "de1": np.zeros(3), "e2": np.zeros(3), "de2": np.zeros(3),
-        "theta1": theta0, "theta2": theta0, "phi1": 0.0, "phi2": 0.0,
-        "k1": cfg.vsic.K0, "k2": cfg.vsic.K0,
+        "theta1": theta0, "theta2": theta0, "phi1": 0.0, "phi2": 0.0, "k1": k0, "k2": k0,
     })
+
+
+def initial_state(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
+    """The state at start of a scene's config (:func:`reset_state` with its values)."""
+    theta0 = initial_theta(cfg.nnvsic.n_nodes, cfg.nnvsic.w0, cfg.nnvsic.b0, cfg.nnvsic.c_span)
+    return reset_state(layout_of(cfg, arms), cfg.object.pose0, theta0, cfg.vsic.K0)
 
 
 @dataclass(frozen=True)

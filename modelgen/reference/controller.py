@@ -15,7 +15,14 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.cycle_layout import METHODS, CycleLayout, RuntimeParams, layout_of, runtime_params
+from modelgen.cycle_layout import (
+    METHODS,
+    CycleLayout,
+    RuntimeParams,
+    layout_of,
+    reset_state,
+    runtime_params,
+)
 from modelgen.reference.cycle import ReferenceCycle, ik_command
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import sensor_to_world
@@ -109,13 +116,9 @@ class ReferenceController:
     def reset(self) -> None:
         """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
         lay = self.layout
-        theta0 = self.params[lay.params.slice("nn_theta0")]
-        self.state = lay.state.pack({
-            "x_om": self.runtime.x_o0, "dx_om": np.zeros(6), "e1": np.zeros(3),
-            "de1": np.zeros(3), "e2": np.zeros(3), "de2": np.zeros(3), "theta1": theta0,
-            "theta2": theta0, "phi1": 0.0, "phi2": 0.0, "k1": self.runtime.vsic_k0,
-            "k2": self.runtime.vsic_k0,
-        })
+        self.state = reset_state(lay, self.runtime.x_o0,
+                                 self.params[lay.params.slice("nn_theta0")],
+                                 self.runtime.vsic_k0)
         self._last_cmd = [self.params[lay.params.slice("q_rest1")].copy(),
                           self.params[lay.params.slice("q_rest2")].copy()]
         self._diag = lay.diag.zeros()

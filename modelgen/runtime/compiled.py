@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig
+from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 
 Array = npt.NDArray[np.float64]
@@ -52,8 +53,8 @@ class _CycleOut(ctypes.Structure):
     _fields_ = [(name, _DOUBLE_P) for name in ("q_cmd1", "q_cmd2", "state_next", "diag")]
 
 
-METHOD_INDEX = {"cic": 0, "vdic": 1, "vsic": 2, "nnvsic": 3}
-"""C value of each method (NNVSIC_METHOD_* of the generated header)."""
+METHOD_INDEX = {m: i for i, m in enumerate(METHODS)}
+"""C value of each method (NNVSIC_METHOD_* of the generated header, rendered from METHODS)."""
 
 
 class CompiledModel:
