@@ -296,8 +296,10 @@ def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
 
 def reset_state(lay: CycleLayout, x_o0: npt.ArrayLike, theta0: npt.ArrayLike,
                 k0: float) -> Array:
-    """The state after a reset: object command at ``x_o0`` at rest, e = 0, theta = theta0,
-    phi = 0, VSIC stiffness ``k0`` (docs/runtime.md, ``nnvsic_reset``).
+    """The state after a reset (docs/runtime.md, ``nnvsic_reset``).
+
+    Object command at ``x_o0`` at rest, e = de = 0, theta = theta0, phi = 0, VSIC stiffness
+    ``k0``.
     """
     return lay.state.pack({
         "x_om": x_o0, "dx_om": np.zeros(6),
