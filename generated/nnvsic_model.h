@@ -137,6 +137,11 @@
 #define NNVSIC_METHOD_VSIC 2
 #define NNVSIC_METHOD_NNVSIC 3
 #define NNVSIC_N_METHODS 4
+/** The methods whose cycle this build holds (nnvsic_init returns NNVSIC_E_ARG for the others). */
+#define NNVSIC_HAVE_METHOD_CIC 1
+#define NNVSIC_HAVE_METHOD_VDIC 1
+#define NNVSIC_HAVE_METHOD_VSIC 1
+#define NNVSIC_HAVE_METHOD_NNVSIC 1
 
 /* Layout of the flat `state` vector of the control cycle (docs/cycle.md):
  * NNVSIC_STATE_<BLOCK> is the offset of a block, NNVSIC_STATE_<BLOCK>_N its

@@ -1,8 +1,9 @@
-"""The ``nnvsic`` command line: generate, poses, simulate, campaign, bench."""
+"""The ``nnvsic`` command line: generate, export, poses, simulate, campaign, bench."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -10,13 +11,23 @@ from pathlib import Path
 from modelgen.errors import NnvsicError
 
 
+def _repo_generated() -> Path | None:
+    """``generated/`` of the checkout; None for an installed package."""
+    from modelgen.resources import checkout_root
+
+    root = checkout_root()
+    return None if root is None else root / "generated"
+
+
 def _cmd_generate(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
-    from modelgen.export.generate import REPO_ROOT, diff_tree, render_tree, write_tree
+    from modelgen.export.generate import diff_tree, generate_command, render_tree, write_tree
 
     cfg = load_config(args.config)
-    files = render_tree(cfg)
-    out = Path(args.out) if args.out else REPO_ROOT / "generated"
+    repo = _repo_generated()
+    out = Path(args.out) if args.out else (repo or Path("generated"))
+    in_repo = repo is not None and out.resolve() == repo.resolve()
+    files = render_tree(cfg, command=generate_command(cfg, default_out=in_repo))
     if args.check:
         diff = diff_tree(files, out)
         if diff:
@@ -29,17 +40,43 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from modelgen.config import load_config
+    from modelgen.export.package import package_files, write_package
+
+    methods = None
+    if args.methods is not None:
+        methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise NnvsicError(f"--out {out} exists and is not a folder")
+    cfg = load_config(args.config)
+    files = package_files(cfg, prefix=args.prefix, methods=methods, precision=args.precision)
+    written = write_package(files, out)
+    print(f"wrote {len(written)} files of the C package '{args.prefix}' ({args.precision}, "
+          f"scene '{cfg.scene.name}') to {out}")
+    print(f"build: cmake -S {out} -B {out}/build && cmake --build {out}/build "
+          f"&& cmake --install {out}/build --prefix PREFIX")
+    return 0
+
+
 def _cmd_poses(args: argparse.Namespace) -> int:
     import numpy as np
 
     from modelgen.config import load_config
     from modelgen.reference.kinematics import ToolKinematics
     from modelgen.robots import build_scene
+    from modelgen.resources import default_library
+    from modelgen.runtime import library_for
     from modelgen.runtime.compiled import CompiledModel
 
     cfg = load_config(args.config)
     arms = build_scene(cfg)
-    lib = CompiledModel.load(args.lib)
+    chosen = args.lib or os.environ.get("NNVSIC_LIB")
+    if chosen is None:
+        default = default_library()
+        chosen = default if default is not None and default.is_file() else library_for(cfg)
+    lib = CompiledModel.load(chosen)
     lib.check_digest(cfg)
     np.set_printoptions(precision=6, suppress=True)
     print(f"scene '{cfg.scene.name}' ({cfg.path.name}), compiled library {lib.path}")
@@ -56,9 +93,9 @@ def _cmd_poses(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     import importlib.util
 
-    from modelgen.export.generate import REPO_ROOT
+    from modelgen.resources import checkout_path
 
-    path = REPO_ROOT / "bench" / "run.py"
+    path = checkout_path("bench", "run.py", what="nnvsic bench")
     spec = importlib.util.spec_from_file_location("nnvsic_bench", path)
     if spec is None or spec.loader is None:
         raise NnvsicError(f"benchmark script not found: {path}")
@@ -74,15 +111,33 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="emit the generated C tree (default: generated/)")
-    g.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
-    g.add_argument("--out", help="output folder (default: generated/ of the repository)")
+    g.add_argument("--config", metavar="FILE",
+                   help="scene config (TOML); default: the 9-DOF scene")
+    g.add_argument("--out", metavar="DIR", help="output folder (default: generated/ of the repository; "
+                   "./generated for an installed package)")
     g.add_argument("--check", action="store_true",
                    help="do not write: fail with a diff when the folder differs")
     g.set_defaults(func=_cmd_generate)
 
+    e = sub.add_parser("export", help="write a self-contained C package (CMake, make, "
+                       "pkg-config) of one scene")
+    e.add_argument("--config", metavar="FILE",
+                   help="scene config (TOML); default: the 9-DOF scene")
+    e.add_argument("--out", metavar="DIR", required=True, help="package folder (created; files of an earlier "
+                   "export there are replaced)")
+    e.add_argument("--prefix", metavar="NAME", default="nnvsic", help="prefix of every C symbol, type, macro "
+                   "and file (default nnvsic)")
+    e.add_argument("--methods", metavar="LIST", help="comma-separated cycles to build, of "
+                   "cic,vdic,vsic,nnvsic (default: all)")
+    e.add_argument("--precision", choices=("double", "float32"), default="double",
+                   help="real type of the library and its API (default double)")
+    e.set_defaults(func=_cmd_export)
+
     p = sub.add_parser("poses", help="tool poses at the rest posture, compiled C vs Pinocchio")
-    p.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
-    p.add_argument("--lib", help="compiled libnnvsic.so (default: build/libnnvsic.so)")
+    p.add_argument("--config", metavar="FILE",
+                   help="scene config (TOML); default: the 9-DOF scene")
+    p.add_argument("--lib", metavar="FILE", help="compiled libnnvsic.so (default: $NNVSIC_LIB, else "
+                   "build/libnnvsic.so of the checkout, else built for the scene)")
     p.set_defaults(func=_cmd_poses)
 
     from modelgen.sim.cli import add_sim_commands

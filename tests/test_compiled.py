@@ -9,13 +9,16 @@ import pytest
 
 from modelgen.config import load_config
 from modelgen.errors import NnvsicError
-from modelgen.export.generate import REPO_ROOT, render_tree, write_tree
+from modelgen.export.generate import render_tree, write_tree
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.robots import build_scene
-from modelgen.runtime.compiled import DEFAULT_LIBRARY, CompiledModel, build_library
+from modelgen.runtime.compiled import CompiledModel, build_library
 from tests.tolerances import FK_C_ABS
 
 N_SAMPLES = 300
+REPO_ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_LIBRARY = REPO_ROOT / "build" / "libnnvsic.so"
+"""The checkout's library of the default scene (``make build``)."""
 
 
 def _worst_error(lib: CompiledModel, config: Path | None, seed: int) -> float:

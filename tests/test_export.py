@@ -10,7 +10,6 @@ import pytest
 from modelgen.config import load_config
 from modelgen.export.artefacts import ARTEFACTS, CASADI_FUNCTIONS
 from modelgen.export.generate import (
-    REPO_ROOT,
     STAMP_MARK,
     TEMPLATE_DIR,
     _template_env,
@@ -19,6 +18,7 @@ from modelgen.export.generate import (
     write_tree,
 )
 
+REPO_ROOT = Path(__file__).resolve().parents[1]
 GENERATED = REPO_ROOT / "generated"
 
 

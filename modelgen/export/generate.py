@@ -6,6 +6,7 @@ import difflib
 import importlib.metadata
 import re
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,7 +16,7 @@ import jinja2
 import numpy as np
 
 import modelgen
-from modelgen.config import SceneConfig
+from modelgen.config import DEFAULT_CONFIG, SceneConfig
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
 from modelgen.export.artefacts import (
     ARTEFACTS,
@@ -25,12 +26,19 @@ from modelgen.export.artefacts import (
     CASADI_SOURCE_F32,
     Artefact,
 )
+from modelgen.errors import NnvsicError
+from modelgen.resources import resource
 from modelgen.robots import ArmModel, build_scene
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-TEMPLATE_DIR = REPO_ROOT / "templates"
+TEMPLATE_DIR = resource("templates")
 STAMP_MARK = "nnvsic generated file"
 """Text that opens the stamp of every generated file (also used to find stale ones)."""
+
+MAKE_GENERATE = "make generate"
+"""The command that rewrites the repository's ``generated/`` (the default config only)."""
+
+THIS_FOLDER = "<this folder>"
+"""Stands for the output folder in a stamp's command (a stamp holds no path)."""
 
 CODEGEN_OPTIONS: dict[str, Any] = {"with_header": True, "casadi_int": "int"}
 """Options of CasADi's CodeGenerator: a header, and ``int`` indices (32-bit on every target)."""
@@ -62,20 +70,44 @@ def _versions() -> str:
             f"Jinja2 {v('jinja2')})")
 
 
-def stamp(artefact: Artefact, cfg: SceneConfig, made_by: str) -> str:
-    """The stamp that opens a generated file, as a comment in the file's language."""
+def is_default_config(cfg: SceneConfig) -> bool:
+    """True when ``cfg`` was loaded from the shipped default config (the 9-DOF scene)."""
+    return cfg.path.resolve() == DEFAULT_CONFIG.resolve()
+
+
+def generate_command(cfg: SceneConfig, default_out: bool = False) -> str:
+    """The command that regenerates a tree of ``cfg``, for the stamp of each of its files.
+
+    ``make generate`` for the default config written to the repository's ``generated/``
+    (``default_out``); else the ``nnvsic generate`` command line, with the config by its file
+    name and the output folder as :data:`THIS_FOLDER`.
+    """
+    if default_out and is_default_config(cfg):
+        return MAKE_GENERATE
+    config = "" if is_default_config(cfg) else f" --config {cfg.path.name}"
+    return f"nnvsic generate{config} --out {THIS_FOLDER}"
+
+
+def stamp(artefact: Artefact, cfg: SceneConfig, made_by: str,
+          command: str = MAKE_GENERATE) -> str:
+    """The stamp that opens a generated file, as a comment in the file's language.
+
+    ``command`` is the command line that rewrites this very file.
+    """
     lines = [
-        f"{STAMP_MARK}: DO NOT EDIT, regenerate with `make generate`.",
+        f"{STAMP_MARK}: DO NOT EDIT, regenerate with `{command}`.",
         f"file:      {artefact.path} ({artefact.role})",
         f"made by:   {made_by}",
         f"generator: {_versions()}",
         f"model:     scene '{cfg.scene.name}' from {cfg.path.name}",
         f"digest:    sha256(config, URDFs) = {cfg.digest}",
     ]
-    if artefact.path.endswith(".mk"):
-        return "".join(f"# {line}\n" for line in lines) + "\n"
-    body = "".join(f" * {line}\n" for line in lines)
-    return f"/*\n{body} */\n"
+    if artefact.path.endswith((".c", ".h")):
+        body = "".join(f" * {line}\n" for line in lines)
+        return f"/*\n{body} */\n"
+    if artefact.path.endswith(".md"):
+        return "<!--\n" + "".join(f"  {line}\n" for line in lines) + "-->\n"
+    return "".join(f"# {line}\n" for line in lines) + "\n"  # make, CMake, pkg-config
 
 
 _FLOAT_LITERAL = re.compile(r"(?<![\w.])(\d+\.\d*(?:e[+-]\d+)?)(?![\w.])")
@@ -163,7 +195,36 @@ def _template_env() -> jinja2.Environment:
     )
 
 
-def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
+def split_stamp(text: str) -> tuple[str, str]:
+    """``(stamp, body)`` of a generated file's text (``("", text)`` when it has no stamp)."""
+    for opener, closer in (("/*\n * ", "\n */\n"), ("# ", "\n\n")):
+        if text.startswith(opener + STAMP_MARK):
+            end = text.index(closer) + len(closer)
+            return text[:end], text[end:]
+    return "", text
+
+
+def check_methods(methods: Sequence[str] | None) -> tuple[str, ...]:
+    """The methods to build, in :data:`METHODS` order (all of them for None).
+
+    Raises
+    ------
+    NnvsicError
+        For an unknown method or an empty list.
+    """
+    if methods is None:
+        return METHODS
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise NnvsicError(f"unknown method {', '.join(repr(m) for m in unknown)}: "
+                          f"choose from {', '.join(METHODS)}")
+    if not methods:
+        raise NnvsicError(f"--methods needs at least one of {', '.join(METHODS)}")
+    return tuple(m for m in METHODS if m in methods)
+
+
+def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
+                methods: Sequence[str] | None = None, command: str | None = None
                 ) -> dict[str, str]:
     """Produce the text of every artefact of :data:`ARTEFACTS` for a scene, in memory.
 
@@ -173,6 +234,11 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         The validated scene config.
     arms
         Its arm models (built from ``cfg`` when not given).
+    methods
+        Cycle functions to emit (``nnvsic_cycle_<method>``); None for every method.
+    command
+        The command line that regenerates the tree, named in every stamp; default
+        :func:`generate_command` of ``cfg`` for the repository's ``generated/``.
 
     Returns
     -------
@@ -181,7 +247,11 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
     """
     if arms is None:
         arms = build_scene(cfg)
-    functions = [(cf, cf.build(cfg, arms)) for cf in CASADI_FUNCTIONS]
+    built = check_methods(methods)
+    if command is None:
+        command = generate_command(cfg, default_out=True)
+    skipped = {f"nnvsic_cycle_{m}" for m in METHODS if m not in built}
+    functions = [(cf, cf.build(cfg, arms)) for cf in CASADI_FUNCTIONS if cf.name not in skipped]
     infos = [_function_info(f, cf.role) for cf, f in functions]
 
     with tempfile.TemporaryDirectory(prefix="nnvsic-cg-") as tmp:
@@ -210,6 +280,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],
         "methods": list(METHODS),
+        "built_methods": list(built),
         "n_nodes": lay.n_nodes,
         "n_theta": lay.n_theta,
         "scene": cfg.scene.name,
@@ -232,7 +303,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         "artefacts": ARTEFACTS,
     }
     env = _template_env()
-    names = ", ".join(cf.name for cf in CASADI_FUNCTIONS)
+    names = ", ".join(cf.name for cf, _ in functions)
     out: dict[str, str] = {}
     for art in ARTEFACTS:
         if art.source in ("casadi", "casadi-f32"):
@@ -240,11 +311,11 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
                        "min/max inlined by inline_min_max()")
             if art.source == "casadi-f32":
                 made_by += f"; made single-precision by float32_variant() from {CASADI_SOURCE}"
-            out[art.path] = stamp(art, cfg, made_by) + casadi_text[art.path]
+            out[art.path] = stamp(art, cfg, made_by, command) + casadi_text[art.path]
         else:
             made_by = f"template templates/{art.source}"
             body = env.get_template(art.source).render(**context)
-            out[art.path] = stamp(art, cfg, made_by) + body
+            out[art.path] = stamp(art, cfg, made_by, command) + body
     return out
 
 

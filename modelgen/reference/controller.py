@@ -34,7 +34,7 @@ STATUS_NAMES = {
     0: "NNVSIC_OK", 1: "NNVSIC_W_CMD_LIMITED", -1: "NNVSIC_E_ARG", -2: "NNVSIC_E_EVAL",
     -3: "NNVSIC_E_NONFINITE", -4: "NNVSIC_E_JOINT_RANGE", -5: "NNVSIC_E_WRENCH_RANGE",
     -6: "NNVSIC_E_STALE_SENSOR", -7: "NNVSIC_E_FORCE_LIMIT", -8: "NNVSIC_E_PARAMS",
-    -9: "NNVSIC_E_NOT_INIT",
+    -9: "NNVSIC_E_NOT_INIT", -10: "NNVSIC_E_ABI",
 }
 """The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
 STATUS = {name: code for code, name in STATUS_NAMES.items()}

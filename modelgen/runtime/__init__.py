@@ -1,8 +1,9 @@
 """Python binding of the compiled C library: ``Controller`` over ``nnvsic_init``/``nnvsic_step``.
 
 ``Controller.from_config(path=None, method="nnvsic")`` loads the library of the default scene
-(``build/libnnvsic.so``, from ``make build``); for another config it generates and compiles
-that scene's library once into ``build/scenes/<digest>/``. ``.step(q1, q2, w1, w2, xod, dxod,
+(``build/libnnvsic.so`` of a checkout, from ``make build``); for another config, or in an
+installed package, it generates and compiles that scene's library once into
+``<cache>/scenes/<digest>/`` (:func:`modelgen.resources.cache_dir`). ``.step(q1, q2, w1, w2, xod, dxod,
 ddxod)`` runs one cycle (docs/runtime.md) and returns a
 :class:`modelgen.reference.controller.StepResult`; ``.reset()`` starts over.
 """
@@ -10,6 +11,7 @@ ddxod)`` runs one cycle (docs/runtime.md) and returns a
 from __future__ import annotations
 
 import ctypes
+import fcntl
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +21,9 @@ from modelgen.config import SceneConfig, load_config
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, CycleLayout, layout_of, runtime_params
 from modelgen.errors import NnvsicError
 from modelgen.reference.controller import STATUS_NAMES, StepResult
+from modelgen.resources import cache_dir, default_library
 from modelgen.robots import ArmModel, build_scene
-from modelgen.runtime.compiled import (
-    DEFAULT_LIBRARY,
-    METHOD_INDEX,
-    REPO_ROOT,
-    CompiledModel,
-    build_library,
-)
+from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, build_library
 
 Array = npt.NDArray[np.float64]
 __all__ = ["Controller", "StepResult", "library_for"]
@@ -69,19 +66,26 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
 def library_for(cfg: SceneConfig) -> Path:
     """The compiled library of ``cfg``'s scene, generating and building it when needed.
 
-    The default scene's library is ``build/libnnvsic.so`` (``make build``); any other config is
-    generated into ``build/scenes/<digest>/generated`` (rewritten when the generator's output
-    changed) and compiled next to it by make, which rebuilds only what changed.
+    In a checkout the default scene's library is ``build/libnnvsic.so`` (``make build``). Any
+    other scene, and every scene of an installed package, is generated into
+    ``<cache>/scenes/<digest>/generated`` (rewritten when the generator's output changed) and
+    compiled next to it by make, which rebuilds only what changed. ``<cache>`` is
+    :func:`modelgen.resources.cache_dir`; a lock file there serialises processes that build
+    the same scene at once (the campaign's workers).
     """
-    if DEFAULT_LIBRARY.is_file() and CompiledModel(DEFAULT_LIBRARY).digest == cfg.digest:
-        return DEFAULT_LIBRARY
-    from modelgen.export.generate import render_tree, write_tree
+    default = default_library()
+    if default is not None and default.is_file() and CompiledModel(default).digest == cfg.digest:
+        return default
+    from modelgen.export.generate import generate_command, render_tree, write_tree
 
-    root = REPO_ROOT / "build" / "scenes" / cfg.digest[:16]
-    # Rendered every time (about a second): a cached tree from an older generator is
-    # rewritten, and make rebuilds what changed.
-    write_tree(render_tree(cfg), root / "generated")
-    return build_library(root / "generated", root / "build")
+    root = cache_dir() / "scenes" / cfg.digest[:16]
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        # Rendered every time (about a second): a cached tree from an older generator is
+        # rewritten, and make rebuilds what changed.
+        write_tree(render_tree(cfg, command=generate_command(cfg)), root / "generated")
+        return build_library(root / "generated", root / "build")
 
 
 class Controller:

@@ -13,12 +13,10 @@ import numpy.typing as npt
 from modelgen.config import SceneConfig
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.resources import default_library, resource
 
 Array = npt.NDArray[np.float64]
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-RUNTIME_MAKEFILE = REPO_ROOT / "runtime" / "Makefile"
-DEFAULT_LIBRARY = REPO_ROOT / "build" / "libnnvsic.so"
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
@@ -32,9 +30,13 @@ def build_library(gen_dir: Path, build_dir: Path, opt: str = "-O2") -> Path:
     NnvsicError
         When the compiler fails (its output is in the message).
     """
-    cmd = ["make", "-s", "-f", str(RUNTIME_MAKEFILE), f"GEN_DIR={gen_dir}",
+    cmd = ["make", "-s", "-f", str(resource("runtime", "Makefile")), f"GEN_DIR={gen_dir}",
            f"BUILD_DIR={build_dir}", f"OPT={opt}"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except FileNotFoundError as exc:
+        raise NnvsicError("building the C library needs `make` and a C compiler (cc): "
+                          f"{exc.filename} not found") from exc
     if proc.returncode != 0:
         raise NnvsicError(f"building the C library failed: {proc.stderr.strip() or proc.stdout}")
     return build_dir / "libnnvsic.so"
@@ -87,8 +89,17 @@ class CompiledModel:
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> CompiledModel:
-        """Load ``path``, else ``$NNVSIC_LIB``, else the repository's ``build/libnnvsic.so``."""
-        chosen = path or os.environ.get("NNVSIC_LIB") or DEFAULT_LIBRARY
+        """Load ``path``, else ``$NNVSIC_LIB``, else the checkout's ``build/libnnvsic.so``.
+
+        Raises
+        ------
+        NnvsicError
+            When none is given and the package is installed (no checkout): use
+            :func:`modelgen.runtime.library_for`, which builds a scene's library on demand.
+        """
+        chosen = path or os.environ.get("NNVSIC_LIB") or default_library()
+        if chosen is None:
+            raise NnvsicError("no compiled library given (--lib or $NNVSIC_LIB)")
         return cls(Path(chosen))
 
     def check_digest(self, cfg: SceneConfig) -> None:

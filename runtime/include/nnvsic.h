@@ -94,7 +94,9 @@ typedef struct {
 typedef struct {
     const nnvsic_params *params;                /**< the caller's parameters (by pointer) */
     int32_t method;                             /**< NNVSIC_METHOD_* */
-    int32_t initialised;                        /**< 1 after a successful nnvsic_init */
+    int32_t initialised;                        /**< 1 after a successful nnvsic_init; its
+                                                     offset is the same in every build (the
+                                                     ABI check of nnvsic_init_abi writes it) */
     nnvsic_real state[NNVSIC_STATE_SIZE];       /**< controller state, NNVSIC_STATE_* */
     nnvsic_real state_next[NNVSIC_STATE_SIZE];  /**< the cycle's next state, before commit */
     nnvsic_real last_cmd1[NNVSIC_NQ1];          /**< last safe command of arm 1 (rad|m) */
@@ -125,15 +127,48 @@ typedef struct {
     nnvsic_real q_cmd2[NNVSIC_NQ2];             /**< command of arm 2 being built (rad|m) */
 } nnvsic_ctx;
 
+/* The real type of the generated code and of this API must be the same (a build with only
+ * one of the precision flags fails here, at compile time). */
+typedef char nnvsic_real_is_casadi_real[sizeof(nnvsic_real) == sizeof(casadi_real) ? 1 : -1];
+
 /**
  * @brief Bind a context to its parameters and a method, and reset it.
+ *
+ * A macro over nnvsic_init_abi: it passes what the caller was compiled against (the model
+ * digest, sizeof(nnvsic_real), sizeof(nnvsic_ctx), sizeof(nnvsic_params)), so a program built
+ * against the headers of another scene or precision gets NNVSIC_E_ABI instead of running.
  * @param ctx    caller-owned context (any content).
  * @param params parameters, kept by pointer: they must outlive ctx.
  * @param method NNVSIC_METHOD_CIC, _VDIC, _VSIC or _NNVSIC.
- * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method); NNVSIC_E_PARAMS (a parameter out of
+ * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method or a method this build left out);
+ *         NNVSIC_E_ABI (headers of another build); NNVSIC_E_PARAMS (a parameter out of
  *         range: see nnvsic_check_params). On error ctx is left uninitialised.
  */
-nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method);
+#define nnvsic_init(ctx, params, method)                                                     \
+    nnvsic_init_abi((ctx), (params), (method), NNVSIC_MODEL_DIGEST,                           \
+                    (int32_t)sizeof(nnvsic_real), (int32_t)sizeof(nnvsic_ctx),                \
+                    (int32_t)sizeof(nnvsic_params))
+
+/**
+ * @brief nnvsic_init with the caller's view of the ABI made explicit (see nnvsic_init).
+ * @param model_digest NNVSIC_MODEL_DIGEST of the caller's nnvsic_model.h.
+ * @param real_size    sizeof(nnvsic_real) in the caller (8 or 4).
+ * @param ctx_size     sizeof(nnvsic_ctx) in the caller (B).
+ * @param params_size  sizeof(nnvsic_params) in the caller (B).
+ * @return as nnvsic_init; NNVSIC_E_ABI when any of the four differs from the library's. Only
+ *         ctx->initialised (ahead of every field whose offset depends on the build) is
+ *         written then.
+ */
+nnvsic_status nnvsic_init_abi(nnvsic_ctx *ctx, const nnvsic_params *params, int method,
+                              const char *model_digest, int32_t real_size, int32_t ctx_size,
+                              int32_t params_size);
+
+/**
+ * @brief The function behind the macro nnvsic_init, without the ABI check: for bindings that
+ *        check the build themselves (nnvsic_struct_sizes, nnvsic_model_digest), such as the
+ *        Python one. C and C++ callers use the macro.
+ */
+nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int method);
 
 /**
  * @brief Back to the initial state: object command at x_o0, offsets zero, WNN at theta0,

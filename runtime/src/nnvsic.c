@@ -257,7 +257,33 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
     return NNVSIC_OK;
 }
 
-nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
+/* 1 if the strings are equal (strcmp without libc: the firmware links libm and memcpy only). */
+static int same_text(const char *a, const char *b)
+{
+    while (*a != '\0' && *a == *b) {
+        ++a;
+        ++b;
+    }
+    return *a == *b;
+}
+
+nnvsic_status nnvsic_init_abi(nnvsic_ctx *ctx, const nnvsic_params *params, int method,
+                              const char *model_digest, int32_t real_size, int32_t ctx_size,
+                              int32_t params_size)
+{
+    if (ctx == NULL || model_digest == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (!same_text(model_digest, NNVSIC_MODEL_DIGEST) ||
+        real_size != (int32_t)sizeof(nnvsic_real) || ctx_size != (int32_t)sizeof(nnvsic_ctx) ||
+        params_size != (int32_t)sizeof(nnvsic_params)) {
+        ctx->initialised = 0;
+        return NNVSIC_E_ABI;
+    }
+    return (nnvsic_init)(ctx, params, method);
+}
+
+nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
 {
     nnvsic_status st;
     if (ctx == NULL || params == NULL || nnvsic_cycle_function(method) == NULL) {
@@ -501,6 +527,8 @@ const char *nnvsic_status_name(int status)
         return "NNVSIC_E_PARAMS";
     case NNVSIC_E_NOT_INIT:
         return "NNVSIC_E_NOT_INIT";
+    case NNVSIC_E_ABI:
+        return "NNVSIC_E_ABI";
     default:
         return "NNVSIC_UNKNOWN";
     }

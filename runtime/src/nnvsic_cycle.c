@@ -10,15 +10,24 @@
 
 nnvsic_generated_fn nnvsic_cycle_function(int method)
 {
+    /* A build made with `nnvsic export --methods ...` holds only some of the cycles. */
     switch (method) {
+#ifdef NNVSIC_HAVE_METHOD_CIC
     case NNVSIC_METHOD_CIC:
         return nnvsic_cycle_cic;
+#endif
+#ifdef NNVSIC_HAVE_METHOD_VDIC
     case NNVSIC_METHOD_VDIC:
         return nnvsic_cycle_vdic;
+#endif
+#ifdef NNVSIC_HAVE_METHOD_VSIC
     case NNVSIC_METHOD_VSIC:
         return nnvsic_cycle_vsic;
+#endif
+#ifdef NNVSIC_HAVE_METHOD_NNVSIC
     case NNVSIC_METHOD_NNVSIC:
         return nnvsic_cycle_nnvsic;
+#endif
     default:
         return NULL;
     }
