@@ -1,5 +1,7 @@
 # nnvsic: every routine action is a target here; CI runs the same ones (.ci/run).
-# The first target that needs Python creates .venv and installs the package into it.
+# The first target that needs Python creates .venv and installs the package into it. The system
+# packages each target needs are listed in tools/system-packages.txt; `make test` and the
+# targets that build install the missing ones when run as root (else they say what to install).
 
 PYTHON ?= python3
 VENV ?= .venv
@@ -9,12 +11,22 @@ INSTALLED := $(VENV)/.installed
 GEN_DIR := generated
 BUILD_DIR := build
 DEMO_DIR ?= demo_out
+ENSURE := tools/ensure-system-packages
 
-.PHONY: all venv generate generate-check build runtime-tests test demo bench lint docs clean
+.PHONY: all venv generate generate-check build runtime-tests test test-steps demo bench lint \
+	docs clean system-packages system-packages-test
 
 all: build
 
-$(INSTALLED): pyproject.toml
+## system-packages: check (as root: install) what every build needs: python3-venv, make, gcc
+system-packages:
+	@$(ENSURE) base
+
+## system-packages-test: the same for make test: also CMake, pkg-config, Arm toolchain, QEMU
+system-packages-test:
+	@$(ENSURE) base test
+
+$(INSTALLED): pyproject.toml setup.py | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
 	$(VENV)/bin/pip install --quiet -e '.[dev]'
@@ -38,8 +50,12 @@ build: $(INSTALLED)
 runtime-tests: generate-check
 	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) check
 
-## test: install, check generated/ is fresh, build, C runtime tests, every Python test suite
-test: generate-check build runtime-tests firmware-check
+## test: install what is missing, check generated/ is fresh, build, C runtime tests,
+## firmware check, every Python test suite
+test: system-packages-test
+	@$(MAKE) --no-print-directory test-steps
+
+test-steps: generate-check build runtime-tests firmware-check
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x
@@ -58,14 +74,15 @@ lint: $(INSTALLED)
 	$(VENV)/bin/ruff check modelgen tests bench firmware
 	$(VENV)/bin/mypy
 
-## docs: rewrite docs/config.md from the config schema
+## docs: rewrite the generated parts of the docs: docs/config.md (from the config schema) and
+## the command-line synopsis in README.md (from the argparse parsers)
 docs: $(INSTALLED)
-	$(PY) -c "from modelgen.config import reference_markdown as m; open('docs/config.md', 'w').write(m())"
+	$(PY) -m modelgen.docs
 
 clean:
-	rm -rf $(BUILD_DIR) $(DEMO_DIR) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(BUILD_DIR) $(DEMO_DIR) .pytest_cache .mypy_cache .ruff_cache dist *.egg-info
 
 ## firmware-check: cross-compile the library for Cortex-M7 (double) and Cortex-M4F (float32), print sizes and the worst stack of nnvsic_step, fail on undefined symbols beyond libm
 .PHONY: firmware-check
-firmware-check:
+firmware-check: | system-packages-test
 	$(PYTHON) firmware/check.py

@@ -151,6 +151,56 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _usage_groups(line: str) -> list[str]:
+    """Split a one-line usage into its arguments: ``[--a X]``, ``--b {x,y}``, ``--c D``."""
+    parts: list[str] = []
+    depth = 0
+    word = ""
+    for ch in line + " ":
+        depth += ch in "[{("
+        depth -= ch in "]})"
+        if ch == " " and depth == 0:
+            if word:
+                parts.append(word)
+            word = ""
+        else:
+            word += ch
+    groups: list[str] = []
+    for part in parts:
+        if groups and groups[-1].startswith("-") and " " not in groups[-1] and \
+                not part.startswith(("-", "[")):
+            groups[-1] += " " + part  # a required option and its value
+        else:
+            groups.append(part)
+    return groups
+
+
+def synopsis(width: int = 96) -> str:
+    """One usage per subcommand, from the parsers: README's synopsis (``make docs``).
+
+    Each usage is argparse's, without ``[-h]``, wrapped at ``width`` columns between arguments
+    with shell line continuations; the subcommands come in the parser's order.
+    """
+    parser = build_parser()
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    lines: list[str] = []
+    for name, sub in actions[0].choices.items():
+        sub.formatter_class = lambda prog: argparse.HelpFormatter(prog, width=100_000)
+        usage = " ".join(sub.format_usage().removeprefix("usage:").split())
+        groups = [g for g in _usage_groups(usage) if g != "[-h]"]
+        if groups[:2] != ["nnvsic", name]:
+            raise ValueError(f"unexpected usage of {name}: {usage}")
+        line = f"nnvsic {name}"
+        for group in groups[2:]:
+            if len(line) + 1 + len(group) + 2 > width:
+                lines.append(line + " \\")
+                line = "    " + group
+            else:
+                line += " " + group
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; a user's mistake prints one line on stderr and returns 2."""
     args = build_parser().parse_args(argv)

@@ -346,7 +346,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return NNVSIC_E_ARG;
     }
     if (ctx->initialised != 1) {
-        out->status = (int32_t)NNVSIC_E_NOT_INIT;
+        /* out is left alone: after NNVSIC_E_ABI its layout may not be the library's */
         return NNVSIC_E_NOT_INIT;
     }
     prm = ctx->params;
