@@ -65,8 +65,8 @@ def _cmd_poses(args: argparse.Namespace) -> int:
 
     from modelgen.config import load_config
     from modelgen.reference.kinematics import ToolKinematics
-    from modelgen.robots import build_scene
     from modelgen.resources import default_library
+    from modelgen.robots import build_scene
     from modelgen.runtime import library_for
     from modelgen.runtime.compiled import CompiledModel
 
@@ -113,8 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
     g = sub.add_parser("generate", help="emit the generated C tree (default: generated/)")
     g.add_argument("--config", metavar="FILE",
                    help="scene config (TOML); default: the 9-DOF scene")
-    g.add_argument("--out", metavar="DIR", help="output folder (default: generated/ of the repository; "
-                   "./generated for an installed package)")
+    g.add_argument("--out", metavar="DIR", help="output folder (default: generated/ of the "
+                   "repository; ./generated for an installed package)")
     g.add_argument("--check", action="store_true",
                    help="do not write: fail with a diff when the folder differs")
     g.set_defaults(func=_cmd_generate)
@@ -123,10 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "pkg-config) of one scene")
     e.add_argument("--config", metavar="FILE",
                    help="scene config (TOML); default: the 9-DOF scene")
-    e.add_argument("--out", metavar="DIR", required=True, help="package folder (created; files of an earlier "
-                   "export there are replaced)")
-    e.add_argument("--prefix", metavar="NAME", default="nnvsic", help="prefix of every C symbol, type, macro "
-                   "and file (default nnvsic)")
+    e.add_argument("--out", metavar="DIR", required=True, help="package folder (created; "
+                   "files of an earlier export there are replaced)")
+    e.add_argument("--prefix", metavar="NAME", default="nnvsic", help="prefix of every C "
+                   "symbol, type, macro and file (default nnvsic)")
     e.add_argument("--methods", metavar="LIST", help="comma-separated cycles to build, of "
                    "cic,vdic,vsic,nnvsic (default: all)")
     e.add_argument("--precision", choices=("double", "float32"), default="double",
@@ -136,8 +136,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("poses", help="tool poses at the rest posture, compiled C vs Pinocchio")
     p.add_argument("--config", metavar="FILE",
                    help="scene config (TOML); default: the 9-DOF scene")
-    p.add_argument("--lib", metavar="FILE", help="compiled libnnvsic.so (default: $NNVSIC_LIB, else "
-                   "build/libnnvsic.so of the checkout, else built for the scene)")
+    p.add_argument("--lib", metavar="FILE", help="compiled libnnvsic.so (default: "
+                   "$NNVSIC_LIB, else build/libnnvsic.so of the checkout, else built for the "
+                   "scene)")
     p.set_defaults(func=_cmd_poses)
 
     from modelgen.sim.cli import add_sim_commands

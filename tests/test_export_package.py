@@ -25,7 +25,6 @@ from modelgen.export.package import (
     package_files,
     rename_prefix,
     unprefixed_names,
-    write_package,
 )
 from modelgen.reference.controller import STATUS, STATUS_NAMES, ReferenceController
 from tests.tolerances import FLOAT32_DQ_ABS, RUNTIME_TWIN_REL
@@ -169,6 +168,8 @@ def check_against_reference(run_: Run, config: Path | None, abs_tol: float | Non
 
 @dataclass
 class Installed:
+    """An export built and installed with CMake."""
+
     prefix: str
     package: Path
     build: Path
@@ -230,7 +231,7 @@ def test_pkg_config_consumer_links_both(two: dict[str, Installed], tmp_path: Pat
     src.write_text(stepper_program(["arm9", "panda"]))
     env = dict(os.environ, PKG_CONFIG_PATH=os.pathsep.join(
         str(i.root / "lib" / "pkgconfig") for i in two.values()))
-    outputs = []
+    outputs: list[str] = []
     for extra in ([], ["--static"]):
         flags = run(["pkg-config", "--cflags", "--libs", *extra, "arm9", "panda"],
                     env=env).split()
@@ -270,8 +271,11 @@ def test_install_tree_soname_and_package_files(two: dict[str, Installed]) -> Non
 
 @needs_tools
 def test_every_symbol_and_name_carries_the_prefix(two: dict[str, Installed]) -> None:
-    """nm: every global the archives define starts with PREFIX_; the headers declare nothing
-    unprefixed and hold no nnvsic/casadi name outside their stamps."""
+    """Every global of the archives, and every name the headers declare, has the prefix.
+
+    nm lists the archives' globals; the headers hold no nnvsic or casadi name outside their
+    stamps.
+    """
     for inst in two.values():
         p = inst.prefix
         out = run(["nm", "-g", "--defined-only", inst.root / "lib" / f"lib{p}.a"])
@@ -405,9 +409,11 @@ def test_a_foreign_file_in_the_way_is_an_error_and_nothing_is_written(
 
 @pytest.fixture(scope="module")
 def nnvsic_builds(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    """Exports with the default prefix, built at -O0 by their plain Makefile (static and
-    shared): the default scene in double and float32, the Panda scene in double, and the
-    default scene with the NNVSIC cycle only."""
+    """Exports with the default prefix, built at -O0 by their plain Makefile.
+
+    The default scene in double and in float32, the Panda scene in double, and the default
+    scene with the NNVSIC cycle only; each installed (static and shared) into its own root.
+    """
     if any(shutil.which(t) is None for t in TOOLS):
         pytest.skip(f"needs {', '.join(TOOLS)} (make test installs them)")
     work = tmp_path_factory.mktemp("abi")
@@ -545,8 +551,10 @@ int main(void)
 @needs_tools
 def test_plain_makefile_installs_a_pkg_config_tree(nnvsic_builds: dict[str, Path],
                                                    tmp_path: Path) -> None:
-    """``make install`` of the package: the stepper builds from pkg-config and matches the
-    reference; the API is that of runtime/include/nnvsic.h (default prefix)."""
+    """``make install`` of the package, then a pkg-config consumer that matches the reference.
+
+    With the default prefix the API is that of runtime/include/nnvsic.h.
+    """
     root = nnvsic_builds["double"]
     env = dict(os.environ, PKG_CONFIG_PATH=str(root / "lib" / "pkgconfig"))
     flags = run(["pkg-config", "--cflags", "--libs", "nnvsic"], env=env).split()

@@ -18,6 +18,7 @@ import numpy as np
 import modelgen
 from modelgen.config import DEFAULT_CONFIG, SceneConfig
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
+from modelgen.errors import NnvsicError
 from modelgen.export.artefacts import (
     ARTEFACTS,
     CASADI_FUNCTIONS,
@@ -26,7 +27,6 @@ from modelgen.export.artefacts import (
     CASADI_SOURCE_F32,
     Artefact,
 )
-from modelgen.errors import NnvsicError
 from modelgen.resources import resource
 from modelgen.robots import ArmModel, build_scene
 

@@ -147,8 +147,11 @@ def _code_lines(text: str) -> tuple[list[str], list[str]]:
 
 
 def _file_scope_names(code: str) -> list[str]:
-    """Names a header declares at file scope: identifiers outside every bracket, a name in
-    ``(name)`` or ``(*name)`` (a function or function pointer), and enumerators."""
+    """Names a header declares at file scope.
+
+    They are the identifiers outside every bracket, a name in ``(name)`` or ``(*name)`` (a
+    function or a function pointer), and the enumerators.
+    """
     names: list[str] = []
     depth = 0
     statement = ""

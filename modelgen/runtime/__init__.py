@@ -3,8 +3,8 @@
 ``Controller.from_config(path=None, method="nnvsic")`` loads the library of the default scene
 (``build/libnnvsic.so`` of a checkout, from ``make build``); for another config, or in an
 installed package, it generates and compiles that scene's library once into
-``<cache>/scenes/<digest>/`` (:func:`modelgen.resources.cache_dir`). ``.step(q1, q2, w1, w2, xod, dxod,
-ddxod)`` runs one cycle (docs/runtime.md) and returns a
+``<cache>/scenes/<digest>/`` (:func:`modelgen.resources.cache_dir`).
+``.step(q1, q2, w1, w2, xod, dxod, ddxod)`` runs one cycle (docs/runtime.md) and returns a
 :class:`modelgen.reference.controller.StepResult`; ``.reset()`` starts over.
 """
 
