@@ -59,7 +59,7 @@ test-steps: generate-check build runtime-tests firmware-check
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x
-## 4 methods, C backend, about 2 minutes): table.md, results.json and figures in demo_out/
+## 4 methods, C backend, 16 cases of 90 s simulated): table.md, results.json and figures in demo_out/
 demo: generate build
 	$(NNVSIC) poses
 	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2

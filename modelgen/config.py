@@ -178,7 +178,7 @@ class VsicSection:
     K0: float = _f("initial stiffness", "N/m", 0.0, min=0.0)
     K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, min=0.0)
     law: str = _f("'descent': K_k = K_k-1 - lambda df (K falls while the squeeze is short); "
-                  "'printed': K_k = K_k-1 + lambda df (DESIGN.md's reading, stalls)", "",
+                  "'printed': K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
                   "descent", choices=("descent", "printed"))
     hold_without_contact: bool = _f("hold K while the tool is not in contact", "", True)
 

@@ -218,6 +218,19 @@ def test_two_exports_link_into_one_program_and_each_runs_its_scene(
     assert runs["arm9"].q_cmd.shape[1] == 18 and runs["panda"].q_cmd.shape[1] == 14
     check_against_reference(runs["arm9"], None, None)
     check_against_reference(runs["panda"], PANDA, FLOAT32_DQ_ABS)
+    # the two-model example of docs/firmware.md, with its prefixes left/right as arm9/panda
+    doc = (REPO / "docs" / "firmware.md").read_text()
+    section = doc[doc.index("## 6."):doc.index("## 7.")]
+    snippet = re.findall(r"```c\n(.*?)```", section, re.S)[0]
+    for a, b in (("left", "arm9"), ("right", "panda"), ("LEFT", "ARM9"), ("RIGHT", "PANDA")):
+        snippet = snippet.replace(a, b)
+    (tmp_path / "doc.c").write_text(snippet + "\n#include <stdio.h>\nint main(void)\n{\n"
+                                    '    printf("%d\\n", start_both());\n    return 0;\n}\n')
+    includes = [f"-I{i.root / 'include'}" for i in two.values()]
+    libs = [str(i.root / "lib" / f"lib{i.prefix}.a") for i in two.values()]
+    run(["cc", *CONSUMER_WARNINGS, *includes, tmp_path / "doc.c", *libs, "-lm", "-o",
+         tmp_path / "doc"])
+    assert run([tmp_path / "doc"]).strip() == "1"
     if shutil.which("c++"):  # the headers are valid C++ too
         flags = [f"-I{i.root / 'include'}" for i in two.values()]
         run(["c++", "-x", "c++", "-std=c++11", "-Wall", "-Wextra", "-Werror", "-fsyntax-only",

@@ -14,8 +14,8 @@ processes), then writes into the output folder:
 - ``traces/<object>_<trajectory>_<method>.csv``: a light trace of each case (40 Hz; t, f_I,
   f_d, K, K1, K2, f_true, status, obj_z, des_z).
 
-The printed-law variants (DESIGN.md: "keep the printed law selectable ... and show both in the
-campaign") run on the circle: ``nnvsic-paper`` (Eq. 28 as printed, ``[nnvsic] law =
+The printed-law variants (the design, docs/design.md: keep the printed law selectable and
+show both in the campaign) run on the circle: ``nnvsic-paper`` (Eq. 28 as printed, ``[nnvsic] law =
 "paper_exact"``), ``vsic-printed`` (``[vsic] law = "printed"``) and ``vdic-nohold``
 (``[vdic] hold_without_contact = false``). Each changes only the controller's params.
 """

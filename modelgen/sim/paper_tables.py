@@ -1,7 +1,9 @@
 """The paper's published Tables 3 (hard objects) and 4 (soft objects), transcribed.
 
-Source: ``../shared/paper/000_1e59bd0c2872cb45.txt``, section 5. The OCR text of both tables is
-damaged; how each value was read:
+Source: section 5 of Yufei Zhou, Zhongcan Li, Yanhui Li, Mingchao Zhu, "Neural network-based
+variable stiffness impedance control for internal/external forces tracking of dual-arm
+manipulators under uncertainties". The OCR text of both tables we worked from is damaged;
+how each value was read:
 
 - **Which block is which material.** The "Material" column is a merged cell whose labels the
   OCR moved. In Table 3 the label "Cardboard box" sits in the second block (its NNVSIC circle
