@@ -443,21 +443,31 @@ def nnvsic_builds(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 ABI_PROGRAM = r"""
 #include <stdio.h>
+#include <string.h>
 #include "nnvsic.h"
+
+/* The output with 4 kB of guard after it: a library of another layout must write neither. */
+static struct {
+    nnvsic_output out;
+    unsigned char guard[4096];
+} box, pattern;
 
 int main(void)
 {
     static nnvsic_ctx ctx;
     static nnvsic_params params;
     static nnvsic_input in;
-    nnvsic_output out;
     nnvsic_status st;
-    out.status = 12345;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.initialised = 1; /* a context that was in use: init must clear it even when it fails */
+    memset(&box, 0x5a, sizeof box);
+    memcpy(&pattern, &box, sizeof box);
     params = nnvsic_default_params;
     st = nnvsic_init(&ctx, &params, NNVSIC_METHOD_NNVSIC);
     printf("init %d %s\n", (int)st, nnvsic_status_name((int)st));
-    st = nnvsic_step(&ctx, &in, &out);
-    printf("step %d %d\n", (int)st, (int)out.status);
+    st = nnvsic_step(&ctx, &in, &box.out);
+    printf("step %d %s\n", (int)st, memcmp(&box, &pattern, sizeof box) == 0 ? "untouched"
+                                                                             : "written");
     return 0;
 }
 """
@@ -483,9 +493,10 @@ def test_abi_guard_rejects_a_library_of_another_precision(
         nnvsic_builds: dict[str, Path], tmp_path: Path) -> None:
     exe = build_abi_program(nnvsic_builds["double"], tmp_path, "against_double")
     control = run_with_library(exe, nnvsic_builds["double"])
-    assert control[0] == "init 0 NNVSIC_OK" and not control[1].startswith("step -9")
+    assert control[0] == "init 0 NNVSIC_OK" and control[1].endswith(" written")
+    assert not control[1].startswith("step -9")
     lines = run_with_library(exe, nnvsic_builds["float32"])
-    assert lines == ["init -10 NNVSIC_E_ABI", "step -9 12345"]
+    assert lines == ["init -10 NNVSIC_E_ABI", "step -9 untouched"]
     # and the other way round, linked statically against the other archive
     (tmp_path / "abi.c").write_text(ABI_PROGRAM)
     f32 = nnvsic_builds["float32"]
@@ -494,7 +505,7 @@ def test_abi_guard_rejects_a_library_of_another_precision(
     run(["cc", tmp_path / "abi32.o", nnvsic_builds["double"] / "lib" / "libnnvsic.a", "-lm",
          "-o", tmp_path / "static_mix"])
     assert run([tmp_path / "static_mix"]).splitlines() == ["init -10 NNVSIC_E_ABI",
-                                                           "step -9 12345"]
+                                                           "step -9 untouched"]
 
 
 @needs_tools
@@ -502,7 +513,7 @@ def test_abi_guard_rejects_a_library_of_another_scene(
         nnvsic_builds: dict[str, Path], tmp_path: Path) -> None:
     exe = build_abi_program(nnvsic_builds["double"], tmp_path, "against_default")
     assert run_with_library(exe, nnvsic_builds["panda"]) == ["init -10 NNVSIC_E_ABI",
-                                                             "step -9 12345"]
+                                                             "step -9 untouched"]
 
 
 @needs_tools
@@ -581,3 +592,29 @@ def test_plain_makefile_installs_a_pkg_config_tree(nnvsic_builds: dict[str, Path
     api = rename_prefix((REPO / "runtime" / "include" / "nnvsic.h").read_text(), "nnvsic")
     installed = (root / "include" / "nnvsic.h").read_text()
     assert installed.split(" */\n", 1)[1].replace('#include "nnvsic_config.h"\n', "", 1) == api
+
+
+def test_generate_stamps_name_their_command(tmp_path: Path) -> None:
+    """`make generate` only for the repository's generated/; else the command line itself."""
+    for args, command in (([], "nnvsic generate --out <this folder>"),
+                          (["--config", str(PANDA)],
+                           "nnvsic generate --config panda.toml --out <this folder>")):
+        out = tmp_path / str(len(args))
+        assert main(["generate", *args, "--out", str(out)]) == 0
+        for path in out.iterdir():
+            assert f"regenerate with `{command}`." in path.read_text()[:200], path
+    committed = (REPO / "generated" / "nnvsic_model.h").read_text()[:200]
+    assert "regenerate with `make generate`." in committed
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
+def test_one_precision_flag_alone_fails_at_compile_time(tmp_path: Path) -> None:
+    """In a hand-made build of the checkout, -DNNVSIC_FLOAT32 without -Dcasadi_real=float."""
+    (tmp_path / "a.c").write_text('#include "nnvsic.h"\nint main(void) { return 0; }\n')
+    base = ["cc", "-std=c99", "-fsyntax-only", f"-I{REPO / 'runtime' / 'include'}",
+            f"-I{REPO / 'generated'}", str(tmp_path / "a.c")]
+    for flags, ok in (([], True), (["-DNNVSIC_FLOAT32", "-Dcasadi_real=float"], True),
+                      (["-DNNVSIC_FLOAT32"], False), (["-Dcasadi_real=float"], False)):
+        proc = subprocess.run(base + flags, capture_output=True, text=True, check=False)
+        assert (proc.returncode == 0) == ok, (flags, proc.stderr)
+        assert ok or "nnvsic_real_is_casadi_real" in proc.stderr

@@ -134,3 +134,40 @@ def _wheel_flow(tmp_path: Path, venv: Path) -> None:
     assert f"compiled library {libs[0]}" in sh(nnvsic, "poses")
     built_in_site = [p for p in site.rglob("*") if p.suffix in (".so", ".o", ".a")]
     assert built_in_site == []
+
+
+def test_resources_come_from_the_bundle_when_installed(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """With a bundle (a wheel), resources, the cache and the default library follow it."""
+    from modelgen import resources
+
+    assert resources.checkout_root() == REPO  # this checkout: no bundle
+    assert resources.resource("runtime", "Makefile") == REPO / "runtime" / "Makefile"
+    bundle = tmp_path / "_bundled"
+    for name in resources.BUNDLED:
+        shutil.copytree(REPO / name, bundle / name)
+    monkeypatch.setattr(resources, "BUNDLE_DIR", bundle)
+    monkeypatch.delenv("NNVSIC_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert resources.checkout_root() is None
+    assert resources.resource("templates") == bundle / "templates"
+    assert resources.cache_dir() == tmp_path / "xdg" / "nnvsic"
+    assert resources.default_library() is None
+    monkeypatch.setenv("NNVSIC_CACHE_DIR", str(tmp_path / "mine"))
+    assert resources.cache_dir() == tmp_path / "mine"
+    with pytest.raises(resources.NnvsicError, match="nnvsic bench needs a source checkout"):
+        resources.checkout_path("bench", what="nnvsic bench")
+    shutil.rmtree(bundle / "runtime")
+    with pytest.raises(resources.NnvsicError, match="installation is incomplete"):
+        resources.resource("runtime", "Makefile")
+
+
+def test_setup_bundles_what_the_resources_expect() -> None:
+    import ast
+
+    from modelgen.resources import BUNDLED
+
+    tree = ast.parse((REPO / "setup.py").read_text())
+    values = [ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
+              and any(isinstance(t, ast.Name) and t.id == "BUNDLED" for t in n.targets)]
+    assert values == [BUNDLED]
