@@ -60,6 +60,7 @@ __all__ = [
     "ArmMismatch",
     "ObjectParams",
     "Plant",
+    "PlantConstants",
     "PlantParams",
     "Push",
     "SensorParams",
@@ -398,6 +399,40 @@ class TrueArm:
         return np.array(m.translation), np.array(m.rotation)
 
 
+@dataclass(frozen=True)
+class PlantConstants:
+    """What :class:`Plant` derives from its parameters (also given to the compiled plant).
+
+    Attributes
+    ----------
+    n_sub : int
+        Sub-steps per control period.
+    h : float
+        Sub-step (s).
+    alpha : float
+        Servo lag per sub-step, ``1 - exp(-h / tau)`` (1 when tau = 0).
+    k_t, c_t : float
+        Tangential grip stiffness (N/m) and damping (N s/m) of each contact.
+    c_n : float
+        Normal contact damping (N s/m).
+    k_r, c_r : float
+        Torsional grip stiffness (N m/rad) and damping (N m s/rad).
+    inertia, inertia_inv : ndarray, shape (3, 3)
+        Object inertia about its centre in {O} (kg m^2) and its inverse.
+    """
+
+    n_sub: int
+    h: float
+    alpha: float
+    k_t: float
+    c_t: float
+    c_n: float
+    k_r: float
+    c_r: float
+    inertia: Array
+    inertia_inv: Array
+
+
 @dataclass
 class _Grip:
     """Stick anchors of one contact: material point in {O} and relative orientation R_o^T R_T."""
@@ -443,6 +478,9 @@ class Plant:
         Time of the release (``nan`` before).
     n_sub : int
         Sub-steps per control period.
+    slips, twists : list of int
+        Per contact, the sub-steps spent at the tangential and at the torsional friction cap
+        (the grip slid).
     """
 
     def __init__(
@@ -484,6 +522,8 @@ class Plant:
         self.t_released = math.nan
         self._squeezed_since = math.nan
         self._grips: list[_Grip | None] = [None, None]
+        self.slips = [0, 0]
+        self.twists = [0, 0]
         poses = [ta.tool_pose(q) for ta, q in zip(self.true_arms, self.q, strict=True)]
         self.p_T = [p for p, _ in poses]
         self.R_T = [r for _, r in poses]
@@ -515,6 +555,43 @@ class Plant:
         ]
         h = min(0.2 / max(omegas), 1e-3)
         return max(1, math.ceil(self.dt / h - 1e-9))
+
+    @property
+    def constants(self) -> PlantConstants:
+        """The constants derived from the parameters (sub-step, servo factor, grip gains)."""
+        return PlantConstants(n_sub=self.n_sub, h=self.h, alpha=self._alpha, k_t=self._k_t,
+                              c_t=self._c_t, c_n=self._c_n, k_r=self._k_r, c_r=self._c_r,
+                              inertia=self._inertia_o.copy(),
+                              inertia_inv=self._inertia_inv.copy())
+
+    def snapshot(self) -> dict[str, Array]:
+        """The whole state, by name, as float arrays (copies; for comparisons and checks).
+
+        Keys: ``t``, ``q1``, ``q2``, ``queue1``, ``queue2`` (the queued commands, oldest
+        first, (delay + 1, n)), ``p_o``, ``R_o``, ``v_o``, ``w_o``, ``released``,
+        ``t_released``, ``squeezed_since``, ``has_grip`` (2,), ``grip_point`` (2, 3; zero
+        without a grip), ``grip_rot`` (2, 3, 3; zero without a grip), ``p_T``, ``R_T``,
+        ``v_T``, ``w_T`` (2, ...), ``normal``, ``penetration`` (2,), ``wrench`` (2, 6),
+        ``slips``, ``twists`` (2,).
+        """
+        grips = self._grips
+        return {
+            "t": np.array(self.t), "q1": self.q[0].copy(), "q2": self.q[1].copy(),
+            "queue1": np.array([c[0] for c in self._queue], dtype=float),
+            "queue2": np.array([c[1] for c in self._queue], dtype=float),
+            "p_o": self.p_o.copy(), "R_o": self.R_o.copy(), "v_o": self.v_o.copy(),
+            "w_o": self.w_o.copy(), "released": np.array(float(self.released)),
+            "t_released": np.array(self.t_released),
+            "squeezed_since": np.array(self._squeezed_since),
+            "has_grip": np.array([float(g is not None) for g in grips]),
+            "grip_point": np.array([np.zeros(3) if g is None else g.point for g in grips]),
+            "grip_rot": np.array([np.zeros((3, 3)) if g is None else g.rot for g in grips]),
+            "p_T": np.array(self.p_T), "R_T": np.array(self.R_T), "v_T": np.array(self.v_T),
+            "w_T": np.array(self.w_T), "normal": np.array(self.normal, dtype=float),
+            "penetration": np.array(self.penetration, dtype=float),
+            "wrench": np.array(self.wrench), "slips": np.array(self.slips, dtype=float),
+            "twists": np.array(self.twists, dtype=float),
+        }
 
     # -- what the controller reads -----------------------------------------------------------
     def read_joints(self) -> tuple[Array, Array]:
@@ -593,6 +670,8 @@ class Plant:
                 # slide the anchor so that the spring alone sits at the cap
                 anchor = self.p_T[i] - f_t / self._k_t - self.p_o
                 grip = _Grip(point=self.R_o.T @ anchor, rot=grip.rot)
+                if commit:
+                    self.slips[i] += 1
             rel = self.R_T[i] @ (self.R_o @ grip.rot).T
             theta = pin.log3(rel)
             tau = self._k_r * theta + self._c_r * (self.w_T[i] - self.w_o)
@@ -602,6 +681,8 @@ class Plant:
                 tau = tau * (tcap / tmag) if tmag > 0.0 else tau
                 back = pin.exp3(-tau / self._k_r) if self._k_r > 0.0 else np.eye(3)
                 grip = _Grip(point=grip.point, rot=self.R_o.T @ back @ self.R_T[i])
+                if commit:
+                    self.twists[i] += 1
             if commit:
                 self._grips[i] = grip
             force = normal * n + f_t

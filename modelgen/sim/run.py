@@ -6,9 +6,14 @@ sensor wrenches, its joint commands go to the servos, and the plant advances by 
 sub-steps. Every sample of the trace is taken at the control instant t_k = k dt, before the
 plant advances: f_I(t_k) is what the controller computed from the readings at t_k.
 
+Two engines run the same loop (``engine``): ``python`` steps :class:`modelgen.sim.plant.Plant`
+from Python, one ``ctrl.step`` per period (the reference, any backend); ``c`` runs the whole
+case in compiled code (:mod:`modelgen.sim.cloop`: the C plant around ``nnvsic_step``), for the
+C backend and the analytic plant. ``auto`` (the default) takes ``c`` when it can.
+
 Public API: :func:`make_controller`, :func:`configure_controller`, :func:`simulate`,
-:func:`run_case`, :func:`case_metrics`, :func:`write_case`, :class:`Trace`,
-:class:`CaseResult`.
+:func:`run_case`, :func:`case_metrics`, :func:`write_case`, :func:`resolve_engine`,
+:class:`Trace`, :class:`CaseResult`.
 """
 
 from __future__ import annotations
@@ -37,6 +42,8 @@ from modelgen.sim.scenarios import Scenario, make_scenario
 
 __all__ = [
     "BACKENDS",
+    "ENGINES",
+    "PLANTS",
     "TRACE_COLUMNS",
     "CaseResult",
     "ControllerLike",
@@ -45,6 +52,7 @@ __all__ = [
     "configure_controller",
     "jsonable",
     "make_controller",
+    "resolve_engine",
     "run_case",
     "simulate",
     "write_case",
@@ -55,6 +63,14 @@ Array = npt.NDArray[np.float64]
 BACKENDS = ("c", "python")
 """``c``: the compiled library (:class:`modelgen.runtime.Controller`); ``python``: the
 reference (:class:`modelgen.reference.controller.ReferenceController`)."""
+
+ENGINES = ("auto", "c", "python")
+"""``python``: the Python loop over :class:`modelgen.sim.plant.Plant` (the reference);
+``c``: the compiled loop of :mod:`modelgen.sim.cloop`; ``auto``: ``c`` for the C backend on
+the analytic plant when the case fits the compiled loop, else ``python``."""
+
+PLANTS = ("analytic",)
+"""Plant kinds: ``analytic`` is the plant of docs/simulation.md (``modelgen.sim.plant``)."""
 
 _AX = ("x", "y", "z")
 _POSE = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -219,9 +235,43 @@ def _scalar(d: Mapping[str, Array], name: str) -> float:
     return float(np.asarray(d[name]).reshape(-1)[0])
 
 
+def resolve_engine(engine: str, ctrl: ControllerLike, scenario: Scenario,
+                   plant: str = "analytic") -> str:
+    """The engine that runs a case: ``c`` or ``python`` (see :data:`ENGINES`).
+
+    Raises
+    ------
+    NnvsicError
+        Unknown engine or plant, or ``c`` asked for where it cannot run (the Python backend,
+        another plant, a case beyond the compiled loop's sizes).
+    """
+    if engine not in ENGINES:
+        raise NnvsicError(f"unknown engine '{engine}' (known: {', '.join(ENGINES)})")
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if engine == "python":
+        return "python"
+    from modelgen.runtime import Controller
+    from modelgen.sim import cloop
+
+    why = ""
+    if not isinstance(ctrl, Controller):
+        why = "it needs the C backend"
+    elif plant != "analytic":
+        why = f"it has no '{plant}' plant"
+    elif not cloop.supports(scenario):
+        why = cloop.unsupported(scenario)
+    if not why:
+        return "c"
+    if engine == "c":
+        raise NnvsicError(f"engine 'c' cannot run this case: {why}")
+    return "python"
+
+
 def simulate(ctrl: ControllerLike, scenario: Scenario, *,
              params: Mapping[str, float | Sequence[float]] | None = None,
-             progress: Callable[[float], None] | None = None) -> Trace:
+             progress: Callable[[float], None] | None = None, engine: str = "auto",
+             plant: str = "analytic") -> Trace:
     """Run one closed-loop case from the controller's reset state.
 
     Parameters
@@ -234,16 +284,37 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         Extra controller params by name (:func:`configure_controller`).
     progress
         Called now and then with the fraction done (0..1).
+    engine
+        ``auto``, ``c`` or ``python`` (:data:`ENGINES`). The two loops give the same trace
+        (tests/test_sim_cloop.py). With ``c`` the controller's own context is only reset:
+        the compiled loop steps a context of its own with the controller's params.
+    plant
+        The plant kind (:data:`PLANTS`).
 
     Returns
     -------
     Trace
         One row per control period.
     """
-    cfg = ctrl.cfg
-    dt = float(cfg.scene.dt)
+    use = resolve_engine(engine, ctrl, scenario, plant)
     ctrl.reset()
     configure_controller(ctrl, scenario, params)
+    if use == "c":
+        from modelgen.sim.cloop import simulate_c
+
+        return Trace(simulate_c(ctrl, scenario, progress=progress))  # type: ignore[arg-type]
+    return _python_loop(ctrl, scenario, progress=progress)
+
+
+def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
+                 progress: Callable[[float], None] | None = None,
+                 observe: Callable[[int, Plant], None] | None = None) -> Trace:
+    """The Python loop over :class:`Plant` (the controller already reset and configured).
+
+    ``observe(k, plant)`` is called after the plant advanced in period k (for the tests).
+    """
+    cfg = ctrl.cfg
+    dt = float(cfg.scene.dt)
     mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
     rng = np.random.default_rng(scenario.seed)
     arms = ctrl.arms
@@ -275,6 +346,8 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         data[k] = row
         plant.command(r.q_cmd1, r.q_cmd2)
         plant.advance()
+        if observe is not None:
+            observe(k, plant)
         if progress is not None and (k % every == 0 or k == n - 1):
             progress((k + 1) / n)
     return Trace(data)
@@ -335,6 +408,8 @@ class CaseResult:
     trace : Trace
     metrics : dict
         :func:`case_metrics`, with ``wall_time_s``.
+    engine : str
+        The loop that ran it, ``c`` or ``python`` (:func:`resolve_engine`).
     """
 
     scenario: Scenario
@@ -342,6 +417,7 @@ class CaseResult:
     backend: str
     trace: Trace
     metrics: dict[str, Any]
+    engine: str = "python"
 
 
 def run_case(
@@ -361,6 +437,8 @@ def run_case(
     params: Mapping[str, float | Sequence[float]] | None = None,
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
+    engine: str = "auto",
+    plant: str = "analytic",
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -381,6 +459,10 @@ def run_case(
         Called with the fraction done.
     controller
         Use this controller instead of building one (its method should be ``method``).
+    engine
+        ``auto`` (default), ``c`` or ``python`` (:data:`ENGINES`, :func:`resolve_engine`).
+    plant
+        The plant kind (:data:`PLANTS`; default ``analytic``).
 
     Raises
     ------
@@ -391,13 +473,14 @@ def run_case(
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
                          width_estimate=width_estimate, force=force, overrides=overrides)
+    used = resolve_engine(engine, ctrl, scen, plant)
     t0 = time.perf_counter()
-    trace = simulate(ctrl, scen, params=params, progress=progress)
+    trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant)
     wall = time.perf_counter() - t0
     metrics = case_metrics(trace, scen)
     metrics["wall_time_s"] = wall
     return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
-                      metrics=metrics)
+                      metrics=metrics, engine=used)
 
 
 def jsonable(x: Any) -> Any:
@@ -430,7 +513,8 @@ def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Pat
     """
     out.mkdir(parents=True, exist_ok=True)
     doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
-           "method": result.method, "backend": result.backend, **result.metrics,
+           "method": result.method, "backend": result.backend, "engine": result.engine,
+           **result.metrics,
            "scenario": scenario_dict(result.scenario)}
     paths = [out / "metrics.json", out / "trace.csv"]
     paths[0].write_text(json.dumps(jsonable(doc), indent=2) + "\n")

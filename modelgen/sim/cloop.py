@@ -1,0 +1,502 @@
+"""The closed loop in compiled code: the C plant and trajectory of ``csrc/`` around ``nnvsic_step``.
+
+:func:`simulate_c` runs the same case as the Python loop of :func:`modelgen.sim.run.simulate`
+(engine ``python``) without one Python call per control period: the plant of
+docs/simulation.md, the desired trajectory and the driver are C (``modelgen/sim/csrc``), linked
+with the static library of the controller's scene (the one ``runtime/Makefile`` builds) and
+called once per case, in chunks for the progress callback. What it gets from Python:
+
+- the controller's own parameters: the ``nnvsic_params`` struct of the
+  :class:`modelgen.runtime.Controller`, after :func:`modelgen.sim.run.configure_controller`,
+  passed by pointer (nothing is copied or re-derived);
+- the plant's constants as :class:`modelgen.sim.plant.Plant` derives them
+  (:attr:`~modelgen.sim.plant.Plant.constants`), and the true arms' chains read from the
+  mismatched Pinocchio models of :func:`modelgen.sim.plant.true_arm_model` (placements, joint
+  kinds and axes), so the compiled FK carries the scenario's mismatch without a compile per
+  case;
+- the sensor noise, drawn from the scenario's seed by the same numpy Generator in the same
+  order as the Python plant draws it (12 standard normals per period).
+
+The shared library is compiled once per scene and cached under
+``build/sim/<digest>/libnnsim.so``; the digest covers the C sources, the scene's generated
+headers, the static library and the flags, so any change rebuilds it. Each process loads it
+once (:func:`loop_library`); a file lock lets parallel workers share one build.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import fcntl
+import hashlib
+import math
+import os
+import subprocess
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from modelgen.errors import NnvsicError
+from modelgen.reference.sensor import SensorMount
+from modelgen.runtime.compiled import DEFAULT_LIBRARY, METHOD_INDEX, REPO_ROOT
+from modelgen.sim.plant import Plant, TrueArm
+from modelgen.sim.scenarios import Scenario
+
+if TYPE_CHECKING:
+    from modelgen.runtime import Controller
+
+__all__ = ["CSRC", "LoopLibrary", "c_snapshot", "loop_library", "simulate_c", "supports",
+           "unsupported"]
+
+Array = npt.NDArray[np.float64]
+
+CSRC = Path(__file__).resolve().parent / "csrc"
+"""The C sources of the compiled loop."""
+
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion",
+          "-Wdouble-promotion", "-Werror")
+"""Flags of the compiled loop (the runtime's warnings; ISO C, so no FMA contraction)."""
+
+NOISE_PER_PERIOD = 12
+"""Standard normals per control period: sensor 1 (6), then sensor 2 (6)."""
+
+QUEUE_MAX = 33
+"""NNSIM_QUEUE_MAX: the servo delay of the compiled plant is at most 32 periods (160 ms)."""
+
+PUSH_MAX = 32
+"""NNSIM_PUSH_MAX: pushes per scenario in the compiled plant."""
+
+_KINDS = {
+    "JointModelRX": 0, "JointModelRUBX": 0, "JointModelRY": 1, "JointModelRUBY": 1,
+    "JointModelRZ": 2, "JointModelRUBZ": 2, "JointModelRevoluteUnaligned": 3,
+    "JointModelRevoluteUnboundedUnaligned": 3, "JointModelPX": 4, "JointModelPY": 5,
+    "JointModelPZ": 6, "JointModelPrismaticUnaligned": 7,
+}
+"""Pinocchio joint model -> NNSIM_JOINT_* of csrc/nnsim.h."""
+
+_D = ctypes.c_double
+_I = ctypes.c_int32
+
+
+def _sources() -> list[Path]:
+    return sorted([*CSRC.glob("*.c"), *CSRC.glob("*.h")])
+
+
+def _scene_dirs(lib_path: Path) -> tuple[Path, Path]:
+    """The generated tree and the static library next to a scene's ``libnnvsic.so``."""
+    lib_path = lib_path.resolve()
+    if lib_path == DEFAULT_LIBRARY.resolve():
+        gen = REPO_ROOT / "generated"
+    else:  # modelgen.runtime.library_for: <root>/build/libnnvsic.so, <root>/generated
+        gen = lib_path.parent.parent / "generated"
+    archive = lib_path.with_suffix(".a")
+    if not (gen / "nnvsic_model.h").is_file() or not archive.is_file():
+        raise NnvsicError(f"the compiled loop needs the generated tree and libnnvsic.a of "
+                          f"{lib_path} (run `make build`)")
+    return gen, archive
+
+
+def _digest(gen: Path, archive: Path, cc: str) -> str:
+    h = hashlib.sha256()
+    for path in [*_sources(), *sorted(gen.glob("*.h")), archive,
+                 *sorted((REPO_ROOT / "runtime" / "include").glob("*.h"))]:
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    h.update(" ".join((cc, *CFLAGS)).encode())
+    return h.hexdigest()
+
+
+def build_loop_library(lib_path: Path) -> Path:
+    """Compile the loop for the scene of ``lib_path`` (cached by digest); return the .so path.
+
+    Raises
+    ------
+    NnvsicError
+        When the scene's files are missing or the compiler fails.
+    """
+    gen, archive = _scene_dirs(lib_path)
+    cc = os.environ.get("CC", "cc")
+    digest = _digest(gen, archive, cc)
+    out_dir = REPO_ROOT / "build" / "sim" / digest[:16]
+    target = out_dir / "libnnsim.so"
+    if target.is_file():
+        return target
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with (out_dir / "build.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another process may be building the same one
+        if target.is_file():
+            return target
+        tmp = out_dir / f"libnnsim.{os.getpid()}.tmp.so"
+        cmd = [cc, *CFLAGS, "-shared", f"-I{REPO_ROOT / 'runtime' / 'include'}", f"-I{gen}",
+               *(str(p) for p in sorted(CSRC.glob("*.c"))), str(archive), "-lm", "-o",
+               str(tmp)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            tmp.unlink(missing_ok=True)
+            raise NnvsicError("building the compiled loop failed: "
+                              f"{proc.stderr.strip() or proc.stdout}")
+        os.replace(tmp, target)
+    return target
+
+
+def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
+    """ctypes mirrors of csrc/nnsim.h for arrays of these sizes."""
+
+    class Arm(ctypes.Structure):
+        _fields_ = [("n_chain", _I), ("kind", _I * nq), ("iq", _I * nq),
+                    ("axis", (_D * 3) * nq), ("place_R", (_D * 9) * nq),
+                    ("place_p", (_D * 3) * nq), ("tool_R", _D * 9), ("tool_p", _D * 3)]
+
+    class PlantParams(ctypes.Structure):
+        _fields_ = [
+            ("dt", _D), ("h", _D), ("n_sub", _I), ("delay_cycles", _I), ("alpha", _D),
+            ("n1", _I), ("n2", _I), ("q0", (_D * nq) * 2), ("arm", Arm * 2),
+            ("stiffness", _D), ("mass", _D), ("size", _D * 3), ("sphere", _I),
+            ("width_amplitude", _D), ("width_period", _D), ("mu", _D), ("patch_radius", _D),
+            ("entry_depth", _D), ("k_t", _D), ("c_t", _D), ("c_n", _D), ("k_r", _D),
+            ("c_r", _D), ("inertia", _D * 9), ("inertia_inv", _D * 9), ("gravity", _D),
+            ("p0", _D * 3), ("R0", _D * 9), ("release_force", _D), ("release_hold", _D),
+            ("t_release", _D), ("floor_z", _D), ("noise_sd", _D * 6), ("bias", (_D * 6) * 2),
+            ("sensor_R", (_D * 9) * 2), ("sensor_p", (_D * 3) * 2), ("sensor_sign", _D * 2),
+            ("n_push", _I), ("push", (_D * 3) * pmax),
+        ]
+
+    class Traj(ctypes.Structure):
+        _fields_ = [("rectangle", _I), ("pose0", _D * 6), ("t_start", _D), ("period", _D),
+                    ("amplitude", _D * 4), ("blend", _D), ("times", _D * 6),
+                    ("vel", (_D * 2) * 5)]
+
+    class ScenarioC(ctypes.Structure):
+        _fields_ = [("plant", PlantParams), ("traj", Traj), ("f_d", _D)]
+
+    class State(ctypes.Structure):
+        _fields_ = [
+            ("t", _D), ("q", (_D * nq) * 2), ("queue", ((_D * nq) * 2) * qmax),
+            ("queue_head", _I), ("queue_len", _I), ("p_o", _D * 3), ("R_o", _D * 9),
+            ("v_o", _D * 3), ("w_o", _D * 3), ("released", _I), ("t_released", _D),
+            ("squeezed_since", _D), ("has_grip", _I * 2), ("grip_point", (_D * 3) * 2),
+            ("grip_rot", (_D * 9) * 2), ("p_T", (_D * 3) * 2), ("R_T", (_D * 9) * 2),
+            ("v_T", (_D * 3) * 2), ("w_T", (_D * 3) * 2), ("normal", _D * 2),
+            ("penetration", _D * 2), ("wrench", (_D * 6) * 2), ("slips", _I * 2),
+            ("twists", _I * 2),
+        ]
+
+    return {"Arm": Arm, "PlantParams": PlantParams, "Traj": Traj, "Scenario": ScenarioC,
+            "State": State}
+
+
+def _fill(dst: Any, values: npt.ArrayLike) -> None:
+    """Copy a numpy array into a (nested) ctypes array of the same total size, row-major."""
+    flat = np.asarray(values, dtype=float).reshape(-1)
+    view = np.ctypeslib.as_array(dst).reshape(-1)
+    if view.size < flat.size:
+        raise ValueError(f"{flat.size} values for an array of {view.size}")
+    view[:flat.size] = flat
+
+
+class LoopLibrary:
+    """The compiled loop of one scene, loaded.
+
+    Parameters
+    ----------
+    lib_path
+        The scene's ``libnnvsic.so`` (the controller's, :attr:`Controller.model.path`).
+    """
+
+    def __init__(self, lib_path: Path) -> None:
+        self.path = build_loop_library(lib_path)
+        lib = ctypes.CDLL(str(self.path))
+        self.lib = lib
+        dims = [_I() for _ in range(3)]
+        lib.nnsim_dims(*(ctypes.byref(x) for x in dims))
+        self.nq_max, self.queue_max, self.push_max = (int(x.value) for x in dims)
+        if (self.queue_max, self.push_max) != (QUEUE_MAX, PUSH_MAX):
+            raise NnvsicError(f"{self.path}: queue and push sizes {self.queue_max}, "
+                              f"{self.push_max} differ from the binding's")
+        self.types = _structs(self.nq_max, self.queue_max, self.push_max)
+        sizes = [_I() for _ in range(4)]
+        lib.nnsim_struct_sizes(*(ctypes.byref(x) for x in sizes))
+        self.loop_size = int(sizes[0].value)
+        mirror = (ctypes.sizeof(self.types["Scenario"]), ctypes.sizeof(self.types["State"]),
+                  ctypes.sizeof(self.types["Arm"]))
+        if tuple(int(x.value) for x in sizes[1:]) != mirror:
+            raise NnvsicError(f"{self.path}: struct sizes {[x.value for x in sizes[1:]]} "
+                              f"differ from the binding's {mirror}")
+        lib.nnsim_trace_names.restype = ctypes.c_char_p
+        self.trace_names = tuple(lib.nnsim_trace_names().decode().split(","))
+        from modelgen.sim.run import TRACE_COLUMNS
+
+        if self.trace_names != tuple(name for name, _ in TRACE_COLUMNS):
+            raise NnvsicError(f"{self.path}: trace columns differ from TRACE_COLUMNS")
+        rt = [_I() for _ in range(4)]
+        lib.nnvsic_struct_sizes(*(ctypes.byref(x) for x in rt))
+        self.runtime_sizes = tuple(int(x.value) for x in rt)
+        """sizeof nnvsic_ctx, nnvsic_params, nnvsic_input, nnvsic_output in this build."""
+        lib.nnsim_init.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
+                                   ctypes.c_void_p]
+        lib.nnsim_init.restype = ctypes.c_int
+        lib.nnsim_run.argtypes = [ctypes.c_void_p, _I, ctypes.c_void_p, ctypes.c_void_p,
+                                  ctypes.c_void_p]
+        lib.nnsim_run.restype = ctypes.c_int
+        _dp = ctypes.POINTER(_D)
+        lib.nnsim_traj_eval.argtypes = [ctypes.c_void_p, _D, _dp, _dp, _dp]
+        lib.nnsim_tool_pose.argtypes = [ctypes.c_void_p, _dp, _dp, _dp]
+        for name in ("nnsim_log3", "nnsim_exp3", "nnsim_rpy"):
+            getattr(lib, name).argtypes = [_dp, _dp]
+
+    # -- what a case needs ------------------------------------------------------------------
+    def arm_struct(self, true_arm: TrueArm) -> Any:
+        """The chain of a true arm (mismatch included) as an ``nnsim_arm``."""
+        arm = self.types["Arm"]()
+        model = true_arm.model
+        parent = model.frames[true_arm.fid].parentJoint
+        chain = [int(j) for j in model.supports[parent] if j != 0]
+        if len(chain) > self.nq_max:
+            raise NnvsicError(f"the compiled loop takes chains of up to {self.nq_max} joints")
+        index = {j.joint_id: k for k, j in enumerate(true_arm.arm.joints)}
+        arm.n_chain = len(chain)
+        for k, jid in enumerate(chain):
+            jm = model.joints[jid]
+            short = jm.shortname()
+            if short not in _KINDS or jid not in index:
+                raise NnvsicError(f"the compiled loop has no joint of type {short}")
+            arm.kind[k] = _KINDS[short]
+            arm.iq[k] = index[jid]
+            if short.endswith("Unaligned"):
+                _fill(arm.axis[k], np.asarray(jm.extract().axis, dtype=float))
+            placement = model.jointPlacements[jid]
+            _fill(arm.place_R[k], placement.rotation)
+            _fill(arm.place_p[k], placement.translation)
+        tool = model.frames[true_arm.fid].placement
+        _fill(arm.tool_R, tool.rotation)
+        _fill(arm.tool_p, tool.translation)
+        return arm
+
+    def scenario_struct(self, ctrl: Controller, scenario: Scenario) -> Any:
+        """The case as an ``nnsim_scenario``: plant constants, true arms, trajectory, f_d.
+
+        Raises
+        ------
+        NnvsicError
+            For a scenario outside the compiled loop's sizes (:func:`supports`).
+        """
+        reason = unsupported(scenario, self.queue_max, self.push_max)
+        if reason:
+            raise NnvsicError(f"the compiled loop cannot run this case: {reason}")
+        cfg = ctrl.cfg
+        dt = float(cfg.scene.dt)
+        arms = ctrl.arms
+        mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+        pp = scenario.plant
+        ref = Plant(arms, mounts, pp, dt, (arms[0].q_rest, arms[1].q_rest),
+                    np.random.default_rng(0))
+        const = ref.constants
+        sc = self.types["Scenario"]()
+        p = sc.plant
+        p.dt, p.h, p.n_sub, p.alpha = dt, const.h, const.n_sub, const.alpha
+        p.delay_cycles = pp.servo.delay_cycles
+        p.n1, p.n2 = arms[0].n, arms[1].n
+        for i in range(2):
+            _fill(p.q0[i], arms[i].q_rest)
+            p.arm[i] = self.arm_struct(ref.true_arms[i])
+        ob = pp.obj
+        p.stiffness, p.mass = ob.stiffness, ob.mass
+        _fill(p.size, ob.size)
+        p.sphere = 1 if ob.shape == "sphere" else 0
+        p.width_amplitude, p.width_period = ob.width_amplitude, ob.width_period
+        p.mu, p.patch_radius, p.entry_depth = ob.mu, ob.patch_radius, ob.entry_depth
+        p.k_t, p.c_t, p.c_n, p.k_r, p.c_r = (const.k_t, const.c_t, const.c_n, const.k_r,
+                                             const.c_r)
+        _fill(p.inertia, const.inertia)
+        _fill(p.inertia_inv, const.inertia_inv)
+        p.gravity = pp.gravity
+        _fill(p.p0, ref.p_o)
+        _fill(p.R0, ref.R_o)
+        sup = pp.support
+        p.release_force, p.release_hold = sup.release_force, sup.release_hold
+        p.t_release, p.floor_z = sup.t_release, sup.floor_z
+        sp = pp.sensor
+        _fill(p.noise_sd, [sp.noise_force] * 3 + [sp.noise_torque] * 3)
+        _fill(p.bias, np.array([sp.bias1, sp.bias2], dtype=float))
+        for i in range(2):
+            _fill(p.sensor_R[i], mounts[i].rot_ts)
+            _fill(p.sensor_p[i], mounts[i].p_ts)
+            p.sensor_sign[i] = mounts[i].sign
+        p.n_push = len(pp.pushes)
+        for k, push in enumerate(pp.pushes):
+            _fill(p.push[k], [push.t0, push.duration, push.force])
+        sc.traj = self._traj_struct(scenario)
+        sc.f_d = scenario.f_d
+        return sc
+
+    # -- running ----------------------------------------------------------------------------
+    def run(self, ctrl: Controller, scenario: Scenario, *,
+            progress: Callable[[float], None] | None = None, states: bool = False
+            ) -> tuple[Array, list[dict[str, Array]] | None]:
+        """Run one case from the controller's reset state with its current params.
+
+        Returns
+        -------
+        trace : ndarray, shape (n, len(TRACE_COLUMNS))
+        states : list of dict, or None
+            With ``states``: :func:`c_snapshot` of the plant after each period's advance.
+        """
+        if ctypes.sizeof(ctrl.c_params) != self.runtime_sizes[1]:
+            raise NnvsicError(f"{self.path} was built for another scene than the controller")
+        sc = self.scenario_struct(ctrl, scenario)
+        dt = float(ctrl.cfg.scene.dt)
+        n = max(1, int(round(scenario.duration / dt)))
+        noise = np.random.default_rng(scenario.seed).standard_normal((n, NOISE_PER_PERIOD))
+        trace = np.zeros((n, len(self.trace_names)))
+        loop = (ctypes.c_double * (self.loop_size // 8 + 1))()
+        status = self.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params),
+                                     METHOD_INDEX[ctrl.method], ctypes.addressof(sc))
+        if status != 0:
+            raise NnvsicError(f"nnsim_init failed with status {status}")
+        state_t = self.types["State"]
+        out_states: list[dict[str, Array]] | None = [] if states else None
+        chunk = n if progress is None and not states else max(1, n // 100)
+        done = 0
+        while done < n:
+            m = min(chunk, n - done)
+            buf = (state_t * m)() if states else None
+            status = self.lib.nnsim_run(
+                loop, m, noise[done:].ctypes.data, trace[done:].ctypes.data,
+                ctypes.addressof(buf) if buf is not None else None)
+            if status != 0:
+                raise NnvsicError(f"nnsim_run failed with status {status}")
+            if out_states is not None and buf is not None:
+                out_states += [c_snapshot(s, ctrl.arms[0].n, ctrl.arms[1].n) for s in buf]
+            done += m
+            if progress is not None:
+                progress(done / n)
+        return trace, out_states
+
+    # -- the C functions one by one, for the tests ------------------------------------------
+    def traj(self, scenario: Scenario, t: float) -> tuple[Array, Array, Array]:
+        """x_od, its rate and second derivative at t, from the C trajectory."""
+        sc = self._traj_struct(scenario)
+        out = [np.zeros(6) for _ in range(3)]
+        self.lib.nnsim_traj_eval(ctypes.addressof(sc), t,
+                                 *(np.ctypeslib.as_ctypes(a) for a in out))
+        return out[0], out[1], out[2]
+
+    def _traj_struct(self, scenario: Scenario) -> Any:
+        """The scenario's trajectory as an ``nnsim_traj``."""
+        tr = scenario.trajectory
+        t = self.types["Traj"]()
+        t.rectangle = 1 if tr.kind == "rectangle" else 0
+        _fill(t.pose0, tr.pose0)
+        t.t_start, t.period, t.blend = tr.t_start, tr.period, tr.blend
+        _fill(t.amplitude, tr.amplitude)
+        # the rectangle's edges exactly as PaperTrajectory._rect_uv computes them
+        vias = np.array([[0.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0],
+                         [0.0, 1.0]])
+        durs = tr._durations()
+        _fill(t.times, np.concatenate([[0.0], np.cumsum(durs)]))
+        _fill(t.vel, np.array([(vias[k + 1] - vias[k]) / durs[k] for k in range(5)]))
+        return t
+
+    def tool_pose(self, true_arm: TrueArm, q: npt.ArrayLike) -> tuple[Array, Array]:
+        """Position (3,) and orientation (3, 3) of the true tool point, from the C FK."""
+        arm = self.arm_struct(true_arm)
+        qa = np.ascontiguousarray(q, dtype=float)
+        p, r = np.zeros(3), np.zeros(9)
+        self.lib.nnsim_tool_pose(ctypes.addressof(arm), np.ctypeslib.as_ctypes(qa),
+                                 np.ctypeslib.as_ctypes(p), np.ctypeslib.as_ctypes(r))
+        return p, r.reshape(3, 3)
+
+    def so3(self, name: str, x: npt.ArrayLike) -> Array:
+        """``log3`` (rotation -> (3,)), ``exp3`` ((3,) -> rotation) or ``rpy`` in C."""
+        xa = np.ascontiguousarray(x, dtype=float).reshape(-1)
+        out = np.zeros(9 if name == "exp3" else 3)
+        getattr(self.lib, f"nnsim_{name}")(np.ctypeslib.as_ctypes(xa),
+                                           np.ctypeslib.as_ctypes(out))
+        return out.reshape(3, 3) if name == "exp3" else out
+
+
+def c_snapshot(state: Any, n1: int, n2: int) -> dict[str, Array]:
+    """An ``nnsim_plant_state`` under the names of :meth:`modelgen.sim.plant.Plant.snapshot`."""
+
+    def arr(x: Any) -> Array:
+        return np.array(np.ctypeslib.as_array(x), dtype=float)
+
+    length, head = int(state.queue_len), int(state.queue_head)
+    order = [(head + j) % length for j in range(length)]
+    queue = arr(state.queue)
+    has = arr(state.has_grip)
+    q = arr(state.q)
+    return {
+        "t": np.array(state.t), "q1": q[0, :n1], "q2": q[1, :n2],
+        "queue1": queue[order, 0, :n1], "queue2": queue[order, 1, :n2],
+        "p_o": arr(state.p_o), "R_o": arr(state.R_o).reshape(3, 3), "v_o": arr(state.v_o),
+        "w_o": arr(state.w_o), "released": np.array(float(state.released)),
+        "t_released": np.array(state.t_released),
+        "squeezed_since": np.array(state.squeezed_since), "has_grip": has,
+        "grip_point": arr(state.grip_point) * has[:, None],
+        "grip_rot": arr(state.grip_rot).reshape(2, 3, 3) * has[:, None, None],
+        "p_T": arr(state.p_T), "R_T": arr(state.R_T).reshape(2, 3, 3), "v_T": arr(state.v_T),
+        "w_T": arr(state.w_T), "normal": arr(state.normal),
+        "penetration": arr(state.penetration), "wrench": arr(state.wrench),
+        "slips": arr(state.slips), "twists": arr(state.twists),
+    }
+
+
+STATE_FIELDS: Mapping[str, Sequence[str]] = {
+    "t": ("t",), "q": ("q1", "q2"), "queue": ("queue1", "queue2"), "queue_head": ("queue1",),
+    "queue_len": ("queue1",), "p_o": ("p_o",), "R_o": ("R_o",), "v_o": ("v_o",),
+    "w_o": ("w_o",), "released": ("released",), "t_released": ("t_released",),
+    "squeezed_since": ("squeezed_since",), "has_grip": ("has_grip",),
+    "grip_point": ("grip_point",), "grip_rot": ("grip_rot",), "p_T": ("p_T",),
+    "R_T": ("R_T",), "v_T": ("v_T",), "w_T": ("w_T",), "normal": ("normal",),
+    "penetration": ("penetration",), "wrench": ("wrench",), "slips": ("slips",),
+    "twists": ("twists",),
+}
+"""Each field of ``nnsim_plant_state`` -> the snapshot keys that show it (checked by the
+tests: a new C field needs a name here and in both snapshots)."""
+
+
+def unsupported(scenario: Scenario, queue_max: int = QUEUE_MAX, push_max: int = PUSH_MAX
+                ) -> str:
+    """Why the compiled loop cannot run ``scenario`` ("" when it can)."""
+    pp = scenario.plant
+    if pp.servo.delay_cycles + 1 > queue_max:
+        return (f"plant.servo.delay_cycles = {pp.servo.delay_cycles} is more than "
+                f"{queue_max - 1}")
+    if len(pp.pushes) > push_max:
+        return f"{len(pp.pushes)} pushes are more than {push_max}"
+    if not math.isfinite(scenario.duration):
+        return "the duration is not finite"
+    return ""
+
+
+def supports(scenario: Scenario) -> bool:
+    """Whether the compiled loop can run ``scenario`` (delay and pushes within its sizes)."""
+    return unsupported(scenario) == ""
+
+
+_LIBRARIES: dict[str, LoopLibrary] = {}
+
+
+def loop_library(ctrl: Controller) -> LoopLibrary:
+    """The compiled loop of the controller's scene, built and loaded once per process."""
+    key = str(Path(ctrl.model.path).resolve())
+    if key not in _LIBRARIES:
+        _LIBRARIES[key] = LoopLibrary(Path(key))
+    return _LIBRARIES[key]
+
+
+def simulate_c(ctrl: Controller, scenario: Scenario, *,
+               progress: Callable[[float], None] | None = None) -> Array:
+    """The trace of one case run by the compiled loop (the controller is already configured).
+
+    Returns
+    -------
+    ndarray, shape (n, len(TRACE_COLUMNS))
+        One row per control period, as :func:`modelgen.sim.run.simulate` writes it.
+    """
+    trace, _ = loop_library(ctrl).run(ctrl, scenario, progress=progress)
+    return trace
+

@@ -1,0 +1,342 @@
+/**
+ * @file nnsim_plant.c
+ * @brief The analytic plant of docs/simulation.md in C: servoed true arms, a compliant object
+ *        on two friction grips, the support, the pushes and the F/T sensors.
+ *
+ * A transcription of modelgen/sim/plant.py (class Plant), function by function and in the
+ * same order of operations; the comments name the Python method each function mirrors.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "nnsim_math.h"
+#include "nnsim_plant.h"
+
+#define NNSIM_PI 3.14159265358979323846
+
+/* Grasp sides: arm i's inward normal is sigma_i y_O (arm 1 at y_O < 0). */
+static const double SIGMA[2] = {1.0, -1.0};
+
+double nnsim_plant_width(const nnsim_plant_params *p, double t)
+{
+    if (p->width_amplitude == 0.0) {
+        return p->size[1];
+    }
+    return p->size[1] + p->width_amplitude * sin(2.0 * NNSIM_PI * t / p->width_period);
+}
+
+/* ObjectParams.width_rate: dw/dt (m/s). */
+static double width_rate(const nnsim_plant_params *p, double t)
+{
+    double om;
+    if (p->width_amplitude == 0.0) {
+        return 0.0;
+    }
+    om = 2.0 * NNSIM_PI / p->width_period;
+    return p->width_amplitude * om * cos(om * t);
+}
+
+double nnsim_push_force(const nnsim_plant_params *p, double t)
+{
+    double total = 0.0;
+    int k;
+    for (k = 0; k < p->n_push; ++k) {
+        double t0 = p->push[k][0], dur = p->push[k][1], f = p->push[k][2];
+        if (t0 <= t && t <= t0 + dur && dur > 0.0) {
+            total += f * pow(sin(NNSIM_PI * (t - t0) / dur), 2.0);
+        }
+    }
+    return total;
+}
+
+/* Plant._contacts(commit=True): contact wrenches from the current state; net wrench at the
+ * object's centre into net (6). */
+static void contacts(nnsim_plant_state *s, const nnsim_plant_params *p, double *net)
+{
+    double w = nnsim_plant_width(p, s->t);
+    double dw = width_rate(p, s->t);
+    double y_o[3], a = p->size[0], c = p->size[2];
+    int i, k;
+    y_o[0] = s->R_o[1];
+    y_o[1] = s->R_o[4];
+    y_o[2] = s->R_o[7];
+    for (k = 0; k < 6; ++k) {
+        net[k] = 0.0;
+    }
+    for (i = 0; i < 2; ++i) {
+        double sig = SIGMA[i];
+        double r[3], r_o[3], n[3], v_rel[3], wxr[3], sv[3], s_t[3], v_t[3], f_t[3];
+        double rel[9], tmp[9], theta[3], tau[3], force[3], rxf[3];
+        double delta, vn, normal, sn, cap, mag, tcap, tmag;
+        double g_point[3], g_rot[9];
+        int over, entering;
+        for (k = 0; k < 3; ++k) {
+            r[k] = s->p_T[i][k] - s->p_o[k];
+        }
+        m3_tvec(s->R_o, r, r_o);
+        delta = 0.5 * w + sig * r_o[1];
+        if (p->sphere) {
+            over = pow(r_o[0], 2.0) + pow(r_o[2], 2.0) <= pow(0.5 * w, 2.0);
+        } else {
+            over = fabs(r_o[0]) <= 0.5 * a && fabs(r_o[2]) <= 0.5 * c;
+        }
+        entering = !s->has_grip[i] && delta > p->entry_depth;
+        if (delta <= 0.0 || !over || entering) {
+            s->normal[i] = 0.0;
+            s->penetration[i] = over ? (0.0 > delta ? 0.0 : delta) : 0.0;
+            for (k = 0; k < 6; ++k) {
+                s->wrench[i][k] = 0.0;
+            }
+            s->has_grip[i] = 0;
+            continue;
+        }
+        for (k = 0; k < 3; ++k) {
+            n[k] = sig * y_o[k];
+        }
+        v3_cross(s->w_o, r, wxr);
+        for (k = 0; k < 3; ++k) {
+            v_rel[k] = s->v_T[i][k] - s->v_o[k] - wxr[k];
+        }
+        vn = v3_dot(v_rel, n);
+        normal = p->stiffness * delta + p->c_n * (0.5 * dw + vn);
+        normal = normal > 0.0 ? normal : 0.0; /* Python's max(0.0, x) */
+        if (s->has_grip[i]) {
+            v3_copy(s->grip_point[i], g_point);
+            m3_copy(s->grip_rot[i], g_rot);
+        } else {
+            v3_copy(r_o, g_point);
+            m3_tmul(s->R_o, s->R_T[i], g_rot);
+        }
+        m3_vec(s->R_o, g_point, sv);
+        for (k = 0; k < 3; ++k) {
+            sv[k] = r[k] - sv[k];
+        }
+        sn = v3_dot(sv, n);
+        for (k = 0; k < 3; ++k) {
+            s_t[k] = sv[k] - sn * n[k];
+            v_t[k] = v_rel[k] - vn * n[k];
+            f_t[k] = p->k_t * s_t[k] + p->c_t * v_t[k];
+        }
+        cap = p->mu * normal;
+        mag = sqrt(v3_dot(f_t, f_t));
+        if (mag > cap) {
+            double scale = cap / mag, anchor[3];
+            for (k = 0; k < 3; ++k) {
+                f_t[k] = f_t[k] * scale;
+                anchor[k] = s->p_T[i][k] - f_t[k] / p->k_t - s->p_o[k];
+            }
+            /* slide the anchor so that the spring alone sits at the cap */
+            m3_tvec(s->R_o, anchor, g_point);
+            s->slips[i] += 1;
+        }
+        m3_mul(s->R_o, g_rot, tmp);
+        m3_mult(s->R_T[i], tmp, rel);
+        nnsim_log3(rel, theta);
+        for (k = 0; k < 3; ++k) {
+            tau[k] = p->k_r * theta[k] + p->c_r * (s->w_T[i][k] - s->w_o[k]);
+        }
+        tcap = p->mu * normal * p->patch_radius;
+        tmag = sqrt(v3_dot(tau, tau));
+        if (tmag > tcap) {
+            double back[9], mv[3];
+            if (tmag > 0.0) {
+                double scale = tcap / tmag;
+                for (k = 0; k < 3; ++k) {
+                    tau[k] = tau[k] * scale;
+                }
+            }
+            if (p->k_r > 0.0) {
+                for (k = 0; k < 3; ++k) {
+                    mv[k] = -tau[k] / p->k_r;
+                }
+                nnsim_exp3(mv, back);
+            } else {
+                m3_eye(back);
+            }
+            m3_tmul(s->R_o, back, tmp);
+            m3_mul(tmp, s->R_T[i], g_rot);
+            s->twists[i] += 1;
+        }
+        s->has_grip[i] = 1;
+        v3_copy(g_point, s->grip_point[i]);
+        m3_copy(g_rot, s->grip_rot[i]);
+        for (k = 0; k < 3; ++k) {
+            force[k] = normal * n[k] + f_t[k];
+        }
+        s->normal[i] = normal;
+        s->penetration[i] = delta;
+        for (k = 0; k < 3; ++k) {
+            s->wrench[i][k] = force[k];
+            s->wrench[i][3 + k] = tau[k];
+        }
+        v3_cross(r, force, rxf);
+        for (k = 0; k < 3; ++k) {
+            net[k] += force[k];
+            net[3 + k] += rxf[k] + tau[k];
+        }
+    }
+}
+
+void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p)
+{
+    double net[6];
+    int i, k;
+    memset(s, 0, sizeof(*s));
+    s->t = 0.0;
+    for (i = 0; i < 2; ++i) {
+        memcpy(s->q[i], p->q0[i], sizeof(s->q[i]));
+    }
+    s->queue_len = p->delay_cycles + 1;
+    s->queue_head = 0;
+    for (k = 0; k < s->queue_len; ++k) {
+        memcpy(s->queue[k], s->q, sizeof(s->q));
+    }
+    v3_copy(p->p0, s->p_o);
+    m3_copy(p->R0, s->R_o);
+    s->released = 0;
+    s->t_released = NAN;
+    s->squeezed_since = NAN;
+    for (i = 0; i < 2; ++i) {
+        nnsim_tool_pose(&p->arm[i], s->q[i], s->p_T[i], s->R_T[i]);
+    }
+    contacts(s, p, net);
+}
+
+void nnsim_plant_read_sensors(const nnsim_plant_state *s, const nnsim_plant_params *p,
+                              const double *z, double *w1, double *w2)
+{
+    double *out[2];
+    int i, k;
+    out[0] = w1;
+    out[1] = w2;
+    for (i = 0; i < 2; ++i) {
+        /* SensorMount.from_world(wrench, R_T) */
+        double fw[6], rot_ws[9], lever[3], lxf[3], tau_s_w[3], f_s[3], tau_s[3];
+        for (k = 0; k < 6; ++k) {
+            fw[k] = s->wrench[i][k] * p->sensor_sign[i];
+        }
+        m3_mul(s->R_T[i], p->sensor_R[i], rot_ws);
+        m3_vec(s->R_T[i], p->sensor_p[i], lever);
+        v3_cross(lever, fw, lxf);
+        for (k = 0; k < 3; ++k) {
+            tau_s_w[k] = fw[3 + k] - lxf[k];
+        }
+        m3_tvec(rot_ws, fw, f_s);
+        m3_tvec(rot_ws, tau_s_w, tau_s);
+        for (k = 0; k < 3; ++k) {
+            out[i][k] = f_s[k] + p->bias[i][k] + p->noise_sd[k] * z[6 * i + k];
+            out[i][3 + k] = tau_s[k] + p->bias[i][3 + k] + p->noise_sd[3 + k] * z[6 * i + 3 + k];
+        }
+    }
+}
+
+void nnsim_plant_command(nnsim_plant_state *s, const nnsim_plant_params *p, const double *q1,
+                         const double *q2)
+{
+    /* deque(maxlen=delay+1).append: the new command takes the oldest slot */
+    int slot = s->queue_head;
+    memcpy(s->queue[slot][0], q1, (size_t)p->n1 * sizeof(double));
+    memcpy(s->queue[slot][1], q2, (size_t)p->n2 * sizeof(double));
+    s->queue_head = (slot + 1) % s->queue_len;
+}
+
+/* Plant._check_release */
+static void check_release(nnsim_plant_state *s, const nnsim_plant_params *p)
+{
+    double lo = s->normal[1] < s->normal[0] ? s->normal[1] : s->normal[0];
+    int squeezed = lo >= p->release_force;
+    int held;
+    if (squeezed && isnan(s->squeezed_since)) {
+        s->squeezed_since = s->t;
+    } else if (!squeezed) {
+        s->squeezed_since = NAN;
+    }
+    held = !isnan(s->squeezed_since) && s->t - s->squeezed_since >= p->release_hold;
+    if (held || s->t >= p->t_release) {
+        s->released = 1;
+        s->t_released = s->t;
+    }
+}
+
+/* Plant._substep */
+static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
+{
+    const double h = p->h;
+    double(*q_cmd)[NNVSIC_NQ_MAX] = s->queue[s->queue_head];
+    double net[6], force[3], w_b[3], iw[3], gyro[3], tq[3], dw[3], rot[9], e[9], wh[3];
+    int i, k, n;
+    for (i = 0; i < 2; ++i) {
+        double pT[3], RT[9], d[9], lg[3];
+        n = i == 0 ? p->n1 : p->n2;
+        for (k = 0; k < n; ++k) {
+            s->q[i][k] = s->q[i][k] + p->alpha * (q_cmd[i][k] - s->q[i][k]);
+        }
+        nnsim_tool_pose(&p->arm[i], s->q[i], pT, RT);
+        for (k = 0; k < 3; ++k) {
+            s->v_T[i][k] = (pT[k] - s->p_T[i][k]) / h;
+        }
+        m3_mult(RT, s->R_T[i], d);
+        nnsim_log3(d, lg);
+        for (k = 0; k < 3; ++k) {
+            s->w_T[i][k] = lg[k] / h;
+        }
+        v3_copy(pT, s->p_T[i]);
+        m3_copy(RT, s->R_T[i]);
+    }
+    s->t += h;
+    contacts(s, p, net);
+    if (!s->released) {
+        check_release(s, p);
+        if (!s->released) {
+            return;
+        }
+    }
+    force[0] = net[0] + 0.0;
+    force[1] = net[1] + 0.0;
+    force[2] = net[2] + (nnsim_push_force(p, s->t) - p->mass * p->gravity);
+    m3_copy(s->R_o, rot);
+    m3_tvec(rot, s->w_o, w_b);
+    m3_vec(p->inertia, w_b, iw);
+    v3_cross(w_b, iw, gyro);
+    for (k = 0; k < 3; ++k) {
+        s->v_o[k] = s->v_o[k] + (h / p->mass) * force[k];
+    }
+    m3_tvec(rot, net + 3, tq);
+    for (k = 0; k < 3; ++k) {
+        tq[k] = tq[k] - gyro[k];
+    }
+    m3_vec(p->inertia_inv, tq, iw);
+    m3_vec(rot, iw, dw);
+    for (k = 0; k < 3; ++k) {
+        s->w_o[k] = s->w_o[k] + h * dw[k];
+    }
+    for (k = 0; k < 3; ++k) {
+        s->p_o[k] = s->p_o[k] + h * s->v_o[k];
+    }
+    for (k = 0; k < 3; ++k) {
+        wh[k] = s->w_o[k] * h;
+    }
+    nnsim_exp3(wh, e);
+    m3_mul(e, rot, s->R_o);
+    if (s->p_o[2] < p->floor_z) {
+        s->p_o[2] = p->floor_z;
+        for (k = 0; k < 3; ++k) {
+            s->v_o[k] = 0.0;
+            s->w_o[k] = 0.0;
+        }
+    }
+}
+
+void nnsim_plant_advance(nnsim_plant_state *s, const nnsim_plant_params *p)
+{
+    int k;
+    for (k = 0; k < p->n_sub; ++k) {
+        substep(s, p);
+    }
+}
+
+void nnsim_plant_object_pose(const nnsim_plant_state *s, double *pose)
+{
+    v3_copy(s->p_o, pose);
+    nnsim_rpy(s->R_o, pose + 3);
+}
