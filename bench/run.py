@@ -305,6 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
     ap.add_argument("--no-scaling", action="store_true", help="skip table 4")
+    ap.add_argument("--no-sim-cost", action="store_true", help="skip bench/sim_cost.py")
     args = ap.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     default = Scene(load_config(), "default")
@@ -373,6 +374,11 @@ def main(argv: list[str] | None = None) -> int:
     for text, ok in goals:
         print(f"- [{'x' if ok else ' '}] {text}")
     results["goals"] = {t: ok for t, ok in goals}
+    if not args.no_sim_cost:
+        sys.path.insert(0, str(ROOT / "bench"))
+        from sim_cost import sim_cost_section
+
+        results["sim_cost"] = sim_cost_section()
     (OUT / "results.json").write_text(json.dumps(results, indent=2))
     return 0
 

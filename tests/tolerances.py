@@ -88,3 +88,24 @@ FIRMWARE_F32_FI_ABS = 1e-3
 # agree to ~1e-12 per cycle (RUNTIME_TWIN_REL budget), the plant is the same code; issue 5
 # asks for 1e-6 relative on the metrics.
 BACKEND_METRICS_REL = 1e-6
+
+# The compiled closed loop (modelgen/sim/cloop.py, C plant and trajectory) against the Python
+# loop over modelgen/sim/plant.py, on every trace column and every plant state entry, period
+# by period: |C - Python| <= CLOOP_TOL max(1, |Python|) in SI units (absolute below 1, so on
+# positions, forces and angles; relative on the reported stiffness K = F/e of ~1e3 N/m): issue
+# 11's budget. The C plant transcribes the same operations in the same order; the two differ
+# by an ulp where numpy's BLAS (with FMA) or Pinocchio's Eigen products round a 3x3 product
+# otherwise, and the loop's stable dynamics carry that along. Measured: 1e-13 to 1e-11 over
+# 2-6.5 s runs (K, a ratio with a small e, up to 1.2e-12 relative).
+CLOOP_TOL = 1e-9
+
+# The C transcriptions of Pinocchio's log3, exp3 and matrixToRpy against Pinocchio: the same
+# operations (Eigen 3.4 and pinocchio 4.1 sources), so a few ulp of values of order pi.
+CLOOP_SO3_ABS = 1e-14
+
+# The compiled FK of a mismatched true arm against pinocchio.framesForwardKinematics: the same
+# chain of SE3 products (FK_C_ABS, the generated code's budget against Pinocchio).
+CLOOP_FK_ABS = 1e-12
+
+# The C trajectory against PaperTrajectory: the same operations on values of order 1.
+CLOOP_TRAJ_ABS = 1e-14

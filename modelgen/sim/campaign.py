@@ -40,7 +40,14 @@ from modelgen.cycle_layout import METHODS, default_params
 from modelgen.errors import NnvsicError
 from modelgen.sim import metrics as metric_defs
 from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
-from modelgen.sim.run import ControllerLike, Trace, jsonable, make_controller, run_case
+from modelgen.sim.run import (
+    ControllerLike,
+    Trace,
+    jsonable,
+    make_controller,
+    resolve_engine,
+    run_case,
+)
 from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, Scenario, make_scenario
 from modelgen.sim.trajectories import TRAJECTORIES
 
@@ -132,7 +139,7 @@ _CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
 
 
 def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
-             overrides: Mapping[str, str] | None) -> CaseSummary:
+             overrides: Mapping[str, str] | None, engine: str = "auto") -> CaseSummary:
     """Run one case (in a worker process or in this one)."""
     key = (backend, case.method, config or "")
     if key not in _CONTROLLERS:
@@ -140,7 +147,7 @@ def _run_one(case: Case, backend: str, config: str | None, duration: float | Non
     ctrl = _CONTROLLERS[key]
     res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
                    duration=duration, seed=seed, overrides=overrides,
-                   params=variant_params(ctrl, case.label), controller=ctrl)
+                   params=variant_params(ctrl, case.label), controller=ctrl, engine=engine)
     return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
                        scenario=res.scenario)
 
@@ -289,6 +296,7 @@ def run_campaign(
     cases: Sequence[Case] | None = None,
     overrides: Mapping[str, str] | None = None,
     progress: bool = True,
+    engine: str = "auto",
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -312,6 +320,9 @@ def run_campaign(
         Scenario overrides for every case (:func:`modelgen.sim.scenarios.apply_overrides`).
     progress
         Show a progress bar on stderr.
+    engine
+        The loop of every case: ``auto``, ``c`` or ``python``
+        (:func:`modelgen.sim.run.resolve_engine`).
 
     Returns
     -------
@@ -327,23 +338,27 @@ def run_campaign(
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
     todo = list(cases) if cases is not None else campaign_cases()
     # fail early on a bad argument, in this process
-    make_controller(backend, todo[0].method if todo else "nnvsic", config)
-    make_scenario(todo[0].obj if todo else "plastic", duration=duration,
-                  overrides=overrides)
+    first = make_controller(backend, todo[0].method if todo else "nnvsic", config)
+    scen = make_scenario(todo[0].obj if todo else "plastic", duration=duration,
+                         overrides=overrides)
+    if resolve_engine(engine, first, scen) == "c":
+        from modelgen.sim.cloop import loop_library
+
+        loop_library(first)  # type: ignore[arg-type]  # compile once, before the workers
     out.mkdir(parents=True, exist_ok=True)
     bar = _Progress(len(todo), progress)
     t0 = time.perf_counter()
     results: dict[Case, CaseSummary] = {}
     if jobs == 1:
         for c in todo:
-            results[c] = _run_one(c, backend, config, duration, seed, overrides)
+            results[c] = _run_one(c, backend, config, duration, seed, overrides, engine)
             bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(jobs, os.cpu_count() or 1, len(todo)),
                                  mp_context=ctx) as pool:
             futs: dict[Future[CaseSummary], Case] = {
-                pool.submit(_run_one, c, backend, config, duration, seed, overrides): c
+                pool.submit(_run_one, c, backend, config, duration, seed, overrides, engine): c
                 for c in todo}
             for fut in as_completed(futs):
                 c = futs[fut]
@@ -357,7 +372,8 @@ def run_campaign(
     for s in summaries:
         _write_light(s, traces)
     doc = {
-        "backend": backend, "config": config, "duration_s": duration, "seed": seed,
+        "backend": backend, "engine": engine, "config": config, "duration_s": duration,
+        "seed": seed,
         "jobs": jobs, "wall_time_s": wall,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{

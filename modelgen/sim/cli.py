@@ -16,6 +16,10 @@ from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["add_sim_commands"]
 
+ENGINES = ("auto", "c", "python")
+_ENGINE_HELP = ("the loop: c (compiled plant and driver, C backend only), python (the Python "
+                "plant, any backend) or auto (default: c when it can)")
+
 _SUMMARY = ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns", "rmse_N",
             "contact_time_s", "dropped", "status_min", "wall_time_s")
 
@@ -69,11 +73,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                    config=args.config, duration=args.duration, seed=args.seed,
                    stiffness=args.stiffness, width=args.width,
                    width_estimate=args.width_estimate, force=args.force, overrides=overrides,
-                   params=params)
+                   params=params, engine=args.engine)
     out = Path(args.out)
     paths = write_case(res, out, plots=not args.no_plots)
     m = res.metrics
-    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend), "
+    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend, "
+          f"{res.engine} loop), "
           f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
     for key in _SUMMARY:
         v = m.get(key)
@@ -97,7 +102,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     out = Path(args.out)
     run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
                  seed=args.seed, jobs=args.jobs, cases=cases,
-                 overrides=_pairs(args.set, "--set"), progress=not args.quiet)
+                 overrides=_pairs(args.set, "--set"), progress=not args.quiet,
+                 engine=args.engine)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
     return 0
 
@@ -121,6 +127,7 @@ def add_sim_commands(sub: Any) -> None:
                    help="any scenario field by dotted name, e.g. plant.obj.mu=0.4 (repeatable)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a controller params field, e.g. nn_B=5000 (repeatable)")
+    s.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     s.add_argument("--no-plots", action="store_true", help="skip the PNG files")
     s.add_argument("--out", required=True, help="output folder")
     s.set_defaults(func=_cmd_simulate)
@@ -139,6 +146,7 @@ def add_sim_commands(sub: Any) -> None:
                    help="skip the printed-law variants (nnvsic-paper, vsic-printed, vdic-nohold)")
     c.add_argument("--set", action="append", metavar="FIELD=VALUE",
                    help="a scenario field for every case (repeatable)")
+    c.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     c.set_defaults(func=_cmd_campaign)
 

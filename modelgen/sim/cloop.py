@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
+import pinocchio as pin
 
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
@@ -142,7 +143,7 @@ def build_loop_library(lib_path: Path) -> Path:
 
 
 def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
-    """ctypes mirrors of csrc/nnsim.h for arrays of these sizes."""
+    """The ctypes mirrors of csrc/nnsim.h for arrays of these sizes."""
 
     class Arm(ctypes.Structure):
         _fields_ = [("n_chain", _I), ("kind", _I * nq), ("iq", _I * nq),
@@ -265,7 +266,11 @@ class LoopLibrary:
             arm.kind[k] = _KINDS[short]
             arm.iq[k] = index[jid]
             if short.endswith("Unaligned"):
-                _fill(arm.axis[k], np.asarray(jm.extract().axis, dtype=float))
+                # the joint's own axis, as its motion subspace S = [v; w] holds it
+                data = jm.createData()
+                jm.calc(data, pin.neutral(model))
+                s = np.asarray(data.S, dtype=float).reshape(6)
+                _fill(arm.axis[k], s[0:3] if "Prismatic" in short else s[3:6])
             placement = model.jointPlacements[jid]
             _fill(arm.place_R[k], placement.rotation)
             _fill(arm.place_p[k], placement.translation)

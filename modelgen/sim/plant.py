@@ -562,7 +562,7 @@ class Plant:
         return PlantConstants(n_sub=self.n_sub, h=self.h, alpha=self._alpha, k_t=self._k_t,
                               c_t=self._c_t, c_n=self._c_n, k_r=self._k_r, c_r=self._c_r,
                               inertia=self._inertia_o.copy(),
-                              inertia_inv=self._inertia_inv.copy())
+                              inertia_inv=np.array(self._inertia_inv, dtype=float))
 
     def snapshot(self) -> dict[str, Array]:
         """The whole state, by name, as float arrays (copies; for comparisons and checks).

@@ -1,0 +1,172 @@
+"""Cost of a simulated case: the compiled loop against the Python loop, side by side.
+
+``make bench`` prints this section after the controller's tables (``bench/run.py`` calls
+:func:`sim_cost_section`); alone: ``.venv/bin/python bench/sim_cost.py``. Two tables:
+
+- **per case versus case length**: one process, the plastic box on the circle with NNVSIC,
+  5, 20 and 90 s simulated; CPU seconds per case (median over rounds for the compiled loop,
+  one round for the Python loop), with a fit cost = fixed + per-second x length;
+- **per case versus number of cases**: N cases of 20 s spread over 2 worker processes (spawned
+  as the campaign spawns them, start-up included), wall seconds in all and core-seconds per
+  case (wall x workers / N).
+
+``--many N`` runs N cases of 90 s on ``--jobs`` workers (every object x trajectory x method,
+seeds counting up; no files) and prints the wall time and the CPU time per case: the
+1,000-case goal of issue 11 is ``--many 1000 --jobs 2`` within 5 minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from modelgen.cycle_layout import METHODS  # noqa: E402
+from modelgen.sim.run import ControllerLike, make_controller, run_case  # noqa: E402
+from modelgen.sim.scenarios import OBJECTS  # noqa: E402
+from modelgen.sim.trajectories import TRAJECTORIES  # noqa: E402
+
+ENGINES = ("c", "python")
+COMBOS = [(o, t, m) for o in OBJECTS for t in TRAJECTORIES for m in METHODS]
+"""Every object x trajectory x method: case i runs COMBOS[i % 32] with seed i // 32."""
+
+PLASTIC = COMBOS.index(("plastic", "circle", "nnvsic"))
+"""The case of the length table."""
+
+_CTRL: dict[str, ControllerLike] = {}
+
+
+def _controller(method: str) -> ControllerLike:
+    """One C controller per method and process (as the campaign's workers keep them)."""
+    if method not in _CTRL:
+        _CTRL[method] = make_controller("c", method)
+    return _CTRL[method]
+
+
+def one_case(i: int, duration: float, engine: str) -> tuple[float, float, bool]:
+    """Run case ``i``; return its CPU seconds, its steady-state error (N) and ``dropped``."""
+    obj, traj, method = COMBOS[i % len(COMBOS)]
+    t0 = time.process_time()
+    res = run_case(obj, traj, method, duration=duration, seed=i // len(COMBOS),
+                   controller=_controller(method), engine=engine)
+    cpu = time.process_time() - t0
+    return cpu, float(res.metrics["steady_state_error_N"]), bool(res.metrics["dropped"])
+
+
+def _warm(n: int) -> int:
+    """A worker's first task: load the controllers and the compiled loop."""
+    for m in METHODS:
+        _controller(m)
+    one_case(0, 0.05, "c")
+    return n
+
+
+def run_many(n: int, duration: float, jobs: int, engine: str = "c"
+             ) -> dict[str, float]:
+    """N cases on ``jobs`` spawned workers; wall time (start-up included) and CPU per case."""
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        list(pool.map(_warm, range(jobs)))
+        args = [(i, duration, engine) for i in range(n)]
+        out = list(pool.map(one_case, *zip(*args, strict=True),
+                            chunksize=max(1, n // (8 * jobs))))
+    wall = time.perf_counter() - t0
+    cpu = [c for c, _, _ in out]
+    return {"cases": n, "duration_s": duration, "jobs": jobs, "wall_s": wall,
+            "cpu_per_case_median_s": statistics.median(cpu),
+            "core_s_per_case": wall * jobs / n, "dropped": sum(d for _, _, d in out)}
+
+
+def cost_vs_length(lengths: tuple[float, ...] = (5.0, 20.0, 90.0), rounds: int = 3
+                   ) -> list[dict[str, Any]]:
+    """CPU seconds of one case per engine and length, in this process."""
+    for m in METHODS:
+        _controller(m)
+    one_case(0, 0.05, "c")  # build and load the compiled loop first
+    rows = []
+    for length in lengths:
+        row: dict[str, Any] = {"length_s": length}
+        for engine in ENGINES:
+            reps = rounds if engine == "c" else 1
+            cpu = [one_case(PLASTIC, length, engine)[0] for _ in range(reps)]
+            row[engine] = statistics.median(cpu)
+        row["ratio"] = row["python"] / row["c"]
+        rows.append(row)
+    return rows
+
+
+def _fit(rows: list[dict[str, Any]], engine: str) -> tuple[float, float]:
+    """Least squares cost = a + b x length: (a s, b s per simulated s)."""
+    xs = [r["length_s"] for r in rows]
+    ys = [r[engine] for r in rows]
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sum(
+        (x - mx) ** 2 for x in xs)
+    return my - b * mx, b
+
+
+def cost_vs_cases(counts_c: tuple[int, ...] = (2, 8, 32, 128),
+                  counts_py: tuple[int, ...] = (2, 8), duration: float = 20.0, jobs: int = 2
+                  ) -> list[dict[str, Any]]:
+    """Wall time of N cases on 2 workers, per engine."""
+    rows = []
+    for engine, counts in (("c", counts_c), ("python", counts_py)):
+        for n in counts:
+            r = run_many(n, duration, jobs, engine)
+            rows.append({"engine": engine, **r})
+    return rows
+
+
+def sim_cost_section() -> dict[str, Any]:
+    """Print the two tables (markdown) and return their numbers."""
+    lengths = cost_vs_length()
+    print("\n## 5. cost of a simulated case (plastic box, circle, NNVSIC; CPU s, one process)\n")
+    print("| case length (s) | compiled loop | Python loop | ratio |")
+    print("| ---: | ---: | ---: | ---: |")
+    for r in lengths:
+        print(f"| {r['length_s']:g} | {r['c']:.3f} | {r['python']:.2f} | {r['ratio']:.0f} |")
+    fits = {e: _fit(lengths, e) for e in ENGINES}
+    for e, (a, b) in fits.items():
+        print(f"\n{e} loop: {a * 1e3:.0f} ms per case + {b * 1e3:.2f} ms per simulated second")
+    cases = cost_vs_cases()
+    print("\n## 6. cost versus number of cases (20 s cases, 2 spawned workers, start-up "
+          "included)\n")
+    print("| loop | cases | wall (s) | core-s per case | CPU per case, median (s) |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for r in cases:
+        print(f"| {r['engine']} | {r['cases']} | {r['wall_s']:.2f} | {r['core_s_per_case']:.3f} "
+              f"| {r['cpu_per_case_median_s']:.3f} |")
+    return {"per_length": lengths, "fit": fits, "per_count": cases}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the section, or run ``--many`` cases."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--many", type=int, help="run this many 90 s cases and report the time")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    ap.add_argument("--duration", type=float, default=90.0, help="case length for --many (s)")
+    ap.add_argument("--engine", default="c", choices=ENGINES, help="loop for --many")
+    args = ap.parse_args(argv)
+    if args.many:
+        r = run_many(args.many, args.duration, args.jobs, args.engine)
+        print(f"{r['cases']} cases of {r['duration_s']:g} s, {args.engine} loop, {r['jobs']} "
+              f"workers: {r['wall_s']:.1f} s wall, {r['core_s_per_case']:.3f} core-s per case, "
+              f"median CPU per case {r['cpu_per_case_median_s']:.3f} s, "
+              f"{r['dropped']} dropped")
+        return 0
+    sim_cost_section()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,347 @@
+"""The compiled closed loop (modelgen.sim.cloop) against the Python loop over the Python plant.
+
+The C plant, trajectory and driver are a second implementation of plant.py, trajectories.py
+and run.simulate; these tests hold them together: piece by piece (SO(3) maps, the true arms'
+FK with mismatch on every robot of the zoo, the trajectories) and as whole loops, period by
+period on every field of the plant's state and on every trace column, over a 2 s run of each
+method and a run that goes through contact, grip slip and twist, the support's release, a push,
+a breathing balloon, a servo delay, a rectangle with its corners and a mismatch of both arms.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from modelgen.config import load_config
+from modelgen.cycle_layout import METHODS
+from modelgen.errors import NnvsicError
+from modelgen.reference.sensor import SensorMount
+from modelgen.robots import build_scene
+from modelgen.runtime import Controller
+from modelgen.runtime.compiled import DEFAULT_LIBRARY
+from modelgen.sim import cloop
+from modelgen.sim.campaign import campaign_cases, run_campaign
+from modelgen.sim.plant import ArmMismatch, Plant, TrueArm
+from modelgen.sim.run import (
+    TRACE_COLUMNS,
+    ControllerLike,
+    _python_loop,
+    configure_controller,
+    make_controller,
+    resolve_engine,
+    run_case,
+    simulate,
+)
+from modelgen.sim.scenarios import Scenario, make_scenario
+from tests.tolerances import CLOOP_FK_ABS, CLOOP_SO3_ABS, CLOOP_TOL, CLOOP_TRAJ_ABS
+
+pytestmark = pytest.mark.skipif(not DEFAULT_LIBRARY.exists(), reason="needs make build")
+
+NAMES = [name for name, _ in TRACE_COLUMNS]
+
+
+@pytest.fixture(scope="module")
+def lib() -> cloop.LoopLibrary:
+    return cloop.loop_library(Controller.from_config(method="nnvsic"))
+
+
+def _both(ctrl: ControllerLike, scen: Scenario
+          ) -> tuple[np.ndarray, np.ndarray, list[dict[str, np.ndarray]],
+                     list[dict[str, np.ndarray]]]:
+    """Trace and per-period plant states of the Python loop and of the compiled loop."""
+    assert isinstance(ctrl, Controller)
+    py_states: list[dict[str, np.ndarray]] = []
+    ctrl.reset()
+    configure_controller(ctrl, scen)
+    tr_py = _python_loop(ctrl, scen, observe=lambda k, p: py_states.append(p.snapshot()))
+    ctrl.reset()
+    configure_controller(ctrl, scen)
+    tr_c, c_states = cloop.loop_library(ctrl).run(ctrl, scen, states=True)
+    assert c_states is not None
+    return tr_py.data, tr_c, py_states, c_states
+
+
+def _worst(py: list[dict[str, np.ndarray]], c: list[dict[str, np.ndarray]]
+           ) -> dict[str, float]:
+    """Largest |C - Python| / max(1, |Python|) of each state field (nan equal to nan)."""
+    out: dict[str, float] = {}
+    assert len(py) == len(c)
+    for key in py[0]:
+        a = np.array([s[key] for s in c], dtype=float)
+        b = np.array([s[key] for s in py], dtype=float)
+        assert a.shape == b.shape, key
+        same_nan = np.isnan(a) & np.isnan(b)
+        assert np.array_equal(np.isnan(a), np.isnan(b)), key
+        d = np.where(same_nan, 0.0, np.abs(a - b) / np.maximum(1.0, np.abs(b)))
+        out[key] = float(d.max()) if d.size else 0.0
+    return out
+
+
+def _check_agreement(tr_py: np.ndarray, tr_c: np.ndarray, py: list[dict[str, np.ndarray]],
+                     c: list[dict[str, np.ndarray]]) -> None:
+    """|C - Python| <= CLOOP_TOL max(1, |Python|) on every trace entry and state entry."""
+    assert tr_c.shape == tr_py.shape
+    assert np.all(np.isfinite(tr_c))
+    excess = (np.abs(tr_c - tr_py) / np.maximum(1.0, np.abs(tr_py))).max(axis=0)
+    bad = {NAMES[j]: float(excess[j]) for j in np.flatnonzero(excess > CLOOP_TOL)}
+    assert not bad, f"trace columns beyond {CLOOP_TOL}: {bad}"
+    worst = _worst(py, c)
+    bad = {k: v for k, v in worst.items() if not v <= CLOOP_TOL}
+    assert not bad, f"plant state beyond {CLOOP_TOL}: {bad}"
+
+
+# -- the binding ------------------------------------------------------------------------------
+
+def test_every_state_field_is_compared(lib: cloop.LoopLibrary) -> None:
+    """Each field of nnsim_plant_state shows in the snapshots that the comparisons use.
+
+    The two snapshots have the same keys: a new plant state must be named on both sides.
+    """
+    fields = [name for name, _ in lib.types["State"]._fields_]
+    assert sorted(fields) == sorted(cloop.STATE_FIELDS)
+    ctrl = Controller.from_config(method="cic")
+    cfg = ctrl.cfg
+    mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+    ref = Plant(ctrl.arms, mounts, make_scenario("plastic").plant, float(cfg.scene.dt),
+                (ctrl.arms[0].q_rest, ctrl.arms[1].q_rest), np.random.default_rng(0))
+    keys_c = set(cloop.c_snapshot(lib.types["State"](), ctrl.arms[0].n, ctrl.arms[1].n))
+    assert keys_c == set(ref.snapshot())
+    assert {k for ks in cloop.STATE_FIELDS.values() for k in ks} == keys_c
+    assert lib.trace_names == tuple(NAMES)
+
+
+def test_library_is_built_once_and_cached(lib: cloop.LoopLibrary) -> None:
+    ctrl = Controller.from_config(method="vsic")
+    assert cloop.loop_library(ctrl) is lib
+    mtime = lib.path.stat().st_mtime_ns
+    assert cloop.build_loop_library(ctrl.model.path) == lib.path
+    assert lib.path.stat().st_mtime_ns == mtime
+    assert lib.path.is_relative_to(Path(DEFAULT_LIBRARY).parent / "sim")
+
+
+# -- piece by piece ---------------------------------------------------------------------------
+
+def _rotations(rng: np.random.Generator) -> list[np.ndarray]:
+    out = [np.eye(3)]
+    for angle in (1e-9, 1e-6, 1e-4, 3e-3, 0.3, 2.0, math.pi - 1e-3, math.pi - 1e-7, math.pi):
+        for _ in range(4):
+            axis = rng.normal(size=3)
+            out.append(pin.exp3(angle * axis / np.linalg.norm(axis)))
+    out += [pin.rpy.rpyToMatrix(*rng.uniform(-3.1, 3.1, 3)) for _ in range(40)]
+    # pitch at and near +-pi/2, negative yaw: every branch of matrixToRpy
+    out += [pin.rpy.rpyToMatrix(0.3, s * (math.pi / 2 - e), -0.4)
+            for s in (1.0, -1.0) for e in (0.0, 1e-9, 1e-3)]
+    return out
+
+
+def test_so3_maps_are_pinocchios(lib: cloop.LoopLibrary) -> None:
+    rng = np.random.default_rng(4)
+    for rot in _rotations(rng):
+        assert np.max(np.abs(lib.so3("log3", rot) - pin.log3(rot))) <= CLOOP_SO3_ABS
+        assert np.max(np.abs(lib.so3("rpy", rot) - pin.rpy.matrixToRpy(rot))) <= CLOOP_SO3_ABS
+    for scale in (0.0, 1e-12, 1e-6, 1e-4, 2e-4, 0.1, 1.0, 3.0):
+        for _ in range(4):
+            v = scale * rng.normal(size=3)
+            assert np.max(np.abs(lib.so3("exp3", v) - pin.exp3(v))) <= CLOOP_SO3_ABS
+
+
+MISMATCH = ArmMismatch(base_xyz=(0.01, -0.02, 0.005), base_rpy=(0.02, -0.01, 0.03),
+                       link_scale=1.02, joint_bias=(0.01,))
+
+
+def test_true_arm_fk_with_mismatch_on_the_zoo(lib: cloop.LoopLibrary, zoo_config: Path) -> None:
+    """The compiled FK of a true arm is Pinocchio's on every robot and joint kind."""
+    cfg = load_config(zoo_config)
+    rng = np.random.default_rng(7)
+    for arm in build_scene(cfg):
+        for mismatch in (ArmMismatch(), MISMATCH,
+                         dataclasses.replace(MISMATCH, joint_bias=tuple(
+                             float(x) for x in rng.uniform(-0.05, 0.05, arm.n)))):
+            true = TrueArm(arm, mismatch)
+            for _ in range(5):
+                q = arm.random_q(rng)
+                p, rot = lib.tool_pose(true, q)
+                p_ref, rot_ref = true.tool_pose(q)
+                assert np.max(np.abs(p - p_ref)) <= CLOOP_FK_ABS
+                assert np.max(np.abs(rot - rot_ref)) <= CLOOP_FK_ABS
+
+
+@pytest.mark.parametrize("kind", ["circle", "rectangle"])
+def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None:
+    scen = make_scenario("plastic", kind, overrides={"trajectory.blend": "3"})
+    tr = scen.trajectory
+    corners = tr.t_start + np.cumsum(tr._durations())
+    near = (corners[None, :] + np.array([-1.5001, -1.5, 0.0, 1.4999, 1.5])[:, None]).ravel()
+    times = np.concatenate([np.linspace(0.0, 200.0, 4001), near, near + tr.period])
+    for t in times:
+        ref = tr(float(t))
+        got = lib.traj(scen, float(t))
+        for a, b in zip(got, ref, strict=True):
+            assert np.max(np.abs(a - b)) <= CLOOP_TRAJ_ABS, (t, a, b)
+
+
+# -- whole loops --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_agrees_over_2s(method: str) -> None:
+    """Plastic box, 2 s: approach, contact and squeeze; state and trace period by period."""
+    ctrl = make_controller("c", method)
+    scen = make_scenario("plastic", "circle", duration=2.0, seed=5)
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    assert np.max(tr_py[:, NAMES.index("f_true")]) > 10.0  # it does squeeze
+    _check_agreement(tr_py, tr_c, py, c)
+
+
+EVENTS: dict[str, tuple[str, str, float, dict[str, str]]] = {
+    # contact, release by the squeeze, two pushes that make a grip slip, a breathing balloon,
+    # a servo delay, both arms mismatched, the rectangle's first corner (at 5.6 s)
+    "grip": ("balloon", "rectangle", 6.5, {
+        "plant.obj.mu": "0.17",
+        "plant.obj.width_amplitude": "0.006",
+        "plant.obj.width_period": "2",
+        "plant.pushes": "[[5.0, 0.6, -3], [5.8, 0.5, 2]]",
+        "plant.servo.delay_cycles": "2",
+        "plant.mismatch1.base_xyz": "[0.004, -0.003, 0.002]",
+        "plant.mismatch1.base_rpy": "[0.003, 0.0, -0.002]",
+        "plant.mismatch1.link_scale": "1.004",
+        "plant.mismatch2.joint_bias": "[0.004]",
+        "trajectory.t_start": "4.5",
+        "trajectory.blend": "0.6",
+        "trajectory.period": "8",
+    }),
+    # the fixture never lets go while a fast, rolling rectangle drags the tools over the
+    # box: the grips slide and twist until the contact is lost
+    "held": ("plastic", "rectangle", 3.5, {
+        "plant.support.release_force": "1e6",
+        "plant.support.t_release": "inf",
+        "trajectory.t_start": "1",
+        "trajectory.blend": "0.6",
+        "trajectory.period": "8",
+        "trajectory.amplitude": "[0.1, 0.15, 0.15, 0.6]",
+    }),
+    # the support lets go before the tools arrive: the box falls to a floor at 0.8 m and is
+    # picked up from it
+    "drop": ("plastic", "circle", 2.0, {
+        "plant.support.t_release": "0.5",
+        "plant.support.floor_z": "0.8",
+    }),
+}
+
+
+@pytest.mark.parametrize("name", list(EVENTS))
+def test_events_agree(name: str) -> None:
+    """Every event of the scenario happens, and the loops agree period by period.
+
+    The agreement covers the plant's state and the trace.
+    """
+    obj, traj, duration, overrides = EVENTS[name]
+    ctrl = make_controller("c", "nnvsic")
+    scen = make_scenario(obj, traj, seed=9, duration=duration, overrides=overrides)
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    last = py[-1]
+    col = {n: tr_py[:, j] for j, n in enumerate(NAMES)}
+    both = (col["contact1"] > 0.5) & (col["contact2"] > 0.5)
+    assert np.any(both) and last["slips"].max() > 0
+    if name == "grip":
+        assert np.all(both[-200:])
+        assert 0.0 < last["t_released"] < 4.5  # by the squeeze
+        assert np.ptp(col["width"]) > 0.01
+        assert np.min(col["push_z"]) < -2.9 and np.max(col["push_z"]) > 1.9
+        assert np.ptp(col["des_z"]) > 0.01  # past the corner
+        assert last["queue1"].shape[0] == 3
+    elif name == "held":
+        assert last["twists"].min() > 0 and last["released"] == 0.0
+    else:
+        assert last["t_released"] == pytest.approx(0.5, abs=1e-3)
+        assert col["obj_z"].min() == 0.8 and np.all(both[-100:])
+    _check_agreement(tr_py, tr_c, py, c)
+
+
+def test_progress_chunks_do_not_change_the_trace() -> None:
+    ctrl = make_controller("c", "vdic")
+    scen = make_scenario("sponge", "circle", duration=1.3, seed=2)
+    seen: list[float] = []
+    chunked = simulate(ctrl, scen, engine="c", progress=seen.append).data
+    whole = simulate(ctrl, scen, engine="c").data
+    assert len(seen) > 50 and seen[-1] == 1.0
+    assert np.array_equal(chunked, whole)
+
+
+def test_auto_engine_and_its_refusals() -> None:
+    ctrl = make_controller("c", "nnvsic")
+    ref = make_controller("python", "nnvsic")
+    scen = make_scenario("plastic", duration=0.05)
+    assert resolve_engine("auto", ctrl, scen) == "c"
+    assert resolve_engine("auto", ref, scen) == "python"
+    assert resolve_engine("python", ctrl, scen) == "python"
+    slow = make_scenario("plastic", duration=0.05,
+                         overrides={"plant.servo.delay_cycles": "40"})
+    assert resolve_engine("auto", ctrl, slow) == "python"
+    with pytest.raises(NnvsicError, match="delay_cycles"):
+        resolve_engine("c", ctrl, slow)
+    with pytest.raises(NnvsicError, match="C backend"):
+        resolve_engine("c", ref, scen)
+    with pytest.raises(NnvsicError, match="unknown engine"):
+        resolve_engine("fast", ctrl, scen)
+    with pytest.raises(NnvsicError, match="unknown plant"):
+        resolve_engine("auto", ctrl, scen, plant="rubber")
+    res = run_case("plastic", "circle", "cic", duration=0.05)
+    assert res.engine == "c"
+    res = run_case("plastic", "circle", "cic", duration=0.05, engine="python")
+    assert res.engine == "python"
+
+
+def test_c_status_codes(lib: cloop.LoopLibrary) -> None:
+    """nnsim_init refuses sizes out of range; nnsim_run refuses NULL and an unbound loop."""
+    ctrl = Controller.from_config(method="nnvsic")
+    scen = make_scenario("plastic", duration=0.05)
+    configure_controller(ctrl, scen)
+    loop = (ctypes.c_double * (lib.loop_size // 8 + 1))()
+    buf = np.zeros((1, 64))
+    assert lib.lib.nnsim_run(loop, 1, buf.ctypes.data, buf.ctypes.data, None) == -102
+    for field, value in (("n_sub", 0), ("delay_cycles", cloop.QUEUE_MAX), ("n_push", -1),
+                         ("n1", 3)):
+        sc = lib.scenario_struct(ctrl, scen)
+        setattr(sc.plant, field, value)
+        assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                                  ctypes.addressof(sc)) == -101, field
+    sc = lib.scenario_struct(ctrl, scen)
+    sc.plant.arm[0].iq[0] = 99
+    assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                              ctypes.addressof(sc)) == -101
+    sc = lib.scenario_struct(ctrl, scen)
+    assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 7,
+                              ctypes.addressof(sc)) < 0  # unknown method: nnvsic_init's error
+    assert lib.lib.nnsim_init(None, ctypes.addressof(ctrl.c_params), 3,
+                              ctypes.addressof(sc)) == -100
+    assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                              ctypes.addressof(sc)) == 0
+    assert lib.lib.nnsim_run(loop, 1, None, buf.ctypes.data, None) == -100
+    assert lib.lib.nnsim_run(loop, -1, buf.ctypes.data, buf.ctypes.data, None) == -100
+
+
+def test_reduced_campaign_tables_are_identical(tmp_path: Path) -> None:
+    """Two objects x two methods, 12 s each, both loops: table.md is the same text."""
+    cases = campaign_cases(objects=("plastic", "sponge"), trajectories=("circle",),
+                           methods=("cic", "nnvsic"), variants=False)
+    runs = {}
+    for engine in ("c", "python"):
+        out = tmp_path / engine
+        summaries = run_campaign(out, duration=12.0, jobs=1, cases=cases, progress=False,
+                                 engine=engine)
+        runs[engine] = (out / "table.md").read_text(), summaries
+    assert runs["c"][0] == runs["python"][0]
+    for a, b in zip(runs["c"][1], runs["python"][1], strict=True):
+        for key in ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns",
+                    "rmse_N", "peak_f_I_N", "rmse_true_N"):
+            x, y = a.metrics[key], b.metrics[key]
+            assert (x is None) == (y is None), key
+            if x is not None:
+                assert abs(x - y) <= CLOOP_TOL * max(1.0, abs(y)), (key, x, y)
