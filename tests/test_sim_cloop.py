@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from modelgen.config import load_config
+from modelgen.config import Placement, load_config
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
@@ -232,6 +232,12 @@ EVENTS: dict[str, tuple[str, str, float, dict[str, str]]] = {
         "plant.support.t_release": "0.5",
         "plant.support.floor_z": "0.8",
     }),
+    # thrown spinning at t = 0 (anisotropic inertia: the gyroscopic term), it tumbles through
+    # the tools' grips and falls to the floor
+    "spin": ("cardboard", "circle", 1.0, {
+        "plant.support.t_release": "0",
+        "plant.twist0": "[0, 0, 0.5, 2, -1.5, 1]",
+    }),
 }
 
 
@@ -248,7 +254,8 @@ def test_events_agree(name: str) -> None:
     last = py[-1]
     col = {n: tr_py[:, j] for j, n in enumerate(NAMES)}
     both = (col["contact1"] > 0.5) & (col["contact2"] > 0.5)
-    assert np.any(both) and last["slips"].max() > 0
+    assert last["slips"].max() > 0
+    assert np.any(both) or name == "spin"
     if name == "grip":
         assert np.all(both[-200:])
         assert 0.0 < last["t_released"] < 4.5  # by the squeeze
@@ -258,9 +265,33 @@ def test_events_agree(name: str) -> None:
         assert last["queue1"].shape[0] == 3
     elif name == "held":
         assert last["twists"].min() > 0 and last["released"] == 0.0
-    else:
+    elif name == "drop":
         assert last["t_released"] == pytest.approx(0.5, abs=1e-3)
         assert col["obj_z"].min() == 0.8 and np.all(both[-100:])
+    else:
+        assert last["t_released"] < 0.001 and last["twists"].min() > 0
+        assert np.ptp(col["obj_roll"]) > 0.3 and np.ptp(col["obj_yaw"]) > 0.1
+    _check_agreement(tr_py, tr_c, py, c)
+
+
+def test_turned_offset_sensors_agree() -> None:
+    """Sensors turned and offset from the tool points, one counting with sign -1."""
+    ctrl = make_controller("c", "nnvsic")
+    assert isinstance(ctrl, Controller)
+    cfg = ctrl.cfg
+    mounts = ((0.01, -0.02, 0.03), (0.3, -0.2, 0.5), -1.0), ((-0.02, 0.0, 0.04),
+                                                           (0.0, 0.4, -0.1), 1.0)
+    arms = tuple(dataclasses.replace(sec, ft_frame=Placement(xyz=xyz, rpy=rpy), ft_sign=sign)
+                 for sec, (xyz, rpy, sign) in zip(cfg.arms, mounts, strict=True))
+    ctrl.cfg = dataclasses.replace(cfg, arms=arms)
+    for k, (xyz, rpy, sign) in enumerate(mounts):
+        rot = pin.rpy.rpyToMatrix(*rpy)
+        ctrl.c_params.sensor[k].R_ts[:] = rot.reshape(-1, order="F").tolist()
+        ctrl.c_params.sensor[k].p_ts[:] = list(xyz)
+        ctrl.c_params.sensor[k].sign = sign
+    scen = make_scenario("plastic", "circle", duration=1.5, seed=4)
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    assert np.max(tr_py[:, NAMES.index("f_I")]) > 10.0
     _check_agreement(tr_py, tr_c, py, c)
 
 
@@ -286,6 +317,13 @@ def test_auto_engine_and_its_refusals() -> None:
     assert resolve_engine("auto", ctrl, slow) == "python"
     with pytest.raises(NnvsicError, match="delay_cycles"):
         resolve_engine("c", ctrl, slow)
+    longest = cloop.QUEUE_MAX - 1
+    for delay, engine in ((longest, "c"), (longest + 1, "python")):
+        case = make_scenario("plastic", duration=0.05,
+                             overrides={"plant.servo.delay_cycles": str(delay)})
+        assert resolve_engine("auto", ctrl, case) == engine
+    assert simulate(ctrl, make_scenario("plastic", duration=0.05, overrides={
+        "plant.servo.delay_cycles": str(longest)}), engine="c").data.shape[0] == 10
     with pytest.raises(NnvsicError, match="C backend"):
         resolve_engine("c", ref, scen)
     with pytest.raises(NnvsicError, match="unknown engine"):

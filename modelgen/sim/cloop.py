@@ -158,7 +158,8 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
             ("width_amplitude", _D), ("width_period", _D), ("mu", _D), ("patch_radius", _D),
             ("entry_depth", _D), ("k_t", _D), ("c_t", _D), ("c_n", _D), ("k_r", _D),
             ("c_r", _D), ("inertia", _D * 9), ("inertia_inv", _D * 9), ("gravity", _D),
-            ("p0", _D * 3), ("R0", _D * 9), ("release_force", _D), ("release_hold", _D),
+            ("p0", _D * 3), ("R0", _D * 9), ("v0", _D * 3), ("w0", _D * 3),
+            ("release_force", _D), ("release_hold", _D),
             ("t_release", _D), ("floor_z", _D), ("noise_sd", _D * 6), ("bias", (_D * 6) * 2),
             ("sensor_R", (_D * 9) * 2), ("sensor_p", (_D * 3) * 2), ("sensor_sign", _D * 2),
             ("n_push", _I), ("push", (_D * 3) * pmax),
@@ -319,6 +320,8 @@ class LoopLibrary:
         p.gravity = pp.gravity
         _fill(p.p0, ref.p_o)
         _fill(p.R0, ref.R_o)
+        _fill(p.v0, ref.v_o)
+        _fill(p.w0, ref.w_o)
         sup = pp.support
         p.release_force, p.release_hold = sup.release_force, sup.release_hold
         p.t_release, p.floor_z = sup.t_release, sup.floor_z

@@ -297,6 +297,10 @@ class PlantParams:
         Gravity acceleration along -z (m/s^2).
     substep : float
         Sub-step of the dynamics (s); 0 chooses it from the stiffness and mass.
+    twist0 : tuple of 6 float
+        Initial object velocity [v; omega] in {W} (m/s, rad/s). The support holds the object
+        still, so it matters from the release on: give it with ``support.t_release = 0``
+        (a thrown or spinning object; the tests use it to exercise the rotation dynamics).
     """
 
     servo: ServoParams = field(default_factory=ServoParams)
@@ -309,6 +313,7 @@ class PlantParams:
     pose0: Vec6 = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0)
     gravity: float = 9.81
     substep: float = 0.0
+    twist0: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 def true_arm_model(arm: ArmModel, mismatch: ArmMismatch) -> pin.Model:
@@ -516,8 +521,8 @@ class Plant:
         self._alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
         self.p_o = np.array(params.pose0[:3], dtype=float)
         self.R_o = np.array(pin.rpy.rpyToMatrix(*params.pose0[3:]))
-        self.v_o = np.zeros(3)
-        self.w_o = np.zeros(3)
+        self.v_o = np.array(params.twist0[:3], dtype=float)
+        self.w_o = np.array(params.twist0[3:], dtype=float)
         self.released = False
         self.t_released = math.nan
         self._squeezed_since = math.nan

@@ -240,6 +240,8 @@ def _check(s: Scenario) -> None:
         (s.plant.servo.delay_cycles >= 0, "servo delay must be >= 0 cycles"),
         (ob.shape in ("box", "sphere"), f"object shape must be box or sphere, got {ob.shape}"),
         (math.isfinite(s.duration) and s.duration <= 3600.0, "duration must be <= 3600 s"),
+        (len(s.plant.twist0) == 6 and all(math.isfinite(x) for x in s.plant.twist0),
+         f"plant.twist0 takes 6 finite values [v; omega], got {list(s.plant.twist0)}"),
     ]
     for ok, msg in checks:
         if not ok:

@@ -101,6 +101,8 @@ typedef struct {
     double gravity;           /**< along -z (m/s^2) */
     double p0[3];             /**< initial object position in {W} (m) */
     double R0[9];             /**< initial object orientation */
+    double v0[3];             /**< initial object velocity in {W} (m/s) */
+    double w0[3];             /**< initial object angular velocity in {W} (rad/s) */
     /* support */
     double release_force;     /**< both normal forces above this (N) ... */
     double release_hold;      /**< ... for this long (s) release the object */

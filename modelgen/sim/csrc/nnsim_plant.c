@@ -193,6 +193,8 @@ void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p)
     }
     v3_copy(p->p0, s->p_o);
     m3_copy(p->R0, s->R_o);
+    v3_copy(p->v0, s->v_o);
+    v3_copy(p->w0, s->w_o);
     s->released = 0;
     s->t_released = NAN;
     s->squeezed_since = NAN;
