@@ -281,9 +281,9 @@ def test_turned_offset_sensors_agree() -> None:
     cfg = ctrl.cfg
     mounts = ((0.01, -0.02, 0.03), (0.3, -0.2, 0.5), -1.0), ((-0.02, 0.0, 0.04),
                                                            (0.0, 0.4, -0.1), 1.0)
-    arms = tuple(dataclasses.replace(sec, ft_frame=Placement(xyz=xyz, rpy=rpy), ft_sign=sign)
-                 for sec, (xyz, rpy, sign) in zip(cfg.arms, mounts, strict=True))
-    ctrl.cfg = dataclasses.replace(cfg, arms=arms)
+    arms = [dataclasses.replace(sec, ft_frame=Placement(xyz=xyz, rpy=rpy), ft_sign=sign)
+            for sec, (xyz, rpy, sign) in zip(cfg.arms, mounts, strict=True)]
+    ctrl.cfg = dataclasses.replace(cfg, arms=(arms[0], arms[1]))
     for k, (xyz, rpy, sign) in enumerate(mounts):
         rot = pin.rpy.rpyToMatrix(*rpy)
         ctrl.c_params.sensor[k].R_ts[:] = rot.reshape(-1, order="F").tolist()
