@@ -5,7 +5,7 @@
 
 - **per case versus case length**: one process, the plastic box on the circle with NNVSIC,
   5, 20 and 90 s simulated; CPU seconds per case (median over rounds for the compiled loop,
-  one round for the Python loop), with a fit cost = fixed + per-second x length;
+  one round for the Python loop) and per simulated second;
 - **per case versus number of cases**: N cases of 20 s spread over 2 worker processes (spawned
   as the campaign spawns them, start-up included), wall seconds in all and core-seconds per
   case (wall x workers / N).
@@ -105,16 +105,6 @@ def cost_vs_length(lengths: tuple[float, ...] = (5.0, 20.0, 90.0), rounds: int =
     return rows
 
 
-def _fit(rows: list[dict[str, Any]], engine: str) -> tuple[float, float]:
-    """Least squares cost = a + b x length: (a s, b s per simulated s)."""
-    xs = [r["length_s"] for r in rows]
-    ys = [r[engine] for r in rows]
-    mx, my = statistics.fmean(xs), statistics.fmean(ys)
-    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sum(
-        (x - mx) ** 2 for x in xs)
-    return my - b * mx, b
-
-
 def cost_vs_cases(counts_c: tuple[int, ...] = (2, 8, 32, 128),
                   counts_py: tuple[int, ...] = (2, 8), duration: float = 20.0, jobs: int = 2
                   ) -> list[dict[str, Any]]:
@@ -131,13 +121,13 @@ def sim_cost_section() -> dict[str, Any]:
     """Print the two tables (markdown) and return their numbers."""
     lengths = cost_vs_length()
     print("\n## 5. cost of a simulated case (plastic box, circle, NNVSIC; CPU s, one process)\n")
-    print("| case length (s) | compiled loop | Python loop | ratio |")
-    print("| ---: | ---: | ---: | ---: |")
+    print("| case length (s) | compiled loop | Python loop | ratio | compiled, ms per simulated "
+          "s | Python, ms per simulated s |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: |")
     for r in lengths:
-        print(f"| {r['length_s']:g} | {r['c']:.3f} | {r['python']:.2f} | {r['ratio']:.0f} |")
-    fits = {e: _fit(lengths, e) for e in ENGINES}
-    for e, (a, b) in fits.items():
-        print(f"\n{e} loop: {a * 1e3:.0f} ms per case + {b * 1e3:.2f} ms per simulated second")
+        per = {e: 1e3 * r[e] / r["length_s"] for e in ENGINES}
+        print(f"| {r['length_s']:g} | {r['c']:.3f} | {r['python']:.2f} | {r['ratio']:.0f} | "
+              f"{per['c']:.2f} | {per['python']:.0f} |")
     cases = cost_vs_cases()
     print("\n## 6. cost versus number of cases (20 s cases, 2 spawned workers, start-up "
           "included)\n")
@@ -146,7 +136,7 @@ def sim_cost_section() -> dict[str, Any]:
     for r in cases:
         print(f"| {r['engine']} | {r['cases']} | {r['wall_s']:.2f} | {r['core_s_per_case']:.3f} "
               f"| {r['cpu_per_case_median_s']:.3f} |")
-    return {"per_length": lengths, "fit": fits, "per_count": cases}
+    return {"per_length": lengths, "per_count": cases}
 
 
 def main(argv: list[str] | None = None) -> int:
