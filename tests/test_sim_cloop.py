@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -383,3 +384,25 @@ def test_reduced_campaign_tables_are_identical(tmp_path: Path) -> None:
             assert (x is None) == (y is None), key
             if x is not None:
                 assert abs(x - y) <= CLOOP_TOL * max(1.0, abs(y)), (key, x, y)
+
+
+def test_cli_engine(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """--engine picks the loop; a loop that cannot run the case is one line and exit 2."""
+    from modelgen.cli import main
+    from modelgen.sim import cli
+    from modelgen.sim.run import ENGINES
+
+    assert cli.ENGINES == ENGINES
+    base = ["simulate", "--object", "sponge", "--trajectory", "circle", "--method", "cic",
+            "--duration", "0.2", "--no-plots"]
+    for engine in ("python", "auto"):
+        out = tmp_path / engine
+        assert main([*base, "--engine", engine, "--out", str(out)]) == 0
+        doc = json.loads((out / "metrics.json").read_text())
+        assert doc["engine"] == ("python" if engine == "python" else "c")
+    capsys.readouterr()
+    rc = main([*base, "--backend", "python", "--engine", "c", "--out", str(tmp_path / "x")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and err == ["nnvsic: error: engine 'c' cannot run this case: it needs the C "
+                               "backend"]
+    assert not (tmp_path / "x").exists()

@@ -133,7 +133,10 @@ def build_loop_library(lib_path: Path) -> Path:
         cmd = [cc, *CFLAGS, "-shared", f"-I{REPO_ROOT / 'runtime' / 'include'}", f"-I{gen}",
                *(str(p) for p in sorted(CSRC.glob("*.c"))), str(archive), "-lm", "-o",
                str(tmp)]
-        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        except OSError as exc:  # no compiler
+            raise NnvsicError(f"building the compiled loop failed: {exc}") from exc
         if proc.returncode != 0:
             tmp.unlink(missing_ok=True)
             raise NnvsicError("building the compiled loop failed: "
