@@ -40,7 +40,7 @@ from modelgen.cycle_layout import METHODS, default_params
 from modelgen.errors import NnvsicError
 from modelgen.sim import metrics as metric_defs
 from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
-from modelgen.sim.run import ControllerLike, Trace, jsonable, make_controller, run_case
+from modelgen.sim.run import PLANTS, ControllerLike, Trace, jsonable, make_controller, run_case
 from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, Scenario, make_scenario
 from modelgen.sim.trajectories import TRAJECTORIES
 
@@ -132,7 +132,7 @@ _CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
 
 
 def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
-             overrides: Mapping[str, str] | None) -> CaseSummary:
+             overrides: Mapping[str, str] | None, plant: str = "analytic") -> CaseSummary:
     """Run one case (in a worker process or in this one)."""
     key = (backend, case.method, config or "")
     if key not in _CONTROLLERS:
@@ -140,7 +140,7 @@ def _run_one(case: Case, backend: str, config: str | None, duration: float | Non
     ctrl = _CONTROLLERS[key]
     res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
                    duration=duration, seed=seed, overrides=overrides,
-                   params=variant_params(ctrl, case.label), controller=ctrl)
+                   params=variant_params(ctrl, case.label), controller=ctrl, plant=plant)
     return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
                        scenario=res.scenario)
 
@@ -186,14 +186,15 @@ _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "
              "balloon": "Balloon"}
 
 
-def table_markdown(summaries: Sequence[CaseSummary], backend: str) -> str:
+def table_markdown(summaries: Sequence[CaseSummary], backend: str,
+                   plant: str = "analytic") -> str:
     """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants."""
     by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in summaries}
     head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
     rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
     out = ["# Internal force tracking: ours (paper)", "",
-           f"Simulated with the `{backend}` backend. Each cell is our value, then the paper's "
+           f"Simulated with the `{backend}` backend on the `{plant}` plant. Each cell is our value, then the paper's "
            "published one in parentheses (— : not settled, or lost in the paper's OCR). "
            "Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
     for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),
@@ -289,6 +290,7 @@ def run_campaign(
     cases: Sequence[Case] | None = None,
     overrides: Mapping[str, str] | None = None,
     progress: bool = True,
+    plant: str = "analytic",
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -312,6 +314,8 @@ def run_campaign(
         Scenario overrides for every case (:func:`modelgen.sim.scenarios.apply_overrides`).
     progress
         Show a progress bar on stderr.
+    plant
+        ``analytic`` or ``mujoco`` (:data:`modelgen.sim.run.PLANTS`).
 
     Returns
     -------
@@ -327,6 +331,12 @@ def run_campaign(
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
     todo = list(cases) if cases is not None else campaign_cases()
     # fail early on a bad argument, in this process
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if plant == "mujoco":
+        from modelgen.sim.mujoco_plant import require_mujoco
+
+        require_mujoco()
     make_controller(backend, todo[0].method if todo else "nnvsic", config)
     make_scenario(todo[0].obj if todo else "plastic", duration=duration,
                   overrides=overrides)
@@ -336,14 +346,14 @@ def run_campaign(
     results: dict[Case, CaseSummary] = {}
     if jobs == 1:
         for c in todo:
-            results[c] = _run_one(c, backend, config, duration, seed, overrides)
+            results[c] = _run_one(c, backend, config, duration, seed, overrides, plant)
             bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(jobs, os.cpu_count() or 1, len(todo)),
                                  mp_context=ctx) as pool:
             futs: dict[Future[CaseSummary], Case] = {
-                pool.submit(_run_one, c, backend, config, duration, seed, overrides): c
+                pool.submit(_run_one, c, backend, config, duration, seed, overrides, plant): c
                 for c in todo}
             for fut in as_completed(futs):
                 c = futs[fut]
@@ -357,7 +367,7 @@ def run_campaign(
     for s in summaries:
         _write_light(s, traces)
     doc = {
-        "backend": backend, "config": config, "duration_s": duration, "seed": seed,
+        "backend": backend, "plant": plant, "config": config, "duration_s": duration, "seed": seed,
         "jobs": jobs, "wall_time_s": wall,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
@@ -368,6 +378,6 @@ def run_campaign(
         } for s in summaries],
     }
     (out / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")
-    (out / "table.md").write_text(table_markdown(summaries, backend) + "\n")
+    (out / "table.md").write_text(table_markdown(summaries, backend, plant) + "\n")
     _plots(summaries, out)
     return summaries

@@ -11,6 +11,7 @@ from typing import Any
 
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.sim.plants import PLANTS
 from modelgen.sim.scenarios import OBJECTS
 from modelgen.sim.trajectories import TRAJECTORIES
 
@@ -69,11 +70,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                    config=args.config, duration=args.duration, seed=args.seed,
                    stiffness=args.stiffness, width=args.width,
                    width_estimate=args.width_estimate, force=args.force, overrides=overrides,
-                   params=params)
+                   params=params, plant=args.plant)
     out = Path(args.out)
     paths = write_case(res, out, plots=not args.no_plots)
     m = res.metrics
-    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend), "
+    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend, "
+          f"{args.plant} plant), "
           f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
     for key in _SUMMARY:
         v = m.get(key)
@@ -97,7 +99,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     out = Path(args.out)
     run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
                  seed=args.seed, jobs=args.jobs, cases=cases,
-                 overrides=_pairs(args.set, "--set"), progress=not args.quiet)
+                 overrides=_pairs(args.set, "--set"), progress=not args.quiet,
+                 plant=args.plant)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
     return 0
 
@@ -110,6 +113,8 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--method", required=True, choices=METHODS)
     s.add_argument("--backend", default="c", choices=("c", "python"),
                    help="c: the compiled library (default); python: the reference")
+    s.add_argument("--plant", default="analytic", choices=PLANTS,
+                   help="analytic: our plant (default); mujoco: the MuJoCo physics engine")
     s.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     s.add_argument("--duration", type=float, help="simulated time in s (default 90)")
     s.add_argument("--stiffness", type=float, help="true object stiffness k_e in N/m")
@@ -128,6 +133,8 @@ def add_sim_commands(sub: Any) -> None:
     c = sub.add_parser("campaign", help="4 methods x 4 objects x 2 trajectories: Tables 3-4")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--backend", default="c", choices=("c", "python"))
+    c.add_argument("--plant", default="analytic", choices=PLANTS,
+                   help="analytic: our plant (default); mujoco: the MuJoCo physics engine")
     c.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     c.add_argument("--duration", type=float, help="simulated time per case in s (default 90)")
     c.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")

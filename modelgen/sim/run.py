@@ -32,11 +32,13 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.metrics import force_metrics
-from modelgen.sim.plant import Plant, push_force
+from modelgen.sim.plant import push_force
+from modelgen.sim.plants import PLANTS, make_plant
 from modelgen.sim.scenarios import Scenario, make_scenario
 
 __all__ = [
     "BACKENDS",
+    "PLANTS",
     "TRACE_COLUMNS",
     "CaseResult",
     "ControllerLike",
@@ -221,7 +223,8 @@ def _scalar(d: Mapping[str, Array], name: str) -> float:
 
 def simulate(ctrl: ControllerLike, scenario: Scenario, *,
              params: Mapping[str, float | Sequence[float]] | None = None,
-             progress: Callable[[float], None] | None = None) -> Trace:
+             progress: Callable[[float], None] | None = None,
+             plant: str = "analytic") -> Trace:
     """Run one closed-loop case from the controller's reset state.
 
     Parameters
@@ -234,6 +237,9 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         Extra controller params by name (:func:`configure_controller`).
     progress
         Called now and then with the fraction done (0..1).
+    plant
+        ``analytic`` (:class:`modelgen.sim.plant.Plant`) or ``mujoco``
+        (:class:`modelgen.sim.mujoco_plant.MujocoPlant`), see :data:`PLANTS`.
 
     Returns
     -------
@@ -247,7 +253,8 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
     rng = np.random.default_rng(scenario.seed)
     arms = ctrl.arms
-    plant = Plant(arms, mounts, scenario.plant, dt, (arms[0].q_rest, arms[1].q_rest), rng)
+    world = make_plant(plant, cfg, arms, mounts, scenario.plant, dt,
+                       (arms[0].q_rest, arms[1].q_rest), rng)
     n = max(1, int(round(scenario.duration / dt)))
     data = np.zeros((n, len(TRACE_COLUMNS)))
     traj = scenario.trajectory
@@ -255,26 +262,26 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     every = max(1, n // 100)
     for k in range(n):
         t = k * dt
-        q1, q2 = plant.read_joints()
-        w1, w2 = plant.read_sensors()
+        q1, q2 = world.read_joints()
+        w1, w2 = world.read_sensors()
         xod, dxod, ddxod = traj(t)
         r = ctrl.step(q1, q2, w1, w2, xod, dxod, ddxod, seq1=k + 1, seq2=k + 1)
         d = r.diag
         k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")
         row = [
             t, _scalar(d, "f_I"), f_d, 0.5 * (k1 + k2), k1, k2, _scalar(d, "Fhat1"),
-            _scalar(d, "Fhat2"), plant.squeeze(), plant.normal[0], plant.normal[1],
-            plant.penetration[0], plant.penetration[1], plant.width,
+            _scalar(d, "Fhat2"), world.squeeze(), world.normal[0], world.normal[1],
+            world.penetration[0], world.penetration[1], world.width,
             float(d["e1"][1]), float(d["e2"][1]), _scalar(d, "contact1"),
             _scalar(d, "contact2"), float(r.status), push_force(scenario.plant.pushes, t),
-            float(plant.released),
+            float(world.released),
         ]
-        row += list(plant.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
-        row += list(np.asarray(d["f_e"])) + list(plant.p_T[0]) + list(plant.p_T[1])
+        row += list(world.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
+        row += list(np.asarray(d["f_e"])) + list(world.p_T[0]) + list(world.p_T[1])
         row += list(np.asarray(d["p_cmd1"])) + list(np.asarray(d["p_cmd2"]))
         data[k] = row
-        plant.command(r.q_cmd1, r.q_cmd2)
-        plant.advance()
+        world.command(r.q_cmd1, r.q_cmd2)
+        world.advance()
         if progress is not None and (k % every == 0 or k == n - 1):
             progress((k + 1) / n)
     return Trace(data)
@@ -333,6 +340,8 @@ class CaseResult:
     method : str
     backend : str
     trace : Trace
+    plant : str
+        ``analytic`` or ``mujoco``.
     metrics : dict
         :func:`case_metrics`, with ``wall_time_s``.
     """
@@ -342,6 +351,7 @@ class CaseResult:
     backend: str
     trace: Trace
     metrics: dict[str, Any]
+    plant: str = "analytic"
 
 
 def run_case(
@@ -361,6 +371,7 @@ def run_case(
     params: Mapping[str, float | Sequence[float]] | None = None,
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
+    plant: str = "analytic",
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -381,23 +392,31 @@ def run_case(
         Called with the fraction done.
     controller
         Use this controller instead of building one (its method should be ``method``).
+    plant
+        ``analytic`` or ``mujoco`` (:data:`PLANTS`).
 
     Raises
     ------
     NnvsicError
         For any bad argument.
     """
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if plant == "mujoco":
+        from modelgen.sim.mujoco_plant import require_mujoco
+
+        require_mujoco()
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
                          width_estimate=width_estimate, force=force, overrides=overrides)
     t0 = time.perf_counter()
-    trace = simulate(ctrl, scen, params=params, progress=progress)
+    trace = simulate(ctrl, scen, params=params, progress=progress, plant=plant)
     wall = time.perf_counter() - t0
     metrics = case_metrics(trace, scen)
     metrics["wall_time_s"] = wall
     return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
-                      metrics=metrics)
+                      metrics=metrics, plant=plant)
 
 
 def jsonable(x: Any) -> Any:
@@ -430,7 +449,8 @@ def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Pat
     """
     out.mkdir(parents=True, exist_ok=True)
     doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
-           "method": result.method, "backend": result.backend, **result.metrics,
+           "method": result.method, "backend": result.backend, "plant": result.plant,
+           **result.metrics,
            "scenario": scenario_dict(result.scenario)}
     paths = [out / "metrics.json", out / "trace.csv"]
     paths[0].write_text(json.dumps(jsonable(doc), indent=2) + "\n")
