@@ -66,13 +66,22 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _check_config(args.config)
     overrides = _pairs(args.set, "--set")
     params = _params(args.param)
+    out = Path(args.out)
+    renderer = None
+    if args.render:
+        if args.plant != "mujoco":
+            raise NnvsicError("--render needs --plant mujoco")
+        from modelgen.sim.render import CaseRenderer
+
+        renderer = CaseRenderer(out, every=args.render_every)
     res = run_case(args.object, args.trajectory, args.method, backend=args.backend,
                    config=args.config, duration=args.duration, seed=args.seed,
                    stiffness=args.stiffness, width=args.width,
                    width_estimate=args.width_estimate, force=args.force, overrides=overrides,
-                   params=params, plant=args.plant)
-    out = Path(args.out)
+                   params=params, plant=args.plant, observer=renderer)
     paths = write_case(res, out, plots=not args.no_plots)
+    if renderer is not None:
+        paths += renderer.finish()
     m = res.metrics
     print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend, "
           f"{args.plant} plant), "
@@ -127,6 +136,10 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a controller params field, e.g. nn_B=5000 (repeatable)")
     s.add_argument("--no-plots", action="store_true", help="skip the PNG files")
+    s.add_argument("--render", action="store_true",
+                   help="with --plant mujoco: offscreen frames (frames/*.png) and case.gif")
+    s.add_argument("--render-every", type=float, default=0.5, metavar="S",
+                   help="simulated time between two rendered frames (default 0.5 s)")
     s.add_argument("--out", required=True, help="output folder")
     s.set_defaults(func=_cmd_simulate)
 

@@ -48,6 +48,7 @@ arm i and its plate; ``penetration[i]``, the plate's compression from its rest p
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections import deque
 from dataclasses import dataclass
@@ -85,11 +86,15 @@ def require_mujoco() -> ModuleType:
     NnvsicError
         When the optional dependency is missing.
     """
+    # offscreen rendering needs no display: EGL unless the user chose (MUJOCO_GL=osmesa)
+    os.environ.setdefault("MUJOCO_GL", "egl")
     try:
         import mujoco
     except ImportError as exc:
         raise NnvsicError("--plant mujoco needs the optional dependency 'mujoco' "
                           "(pip install 'modelgen[mujoco]'; make venv installs it)") from exc
+    except RuntimeError as exc:  # MuJoCo rejects a bad MUJOCO_GL at import
+        raise NnvsicError(f"cannot load mujoco: {exc}") from exc
     return mujoco
 
 
@@ -492,6 +497,7 @@ class MujocoPlant:
         self._spring0 = np.array(m.qpos_spring[self._plate_qadr])
         self._apply_width(0.0)
         mj.mj_forward(m, d)
+        self._tune_servos(float(params.servo.tau))
         self.t = 0.0
         cmds = (np.array(q0[0], float), np.array(q0[1], float))
         self._queue: deque[tuple[Array, Array]] = deque(
@@ -522,6 +528,24 @@ class MujocoPlant:
                 if name == f"arm{i + 1}_{jname}":
                     return float(value)
         return 0.0
+
+    def _tune_servos(self, tau: float) -> None:
+        """Put each servo's slow pole at 1/tau: kv = kp tau + I_jj / tau.
+
+        A joint of inertia I (its diagonal of the joint-space mass matrix at the initial
+        posture, armature included) under ``kp (q_cmd - q) - kv dq`` has the poles of
+        ``I s^2 + kv s + kp``; with this kv one of them is exactly -1/tau, the analytic
+        plant's lag, and the other at about -kp tau / I, far faster.
+        """
+        m, d, mj = self.model, self.data, self._mj
+        if tau <= 0.0:
+            return
+        full = np.zeros((m.nv, m.nv))
+        mj.mj_fullM(m, d, full)
+        for acts, vadr in zip(self._act, self._vadr, strict=True):
+            for a, v in zip(acts, vadr, strict=True):
+                kp = float(m.actuator_gainprm[a, 0])
+                m.actuator_biasprm[a, 2] = -(kp * tau + float(full[v, v]) / tau)
 
     def _apply_width(self, t: float) -> None:
         """Move the plates' spring rest positions with the width w(t) (the balloon breathes)."""

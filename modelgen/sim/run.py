@@ -224,7 +224,8 @@ def _scalar(d: Mapping[str, Array], name: str) -> float:
 def simulate(ctrl: ControllerLike, scenario: Scenario, *,
              params: Mapping[str, float | Sequence[float]] | None = None,
              progress: Callable[[float], None] | None = None,
-             plant: str = "analytic") -> Trace:
+             plant: str = "analytic",
+             observer: Callable[[Any, int], None] | None = None) -> Trace:
     """Run one closed-loop case from the controller's reset state.
 
     Parameters
@@ -240,6 +241,9 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     plant
         ``analytic`` (:class:`modelgen.sim.plant.Plant`) or ``mujoco``
         (:class:`modelgen.sim.mujoco_plant.MujocoPlant`), see :data:`PLANTS`.
+    observer
+        Called as ``observer(plant, k)`` after the plant has advanced past control period k
+        (for example :class:`modelgen.sim.render.CaseRenderer`).
 
     Returns
     -------
@@ -282,6 +286,8 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         data[k] = row
         world.command(r.q_cmd1, r.q_cmd2)
         world.advance()
+        if observer is not None:
+            observer(world, k)
         if progress is not None and (k % every == 0 or k == n - 1):
             progress((k + 1) / n)
     return Trace(data)
@@ -372,6 +378,7 @@ def run_case(
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
     plant: str = "analytic",
+    observer: Callable[[Any, int], None] | None = None,
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -394,6 +401,8 @@ def run_case(
         Use this controller instead of building one (its method should be ``method``).
     plant
         ``analytic`` or ``mujoco`` (:data:`PLANTS`).
+    observer
+        See :func:`simulate`.
 
     Raises
     ------
@@ -411,7 +420,8 @@ def run_case(
                          seed=seed, stiffness=stiffness, width=width,
                          width_estimate=width_estimate, force=force, overrides=overrides)
     t0 = time.perf_counter()
-    trace = simulate(ctrl, scen, params=params, progress=progress, plant=plant)
+    trace = simulate(ctrl, scen, params=params, progress=progress, plant=plant,
+                     observer=observer)
     wall = time.perf_counter() - t0
     metrics = case_metrics(trace, scen)
     metrics["wall_time_s"] = wall
