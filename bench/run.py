@@ -10,7 +10,9 @@
 2. instructions per call counted by ``valgrind --tool=callgrind`` (deterministic), for code
    built with ``-O2 -march=x86-64-v3``;
 3. memory: bytes of ctx, params and work, and heap allocations per cycle (valgrind memcheck);
-4. scaling of the cycle with the arms' degrees of freedom and with the WNN size (also a PNG).
+4. scaling of the cycle with the arms' degrees of freedom and with the WNN size (also a PNG);
+5. the plants' cost per control period and per 90 s case, analytic beside MuJoCo
+   (``bench/mujoco_cost.py``).
 
 Results also go to ``build/bench/results.json``; the plot to ``build/bench/scaling.png``.
 """
@@ -300,6 +302,20 @@ def _fmt(v: float | None, digits: int = 0) -> str:
     return "-" if v is None else f"{v:,.{digits}f}"
 
 
+def _plant_cost(rounds: int) -> dict[str, object]:
+    """The analytic and MuJoCo plants' cost per control period (bench/mujoco_cost.py)."""
+    from modelgen.errors import NnvsicError
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import mujoco_cost
+
+    try:
+        return dict(mujoco_cost.report(rounds))
+    except NnvsicError as exc:  # mujoco not installed
+        print(f"\n(plant cost skipped: {exc})")
+        return {}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run every benchmark and print the tables."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -353,6 +369,8 @@ def main(argv: list[str] | None = None) -> int:
         plot_scaling(sc, OUT / "scaling.png")
         print(f"\nplot: {OUT / 'scaling.png'}")
         results["scaling"] = sc
+
+    results["plant_cost"] = _plant_cost(max(3, args.rounds // 2))
 
     cycle_ns = statistics.median(rows["default: C cycle alone nnvsic"])
     goals = [

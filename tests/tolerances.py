@@ -88,3 +88,25 @@ FIRMWARE_F32_FI_ABS = 1e-3
 # agree to ~1e-12 per cycle (RUNTIME_TWIN_REL budget), the plant is the same code; issue 5
 # asks for 1e-6 relative on the metrics.
 BACKEND_METRICS_REL = 1e-6
+
+# The MuJoCo plant against the analytic plant (tests/test_sim_mujoco.py).
+# Kinematics: MuJoCo composes the URDF's placements in its own order (quaternions, float
+# positions); measured 4e-16 m at the tool points, the budget is the FK one with room for the
+# quaternion round trip.
+MUJOCO_FK_ABS = 1e-9
+# The load-compensated F/T sensor against the sum of the contact wrenches on the end
+# effector: Newton-Euler on the same MuJoCo state, only rounding (measured 4e-14 N).
+MUJOCO_SENSOR_ABS = 1e-9
+# The ideal-settings cross-check (no pushes, noise or bias) asked for by issue 14: settling
+# time, overshoot and hold RMSE within 5 % relative, the true squeeze within 0.5 N.
+MUJOCO_METRIC_REL = 0.05
+MUJOCO_SQUEEZE_ABS = 0.5
+# A metric (overshoot, hold RMSE) under 1 % of f_d (0.4 N / 0.15 N) is below the resolution
+# that matters for tracking (a tenth of the 10 % band, under the 0.2 N sensor noise of the
+# real settings): there a relative comparison of two near-zero numbers says nothing, and the
+# test asserts that both plants are under it instead (docs/simulation.md, "MuJoCo").
+MUJOCO_RESOLUTION_FRAC = 0.01
+# Object stiffness measured in MuJoCo (squeeze over plate compression in the hold) against
+# k_e: the contact's own compliance is in series (solimp d = 0.99..0.999 on the light plates);
+# measured within 0.3 %, the issue's prototype reported 1 %.
+MUJOCO_STIFFNESS_REL = 0.01

@@ -194,7 +194,8 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
     rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
     out = ["# Internal force tracking: ours (paper)", "",
-           f"Simulated with the `{backend}` backend on the `{plant}` plant. Each cell is our value, then the paper's "
+           f"Simulated with the `{backend}` backend on the `{plant}` plant. "
+           "Each cell is our value, then the paper's "
            "published one in parentheses (— : not settled, or lost in the paper's OCR). "
            "Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
     for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),

@@ -52,6 +52,7 @@ import os
 import re
 from collections import deque
 from dataclasses import dataclass
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -156,6 +157,33 @@ def _with_compiler(urdf_text: str) -> str:
     return out
 
 
+def _resolve_meshes(urdf_text: str, urdf_dir: Path) -> str:
+    """Mesh file names made absolute: ``package://PKG/rest`` and paths relative to the URDF.
+
+    ``package://PKG/...`` is looked up in the ancestors of the URDF's folder: the first one
+    named PKG or holding a folder PKG (the layout of ROS packages and of example-robot-data).
+    """
+    def find(pkg: str) -> Path | None:
+        for anc in [urdf_dir, *urdf_dir.parents]:
+            if anc.name == pkg:
+                return anc
+            if (anc / pkg).is_dir():
+                return anc / pkg
+        return None
+
+    def repl(m: re.Match[str]) -> str:
+        name = m.group(2)
+        if name.startswith("package://"):
+            pkg, _, rest = name[len("package://"):].partition("/")
+            root = find(pkg)
+            path = (root / rest) if root is not None else Path(name)
+        else:
+            path = Path(name) if Path(name).is_absolute() else urdf_dir / name
+        return f'{m.group(1)}"{path}"'
+
+    return re.sub(r'(filename\s*=\s*)"([^"]*)"', repl, urdf_text)
+
+
 def _tool_body(arm: ArmModel) -> tuple[str, pin.SE3]:
     """The URDF link that carries the tool point, and T_i in that link's frame."""
     model = arm.model
@@ -232,7 +260,8 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     for i, (arm, sec, path) in enumerate(zip(arms, cfg.arms, cfg.urdf_paths, strict=True)):
         prefix = f"arm{i + 1}_"
         try:
-            child = mj.MjSpec.from_string(_with_compiler(path.read_text()))
+            text = _resolve_meshes(path.read_text(), path.resolve().parent)
+            child = mj.MjSpec.from_string(_with_compiler(text))
         except (ValueError, OSError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise NnvsicError(f"the MuJoCo plant cannot load {path.name}: {first}") from exc
@@ -286,24 +315,35 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
         names["joints"].append(jnames)
         for jname, value in sec.locked_joints.items():
             eq = spec.add_equality(type=mj.mjtEq.mjEQ_JOINT, name1=prefix + jname)
-            eq.data = [float(value), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+            eq.data = [float(value)] + [0.0] * 11  # q = value (polycoef)
             eq.solref = solref
         link, rel = _tool_body(arm)
         body = spec.body(prefix + link)
         if body is None:
             raise NnvsicError(f"the MuJoCo plant: link '{link}' of {path.name} (the tool "
                               "frame's) is missing in MuJoCo's model")
-        site = body.add_site(name=f"{prefix}tool", pos=list(mis.link_scale
-                                                             * np.array(rel.translation)),
-                             quat=_quat(rel.rotation), size=[0.005, 0.005, 0.005],
+        # the F/T sensor sits where the end effector (the links welded to the tool link
+        # below the last moving joint) meets the arm: its wrench is the whole end
+        # effector's (a hand's fingers included)
+        sensor_body = body
+        place = pin.SE3(np.eye(3), mis.link_scale * np.array(rel.translation))
+        place = pin.SE3(rel.rotation, place.translation)
+        while (len(sensor_body.joints) == 0 and sensor_body.parent is not None
+               and sensor_body.parent.name.startswith(prefix)
+               and len(sensor_body.parent.joints) == 0):
+            q = [float(x) for x in sensor_body.quat]
+            rot = pin.Quaternion(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix()
+            place = pin.SE3(rot, np.array(sensor_body.pos, float)) * place
+            sensor_body = sensor_body.parent
+        sensor_body.add_site(name=f"{prefix}tool", pos=list(place.translation),
+                             quat=_quat(place.rotation), size=[0.005, 0.005, 0.005],
                              rgba=[1.0, 0.2, 0.2, 1.0])
-        del site
         spec.add_sensor(name=f"{prefix}force", type=mj.mjtSensor.mjSENS_FORCE,
                         objtype=mj.mjtObj.mjOBJ_SITE, objname=f"{prefix}tool")
         spec.add_sensor(name=f"{prefix}torque", type=mj.mjtSensor.mjSENS_TORQUE,
                         objtype=mj.mjtObj.mjOBJ_SITE, objname=f"{prefix}tool")
         names["tools"].append(f"{prefix}tool")
-        names["tool_bodies"].append(prefix + link)
+        names["tool_bodies"].append(sensor_body.name)
 
     # the object: a core on a free joint and one sprung plate per squeezed face
     ob = params.obj
@@ -378,9 +418,17 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     # relative pose makes MuJoCo take the initial pose; torque scale 1
     weld.data = [*(float(x) for x in p0), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     weld.solref = solref
-    cam = world.add_camera(name="overview", pos=[1.6, 0.0, 1.3],
-                           xyaxes=[0.0, 1.0, 0.0, -0.35, 0.0, 0.94])
-    del cam
+    # a camera in front of the scene, above and to the side of arm 2, aimed at the object
+    eye = p0 + np.array([1.75, 0.6, 0.55])
+    back = eye - (p0 - np.array([0.0, 0.0, 0.12]))
+    back /= np.linalg.norm(back)
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    world.add_camera(name="overview", pos=list(eye), xyaxes=[*right, *up], fovy=40.0)
+    spec.add_texture(name="sky", type=mj.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mj.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=[0.75, 0.82, 0.9],
+                     rgb2=[0.98, 0.98, 1.0], width=64, height=64)
     return spec, names
 
 
@@ -478,6 +526,14 @@ class MujocoPlant:
                      for js in self.names["joints"]]
         self._site = [m.site(s).id for s in self.names["tools"]]
         self._tool_body = [m.body(b).id for b in self.names["tool_bodies"]]
+        parents = m.body_parentid
+        self._ee_bodies = []
+        for root in self._tool_body:
+            sub = [root]
+            for bid in range(root + 1, m.nbody):
+                if int(parents[bid]) in sub:
+                    sub.append(bid)
+            self._ee_bodies.append(sub)
         arm_bodies = [set(m.body(b).id for b in bs) for bs in self.names["arm_bodies"]]
         self._arm_of_body = {b: i for i, bs in enumerate(arm_bodies) for b in bs}
         self._plate_body = [m.body(p).id for p in self.names["plates"]]
@@ -593,61 +649,63 @@ class MujocoPlant:
         return 0.5 * (self.normal[0] + self.normal[1])
 
     def tool_wrench_world(self, i: int) -> Array:
-        """Wrench [f; tau] that arm i's tool exerts on what it touches, at T_i in {W}.
+        """Wrench [f; tau] that arm i's end effector exerts on what it touches, at T_i in {W}.
 
-        From MuJoCo's force/torque sensors at the tool site (the wrench the flange exerts on
-        the tool body, in the site frame), less the tool body's own load: its weight and its
-        inertia (m a and I alpha + omega x I omega, from MuJoCo's body accelerations), as an
-        F/T driver compensates a known tool. What is left is the contact wrench on the tool.
+        From MuJoCo's force/torque sensors (the wrench the arm exerts on the end effector,
+        the bodies welded to the tool link, through the site at T_i, in the site's frame),
+        less the end effector's own load: its weight and its inertia (m a and
+        I alpha + omega x I omega of each of its bodies, from MuJoCo's body accelerations),
+        as an F/T driver compensates a known tool. What is left is the contact wrench.
         """
         m, d, mj = self.model, self.data, self._mj
         fa, ta = self._sens[i]
         site = self._site[i]
-        b = self._tool_body[i]
+        p_site = np.array(d.site_xpos[site])
         rot = np.array(d.site_xmat[site]).reshape(3, 3)
         f_s = rot @ np.array(d.sensordata[fa:fa + 3])
         t_s = rot @ np.array(d.sensordata[ta:ta + 3])
         acc = np.zeros(6)
         vel = np.zeros(6)
-        # at the body's centre of mass, world axes; the linear part includes -g (MuJoCo's
-        # accelerometer convention): a - g
-        mj.mj_objectAcceleration(m, d, mj.mjtObj.mjOBJ_BODY, b, acc, 0)
-        mj.mj_objectVelocity(m, d, mj.mjtObj.mjOBJ_BODY, b, vel, 0)
-        mass = float(m.body_mass[b])
-        r_i = np.array(d.ximat[b]).reshape(3, 3)
-        inertia = r_i @ np.diag(m.body_inertia[b]) @ r_i.T
-        omega = vel[:3]
-        h_dot = inertia @ acc[:3] + np.cross(omega, inertia @ omega)
-        lever = np.array(d.xipos[b]) - np.array(d.site_xpos[site])  # site -> com
-        f = f_s - mass * acc[3:]
-        # about the com: the flange's torque less the tool's rate of angular momentum
-        tau_com = t_s - np.cross(lever, f_s) - h_dot
-        tau = tau_com + np.cross(lever, f)
+        f = f_s.copy()
+        tau = t_s.copy()
+        for b in self._ee_bodies[i]:
+            # at the body's centre of mass, world axes; the linear part is a - g (MuJoCo's
+            # accelerometer convention), so m (a - g) is the body's whole load
+            mj.mj_objectAcceleration(m, d, mj.mjtObj.mjOBJ_BODY, b, acc, 0)
+            mj.mj_objectVelocity(m, d, mj.mjtObj.mjOBJ_BODY, b, vel, 0)
+            mass = float(m.body_mass[b])
+            r_i = np.array(d.ximat[b]).reshape(3, 3)
+            inertia = r_i @ np.diag(m.body_inertia[b]) @ r_i.T
+            omega = vel[:3]
+            load = mass * acc[3:]
+            f -= load
+            tau -= (inertia @ acc[:3] + np.cross(omega, inertia @ omega)
+                    + np.cross(np.array(d.xipos[b]) - p_site, load))
         return np.concatenate([f, tau])
 
     def contact_wrench_world(self, i: int) -> Array:
-        """Sum of the contact wrenches that arm i's tool body exerts, at T_i in {W} (6,).
+        """Sum of the contact wrenches that arm i's end effector exerts, at T_i in {W} (6,).
 
         The same quantity as :meth:`tool_wrench_world`, from MuJoCo's contact forces instead
         of its sensors (a check of the sensor model).
         """
         m, d, mj = self.model, self.data, self._mj
-        b = self._tool_body[i]
+        ee = set(self._ee_bodies[i])
         p_site = np.array(d.site_xpos[self._site[i]])
         buf = np.zeros(6)
         out = np.zeros(6)
         for k in range(d.ncon):
             con = d.contact[k]
-            b1 = int(m.geom_bodyid[con.geom1])
-            b2 = int(m.geom_bodyid[con.geom2])
-            if b not in (b1, b2):
+            in1 = int(m.geom_bodyid[con.geom1]) in ee
+            in2 = int(m.geom_bodyid[con.geom2]) in ee
+            if in1 == in2:
                 continue
             mj.mj_contactForce(m, d, k, buf)
             frame = np.array(con.frame).reshape(3, 3)
-            # the contact force that geom1 exerts on geom2, rows of frame = normal, tangents
+            # the force geom1 exerts on geom2, in the contact frame (rows: normal, tangents)
             f = frame.T @ buf[:3]
             tq = frame.T @ buf[3:]
-            if b == b2:
+            if in2:
                 f, tq = -f, -tq
             out[:3] += f
             out[3:] += tq + np.cross(np.array(con.pos) - p_site, f)
@@ -672,8 +730,11 @@ class MujocoPlant:
             if a1 is not None and a2 is not None:
                 arm_arm += abs(float(buf[0]))
                 continue
-            arm = a1 if a1 is not None else a2
-            other = b2 if a1 is not None else b1
+            if a1 is not None:
+                arm, other = a1, b2
+            else:
+                assert a2 is not None
+                arm, other = a2, b1
             if other == self._plate_body[arm]:
                 out[arm] += abs(float(buf[0]))
         return out, arm_arm

@@ -91,7 +91,7 @@ class CaseRenderer:
         pic = Image.fromarray(img)
         draw = ImageDraw.Draw(pic)
         draw.text((10, 8), f"t = {plant.t:5.1f} s   squeeze {plant.squeeze():5.1f} N",
-                  fill=(0, 0, 0))
+                  fill=(20, 20, 20))
         path = self.out / "frames" / f"frame_{len(self.frames):04d}.png"
         pic.save(path)
         self.frames.append(path)

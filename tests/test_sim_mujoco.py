@@ -1,0 +1,347 @@
+"""The MuJoCo plant: its model against ours, the ideal-settings cross-check, collisions, CLI.
+
+Durations: the cross-check runs 20 s per case (the 10 s approach and release, then 10 s of
+the circle: every method settles by then except VDIC, which never does), 16 cases on both
+plants; every other MuJoCo run here is 0.3-3 s. About 80 s in all on an idle 2-core machine.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from modelgen.cli import main
+from modelgen.config import DATA_DIR
+from modelgen.cycle_layout import METHODS
+from modelgen.errors import NnvsicError
+from modelgen.reference.sensor import SensorMount
+from modelgen.sim.campaign import Case, run_campaign
+from modelgen.sim.mujoco_plant import MujocoPlant, require_mujoco
+from modelgen.sim.plant import ArmMismatch, TrueArm
+from modelgen.sim.run import ControllerLike, configure_controller, make_controller, run_case
+from modelgen.sim.scenarios import OBJECTS, T_START, Scenario, make_scenario
+from modelgen.sim.trajectories import TRAJECTORIES
+from tests import tolerances as tol
+
+IDEAL = {"plant.pushes": "[]", "plant.sensor.noise_force": "0",
+         "plant.sensor.noise_torque": "0", "plant.sensor.bias1": "[0,0,0,0,0,0]",
+         "plant.sensor.bias2": "[0,0,0,0,0,0]"}
+"""The ideal settings of the cross-check: no pushes, no noise, no bias."""
+
+CROSS_DURATION = 20.0
+
+
+def _plant(ctrl: ControllerLike, scen: Scenario) -> MujocoPlant:
+    cfg = ctrl.cfg
+    mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+    arms = ctrl.arms
+    return MujocoPlant(cfg, arms, mounts, scen.plant, float(cfg.scene.dt),
+                       (arms[0].q_rest, arms[1].q_rest), np.random.default_rng(0))
+
+
+@pytest.fixture(scope="module")
+def ctrl() -> ControllerLike:
+    return make_controller("python", "nnvsic")
+
+
+# -- the model -------------------------------------------------------------------------------
+def test_tool_sites_match_the_true_kinematics(ctrl: ControllerLike) -> None:
+    """MuJoCo's tool sites equal the analytic plant's true FK, mismatch included."""
+    mis1 = ArmMismatch(base_xyz=(0.01, -0.02, 0.005), base_rpy=(0.01, 0.0, -0.02),
+                       link_scale=1.02, joint_bias=(0.01,))
+    mis2 = ArmMismatch(joint_bias=tuple(0.002 * k for k in range(9)))
+    scen = make_scenario("plastic", overrides={})
+    import dataclasses
+
+    scen = dataclasses.replace(scen, plant=dataclasses.replace(scen.plant, mismatch1=mis1,
+                                                               mismatch2=mis2))
+    pl = _plant(ctrl, scen)
+    import mujoco
+
+    true = (TrueArm(ctrl.arms[0], mis1), TrueArm(ctrl.arms[1], mis2))
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        qs = [arm.random_q(rng) for arm in ctrl.arms]
+        for i in range(2):
+            pl.data.qpos[pl._qadr[i]] = qs[i] + pl._bias[i]
+        mujoco.mj_kinematics(pl.model, pl.data)
+        enc = (np.array(pl.data.qpos[pl._qadr[0]]) - pl._bias[0],
+               np.array(pl.data.qpos[pl._qadr[1]]) - pl._bias[1])
+        for i in range(2):
+            p, rot = true[i].tool_pose(enc[i])
+            site = pl._site[i]
+            assert np.max(np.abs(pl.data.site_xpos[site] - p)) < tol.MUJOCO_FK_ABS
+            assert np.max(np.abs(pl.data.site_xmat[site].reshape(3, 3) - rot)) \
+                < tol.MUJOCO_FK_ABS
+
+
+def test_panda_scene_builds_with_its_meshes() -> None:
+    """The Panda scene (STL collision meshes, locked fingers) compiles; its tool sites agree."""
+    ctrl = make_controller("python", "nnvsic", DATA_DIR / "configs" / "panda.toml")
+    pl = _plant(ctrl, make_scenario("plastic", pose0=tuple(ctrl.cfg.object.pose0)))
+    assert pl.model.nmesh > 0
+    for i, arm in enumerate(ctrl.arms):
+        p, _ = TrueArm(arm, ArmMismatch()).tool_pose(arm.q_rest)
+        assert np.max(np.abs(pl.p_T[i] - p)) < tol.MUJOCO_FK_ABS
+
+
+def test_sensor_is_the_contact_wrench(ctrl: ControllerLike) -> None:
+    """The load-compensated F/T reading equals the contact wrenches on the end effector."""
+    scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)
+    ctrl.reset()
+    configure_controller(ctrl, scen)
+    pl = _plant(ctrl, scen)
+    peak = 0.0
+    for k in range(int(round(1.6 / 0.005))):
+        q1, q2 = pl.read_joints()
+        w1, w2 = pl.read_sensors()
+        r = ctrl.step(q1, q2, w1, w2, *scen.trajectory(k * 0.005), seq1=k + 1, seq2=k + 1)
+        pl.command(r.q_cmd1, r.q_cmd2)
+        pl.advance()
+        for i in range(2):
+            diff = pl.tool_wrench_world(i) - pl.contact_wrench_world(i)
+            assert np.max(np.abs(diff)) < tol.MUJOCO_SENSOR_ABS
+            peak = max(peak, float(np.linalg.norm(pl.contact_wrench_world(i)[:3])))
+    assert peak > 30.0  # the check saw a squeeze, not only free motion
+
+
+@pytest.mark.parametrize("obj", ["plastic", "balloon"])
+def test_object_stiffness_is_k_e(obj: str) -> None:
+    """In the hold, squeeze over plate compression is the scenario's k_e (series contact)."""
+    res = run_case(obj, "circle", "nnvsic", duration=3.0 if obj == "plastic" else 8.0,
+                   overrides={**IDEAL, "plant.obj.width_amplitude": "0"}, plant="mujoco")
+    tr = res.trace
+    last = tr["t"] > tr["t"][-1] - 0.5
+    k = np.mean(tr["N1"][last] / tr["pen1"][last])
+    assert np.mean(tr["N1"][last]) > 0.5 * res.scenario.f_d
+    assert k == pytest.approx(res.scenario.plant.obj.stiffness, rel=tol.MUJOCO_STIFFNESS_REL)
+
+
+def test_balloon_plates_breathe_with_the_width(ctrl: ControllerLike) -> None:
+    """Away from the tools the plates' outer faces are w(t) apart."""
+    scen = make_scenario("balloon")
+    pl = _plant(ctrl, scen)
+    m, d = pl.model, pl.data
+    seen = []
+    for _ in range(int(round(6.0 / 0.005))):  # the tools stay 5 mm short at rest
+        pl.command(*pl.read_joints())
+        pl.advance()
+        if abs(pl.t % 1.0) < 1e-9 or abs(pl.t % 1.0 - 1.0) < 1e-9:
+            geom = [m.geom(f"plate{i + 1}_geom").id for i in range(2)]
+            y_o = np.array(d.xmat[pl._object_body]).reshape(3, 3)[:, 1]
+            gap = float((d.geom_xpos[geom[1]] - d.geom_xpos[geom[0]]) @ y_o)
+            gap += 2.0 * 0.5 * pl.settings.plate_thickness
+            seen.append(gap - pl.width)
+    assert len(seen) >= 5
+    assert np.max(np.abs(seen)) < 2e-4  # the springs' static sag under 0.02 kg is 0.1 mm
+    assert np.ptp([scen.plant.obj.width(t) for t in np.linspace(0, 20, 41)]) > 0.005
+
+
+def test_servo_is_the_first_order_lag(ctrl: ControllerLike) -> None:
+    """A 1 mrad step on the elbow follows 1 - exp(-t/tau) like the analytic servo.
+
+    (Under the effort limit: a larger step saturates the torque and starts slower.)
+    """
+    scen = make_scenario("plastic", overrides={"plant.support.t_release": "inf"})
+    pl = _plant(ctrl, scen)
+    q1, q2 = pl.read_joints()
+    target = q1.copy()
+    target[3] += 0.001
+    tau = scen.plant.servo.tau
+    err = []
+    for k in range(1, 21):
+        pl.command(target, q2)
+        pl.advance()
+        moved = pl.read_joints()[0][3] - q1[3]
+        err.append(moved / 0.001 - (1.0 - np.exp(-k * 0.005 / tau)))
+    assert np.max(np.abs(err)) < 0.05
+
+
+# -- the cross-check on the ideal settings ---------------------------------------------------
+def _hold_rmse(res: object) -> float:
+    tr = res.trace  # type: ignore[attr-defined]
+    sel = tr["t"] >= T_START
+    return float(np.sqrt(np.mean((res.scenario.f_d - tr["f_I"][sel]) ** 2)))  # type: ignore
+
+
+def _close(a: float | None, b: float | None, floor: float = 0.0) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    if max(abs(a), abs(b)) < floor:
+        return True
+    return abs(a - b) <= tol.MUJOCO_METRIC_REL * abs(a)
+
+
+@pytest.mark.parametrize("obj", list(OBJECTS))
+def test_cross_check_ideal_settings(obj: str) -> None:
+    """Both plants agree on settling, overshoot, hold RMSE and the true squeeze, every method.
+
+    Below 1 % of f_d a metric is under the resolution that matters (tests/tolerances.py): both
+    plants must then be under it. VDIC never settles and rides a limit cycle (docs/
+    simulation.md): its true squeeze is compared by its RMS error over the hold, not point by
+    point, since the two plants' cycles drift out of phase.
+    """
+    for method in METHODS:
+        a, m = (run_case(obj, "circle", method, duration=CROSS_DURATION, overrides=IDEAL,
+                         plant=p) for p in ("analytic", "mujoco"))
+        f_d = a.scenario.f_d
+        floor_pct = 100.0 * tol.MUJOCO_RESOLUTION_FRAC
+        floor_n = tol.MUJOCO_RESOLUTION_FRAC * f_d
+        where = f"{obj}/{method}"
+        assert _close(a.metrics["settling_time_s"], m.metrics["settling_time_s"]), where
+        assert _close(a.metrics["overshoot_pct"], m.metrics["overshoot_pct"], floor_pct), where
+        assert _close(_hold_rmse(a), _hold_rmse(m), floor_n), where
+        assert not a.metrics["dropped"] and not m.metrics["dropped"], where
+        ta, tm = a.trace["f_true"], m.trace["f_true"]
+        hold = a.trace["t"] >= T_START
+        if a.metrics["settling_time_s"] is not None:
+            after = a.trace["t"] >= a.metrics["settling_time_s"] + 1.0
+            assert np.max(np.abs(ta - tm)[after]) < tol.MUJOCO_SQUEEZE_ABS, where
+        else:
+            ra = float(np.sqrt(np.mean((f_d - ta[hold]) ** 2)))
+            rm = float(np.sqrt(np.mean((f_d - tm[hold]) ** 2)))
+            assert _close(ra, rm), where
+
+
+# -- collisions -----------------------------------------------------------------------------
+def test_a_rest_pose_inside_the_object_collides() -> None:
+    """Tools that start 4 cm inside a 0.34 m box pass through it in our plant, not in MuJoCo."""
+    over = {**IDEAL}
+    a = run_case("plastic", "circle", "nnvsic", duration=1.0, width=0.34, overrides=over)
+    assert np.max(a.trace["f_true"]) == 0.0  # analytic: no contact, the tools are inside
+    assert np.max(np.abs(a.trace["f_I"])) < 1e-6
+    forces = []
+
+    def watch(plant: object, k: int) -> None:
+        forces.append(plant.object_contact_force())  # type: ignore[attr-defined]
+
+    m = run_case("plastic", "circle", "nnvsic", duration=1.0, width=0.34, overrides=over,
+                 plant="mujoco", observer=watch)
+    assert max(forces) > 10.0  # MuJoCo: the arms hit the object's core
+    assert np.max(np.abs(m.trace["f_I"])) > 1.0  # and the F/T sensors feel it
+
+
+def test_arms_collide_with_each_other(ctrl: ControllerLike) -> None:
+    """Tools driven through each other (the object out of the way) meet in MuJoCo."""
+    import pinocchio as pin
+
+    from modelgen.sim.plant import Plant
+
+    scen = make_scenario("plastic", overrides={"plant.pose0": "[0.0, 0.0, 0.3, 0, 0, 0]"})
+    pl = _plant(ctrl, scen)
+    cfg, arms = ctrl.cfg, ctrl.arms
+    ours = Plant(arms, (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1])), scen.plant,
+                 0.005, (arms[0].q_rest, arms[1].q_rest), np.random.default_rng(0))
+    # joint targets that move tool 1 by +0.25 m along y and tool 2 by -0.25 m: crossed
+    targets = []
+    for arm, sign in ((arms[0], 1.0), (arms[1], -1.0)):
+        jac = np.asarray(pin.computeFrameJacobian(
+            arm.model, arm.model.createData(), arm.pin_q(arm.q_rest), arm.tool_frame_id,
+            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED))[:3]
+        targets.append(arm.q_rest + np.linalg.pinv(jac) @ np.array([0.0, sign * 0.25, 0.0]))
+    hit = 0.0
+    for _ in range(200):
+        for plant in (pl, ours):
+            plant.command(*targets)
+            plant.advance()
+        hit = max(hit, pl.arm_contact_force)
+    assert hit > 10.0  # MuJoCo: the tools meet
+    assert ours.p_T[1][1] < ours.p_T[0][1] - 0.15  # ours: they pass through each other
+    apart = [float(np.linalg.norm(pl.p_T[i] - ours.p_T[i])) for i in range(2)]
+    assert max(apart) > 0.02  # MuJoCo: a tool is held off from where ours went
+
+
+# -- the closed loop, the command line -------------------------------------------------------
+@pytest.mark.parametrize("trajectory", TRAJECTORIES)
+def test_every_object_and_method_runs(trajectory: str) -> None:
+    ctrls = {m: make_controller("c", m) for m in METHODS}
+    for obj in OBJECTS:
+        for method in METHODS:
+            res = run_case(obj, trajectory, method, duration=0.3, plant="mujoco",
+                           controller=ctrls[method])
+            assert np.all(np.isfinite(res.trace.data)), (obj, method)
+            assert res.plant == "mujoco"
+
+
+def test_pushes_move_the_object() -> None:
+    """A push is an applied force on the object: it sinks more than without."""
+    base = {**IDEAL, "plant.support.t_release": "1.5"}
+    runs = [run_case("plastic", "circle", "nnvsic", duration=3.0, plant="mujoco",
+                     overrides={**base, "plant.pushes": p})
+            for p in ("[]", "[[2.0, 0.6, -40.0]]")]
+    dz = [float(np.min(r.trace["obj_z"][r.trace["t"] > 2.0])) for r in runs]
+    assert dz[1] < dz[0] - 5e-4
+
+
+def test_release_at_t_release_drops_an_unsqueezed_object() -> None:
+    res = run_case("plastic", "circle", "nnvsic", duration=1.5, force=0.0, plant="mujoco",
+                   overrides={**IDEAL, "plant.support.t_release": "0.5",
+                              "plant.support.release_force": "1e9"})
+    assert res.metrics["release_time_s"] == pytest.approx(0.5, abs=0.01)
+    z = res.trace["obj_z"]
+    assert z[-1] < z[0] - 0.3  # about g t^2 / 2 = 1.2 m of fall, stopped by the floor
+
+
+def test_cli_simulate_mujoco_and_render(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "case"
+    rc = main(["simulate", "--object", "sponge", "--trajectory", "circle", "--method",
+               "nnvsic", "--plant", "mujoco", "--duration", "0.3", "--render",
+               "--render-every", "0.1", "--no-plots", "--out", str(out)])
+    assert rc == 0
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["plant"] == "mujoco" and "settling_time_s" in doc
+    frames = sorted((out / "frames").glob("frame_*.png"))
+    assert len(frames) == 4  # t = 0.005 s (the first period), 0.1, 0.2, 0.3 s
+    from PIL import Image
+
+    img = np.asarray(Image.open(frames[-1]).convert("RGB"), dtype=float)
+    assert img.shape == (480, 640, 3)
+    assert img.std() > 20.0  # a scene, not a blank frame
+    gif = Image.open(out / "case.gif")
+    assert getattr(gif, "n_frames", 1) == 4
+    assert "mujoco plant" in capsys.readouterr().out
+
+
+def _error_line(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
+    try:
+        rc = main(argv)
+    except SystemExit as exc:
+        rc = int(exc.code or 0)
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("nnvsic: error:")
+    return lines[0]
+
+
+def test_cli_user_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                         monkeypatch: pytest.MonkeyPatch) -> None:
+    base = ["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
+            "--duration", "0.05", "--out", str(tmp_path / "x")]
+    assert "--render needs --plant mujoco" in _error_line(capsys, [*base, "--render"])
+    assert "--render-every" in _error_line(capsys, [*base, "--plant", "mujoco", "--render",
+                                                    "--render-every", "0"])
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # as if not installed
+    with pytest.raises(NnvsicError, match="optional dependency"):
+        require_mujoco()
+    line = _error_line(capsys, [*base, "--plant", "mujoco"])
+    assert "pip install 'modelgen[mujoco]'" in line
+    line = _error_line(capsys, ["campaign", "--out", str(tmp_path / "c"), "--plant", "mujoco",
+                                "--objects", "plastic", "--methods", "cic"])
+    assert "optional dependency" in line
+    assert not (tmp_path / "x").exists() and not (tmp_path / "c").exists()
+
+
+def test_campaign_on_mujoco(tmp_path: Path) -> None:
+    out = tmp_path / "camp"
+    run_campaign(out, duration=0.5, jobs=1, plant="mujoco", progress=False,
+                 cases=[Case("cardboard", "circle", "nnvsic")])
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["plant"] == "mujoco"
+    assert "`mujoco` plant" in (out / "table.md").read_text()
+
