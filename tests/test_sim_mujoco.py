@@ -345,3 +345,20 @@ def test_campaign_on_mujoco(tmp_path: Path) -> None:
     assert doc["plant"] == "mujoco"
     assert "`mujoco` plant" in (out / "table.md").read_text()
 
+
+
+def test_plant_compare_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from modelgen.sim import plant_compare
+
+    def doc(plant: str, settle: float | None, wall: float) -> dict[str, object]:
+        m = {"settling_time_s": settle, "steady_state_error_N": 0.1, "overshoot_pct": 2.0,
+             "iae_Ns": 50.0, "rmse_N": 4.0, "rmse_true_N": 4.1, "dropped": False}
+        return {"plant": plant, "backend": "c", "jobs": 2, "wall_time_s": wall,
+                "cases": [{"object": "plastic", "trajectory": "circle", "label": "cic",
+                           "metrics": m}]}
+
+    text = plant_compare.compare_markdown(doc("analytic", 1.5, 600.0), doc("mujoco", None, 300))
+    assert "| plastic | circle | cic | 1.50 / — |" in text
+    assert "600 s (`analytic`, 2 jobs), 300 s (`mujoco`, 2 jobs)" in text
+    assert plant_compare.main([str(tmp_path / "a.json"), str(tmp_path / "b.json")]) == 2
+    assert capsys.readouterr().err.startswith("nnvsic: error: cannot read")
