@@ -2,7 +2,7 @@
 
 Each round drives both plants, interleaved, through the same recorded commands of a closed
 loop (the C controller's NNVSIC on the plastic box, circle, from the start: approach,
-squeeze, release, carrying), so only the plant is timed: ``read_joints``, ``read_sensors``,
+squeeze, release, carrying), so only the plant is timed (CPU time of the process): ``read_joints``, ``read_sensors``,
 ``command`` and ``advance`` for every 5 ms control period. The median over the rounds of the
 time per period, and the same times the 18,000 periods of a 90 s case, are printed with
 their ratio. ``bench/run.py`` calls :func:`report`.
@@ -57,18 +57,22 @@ def _commands(backend: str = "c") -> tuple[Any, Any, list[tuple[np.ndarray, np.n
 
 def _time_plant(kind: str, ctrl: Any, scen: Any, cmds: list[tuple[np.ndarray, np.ndarray]]
                 ) -> float:
-    """Seconds per control period of one plant replaying ``cmds`` (build excluded)."""
+    """CPU seconds per control period of one plant replaying ``cmds`` (build excluded).
+
+    CPU time of this process (single-threaded), so that other load on a shared machine
+    counts less than in wall time.
+    """
     cfg, arms = ctrl.cfg, ctrl.arms
     mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
     plant = make_plant(kind, cfg, arms, mounts, scen.plant, float(cfg.scene.dt),
                        (arms[0].q_rest, arms[1].q_rest), np.random.default_rng(0))
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for c1, c2 in cmds:
         plant.read_joints()
         plant.read_sensors()
         plant.command(c1, c2)
         plant.advance()
-    return (time.perf_counter() - t0) / len(cmds)
+    return (time.process_time() - t0) / len(cmds)
 
 
 def measure(rounds: int = 5) -> dict[str, dict[str, float]]:
@@ -88,7 +92,7 @@ def report(rounds: int = 5) -> dict[str, Any]:
     base = res["analytic"]["median"]
     print(f"\n## plant cost per control period (median of {rounds} interleaved rounds of "
           f"{PERIODS} periods, plastic box, NNVSIC commands)\n")
-    print("| plant | ms per 5 ms period | min | max | s per 90 s case | ratio |")
+    print("| plant | CPU ms per 5 ms period | min | max | s per 90 s case | ratio |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
     for kind, r in res.items():
         print(f"| {kind} | {1e3 * r['median']:.3f} | {1e3 * r['min']:.3f} | "

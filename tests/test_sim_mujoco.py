@@ -111,14 +111,26 @@ def test_sensor_is_the_contact_wrench(ctrl: ControllerLike) -> None:
 
 @pytest.mark.parametrize("obj", ["plastic", "balloon"])
 def test_object_stiffness_is_k_e(obj: str) -> None:
-    """In the hold, squeeze over plate compression is the scenario's k_e (series contact)."""
+    """At the end of the squeeze, normal force over the tool's depth into the face is k_e.
+
+    The depth is geometric (w/2 + sigma_i (p_T - p_o) . y_O, the analytic plant's delta), so
+    the contact's own compliance, in series with the plate's spring, is in it.
+    """
+    import pinocchio as pin
+
     res = run_case(obj, "circle", "nnvsic", duration=3.0 if obj == "plastic" else 8.0,
                    overrides={**IDEAL, "plant.obj.width_amplitude": "0"}, plant="mujoco")
     tr = res.trace
-    last = tr["t"] > tr["t"][-1] - 0.5
-    k = np.mean(tr["N1"][last] / tr["pen1"][last])
-    assert np.mean(tr["N1"][last]) > 0.5 * res.scenario.f_d
-    assert k == pytest.approx(res.scenario.plant.obj.stiffness, rel=tol.MUJOCO_STIFFNESS_REL)
+    k = len(tr["t"]) - 1
+    rot = pin.rpy.rpyToMatrix(tr["obj_roll"][k], tr["obj_pitch"][k], tr["obj_yaw"][k])
+    p_o = tr.columns("obj_", ("x", "y", "z"))[k]
+    for i, sig in ((1, 1.0), (2, -1.0)):
+        p_t = tr.columns(f"tool{i}_", ("x", "y", "z"))[k]
+        depth = 0.5 * res.scenario.plant.obj.size[1] + sig * float((p_t - p_o) @ rot[:, 1])
+        normal = tr[f"N{i}"][k]
+        assert normal > 0.5 * res.scenario.f_d
+        assert normal / depth == pytest.approx(res.scenario.plant.obj.stiffness,
+                                               rel=tol.MUJOCO_STIFFNESS_REL)
 
 
 def test_balloon_plates_breathe_with_the_width(ctrl: ControllerLike) -> None:
@@ -158,7 +170,8 @@ def test_servo_is_the_first_order_lag(ctrl: ControllerLike) -> None:
         pl.advance()
         moved = pl.read_joints()[0][3] - q1[3]
         err.append(moved / 0.001 - (1.0 - np.exp(-k * 0.005 / tau)))
-    assert np.max(np.abs(err)) < 0.05
+    assert np.max(np.abs(err)) < tol.MUJOCO_SERVO_ABS
+    assert np.max(np.abs(err[4:])) < tol.MUJOCO_SERVO_TAIL_ABS  # from 25 ms on
 
 
 # -- the cross-check on the ideal settings ---------------------------------------------------

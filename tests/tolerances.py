@@ -106,7 +106,15 @@ MUJOCO_SQUEEZE_ABS = 0.5
 # real settings): there a relative comparison of two near-zero numbers says nothing, and the
 # test asserts that both plants are under it instead (docs/simulation.md, "MuJoCo").
 MUJOCO_RESOLUTION_FRAC = 0.01
-# Object stiffness measured in MuJoCo (squeeze over plate compression in the hold) against
-# k_e: the contact's own compliance is in series (solimp d = 0.99..0.999 on the light plates);
-# measured within 0.3 %, the prototype reported 1 %.
+# Object stiffness measured in MuJoCo (normal force over the tool's geometric depth into the
+# face, at the end of the squeeze) against k_e: the contact's own compliance is in series
+# (solimp d = 0.99..0.999 on the light plates); measured 0.3-0.6 % low on the plastic box,
+# 0.7-0.9 % on the balloon; the prototype reported 1 %. MuJoCo's default solimp
+# (0.9, 0.95) makes it several percent softer.
 MUJOCO_STIFFNESS_REL = 0.01
+# The MuJoCo servo against the first-order lag, a 1 mrad elbow step, as a fraction of the
+# step: the servo's second, fast pole (-kp tau / I) delays the first samples (measured 2.2 %
+# at 5 ms); once it has died (t >= 25 ms) the slow pole is the lag's (measured 0.3 %; with
+# kv = kp tau alone, without the inertia term, 1.2 %).
+MUJOCO_SERVO_ABS = 0.05
+MUJOCO_SERVO_TAIL_ABS = 0.006

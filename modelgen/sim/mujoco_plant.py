@@ -142,6 +142,12 @@ class MujocoSettings:
     noslip_iterations: int = 2
 
 
+def _cross(a: Array, b: Array) -> Array:
+    """a x b of two 3-vectors (numpy.cross costs 30 us a call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _quat(rot: Array) -> list[float]:
     q = pin.Quaternion(np.asarray(rot, dtype=float))
     return [float(q.w), float(q.x), float(q.y), float(q.z)]
@@ -679,8 +685,8 @@ class MujocoPlant:
             omega = vel[:3]
             load = mass * acc[3:]
             f -= load
-            tau -= (inertia @ acc[:3] + np.cross(omega, inertia @ omega)
-                    + np.cross(np.array(d.xipos[b]) - p_site, load))
+            tau -= (inertia @ acc[:3] + _cross(omega, inertia @ omega)
+                    + _cross(np.array(d.xipos[b]) - p_site, load))
         return np.concatenate([f, tau])
 
     def contact_wrench_world(self, i: int) -> Array:
@@ -708,7 +714,7 @@ class MujocoPlant:
             if in2:
                 f, tq = -f, -tq
             out[:3] += f
-            out[3:] += tq + np.cross(np.array(con.pos) - p_site, f)
+            out[3:] += tq + _cross(np.array(con.pos) - p_site, f)
         return out
 
     def _contact_normals(self) -> tuple[list[float], float]:
