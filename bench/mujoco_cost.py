@@ -2,10 +2,10 @@
 
 Each round drives both plants, interleaved, through the same recorded commands of a closed
 loop (the C controller's NNVSIC on the plastic box, circle, from the start: approach,
-squeeze, release, carrying), so only the plant is timed (CPU time of the process): ``read_joints``, ``read_sensors``,
-``command`` and ``advance`` for every 5 ms control period. The median over the rounds of the
-time per period, and the same times the 18,000 periods of a 90 s case, are printed with
-their ratio. ``bench/run.py`` calls :func:`report`.
+squeeze, release, carrying), so only the plant is timed (CPU time of the process):
+``read_joints``, ``read_sensors``, ``command`` and ``advance`` for every 5 ms control period.
+The median over the rounds of the time per period, and the same times the 18,000 periods of
+a 90 s case, are printed with their ratio. ``bench/run.py`` calls :func:`report`.
 """
 
 from __future__ import annotations

@@ -375,3 +375,41 @@ def test_plant_compare_table(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert "600 s (`analytic`, 2 jobs), 300 s (`mujoco`, 2 jobs)" in text
     assert plant_compare.main([str(tmp_path / "a.json"), str(tmp_path / "b.json")]) == 2
     assert capsys.readouterr().err.startswith("nnvsic: error: cannot read")
+
+
+def test_sensor_reading_is_the_analytic_plants(ctrl: ControllerLike) -> None:
+    """Bias, noise and conversion into a turned, offset, sign -1 sensor: our plant's reading.
+
+    The same wrench, tool orientation and random stream give the same bits.
+    """
+    import dataclasses
+
+    from modelgen.config import Placement
+    from modelgen.sim.plant import Plant
+
+    cfg, arms = ctrl.cfg, ctrl.arms
+    sec = dataclasses.replace(cfg.arms[0], ft_frame=Placement(xyz=(0.01, -0.02, 0.03),
+                                                              rpy=(0.3, -0.2, 1.1)),
+                              ft_sign=-1.0)
+    mounts = (SensorMount(sec), SensorMount(cfg.arms[1]))
+    scen = make_scenario("plastic")  # the campaign's noise and bias
+    q0 = (arms[0].q_rest, arms[1].q_rest)
+    mj_plant = MujocoPlant(cfg, arms, mounts, scen.plant, 0.005, q0, np.random.default_rng(7))
+    ours = Plant(arms, mounts, scen.plant, 0.005, q0, np.random.default_rng(7))
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        for i in range(2):
+            w = rng.normal(size=6) * 10.0
+            rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+            rot *= np.sign(np.linalg.det(rot))
+            mj_plant.wrench[i], ours.wrench[i] = w.copy(), w.copy()
+            mj_plant.R_T[i], ours.R_T[i] = rot.copy(), rot.copy()
+        for a, b in zip(mj_plant.read_sensors(), ours.read_sensors(), strict=True):
+            assert np.array_equal(a, b)
+    noiseless = dataclasses.replace(scen.plant, sensor=dataclasses.replace(
+        scen.plant.sensor, noise_force=0.0, noise_torque=0.0))
+    clean = MujocoPlant(cfg, arms, mounts, noiseless, 0.005, q0, np.random.default_rng(7))
+    clean.wrench[0] = np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3])
+    back = mounts[0].to_world(clean.read_sensors()[0] - np.array(scen.plant.sensor.bias1),
+                              clean.R_T[0])
+    assert np.max(np.abs(back - clean.wrench[0])) < 1e-12

@@ -28,8 +28,9 @@ Model:
 - **Object.** A rigid core (a box, or a sphere for the balloon) on a free joint plus one thin
   plate per squeezed face, each on a slide joint along y_O whose spring is the per-contact k_e
   and whose damper is the analytic plant's c_n = zeta_n sqrt(2 k_e m). The plates stop at
-  ``travel`` (twice the squeeze of 2 f_d per contact, at least 1 cm), where the core takes
-  over. The masses add up to m_o and the inertia to the analytic object's at rest. Friction
+  ``travel`` (8 release_force / k_e, four times the compression under f_d since the
+  release force is f_d / 2; at least 1 cm, at most what the width leaves), where the core
+  takes over. The masses add up to m_o and the inertia to the analytic object's at rest. Friction
   mu at the plates (elliptic cone, torsional coefficient mu r_p) with ``noslip`` iterations, so
   the grip does not creep. The balloon's breathing moves the plates' spring rest positions.
 - **Support, pushes, floor.** A weld to the world holds the object at its initial pose until
@@ -143,7 +144,7 @@ class MujocoSettings:
 
 
 def _cross(a: Array, b: Array) -> Array:
-    """a x b of two 3-vectors (numpy.cross costs 30 us a call)."""
+    """The cross product of two 3-vectors (numpy.cross costs 30 us a call)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
@@ -204,11 +205,6 @@ def _tool_body(arm: ArmModel) -> tuple[str, pin.SE3]:
         body = parent
     rel = data.oMf[body].inverse() * data.oMf[fid]
     return str(model.frames[body].name), rel
-
-
-def _object_travel(params: PlantParams, f_d_hint: float) -> float:
-    ob = params.obj
-    return max(0.01, 2.0 * 2.0 * f_d_hint / ob.stiffness)
 
 
 def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantParams,
@@ -357,7 +353,7 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     m_p = settings.plate_mass_fraction * m_o
     w0 = float(ob.size[1])
     t_p = settings.plate_thickness
-    travel = max(0.01, 4.0 * params.support.release_force * 2.0 / ob.stiffness)
+    travel = max(0.01, 8.0 * params.support.release_force / ob.stiffness)
     travel = min(travel, 0.5 * w0 - t_p - 0.005)
     if travel <= 0.0:
         raise NnvsicError(f"the MuJoCo plant: the object is too thin ({w0:g} m) for its "
