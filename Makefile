@@ -29,7 +29,7 @@ system-packages-test:
 $(INSTALLED): pyproject.toml setup.py | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
-	$(VENV)/bin/pip install --quiet -e '.[dev]'
+	$(VENV)/bin/pip install --quiet -e '.[dev,mujoco]'
 	touch $@
 
 venv: $(INSTALLED)

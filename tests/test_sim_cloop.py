@@ -63,7 +63,7 @@ def _both(ctrl: ControllerLike, scen: Scenario
     py_states: list[dict[str, np.ndarray]] = []
     ctrl.reset()
     configure_controller(ctrl, scen)
-    tr_py = _python_loop(ctrl, scen, observe=lambda k, p: py_states.append(p.snapshot()))
+    tr_py = _python_loop(ctrl, scen, observer=lambda p, k: py_states.append(p.snapshot()))
     ctrl.reset()
     configure_controller(ctrl, scen)
     tr_c, c_states = cloop.loop_library(ctrl).run(ctrl, scen, states=True)

@@ -109,3 +109,33 @@ CLOOP_FK_ABS = 1e-12
 
 # The C trajectory against PaperTrajectory: the same operations on values of order 1.
 CLOOP_TRAJ_ABS = 1e-14
+
+# The MuJoCo plant against the analytic plant (tests/test_sim_mujoco.py).
+# Kinematics: MuJoCo composes the URDF's placements in its own order (quaternions, float
+# positions); measured 4e-16 m at the tool points, the budget is the FK one with room for the
+# quaternion round trip.
+MUJOCO_FK_ABS = 1e-9
+# The load-compensated F/T sensor against the sum of the contact wrenches on the end
+# effector: Newton-Euler on the same MuJoCo state, only rounding (measured 4e-14 N).
+MUJOCO_SENSOR_ABS = 1e-9
+# The ideal-settings cross-check (no pushes, noise or bias) asked for by issue 14: settling
+# time, overshoot and hold RMSE within 5 % relative, the true squeeze within 0.5 N.
+MUJOCO_METRIC_REL = 0.05
+MUJOCO_SQUEEZE_ABS = 0.5
+# A metric (overshoot, hold RMSE) under 1 % of f_d (0.4 N / 0.15 N) is below the resolution
+# that matters for tracking (a tenth of the 10 % band, under the 0.2 N sensor noise of the
+# real settings): there a relative comparison of two near-zero numbers says nothing, and the
+# test asserts that both plants are under it instead (docs/simulation.md, "MuJoCo").
+MUJOCO_RESOLUTION_FRAC = 0.01
+# Object stiffness measured in MuJoCo (normal force over the tool's geometric depth into the
+# face, at the end of the squeeze) against k_e: the contact's own compliance is in series
+# (solimp d = 0.99..0.999 on the light plates); measured 0.3-0.6 % low on the plastic box,
+# 0.7-0.9 % on the balloon; the issue's prototype reported 1 %. MuJoCo's default solimp
+# (0.9, 0.95) makes it several percent softer.
+MUJOCO_STIFFNESS_REL = 0.01
+# The MuJoCo servo against the first-order lag, a 1 mrad elbow step, as a fraction of the
+# step: the servo's second, fast pole (-kp tau / I) delays the first samples (measured 2.2 %
+# at 5 ms); once it has died (t >= 25 ms) the slow pole is the lag's (measured 0.3 %; with
+# kv = kp tau alone, without the inertia term, 1.2 %).
+MUJOCO_SERVO_ABS = 0.05
+MUJOCO_SERVO_TAIL_ABS = 0.006

@@ -41,6 +41,7 @@ from modelgen.errors import NnvsicError
 from modelgen.sim import metrics as metric_defs
 from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
 from modelgen.sim.run import (
+    PLANTS,
     ControllerLike,
     Trace,
     jsonable,
@@ -139,7 +140,8 @@ _CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
 
 
 def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
-             overrides: Mapping[str, str] | None, engine: str = "auto") -> CaseSummary:
+             overrides: Mapping[str, str] | None, engine: str = "auto",
+             plant: str = "analytic") -> CaseSummary:
     """Run one case (in a worker process or in this one)."""
     key = (backend, case.method, config or "")
     if key not in _CONTROLLERS:
@@ -147,7 +149,8 @@ def _run_one(case: Case, backend: str, config: str | None, duration: float | Non
     ctrl = _CONTROLLERS[key]
     res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
                    duration=duration, seed=seed, overrides=overrides,
-                   params=variant_params(ctrl, case.label), controller=ctrl, engine=engine)
+                   params=variant_params(ctrl, case.label), controller=ctrl, engine=engine,
+                   plant=plant)
     return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
                        scenario=res.scenario)
 
@@ -193,14 +196,16 @@ _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "
              "balloon": "Balloon"}
 
 
-def table_markdown(summaries: Sequence[CaseSummary], backend: str) -> str:
+def table_markdown(summaries: Sequence[CaseSummary], backend: str,
+                   plant: str = "analytic") -> str:
     """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants."""
     by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in summaries}
     head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
     rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
     out = ["# Internal force tracking: ours (paper)", "",
-           f"Simulated with the `{backend}` backend. Each cell is our value, then the paper's "
+           f"Simulated with the `{backend}` backend on the `{plant}` plant. "
+           "Each cell is our value, then the paper's "
            "published one in parentheses (— : not settled, or lost in the paper's OCR). "
            "Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
     for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),
@@ -297,6 +302,7 @@ def run_campaign(
     overrides: Mapping[str, str] | None = None,
     progress: bool = True,
     engine: str = "auto",
+    plant: str = "analytic",
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -323,6 +329,8 @@ def run_campaign(
     engine
         The loop of every case: ``auto``, ``c`` or ``python``
         (:func:`modelgen.sim.run.resolve_engine`).
+    plant
+        ``analytic`` or ``mujoco`` (:data:`modelgen.sim.run.PLANTS`).
 
     Returns
     -------
@@ -338,10 +346,16 @@ def run_campaign(
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
     todo = list(cases) if cases is not None else campaign_cases()
     # fail early on a bad argument, in this process
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if plant == "mujoco":
+        from modelgen.sim.mujoco_plant import require_mujoco
+
+        require_mujoco()
     first = make_controller(backend, todo[0].method if todo else "nnvsic", config)
     scen = make_scenario(todo[0].obj if todo else "plastic", duration=duration,
                          overrides=overrides)
-    if resolve_engine(engine, first, scen) == "c":
+    if resolve_engine(engine, first, scen, plant) == "c":
         from modelgen.sim.cloop import loop_library
 
         loop_library(first)  # type: ignore[arg-type]  # compile once, before the workers
@@ -351,14 +365,16 @@ def run_campaign(
     results: dict[Case, CaseSummary] = {}
     if jobs == 1:
         for c in todo:
-            results[c] = _run_one(c, backend, config, duration, seed, overrides, engine)
+            results[c] = _run_one(c, backend, config, duration, seed, overrides, engine,
+                                  plant)
             bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(jobs, os.cpu_count() or 1, len(todo)),
                                  mp_context=ctx) as pool:
             futs: dict[Future[CaseSummary], Case] = {
-                pool.submit(_run_one, c, backend, config, duration, seed, overrides, engine): c
+                pool.submit(_run_one, c, backend, config, duration, seed, overrides, engine,
+                            plant): c
                 for c in todo}
             for fut in as_completed(futs):
                 c = futs[fut]
@@ -372,8 +388,8 @@ def run_campaign(
     for s in summaries:
         _write_light(s, traces)
     doc = {
-        "backend": backend, "engine": engine, "config": config, "duration_s": duration,
-        "seed": seed,
+        "backend": backend, "engine": engine, "plant": plant, "config": config,
+        "duration_s": duration, "seed": seed,
         "jobs": jobs, "wall_time_s": wall,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
@@ -384,6 +400,6 @@ def run_campaign(
         } for s in summaries],
     }
     (out / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")
-    (out / "table.md").write_text(table_markdown(summaries, backend) + "\n")
+    (out / "table.md").write_text(table_markdown(summaries, backend, plant) + "\n")
     _plots(summaries, out)
     return summaries

@@ -11,6 +11,7 @@ from typing import Any
 
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.sim.plants import PLANTS
 from modelgen.sim.scenarios import OBJECTS
 from modelgen.sim.trajectories import TRAJECTORIES
 
@@ -69,16 +70,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _check_config(args.config)
     overrides = _pairs(args.set, "--set")
     params = _params(args.param)
+    out = Path(args.out)
+    renderer = None
+    if args.render:
+        if args.plant != "mujoco":
+            raise NnvsicError("--render needs --plant mujoco")
+        from modelgen.sim.render import CaseRenderer
+
+        renderer = CaseRenderer(out, every=args.render_every)
     res = run_case(args.object, args.trajectory, args.method, backend=args.backend,
                    config=args.config, duration=args.duration, seed=args.seed,
                    stiffness=args.stiffness, width=args.width,
                    width_estimate=args.width_estimate, force=args.force, overrides=overrides,
-                   params=params, engine=args.engine)
-    out = Path(args.out)
+                   params=params, engine=args.engine, plant=args.plant, observer=renderer)
     paths = write_case(res, out, plots=not args.no_plots)
+    if renderer is not None:
+        paths += renderer.finish()
     m = res.metrics
     print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend, "
-          f"{res.engine} loop), "
+          f"{res.engine} loop, {args.plant} plant), "
           f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
     for key in _SUMMARY:
         v = m.get(key)
@@ -103,7 +113,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
                  seed=args.seed, jobs=args.jobs, cases=cases,
                  overrides=_pairs(args.set, "--set"), progress=not args.quiet,
-                 engine=args.engine)
+                 engine=args.engine, plant=args.plant)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
     return 0
 
@@ -116,6 +126,8 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--method", required=True, choices=METHODS)
     s.add_argument("--backend", default="c", choices=("c", "python"),
                    help="c: the compiled library (default); python: the reference")
+    s.add_argument("--plant", default="analytic", choices=PLANTS,
+                   help="analytic: our plant (default); mujoco: the MuJoCo physics engine")
     s.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     s.add_argument("--duration", type=float, help="simulated time in s (default 90)")
     s.add_argument("--stiffness", type=float, help="true object stiffness k_e in N/m")
@@ -129,12 +141,18 @@ def add_sim_commands(sub: Any) -> None:
                    help="a controller params field, e.g. nn_B=5000 (repeatable)")
     s.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     s.add_argument("--no-plots", action="store_true", help="skip the PNG files")
+    s.add_argument("--render", action="store_true",
+                   help="with --plant mujoco: offscreen frames (frames/*.png) and case.gif")
+    s.add_argument("--render-every", type=float, default=0.5, metavar="S",
+                   help="simulated time between two rendered frames (default 0.5 s)")
     s.add_argument("--out", required=True, help="output folder")
     s.set_defaults(func=_cmd_simulate)
 
     c = sub.add_parser("campaign", help="4 methods x 4 objects x 2 trajectories: Tables 3-4")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--backend", default="c", choices=("c", "python"))
+    c.add_argument("--plant", default="analytic", choices=PLANTS,
+                   help="analytic: our plant (default); mujoco: the MuJoCo physics engine")
     c.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     c.add_argument("--duration", type=float, help="simulated time per case in s (default 90)")
     c.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")

@@ -37,7 +37,8 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.metrics import force_metrics
-from modelgen.sim.plant import Plant, push_force
+from modelgen.sim.plant import push_force
+from modelgen.sim.plants import PLANTS, make_plant
 from modelgen.sim.scenarios import Scenario, make_scenario
 
 __all__ = [
@@ -68,9 +69,6 @@ ENGINES = ("auto", "c", "python")
 """``python``: the Python loop over :class:`modelgen.sim.plant.Plant` (the reference);
 ``c``: the compiled loop of :mod:`modelgen.sim.cloop`; ``auto``: ``c`` for the C backend on
 the analytic plant when the case fits the compiled loop, else ``python``."""
-
-PLANTS = ("analytic",)
-"""Plant kinds: ``analytic`` is the plant of docs/simulation.md (``modelgen.sim.plant``)."""
 
 _AX = ("x", "y", "z")
 _POSE = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -271,7 +269,8 @@ def resolve_engine(engine: str, ctrl: ControllerLike, scenario: Scenario,
 def simulate(ctrl: ControllerLike, scenario: Scenario, *,
              params: Mapping[str, float | Sequence[float]] | None = None,
              progress: Callable[[float], None] | None = None, engine: str = "auto",
-             plant: str = "analytic") -> Trace:
+             plant: str = "analytic",
+             observer: Callable[[Any, int], None] | None = None) -> Trace:
     """Run one closed-loop case from the controller's reset state.
 
     Parameters
@@ -289,36 +288,46 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         (tests/test_sim_cloop.py). With ``c`` the controller's own context is only reset:
         the compiled loop steps a context of its own with the controller's params.
     plant
-        The plant kind (:data:`PLANTS`).
+        ``analytic`` (:class:`modelgen.sim.plant.Plant`) or ``mujoco``
+        (:class:`modelgen.sim.mujoco_plant.MujocoPlant`), see :data:`PLANTS`.
+    observer
+        Called as ``observer(plant, k)`` after the plant has advanced past control period k
+        (for example :class:`modelgen.sim.render.CaseRenderer`).
 
     Returns
     -------
     Trace
         One row per control period.
     """
+    if observer is not None and engine == "auto":
+        engine = "python"  # the compiled loop has no per-period hook
     use = resolve_engine(engine, ctrl, scenario, plant)
+    if use == "c" and observer is not None:
+        raise NnvsicError("engine 'c' cannot call an observer: use engine 'python'")
     ctrl.reset()
     configure_controller(ctrl, scenario, params)
     if use == "c":
         from modelgen.sim.cloop import simulate_c
 
         return Trace(simulate_c(ctrl, scenario, progress=progress))  # type: ignore[arg-type]
-    return _python_loop(ctrl, scenario, progress=progress)
+    return _python_loop(ctrl, scenario, progress=progress, plant=plant, observer=observer)
 
 
 def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
-                 progress: Callable[[float], None] | None = None,
-                 observe: Callable[[int, Plant], None] | None = None) -> Trace:
-    """The Python loop over :class:`Plant` (the controller already reset and configured).
+                 progress: Callable[[float], None] | None = None, plant: str = "analytic",
+                 observer: Callable[[Any, int], None] | None = None) -> Trace:
+    """The Python loop over a plant of :data:`PLANTS` (controller reset and configured).
 
-    ``observe(k, plant)`` is called after the plant advanced in period k (for the tests).
+    ``observer(world, k)`` is called after the plant advanced in period k (the renderer, the
+    tests).
     """
     cfg = ctrl.cfg
     dt = float(cfg.scene.dt)
     mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
     rng = np.random.default_rng(scenario.seed)
     arms = ctrl.arms
-    plant = Plant(arms, mounts, scenario.plant, dt, (arms[0].q_rest, arms[1].q_rest), rng)
+    world = make_plant(plant, cfg, arms, mounts, scenario.plant, dt,
+                       (arms[0].q_rest, arms[1].q_rest), rng)
     n = max(1, int(round(scenario.duration / dt)))
     data = np.zeros((n, len(TRACE_COLUMNS)))
     traj = scenario.trajectory
@@ -326,28 +335,28 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
     every = max(1, n // 100)
     for k in range(n):
         t = k * dt
-        q1, q2 = plant.read_joints()
-        w1, w2 = plant.read_sensors()
+        q1, q2 = world.read_joints()
+        w1, w2 = world.read_sensors()
         xod, dxod, ddxod = traj(t)
         r = ctrl.step(q1, q2, w1, w2, xod, dxod, ddxod, seq1=k + 1, seq2=k + 1)
         d = r.diag
         k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")
         row = [
             t, _scalar(d, "f_I"), f_d, 0.5 * (k1 + k2), k1, k2, _scalar(d, "Fhat1"),
-            _scalar(d, "Fhat2"), plant.squeeze(), plant.normal[0], plant.normal[1],
-            plant.penetration[0], plant.penetration[1], plant.width,
+            _scalar(d, "Fhat2"), world.squeeze(), world.normal[0], world.normal[1],
+            world.penetration[0], world.penetration[1], world.width,
             float(d["e1"][1]), float(d["e2"][1]), _scalar(d, "contact1"),
             _scalar(d, "contact2"), float(r.status), push_force(scenario.plant.pushes, t),
-            float(plant.released),
+            float(world.released),
         ]
-        row += list(plant.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
-        row += list(np.asarray(d["f_e"])) + list(plant.p_T[0]) + list(plant.p_T[1])
+        row += list(world.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
+        row += list(np.asarray(d["f_e"])) + list(world.p_T[0]) + list(world.p_T[1])
         row += list(np.asarray(d["p_cmd1"])) + list(np.asarray(d["p_cmd2"]))
         data[k] = row
-        plant.command(r.q_cmd1, r.q_cmd2)
-        plant.advance()
-        if observe is not None:
-            observe(k, plant)
+        world.command(r.q_cmd1, r.q_cmd2)
+        world.advance()
+        if observer is not None:
+            observer(world, k)
         if progress is not None and (k % every == 0 or k == n - 1):
             progress((k + 1) / n)
     return Trace(data)
@@ -406,6 +415,8 @@ class CaseResult:
     method : str
     backend : str
     trace : Trace
+    plant : str
+        ``analytic`` or ``mujoco``.
     metrics : dict
         :func:`case_metrics`, with ``wall_time_s``.
     engine : str
@@ -418,6 +429,7 @@ class CaseResult:
     trace: Trace
     metrics: dict[str, Any]
     engine: str = "python"
+    plant: str = "analytic"
 
 
 def run_case(
@@ -439,6 +451,7 @@ def run_case(
     controller: ControllerLike | None = None,
     engine: str = "auto",
     plant: str = "analytic",
+    observer: Callable[[Any, int], None] | None = None,
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -462,25 +475,34 @@ def run_case(
     engine
         ``auto`` (default), ``c`` or ``python`` (:data:`ENGINES`, :func:`resolve_engine`).
     plant
-        The plant kind (:data:`PLANTS`; default ``analytic``).
+        ``analytic`` or ``mujoco`` (:data:`PLANTS`).
+    observer
+        See :func:`simulate`.
 
     Raises
     ------
     NnvsicError
         For any bad argument.
     """
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if plant == "mujoco":
+        from modelgen.sim.mujoco_plant import require_mujoco
+
+        require_mujoco()
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
                          width_estimate=width_estimate, force=force, overrides=overrides)
     used = resolve_engine(engine, ctrl, scen, plant)
     t0 = time.perf_counter()
-    trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant)
+    trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,
+                     observer=observer)
     wall = time.perf_counter() - t0
     metrics = case_metrics(trace, scen)
     metrics["wall_time_s"] = wall
     return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
-                      metrics=metrics, engine=used)
+                      metrics=metrics, engine=used, plant=plant)
 
 
 def jsonable(x: Any) -> Any:
@@ -514,6 +536,7 @@ def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Pat
     out.mkdir(parents=True, exist_ok=True)
     doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
            "method": result.method, "backend": result.backend, "engine": result.engine,
+           "plant": result.plant,
            **result.metrics,
            "scenario": scenario_dict(result.scenario)}
     paths = [out / "metrics.json", out / "trace.csv"]
