@@ -30,9 +30,11 @@
 /** Control period of the config (s). */
 #define NNVSIC_DT 0.005
 
-/** Actuated joints of arm1 (nnvsic_arm9.urdf): joint1, joint2, joint3, joint4, joint5, joint6, joint7, joint8, joint9. */
+/** Actuated joints of arm1 (nnvsic_arm9.urdf), in the order of q (Pinocchio's depth-first
+ * order of the URDF tree, not always the file's): joint1, joint2, joint3, joint4, joint5, joint6, joint7, joint8, joint9. */
 #define NNVSIC_NQ1 9
-/** Actuated joints of arm2 (nnvsic_arm9.urdf): joint1, joint2, joint3, joint4, joint5, joint6, joint7, joint8, joint9. */
+/** Actuated joints of arm2 (nnvsic_arm9.urdf), in the order of q (Pinocchio's depth-first
+ * order of the URDF tree, not always the file's): joint1, joint2, joint3, joint4, joint5, joint6, joint7, joint8, joint9. */
 #define NNVSIC_NQ2 9
 /** The larger of NNVSIC_NQ1 and NNVSIC_NQ2. */
 #define NNVSIC_NQ_MAX 9

@@ -8,6 +8,11 @@ Joint coordinates. An arm's configuration ``q`` used everywhere in nnvsic holds 
 degree of freedom (the Pinocchio tangent dimension ``nv``): the angle of a revolute or
 continuous joint (rad), the travel of a prismatic joint (m). Pinocchio stores a continuous
 joint as (cos, sin); :meth:`ArmModel.pin_q` converts.
+
+Joint order. ``q`` follows Pinocchio's order of the reduced model: a depth-first walk of the
+URDF tree from its root, which is not always the order in which the URDF file lists its
+joints (SO-101, Baxter, Tiago, PR2 and iCub list them otherwise). :attr:`ArmModel.joints`
+names them in that order, and every command that prints a ``q`` prints these names.
 """
 
 from __future__ import annotations
@@ -66,13 +71,15 @@ class ArmModel:
     tool_frame_id
         Index of ``nnvsic_tool`` in ``model.frames``.
     joints
-        The actuated joints, in the order of ``q``.
+        The actuated joints, in the order of ``q`` (Pinocchio's depth-first order).
     lower, upper
         Joint limits, shape (n,), rad or m (``-inf``/``inf`` for continuous joints).
     q_rest
-        Rest posture, shape (n,).
+        Rest posture, shape (n,); the middle of the limits when the config gives none and
+        :func:`build_arm` is told not to require it.
     reach
-        Upper bound of the distance from the first joint's origin to T_i (m).
+        Upper bound of the distance from the first joint's origin to T_i (m): the lengths of
+        the chain's segments plus the largest travel of each of its prismatic joints.
     """
 
     name: str
@@ -102,6 +109,17 @@ class ArmModel:
                 out[j.idx_q] = x
         return out
 
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the actuated joints, in the order of ``q``."""
+        return tuple(j.name for j in self.joints)
+
+    def mid_q(self) -> Array:
+        """The middle of each joint's limits (0 for a continuous joint), shape (n,)."""
+        lo = np.where(np.isfinite(self.lower), self.lower, 0.0)
+        hi = np.where(np.isfinite(self.upper), self.upper, 0.0)
+        return 0.5 * (lo + hi)
+
     def random_q(self, rng: np.random.Generator) -> Array:
         """A uniformly random configuration inside the limits (continuous: in [-pi, pi])."""
         lo = np.where(np.isfinite(self.lower), self.lower, -math.pi)
@@ -130,7 +148,62 @@ def _joint_info(model: pin.Model, jid: int, where: str) -> JointInfo:
                      joint_id=jid, idx_q=jm.idx_q, idx_v=jm.idx_v)
 
 
-def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str) -> ArmModel:
+_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT,
+                     pin.FrameType.JOINT, pin.FrameType.SENSOR)
+"""Which frame a name means when several frames share it: a URDF link first (a URDF's frames
+are its links), then an operational frame, a fixed joint, a moving joint."""
+
+
+def frame_id(model: pin.Model, name: str) -> int:
+    """Index of the frame called ``name``; a link's frame wins over a joint's of that name.
+
+    Pinocchio keeps a frame per link and per joint, so a joint and a link may share a name
+    (SO-100's ``gripper``), and ``model.getFrameId(name)`` then raises.
+
+    Raises
+    ------
+    KeyError
+        When no frame has that name.
+    """
+    found = [k for k, f in enumerate(model.frames) if f.name == name]
+    if not found:
+        raise KeyError(name)
+    rank = {t: r for r, t in enumerate(_FRAME_PREFERENCE)}
+    return min(found, key=lambda k: (rank.get(model.frames[k].type, len(rank)), k))
+
+
+def _reduce(full: pin.Model, lock_ids: list[int], q_ref: Array) -> pin.Model:
+    """``buildReducedModel`` by joint id, safe when a locked joint shares its name with a frame.
+
+    Pinocchio's ``buildReducedModel`` looks a locked joint's frame up by its name, and fails
+    ("Several frames match the filter") when a link has the same name. Each such joint and its
+    joint frame are renamed for the call, then the name is given back to the fixed frame that
+    replaces the joint.
+    """
+    if not lock_ids:
+        return full
+    model = full.copy()
+    renamed: dict[str, str] = {}
+    for jid in lock_ids:
+        name = model.names[jid]
+        if sum(1 for f in model.frames if f.name == name) > 1:
+            tmp = f"{name}__nnvsic_locked_{jid}"
+            model.names[jid] = tmp
+            for k, fr in enumerate(model.frames):
+                if fr.name == name and fr.type == pin.FrameType.JOINT:
+                    fr.name = tmp
+                    model.frames[k] = fr
+            renamed[tmp] = name
+    reduced = pin.buildReducedModel(model, sorted(lock_ids), q_ref)
+    for k, fr in enumerate(reduced.frames):
+        if fr.name in renamed:
+            fr.name = renamed[fr.name]
+            reduced.frames[k] = fr
+    return reduced
+
+
+def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
+              require_rest: bool = True) -> ArmModel:
     """Build the placed, reduced Pinocchio model of one arm of a config.
 
     Parameters
@@ -143,12 +216,16 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str) -> Ar
         ``"arm1"`` or ``"arm2"``.
     label
         Config file name, for error messages.
+    require_rest
+        Refuse a config without ``q_rest`` (True, what the controller needs); False gives the
+        middle of the limits instead (what ``nnvsic rest-pose`` starts from).
 
     Raises
     ------
     ConfigError
-        Unparsable URDF, unknown locked joint or tool frame, unsupported joint type, wrong
-        length of ``q_rest`` or a rest posture outside the joint limits.
+        Unparsable URDF, unknown locked joint or tool frame, a tool frame that no joint moves,
+        unsupported joint type, missing ``q_rest``, wrong length of ``q_rest`` or a rest
+        posture outside the joint limits.
     """
     where = f"{label} [{name}]"
     try:
@@ -166,12 +243,16 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str) -> Ar
                               f"{urdf_path.name} (joints: {known})")
         jid = full.getJointId(jname)
         jm = full.joints[jid]
-        if jm.nq != 1:
+        if jm.shortname() in CONTINUOUS:  # stored as (cos, sin) of the angle
+            q_ref[jm.idx_q] = math.cos(value)
+            q_ref[jm.idx_q + 1] = math.sin(value)
+        elif jm.nq == 1:
+            q_ref[jm.idx_q] = value
+        else:
             raise ConfigError(f"{where} locked_joints: '{jname}' has {jm.nq} coordinates; "
-                              "only 1-coordinate joints can be locked at a value")
-        q_ref[jm.idx_q] = value
+                              "only 1-DOF joints can be locked at a value")
         lock_ids.append(jid)
-    model = pin.buildReducedModel(full, sorted(lock_ids), q_ref) if lock_ids else full
+    model = _reduce(full, lock_ids, q_ref)
 
     joints = tuple(_joint_info(model, jid, f"{where} urdf") for jid in range(1, model.njoints))
     if not model.existFrame(section.tool_frame):
@@ -191,33 +272,51 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str) -> Ar
             fr.placement = base * fr.placement
             model.frames[fid] = fr
 
-    parent_fid = model.getFrameId(section.tool_frame)
+    parent_fid = frame_id(model, section.tool_frame)
     parent = model.frames[parent_fid]
+    if parent.parentJoint == 0:
+        raise ConfigError(f"{where} tool_frame: '{section.tool_frame}' is fixed to the root of "
+                          f"{urdf_path.name} (no joint moves it); name a frame past the "
+                          "first joint")
     tool_placement = parent.placement * placement_se3(section.tool_offset)
     tool_fid = model.addFrame(pin.Frame(TOOL_FRAME, parent.parentJoint, parent_fid,
                                         tool_placement, pin.FrameType.OP_FRAME))
 
     n = len(joints)
-    if len(section.q_rest) != n:
-        raise ConfigError(f"{where} q_rest: expected {n} values (joints: "
-                          f"{', '.join(j.name for j in joints)}), got {len(section.q_rest)}")
+    order = ", ".join(j.name for j in joints)
+    if not section.q_rest and require_rest:
+        raise ConfigError(f"{where} q_rest: missing; `nnvsic rest-pose --config {label} --out "
+                          f"FILE` solves it ({n} values, joints in this order: {order})")
+    if section.q_rest and len(section.q_rest) != n:
+        raise ConfigError(f"{where} q_rest: expected {n} values (joints in this order: "
+                          f"{order}), got {len(section.q_rest)}")
     lower = np.full(n, -np.inf)
     upper = np.full(n, np.inf)
     for i, j in enumerate(joints):
         if j.kind != "continuous":
             lower[i] = model.lowerPositionLimit[j.idx_q]
             upper[i] = model.upperPositionLimit[j.idx_q]
-    q_rest = np.array(section.q_rest, dtype=float)
+    if section.q_rest:
+        q_rest = np.array(section.q_rest, dtype=float)
+    else:
+        q_rest = 0.5 * (np.where(np.isfinite(lower), lower, 0.0)
+                        + np.where(np.isfinite(upper), upper, 0.0))
     for i, j in enumerate(joints):
         if not lower[i] <= q_rest[i] <= upper[i]:
             raise ConfigError(f"{where} q_rest[{i}]: {q_rest[i]} is outside the limits "
                               f"[{lower[i]:.4g}, {upper[i]:.4g}] of joint '{j.name}'")
 
-    # Reach: the chain's segment lengths from the first supporting joint to the tool point.
+    # Reach: the chain's segment lengths from the first supporting joint to the tool point,
+    # plus the largest travel of each prismatic joint of the chain (the first one included).
     chain = [jid for jid in model.supports[parent.parentJoint].tolist() if jid != 0]
     reach = float(sum(np.linalg.norm(model.jointPlacements[jid].translation)
                       for jid in chain[1:]))
     reach += float(np.linalg.norm(tool_placement.translation))
+    by_id = {j.joint_id: i for i, j in enumerate(joints)}
+    for jid in chain:
+        k = by_id.get(jid)
+        if k is not None and joints[k].kind == "prismatic":
+            reach += float(max(abs(lower[k]), abs(upper[k])))
     return ArmModel(name=name, urdf_path=urdf_path, model=model, tool_frame_id=tool_fid,
                     joints=joints, lower=lower, upper=upper, q_rest=q_rest, reach=reach)
 
@@ -237,8 +336,10 @@ def initial_grasp_points(cfg: SceneConfig) -> tuple[Array, Array]:
     return (p0 + r0 @ np.array([0.0, -half, 0.0]), p0 + r0 @ np.array([0.0, half, 0.0]))
 
 
-def build_scene(cfg: SceneConfig) -> tuple[ArmModel, ArmModel]:
+def build_scene(cfg: SceneConfig, *, require_rest: bool = True) -> tuple[ArmModel, ArmModel]:
     """Build both arms of a scene and check that each can reach its initial grasp point.
+
+    ``require_rest`` is passed to :func:`build_arm`.
 
     Raises
     ------
@@ -246,7 +347,7 @@ def build_scene(cfg: SceneConfig) -> tuple[ArmModel, ArmModel]:
         See :func:`build_arm`; also when an initial grasp point lies beyond an arm's reach.
     """
     label = cfg.path.name
-    arms = tuple(build_arm(sec, path, f"arm{i + 1}", label)
+    arms = tuple(build_arm(sec, path, f"arm{i + 1}", label, require_rest=require_rest)
                  for i, (sec, path) in enumerate(zip(cfg.arms, cfg.urdf_paths, strict=True)))
     for arm, target in zip(arms, initial_grasp_points(cfg), strict=True):
         dist = float(np.linalg.norm(target - first_joint_origin(arm)))
