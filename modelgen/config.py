@@ -18,7 +18,9 @@ import dataclasses
 import hashlib
 import importlib.metadata
 import math
+import re
 import tomllib
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,7 +73,11 @@ class ArmSection:
     urdf: str = _f("URDF source: 'package:F', 'example-robot-data:PATH' or a file path")
     tool_frame: str = _f("frame of the URDF at which the tool point T_i sits")
     base: Placement = _f("placement of the URDF root in {W}")
-    q_rest: tuple[float, ...] = _f("rest posture of the actuated joints (URDF order)", "rad|m")
+    q_rest: tuple[float, ...] = _f(
+        "rest posture: one value per actuated joint, in Pinocchio's depth-first order of the "
+        "URDF tree (not always the file's order; `nnvsic poses` and `nnvsic rest-pose` print "
+        "the joint names in this order); empty: `nnvsic rest-pose` solves it, every other "
+        "command refuses the config", "rad|m", [])
     tool_offset: Placement = _f("offset of the tool point T_i from tool_frame", "",
                                 Placement())
     locked_joints: dict[str, float] = _f(
@@ -273,6 +279,81 @@ class SceneConfig:
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
 
+@dataclass(frozen=True)
+class ObjectTable:
+    """A true object for the simulator, ``[objects.NAME]`` of an object file (``--object-file``).
+
+    The object's frame {O} is the scene's: y_O is the squeeze axis. The values that the
+    controller is told (width and mass estimate, f_d) are the scene's unless the table states
+    them; the simulator then says so in one line.
+    """
+
+    size: tuple[float, ...] = _f("true extent along x_O, y_O (the width, along the squeeze "
+                                 "axis) and z_O; a sphere's diameter is size[1]", "m", len=3,
+                                 min=1e-3)
+    stiffness: float = _f("k_e: stiffness of each contact along its normal", "N/m", min=1e-6)
+    mass: float = _f("true mass", "kg", min=1e-6)
+    label: str = _f("name in tables and figures (default: NAME)", "", "")
+    shape: str = _f("'box' (solid-box inertia, rectangular faces) or 'sphere' (thin shell, "
+                    "round contact patches)", "", "box", choices=("box", "sphere"))
+    damping_ratio: float = _f("zeta_n of the normal contact: damping c_n = zeta_n sqrt(2 k_e m)",
+                              "", 0.1, min=0.0)
+    friction: float = _f("Coulomb friction coefficient mu of the grip", "", 0.6, min=0.0)
+    width_amplitude: float = _f("amplitude A of a breathing width w(t) = size[1] + A sin(2 pi "
+                                "t / width_period) (a balloon)", "m", 0.0, min=0.0)
+    width_period: float = _f("period of the breathing", "s", 20.0, min=1e-3)
+    f_d: float | None = _f("desired internal force for this object (default: the scene's "
+                           "[force] f_d)", "N", None, min=0.0)
+    width_estimate: float | None = _f("width told to the controller (default: the scene's "
+                                      "[object] width_estimate)", "m", None, min=1e-3)
+    mass_estimate: float | None = _f("mass told to the controller (default: the scene's "
+                                     "[object] mass_estimate)", "kg", None, min=0.0)
+    pushes: tuple[tuple[float, ...], ...] = _f(
+        "pushes on the object along Z of {W}: [t0 (s), duration (s), peak force (N)] each, "
+        "profile F sin^2; default: the hard objects' of the campaign, [] for none", "s, s, N",
+        [[35.0, 2.0, -20.0], [53.0, 2.0, 20.0]], rows=3, row_names=("t0", "duration", "force"))
+
+
+OBJECT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+"""What the NAME of ``[objects.NAME]`` may be."""
+
+
+def load_object_file(path: str | Path) -> dict[str, ObjectTable]:
+    """Read an object file: one or more ``[objects.NAME]`` tables (:class:`ObjectTable`).
+
+    Raises
+    ------
+    ConfigError
+        With one line naming the file, the table and the field when anything is wrong.
+    """
+    p = Path(path)
+    label = p.name
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise ConfigError(f"object file not found: {p}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read object file {p}: {exc}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{label}: malformed TOML: {exc}") from exc
+    for key in raw:
+        if key != "objects":
+            raise ConfigError(f"{label}: unknown table [{key}] (an object file holds "
+                              "[objects.NAME] tables)")
+    objects = raw.get("objects", {})
+    if not isinstance(objects, dict) or not objects:
+        raise ConfigError(f"{label}: no [objects.NAME] table")
+    out: dict[str, ObjectTable] = {}
+    for name, table in objects.items():
+        if not OBJECT_NAME.match(name):
+            raise ConfigError(f"{label} [objects.{name}]: a name starts with a letter and holds "
+                              "letters, digits, '_' and '-'")
+        if not isinstance(table, dict):
+            raise ConfigError(f"{label}: 'objects.{name}' must be a table [objects.{name}]")
+        out[name] = _load_table(ObjectTable, table, f"{label} [objects.{name}]")
+    return out
+
+
 _SECTIONS: dict[str, type] = {
     "scene": SceneSection,
     "arm1": ArmSection,
@@ -327,6 +408,22 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
         if "choices" in md and value not in md["choices"]:
             raise ConfigError(f"{where}: must be one of {', '.join(md['choices'])}, got '{value}'")
         return value
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):  # X | None: None is unset
+        inner = [a for a in typing.get_args(tp) if a is not type(None)]
+        return _convert(value, inner[0], md, where)
+    if md.get("rows") is not None:  # a list of rows of md["rows"] numbers each
+        if not isinstance(value, list) or not all(isinstance(r, list) for r in value):
+            raise ConfigError(f"{where}: expected a list of [{', '.join(md['row_names'])}]")
+        rows = []
+        for k, row in enumerate(value):
+            if len(row) != md["rows"] or not all(_is_number(x) for x in row):
+                raise ConfigError(f"{where}[{k}]: expected {md['rows']} numbers "
+                                  f"[{', '.join(md['row_names'])}]")
+            vals = tuple(float(x) for x in row)
+            for j, x in enumerate(vals):
+                _check_range(x, {}, f"{where}[{k}][{j}]")
+            rows.append(vals)
+        return tuple(rows)
     if tp is Placement:
         if not isinstance(value, dict):
             raise ConfigError(f"{where}: expected a table {{ xyz = [...], rpy = [...] }}")
@@ -495,6 +592,8 @@ def reference_markdown() -> str:
            (__doc__ or "").strip().split("\n\n", 1)[1].strip(), ""]
     tables = [("placement (inline table)", Placement)] + [(f"[{k}]", c)
                                                           for k, c in _SECTIONS.items()]
+    tables.append(("[objects.NAME] of an object file (simulator; not part of a scene)",
+                   ObjectTable))
     seen: set[type] = set()
     for _title, cls in tables:
         if cls in seen:

@@ -14,6 +14,10 @@ processes), then writes into the output folder:
 - ``traces/<object>_<trajectory>_<method>.csv``: a light trace of each case (40 Hz; t, f_I,
   f_d, K, K1, K2, f_true, status, obj_z, des_z).
 
+User objects (``objects``, from an object file) get their own table, "Your objects", with our
+values only, under their own labels, and ``radar_objects.png``: no paper column and no paper
+object name is ever shown for them.
+
 The printed-law variants (DESIGN.md: "keep the printed law selectable ... and show both in the
 campaign") run on the circle: ``nnvsic-paper`` (Eq. 28 as printed, ``[nnvsic] law =
 "paper_exact"``), ``vsic-printed`` (``[vsic] law = "printed"``) and ``vdic-nohold``
@@ -41,7 +45,7 @@ from modelgen.errors import NnvsicError
 from modelgen.sim import metrics as metric_defs
 from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
 from modelgen.sim.run import ControllerLike, Trace, jsonable, make_controller, run_case
-from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, Scenario, make_scenario
+from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, ObjectSpec, Scenario, make_scenario
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["VARIANTS", "Case", "CaseSummary", "campaign_cases", "run_campaign",
@@ -132,7 +136,8 @@ _CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
 
 
 def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
-             overrides: Mapping[str, str] | None) -> CaseSummary:
+             overrides: Mapping[str, str] | None,
+             objects: Mapping[str, ObjectSpec] | None = None) -> CaseSummary:
     """Run one case (in a worker process or in this one)."""
     key = (backend, case.method, config or "")
     if key not in _CONTROLLERS:
@@ -140,7 +145,8 @@ def _run_one(case: Case, backend: str, config: str | None, duration: float | Non
     ctrl = _CONTROLLERS[key]
     res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
                    duration=duration, seed=seed, overrides=overrides,
-                   params=variant_params(ctrl, case.label), controller=ctrl)
+                   params=variant_params(ctrl, case.label), controller=ctrl,
+                   objects=objects)
     return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
                        scenario=res.scenario)
 
@@ -186,19 +192,39 @@ _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "
              "balloon": "Balloon"}
 
 
+def _name(s: CaseSummary) -> str:
+    """The object's name in tables and figures (a preset's as in the paper)."""
+    if s.scenario.preset:
+        return _MATERIAL.get(s.case.obj, s.case.obj)
+    return s.scenario.label or s.case.obj
+
+
 def table_markdown(summaries: Sequence[CaseSummary], backend: str) -> str:
-    """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants."""
-    by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in summaries}
+    """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants.
+
+    User objects get a table of their own with our values only.
+    """
+    presets = [s for s in summaries if s.scenario.preset]
+    users = [s for s in summaries if not s.scenario.preset and s.case.label not in VARIANTS]
+    by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in presets}
     head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
     rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
-    out = ["# Internal force tracking: ours (paper)", "",
-           f"Simulated with the `{backend}` backend. Each cell is our value, then the paper's "
-           "published one in parentheses (— : not settled, or lost in the paper's OCR). "
-           "Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
+    if presets:
+        out = ["# Internal force tracking: ours (paper)", "",
+               f"Simulated with the `{backend}` backend. Each cell is our value, then the "
+               "paper's published one in parentheses (— : not settled, or lost in the paper's "
+               "OCR). Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.",
+               ""]
+    else:
+        out = ["# Internal force tracking", "",
+               f"Simulated with the `{backend}` backend (— : not settled). Metric definitions: "
+               "`docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
     for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),
                              ("Table 4: soft objects (f_d = 15 N)", SOFT, 15)):
         del f_d
+        if not any(s.case.obj in objs for s in presets):
+            continue
         out += [f"## {title}", "", head, rule]
         for o in objs:
             for tr in TRAJECTORIES:
@@ -214,6 +240,13 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str) -> str:
                     out.append(f"| {_MATERIAL.get(o, o)} | {tr.capitalize()} | "
                                f"{_LABELS.get(m, m)} | " + " | ".join(cells) + " |")
         out.append("")
+    if users:
+        out += ["## Your objects (no paper values)", "", head, rule]
+        for s in users:
+            out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {s.case.trajectory.capitalize()} | "
+                       f"{_LABELS.get(s.case.label, s.case.label)} | "
+                       + " | ".join(_fmt(s.metrics.get(k)) for k in METRIC_KEYS) + " |")
+        out.append("")
     var = [s for s in summaries if s.case.label in VARIANTS]
     if var:
         out += ["## Printed laws (circle; no paper values)", "",
@@ -222,7 +255,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str) -> str:
                 "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for s in var:
             vm = s.metrics
-            out.append(f"| {_MATERIAL.get(s.case.obj, s.case.obj)} | {s.case.label} | "
+            out.append(f"| {_name(s)} | {s.case.label} | "
                        + " | ".join(_fmt(vm.get(k)) for k in METRIC_KEYS)
                        + f" | {_fmt(vm.get('contact_time_s'))} | {_fmt(vm.get('dropped'))} |")
         out.append("")
@@ -243,38 +276,41 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     from modelgen.sim import plots as pl
 
     by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in summaries}
+    names = {s.case.obj: _name(s) for s in summaries}
+    order = [o for o in OBJECTS if o in names] + [o for o in names if o not in OBJECTS]
+    users = tuple(o for o in order if o not in OBJECTS)
     paths: list[Path] = []
-    for o in OBJECTS:
+    for o in order:
         for tr in TRAJECTORIES:
             traces = {m: by[(o, tr, m)].trace for m in METHODS if (o, tr, m) in by}
             if not traces:
                 continue
             first = next(by[(o, tr, m)] for m in METHODS if (o, tr, m) in by)
             paths.append(pl.force_plot(traces, first.f_d, out / f"force_{o}_{tr}.png",
-                                       title=f"{_MATERIAL[o]}, {tr}",
+                                       title=f"{names[o]}, {tr}",
                                        scenario=first.scenario))
-    for name, objs in (("hard", HARD), ("soft", SOFT)):
+    for name, objs in (("hard", HARD), ("soft", SOFT), ("objects", users)):
         panels = []
         for o in objs:
             for tr in TRAJECTORIES:
                 ms = {m: by[(o, tr, m)].metrics for m in METHODS if (o, tr, m) in by}
                 if ms:
-                    panels.append((f"{_MATERIAL[o]}, {tr}", ms))
+                    panels.append((f"{names[o]}, {tr}", ms))
         if panels:
             paths.append(pl.radar_plot(panels, out / f"radar_{name}.png"))
-    stiff = {_MATERIAL[o]: by[(o, "circle", "nnvsic")].trace for o in OBJECTS
+    stiff = {names[o]: by[(o, "circle", "nnvsic")].trace for o in order
              if (o, "circle", "nnvsic") in by}
     if stiff:
         paths.append(pl.stiffness_plot(stiff, out / "stiffness_nnvsic.png",
                                        title="NNVSIC stiffness K(t), circle"))
-    for o in OBJECTS:
+    for o in order:
         s = by.get((o, "circle", "nnvsic"))
         if s is None:
             continue
         paths.append(pl.object_plot(s.trace, out / f"object_{o}.png", scenario=s.scenario,
-                                    title=f"{_MATERIAL[o]}: object under pushes (NNVSIC)"))
+                                    title=f"{names[o]}: object under pushes (NNVSIC)"))
         paths.append(pl.tools_plot(s.trace, out / f"tools_3d_{o}.png",
-                                   title=f"{_MATERIAL[o]}: both tools (NNVSIC, circle)"))
+                                   title=f"{names[o]}: both tools (NNVSIC, circle)"))
     return paths
 
 
@@ -289,6 +325,7 @@ def run_campaign(
     cases: Sequence[Case] | None = None,
     overrides: Mapping[str, str] | None = None,
     progress: bool = True,
+    objects: Mapping[str, ObjectSpec] | None = None,
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -312,6 +349,9 @@ def run_campaign(
         Scenario overrides for every case (:func:`modelgen.sim.scenarios.apply_overrides`).
     progress
         Show a progress bar on stderr.
+    objects
+        User objects by name (:func:`modelgen.sim.scenarios.load_objects`) that cases may
+        name.
 
     Returns
     -------
@@ -328,22 +368,23 @@ def run_campaign(
     todo = list(cases) if cases is not None else campaign_cases()
     # fail early on a bad argument, in this process
     make_controller(backend, todo[0].method if todo else "nnvsic", config)
-    make_scenario(todo[0].obj if todo else "plastic", duration=duration,
-                  overrides=overrides)
+    for obj in dict.fromkeys(c.obj for c in todo):
+        make_scenario(obj, duration=duration, overrides=overrides, objects=objects)
     out.mkdir(parents=True, exist_ok=True)
     bar = _Progress(len(todo), progress)
     t0 = time.perf_counter()
     results: dict[Case, CaseSummary] = {}
     if jobs == 1:
         for c in todo:
-            results[c] = _run_one(c, backend, config, duration, seed, overrides)
+            results[c] = _run_one(c, backend, config, duration, seed, overrides, objects)
             bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(jobs, os.cpu_count() or 1, len(todo)),
                                  mp_context=ctx) as pool:
             futs: dict[Future[CaseSummary], Case] = {
-                pool.submit(_run_one, c, backend, config, duration, seed, overrides): c
+                pool.submit(_run_one, c, backend, config, duration, seed, overrides,
+                            objects): c
                 for c in todo}
             for fut in as_completed(futs):
                 c = futs[fut]
@@ -361,10 +402,10 @@ def run_campaign(
         "jobs": jobs, "wall_time_s": wall,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
-            "object": s.case.obj, "trajectory": s.case.trajectory, "label": s.case.label,
-            "method": s.case.method, "metrics": s.metrics,
-            "paper": (dataclasses.asdict(p) if (p := paper_row(s.case.obj, s.case.trajectory,
-                                                                s.case.label)) else None),
+            "object": s.case.obj, "object_label": _name(s), "trajectory": s.case.trajectory,
+            "label": s.case.label, "method": s.case.method, "metrics": s.metrics,
+            "paper": (dataclasses.asdict(p) if s.scenario.preset and (
+                p := paper_row(s.case.obj, s.case.trajectory, s.case.label)) else None),
         } for s in summaries],
     }
     (out / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")

@@ -33,7 +33,7 @@ from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.metrics import force_metrics
 from modelgen.sim.plant import Plant, push_force
-from modelgen.sim.scenarios import Scenario, make_scenario
+from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
 
 __all__ = [
     "BACKENDS",
@@ -361,6 +361,7 @@ def run_case(
     params: Mapping[str, float | Sequence[float]] | None = None,
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
+    objects: Mapping[str, ObjectSpec] | None = None,
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -381,6 +382,10 @@ def run_case(
         Called with the fraction done.
     controller
         Use this controller instead of building one (its method should be ``method``).
+    objects
+        User objects by name (:func:`modelgen.sim.scenarios.load_objects`); ``obj`` may name
+        one. The scene's ``[object]`` estimate and ``[force] f_d`` stand unless the object or
+        a flag overrides them (``Scenario.note`` says which).
 
     Raises
     ------
@@ -390,7 +395,8 @@ def run_case(
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
-                         width_estimate=width_estimate, force=force, overrides=overrides)
+                         width_estimate=width_estimate, force=force, overrides=overrides,
+                         objects=objects, scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
     t0 = time.perf_counter()
     trace = simulate(ctrl, scen, params=params, progress=progress)
     wall = time.perf_counter() - t0

@@ -19,6 +19,16 @@ lets go once both tools squeeze (or at 10 s at the latest); from 10 s the object
 circle (Eq. 62) or our rectangle for one 80 s period: 90 s in all. The controller is told
 f_d, the width estimate and the mass (Table 1's mass) through its ``params``.
 
+**What the controller is told.** The scene's ``[object]`` estimate (``width_estimate``,
+``mass_estimate``) and its ``[force] f_d`` stand, unless something overrides them: a preset of
+Table 1 (above: its estimate, its true mass, its f_d), a user object that states its own
+(``width_estimate``, ``mass_estimate``, ``f_d`` in its table), or the flags
+``--width-estimate`` and ``--force``. Each override that changes a value is said in one line,
+:attr:`Scenario.note`. The initial pose is always the scene's ``pose0``.
+
+**User objects** are tables ``[objects.NAME]`` of a TOML file (``--object-file``; the fields
+in docs/config.md), read by :func:`load_objects`. Their pushes default to the hard objects'.
+
 Every field of :class:`Scenario` can be overridden by a dotted name, for example
 ``plant.obj.mu=0.4``, ``plant.servo.tau=0.03``, ``trajectory.blend=2``,
 ``plant.pushes=[[35, 2, -30]]`` or ``plant.mismatch1.link_scale=1.01``
@@ -32,8 +42,10 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
+from modelgen.config import ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
 from modelgen.sim.plant import ObjectParams, PlantParams, Push, SupportParams
 from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
@@ -45,7 +57,9 @@ __all__ = [
     "ObjectSpec",
     "Scenario",
     "apply_overrides",
+    "load_objects",
     "make_scenario",
+    "resolve_object",
 ]
 
 
@@ -57,21 +71,30 @@ class ObjectSpec:
     ----------
     obj : ObjectParams
         The true object.
-    width_estimate : float
-        What the controller is told about the width along y_O (m).
-    f_d : float
-        Desired internal force (N).
+    width_estimate : float or None
+        What the controller is told about the width along y_O (m); None: the scene's.
+    f_d : float or None
+        Desired internal force (N); None: the scene's ``[force] f_d``.
     pushes : tuple of Push
         Disturbances during the run.
     hard : bool
         Table 3 (hard) or Table 4 (soft).
+    mass_estimate : float or None
+        Mass told to the controller (kg); None: the scene's ``[object] mass_estimate``.
+    label : str
+        Name shown in tables and figures.
+    preset : bool
+        One of Table 1 (paper columns and names) or a user's object (neither).
     """
 
     obj: ObjectParams
-    width_estimate: float
-    f_d: float
+    width_estimate: float | None
+    f_d: float | None
     pushes: tuple[Push, ...]
     hard: bool
+    mass_estimate: float | None = None
+    label: str = ""
+    preset: bool = True
 
 
 HARD_PUSHES = (Push(35.0, 2.0, -20.0), Push(53.0, 2.0, 20.0))
@@ -84,16 +107,20 @@ OBJECTS: dict[str, ObjectSpec] = {
     "balloon": ObjectSpec(
         obj=ObjectParams(name="balloon", stiffness=520.0, mass=0.02, size=(0.25, 0.25, 0.25),
                          shape="sphere", width_amplitude=0.003, width_period=20.0),
-        width_estimate=0.27, f_d=15.0, pushes=SOFT_PUSHES, hard=False),
+        width_estimate=0.27, f_d=15.0, pushes=SOFT_PUSHES, hard=False,
+        mass_estimate=0.02, label="Balloon"),
     "sponge": ObjectSpec(
         obj=ObjectParams(name="sponge", stiffness=1000.0, mass=0.04, size=(0.19, 0.12, 0.06)),
-        width_estimate=0.14, f_d=15.0, pushes=SOFT_PUSHES, hard=False),
+        width_estimate=0.14, f_d=15.0, pushes=SOFT_PUSHES, hard=False,
+        mass_estimate=0.04, label="Sponge"),
     "cardboard": ObjectSpec(
         obj=ObjectParams(name="cardboard", stiffness=4500.0, mass=0.3, size=(0.10, 0.21, 0.15)),
-        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True),
+        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True,
+        mass_estimate=0.3, label="Cardboard box"),
     "plastic": ObjectSpec(
         obj=ObjectParams(name="plastic", stiffness=6100.0, mass=0.5, size=(0.2, 0.2, 0.2)),
-        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True),
+        width_estimate=0.22, f_d=40.0, pushes=HARD_PUSHES, hard=True,
+        mass_estimate=0.5, label="Plastic box"),
 }
 """The four objects of Table 1, in the order soft to hard."""
 
@@ -138,6 +165,12 @@ class Scenario:
         Steady window of the metrics (s).
     hard : bool
         Table 3 (hard) or Table 4 (soft).
+    label : str
+        The object's name in tables and figures.
+    preset : bool
+        A preset of Table 1 (True) or a user's object.
+    note : str
+        One line naming what replaced the scene's estimate or f_d ("" when nothing did).
     """
 
     name: str
@@ -151,6 +184,9 @@ class Scenario:
     band: float = 0.1
     steady_window: float = 20.0
     hard: bool = True
+    label: str = ""
+    preset: bool = True
+    note: str = ""
 
     @property
     def first_push(self) -> float | None:
@@ -246,6 +282,71 @@ def _check(s: Scenario) -> None:
             raise NnvsicError(msg)
 
 
+def load_objects(path: str | Path) -> dict[str, ObjectSpec]:
+    """The user objects of an object file (``[objects.NAME]`` tables), by NAME.
+
+    Raises
+    ------
+    NnvsicError
+        For a bad file, or a NAME that is a preset of Table 1 (a user's object never takes
+        a paper object's name, so no table shows it with the paper's values).
+    """
+    tables = load_object_file(path)
+    out: dict[str, ObjectSpec] = {}
+    for name, t in tables.items():
+        if name in OBJECTS:
+            raise NnvsicError(f"{Path(path).name} [objects.{name}]: '{name}' is a preset of "
+                              f"Table 1 ({', '.join(OBJECTS)}); give your object another name")
+        out[name] = _spec_of(name, t)
+    return out
+
+
+def _spec_of(name: str, t: ObjectTable) -> ObjectSpec:
+    size = tuple(float(x) for x in t.size)
+    if t.width_amplitude >= 0.5 * size[1]:
+        raise NnvsicError(f"[objects.{name}] width_amplitude: must be < half the width "
+                          f"size[1] = {size[1]:g} m")
+    obj = ObjectParams(name=name, stiffness=t.stiffness, mass=t.mass,
+                       size=(size[0], size[1], size[2]), shape=t.shape,
+                       width_amplitude=t.width_amplitude, width_period=t.width_period,
+                       normal_damping_ratio=t.damping_ratio, mu=t.friction)
+    pushes = tuple(Push(float(r[0]), float(r[1]), float(r[2])) for r in t.pushes)
+    return ObjectSpec(obj=obj, width_estimate=t.width_estimate, f_d=t.f_d, pushes=pushes,
+                      hard=True, mass_estimate=t.mass_estimate, label=t.label or name,
+                      preset=False)
+
+
+def resolve_object(name: str, objects: Mapping[str, ObjectSpec] | None = None) -> ObjectSpec:
+    """The object called ``name``: a user object of ``objects``, else a preset of Table 1.
+
+    Raises
+    ------
+    NnvsicError
+        For an unknown name (the message lists the known ones).
+    """
+    if objects and name in objects:
+        return objects[name]
+    if name in OBJECTS:
+        return OBJECTS[name]
+    known = list(objects or {}) + list(OBJECTS)
+    raise NnvsicError(f"unknown object '{name}' (known: {', '.join(known)})")
+
+
+def _told(name: str, spec: ObjectSpec, flag: float | None, flag_name: str,
+          own: float | None, scene: float, unit: str, field_name: str) -> tuple[float, str]:
+    """The value told to the controller and, when it is not the scene's, a note part."""
+    if flag is not None:
+        value, source = float(flag), flag_name
+    elif own is not None:
+        value = float(own)
+        source = f"preset '{name}'" if spec.preset else f"object '{name}'"
+    else:
+        return float(scene), ""
+    if math.isclose(value, scene, rel_tol=0.0, abs_tol=1e-12):
+        return value, ""
+    return value, f"{field_name} {value:g} {unit} (scene: {scene:g} {unit}) from {source}"
+
+
 def make_scenario(
     name: str,
     trajectory: str = "circle",
@@ -258,13 +359,16 @@ def make_scenario(
     width_estimate: float | None = None,
     force: float | None = None,
     overrides: Mapping[str, str] | None = None,
+    objects: Mapping[str, ObjectSpec] | None = None,
+    scene: ObjectSection | None = None,
+    scene_f_d: float | None = None,
 ) -> Scenario:
     """The scenario of one object and trajectory, with the command line's overrides.
 
     Parameters
     ----------
     name
-        ``balloon``, ``sponge``, ``cardboard`` or ``plastic``.
+        A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
     trajectory
         ``circle`` or ``rectangle``.
     pose0
@@ -278,17 +382,22 @@ def make_scenario(
         to the controller (m) and f_d (N).
     overrides
         Any other field by dotted name (:func:`apply_overrides`).
+    objects
+        User objects by name (:func:`load_objects`).
+    scene, scene_f_d
+        The scene's ``[object]`` estimate and ``[force] f_d``, which stand unless the object
+        or a flag overrides them (default: the schema's defaults).
 
     Raises
     ------
     NnvsicError
         Unknown object or trajectory, or a value out of range.
     """
-    if name not in OBJECTS:
-        raise NnvsicError(f"unknown object '{name}' (known: {', '.join(OBJECTS)})")
+    spec = resolve_object(name, objects)
     if trajectory not in TRAJECTORIES:
         raise NnvsicError(f"unknown trajectory '{trajectory}' (known: {', '.join(TRAJECTORIES)})")
-    spec = OBJECTS[name]
+    sc = scene if scene is not None else ObjectSection()
+    s_f_d = 40.0 if scene_f_d is None else float(scene_f_d)
     obj = spec.obj
     if stiffness is not None:
         obj = dataclasses.replace(obj, stiffness=float(stiffness))
@@ -296,7 +405,14 @@ def make_scenario(
         w = float(width)
         size = (w, w, w) if obj.shape == "sphere" else (obj.size[0], w, obj.size[2])
         obj = dataclasses.replace(obj, size=size)
-    f_d = spec.f_d if force is None else float(force)
+    w_est, n1 = _told(name, spec, width_estimate, "--width-estimate", spec.width_estimate,
+                      sc.width_estimate, "m", "width_estimate")
+    m_est, n2 = _told(name, spec, None, "", spec.mass_estimate, sc.mass_estimate, "kg",
+                      "mass_estimate")
+    f_d, n3 = _told(name, spec, force, "--force", spec.f_d, s_f_d, "N", "f_d")
+    parts = [x for x in (n1, n2, n3) if x]
+    note = ("the simulator tells the controller other values than the scene's: "
+            + "; ".join(parts)) if parts else ""
     plant = PlantParams(obj=obj, pushes=spec.pushes, pose0=tuple(pose0),  # type: ignore[arg-type]
                         support=SupportParams(release_force=0.5 * f_d, t_release=T_START))
     scen = Scenario(
@@ -305,10 +421,13 @@ def make_scenario(
                                    period=PERIOD),
         plant=plant,
         f_d=f_d,
-        width_estimate=spec.width_estimate if width_estimate is None else float(width_estimate),
-        mass_estimate=obj.mass,
+        width_estimate=w_est,
+        mass_estimate=m_est,
         duration=T_START + PERIOD if duration is None else float(duration),
         seed=int(seed),
         hard=spec.hard,
+        label=spec.label or name,
+        preset=spec.preset,
+        note=note,
     )
     return apply_overrides(scen, overrides or {})
