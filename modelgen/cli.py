@@ -1,8 +1,9 @@
-"""The ``nnvsic`` command line: generate, poses, simulate, campaign, bench."""
+"""The ``nnvsic`` command line: generate, poses, rest-pose, check, simulate, campaign, bench."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,9 +14,11 @@ from modelgen.errors import NnvsicError
 def _cmd_generate(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
     from modelgen.export.generate import REPO_ROOT, diff_tree, render_tree, write_tree
+    from modelgen.sim.cli import warn_rest_pose
 
     cfg = load_config(args.config)
     files = render_tree(cfg)
+    warn_rest_pose(args.config)
     out = Path(args.out) if args.out else REPO_ROOT / "generated"
     if args.check:
         diff = diff_tree(files, out)
@@ -35,22 +38,43 @@ def _cmd_poses(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
     from modelgen.reference.kinematics import ToolKinematics
     from modelgen.robots import build_scene
+    from modelgen.runtime import library_for
     from modelgen.runtime.compiled import CompiledModel
 
     cfg = load_config(args.config)
     arms = build_scene(cfg)
-    lib = CompiledModel.load(args.lib)
-    lib.check_digest(cfg)
+    if args.lib or os.environ.get("NNVSIC_LIB"):
+        lib = CompiledModel.load(args.lib)
+        if lib.digest != cfg.digest:
+            raise NnvsicError(f"{lib.path} was generated from another scene than "
+                              f"{cfg.path.name}; leave out --lib and `nnvsic poses` builds "
+                              "the scene's own library")
+    else:  # the scene's library, generated and built when needed (as Controller.from_config)
+        lib = CompiledModel(library_for(cfg))
     np.set_printoptions(precision=6, suppress=True)
     print(f"scene '{cfg.scene.name}' ({cfg.path.name}), compiled library {lib.path}")
     for k, arm in enumerate(arms, start=1):
         p, r, jac = lib.tool_pose(k, arm.q_rest)
         p_ref, r_ref, j_ref = ToolKinematics(arm)(arm.q_rest)
         err = max(np.abs(p - p_ref).max(), np.abs(r - r_ref).max(), np.abs(jac - j_ref).max())
-        print(f"{arm.name}: {arm.n} joints of {arm.urdf_path.name}, q_rest = {arm.q_rest}")
+        print(f"{arm.name}: {arm.n} joints of {arm.urdf_path.name}, q in Pinocchio's "
+              f"depth-first order: {', '.join(arm.joint_names)}")
+        print(f"  q_rest = {arm.q_rest}")
         print(f"  tool point p = {p} m, approach axis z = {r[:, 2]}")
         print(f"  |C - Pinocchio| = {err:.2e} over p, R and J")
     return 0
+
+
+def _cmd_rest_pose(args: argparse.Namespace) -> int:
+    from modelgen.scene.commands import rest_pose_command
+
+    return rest_pose_command(args)
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from modelgen.scene.commands import check_command
+
+    return check_command(args)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -85,6 +109,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--lib", help="compiled libnnvsic.so (default: build/libnnvsic.so)")
     p.set_defaults(func=_cmd_poses)
 
+    from modelgen.scene.commands import add_check_arguments, add_rest_pose_arguments
+
+    r = sub.add_parser("rest-pose", help="solve q_rest of both arms at their approach poses")
+    add_rest_pose_arguments(r)
+    r.set_defaults(func=_cmd_rest_pose)
+
+    c = sub.add_parser("check", help="whole-path feasibility: reach, joint margins, "
+                                     "singularities, clearance (exit 0 ok, 1 not, 2 bad input)")
+    add_check_arguments(c)
+    c.set_defaults(func=_cmd_check)
+
     from modelgen.sim.cli import add_sim_commands
 
     add_sim_commands(sub)  # simulate, campaign
@@ -97,13 +132,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; a user's mistake prints one line on stderr and returns 2."""
+    """Run the command line; a user's mistake prints one line on stderr and returns 2.
+
+    An infeasible scene (:class:`modelgen.errors.InfeasibleError`) returns 1.
+    """
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
     except NnvsicError as exc:
         print(f"nnvsic: error: {exc}", file=sys.stderr)
-        return 2
+        return int(getattr(exc, "exit_code", 2))
 
 
 if __name__ == "__main__":

@@ -7,3 +7,9 @@ class NnvsicError(Exception):
 
 class ConfigError(NnvsicError):
     """A scene configuration that cannot be used; the message names the file and the field."""
+
+
+class InfeasibleError(NnvsicError):
+    """A valid scene that cannot be done (no rest posture, a path out of reach): exit 1."""
+
+    exit_code = 1

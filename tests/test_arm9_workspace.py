@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +13,7 @@ import pytest
 from modelgen.config import DATA_DIR, SceneConfig, load_config
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.robots import ArmModel, build_scene, first_joint_origin
+from modelgen.scene.ik import IkResult, PoseSolver
 
 Vector = npt.NDArray[np.float64]
 
@@ -40,42 +40,10 @@ SIGMA_MIN = 0.05  # smallest singular value of the 6x9 Jacobian [v; w] (m/rad an
 REST_POS_TOL = 1e-3  # m: q_rest is given to 4 decimals, so its tool point is off by < 1 mm.
 REACH_RANGE = (0.9, 1.2)  # m: "about 1 m" reach from the joint1 axis origin.
 
-# IK settings of the test (damped least squares with a null-space posture term, as the
-# controller's joint command does).
-IK_DAMPING = 1e-3  # lambda of J^T (J J^T + lambda^2 I)^-1
-IK_POSTURE_GAIN = 0.2  # k_n of (I - J^+ J) k_n (q_rest - q), per iteration
-IK_MAX_STEP = 0.5  # rad: largest joint step norm per iteration
-IK_MAX_ITER = 300
-IK_STOP = 1e-6  # m and rad: iteration stops below this error
-
-
-@dataclass(frozen=True)
-class IkResult:
-    """Result of one pose IK solve.
-
-    Attributes
-    ----------
-    q : ndarray, shape (9,)
-        Joint positions (rad).
-    pos_err : float
-        |p_d - p| at ``q`` (m, {W}).
-    rot_err : float
-        |log3(R_d R^T)| at ``q`` (rad).
-    margin : float
-        Smallest distance of a joint to one of its limits (rad).
-    worst_joint : int
-        Joint (1 to 9) of that smallest margin.
-    sigma_min : float
-        Smallest singular value of the 6x9 LOCAL_WORLD_ALIGNED Jacobian at ``q``.
-
-    """
-
-    q: Vector
-    pos_err: float
-    rot_err: float
-    margin: float
-    worst_joint: int
-    sigma_min: float
+# The IK is the package's (modelgen.scene.ik.PoseSolver: damped least squares with the
+# null-space pull towards q_rest, the controller's joint command run to convergence), with its
+# default settings: lambda 1e-3, posture gain 0.2 per iteration, 0.5 rad step cap, at most 300
+# iterations, stop below 1e-6 m and 1e-6 rad.
 
 
 @pytest.fixture(scope="module")
@@ -169,44 +137,9 @@ def tool_target(cfg: SceneConfig, i: int, o_m_obj: pin.SE3, h: float) -> pin.SE3
     return pin.SE3(o_m_obj.rotation @ rot_i, o_m_obj.translation + o_m_obj.rotation @ r_i)
 
 
-def pose_error(target: pin.SE3, p: Vector, rot: Vector) -> Vector:
-    """Pose error [p_d - p; log3(R_d R^T)] in {W} (m, rad), shape (6,)."""
-    return np.concatenate([target.translation - p, pin.log3(target.rotation @ rot.T)])
-
-
 def solve_ik(arm: ArmModel, target: pin.SE3, q0: Vector) -> IkResult:
-    """Solve the 6-D tool pose IK by damped least squares from ``q0``.
-
-    Each iteration takes dq = J^T (J J^T + lambda^2 I)^-1 e + (I - J^+ J) k_n (q_rest - q),
-    limits its norm to ``IK_MAX_STEP`` and clips q to the joint limits.
-    """
-    kin = ToolKinematics(arm)
-    lower, upper = arm.lower, arm.upper
-    q = np.clip(q0.copy(), lower, upper)
-    eye_n = np.eye(arm.n)
-    for _ in range(IK_MAX_ITER):
-        p, rot, jac = kin(q)
-        err = pose_error(target, p, rot)
-        if np.linalg.norm(err[:3]) < IK_STOP and np.linalg.norm(err[3:]) < IK_STOP:
-            break
-        damped = jac @ jac.T + IK_DAMPING**2 * np.eye(6)
-        dq = jac.T @ np.linalg.solve(damped, err)
-        dq += (eye_n - np.linalg.pinv(jac) @ jac) @ (IK_POSTURE_GAIN * (arm.q_rest - q))
-        norm = float(np.linalg.norm(dq))
-        if norm > IK_MAX_STEP:
-            dq *= IK_MAX_STEP / norm
-        q = np.clip(q + dq, lower, upper)
-    p, rot, jac = kin(q)
-    err = pose_error(target, p, rot)
-    margins = np.minimum(q - lower, upper - q)
-    return IkResult(
-        q=q,
-        pos_err=float(np.linalg.norm(err[:3])),
-        rot_err=float(np.linalg.norm(err[3:])),
-        margin=float(np.min(margins)),
-        worst_joint=int(np.argmin(margins)) + 1,
-        sigma_min=float(np.linalg.svd(jac, compute_uv=False)[-1]),
-    )
+    """Solve the 6-D tool pose IK from ``q0`` with the package's solver (posture: q_rest)."""
+    return PoseSolver(arm).solve(target, q0)
 
 
 def check(result: IkResult, where: str) -> None:
@@ -214,7 +147,7 @@ def check(result: IkResult, where: str) -> None:
     assert result.pos_err < POS_TOL, f"{where}: position error {result.pos_err:.2e} m"
     assert result.rot_err < ROT_TOL, f"{where}: orientation error {result.rot_err:.2e} rad"
     assert result.margin > LIMIT_MARGIN, (
-        f"{where}: joint{result.worst_joint} margin {result.margin:.3f} rad, q = "
+        f"{where}: joint{result.worst_joint + 1} margin {result.margin:.3f} rad, q = "
         f"{np.round(result.q, 3)}"
     )
     assert result.sigma_min > SIGMA_MIN, f"{where}: sigma_min {result.sigma_min:.4f}"

@@ -88,3 +88,9 @@ FIRMWARE_F32_FI_ABS = 1e-3
 # agree to ~1e-12 per cycle (RUNTIME_TWIN_REL budget), the plant is the same code; issue 5
 # asks for 1e-6 relative on the metrics.
 BACKEND_METRICS_REL = 1e-6
+
+# Rest postures (nnvsic rest-pose) against their approach pose: the IK stops below 1e-6 m and
+# rad, then q_rest is written with 6 decimals (a rounding of <= 5e-7 rad per joint, times a
+# lever of up to ~1 m, over up to 9 joints: <= 5e-6 m). 2e-5 m and rad leave 4x room; a wrong
+# stand-off or yaw is off by centimetres or tenths of a radian.
+REST_POSE_ABS = 2e-5

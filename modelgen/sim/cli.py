@@ -11,7 +11,7 @@ from typing import Any
 
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
-from modelgen.sim.scenarios import OBJECTS
+from modelgen.sim.scenarios import OBJECTS, ObjectSpec, load_objects, resolve_object
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["add_sim_commands"]
@@ -54,6 +54,35 @@ def _check_config(path: str | None) -> None:
         raise NnvsicError(f"config file not found: {path}")
 
 
+def user_objects(path: str | None) -> dict[str, ObjectSpec]:
+    """The objects of ``--object-file`` (empty without one)."""
+    return load_objects(path) if path else {}
+
+
+def chosen_object(name: str | None, objects: dict[str, ObjectSpec]) -> str:
+    """``--object``, or the one object of ``--object-file`` when ``--object`` is left out."""
+    if name is not None:
+        return name
+    if len(objects) == 1:
+        return next(iter(objects))
+    if objects:
+        raise NnvsicError(f"--object: the object file holds {len(objects)} objects "
+                          f"({', '.join(objects)}); name one")
+    raise NnvsicError(f"--object is required (one of {', '.join(OBJECTS)}, or an object of "
+                      "--object-file)")
+
+
+def warn_rest_pose(config: str | None) -> None:
+    """One line on stderr per arm whose ``q_rest`` is off its approach pose."""
+    from modelgen.config import load_config
+    from modelgen.robots import build_scene
+    from modelgen.scene.targets import rest_pose_warnings
+
+    cfg = load_config(config)
+    for line in rest_pose_warnings(cfg, build_scene(cfg)):
+        print(f"nnvsic: warning: {line}", file=sys.stderr)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from modelgen.sim.run import run_case, write_case
 
@@ -63,17 +92,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _positive("--width-estimate", args.width_estimate)
     _positive("--force", args.force, strict=False)
     _check_config(args.config)
+    objects = user_objects(args.object_file)
+    name = chosen_object(args.object, objects)
+    resolve_object(name, objects)
     overrides = _pairs(args.set, "--set")
     params = _params(args.param)
-    res = run_case(args.object, args.trajectory, args.method, backend=args.backend,
+    warn_rest_pose(args.config)
+    res = run_case(name, args.trajectory, args.method, backend=args.backend,
                    config=args.config, duration=args.duration, seed=args.seed,
                    stiffness=args.stiffness, width=args.width,
                    width_estimate=args.width_estimate, force=args.force, overrides=overrides,
-                   params=params)
+                   params=params, objects=objects)
+    if res.scenario.note:
+        print(f"nnvsic: note: {res.scenario.note}", file=sys.stderr)
     out = Path(args.out)
     paths = write_case(res, out, plots=not args.no_plots)
     m = res.metrics
-    print(f"{args.object} / {args.trajectory} / {args.method} ({args.backend} backend), "
+    print(f"{res.scenario.label} / {args.trajectory} / {args.method} ({args.backend} backend), "
           f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
     for key in _SUMMARY:
         v = m.get(key)
@@ -85,19 +120,29 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
+    from modelgen.config import load_config
     from modelgen.sim.campaign import campaign_cases, run_campaign
+    from modelgen.sim.scenarios import make_scenario
 
     _positive("--duration", args.duration)
     _check_config(args.config)
     if args.jobs < 1:
         raise NnvsicError(f"--jobs must be >= 1, got {args.jobs}")
-    cases = campaign_cases(objects=args.objects or tuple(OBJECTS),
-                           trajectories=args.trajectories or TRAJECTORIES,
+    objects = user_objects(args.object_file)
+    names = args.objects or (tuple(objects) if objects else tuple(OBJECTS))
+    cfg = load_config(args.config)
+    for name in dict.fromkeys(names):  # validates every name; one note per object
+        note = make_scenario(name, objects=objects, scene=cfg.object,
+                             scene_f_d=cfg.force.f_d).note
+        if note:
+            print(f"nnvsic: note: {name}: {note}", file=sys.stderr)
+    cases = campaign_cases(objects=names, trajectories=args.trajectories or TRAJECTORIES,
                            methods=args.methods or METHODS, variants=not args.no_variants)
     out = Path(args.out)
     run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
                  seed=args.seed, jobs=args.jobs, cases=cases,
-                 overrides=_pairs(args.set, "--set"), progress=not args.quiet)
+                 overrides=_pairs(args.set, "--set"), progress=not args.quiet,
+                 objects=objects)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
     return 0
 
@@ -105,7 +150,11 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 def add_sim_commands(sub: Any) -> None:
     """Add ``simulate`` and ``campaign`` to the subparsers ``sub`` of the ``nnvsic`` parser."""
     s = sub.add_parser("simulate", help="one closed-loop experiment: metrics, trace, plots")
-    s.add_argument("--object", required=True, choices=tuple(OBJECTS))
+    s.add_argument("--object", metavar="NAME",
+                   help=f"a preset of Table 1 ({', '.join(OBJECTS)}) or an object of "
+                        "--object-file (required unless the file holds one object)")
+    s.add_argument("--object-file", metavar="FILE",
+                   help="TOML file of [objects.NAME] tables: your own objects")
     s.add_argument("--trajectory", required=True, choices=TRAJECTORIES)
     s.add_argument("--method", required=True, choices=METHODS)
     s.add_argument("--backend", default="c", choices=("c", "python"),
@@ -132,7 +181,12 @@ def add_sim_commands(sub: Any) -> None:
     c.add_argument("--duration", type=float, help="simulated time per case in s (default 90)")
     c.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     c.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
-    c.add_argument("--objects", nargs="+", choices=tuple(OBJECTS), help="subset of objects")
+    c.add_argument("--objects", nargs="+", metavar="NAME",
+                   help=f"subset of objects: presets ({', '.join(OBJECTS)}) or objects of "
+                        "--object-file (default: the file's objects, else the presets)")
+    c.add_argument("--object-file", metavar="FILE",
+                   help="TOML file of [objects.NAME] tables: your own objects (no paper "
+                        "columns in the table)")
     c.add_argument("--trajectories", nargs="+", choices=TRAJECTORIES, help="subset")
     c.add_argument("--methods", nargs="+", choices=METHODS, help="subset of methods")
     c.add_argument("--no-variants", action="store_true",

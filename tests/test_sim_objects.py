@@ -1,0 +1,204 @@
+"""The simulator's object: the scene's estimate stands, user objects from TOML, their campaign."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from modelgen.cli import main
+from modelgen.config import DEFAULT_CONFIG, load_config
+from modelgen.errors import NnvsicError
+from modelgen.sim.campaign import Case, run_campaign
+from modelgen.sim.run import make_controller, run_case
+from modelgen.sim.scenarios import OBJECTS, load_objects, make_scenario
+
+OBJECT_FILE = """# two boxes of my lab
+[objects.box30]
+label = "30 cm foam box"
+size = [0.3, 0.29, 0.3]
+stiffness = 3000.0
+mass = 0.4
+friction = 0.8
+damping_ratio = 0.2
+
+[objects.ball]
+shape = "sphere"
+size = [0.2, 0.2, 0.2]
+stiffness = 800.0
+mass = 0.05
+f_d = 12.0
+width_estimate = 0.21
+pushes = []
+"""
+
+
+@pytest.fixture()
+def scene_30(tmp_path: Path) -> Path:
+    """The default scene told of a 0.3 m, 0.35 kg object, f_d = 30 N."""
+    text = DEFAULT_CONFIG.read_text().replace("width_estimate = 0.22", "width_estimate = 0.3")
+    text = text.replace("mass_estimate = 0.3", "mass_estimate = 0.35").replace(
+        "f_d = 40.0", "f_d = 30.0")
+    path = tmp_path / "scene30.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture()
+def object_file(tmp_path: Path) -> Path:
+    path = tmp_path / "objects.toml"
+    path.write_text(OBJECT_FILE)
+    return path
+
+
+def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, list[str]]:
+    try:
+        rc = main(argv)
+    except SystemExit as exc:
+        rc = int(exc.code or 0)
+    cap = capsys.readouterr()
+    return rc, cap.out, [ln for ln in cap.err.splitlines() if ln.strip()]
+
+
+def test_user_objects_are_read(object_file: Path) -> None:
+    objs = load_objects(object_file)
+    box, ball = objs["box30"], objs["ball"]
+    assert (box.label, box.preset, box.obj.size, box.obj.mu) == ("30 cm foam box", False,
+                                                                 (0.3, 0.29, 0.3), 0.8)
+    assert box.obj.normal_damping_ratio == 0.2 and box.width_estimate is None
+    assert len(box.pushes) == 2 and box.pushes[0].force == -20.0  # the hard objects' default
+    assert ball.obj.shape == "sphere" and ball.pushes == () and ball.f_d == 12.0
+    assert ball.label == "ball"
+
+
+def test_the_scene_estimate_stands_for_a_user_object(scene_30: Path, object_file: Path) -> None:
+    """Width, mass and f_d told to the controller are the scene's; nothing to note."""
+    objs = load_objects(object_file)
+    ctrl = make_controller("python", "nnvsic", scene_30)
+    res = run_case("box30", "circle", "nnvsic", backend="python", duration=0.02,
+                   controller=ctrl, objects=objs)
+    s = res.scenario
+    assert (s.width_estimate, s.mass_estimate, s.f_d, s.note) == (0.3, 0.35, 30.0, "")
+    assert s.label == "30 cm foam box" and not s.preset
+    assert s.plant.obj.stiffness == 3000.0
+    vals = ctrl.layout.params.unpack(ctrl.params)
+    assert np.allclose(vals["r2"], [0.0, 0.15, 0.0]) and float(vals["mass"][0]) == 0.35
+    # An object that states its own estimate and f_d overrides the scene's, and says so.
+    s2 = make_scenario("ball", objects=objs, scene=ctrl.cfg.object, scene_f_d=30.0)
+    assert (s2.width_estimate, s2.mass_estimate, s2.f_d) == (0.21, 0.35, 12.0)
+    assert "width_estimate 0.21 m (scene: 0.3 m) from object 'ball'" in s2.note
+    assert "f_d 12 N (scene: 30 N) from object 'ball'" in s2.note
+
+
+def test_a_preset_or_a_flag_overriding_the_scene_says_so(
+        scene_30: Path, object_file: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    base = ["simulate", "--config", str(scene_30), "--trajectory", "circle", "--method", "cic",
+            "--backend", "python", "--duration", "0.02", "--no-plots"]
+    rc, _, err = _run([*base, "--object", "plastic", "--out", str(tmp_path / "a")], capsys)
+    assert rc == 0
+    notes = [ln for ln in err if ln.startswith("nnvsic: note:")]
+    assert len(notes) == 1
+    for part in ("width_estimate 0.22 m (scene: 0.3 m) from preset 'plastic'",
+                 "mass_estimate 0.5 kg (scene: 0.35 kg) from preset 'plastic'",
+                 "f_d 40 N (scene: 30 N) from preset 'plastic'"):
+        assert part in notes[0]
+    rc, out, err = _run([*base, "--object-file", str(object_file), "--object", "box30",
+                         "--out", str(tmp_path / "b")], capsys)
+    assert rc == 0 and not any("note" in ln for ln in err)
+    assert out.startswith("30 cm foam box / circle / cic")
+    m = json.loads((tmp_path / "b" / "metrics.json").read_text())
+    assert m["scenario"]["width_estimate"] == 0.3 and m["scenario"]["label"] == "30 cm foam box"
+    rc, _, err = _run([*base, "--object-file", str(object_file), "--object", "box30",
+                       "--width-estimate", "0.28", "--out", str(tmp_path / "c")], capsys)
+    assert rc == 0
+    assert [ln for ln in err if "note" in ln] == [
+        "nnvsic: note: the simulator tells the controller other values than the scene's: "
+        "width_estimate 0.28 m (scene: 0.3 m) from --width-estimate"]
+
+
+BAD_OBJECTS = {
+    "unknown key": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 1.0\nmass = 1.0\n'
+                    'colour = "red"\n', "objects.toml [objects.a]: unknown key 'colour'"),
+    "missing field": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nmass = 1.0\n',
+                      "[objects.a] stiffness: missing (required)"),
+    "negative": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = -5.0\nmass = 1.0\n',
+                 "[objects.a] stiffness: must be >= 1e-06, got -5.0"),
+    "shape": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n'
+              'shape = "cone"\n', "[objects.a] shape: must be one of box, sphere"),
+    "pushes": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n'
+               'pushes = [[35.0, 2.0]]\n', "[objects.a] pushes[0]: expected 3 numbers"),
+    "preset name": ('[objects.plastic]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n',
+                    "'plastic' is a preset of Table 1"),
+    "not objects": ('[object]\nsize = 1\n', "unknown table [object]"),
+    "malformed": ('[objects.a\n', "malformed TOML"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_OBJECTS))
+def test_bad_object_file_is_one_line(case: str, tmp_path: Path,
+                                     capsys: pytest.CaptureFixture[str]) -> None:
+    text, msg = BAD_OBJECTS[case]
+    path = tmp_path / "objects.toml"
+    path.write_text(text)
+    with pytest.raises(NnvsicError, match=re.escape(msg)):
+        load_objects(path)
+    rc, _, err = _run(["simulate", "--object-file", str(path), "--trajectory", "circle",
+                       "--method", "cic", "--backend", "python", "--out",
+                       str(tmp_path / "x")], capsys)
+    assert rc == 2 and len(err) == 1 and err[0].startswith("nnvsic: error:") and msg in err[0]
+    assert not (tmp_path / "x").exists()
+
+
+def test_object_choice(object_file: Path, tmp_path: Path,
+                       capsys: pytest.CaptureFixture[str]) -> None:
+    """--object names a preset or a file's object; it may be left out for a one-object file."""
+    base = ["simulate", "--trajectory", "circle", "--method", "cic", "--backend", "python",
+            "--duration", "0.01", "--no-plots", "--out", str(tmp_path / "x")]
+    rc, _, err = _run([*base, "--object-file", str(object_file)], capsys)
+    assert rc == 2 and "holds 2 objects (box30, ball); name one" in err[-1]
+    rc, _, err = _run(base, capsys)
+    assert rc == 2 and "--object is required" in err[-1]
+    rc, _, err = _run([*base, "--object-file", str(object_file), "--object", "rock"], capsys)
+    assert rc == 2 and "unknown object 'rock' (known: box30, ball, balloon" in err[-1]
+    one = tmp_path / "one.toml"
+    one.write_text(OBJECT_FILE.split("[objects.ball]")[0])
+    rc, out, _ = _run([*base, "--object-file", str(one)], capsys)
+    assert rc == 0 and out.startswith("30 cm foam box")
+
+
+def test_campaign_over_user_objects_has_no_paper_columns(object_file: Path, scene_30: Path,
+                                                         tmp_path: Path) -> None:
+    objs = load_objects(object_file)
+    cases = [Case("box30", "circle", "cic"), Case("box30", "circle", "nnvsic"),
+             Case("box30", "circle", "nnvsic-paper")]
+    run_campaign(tmp_path, backend="python", config=str(scene_30), duration=1.0, cases=cases,
+                 progress=False, objects=objs)
+    table = (tmp_path / "table.md").read_text()
+    assert "## Your objects (no paper values)" in table
+    assert "| 30 cm foam box (f_d = 30 N) | Circle | NNVSIC |" in table
+    for paper in ("(paper)", "Table 3", "Table 4", "Plastic box", "Cardboard", "Sponge",
+                  "Balloon"):
+        assert paper not in table, paper
+    assert "(" not in table.split("## Your objects")[1].split("## Printed laws")[0].replace(
+        "(no paper values)", "").replace("(f_d = 30 N)", "").replace("(CIC)", "").replace(
+        "(N)", "").replace("(s)", "").replace("(%)", "").replace("(N s)", "")
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert all(c["paper"] is None and c["object_label"] == "30 cm foam box"
+               for c in doc["cases"])
+    assert (tmp_path / "radar_objects.png").exists()
+    assert not (tmp_path / "radar_hard.png").exists()
+    assert (tmp_path / "force_box30_circle.png").exists()
+    assert set(OBJECTS) == {"balloon", "sponge", "cardboard", "plastic"}
+
+
+def test_campaign_of_presets_keeps_the_paper_columns(tmp_path: Path) -> None:
+    cases = [Case("plastic", "circle", "cic")]
+    run_campaign(tmp_path, backend="python", duration=0.5, cases=cases, progress=False)
+    table = (tmp_path / "table.md").read_text()
+    assert "| Plastic box | Circle | Method 1 (CIC) |" in table and "(9.96)" in table
+    assert "Your objects" not in table and "Table 4" not in table
+    assert load_config().object.width_estimate == 0.22
