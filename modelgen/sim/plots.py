@@ -1,7 +1,8 @@
 """Figures of the experiments (matplotlib, Agg backend, PNG files).
 
 - :func:`force_plot`: internal force tracking f_I(t) of one or more methods (Fig. 14/15/22).
-- :func:`radar_plot`: radar charts of the five metrics per method (Fig. 16/23).
+- :func:`radar_plot`: radar charts of the five metrics per method (Fig. 16/23), each axis on a
+  log scale relative to the best method (:func:`radar_radii`).
 - :func:`stiffness_plot`: the NNVSIC stiffness K(t) (Fig. 24).
 - :func:`object_plot`: the object's trajectory against x_od under the pushes (Fig. 12/19).
 - :func:`tools_plot`: the 3-D motion of both tools and of the object (Fig. 13/20).
@@ -28,10 +29,14 @@ __all__ = [
     "METHOD_LABELS",
     "RADAR_KEYS",
     "case_plots",
+    "equal_limits",
     "force_plot",
     "object_plot",
+    "radar_figure",
     "radar_plot",
+    "radar_radii",
     "stiffness_plot",
+    "tools_figure",
     "tools_plot",
 ]
 
@@ -44,6 +49,17 @@ RADAR_KEYS = (("settling_time_s", "settling time (s)"),
               ("overshoot_pct", "overshoot (%)"), ("iae_Ns", "IAE (N s)"),
               ("rmse_N", "RMSE (N)"))
 """The five metrics of the radar charts."""
+
+RADAR_FLOOR = {"settling_time_s": 0.01, "steady_state_error_N": 0.01, "overshoot_pct": 0.1,
+               "iae_Ns": 0.1, "rmse_N": 0.01}
+"""Smallest value of each radar metric (the resolution of the tables): a 0 overshoot counts
+as 0.1 %, so that a ratio to the best stays finite."""
+
+RADAR_DECADES = 2.0
+"""The radar's rim: 10**RADAR_DECADES times the best value (100x); anything worse sits on it."""
+
+RADAR_INNER = 0.5
+"""Radius of the best value's ring (the centre stays free, so the best polygon is visible)."""
 
 _COLORS = {"cic": "tab:gray", "vdic": "tab:orange", "vsic": "tab:green", "nnvsic": "tab:red"}
 
@@ -68,7 +84,7 @@ def _push_spans(ax: Any, scenario: Scenario | None) -> None:
 def force_plot(traces: Mapping[str, Trace], f_d: float, path: Path, *, title: str = "",
                scenario: Scenario | None = None, band: float = 0.1) -> Path:
     """Internal force f_I(t) of each method (keys of ``traces``) with f_d and its band."""
-    fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
+    fig, ax = plt.subplots(figsize=(9, 4), dpi=110)
     for method, tr in traces.items():
         ax.plot(tr["t"], tr["f_I"], lw=0.9, label=_label(method), color=_color(method))
     t_end = max(float(tr["t"][-1]) for tr in traces.values())
@@ -81,16 +97,27 @@ def force_plot(traces: Mapping[str, Trace], f_d: float, path: Path, *, title: st
     ax.set_ylabel("internal force f_I (N)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
-def _radar_axes(ax: Any, metrics: Mapping[str, Mapping[str, Any]], title: str) -> None:
-    n = len(RADAR_KEYS)
-    ang = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+def radar_radii(metrics: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """Radius of each method on each radar axis: r0 + log10(value / best value of the axis).
+
+    The best method of an axis sits on the inner ring (radius r0 = :data:`RADAR_INNER`), one
+    10 times worse one unit further out, 100 times worse (or more) on the rim,
+    r0 + :data:`RADAR_DECADES`. Values
+    are taken as absolute values, at least :data:`RADAR_FLOOR`; a run that did not settle
+    counts its whole settling window as its settling time.
+
+    Returns
+    -------
+    dict
+        Method -> radii, ndarray of shape (len(RADAR_KEYS),).
+    """
     vals = {}
     for method, m in metrics.items():
         row = []
@@ -98,55 +125,79 @@ def _radar_axes(ax: Any, metrics: Mapping[str, Mapping[str, Any]], title: str) -
             v = m.get(key)
             if v is None:  # not settled: the whole settling window
                 v = m.get("settle_window_end_s", 0.0)
-            row.append(abs(float(v)))
+            row.append(max(abs(float(v)), RADAR_FLOOR[key]))
         vals[method] = np.array(row)
-    top = np.max(np.stack(list(vals.values())), axis=0)
-    top[top == 0.0] = 1.0
-    for method, vec in vals.items():
-        r = vec / top
-        ax.plot(np.append(ang, ang[0]), np.append(r, r[0]), lw=1.2, label=_label(method),
-                color=_color(method))
-        ax.fill(np.append(ang, ang[0]), np.append(r, r[0]), alpha=0.08, color=_color(method))
+    best = np.min(np.stack(list(vals.values())), axis=0)
+    return {method: RADAR_INNER + np.clip(np.log10(vec / best), 0.0, RADAR_DECADES)
+            for method, vec in vals.items()}
+
+
+def _radar_axes(ax: Any, metrics: Mapping[str, Mapping[str, Any]], title: str) -> None:
+    n = len(RADAR_KEYS)
+    ang = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    for method, r in radar_radii(metrics).items():
+        ax.plot(np.append(ang, ang[0]), np.append(r, r[0]), lw=1.4, label=_label(method),
+                color=_color(method), marker="o", ms=3)
+        ax.fill(np.append(ang, ang[0]), np.append(r, r[0]), alpha=0.06, color=_color(method))
     ax.set_xticks(ang)
     ax.set_xticklabels([lab for _, lab in RADAR_KEYS], fontsize=7)
-    ax.set_yticks([0.25, 0.5, 0.75, 1.0])
-    ax.set_yticklabels([])
-    ax.set_ylim(0, 1.05)
+    rings = [RADAR_INNER + np.log10(x) for x in (1, 3, 10, 30, 100)
+             if np.log10(x) <= RADAR_DECADES]
+    ax.set_yticks(rings)
+    ax.set_yticklabels(["best", "×3", "×10", "×30", "×100"][:len(rings)], fontsize=6,
+                       color="0.35")
+    ax.set_rlabel_position(90.0 - 360.0 / n / 2.0)  # between the first two axes
+    ax.set_ylim(0, RADAR_INNER + RADAR_DECADES + 0.05)
     ax.set_title(title, fontsize=9, pad=14)
 
 
 def radar_plot(panels: Sequence[tuple[str, Mapping[str, Mapping[str, Any]]]], path: Path
                ) -> Path:
-    """Radar charts, one panel per (title, {method: metrics}); each axis scaled by its max.
+    """Radar charts, one panel per (title, {method: metrics}); log axes relative to the best.
 
-    The smaller the area, the better (as in the paper's Fig. 16 and 23). A run that did not
-    settle counts its whole settling window as its settling time.
+    The smaller the area, the better (as in the paper's Fig. 16 and 23). Each axis is scaled
+    by :func:`radar_radii`: the best method of the panel on the inner ring, the rings at 3, 10,
+    30 and 100 times its value, so that methods 20 % apart and methods 50 times apart can
+    both be told apart. The legend sits below the panels, clear of them.
     """
-    n = len(panels)
-    cols = 2 if n > 1 else 1
-    rows = (n + cols - 1) // cols
-    fig = plt.figure(figsize=(5 * cols, 4.4 * rows), dpi=110)
-    for k, (title, metrics) in enumerate(panels):
-        ax = fig.add_subplot(rows, cols, k + 1, projection="polar")
-        _radar_axes(ax, metrics, title)
-        if k == 0:
-            ax.legend(loc="upper left", bbox_to_anchor=(-0.35, 1.15), fontsize=7)
-    fig.tight_layout()
+    fig = radar_figure(panels)
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
+def radar_figure(panels: Sequence[tuple[str, Mapping[str, Mapping[str, Any]]]]) -> Any:
+    """The figure of :func:`radar_plot` (matplotlib ``Figure``), not saved."""
+    n = len(panels)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig = plt.figure(figsize=(5 * cols, 4.4 * rows + 0.5), dpi=110)
+    handles: list[Any] = []
+    labels: list[str] = []
+    for k, (title, metrics) in enumerate(panels):
+        ax = fig.add_subplot(rows, cols, k + 1, projection="polar")
+        _radar_axes(ax, metrics, title)
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    bottom = 0.5 / (4.4 * rows + 0.5)
+    fig.legend(handles, labels, loc="lower center", ncol=max(1, len(labels)), fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0.0, bottom, 1.0, 1.0))
+    return fig
+
+
 def stiffness_plot(traces: Mapping[str, Trace], path: Path, *, title: str = "") -> Path:
     """K(t) (mean of the two arms) of NNVSIC runs, one curve per label (Fig. 24)."""
-    fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
+    fig, ax = plt.subplots(figsize=(9, 4), dpi=110)
     for label, tr in traces.items():
         ax.plot(tr["t"], tr["K"], lw=0.9, label=label)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("stiffness K = F̂/e (N/m)")
     ax.set_title(title or "NNVSIC stiffness K(t)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -166,34 +217,63 @@ def object_plot(trace: Trace, path: Path, *, scenario: Scenario | None = None,
         _push_spans(ax, scenario)
         ax.set_ylabel(f"{name} ({unit})")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="upper right")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8,
+               frameon=False)
     axes[0].set_title(title or "object trajectory under disturbances")
     axes[-1].set_xlabel("t (s)")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
+def equal_limits(points: Any) -> tuple[tuple[float, float], ...]:
+    """Axis limits (x, y, z) of one span for all three axes, centred on ``points`` (k, 3)."""
+    pts = np.asarray(points, dtype=float)
+    lo, hi = np.nanmin(pts, axis=0), np.nanmax(pts, axis=0)
+    centre = 0.5 * (lo + hi)
+    half = max(0.5 * float(np.max(hi - lo)), 1e-3) * 1.05
+    return tuple((float(c - half), float(c + half)) for c in centre)
+
+
 def tools_plot(trace: Trace, path: Path, *, title: str = "") -> Path:
-    """3-D paths of both true tool points and of the object centre (Fig. 13/20)."""
-    fig = plt.figure(figsize=(6.5, 5.5), dpi=110)
+    """3-D paths of both true tool points and of the object centre (Fig. 13/20).
+
+    The three axes share one scale (a metre is as long along x, y and z), and the legend
+    sits below the axes, clear of the paths.
+    """
+    fig = tools_figure(trace, title=title)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def tools_figure(trace: Trace, *, title: str = "") -> Any:
+    """The figure of :func:`tools_plot` (matplotlib ``Figure``), not saved."""
+    fig = plt.figure(figsize=(6.5, 6.2), dpi=110)
     ax = fig.add_subplot(1, 1, 1, projection="3d")
+    pts = []
     for name, color in (("tool1_", "tab:blue"), ("tool2_", "tab:green"),
                         ("obj_", "tab:red"), ("des_", "k")):
         label = {"tool1_": "tool 1", "tool2_": "tool 2", "obj_": "object",
                  "des_": "desired object"}[name]
-        ax.plot(trace[name + "x"], trace[name + "y"], trace[name + "z"], lw=0.9, color=color,
+        xyz = np.stack([trace[name + "x"], trace[name + "y"], trace[name + "z"]], axis=1)
+        pts.append(xyz)
+        ax.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], lw=0.9, color=color,
                 label=label, ls="--" if name == "des_" else "-")
+    lim = equal_limits(np.concatenate(pts))
+    ax.set_xlim(*lim[0])
+    ax.set_ylim(*lim[1])
+    ax.set_zlim(*lim[2])
+    ax.set_box_aspect((1.0, 1.0, 1.0))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title(title or "cooperative motion of both tools")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
+    return fig
 
 
 def case_plots(trace: Trace, scenario: Scenario, method: str, out: Path) -> list[Path]:
