@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import importlib.metadata
+import inspect
 import math
 import re
 import tomllib
@@ -600,7 +601,7 @@ def reference_markdown() -> str:
             continue
         seen.add(cls)
         names = [t for t, c in tables if c is cls]
-        out += [f"## {' '.join(names)}", "", (cls.__doc__ or "").strip(), "",
+        out += [f"## {' '.join(names)}", "", inspect.cleandoc(cls.__doc__ or ""), "",
                 "| field | unit | default | meaning |", "| --- | --- | --- | --- |"]
         for name, unit, default, doc in field_docs(cls):
             out.append(f"| `{name}` | {unit} | `{default}` | {doc} |")

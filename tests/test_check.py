@@ -138,3 +138,37 @@ def test_check_bad_input_is_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture
     ):
         rc, _, err = _run(["check", *argv], capsys)
         assert rc == 2 and msg in err[-1] and not any("Traceback" in ln for ln in err), err
+
+
+def test_the_path_carries_the_push_give() -> None:
+    """The object poses of the check are x_od(t) plus e_z(t) along z, nothing else."""
+    from modelgen.scene.check import object_path
+    from modelgen.sim.scenarios import HARD_PUSHES, PERIOD, T_START
+    from modelgen.sim.trajectories import PaperTrajectory
+
+    cfg = load_config()
+    times, poses, dz = object_path(cfg, "circle", HARD_PUSHES, 0.5)
+    traj = PaperTrajectory(kind="circle", pose0=tuple(cfg.object.pose0), t_start=T_START,
+                           period=PERIOD)
+    for t, pose, z in zip(times, poses, dz, strict=True):
+        x = traj(float(t))[0]
+        assert np.allclose(pose.translation, x[:3] + np.array([0.0, 0.0, z]), atol=1e-12)
+    k = int(np.argmin(np.abs(times - 36.5)))
+    assert dz[k] < -0.01  # 1 cm down in the first (downward) push
+    assert np.all(dz[times < 35.0] == 0.0)
+
+
+def test_approach_tolerance_of_each_kind() -> None:
+    """Each of the four limits of the warning on its own; the default rest pose is 2 cm out."""
+    from modelgen.scene.targets import APPROACH_TOLERANCE as TOL
+    from modelgen.scene.targets import ApproachOffset, approach_offset
+
+    assert ApproachOffset(0.02, 0.0, 0.0).ok()
+    assert not ApproachOffset(0.02, 1.5 * TOL.lateral, 0.0).ok()
+    assert not ApproachOffset(-1.5 * TOL.inside, 0.0, 0.0).ok()
+    assert not ApproachOffset(1.5 * TOL.outside, 0.0, 0.0).ok()
+    assert not ApproachOffset(0.02, 0.0, 1.5 * TOL.angle).ok()
+    cfg = load_config()
+    for i, arm in enumerate(build_scene(cfg)):
+        off = approach_offset(cfg, arm, i, arm.q_rest)
+        assert off.outside == pytest.approx(0.02, abs=1e-4) and off.lateral < 1e-4

@@ -12,6 +12,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from modelgen.cli import main
@@ -19,7 +20,7 @@ from modelgen.config import DATA_DIR, DEFAULT_CONFIG, load_config
 from modelgen.errors import NnvsicError
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.robots import build_scene
-from modelgen.scene.ik import PoseSolver
+from modelgen.scene.ik import IkSettings, PoseSolver
 from modelgen.scene.targets import approach_offset, grasp_rotation, grasp_target, object_se3
 from modelgen.scene.toml_edit import set_values
 from tests.conftest import TESTS_DIR
@@ -83,7 +84,51 @@ def test_set_values_refuses_what_it_cannot_edit() -> None:
         set_values('arm1 = { urdf = "a.urdf" }\n', {("arm1", "q_rest"): "[1.0]"}, "t.toml")
 
 
-# --- rest postures ---------------------------------------------------------------------------
+def test_set_values_refuses_a_wrong_edit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Should the scanner point at the wrong value, the re-parse catches it: nothing written."""
+    import modelgen.scene.toml_edit as te
+
+    real = te._scan
+
+    def shifted(text: str) -> tuple[list[te._Entry], dict[str, tuple[int, int]]]:
+        entries, headers = real(text)
+        urdf = next(e for e in entries if e.key == "urdf")
+        return [te._Entry(e.table, e.key, urdf.value_start, urdf.value_end, e.line_end)
+                if e.key == "q_rest" else e for e in entries], headers
+
+    monkeypatch.setattr(te, "_scan", shifted)
+    with pytest.raises(NnvsicError, match=r"cannot set \[arm1\] q_rest in place"):
+        set_values(EDIT_TEXT, {("arm1", "q_rest"): "[0.5]"}, "t.toml")
+
+
+# --- pose IK and rest postures ---------------------------------------------------------------
+
+
+def test_free_yaw_ik_aligns_the_approach_axis() -> None:
+    """With the yaw free, the tool reaches the point and the axis, at a yaw of its own."""
+    cfg = load_config()
+    arm = build_scene(cfg)[0]
+    o_m_obj = object_se3(cfg.object.pose0)
+    turned = grasp_rotation(cfg, 0) @ pin.rpy.rpyToMatrix(0.0, 0.0, 1.0)
+    target = grasp_target(o_m_obj, turned, 0, 0.13)
+    solver = PoseSolver(arm)
+    start = arm.mid_q()  # the arm straight up: the tool axis points up, not along y
+    assert solver.result(start, target, free_yaw=True).rot_err > 1.0
+    res = solver.solve(target, start, posture=start, free_yaw=True)
+    assert res.pos_err < REST_POSE_ABS and res.rot_err < REST_POSE_ABS
+    rot = ToolKinematics(arm)(res.q)[1]
+    assert np.allclose(rot[:, 2], target.rotation[:, 2], atol=REST_POSE_ABS)
+    # from q_rest, whose tool has the right axis at yaw 0, the arm barely moves: the yaw is free
+    still = solver.solve(target, arm.q_rest, free_yaw=True)
+    assert np.allclose(still.q, arm.q_rest, atol=1e-4)
+    assert solver.result(still.q, target).rot_err == pytest.approx(1.0, abs=1e-3)
+    # the yaw is in the null space: the posture pull turns the tool to a posture at yaw 1
+    q1 = solver.solve(target, arm.q_rest).q  # the full pose, yaw 1
+    pulled = PoseSolver(arm, IkSettings(stop=0.0, max_iter=400)).solve(
+        target, arm.q_rest, posture=q1, free_yaw=True)
+    assert solver.result(pulled.q, target).rot_err < 1e-3
+
+
 
 
 def test_rest_pose_of_the_default_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]

@@ -102,12 +102,24 @@ def test_locking_a_joint_that_shares_its_name_with_a_link(tmp_path: Path) -> Non
 
 
 def test_locking_a_continuous_joint(tmp_path: Path) -> None:
-    """A continuous joint (PR2's forearm roll) is locked at an angle, stored as (cos, sin)."""
-    text = _scene(RP_ARM, "flange", q_rest="[0.0, 0.0, 0.2]", y=0.6, z=0.3)
-    assert load_config(_write(tmp_path, "rp.toml", text))  # the scene itself is fine
-    cfg = load_config(_write(tmp_path, "pr2.toml", _pr2_scene(0.1)))
+    """A continuous joint locked at 0.7 rad: the reduced arm moves as the full one with j4 = 0.7.
+
+    (PR2's forearm and wrist rolls are continuous: locking the other arm needs this.)
+    """
+    mixed = str(TESTS_DIR / "data" / "mixed_joints.urdf")
+    cfg = load_config(_write(tmp_path, "m.toml", _scene(
+        mixed, "flange", locked="{ j4 = 0.7 }", q_rest="[0.1, 0.2, 0.05, 0.03, 0.4]", y=0.5,
+        z=0.3)))
     arm = build_scene(cfg)[0]
-    assert "l_forearm_roll_joint" not in arm.joint_names
+    assert arm.joint_names == ("j1", "j2", "j3", "j5", "j6")
+    free = load_config(_write(tmp_path, "f.toml", _scene(
+        mixed, "flange", q_rest="[0.1, 0.2, 0.05, 0.7, 0.03, 0.4]", y=0.5, z=0.3)))
+    full = build_scene(free)[0]
+    p, rot, _ = ToolKinematics(arm)(arm.q_rest)
+    p_full, rot_full, _ = ToolKinematics(full)(full.q_rest)
+    assert np.allclose(p, p_full, atol=1e-12) and np.allclose(rot, rot_full, atol=1e-12)
+    pr2 = build_scene(load_config(_write(tmp_path, "pr2.toml", _pr2_scene(0.1))))[0]
+    assert "l_forearm_roll_joint" not in pr2.joint_names
 
 
 def test_tool_frame_on_the_root_is_refused(tmp_path: Path,

@@ -202,3 +202,19 @@ def test_campaign_of_presets_keeps_the_paper_columns(tmp_path: Path) -> None:
     assert "| Plastic box | Circle | Method 1 (CIC) |" in table and "(9.96)" in table
     assert "Your objects" not in table and "Table 4" not in table
     assert load_config().object.width_estimate == 0.22
+
+
+def test_a_user_object_never_takes_a_paper_row(object_file: Path, tmp_path: Path) -> None:
+    """A user object gets no paper value and no paper name, even named like a preset.
+
+    (The file loader refuses such a name; through the API it can still be given.)
+    """
+    own = load_objects(object_file)["box30"]
+    cases = [Case("plastic", "circle", "cic")]
+    run_campaign(tmp_path, backend="python", duration=0.5, cases=cases, progress=False,
+                 objects={"plastic": own})
+    table = (tmp_path / "table.md").read_text()
+    assert "Plastic box" not in table and "(9.96)" not in table and "Table 3" not in table
+    assert "| 30 cm foam box (f_d = 40 N) | Circle | Method 1 (CIC) |" in table
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["cases"][0]["paper"] is None

@@ -43,6 +43,7 @@ def test_radar_radii_are_log_ratios_to_the_best() -> None:
     z = pl.radar_radii({"a": _metrics(1.0, 0.0, 0.0, 1.0, 1.0),
                         "b": _metrics(1.0, 1.0, 10.0, 1.0, 1.0)})
     assert np.all(np.isfinite(z["b"])) and z["b"][1] == pytest.approx(inner + 2.0)
+    assert np.all(np.isfinite(z["a"])) and z["a"][1] == pytest.approx(inner)
 
 
 def _overlaps(a: Any, b: Any) -> bool:

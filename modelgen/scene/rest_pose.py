@@ -273,6 +273,11 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
     mid = arm.mid_q()
     rng = np.random.default_rng(seed)
     given = [np.array(cfg.arms[i].q_rest, dtype=float)] if cfg.arms[i].q_rest else []
+
+    def approach(rot: Array) -> pin.SE3:
+        """The approach pose with tool orientation R_O ``rot`` in {W}."""
+        return grasp_target(o_m_obj, rot, i, h + standoff)
+
     # Candidates: (yaw or None for the free-yaw optimum).
     options: list[float | None] = [0.0] if keep_yaw else (
         [None] + [float(y) for y in np.linspace(-math.pi, math.pi, n_yaw, endpoint=False)])
@@ -280,7 +285,7 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
     closest, reached = math.inf, 0
     for yaw in options:
         r_y = r_i if yaw is None else r_i @ pin.rpy.rpyToMatrix(0.0, 0.0, yaw)
-        target = grasp_target(o_m_obj, r_y, i, h + standoff)
+        target = approach(r_y)
         starts = given + [mid] + [arm.random_q(rng) for _ in range(n_starts)]
         q, err, n_ok = _best_at(solver, target, starts, yaw is None, mid, cfg.ik.q_margin)
         closest, reached = min(closest, err), reached + n_ok
@@ -290,8 +295,7 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
         if all(np.max(np.abs(q - other)) > 0.05 for _, other in candidates):
             candidates.append((0.0 if keep_yaw else final_yaw, q))
     if not candidates:
-        target = grasp_target(o_m_obj, r_i, i, h + standoff)
-        dist = float(np.linalg.norm(target.translation - first_joint_origin(arm)))
+        dist = float(np.linalg.norm(approach(r_i).translation - first_joint_origin(arm)))
         raise InfeasibleError(
             f"{cfg.path.name} [{arm.name}]: no rest posture: no start reaches the approach "
             f"pose (tool on the grasp normal {100 * standoff:g} cm outside the estimated "
@@ -324,8 +328,11 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
     yaw, q = candidates[best_k]
     r_new = r_i @ pin.rpy.rpyToMatrix(0.0, 0.0, yaw)
     # Polish on the full pose with the new R_i, so that q_rest matches it exactly.
-    final = solver.solve(grasp_target(o_m_obj, r_new, i, h + standoff), q, posture=q,
-                         max_iter=100)
+    final = solver.solve(approach(r_new), q, posture=q, max_iter=100)
+    if not final.converged(POS_TOL, ROT_TOL):  # pragma: no cover - the candidate reached it
+        raise InfeasibleError(f"{cfg.path.name} [{arm.name}]: the rest posture does not reach "
+                              f"its approach pose ({final.pos_err:.2g} m, "
+                              f"{final.rot_err:.2g} rad off)")
     rpy = [round(float(x), 12) + 0.0 for x in pin.rpy.matrixToRpy(r_new)]
     info = path_info.get(best_k)
     return RestPose(q=final.q, yaw=yaw, grasp_rpy=(rpy[0], rpy[1], rpy[2]),

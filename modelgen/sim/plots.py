@@ -141,6 +141,7 @@ def _radar_axes(ax: Any, metrics: Mapping[str, Mapping[str, Any]], title: str) -
         ax.fill(np.append(ang, ang[0]), np.append(r, r[0]), alpha=0.06, color=_color(method))
     ax.set_xticks(ang)
     ax.set_xticklabels([lab for _, lab in RADAR_KEYS], fontsize=7)
+    ax.tick_params(axis="x", pad=9)  # the axis names clear of the rim
     rings = [RADAR_INNER + np.log10(x) for x in (1, 3, 10, 30, 100)
              if np.log10(x) <= RADAR_DECADES]
     ax.set_yticks(rings)
