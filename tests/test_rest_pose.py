@@ -263,3 +263,21 @@ def test_rest_pose_check_simulate(scene: str, tmp_path: Path,
     assert "warning" not in err
     m = json.loads((out / "metrics.json").read_text())
     assert m["contact_time_s"] is not None and not m["dropped"] and m["status_min"] >= 0
+
+
+def test_rest_pose_with_an_object_keeps_the_scene_estimate(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--object sponge: its pushes along the path, q_rest still for the scene's 0.22 m."""
+    src = tmp_path / "scene.toml"
+    src.write_text(_without_q_rest(DEFAULT_CONFIG.read_text()))
+    out = tmp_path / "rest.toml"
+    rc, stdout, _ = _run(["rest-pose", "--config", str(src), "--out", str(out), "--object",
+                          "sponge"], capsys)
+    assert rc == 0
+    # (0.22 - 0.12) / 2 of size error and 15 N / 1000 N/m of penetration
+    assert "pushes up to 3 N, squeezed 6.5 cm inside the estimated surface" in stdout
+    cfg = load_config(out)
+    assert cfg.object.width_estimate == 0.22
+    for i, arm in enumerate(build_scene(cfg)):
+        off = approach_offset(cfg, arm, i, arm.q_rest)
+        assert abs(off.outside - 0.02) < REST_POSE_ABS

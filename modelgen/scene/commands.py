@@ -71,8 +71,13 @@ def add_check_arguments(p: argparse.ArgumentParser) -> None:
     _object_arguments(p)
 
 
-def _scenario(args: argparse.Namespace, cfg: SceneConfig) -> Any:
-    """The scenario of ``--object`` (None without one)."""
+def _scenario(args: argparse.Namespace, cfg: SceneConfig, *, scene_width: bool = False
+              ) -> Any:
+    """The scenario of ``--object`` (None without one).
+
+    ``scene_width`` keeps the scene's width estimate (rest-pose solves ``q_rest`` for the
+    scene it writes); otherwise the estimate is what ``simulate`` would tell the controller.
+    """
     from modelgen.sim.cli import chosen_object, user_objects
     from modelgen.sim.scenarios import make_scenario
 
@@ -81,7 +86,8 @@ def _scenario(args: argparse.Namespace, cfg: SceneConfig) -> Any:
         return None
     name = chosen_object(args.object, objects)
     return make_scenario(name, objects=objects, pose0=tuple(cfg.object.pose0),
-                         scene=cfg.object, scene_f_d=cfg.force.f_d)
+                         scene=cfg.object, scene_f_d=cfg.force.f_d,
+                         width_estimate=cfg.object.width_estimate if scene_width else None)
 
 
 def _rel_urdf_edits(text_cfg: SceneConfig, out: Path) -> dict[tuple[str, str], str]:
@@ -112,14 +118,19 @@ def rest_pose_command(args: argparse.Namespace) -> int:
     cfg = load_config(src)
     text = cfg.path.read_text(encoding="utf-8")
     arms = build_scene(cfg, require_rest=False)
-    scen = _scenario(args, cfg)
+    scen = _scenario(args, cfg, scene_width=True)
     out = Path(args.out)
     if not out.resolve().parent.is_dir():
         raise NnvsicError(f"--out: folder not found: {out.resolve().parent}")
     pushes = scen.plant.pushes if scen is not None else HARD_PUSHES
+    inset = inset_of(scen)
     poses = solve_rest_poses(cfg, arms, standoff=args.standoff, keep_yaw=args.keep_yaw,
-                             path=not args.no_path, pushes=pushes, inset=inset_of(scen),
+                             path=not args.no_path, pushes=pushes, inset=inset,
                              seed=args.seed)
+    if not args.no_path:
+        peak = max((abs(p.force) for p in pushes), default=0.0)
+        print(f"paths: {', '.join(TRAJECTORIES)}, pushes up to {peak:g} N, squeezed "
+              f"{100 * inset:.1f} cm inside the estimated surface")
     new_text = rest_pose_text(text, cfg, poses, keep_yaw=args.keep_yaw)
     urdf_edits = _rel_urdf_edits(cfg, out)
     if urdf_edits:
