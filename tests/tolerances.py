@@ -139,3 +139,9 @@ MUJOCO_STIFFNESS_REL = 0.01
 # kv = kp tau alone, without the inertia term, 1.2 %).
 MUJOCO_SERVO_ABS = 0.05
 MUJOCO_SERVO_TAIL_ABS = 0.006
+
+# Rest postures (nnvsic rest-pose) against their approach pose: the IK stops below 1e-6 m and
+# rad, then q_rest is written with 6 decimals (a rounding of <= 5e-7 rad per joint, times a
+# lever of up to ~1 m, over up to 9 joints: <= 5e-6 m). 2e-5 m and rad leave 4x room; a wrong
+# stand-off or yaw is off by centimetres or tenths of a radian.
+REST_POSE_ABS = 2e-5

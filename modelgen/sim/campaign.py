@@ -14,6 +14,10 @@ processes), then writes into the output folder:
 - ``traces/<object>_<trajectory>_<method>.csv``: a light trace of each case (40 Hz; t, f_I,
   f_d, K, K1, K2, f_true, status, obj_z, des_z).
 
+User objects (``objects``, from an object file) get their own table, "Your objects", with our
+values only, under their own labels, and ``radar_objects.png``: no paper column and no paper
+object name is ever shown for them.
+
 The printed-law variants (the design, docs/design.md: keep the printed law selectable and
 show both in the campaign) run on the circle: ``nnvsic-paper`` (Eq. 28 as printed, ``[nnvsic] law =
 "paper_exact"``), ``vsic-printed`` (``[vsic] law = "printed"``) and ``vdic-nohold``
@@ -49,7 +53,7 @@ from modelgen.sim.run import (
     resolve_engine,
     run_case,
 )
-from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, Scenario, make_scenario
+from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, ObjectSpec, Scenario, make_scenario
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["VARIANTS", "Case", "CaseSummary", "campaign_cases", "run_campaign",
@@ -141,7 +145,8 @@ _CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
 
 def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
              overrides: Mapping[str, str] | None, engine: str = "auto",
-             plant: str = "analytic") -> CaseSummary:
+             plant: str = "analytic",
+             objects: Mapping[str, ObjectSpec] | None = None) -> CaseSummary:
     """Run one case (in a worker process or in this one)."""
     key = (backend, case.method, config or "")
     if key not in _CONTROLLERS:
@@ -150,7 +155,7 @@ def _run_one(case: Case, backend: str, config: str | None, duration: float | Non
     res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
                    duration=duration, seed=seed, overrides=overrides,
                    params=variant_params(ctrl, case.label), controller=ctrl, engine=engine,
-                   plant=plant)
+                   plant=plant, objects=objects)
     return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
                        scenario=res.scenario)
 
@@ -196,21 +201,42 @@ _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "
              "balloon": "Balloon"}
 
 
+def _name(s: CaseSummary) -> str:
+    """The object's name in tables and figures (a preset's as in the paper)."""
+    if s.scenario.preset:
+        return _MATERIAL.get(s.case.obj, s.case.obj)
+    return s.scenario.label or s.case.obj
+
+
 def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                    plant: str = "analytic") -> str:
-    """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants."""
-    by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in summaries}
+    """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants.
+
+    User objects get a table of their own with our values only.
+    """
+    presets = [s for s in summaries if s.scenario.preset]
+    users = [s for s in summaries if not s.scenario.preset and s.case.label not in VARIANTS]
+    by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in presets}
     head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
     rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
-    out = ["# Internal force tracking: ours (paper)", "",
-           f"Simulated with the `{backend}` backend on the `{plant}` plant. "
-           "Each cell is our value, then the paper's "
-           "published one in parentheses (— : not settled, or lost in the paper's OCR). "
-           "Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
+    if presets:
+        out = ["# Internal force tracking: ours (paper)", "",
+               f"Simulated with the `{backend}` backend on the `{plant}` plant. Each cell is our "
+               "value, then the "
+               "paper's published one in parentheses (— : not settled, or lost in the paper's "
+               "OCR). Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.",
+               ""]
+    else:
+        out = ["# Internal force tracking", "",
+               f"Simulated with the `{backend}` backend on the `{plant}` plant (— : not settled). "
+               "Metric definitions: "
+               "`docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
     for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),
                              ("Table 4: soft objects (f_d = 15 N)", SOFT, 15)):
         del f_d
+        if not any(s.case.obj in objs for s in presets):
+            continue
         out += [f"## {title}", "", head, rule]
         for o in objs:
             for tr in TRAJECTORIES:
@@ -226,6 +252,13 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                     out.append(f"| {_MATERIAL.get(o, o)} | {tr.capitalize()} | "
                                f"{_LABELS.get(m, m)} | " + " | ".join(cells) + " |")
         out.append("")
+    if users:
+        out += ["## Your objects (no paper values)", "", head, rule]
+        for s in users:
+            out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {s.case.trajectory.capitalize()} | "
+                       f"{_LABELS.get(s.case.label, s.case.label)} | "
+                       + " | ".join(_fmt(s.metrics.get(k)) for k in METRIC_KEYS) + " |")
+        out.append("")
     var = [s for s in summaries if s.case.label in VARIANTS]
     if var:
         out += ["## Printed laws (circle; no paper values)", "",
@@ -234,7 +267,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                 "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for s in var:
             vm = s.metrics
-            out.append(f"| {_MATERIAL.get(s.case.obj, s.case.obj)} | {s.case.label} | "
+            out.append(f"| {_name(s)} | {s.case.label} | "
                        + " | ".join(_fmt(vm.get(k)) for k in METRIC_KEYS)
                        + f" | {_fmt(vm.get('contact_time_s'))} | {_fmt(vm.get('dropped'))} |")
         out.append("")
@@ -255,38 +288,41 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     from modelgen.sim import plots as pl
 
     by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in summaries}
+    names = {s.case.obj: _name(s) for s in summaries}
+    order = [o for o in OBJECTS if o in names] + [o for o in names if o not in OBJECTS]
+    users = tuple(o for o in order if o not in OBJECTS)
     paths: list[Path] = []
-    for o in OBJECTS:
+    for o in order:
         for tr in TRAJECTORIES:
             traces = {m: by[(o, tr, m)].trace for m in METHODS if (o, tr, m) in by}
             if not traces:
                 continue
             first = next(by[(o, tr, m)] for m in METHODS if (o, tr, m) in by)
             paths.append(pl.force_plot(traces, first.f_d, out / f"force_{o}_{tr}.png",
-                                       title=f"{_MATERIAL[o]}, {tr}",
+                                       title=f"{names[o]}, {tr}",
                                        scenario=first.scenario))
-    for name, objs in (("hard", HARD), ("soft", SOFT)):
+    for name, objs in (("hard", HARD), ("soft", SOFT), ("objects", users)):
         panels = []
         for o in objs:
             for tr in TRAJECTORIES:
                 ms = {m: by[(o, tr, m)].metrics for m in METHODS if (o, tr, m) in by}
                 if ms:
-                    panels.append((f"{_MATERIAL[o]}, {tr}", ms))
+                    panels.append((f"{names[o]}, {tr}", ms))
         if panels:
             paths.append(pl.radar_plot(panels, out / f"radar_{name}.png"))
-    stiff = {_MATERIAL[o]: by[(o, "circle", "nnvsic")].trace for o in OBJECTS
+    stiff = {names[o]: by[(o, "circle", "nnvsic")].trace for o in order
              if (o, "circle", "nnvsic") in by}
     if stiff:
         paths.append(pl.stiffness_plot(stiff, out / "stiffness_nnvsic.png",
                                        title="NNVSIC stiffness K(t), circle"))
-    for o in OBJECTS:
+    for o in order:
         s = by.get((o, "circle", "nnvsic"))
         if s is None:
             continue
         paths.append(pl.object_plot(s.trace, out / f"object_{o}.png", scenario=s.scenario,
-                                    title=f"{_MATERIAL[o]}: object under pushes (NNVSIC)"))
+                                    title=f"{names[o]}: object under pushes (NNVSIC)"))
         paths.append(pl.tools_plot(s.trace, out / f"tools_3d_{o}.png",
-                                   title=f"{_MATERIAL[o]}: both tools (NNVSIC, circle)"))
+                                   title=f"{names[o]}: both tools (NNVSIC, circle)"))
     return paths
 
 
@@ -303,6 +339,7 @@ def run_campaign(
     progress: bool = True,
     engine: str = "auto",
     plant: str = "analytic",
+    objects: Mapping[str, ObjectSpec] | None = None,
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -331,6 +368,9 @@ def run_campaign(
         (:func:`modelgen.sim.run.resolve_engine`).
     plant
         ``analytic`` or ``mujoco`` (:data:`modelgen.sim.run.PLANTS`).
+    objects
+        User objects by name (:func:`modelgen.sim.scenarios.load_objects`) that cases may
+        name.
 
     Returns
     -------
@@ -353,8 +393,11 @@ def run_campaign(
 
         require_mujoco()
     first = make_controller(backend, todo[0].method if todo else "nnvsic", config)
-    scen = make_scenario(todo[0].obj if todo else "plastic", duration=duration,
-                         overrides=overrides)
+    scen = None
+    for obj in dict.fromkeys(c.obj for c in todo):
+        scen = make_scenario(obj, duration=duration, overrides=overrides, objects=objects)
+    if scen is None:
+        scen = make_scenario("plastic", duration=duration, overrides=overrides)
     if resolve_engine(engine, first, scen, plant) == "c":
         from modelgen.sim.cloop import loop_library
 
@@ -366,7 +409,7 @@ def run_campaign(
     if jobs == 1:
         for c in todo:
             results[c] = _run_one(c, backend, config, duration, seed, overrides, engine,
-                                  plant)
+                                  plant, objects)
             bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
     else:
         ctx = multiprocessing.get_context("spawn")
@@ -374,7 +417,7 @@ def run_campaign(
                                  mp_context=ctx) as pool:
             futs: dict[Future[CaseSummary], Case] = {
                 pool.submit(_run_one, c, backend, config, duration, seed, overrides, engine,
-                            plant): c
+                            plant, objects): c
                 for c in todo}
             for fut in as_completed(futs):
                 c = futs[fut]
@@ -393,10 +436,10 @@ def run_campaign(
         "jobs": jobs, "wall_time_s": wall,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
-            "object": s.case.obj, "trajectory": s.case.trajectory, "label": s.case.label,
-            "method": s.case.method, "metrics": s.metrics,
-            "paper": (dataclasses.asdict(p) if (p := paper_row(s.case.obj, s.case.trajectory,
-                                                                s.case.label)) else None),
+            "object": s.case.obj, "object_label": _name(s), "trajectory": s.case.trajectory,
+            "label": s.case.label, "method": s.case.method, "metrics": s.metrics,
+            "paper": (dataclasses.asdict(p) if s.scenario.preset and (
+                p := paper_row(s.case.obj, s.case.trajectory, s.case.label)) else None),
         } for s in summaries],
     }
     (out / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")

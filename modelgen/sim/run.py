@@ -39,7 +39,7 @@ from modelgen.robots import ArmModel
 from modelgen.sim.metrics import force_metrics
 from modelgen.sim.plant import push_force
 from modelgen.sim.plants import PLANTS, make_plant
-from modelgen.sim.scenarios import Scenario, make_scenario
+from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
 
 __all__ = [
     "BACKENDS",
@@ -452,6 +452,7 @@ def run_case(
     engine: str = "auto",
     plant: str = "analytic",
     observer: Callable[[Any, int], None] | None = None,
+    objects: Mapping[str, ObjectSpec] | None = None,
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -478,6 +479,10 @@ def run_case(
         ``analytic`` or ``mujoco`` (:data:`PLANTS`).
     observer
         See :func:`simulate`.
+    objects
+        User objects by name (:func:`modelgen.sim.scenarios.load_objects`); ``obj`` may name
+        one. The scene's ``[object]`` estimate and ``[force] f_d`` stand unless the object or
+        a flag overrides them (``Scenario.note`` says which).
 
     Raises
     ------
@@ -493,7 +498,8 @@ def run_case(
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
-                         width_estimate=width_estimate, force=force, overrides=overrides)
+                         width_estimate=width_estimate, force=force, overrides=overrides,
+                         objects=objects, scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
     used = resolve_engine(engine, ctrl, scen, plant)
     t0 = time.perf_counter()
     trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,
