@@ -1,0 +1,127 @@
+"""The ablations: named variants of a controller method that the campaign and the sweep share.
+
+An ablation runs one of the four methods of :data:`modelgen.cycle_layout.METHODS` with some
+fields of its config section changed, and nothing else. Its name says what it is:
+
+| name | method | what changes |
+| --- | --- | --- |
+| ``nnvsic-frozen`` | nnvsic | WNN adaptation off: every WNN rate 0, theta stays theta0 |
+| ``nnvsic-paper`` | nnvsic | Eq. 28 as printed: ``[nnvsic] law = "paper_exact"`` |
+| ``vsic-printed`` | vsic | K grows with the force error: ``[vsic] law = "printed"`` |
+| ``vdic-nohold`` | vdic | Phi adapts without contact: ``[vdic] hold_without_contact = false`` |
+
+A *label* is a method or an ablation name. The changes reach the controller only through its
+``params`` vector (:func:`ablation_params`): nothing is regenerated or rebuilt.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from modelgen.cycle_layout import METHODS, default_params
+from modelgen.errors import NnvsicError
+from modelgen.sim.run import ControllerLike
+
+__all__ = ["ABLATIONS", "LABELS", "Ablation", "ablation_params", "check_labels", "method_of"]
+
+
+@dataclass(frozen=True)
+class Ablation:
+    """One ablation of :data:`ABLATIONS`.
+
+    Attributes
+    ----------
+    method : str
+        The controller method that runs (one of ``METHODS``).
+    section : str
+        The config section whose fields change (``nnvsic``, ``vsic``, ``vdic``, ...).
+    changes : mapping of str to value
+        Field name -> new value in that section.
+    what : str
+        One line: what the ablation is.
+    """
+
+    method: str
+    section: str
+    changes: Mapping[str, Any] = field(default_factory=dict)
+    what: str = ""
+
+
+ABLATIONS: dict[str, Ablation] = {
+    "nnvsic-frozen": Ablation("nnvsic", "nnvsic", {"rate_c": 0.0, "rate_b": 0.0, "rate_w": 0.0},
+                              "NNVSIC with the WNN frozen at theta0 (every WNN rate 0)"),
+    "nnvsic-paper": Ablation("nnvsic", "nnvsic", {"law": "paper_exact"},
+                             "NNVSIC with Eq. 28 as printed (law = paper_exact)"),
+    "vsic-printed": Ablation("vsic", "vsic", {"law": "printed"},
+                             "VSIC with K growing with the force error (law = printed)"),
+    "vdic-nohold": Ablation("vdic", "vdic", {"hold_without_contact": False},
+                            "VDIC whose Phi adapts without contact"),
+}
+"""Ablation name -> :class:`Ablation`; the one registry of the campaign and the sweep."""
+
+LABELS: tuple[str, ...] = (*METHODS, *ABLATIONS)
+"""Every label: the four methods, then the ablations."""
+
+
+def method_of(label: str) -> str:
+    """The controller method that a label runs.
+
+    Raises
+    ------
+    NnvsicError
+        For an unknown label.
+    """
+    if label in ABLATIONS:
+        return ABLATIONS[label].method
+    if label in METHODS:
+        return label
+    raise NnvsicError(f"unknown method '{label}' (known: {', '.join(LABELS)})")
+
+
+def check_labels(labels: Sequence[str]) -> tuple[str, ...]:
+    """The labels, checked known and without duplicates, in the given order.
+
+    Raises
+    ------
+    NnvsicError
+        For an empty list, an unknown label or a repeated one.
+    """
+    if not labels:
+        raise NnvsicError("--methods: the list is empty")
+    seen: list[str] = []
+    for label in labels:
+        method_of(label)
+        if label in seen:
+            raise NnvsicError(f"--methods: '{label}' is given twice")
+        seen.append(label)
+    return tuple(seen)
+
+
+def ablation_params(ctrl: ControllerLike, label: str) -> dict[str, Any]:
+    """The ``params`` fields of ``ctrl`` that the ablation ``label`` changes, with their values.
+
+    The fields are those where the params of the changed config differ from the params of the
+    controller's own config (:func:`modelgen.cycle_layout.default_params`); a method (no
+    ablation) changes nothing.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Params field name -> its new value (1-D).
+    """
+    method_of(label)
+    if label not in ABLATIONS:
+        return {}
+    abl = ABLATIONS[label]
+    cfg = ctrl.cfg
+    new_sec = dataclasses.replace(getattr(cfg, abl.section), **abl.changes)
+    cfg2 = dataclasses.replace(cfg, **{abl.section: new_sec})
+    lay = ctrl.layout.params
+    base = lay.unpack(default_params(cfg, ctrl.arms))
+    var = lay.unpack(default_params(cfg2, ctrl.arms))
+    return {k: var[k] for k in base if not np.array_equal(base[k], var[k])}
