@@ -37,11 +37,13 @@ from modelgen.sim.scenarios import Scenario, make_scenario
 
 __all__ = [
     "BACKENDS",
+    "PLANTS",
     "TRACE_COLUMNS",
     "CaseResult",
     "ControllerLike",
     "Trace",
     "case_metrics",
+    "check_plant",
     "configure_controller",
     "jsonable",
     "make_controller",
@@ -55,6 +57,16 @@ Array = npt.NDArray[np.float64]
 BACKENDS = ("c", "python")
 """``c``: the compiled library (:class:`modelgen.runtime.Controller`); ``python``: the
 reference (:class:`modelgen.reference.controller.ReferenceController`)."""
+
+PLANTS = ("analytic",)
+"""``analytic``: the plant of docs/simulation.md (:class:`modelgen.sim.plant.Plant`)."""
+
+
+def check_plant(plant: str) -> None:
+    """Refuse an unknown plant with one line (:class:`NnvsicError`)."""
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+
 
 _AX = ("x", "y", "z")
 _POSE = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -361,6 +373,7 @@ def run_case(
     params: Mapping[str, float | Sequence[float]] | None = None,
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
+    plant: str = "analytic",
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
@@ -381,12 +394,15 @@ def run_case(
         Called with the fraction done.
     controller
         Use this controller instead of building one (its method should be ``method``).
+    plant
+        The plant model (:data:`PLANTS`).
 
     Raises
     ------
     NnvsicError
         For any bad argument.
     """
+    check_plant(plant)
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
