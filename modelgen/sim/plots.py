@@ -6,6 +6,7 @@
 - :func:`object_plot`: the object's trajectory against x_od under the pushes (Fig. 12/19).
 - :func:`tools_plot`: the 3-D motion of both tools and of the object (Fig. 13/20).
 - :func:`case_plots`: the four figures of one case.
+- :func:`sweep_maps`: the sweep's `tracked.png` and one heat map per metric (:func:`heatmap`).
 """
 
 from __future__ import annotations
@@ -25,14 +26,19 @@ if TYPE_CHECKING:
     from modelgen.sim.scenarios import Scenario
 
 __all__ = [
+    "FAILURE_MARKS",
     "METHOD_LABELS",
     "RADAR_KEYS",
     "case_plots",
     "force_plot",
+    "heatmap",
     "object_plot",
     "radar_plot",
     "stiffness_plot",
+    "sweep_maps",
+    "sweep_metric_names",
     "tools_plot",
+    "tracked_map",
 ]
 
 METHOD_LABELS = {"cic": "Method 1 (CIC)", "vdic": "Method 2 (VDIC)", "vsic": "Method 3 (VSIC)",
@@ -208,3 +214,204 @@ def case_plots(trace: Trace, scenario: Scenario, method: str, out: Path) -> list
         object_plot(light, out / "object.png", scenario=scenario, title=name),
         tools_plot(light, out / "tools_3d.png", title=name),
     ]
+
+
+SWEEP_SKIP = ("wall_time_s",)
+"""Metrics without a heat map: the wall time depends on the machine, not on the control."""
+
+FAILURE_MARKS = {"out of band": ("x", "not tracked"), "dropped": ("v", "dropped"),
+                 "fault": ("*", "faulted")}
+"""Marker of each failed verdict in the heat maps (:mod:`modelgen.sim.tracking`)."""
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool) or value is None:
+        return None
+    if isinstance(value, int | float):
+        return float(value)
+    if value in ("inf", "-inf"):
+        return float(value)
+    return None
+
+
+def sweep_metric_names(records: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The metrics that get a heat map: numeric, not constant over the grid, not skipped.
+
+    Reads ``record["metrics"]`` and the verdict's ``hold_error_max_N`` and
+    ``hold_error_max_pct`` of every record; in the order of the first record.
+    """
+    names: list[str] = []
+    for r in records:
+        for k in [*r["metrics"], "hold_error_max_N", "hold_error_max_pct"]:
+            if k not in names and k not in SWEEP_SKIP:
+                names.append(k)
+    out = []
+    for k in names:
+        vals = [_sweep_value(r, k) for r in records]
+        nums = [v for v in vals if v is not None]
+        if not nums:
+            continue
+        if any(isinstance(r["metrics"].get(k), bool) for r in records):
+            continue
+        if len(set(nums)) > 1 or len(nums) != len(vals):
+            out.append(k)
+    return out
+
+
+def _sweep_value(record: Mapping[str, Any], key: str) -> float | None:
+    if key in record["metrics"]:
+        return _number(record["metrics"][key])
+    return _number(record["verdict"].get(key))
+
+
+def _grid(records: Sequence[Mapping[str, Any]], label: str, stiffness: Sequence[float],
+          width_errors: Sequence[float], key: str | None) -> tuple[np.ndarray, list[Any]]:
+    """(values (n_k, n_w) with NaN where missing, [(i_k, i_w, failure)])."""
+    vals = np.full((len(stiffness), len(width_errors)), np.nan)
+    fails = []
+    ks = {float(k): i for i, k in enumerate(stiffness)}
+    ws = {float(w): j for j, w in enumerate(width_errors)}
+    for r in records:
+        c = r["case"]
+        if c["method"] != label:
+            continue
+        i, j = ks[float(c["stiffness_N_per_m"])], ws[float(c["width_error_m"])]
+        if key is not None:
+            v = _sweep_value(r, key)
+            vals[i, j] = np.nan if v is None else v
+        f = r["verdict"]["failure"]
+        if f:
+            fails.append((i, j, f))
+    return vals, fails
+
+
+def _grid_axes(ax: Any, stiffness: Sequence[float], width_errors: Sequence[float],
+               title: str, left: bool) -> None:
+    nk, nw = len(stiffness), len(width_errors)
+    step_w = max(1, nw // 8)
+    step_k = max(1, nk // 8)
+    ax.set_xticks(range(0, nw, step_w))
+    ax.set_xticklabels([f"{1000 * w:+.0f}" for w in width_errors][::step_w], fontsize=7)
+    ax.set_yticks(range(0, nk, step_k))
+    ax.set_yticklabels([f"{k:.3g}" for k in stiffness][::step_k] if left else [], fontsize=7)
+    ax.set_xlabel("width error (mm)", fontsize=8)
+    if left:
+        ax.set_ylabel("k_e (N/m)", fontsize=8)
+    ax.set_title(title, fontsize=9)
+
+
+def _marks(ax: Any, fails: Sequence[tuple[int, int, str]], size: float) -> None:
+    for failure, (marker, _) in FAILURE_MARKS.items():
+        pts = [(j, i) for i, j, f in fails if f == failure]
+        if pts:
+            xs, ys = zip(*pts, strict=True)
+            ax.scatter(xs, ys, marker=marker, s=size, c="red", linewidths=1.2,
+                       edgecolors="white" if marker != "x" else None)
+
+
+def _panels(n: int) -> tuple[Any, Any]:
+    cols = min(n, 4)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.1 * cols + 1.2, 3.0 * rows + 0.8),
+                             dpi=100, squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def heatmap(records: Sequence[Mapping[str, Any]], key: str, labels: Sequence[str],
+            stiffness: Sequence[float], width_errors: Sequence[float], path: Path) -> Path:
+    """One metric over the sweep's grid, one panel per label, failed cells marked.
+
+    x: width-estimate error (mm), y: object stiffness k_e (N/m); one colour scale for every
+    panel (logarithmic when the values are positive and span more than 50x); grey: no value
+    (for example not settled). Marks: x not tracked, v dropped, * faulted
+    (:mod:`modelgen.sim.tracking`).
+    """
+    from matplotlib.colors import LogNorm, Normalize
+
+    grids = [_grid(records, lab, stiffness, width_errors, key) for lab in labels]
+    finite = np.concatenate([g[np.isfinite(g)] for g, _ in grids]) if grids else np.zeros(0)
+    if finite.size == 0:
+        norm: Any = Normalize(0.0, 1.0)
+    elif finite.min() > 0.0 and finite.max() / finite.min() > 50.0:
+        norm = LogNorm(float(finite.min()), float(finite.max()))
+    else:
+        lo, hi = float(finite.min()), float(finite.max())
+        norm = Normalize(lo, hi if hi > lo else lo + 1.0)
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
+    fig, axes = _panels(len(labels))
+    size = 900.0 / max(len(stiffness), len(width_errors))
+    im = None
+    for k, (lab, (vals, fails)) in enumerate(zip(labels, grids, strict=True)):
+        ax = axes.flat[k]
+        im = ax.imshow(np.ma.masked_invalid(vals), origin="lower", cmap=cmap, norm=norm,
+                       aspect="auto", interpolation="nearest")
+        _marks(ax, fails, size)
+        _grid_axes(ax, stiffness, width_errors, lab, left=k % axes.shape[1] == 0)
+    if im is not None:
+        fig.colorbar(im, ax=list(axes.flat[:len(labels)]), shrink=0.85, label=key)
+    fig.suptitle(f"{key} over stiffness x width-estimate error "
+                 "(x not tracked, v dropped, * faulted; grey: no value)", fontsize=10)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+TRACKED_COLORS = (("tracked", "tab:green"), ("out of band", "tab:orange"),
+                  ("dropped", "tab:red"), ("fault", "tab:purple"))
+"""Colours of the verdicts in ``tracked.png``."""
+
+
+def tracked_map(records: Sequence[Mapping[str, Any]], labels: Sequence[str],
+                stiffness: Sequence[float], width_errors: Sequence[float], path: Path) -> Path:
+    """The verdict of every cell (tracked, out of band, dropped, faulted), one panel per label."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    code = {name: k for k, (name, _) in enumerate(TRACKED_COLORS)}
+    cmap = ListedColormap([c for _, c in TRACKED_COLORS]).with_extremes(bad="0.85")
+    norm = BoundaryNorm(np.arange(len(TRACKED_COLORS) + 1) - 0.5, cmap.N)
+    fig, axes = _panels(len(labels))
+    ks = {float(k): i for i, k in enumerate(stiffness)}
+    ws = {float(w): j for j, w in enumerate(width_errors)}
+    for k, lab in enumerate(labels):
+        vals = np.full((len(stiffness), len(width_errors)), np.nan)
+        n_ok = 0
+        n_all = 0
+        for r in records:
+            c = r["case"]
+            if c["method"] != lab:
+                continue
+            f = r["verdict"]["failure"] or "tracked"
+            vals[ks[float(c["stiffness_N_per_m"])], ws[float(c["width_error_m"])]] = code[f]
+            n_ok += f == "tracked"
+            n_all += 1
+        ax = axes.flat[k]
+        ax.imshow(np.ma.masked_invalid(vals), origin="lower", cmap=cmap, norm=norm,
+                  aspect="auto", interpolation="nearest")
+        _grid_axes(ax, stiffness, width_errors, f"{lab}: {n_ok}/{n_all} tracked",
+                   left=k % axes.shape[1] == 0)
+    fig.legend(handles=[Patch(color=c, label=n) for n, c in TRACKED_COLORS], loc="lower center",
+               ncol=len(TRACKED_COLORS), fontsize=8)
+    fig.suptitle("tracked: true squeeze within ±10 % of f_d over the hold window, no drop, "
+                 "no fault", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def sweep_maps(records: Sequence[Mapping[str, Any]], labels: Sequence[str],
+               stiffness: Sequence[float], width_errors: Sequence[float], folder: Path
+               ) -> list[Path]:
+    """Write the sweep's maps into ``folder``.
+
+    ``tracked.png`` and ``heatmap_<metric>.png`` for every metric of
+    :func:`sweep_metric_names`.
+    """
+    paths = [tracked_map(records, labels, stiffness, width_errors, folder / "tracked.png")]
+    for key in sweep_metric_names(records):
+        paths.append(heatmap(records, key, labels, stiffness, width_errors,
+                             folder / f"heatmap_{key}.png"))
+    return paths

@@ -1,0 +1,434 @@
+"""The sweep: every method and ablation over object stiffness x width-estimate error.
+
+One object (:data:`SWEEP_OBJECT`), one controller parameter set (the scene config's), and a
+grid of cases: for each label (a method of ``METHODS`` or an ablation of
+:data:`modelgen.sim.ablations.ABLATIONS`), each true object stiffness k_e on a logarithmic
+grid and each width-estimate error (the width told to the controller minus the true width)
+on a linear grid. Each case is :func:`modelgen.sim.run.run_case` of the object with that
+stiffness and estimate; its verdict is :func:`modelgen.sim.tracking.tracked`.
+
+:func:`run_sweep` writes into the output folder:
+
+- ``sweep.csv``: one row per case (:data:`CSV_HEAD`, then every metric of
+  :func:`modelgen.sim.run.case_metrics`, ``wall_time_s`` last);
+- ``tracked.png``: the verdict of every cell, the methods side by side;
+- ``heatmap_<metric>.png``: one map per numeric metric that varies over the grid, failed
+  cells marked (:func:`modelgen.sim.plots.heatmap`);
+- ``cases/<case>.json``: each case's result as it finished, ``cases/_run.json`` the settings
+  (what ``--resume`` compares).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from modelgen.errors import NnvsicError
+from modelgen.sim.ablations import LABELS, ablation_params, check_labels, method_of
+from modelgen.sim.execute import Executor, Progress, controller_for, worker_info
+from modelgen.sim.output import CaseStore, OutputLock, Staging, check_out
+from modelgen.sim.run import BACKENDS, check_plant, jsonable, make_controller, run_case
+from modelgen.sim.scenarios import make_scenario
+from modelgen.sim.tracking import tracked
+from modelgen.sim.trajectories import TRAJECTORIES
+
+__all__ = [
+    "CSV_HEAD",
+    "DEFAULT_STIFFNESS",
+    "DEFAULT_WIDTH_ERROR",
+    "SWEEP_OBJECT",
+    "SweepCase",
+    "SweepSettings",
+    "parse_grid",
+    "run_sweep",
+    "run_sweep_case",
+    "sweep_cases",
+]
+
+
+@dataclass(frozen=True)
+class SweepObject:
+    """The object every case of the sweep holds (all but k_e and the estimate fixed).
+
+    Attributes
+    ----------
+    base : str
+        The object of Table 1 it starts from (its shape, grip and timeline).
+    size : tuple of 3 float
+        True size along x_O, y_O (the width, the squeeze axis) and z_O (m).
+    mass : float
+        m_o (kg), also given to the controller.
+    f_d : float
+        Desired internal force (N).
+    pushes : tuple of (t0 s, duration s, peak N)
+        Pushes along Z on the object.
+    """
+
+    base: str = "plastic"
+    size: tuple[float, float, float] = (0.2, 0.2, 0.2)
+    mass: float = 0.1
+    f_d: float = 2.5
+    pushes: tuple[tuple[float, float, float], ...] = ((45.0, 2.0, -0.5), (60.0, 2.0, 0.5))
+
+    @property
+    def width(self) -> float:
+        """True width along the squeeze axis (m)."""
+        return self.size[1]
+
+    def overrides(self) -> dict[str, str]:
+        """The scenario overrides that turn the base object into this one."""
+        return {
+            "name": "sweep-box",
+            "plant.obj.name": "sweep-box",
+            "plant.obj.size": f"[{self.size[0]!r}, {self.size[1]!r}, {self.size[2]!r}]",
+            "plant.obj.mass": repr(self.mass),
+            "mass_estimate": repr(self.mass),
+            "plant.pushes": "[" + ", ".join(f"[{a!r}, {b!r}, {c!r}]" for a, b, c in self.pushes)
+                            + "]",
+        }
+
+
+SWEEP_OBJECT = SweepObject()
+"""A 0.2 m box of 0.1 kg squeezed at f_d = 2.5 N (see docs/simulation.md, "The sweep").
+
+f_d is small so that every stiffness of the default grid can be squeezed: at 50 N/m a squeeze
+of 2.5 N needs 5 cm per side, half of the box's half-width. The grip (mu = 0.6) then carries
+2 mu f_d = 3 N against a weight of 0.98 N plus the 0.5 N pushes."""
+
+DEFAULT_STIFFNESS = "50:50000:7"
+"""k_e grid (N/m, logarithmic): 50, 158, 500, 1581, 5000, 15811, 50000."""
+
+DEFAULT_WIDTH_ERROR = "-0.03:0.03:7"
+"""Width-estimate error grid (m, linear): -30 to +30 mm in steps of 10 mm."""
+
+STIFFNESS_BOUNDS = (1.0, 1.0e6)
+"""Accepted k_e range (N/m): above 1e6 N/m the plant's sub-steps make a case very long."""
+
+WIDTH_ERROR_BOUNDS = (-0.1, 0.1)
+"""Accepted width-estimate errors (m): the estimate stays within 0.1-0.3 m."""
+
+CSV_HEAD = ("case", "method", "stiffness_N_per_m", "width_error_m", "width_m",
+            "width_estimate_m", "tracked", "failure", "hold_start_s", "hold_error_max_N",
+            "hold_error_max_pct", "hold_out_s")
+"""The first columns of ``sweep.csv``; every metric of the case follows, ``wall_time_s``
+last (the only column that differs between two runs of the same sweep)."""
+
+
+def parse_grid(text: str, flag: str, *, log: bool, bounds: tuple[float, float],
+               n_max: int = 100) -> tuple[float, ...]:
+    """The values of ``LO:HI:N``: N points from LO to HI, logarithmic or linear.
+
+    ``N = 1`` needs ``LO == HI``; a logarithmic grid needs ``LO > 0``. The values are rounded
+    to 12 significant digits (so that -30:30 mm in 7 steps gives exactly 0 in the middle).
+
+    Raises
+    ------
+    NnvsicError
+        For text that is not ``LO:HI:N``, or values out of ``bounds``, or ``N`` out of
+        ``1..n_max``.
+    """
+    parts = text.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise NnvsicError(f"{flag} expects LO:HI:N (two numbers and a count), got "
+                          f"'{text}'") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise NnvsicError(f"{flag}: LO and HI must be finite, got '{text}'")
+    if not 1 <= n <= n_max:
+        raise NnvsicError(f"{flag}: N must be between 1 and {n_max}, got {n}")
+    if lo > hi:
+        raise NnvsicError(f"{flag}: LO must be <= HI, got '{text}'")
+    if n == 1 and lo != hi:
+        raise NnvsicError(f"{flag}: N = 1 needs LO = HI, got '{text}'")
+    if log and lo <= 0.0:
+        raise NnvsicError(f"{flag}: LO must be > 0 on a logarithmic grid, got {lo:g}")
+    if lo < bounds[0] or hi > bounds[1]:
+        raise NnvsicError(f"{flag}: values must lie in [{bounds[0]:g}, {bounds[1]:g}], got "
+                          f"'{text}'")
+    if n == 1:
+        return (lo,)
+    k = np.arange(n) / (n - 1)
+    vals = lo * (hi / lo) ** k if log else lo + (hi - lo) * k
+    tiny = 1e-12 * max(abs(lo), abs(hi))
+    out = [0.0 if abs(v) < tiny else float(f"{v:.12g}") for v in vals]
+    out[0], out[-1] = lo, hi
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """Everything that decides a sweep's results (``--resume`` must match it).
+
+    Attributes
+    ----------
+    labels : tuple of str
+        Methods and ablations, in the order of the maps.
+    stiffness : tuple of float
+        k_e grid (N/m).
+    width_errors : tuple of float
+        Width-estimate errors (m): estimate minus true width.
+    trajectory : str
+        ``circle`` or ``rectangle``.
+    plant : str
+        The plant model (:data:`modelgen.sim.run.PLANTS`).
+    backend : str
+        ``c`` or ``python``.
+    config : str or None
+        Scene config path (None: the 9-DOF scene).
+    config_digest : str
+        Digest of the config and its URDFs (a changed file refuses a resume).
+    duration : float or None
+        Simulated time per case (s); None: 90 s.
+    seed : int
+        Seed of the sensor noise (every case).
+    obj : SweepObject
+        The object.
+    """
+
+    labels: tuple[str, ...]
+    stiffness: tuple[float, ...]
+    width_errors: tuple[float, ...]
+    trajectory: str = "circle"
+    plant: str = "analytic"
+    backend: str = "c"
+    config: str | None = None
+    config_digest: str = ""
+    duration: float | None = None
+    seed: int = 0
+    obj: SweepObject = SWEEP_OBJECT
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (the store's settings)."""
+        return dict(jsonable(asdict(self)))
+
+
+@dataclass(frozen=True)
+class SweepCase:
+    """One cell of the grid for one label.
+
+    Attributes
+    ----------
+    label : str
+        Method or ablation.
+    i_k, i_w : int
+        Indices into the stiffness and width-error grids.
+    stiffness : float
+        k_e (N/m).
+    width_error : float
+        Estimate minus true width (m).
+    """
+
+    label: str
+    i_k: int
+    i_w: int
+    stiffness: float
+    width_error: float
+
+    @property
+    def name(self) -> str:
+        """``<label>_k<i_k>_w<i_w>`` (indices, two digits)."""
+        return f"{self.label}_k{self.i_k:02d}_w{self.i_w:02d}"
+
+
+def make_settings(*, methods: Sequence[str] | None = None, stiffness: str = DEFAULT_STIFFNESS,
+                  width_error: str = DEFAULT_WIDTH_ERROR, trajectory: str = "circle",
+                  plant: str = "analytic", backend: str = "c", config: str | None = None,
+                  duration: float | None = None, seed: int = 0,
+                  obj: SweepObject = SWEEP_OBJECT) -> SweepSettings:
+    """Check the command line's values and build the settings (builds one controller).
+
+    Raises
+    ------
+    NnvsicError
+        For any bad value; nothing is run or written.
+    """
+    labels = check_labels(list(methods) if methods is not None else list(LABELS))
+    ks = parse_grid(stiffness, "--stiffness", log=True, bounds=STIFFNESS_BOUNDS)
+    ws = parse_grid(width_error, "--width-error", log=False, bounds=WIDTH_ERROR_BOUNDS)
+    if trajectory not in TRAJECTORIES:
+        raise NnvsicError(f"unknown trajectory '{trajectory}' (known: "
+                          f"{', '.join(TRAJECTORIES)})")
+    check_plant(plant)
+    if backend not in BACKENDS:
+        raise NnvsicError(f"unknown backend '{backend}' (known: {', '.join(BACKENDS)})")
+    if duration is not None and not (math.isfinite(duration) and 0.0 < duration <= 3600.0):
+        raise NnvsicError(f"--duration must be in (0, 3600] s, got {duration:g}")
+    if seed < 0:
+        raise NnvsicError(f"--seed must be >= 0, got {seed}")
+    ctrl = make_controller(backend, method_of(labels[0]), config)
+    settings = SweepSettings(labels=labels, stiffness=ks, width_errors=ws,
+                             trajectory=trajectory, plant=plant, backend=backend,
+                             config=config, config_digest=ctrl.cfg.digest, duration=duration,
+                             seed=seed, obj=obj)
+    for w in ws:  # every estimate a valid scenario (checked here, not in a worker)
+        make_scenario(obj.base, trajectory, duration=duration, width=obj.width,
+                      width_estimate=obj.width + w, force=obj.f_d, stiffness=ks[0],
+                      overrides=obj.overrides())
+    return settings
+
+
+def sweep_cases(settings: SweepSettings) -> list[SweepCase]:
+    """Every case: label by label, then stiffness, then width error."""
+    return [SweepCase(label, i, j, k, w) for label in settings.labels
+            for i, k in enumerate(settings.stiffness)
+            for j, w in enumerate(settings.width_errors)]
+
+
+def run_sweep_case(task: tuple[SweepSettings, SweepCase]) -> dict[str, Any]:
+    """Run one case (in a worker process or here) and return its JSON-ready record.
+
+    Returns
+    -------
+    dict
+        ``case`` (label, stiffness, width error, widths), ``metrics``
+        (:func:`modelgen.sim.run.case_metrics` with ``wall_time_s``), ``verdict``
+        (:class:`modelgen.sim.tracking.Verdict`) and ``worker``
+        (:func:`modelgen.sim.execute.worker_info`).
+    """
+    s, case = task
+    method = method_of(case.label)
+    ctrl, reused = controller_for(s.backend, method, s.config)
+    ob = s.obj
+    estimate = float(f"{ob.width + case.width_error:.12g}")
+    res = run_case(ob.base, s.trajectory, method, backend=s.backend, config=s.config,
+                   duration=s.duration, seed=s.seed, stiffness=case.stiffness, width=ob.width,
+                   width_estimate=estimate, force=ob.f_d, overrides=ob.overrides(),
+                   params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant)
+    verdict = tracked(res.trace, res.scenario, res.metrics)
+    return dict(jsonable({
+        "case": {"name": case.name, "method": case.label, "stiffness_N_per_m": case.stiffness,
+                 "width_error_m": case.width_error, "width_m": ob.width,
+                 "width_estimate_m": estimate},
+        "metrics": res.metrics,
+        "verdict": verdict.as_dict(),
+        "worker": worker_info(reused),
+    }))
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def csv_rows(records: Sequence[Mapping[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """The header and rows of ``sweep.csv`` (see :data:`CSV_HEAD`)."""
+    metric_keys: list[str] = []
+    for r in records:
+        for k in r["metrics"]:
+            if k not in metric_keys and k != "wall_time_s":
+                metric_keys.append(k)
+    head = [*CSV_HEAD, *metric_keys, "wall_time_s"]
+    rows = []
+    for r in records:
+        c, v, m = r["case"], r["verdict"], r["metrics"]
+        row: dict[str, Any] = {
+            "case": c["name"], "method": c["method"], "stiffness_N_per_m": c["stiffness_N_per_m"],
+            "width_error_m": c["width_error_m"], "width_m": c["width_m"],
+            "width_estimate_m": c["width_estimate_m"], "tracked": v["tracked"],
+            "failure": v["failure"], "hold_start_s": v["hold_start_s"],
+            "hold_error_max_N": v["hold_error_max_N"],
+            "hold_error_max_pct": v["hold_error_max_pct"], "hold_out_s": v["hold_out_s"]}
+        row.update({k: m.get(k) for k in metric_keys})
+        row["wall_time_s"] = m.get("wall_time_s")
+        rows.append([_cell(row[h]) for h in head])
+    return head, rows
+
+
+def csv_text(records: Sequence[Mapping[str, Any]]) -> str:
+    """``sweep.csv`` as text."""
+    head, rows = csv_rows(records)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(head)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+OUTPUT_FILES = ("sweep.csv", "tracked.png")
+"""Files of the sweep whose names are known before it runs (the heat maps follow)."""
+
+
+def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
+              scheduler: str | None = None, resume: bool = False, progress: bool = True
+              ) -> list[dict[str, Any]]:
+    """Run the sweep and write its files (see the module docstring).
+
+    Parameters
+    ----------
+    out
+        Output folder.
+    settings
+        From :func:`make_settings`.
+    jobs
+        Local Dask worker processes (1: in this process).
+    scheduler
+        Address of an existing Dask scheduler (then ``jobs`` is not used).
+    resume
+        Keep the valid results of an earlier run with the same settings in ``out/cases``.
+    progress
+        Progress bar on stderr.
+
+    Returns
+    -------
+    list of dict
+        The records of every case, in the order of :func:`sweep_cases`.
+
+    Raises
+    ------
+    NnvsicError
+        For a bad output folder, a locked one, or a resume with other settings.
+    KeyboardInterrupt
+        On SIGINT: ``out/cases`` keeps every finished case (state ``interrupted``), no final
+        file is written.
+    """
+    from modelgen.sim import plots
+
+    if jobs < 1:
+        raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
+    check_out(out, OUTPUT_FILES)
+    cases = sweep_cases(settings)
+    with Executor(jobs, scheduler) as executor, OutputLock(out, "sweep"):
+        store = CaseStore(out, "sweep", settings.as_dict())
+        store.open(resume)
+        todo = [c for c in cases if store.get(c.name) is None]
+        bar = Progress(len(cases), len(cases) - len(todo), enabled=progress)
+
+        def keep(task: tuple[SweepSettings, SweepCase], record: dict[str, Any]) -> None:
+            store.put(task[1].name, record)
+
+        try:
+            executor.run([(settings, c) for c in todo], run_sweep_case, on_result=keep,
+                         progress=bar)
+        except BaseException:
+            bar.close()
+            store.set_state("interrupted")
+            raise
+        bar.close()
+        records = []
+        for c in cases:
+            got = store.get(c.name)
+            if got is None:  # pragma: no cover - every case was just stored
+                raise NnvsicError(f"case {c.name} has no valid result in {store.folder}")
+            records.append(got[0])
+        with Staging(out) as stage:
+            (stage.path / "sweep.csv").write_text(csv_text(records))
+            plots.sweep_maps(records, settings.labels, settings.stiffness,
+                             settings.width_errors, stage.path)
+            stage.commit(last=("sweep.csv",))
+        store.set_state("complete")
+    return records
