@@ -1,4 +1,4 @@
-"""The ``nnvsic`` command line: generate, poses, simulate, campaign, bench."""
+"""The ``nnvsic`` command line: generate, poses, simulate, campaign, sweep, bench."""
 
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from modelgen.sim.cli import add_sim_commands
 
-    add_sim_commands(sub)  # simulate, campaign
+    add_sim_commands(sub)  # simulate, campaign, sweep
 
     b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
     b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
@@ -97,13 +97,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; a user's mistake prints one line on stderr and returns 2."""
-    args = build_parser().parse_args(argv)
+    """Run the command line; a user's mistake prints one line on stderr and returns 2.
+
+    SIGINT prints one line and returns 130 (a campaign or sweep says what it kept).
+    """
     try:
+        args = build_parser().parse_args(argv)
         return int(args.func(args))
     except NnvsicError as exc:
         print(f"nnvsic: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("nnvsic: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 """The experiment campaign: 4 methods x 4 objects x 2 trajectories, and the paper's tables.
 
-:func:`run_campaign` runs every case of :func:`campaign_cases` (optionally in parallel
-processes), then writes into the output folder:
+:func:`run_campaign` runs every case of :func:`campaign_cases` through
+:func:`modelgen.sim.execute.run_tasks` (in this process, or on a local or existing Dask
+cluster), keeps each finished case in ``cases/`` (:class:`modelgen.sim.output.CaseStore`,
+so that ``--resume`` reruns only what is missing), then writes into the output folder, through
+a staging folder and renames:
 
 - ``results.json``: every case's metrics (:func:`modelgen.sim.run.case_metrics`), the
   paper's published row beside it, the settings and the metric definitions;
@@ -14,45 +17,50 @@ processes), then writes into the output folder:
 - ``traces/<object>_<trajectory>_<method>.csv``: a light trace of each case (40 Hz; t, f_I,
   f_d, K, K1, K2, f_true, status, obj_z, des_z).
 
-The printed-law variants (DESIGN.md: "keep the printed law selectable ... and show both in the
-campaign") run on the circle: ``nnvsic-paper`` (Eq. 28 as printed, ``[nnvsic] law =
-"paper_exact"``), ``vsic-printed`` (``[vsic] law = "printed"``) and ``vdic-nohold``
-(``[vdic] hold_without_contact = false``). Each changes only the controller's params.
+The variants are the ablations of :data:`modelgen.sim.ablations.ABLATIONS` (the registry the
+sweep shares), run on the circle: ``nnvsic-frozen`` (WNN rates 0), ``nnvsic-paper`` (Eq. 28 as
+printed), ``vsic-printed`` and ``vdic-nohold``. Each changes only the controller's params.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import multiprocessing
-import os
-import sys
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from modelgen.cycle_layout import METHODS, default_params
+from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim import metrics as metric_defs
+from modelgen.sim.ablations import ABLATIONS, ablation_params, method_of
+from modelgen.sim.execute import Executor, Progress, controller_for, worker_info
+from modelgen.sim.output import CaseStore, OutputLock, Staging, check_out
 from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
-from modelgen.sim.run import ControllerLike, Trace, jsonable, make_controller, run_case
+from modelgen.sim.run import (
+    TRACE_COLUMNS,
+    ControllerLike,
+    Trace,
+    check_plant,
+    jsonable,
+    make_controller,
+    run_case,
+)
 from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, Scenario, make_scenario
+from modelgen.sim.tracking import tracked
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["VARIANTS", "Case", "CaseSummary", "campaign_cases", "run_campaign",
            "table_markdown"]
 
 VARIANTS: dict[str, tuple[str, str, dict[str, Any]]] = {
-    "nnvsic-paper": ("nnvsic", "nnvsic", {"law": "paper_exact"}),
-    "vsic-printed": ("vsic", "vsic", {"law": "printed"}),
-    "vdic-nohold": ("vdic", "vdic", {"hold_without_contact": False}),
-}
-"""Variant label -> (method, config section, fields changed in that section)."""
+    name: (a.method, a.section, dict(a.changes)) for name, a in ABLATIONS.items()}
+"""Variant label -> (method, config section, fields changed in that section): a view of
+:data:`modelgen.sim.ablations.ABLATIONS`."""
 
 LIGHT_COLUMNS = ("t", "f_I", "f_d", "K", "K1", "K2", "f_true", "status", "obj_z", "des_z")
 """Columns of the light per-case traces."""
@@ -80,7 +88,7 @@ class Case:
     @property
     def method(self) -> str:
         """The controller method that runs."""
-        return VARIANTS[self.label][0] if self.label in VARIANTS else self.label
+        return method_of(self.label)
 
     @property
     def name(self) -> str:
@@ -90,12 +98,13 @@ class Case:
 
 @dataclass
 class CaseSummary:
-    """What a worker returns: the metrics and a decimated trace."""
+    """One finished case: its metrics, a decimated trace, its scenario and tracking verdict."""
 
     case: Case
     metrics: dict[str, Any]
     trace: Trace
     scenario: Scenario
+    verdict: dict[str, Any] | None = None
 
     @property
     def f_d(self) -> float:
@@ -115,61 +124,55 @@ def campaign_cases(objects: Sequence[str] = tuple(OBJECTS),
 
 
 def variant_params(ctrl: ControllerLike, label: str) -> dict[str, Any]:
-    """The params fields that differ between the config and its variant ``label``."""
-    if label not in VARIANTS:
-        return {}
-    _, section, changes = VARIANTS[label]
-    cfg = ctrl.cfg
-    new_sec = dataclasses.replace(getattr(cfg, section), **changes)
-    cfg2 = dataclasses.replace(cfg, **{section: new_sec})
-    lay = ctrl.layout.params
-    base = lay.unpack(default_params(cfg, ctrl.arms))
-    var = lay.unpack(default_params(cfg2, ctrl.arms))
-    return {k: var[k] for k in base if not np.array_equal(base[k], var[k])}
+    """The params fields that differ between the config and its variant ``label``.
+
+    See :func:`modelgen.sim.ablations.ablation_params`.
+    """
+    return ablation_params(ctrl, label)
 
 
-_CONTROLLERS: dict[tuple[str, str, str], ControllerLike] = {}
+@dataclass(frozen=True)
+class CampaignSettings:
+    """What decides the campaign's results (``--resume`` must match it).
+
+    Attributes
+    ----------
+    backend, config, config_digest, duration, seed, plant
+        As :func:`run_campaign` takes them; ``config_digest`` is the config's and URDFs'.
+    overrides : tuple of (str, str)
+        Scenario overrides, sorted.
+    cases : tuple of str
+        Case names, in order.
+    """
+
+    backend: str
+    config: str | None
+    config_digest: str
+    duration: float | None
+    seed: int
+    plant: str
+    overrides: tuple[tuple[str, str], ...]
+    cases: tuple[str, ...]
 
 
-def _run_one(case: Case, backend: str, config: str | None, duration: float | None, seed: int,
-             overrides: Mapping[str, str] | None) -> CaseSummary:
-    """Run one case (in a worker process or in this one)."""
-    key = (backend, case.method, config or "")
-    if key not in _CONTROLLERS:
-        _CONTROLLERS[key] = make_controller(backend, case.method, config)
-    ctrl = _CONTROLLERS[key]
-    res = run_case(case.obj, case.trajectory, case.method, backend=backend, config=config,
-                   duration=duration, seed=seed, overrides=overrides,
-                   params=variant_params(ctrl, case.label), controller=ctrl)
-    return CaseSummary(case=case, metrics=res.metrics, trace=res.trace.decimate(DECIMATE),
-                       scenario=res.scenario)
+def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, Any], Any]:
+    """Run one case (in a worker process or here): its record and its decimated trace.
 
-
-class _Progress:
-    """A text progress bar on stderr."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        self.total = total
-        self.done = 0
-        self.enabled = enabled
-        self.t0 = time.perf_counter()
-        self.tty = sys.stderr.isatty()
-
-    def update(self, what: str) -> None:
-        self.done += 1
-        if not self.enabled:
-            return
-        width = 30
-        fill = int(width * self.done / max(self.total, 1))
-        bar = "#" * fill + "-" * (width - fill)
-        el = time.perf_counter() - self.t0
-        msg = f"[{bar}] {self.done}/{self.total} {what} ({el:.0f} s)"
-        if self.tty:
-            end = "\n" if self.done == self.total else ""
-            sys.stderr.write(f"\r{msg:<100}{end}")
-        else:
-            sys.stderr.write(msg + "\n")
-        sys.stderr.flush()
+    Returns
+    -------
+    (dict, ndarray)
+        The JSON-ready record (``metrics``, ``verdict``, ``worker``) and the trace decimated
+        by ``DECIMATE`` (rows x ``TRACE_COLUMNS``).
+    """
+    s, case = task
+    ctrl, reused = controller_for(s.backend, case.method, s.config)
+    res = run_case(case.obj, case.trajectory, case.method, backend=s.backend, config=s.config,
+                   duration=s.duration, seed=s.seed, overrides=dict(s.overrides),
+                   params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant)
+    record = jsonable({"case": case.name, "metrics": res.metrics,
+                       "verdict": tracked(res.trace, res.scenario, res.metrics).as_dict(),
+                       "worker": worker_info(reused)})
+    return record, res.trace.decimate(DECIMATE).data
 
 
 def _fmt(x: Any, digits: int = 2) -> str:
@@ -278,6 +281,10 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     return paths
 
 
+CAMPAIGN_FILES = ("table.md", "results.json")
+"""Files of the campaign whose names are known before it runs (the figures follow)."""
+
+
 def run_campaign(
     out: Path,
     *,
@@ -289,6 +296,9 @@ def run_campaign(
     cases: Sequence[Case] | None = None,
     overrides: Mapping[str, str] | None = None,
     progress: bool = True,
+    scheduler: str | None = None,
+    resume: bool = False,
+    plant: str = "analytic",
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -305,13 +315,19 @@ def run_campaign(
     seed
         Seed of the sensor noise (the same for every case).
     jobs
-        Worker processes (1: in this process).
+        Local Dask worker processes (1: in this process, one case after the other).
     cases
         The cases (default: :func:`campaign_cases`).
     overrides
         Scenario overrides for every case (:func:`modelgen.sim.scenarios.apply_overrides`).
     progress
         Show a progress bar on stderr.
+    scheduler
+        Address of an existing Dask scheduler (then ``jobs`` is not used).
+    resume
+        Keep the valid results of an interrupted run with the same settings in ``out/cases``.
+    plant
+        The plant model (:data:`modelgen.sim.run.PLANTS`).
 
     Returns
     -------
@@ -321,53 +337,95 @@ def run_campaign(
     Raises
     ------
     NnvsicError
-        For a bad argument (checked before any case runs).
+        For a bad argument, a bad or locked output folder, or a resume with other settings
+        (checked before any case runs).
+    KeyboardInterrupt
+        On SIGINT: ``out/cases`` keeps every finished case (state ``interrupted``); no final
+        file is written or changed.
     """
     if jobs < 1:
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
-    todo = list(cases) if cases is not None else campaign_cases()
+    todo_all = list(cases) if cases is not None else campaign_cases()
+    names = [c.name for c in todo_all]
+    if len(set(names)) != len(names):
+        raise NnvsicError("the campaign lists a case twice")
+    check_plant(plant)
     # fail early on a bad argument, in this process
-    make_controller(backend, todo[0].method if todo else "nnvsic", config)
-    make_scenario(todo[0].obj if todo else "plastic", duration=duration,
-                  overrides=overrides)
-    out.mkdir(parents=True, exist_ok=True)
-    bar = _Progress(len(todo), progress)
+    ctrl = make_controller(backend, todo_all[0].method if todo_all else "nnvsic", config)
+    pose0 = tuple(ctrl.cfg.object.pose0)
+    for c in todo_all:
+        method_of(c.label)
+        make_scenario(c.obj, c.trajectory, pose0=pose0, duration=duration, seed=seed,
+                      overrides=overrides)
+    check_out(out, CAMPAIGN_FILES)
+    settings = CampaignSettings(backend=backend, config=config, config_digest=ctrl.cfg.digest,
+                                duration=duration, seed=seed, plant=plant,
+                                overrides=tuple(sorted((overrides or {}).items())),
+                                cases=tuple(names))
     t0 = time.perf_counter()
-    results: dict[Case, CaseSummary] = {}
-    if jobs == 1:
-        for c in todo:
-            results[c] = _run_one(c, backend, config, duration, seed, overrides)
-            bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
-    else:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, os.cpu_count() or 1, len(todo)),
-                                 mp_context=ctx) as pool:
-            futs: dict[Future[CaseSummary], Case] = {
-                pool.submit(_run_one, c, backend, config, duration, seed, overrides): c
-                for c in todo}
-            for fut in as_completed(futs):
-                c = futs[fut]
-                results[c] = fut.result()
-                bar.update(f"{c.name} {results[c].metrics['wall_time_s']:.1f} s")
-    summaries = [results[c] for c in todo]
-    wall = time.perf_counter() - t0
+    with Executor(jobs, scheduler) as executor, OutputLock(out, "campaign"):
+        store = CaseStore(out, "campaign", jsonable(dataclasses.asdict(settings)))
+        store.open(resume)
+        todo = [c for c in todo_all if store.get(c.name) is None]
+        bar = Progress(len(todo_all), len(todo_all) - len(todo), enabled=progress)
 
-    traces = out / "traces"
-    traces.mkdir(exist_ok=True)
+        def keep(task: tuple[CampaignSettings, Case], result: tuple[dict[str, Any], Any]
+                 ) -> None:
+            record, array = result
+            store.put(task[1].name, record, array)
+
+        try:
+            executor.run([(settings, c) for c in todo], run_campaign_case, on_result=keep,
+                         progress=bar)
+        except BaseException:
+            bar.close()
+            store.set_state("interrupted")
+            raise
+        bar.close()
+        summaries = []
+        for c in todo_all:
+            got = store.get(c.name)
+            array = got[1] if got is not None else None
+            if got is None or array is None:  # pragma: no cover - every case was just stored
+                raise NnvsicError(f"case {c.name} has no valid result in {store.folder}")
+            record = got[0]
+            if array.ndim != 2 or array.shape[1] != len(TRACE_COLUMNS):
+                raise NnvsicError(f"{store.folder}/{c.name}.npy is not a trace")
+            scen = make_scenario(c.obj, c.trajectory, pose0=pose0, duration=duration,
+                                 seed=seed, overrides=overrides)
+            summaries.append(CaseSummary(case=c, metrics=record["metrics"], trace=Trace(array),
+                                         scenario=scen, verdict=record.get("verdict")))
+        wall = time.perf_counter() - t0
+        with Staging(out) as stage:
+            _write_outputs(stage.path, summaries, backend=backend, config=config,
+                           duration=duration, seed=seed, jobs=jobs, wall=wall,
+                           ran=len(todo), plant=plant)
+            stage.commit(last=("results.json",))
+        store.set_state("complete")
+        store.drop_arrays()
+    return summaries
+
+
+def _write_outputs(folder: Path, summaries: Sequence[CaseSummary], *, backend: str,
+                   config: str | None, duration: float | None, seed: int, jobs: int,
+                   wall: float, ran: int, plant: str) -> None:
+    """table.md, results.json, the figures and traces/ of the campaign, into ``folder``."""
+    traces = folder / "traces"
+    traces.mkdir()
     for s in summaries:
         _write_light(s, traces)
     doc = {
         "backend": backend, "config": config, "duration_s": duration, "seed": seed,
-        "jobs": jobs, "wall_time_s": wall,
+        "plant": plant, "jobs": jobs, "wall_time_s": wall, "cases_run": ran,
+        "cases_resumed": len(summaries) - ran,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
             "object": s.case.obj, "trajectory": s.case.trajectory, "label": s.case.label,
-            "method": s.case.method, "metrics": s.metrics,
+            "method": s.case.method, "metrics": s.metrics, "verdict": s.verdict,
             "paper": (dataclasses.asdict(p) if (p := paper_row(s.case.obj, s.case.trajectory,
                                                                 s.case.label)) else None),
         } for s in summaries],
     }
-    (out / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")
-    (out / "table.md").write_text(table_markdown(summaries, backend) + "\n")
-    _plots(summaries, out)
-    return summaries
+    (folder / "results.json").write_text(json.dumps(jsonable(doc), indent=2) + "\n")
+    (folder / "table.md").write_text(table_markdown(summaries, backend) + "\n")
+    _plots(summaries, folder)
