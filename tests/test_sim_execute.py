@@ -32,6 +32,10 @@ def _square(x: int) -> int:
     return x * x
 
 
+def _sigint_disposition(_: int) -> str:
+    return str(signal.getsignal(signal.SIGINT))
+
+
 def _slow_square(x: int) -> int:
     time.sleep(0.05)
     return x * x
@@ -280,6 +284,14 @@ def test_serial_and_local_cluster_give_the_same_results() -> None:
     assert got["serial"] == got["dask"] == {k: k * k for k in range(7)}
 
 
+def test_local_workers_ignore_sigint_and_this_process_does_not() -> None:
+    """Ctrl-C in a terminal signals the whole group: only this process must act on it."""
+    got: dict[int, str] = {}
+    run_tasks([0, 1, 2], _sigint_disposition, jobs=2, on_result=got.__setitem__)
+    assert set(got.values()) == {str(signal.SIG_IGN)}
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def test_existing_scheduler_runs_the_tasks() -> None:
     from distributed import LocalCluster
 
@@ -314,8 +326,9 @@ def test_sigint_stops_a_sweep_within_2_s_and_keeps_resumable_cases(tmp_path: Pat
     out = tmp_path / "sw"
     argv = ["sweep", "--out", str(out), "--methods", "cic,vsic", "--stiffness", "500:5000:3",
             "--width-error", "-0.01:0.01:3", "--duration", "3", "--jobs", str(jobs), "--quiet"]
+    # its own process group, and SIGINT to the whole group: what Ctrl-C in a terminal does
     proc = subprocess.Popen([*NNVSIC, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, cwd=Path(__file__).parents[1])
+                            text=True, cwd=Path(__file__).parents[1], start_new_session=True)
     try:
         t0 = time.time()
         while len(list((out / "cases").glob("*_k*.json"))) < 2:
@@ -324,7 +337,7 @@ def test_sigint_stops_a_sweep_within_2_s_and_keeps_resumable_cases(tmp_path: Pat
             time.sleep(0.05)
         kids = psutil.Process(proc.pid).children(recursive=True)
         t1 = time.time()
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)
         _, stderr = proc.communicate(timeout=20)
         took = time.time() - t1
     finally:
@@ -350,3 +363,51 @@ def test_sigint_stops_a_sweep_within_2_s_and_keeps_resumable_cases(tmp_path: Pat
     assert len(after) == 18
     assert all(after[k] == v for k, v in kept.items())
     assert (out / "sweep.csv").exists()
+
+
+def test_sigint_while_simulate_writes_leaves_nothing(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """SIGINT after metrics.json and trace.csv are written, during the plots."""
+    from modelgen.sim import plots
+
+    def interrupted(*args: object, **kwargs: object) -> list[Path]:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "case_plots", interrupted)
+    out = tmp_path / "sim"
+    rc = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
+               "--backend", "python", "--duration", "0.05", "--out", str(out)])
+    assert rc == 130
+    assert capsys.readouterr().err.splitlines() == [
+        f"nnvsic: interrupted: nothing written into {out}"]
+    assert not out.exists()
+    # into a folder that holds an earlier run: the earlier files stay as they were
+    out.mkdir()
+    (out / "metrics.json").write_text("earlier")
+    assert main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
+                 "--backend", "python", "--duration", "0.05", "--out", str(out)]) == 130
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    assert (out / "metrics.json").read_text() == "earlier"
+
+
+@needs_lib
+def test_sigint_while_the_sweep_writes_its_files_keeps_the_cases(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from modelgen.sim import plots
+
+    def interrupted(*args: object, **kwargs: object) -> list[Path]:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "sweep_maps", interrupted)
+    out = tmp_path / "sw"
+    argv = ["sweep", "--out", str(out), "--methods", "cic", "--stiffness", "1000:1000:1",
+            "--width-error", "0:0:1", "--duration", "0.5", "--jobs", "1", "--quiet"]
+    assert main(argv) == 130
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "1 finished cases kept" in err[0]
+    assert sorted(p.name for p in out.iterdir()) == ["cases"]  # no sweep.csv, no staging
+    monkeypatch.undo()
+    assert main([*argv, "--resume"]) == 0
+    assert (out / "sweep.csv").exists() and (out / "tracked.png").exists()
