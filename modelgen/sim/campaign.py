@@ -166,12 +166,13 @@ def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, An
     """
     s, case = task
     ctrl, reused = controller_for(s.backend, case.method, s.config)
+    cpu0 = time.process_time()
     res = run_case(case.obj, case.trajectory, case.method, backend=s.backend, config=s.config,
                    duration=s.duration, seed=s.seed, overrides=dict(s.overrides),
                    params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant)
     record = jsonable({"case": case.name, "metrics": res.metrics,
                        "verdict": tracked(res.trace, res.scenario, res.metrics).as_dict(),
-                       "worker": worker_info(reused)})
+                       "worker": worker_info(reused, time.process_time() - cpu0)})
     return record, res.trace.decimate(DECIMATE).data
 
 

@@ -74,11 +74,16 @@ def controller_for(backend: str, method: str, config: str | Path | None) -> tupl
     return ctrl, False
 
 
-def worker_info(reused: bool) -> dict[str, Any]:
-    """Where a case ran: ``{"pid", "host", "controller_reused"}``."""
+def worker_info(reused: bool, cpu_s: float) -> dict[str, Any]:
+    """Where and at what cost a case ran: ``{"pid", "host", "controller_reused", "cpu_s"}``.
+
+    ``cpu_s`` is the CPU time of the case's process (s): unlike the wall time it barely
+    depends on what else the machine runs, so it measures the cost of a sweep.
+    """
     import socket
 
-    return {"pid": os.getpid(), "host": socket.gethostname(), "controller_reused": reused}
+    return {"pid": os.getpid(), "host": socket.gethostname(), "controller_reused": reused,
+            "cpu_s": cpu_s}
 
 
 def _duration(seconds: float) -> str:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -300,6 +301,7 @@ def run_sweep_case(task: tuple[SweepSettings, SweepCase]) -> dict[str, Any]:
     ctrl, reused = controller_for(s.backend, method, s.config)
     ob = s.obj
     estimate = float(f"{ob.width + case.width_error:.12g}")
+    cpu0 = time.process_time()
     res = run_case(ob.base, s.trajectory, method, backend=s.backend, config=s.config,
                    duration=s.duration, seed=s.seed, stiffness=case.stiffness, width=ob.width,
                    width_estimate=estimate, force=ob.f_d, overrides=ob.overrides(),
@@ -311,7 +313,7 @@ def run_sweep_case(task: tuple[SweepSettings, SweepCase]) -> dict[str, Any]:
                  "width_estimate_m": estimate},
         "metrics": res.metrics,
         "verdict": verdict.as_dict(),
-        "worker": worker_info(reused),
+        "worker": worker_info(reused, time.process_time() - cpu0),
     }))
 
 
