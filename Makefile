@@ -46,7 +46,7 @@ test: generate-check build runtime-tests firmware-check
 ## 4 methods, C backend, about 2 minutes): table.md, results.json and figures in demo_out/
 demo: generate build
 	$(NNVSIC) poses
-	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2
+	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2 --resume
 	@echo "demo: table and figures in $(DEMO_DIR)/"
 
 ## bench: timing of the compiled functions (medians and ratios, one run)

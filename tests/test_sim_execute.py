@@ -303,6 +303,25 @@ def test_existing_scheduler_runs_the_tasks() -> None:
     assert out == {k: k * k for k in range(5)}
 
 
+@needs_lib
+def test_sweep_command_on_an_existing_cluster(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    from distributed import LocalCluster
+
+    out = tmp_path / "sw"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        rc = main(["sweep", "--out", str(out), "--methods", "cic,vsic", "--stiffness",
+                   "1000:1000:1", "--width-error", "0:0:1", "--duration", "0.5", "--quiet",
+                   "--scheduler", cluster.scheduler_address])
+    assert rc == 0, capsys.readouterr().err
+    assert "2 cases" in capsys.readouterr().out
+    pids = {json.loads(p.read_text())["record"]["worker"]["pid"]
+            for p in (out / "cases").glob("*_k*.json")}
+    assert os.getpid() not in pids  # the cases ran on the cluster's workers
+    assert (out / "sweep.csv").read_text().count("\n") == 3
+
+
 def test_unreachable_scheduler_is_one_line(capsys: pytest.CaptureFixture[str],
                                            tmp_path: Path) -> None:
     rc = main(["sweep", "--out", str(tmp_path / "s"), "--methods", "cic", "--stiffness",
