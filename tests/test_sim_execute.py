@@ -50,18 +50,22 @@ class _Tty(io.StringIO):
 
 def test_progress_lines_when_not_a_terminal() -> None:
     buf = io.StringIO()
-    bar = Progress(20, 0, stream=buf, every=5)
-    for _ in range(20):
+    bar = Progress(20, 2, stream=buf, every=6)
+    bar.start()
+    for _ in range(18):
         bar.advance()
     lines = buf.getvalue().splitlines()
-    assert [ln.split(" cases")[0] for ln in lines] == ["nnvsic: 5/20", "nnvsic: 10/20",
-                                                      "nnvsic: 15/20", "nnvsic: 20/20"]
-    assert "left" in lines[0] and "left" not in lines[-1]
+    assert lines[0] == "nnvsic: 18 cases to run (2 done earlier)"
+    assert [ln.split(" cases")[0] for ln in lines[1:]] == ["nnvsic: 8/20", "nnvsic: 14/20",
+                                                          "nnvsic: 20/20"]
+    assert "left" in lines[1] and "left" not in lines[-1]
 
 
 def test_progress_bar_on_a_terminal_and_quiet() -> None:
     tty = _Tty()
     bar = Progress(4, 1, stream=tty)
+    bar.start()
+    assert tty.getvalue().startswith("\r[") and "1/4 cases" in tty.getvalue()
     bar.advance()
     assert tty.getvalue().startswith("\r[") and "2/4 cases" in tty.getvalue()
     assert "about" in tty.getvalue()  # time left, from the one case run here

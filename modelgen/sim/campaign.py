@@ -375,6 +375,7 @@ def run_campaign(
             record, array = result
             store.put(task[1].name, record, array)
 
+        bar.start()
         try:
             executor.run([(settings, c) for c in todo], run_campaign_case, on_result=keep,
                          progress=bar)

@@ -142,17 +142,31 @@ class Progress:
             f", about {_duration(left)} left"
         return f"{self.done}/{self.total} cases, {_duration(el)} elapsed{tail}"
 
+    def start(self) -> None:
+        """Draw the state before the first case ends (and say how many were done before)."""
+        if not self.enabled or self.done >= self.total:
+            return
+        if self.tty:
+            self._draw()
+        else:
+            earlier = f" ({self.done} done earlier)" if self.done else ""
+            self.stream.write(f"nnvsic: {self.total - self.done} cases to run{earlier}\n")
+        self.stream.flush()
+
+    def _draw(self) -> None:
+        width = 28
+        fill = int(width * self.done / max(self.total, 1))
+        bar = "#" * fill + "-" * (width - fill)
+        self.stream.write(f"\r[{bar}] {self.text():<70}")
+        self._open = True
+
     def advance(self, n: int = 1) -> None:
         """Count ``n`` more cases done and redraw."""
         self.done += n
         if not self.enabled:
             return
         if self.tty:
-            width = 28
-            fill = int(width * self.done / max(self.total, 1))
-            bar = "#" * fill + "-" * (width - fill)
-            self.stream.write(f"\r[{bar}] {self.text():<70}")
-            self._open = True
+            self._draw()
             if self.done >= self.total:
                 self.close()
         elif (self.done - self.start_done) % self.every == 0 or self.done >= self.total:

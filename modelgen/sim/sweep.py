@@ -413,6 +413,7 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
         def keep(task: tuple[SweepSettings, SweepCase], record: dict[str, Any]) -> None:
             store.put(task[1].name, record)
 
+        bar.start()
         try:
             executor.run([(settings, c) for c in todo], run_sweep_case, on_result=keep,
                          progress=bar)
