@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -99,17 +100,24 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; a user's mistake prints one line on stderr and returns 2.
 
-    SIGINT prints one line and returns 130 (a campaign or sweep says what it kept).
+    SIGINT prints one line and returns 130 (a campaign or sweep says what it kept). Run as the
+    command (``argv`` None), an interrupted process that used Dask then ends at once: the
+    interpreter's teardown of the Dask modules alone takes about a second.
     """
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args))
+        rc = int(args.func(args))
     except NnvsicError as exc:
         print(f"nnvsic: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("nnvsic: interrupted", file=sys.stderr)
-        return 130
+        rc = 130
+    if rc == 130 and argv is None and "distributed" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)  # every file is closed and renamed, the workers are gone
+    return rc
 
 
 if __name__ == "__main__":
