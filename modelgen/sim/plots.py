@@ -291,13 +291,20 @@ def _grid_axes(ax: Any, stiffness: Sequence[float], width_errors: Sequence[float
     step_w = max(1, nw // 8)
     step_k = max(1, nk // 8)
     ax.set_xticks(range(0, nw, step_w))
-    ax.set_xticklabels([f"{1000 * w:+.0f}" for w in width_errors][::step_w], fontsize=7)
+    ax.set_xticklabels([_mm(w) for w in width_errors][::step_w], fontsize=7)
     ax.set_yticks(range(0, nk, step_k))
-    ax.set_yticklabels([f"{k:.3g}" for k in stiffness][::step_k] if left else [], fontsize=7)
+    ax.set_yticklabels([f"{k:,.0f}" for k in stiffness][::step_k] if left else [], fontsize=7)
     ax.set_xlabel("width error (mm)", fontsize=8)
     if left:
         ax.set_ylabel("k_e (N/m)", fontsize=8)
     ax.set_title(title, fontsize=9)
+
+
+def _mm(width_error: float) -> str:
+    """A width error (m) as a tick label in mm: -30, 0, +10."""
+    v = round(1000.0 * width_error, 1)
+    text = f"{v:+.1f}".rstrip("0").rstrip(".")
+    return "0" if v == 0 else text
 
 
 def _marks(ax: Any, fails: Sequence[tuple[int, int, str]], size: float) -> None:
@@ -312,8 +319,8 @@ def _marks(ax: Any, fails: Sequence[tuple[int, int, str]], size: float) -> None:
 def _panels(n: int) -> tuple[Any, Any]:
     cols = min(n, 4)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(3.1 * cols + 1.2, 3.0 * rows + 0.8),
-                             dpi=100, squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.1 * cols + 1.4, 3.0 * rows + 0.9),
+                             dpi=100, squeeze=False, layout="constrained")
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, axes
@@ -351,8 +358,8 @@ def heatmap(records: Sequence[Mapping[str, Any]], key: str, labels: Sequence[str
         _grid_axes(ax, stiffness, width_errors, lab, left=k % axes.shape[1] == 0)
     if im is not None:
         fig.colorbar(im, ax=list(axes.flat[:len(labels)]), shrink=0.85, label=key)
-    fig.suptitle(f"{key} over stiffness x width-estimate error "
-                 "(x not tracked, v dropped, * faulted; grey: no value)", fontsize=10)
+    fig.suptitle(f"{key} over object stiffness x width-estimate error\n"
+                 "x not tracked, ▼ dropped, * faulted; grey: no value", fontsize=10)
     fig.savefig(path)
     plt.close(fig)
     return path
@@ -392,11 +399,10 @@ def tracked_map(records: Sequence[Mapping[str, Any]], labels: Sequence[str],
                   aspect="auto", interpolation="nearest")
         _grid_axes(ax, stiffness, width_errors, f"{lab}: {n_ok}/{n_all} tracked",
                    left=k % axes.shape[1] == 0)
-    fig.legend(handles=[Patch(color=c, label=n) for n, c in TRACKED_COLORS], loc="lower center",
-               ncol=len(TRACKED_COLORS), fontsize=8)
-    fig.suptitle("tracked: true squeeze within ±10 % of f_d over the hold window, no drop, "
-                 "no fault", fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
+    fig.legend(handles=[Patch(color=c, label=n) for n, c in TRACKED_COLORS],
+               loc="outside lower center", ncol=len(TRACKED_COLORS), fontsize=8)
+    fig.suptitle("tracked: true squeeze within ±10 % of f_d over the hold window,\n"
+                 "no drop, no fault", fontsize=10)
     fig.savefig(path)
     plt.close(fig)
     return path
