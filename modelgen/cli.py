@@ -113,6 +113,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("nnvsic: interrupted", file=sys.stderr)
         rc = 130
+    except BrokenPipeError:  # stdout closed early (`nnvsic sweep ... | head -1`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     if rc == 130 and argv is None and "distributed" in sys.modules:
         sys.stdout.flush()
         sys.stderr.flush()
