@@ -434,3 +434,15 @@ def test_sigint_while_the_sweep_writes_its_files_keeps_the_cases(
     monkeypatch.undo()
     assert main([*argv, "--resume"]) == 0
     assert (out / "sweep.csv").exists() and (out / "tracked.png").exists()
+
+
+@needs_lib
+def test_stdout_closed_early_is_not_a_traceback() -> None:
+    """``nnvsic poses | head -0``: the reader is gone before the first line."""
+    proc = subprocess.Popen([*NNVSIC, "poses"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            cwd=Path(__file__).parents[1])
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0
+    assert "Traceback" not in err and "BrokenPipe" not in err
