@@ -1,4 +1,4 @@
-"""The ``nnvsic`` command line: generate, export, poses, rest-pose, check, simulate, campaign."""
+"""The ``nnvsic`` command line: generate, export, poses, rest-pose, check, simulate, sweep."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from modelgen.errors import NnvsicError
 
@@ -123,9 +124,19 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return int(module.main(argv))
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a user's mistake on one line: ``nnvsic: error: ...`` and exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line (no usage block) and exit with status 2."""
+        cmd = self.prog.removeprefix("nnvsic").strip()
+        where = f"{cmd}: " if cmd else ""
+        self.exit(2, f"nnvsic: error: {where}{message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every ``nnvsic`` subcommand."""
-    ap = argparse.ArgumentParser(prog="nnvsic", description=__doc__)
+    ap = _Parser(prog="nnvsic", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="emit the generated C tree (default: generated/)")
@@ -172,7 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from modelgen.sim.cli import add_sim_commands
 
-    add_sim_commands(sub)  # simulate, campaign
+    add_sim_commands(sub)  # simulate, campaign, sweep
 
     b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
     b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
@@ -234,14 +245,28 @@ def synopsis(width: int = 96) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; a user's mistake prints one line on stderr and returns 2.
 
-    An infeasible scene (:class:`modelgen.errors.InfeasibleError`) returns 1.
+    An infeasible scene (:class:`modelgen.errors.InfeasibleError`) returns 1. SIGINT prints
+    one line and returns 130 (a campaign or sweep says what it kept). Run as the command
+    (``argv`` None), an interrupted process that used Dask then ends at once: the
+    interpreter's teardown of the Dask modules alone takes about a second.
     """
-    args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        args = build_parser().parse_args(argv)
+        rc = int(args.func(args))
     except NnvsicError as exc:
         print(f"nnvsic: error: {exc}", file=sys.stderr)
         return int(getattr(exc, "exit_code", 2))
+    except KeyboardInterrupt:
+        print("nnvsic: interrupted", file=sys.stderr)
+        rc = 130
+    except BrokenPipeError:  # stdout closed early (`nnvsic sweep ... | head -1`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    if rc == 130 and argv is None and "distributed" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)  # every file is closed and renamed, the workers are gone
+    return rc
 
 
 if __name__ == "__main__":

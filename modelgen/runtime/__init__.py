@@ -120,7 +120,9 @@ class Controller:
         if tuple(int(x.value) for x in sizes[1:]) != mirror:
             raise NnvsicError(f"{self.model.path}: struct sizes {[x.value for x in sizes]} "
                               f"differ from the binding's {mirror}")
-        self._ctx = (ctypes.c_double * (int(sizes[0].value) // 8 + 1))()
+        self.ctx_size = int(sizes[0].value)
+        """sizeof(nnvsic_ctx) of the library (bytes)."""
+        self._ctx = (ctypes.c_double * (self.ctx_size // 8 + 1))()
         self.c_params = params_t()
         self._in = input_t()
         self._out = output_t()

@@ -248,6 +248,8 @@ class LoopLibrary:
         lib.nnsim_run.argtypes = [ctypes.c_void_p, _I, ctypes.c_void_p, ctypes.c_void_p,
                                   ctypes.c_void_p]
         lib.nnsim_run.restype = ctypes.c_int
+        lib.nnsim_loop_ctx.argtypes = [ctypes.c_void_p]
+        lib.nnsim_loop_ctx.restype = ctypes.c_void_p
         _dp = ctypes.POINTER(_D)
         lib.nnsim_traj_eval.argtypes = [ctypes.c_void_p, _D, _dp, _dp, _dp]
         lib.nnsim_tool_pose.argtypes = [ctypes.c_void_p, _dp, _dp, _dp]
@@ -386,6 +388,8 @@ class LoopLibrary:
             done += m
             if progress is not None:
                 progress(done / n)
+        # the controller ends where the loop's controller ended (state, commands, counters)
+        ctypes.memmove(ctrl._ctx, self.lib.nnsim_loop_ctx(loop), ctrl.ctx_size)
         return trace, out_states
 
     # -- the C functions one by one, for the tests ------------------------------------------

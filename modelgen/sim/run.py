@@ -50,6 +50,7 @@ __all__ = [
     "ControllerLike",
     "Trace",
     "case_metrics",
+    "check_plant",
     "configure_controller",
     "jsonable",
     "make_controller",
@@ -69,6 +70,22 @@ ENGINES = ("auto", "c", "python")
 """``python``: the Python loop over :class:`modelgen.sim.plant.Plant` (the reference);
 ``c``: the compiled loop of :mod:`modelgen.sim.cloop`; ``auto``: ``c`` for the C backend on
 the analytic plant when the case fits the compiled loop, else ``python``."""
+
+
+def check_plant(plant: str) -> None:
+    """Refuse an unknown plant, or one whose engine is not installed, with one line.
+
+    Raises
+    ------
+    NnvsicError
+        ``plant`` is not in :data:`PLANTS`, or it is ``mujoco`` without the ``mujoco`` package.
+    """
+    if plant not in PLANTS:
+        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
+    if plant == "mujoco":
+        from modelgen.sim.mujoco_plant import require_mujoco
+
+        require_mujoco()
 
 _AX = ("x", "y", "z")
 _POSE = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -285,8 +302,9 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
         Called now and then with the fraction done (0..1).
     engine
         ``auto``, ``c`` or ``python`` (:data:`ENGINES`). The two loops give the same trace
-        (tests/test_sim_cloop.py). With ``c`` the controller's own context is only reset:
-        the compiled loop steps a context of its own with the controller's params.
+        (tests/test_sim_cloop.py). With ``c`` the compiled loop steps a context of its own
+        with the controller's params, and the controller's context takes its final value
+        (state, last command, counters), as after the Python loop.
     plant
         ``analytic`` (:class:`modelgen.sim.plant.Plant`) or ``mujoco``
         (:class:`modelgen.sim.mujoco_plant.MujocoPlant`), see :data:`PLANTS`.
@@ -489,12 +507,7 @@ def run_case(
     NnvsicError
         For any bad argument.
     """
-    if plant not in PLANTS:
-        raise NnvsicError(f"unknown plant '{plant}' (known: {', '.join(PLANTS)})")
-    if plant == "mujoco":
-        from modelgen.sim.mujoco_plant import require_mujoco
-
-        require_mujoco()
+    check_plant(plant)
     ctrl = controller if controller is not None else make_controller(backend, method, config)
     scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,

@@ -198,6 +198,9 @@ const char *nnsim_trace_names(void);
 void nnsim_struct_sizes(int32_t *loop, int32_t *scenario, int32_t *plant_state,
                         int32_t *arm);
 
+/** @brief The controller's context inside a loop (its state after the last period run). */
+const nnvsic_ctx *nnsim_loop_ctx(const nnsim_loop *loop);
+
 /** @brief The array sizes of this build: NNVSIC_NQ_MAX, NNSIM_QUEUE_MAX, NNSIM_PUSH_MAX. */
 void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max);
 

@@ -33,6 +33,11 @@ void nnsim_struct_sizes(int32_t *loop, int32_t *scenario, int32_t *plant_state, 
     *arm = (int32_t)sizeof(nnsim_arm);
 }
 
+const nnvsic_ctx *nnsim_loop_ctx(const nnsim_loop *loop)
+{
+    return loop == NULL ? NULL : &loop->ctx;
+}
+
 void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max)
 {
     *nq_max = NNVSIC_NQ_MAX;
