@@ -20,7 +20,7 @@
  *   send_joint_commands  joint position commands to the servo drives
  *   on_fault             report a fault (log, LED, fieldbus)
  *   enter_safe_state     brakes on after too many consecutive faults
- * Arm 1 has 9 joints, arm 2 9; methods: cic, vdic, vsic, nnvsic.
+ * Arm 1 has 9 joints, arm 2 9; methods in this build: cic, vdic, vsic, nnvsic.
  */
 #include <stdint.h>
 

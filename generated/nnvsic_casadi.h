@@ -1,7 +1,7 @@
 /*
  * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
  * file:      nnvsic_casadi.h (prototypes of the CasADi functions)
- * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_grasp_split, nnvsic_wnn, nnvsic_cycle_cic, nnvsic_cycle_vdic, nnvsic_cycle_vsic, nnvsic_cycle_nnvsic, nnvsic_ik_arm1, nnvsic_ik_arm2; min/max inlined by inline_min_max()
+ * made by:   CasADi CodeGenerator {'with_header': True, 'casadi_int': 'int'}, functions nnvsic_fk_arm1, nnvsic_fk_arm2, nnvsic_object, nnvsic_law_cic, nnvsic_law_vdic, nnvsic_law_vsic, nnvsic_law_nnvsic, nnvsic_joint_arm1; min/max inlined by inline_min_max(), NULL tests of arg/res dropped by drop_null_checks()
  * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
  * model:     scene 'default' from default.toml
  * digest:    sha256(config, URDFs) = 52503e6bde6a5dd75d3957c9726b6a5f0a710aad46a6a2a6784238915ccd759e
@@ -61,150 +61,114 @@ int nnvsic_fk_arm2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define nnvsic_fk_arm2_SZ_RES 3
 #define nnvsic_fk_arm2_SZ_IW 0
 #define nnvsic_fk_arm2_SZ_W 0
-int nnvsic_grasp_split(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_grasp_split_checkout(void);
-void nnvsic_grasp_split_release(int mem);
-void nnvsic_grasp_split_incref(void);
-void nnvsic_grasp_split_decref(void);
-casadi_int nnvsic_grasp_split_n_in(void);
-casadi_int nnvsic_grasp_split_n_out(void);
-casadi_real nnvsic_grasp_split_default_in(casadi_int i);
-const char* nnvsic_grasp_split_name_in(casadi_int i);
-const char* nnvsic_grasp_split_name_out(casadi_int i);
-const casadi_int* nnvsic_grasp_split_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_grasp_split_sparsity_out(casadi_int i);
-int nnvsic_grasp_split_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_grasp_split_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_grasp_split_SZ_ARG 4
-#define nnvsic_grasp_split_SZ_RES 5
-#define nnvsic_grasp_split_SZ_IW 0
-#define nnvsic_grasp_split_SZ_W 0
-int nnvsic_wnn(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_wnn_checkout(void);
-void nnvsic_wnn_release(int mem);
-void nnvsic_wnn_incref(void);
-void nnvsic_wnn_decref(void);
-casadi_int nnvsic_wnn_n_in(void);
-casadi_int nnvsic_wnn_n_out(void);
-casadi_real nnvsic_wnn_default_in(casadi_int i);
-const char* nnvsic_wnn_name_in(casadi_int i);
-const char* nnvsic_wnn_name_out(casadi_int i);
-const casadi_int* nnvsic_wnn_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_wnn_sparsity_out(casadi_int i);
-int nnvsic_wnn_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_wnn_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_wnn_SZ_ARG 2
-#define nnvsic_wnn_SZ_RES 2
-#define nnvsic_wnn_SZ_IW 0
-#define nnvsic_wnn_SZ_W 0
-int nnvsic_cycle_cic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_cycle_cic_checkout(void);
-void nnvsic_cycle_cic_release(int mem);
-void nnvsic_cycle_cic_incref(void);
-void nnvsic_cycle_cic_decref(void);
-casadi_int nnvsic_cycle_cic_n_in(void);
-casadi_int nnvsic_cycle_cic_n_out(void);
-casadi_real nnvsic_cycle_cic_default_in(casadi_int i);
-const char* nnvsic_cycle_cic_name_in(casadi_int i);
-const char* nnvsic_cycle_cic_name_out(casadi_int i);
-const casadi_int* nnvsic_cycle_cic_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_cycle_cic_sparsity_out(casadi_int i);
-int nnvsic_cycle_cic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_cycle_cic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_cycle_cic_SZ_ARG 9
-#define nnvsic_cycle_cic_SZ_RES 4
-#define nnvsic_cycle_cic_SZ_IW 0
-#define nnvsic_cycle_cic_SZ_W 0
-int nnvsic_cycle_vdic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_cycle_vdic_checkout(void);
-void nnvsic_cycle_vdic_release(int mem);
-void nnvsic_cycle_vdic_incref(void);
-void nnvsic_cycle_vdic_decref(void);
-casadi_int nnvsic_cycle_vdic_n_in(void);
-casadi_int nnvsic_cycle_vdic_n_out(void);
-casadi_real nnvsic_cycle_vdic_default_in(casadi_int i);
-const char* nnvsic_cycle_vdic_name_in(casadi_int i);
-const char* nnvsic_cycle_vdic_name_out(casadi_int i);
-const casadi_int* nnvsic_cycle_vdic_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_cycle_vdic_sparsity_out(casadi_int i);
-int nnvsic_cycle_vdic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_cycle_vdic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_cycle_vdic_SZ_ARG 9
-#define nnvsic_cycle_vdic_SZ_RES 4
-#define nnvsic_cycle_vdic_SZ_IW 0
-#define nnvsic_cycle_vdic_SZ_W 0
-int nnvsic_cycle_vsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_cycle_vsic_checkout(void);
-void nnvsic_cycle_vsic_release(int mem);
-void nnvsic_cycle_vsic_incref(void);
-void nnvsic_cycle_vsic_decref(void);
-casadi_int nnvsic_cycle_vsic_n_in(void);
-casadi_int nnvsic_cycle_vsic_n_out(void);
-casadi_real nnvsic_cycle_vsic_default_in(casadi_int i);
-const char* nnvsic_cycle_vsic_name_in(casadi_int i);
-const char* nnvsic_cycle_vsic_name_out(casadi_int i);
-const casadi_int* nnvsic_cycle_vsic_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_cycle_vsic_sparsity_out(casadi_int i);
-int nnvsic_cycle_vsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_cycle_vsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_cycle_vsic_SZ_ARG 9
-#define nnvsic_cycle_vsic_SZ_RES 4
-#define nnvsic_cycle_vsic_SZ_IW 0
-#define nnvsic_cycle_vsic_SZ_W 0
-int nnvsic_cycle_nnvsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_cycle_nnvsic_checkout(void);
-void nnvsic_cycle_nnvsic_release(int mem);
-void nnvsic_cycle_nnvsic_incref(void);
-void nnvsic_cycle_nnvsic_decref(void);
-casadi_int nnvsic_cycle_nnvsic_n_in(void);
-casadi_int nnvsic_cycle_nnvsic_n_out(void);
-casadi_real nnvsic_cycle_nnvsic_default_in(casadi_int i);
-const char* nnvsic_cycle_nnvsic_name_in(casadi_int i);
-const char* nnvsic_cycle_nnvsic_name_out(casadi_int i);
-const casadi_int* nnvsic_cycle_nnvsic_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_cycle_nnvsic_sparsity_out(casadi_int i);
-int nnvsic_cycle_nnvsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_cycle_nnvsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_cycle_nnvsic_SZ_ARG 9
-#define nnvsic_cycle_nnvsic_SZ_RES 4
-#define nnvsic_cycle_nnvsic_SZ_IW 0
-#define nnvsic_cycle_nnvsic_SZ_W 0
-int nnvsic_ik_arm1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_ik_arm1_checkout(void);
-void nnvsic_ik_arm1_release(int mem);
-void nnvsic_ik_arm1_incref(void);
-void nnvsic_ik_arm1_decref(void);
-casadi_int nnvsic_ik_arm1_n_in(void);
-casadi_int nnvsic_ik_arm1_n_out(void);
-casadi_real nnvsic_ik_arm1_default_in(casadi_int i);
-const char* nnvsic_ik_arm1_name_in(casadi_int i);
-const char* nnvsic_ik_arm1_name_out(casadi_int i);
-const casadi_int* nnvsic_ik_arm1_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_ik_arm1_sparsity_out(casadi_int i);
-int nnvsic_ik_arm1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_ik_arm1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_ik_arm1_SZ_ARG 4
-#define nnvsic_ik_arm1_SZ_RES 1
-#define nnvsic_ik_arm1_SZ_IW 0
-#define nnvsic_ik_arm1_SZ_W 0
-int nnvsic_ik_arm2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int nnvsic_ik_arm2_checkout(void);
-void nnvsic_ik_arm2_release(int mem);
-void nnvsic_ik_arm2_incref(void);
-void nnvsic_ik_arm2_decref(void);
-casadi_int nnvsic_ik_arm2_n_in(void);
-casadi_int nnvsic_ik_arm2_n_out(void);
-casadi_real nnvsic_ik_arm2_default_in(casadi_int i);
-const char* nnvsic_ik_arm2_name_in(casadi_int i);
-const char* nnvsic_ik_arm2_name_out(casadi_int i);
-const casadi_int* nnvsic_ik_arm2_sparsity_in(casadi_int i);
-const casadi_int* nnvsic_ik_arm2_sparsity_out(casadi_int i);
-int nnvsic_ik_arm2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int nnvsic_ik_arm2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define nnvsic_ik_arm2_SZ_ARG 4
-#define nnvsic_ik_arm2_SZ_RES 1
-#define nnvsic_ik_arm2_SZ_IW 0
-#define nnvsic_ik_arm2_SZ_W 0
+int nnvsic_object(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_object_checkout(void);
+void nnvsic_object_release(int mem);
+void nnvsic_object_incref(void);
+void nnvsic_object_decref(void);
+casadi_int nnvsic_object_n_in(void);
+casadi_int nnvsic_object_n_out(void);
+casadi_real nnvsic_object_default_in(casadi_int i);
+const char* nnvsic_object_name_in(casadi_int i);
+const char* nnvsic_object_name_out(casadi_int i);
+const casadi_int* nnvsic_object_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_object_sparsity_out(casadi_int i);
+int nnvsic_object_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_object_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_object_SZ_ARG 10
+#define nnvsic_object_SZ_RES 19
+#define nnvsic_object_SZ_IW 0
+#define nnvsic_object_SZ_W 0
+int nnvsic_law_cic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_law_cic_checkout(void);
+void nnvsic_law_cic_release(int mem);
+void nnvsic_law_cic_incref(void);
+void nnvsic_law_cic_decref(void);
+casadi_int nnvsic_law_cic_n_in(void);
+casadi_int nnvsic_law_cic_n_out(void);
+casadi_real nnvsic_law_cic_default_in(casadi_int i);
+const char* nnvsic_law_cic_name_in(casadi_int i);
+const char* nnvsic_law_cic_name_out(casadi_int i);
+const casadi_int* nnvsic_law_cic_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_law_cic_sparsity_out(casadi_int i);
+int nnvsic_law_cic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_law_cic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_law_cic_SZ_ARG 8
+#define nnvsic_law_cic_SZ_RES 8
+#define nnvsic_law_cic_SZ_IW 0
+#define nnvsic_law_cic_SZ_W 0
+int nnvsic_law_vdic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_law_vdic_checkout(void);
+void nnvsic_law_vdic_release(int mem);
+void nnvsic_law_vdic_incref(void);
+void nnvsic_law_vdic_decref(void);
+casadi_int nnvsic_law_vdic_n_in(void);
+casadi_int nnvsic_law_vdic_n_out(void);
+casadi_real nnvsic_law_vdic_default_in(casadi_int i);
+const char* nnvsic_law_vdic_name_in(casadi_int i);
+const char* nnvsic_law_vdic_name_out(casadi_int i);
+const casadi_int* nnvsic_law_vdic_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_law_vdic_sparsity_out(casadi_int i);
+int nnvsic_law_vdic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_law_vdic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_law_vdic_SZ_ARG 8
+#define nnvsic_law_vdic_SZ_RES 8
+#define nnvsic_law_vdic_SZ_IW 0
+#define nnvsic_law_vdic_SZ_W 0
+int nnvsic_law_vsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_law_vsic_checkout(void);
+void nnvsic_law_vsic_release(int mem);
+void nnvsic_law_vsic_incref(void);
+void nnvsic_law_vsic_decref(void);
+casadi_int nnvsic_law_vsic_n_in(void);
+casadi_int nnvsic_law_vsic_n_out(void);
+casadi_real nnvsic_law_vsic_default_in(casadi_int i);
+const char* nnvsic_law_vsic_name_in(casadi_int i);
+const char* nnvsic_law_vsic_name_out(casadi_int i);
+const casadi_int* nnvsic_law_vsic_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_law_vsic_sparsity_out(casadi_int i);
+int nnvsic_law_vsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_law_vsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_law_vsic_SZ_ARG 8
+#define nnvsic_law_vsic_SZ_RES 8
+#define nnvsic_law_vsic_SZ_IW 0
+#define nnvsic_law_vsic_SZ_W 0
+int nnvsic_law_nnvsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_law_nnvsic_checkout(void);
+void nnvsic_law_nnvsic_release(int mem);
+void nnvsic_law_nnvsic_incref(void);
+void nnvsic_law_nnvsic_decref(void);
+casadi_int nnvsic_law_nnvsic_n_in(void);
+casadi_int nnvsic_law_nnvsic_n_out(void);
+casadi_real nnvsic_law_nnvsic_default_in(casadi_int i);
+const char* nnvsic_law_nnvsic_name_in(casadi_int i);
+const char* nnvsic_law_nnvsic_name_out(casadi_int i);
+const casadi_int* nnvsic_law_nnvsic_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_law_nnvsic_sparsity_out(casadi_int i);
+int nnvsic_law_nnvsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_law_nnvsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_law_nnvsic_SZ_ARG 8
+#define nnvsic_law_nnvsic_SZ_RES 8
+#define nnvsic_law_nnvsic_SZ_IW 0
+#define nnvsic_law_nnvsic_SZ_W 0
+int nnvsic_joint_arm1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int nnvsic_joint_arm1_checkout(void);
+void nnvsic_joint_arm1_release(int mem);
+void nnvsic_joint_arm1_incref(void);
+void nnvsic_joint_arm1_decref(void);
+casadi_int nnvsic_joint_arm1_n_in(void);
+casadi_int nnvsic_joint_arm1_n_out(void);
+casadi_real nnvsic_joint_arm1_default_in(casadi_int i);
+const char* nnvsic_joint_arm1_name_in(casadi_int i);
+const char* nnvsic_joint_arm1_name_out(casadi_int i);
+const casadi_int* nnvsic_joint_arm1_sparsity_in(casadi_int i);
+const casadi_int* nnvsic_joint_arm1_sparsity_out(casadi_int i);
+int nnvsic_joint_arm1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int nnvsic_joint_arm1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define nnvsic_joint_arm1_SZ_ARG 13
+#define nnvsic_joint_arm1_SZ_RES 2
+#define nnvsic_joint_arm1_SZ_IW 0
+#define nnvsic_joint_arm1_SZ_W 0
 void nnvsic_casadi_casadi_version(int* major, int* minor, int* patch);
 int nnvsic_casadi_casadi_int_size(void);
 int nnvsic_casadi_casadi_real_size(void);

@@ -1,6 +1,6 @@
 /*
  * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
- * file:      nnvsic_model.h (dimensions, work-vector sizes, model name and digest, as macros)
+ * file:      nnvsic_model.h (dimensions, work-vector sizes, stage arguments, methods of the build, model name and digest, as macros)
  * made by:   template templates/nnvsic_model.h.j2
  * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
  * model:     scene 'default' from default.toml
@@ -13,7 +13,9 @@
  * Every exported CasADi function follows CasADi's C calling convention
  * `int f(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem)`;
  * the caller provides `arg`, `res`, `iw` and `w` of at least the sizes below (no heap).
- * Matrices are dense and column-major.
+ * Unlike CasADi's own convention, every arg[k] and res[k] of an argument must be non-NULL:
+ * the generated code reads and writes them without a NULL test (drop_null_checks in
+ * modelgen/export/generate.py). Matrices are dense and column-major.
  */
 #ifndef NNVSIC_MODEL_H
 #define NNVSIC_MODEL_H
@@ -55,88 +57,156 @@
 #define NNVSIC_FK_ARM2_SZ_IW 0
 #define NNVSIC_FK_ARM2_SZ_W 63
 
-/* nnvsic_grasp_split: grasp matrix, weighted pseudo-inverse and force split: (l1, l2, F1, F2) -> (G[6x12], Gpinv[12x6], fM[12], fI[12], Fnet[6])
- *   inputs:  l1[3x1], l2[3x1], F1[6x1], F2[6x1]
- *   outputs: G[6x12], Gpinv[12x6], fM[12x1], fI[12x1], Fnet[6x1]
+/* nnvsic_object: object stage (docs/cycle.md §2-5): force split, external wrench, HIC, tool references, force errors and contact of both arms
+ *   inputs:  p_T1[3x1], p_T2[3x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], x_om[6x1], dx_om[6x1], params[190x1]
+ *   outputs: x_om_next[6x1], dx_om_next[6x1], R_o[9x1], p_ref1[3x1], R_ref1[9x1], p_ref2[3x1], R_ref2[9x1], df1[3x1], df2[3x1], contact1[1x1], contact2[1x1], f_I[1x1], f_e[6x1], fI[12x1], fM[12x1], Fnet[6x1], diag_x_om[6x1], diag_p_T1[3x1], diag_p_T2[3x1]
  */
-#define NNVSIC_GRASP_SPLIT_SZ_ARG 4
-#define NNVSIC_GRASP_SPLIT_SZ_RES 5
-#define NNVSIC_GRASP_SPLIT_SZ_IW 0
-#define NNVSIC_GRASP_SPLIT_SZ_W 32
+#define NNVSIC_OBJECT_SZ_ARG 10
+#define NNVSIC_OBJECT_SZ_RES 19
+#define NNVSIC_OBJECT_SZ_IW 0
+#define NNVSIC_OBJECT_SZ_W 62
 
-/* nnvsic_wnn: wavelet network and its gradient: (X[2], theta) -> (F, Gamma)
- *   inputs:  X[2x1], theta[40x1]
- *   outputs: F[1x1], Gamma[40x1]
+/* nnvsic_law_cic: law stage of the CIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[190x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
-#define NNVSIC_WNN_SZ_ARG 2
-#define NNVSIC_WNN_SZ_RES 2
-#define NNVSIC_WNN_SZ_IW 0
-#define NNVSIC_WNN_SZ_W 83
+#define NNVSIC_LAW_CIC_SZ_ARG 8
+#define NNVSIC_LAW_CIC_SZ_RES 8
+#define NNVSIC_LAW_CIC_SZ_IW 0
+#define NNVSIC_LAW_CIC_SZ_W 16
 
-/* nnvsic_cycle_cic: one control cycle with the CIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
- *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+/* nnvsic_law_vdic: law stage of the VDIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[190x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
-#define NNVSIC_CYCLE_CIC_SZ_ARG 9
-#define NNVSIC_CYCLE_CIC_SZ_RES 4
-#define NNVSIC_CYCLE_CIC_SZ_IW 0
-#define NNVSIC_CYCLE_CIC_SZ_W 255
+#define NNVSIC_LAW_VDIC_SZ_ARG 8
+#define NNVSIC_LAW_VDIC_SZ_RES 8
+#define NNVSIC_LAW_VDIC_SZ_IW 0
+#define NNVSIC_LAW_VDIC_SZ_W 18
 
-/* nnvsic_cycle_vdic: one control cycle with the VDIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
- *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+/* nnvsic_law_vsic: law stage of the VSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[190x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
-#define NNVSIC_CYCLE_VDIC_SZ_ARG 9
-#define NNVSIC_CYCLE_VDIC_SZ_RES 4
-#define NNVSIC_CYCLE_VDIC_SZ_IW 0
-#define NNVSIC_CYCLE_VDIC_SZ_W 255
+#define NNVSIC_LAW_VSIC_SZ_ARG 8
+#define NNVSIC_LAW_VSIC_SZ_RES 8
+#define NNVSIC_LAW_VSIC_SZ_IW 0
+#define NNVSIC_LAW_VSIC_SZ_W 17
 
-/* nnvsic_cycle_vsic: one control cycle with the VSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
- *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+/* nnvsic_law_nnvsic: law stage of the NNVSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[190x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
-#define NNVSIC_CYCLE_VSIC_SZ_ARG 9
-#define NNVSIC_CYCLE_VSIC_SZ_RES 4
-#define NNVSIC_CYCLE_VSIC_SZ_IW 0
-#define NNVSIC_CYCLE_VSIC_SZ_W 255
+#define NNVSIC_LAW_NNVSIC_SZ_ARG 8
+#define NNVSIC_LAW_NNVSIC_SZ_RES 8
+#define NNVSIC_LAW_NNVSIC_SZ_IW 0
+#define NNVSIC_LAW_NNVSIC_SZ_W 117
 
-/* nnvsic_cycle_nnvsic: one control cycle with the NNVSIC law: (q1, q2, F1, F2, xod, dxod, ddxod, state, params) -> (q_cmd1, q_cmd2, state_next, diag)
- *   inputs:  q1[9x1], q2[9x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], state[108x1], params[190x1]
- *   outputs: q_cmd1[9x1], q_cmd2[9x1], state_next[108x1], diag[73x1]
+/* nnvsic_joint_arm1: joint stage of arm 1 (docs/cycle.md §7-8): commanded tool point and one damped least-squares step; also arm 2's when both have as many joints, and the retreat's
+ *   inputs:  q[9x1], p_T[3x1], R_T[9x1], J[54x1], p_ref[3x1], R_ref[9x1], R_o[9x1], e[3x1], sigma[1x1], q_rest[9x1], q_lo[9x1], q_hi[9x1], params[190x1]
+ *   outputs: p_cmd[3x1], q_cmd[9x1]
  */
-#define NNVSIC_CYCLE_NNVSIC_SZ_ARG 9
-#define NNVSIC_CYCLE_NNVSIC_SZ_RES 4
-#define NNVSIC_CYCLE_NNVSIC_SZ_IW 0
-#define NNVSIC_CYCLE_NNVSIC_SZ_W 408
-
-/* nnvsic_ik_arm1: joint-command step of arm 1 towards a pose: (q, p_cmd, R_cmd[9], params) -> q_cmd (the runtime's retreat)
- *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[190x1]
- *   outputs: q_cmd[9x1]
- */
-#define NNVSIC_IK_ARM1_SZ_ARG 4
-#define NNVSIC_IK_ARM1_SZ_RES 1
-#define NNVSIC_IK_ARM1_SZ_IW 0
-#define NNVSIC_IK_ARM1_SZ_W 104
-
-/* nnvsic_ik_arm2: joint-command step of arm 2 towards a pose
- *   inputs:  q[9x1], p_cmd[3x1], R_cmd[9x1], params[190x1]
- *   outputs: q_cmd[9x1]
- */
-#define NNVSIC_IK_ARM2_SZ_ARG 4
-#define NNVSIC_IK_ARM2_SZ_RES 1
-#define NNVSIC_IK_ARM2_SZ_IW 0
-#define NNVSIC_IK_ARM2_SZ_W 104
+#define NNVSIC_JOINT_ARM1_SZ_ARG 13
+#define NNVSIC_JOINT_ARM1_SZ_RES 2
+#define NNVSIC_JOINT_ARM1_SZ_IW 0
+#define NNVSIC_JOINT_ARM1_SZ_W 126
 
 /** WNN: nodes and length of one arm's parameter vector theta = [c; b; W]. */
 #define NNVSIC_WNN_NODES 8
 #define NNVSIC_WNN_NTHETA 40
 
-/** Manipulator-level laws of the control cycle (chosen at run time). */
+/** Manipulator-level laws of the control cycle (chosen at run time, nnvsic_init). The
+ * numbers are the same in every build; NNVSIC_HAS_METHOD_<M> is defined for the methods whose
+ * law stage this build holds (cic, vdic, vsic, nnvsic). */
 #define NNVSIC_METHOD_CIC 0
 #define NNVSIC_METHOD_VDIC 1
 #define NNVSIC_METHOD_VSIC 2
 #define NNVSIC_METHOD_NNVSIC 3
 #define NNVSIC_N_METHODS 4
+#define NNVSIC_HAS_METHOD_CIC 1
+#define NNVSIC_HAS_METHOD_VDIC 1
+#define NNVSIC_HAS_METHOD_VSIC 1
+#define NNVSIC_HAS_METHOD_NNVSIC 1
+/** Number of methods in this build. */
+#define NNVSIC_N_METHODS_BUILT 4
+
+/** 1 when arm 2 has as many joints as arm 1 and runs nnvsic_joint_arm1 (no nnvsic_joint_arm2). */
+#define NNVSIC_JOINT_ARM2_IS_ARM1 1
+
+/* Arguments of the nnvsic_object stage (docs/cycle.md, "Stages"): the index of each input
+ * in arg[] and of each output in res[] (with its length). */
+#define NNVSIC_OBJECT_IN_P_T1 0 /**< p_T1[3] */
+#define NNVSIC_OBJECT_IN_P_T2 1 /**< p_T2[3] */
+#define NNVSIC_OBJECT_IN_F1 2 /**< F1[6] */
+#define NNVSIC_OBJECT_IN_F2 3 /**< F2[6] */
+#define NNVSIC_OBJECT_IN_XOD 4 /**< xod[6] */
+#define NNVSIC_OBJECT_IN_DXOD 5 /**< dxod[6] */
+#define NNVSIC_OBJECT_IN_DDXOD 6 /**< ddxod[6] */
+#define NNVSIC_OBJECT_IN_X_OM 7 /**< x_om[6] */
+#define NNVSIC_OBJECT_IN_DX_OM 8 /**< dx_om[6] */
+#define NNVSIC_OBJECT_IN_PARAMS 9 /**< params[190] */
+#define NNVSIC_OBJECT_N_IN 10
+#define NNVSIC_OBJECT_OUT_X_OM_NEXT 0 /**< x_om_next[6] */
+#define NNVSIC_OBJECT_OUT_DX_OM_NEXT 1 /**< dx_om_next[6] */
+#define NNVSIC_OBJECT_OUT_R_O 2 /**< R_o[9] */
+#define NNVSIC_OBJECT_OUT_P_REF1 3 /**< p_ref1[3] */
+#define NNVSIC_OBJECT_OUT_R_REF1 4 /**< R_ref1[9] */
+#define NNVSIC_OBJECT_OUT_P_REF2 5 /**< p_ref2[3] */
+#define NNVSIC_OBJECT_OUT_R_REF2 6 /**< R_ref2[9] */
+#define NNVSIC_OBJECT_OUT_DF1 7 /**< df1[3] */
+#define NNVSIC_OBJECT_OUT_DF2 8 /**< df2[3] */
+#define NNVSIC_OBJECT_OUT_CONTACT1 9 /**< contact1[1] */
+#define NNVSIC_OBJECT_OUT_CONTACT2 10 /**< contact2[1] */
+#define NNVSIC_OBJECT_OUT_F_I 11 /**< f_I[1] */
+#define NNVSIC_OBJECT_OUT_F_E 12 /**< f_e[6] */
+#define NNVSIC_OBJECT_OUT_FI 13 /**< fI[12] */
+#define NNVSIC_OBJECT_OUT_FM 14 /**< fM[12] */
+#define NNVSIC_OBJECT_OUT_FNET 15 /**< Fnet[6] */
+#define NNVSIC_OBJECT_OUT_DIAG_X_OM 16 /**< diag_x_om[6] */
+#define NNVSIC_OBJECT_OUT_DIAG_P_T1 17 /**< diag_p_T1[3] */
+#define NNVSIC_OBJECT_OUT_DIAG_P_T2 18 /**< diag_p_T2[3] */
+#define NNVSIC_OBJECT_N_OUT 19
+
+/* Arguments of the nnvsic_law_cic_<method> stage (docs/cycle.md, "Stages"): the index of each input
+ * in arg[] and of each output in res[] (with its length). */
+#define NNVSIC_LAW_IN_E 0 /**< e[3] */
+#define NNVSIC_LAW_IN_DE 1 /**< de[3] */
+#define NNVSIC_LAW_IN_DF 2 /**< df[3] */
+#define NNVSIC_LAW_IN_CONTACT 3 /**< contact[1] */
+#define NNVSIC_LAW_IN_THETA 4 /**< theta[40] */
+#define NNVSIC_LAW_IN_PHI 5 /**< phi[1] */
+#define NNVSIC_LAW_IN_K 6 /**< k[1] */
+#define NNVSIC_LAW_IN_PARAMS 7 /**< params[190] */
+#define NNVSIC_LAW_N_IN 8
+#define NNVSIC_LAW_OUT_E_NEXT 0 /**< e_next[3] */
+#define NNVSIC_LAW_OUT_DE_NEXT 1 /**< de_next[3] */
+#define NNVSIC_LAW_OUT_DIAG_E 2 /**< diag_e[3] */
+#define NNVSIC_LAW_OUT_K 3 /**< K[1] */
+#define NNVSIC_LAW_OUT_FHAT 4 /**< Fhat[1] */
+#define NNVSIC_LAW_OUT_THETA_NEXT 5 /**< theta_next[40] */
+#define NNVSIC_LAW_OUT_PHI_NEXT 6 /**< phi_next[1] */
+#define NNVSIC_LAW_OUT_K_NEXT 7 /**< k_next[1] */
+#define NNVSIC_LAW_N_OUT 8
+
+/* Arguments of the nnvsic_joint_arm1 stage (docs/cycle.md, "Stages"): the index of each input
+ * in arg[] and of each output in res[] (with its length). */
+#define NNVSIC_JOINT_IN_Q 0 /**< q[9] */
+#define NNVSIC_JOINT_IN_P_T 1 /**< p_T[3] */
+#define NNVSIC_JOINT_IN_R_T 2 /**< R_T[9] */
+#define NNVSIC_JOINT_IN_J 3 /**< J[54] */
+#define NNVSIC_JOINT_IN_P_REF 4 /**< p_ref[3] */
+#define NNVSIC_JOINT_IN_R_REF 5 /**< R_ref[9] */
+#define NNVSIC_JOINT_IN_R_O 6 /**< R_o[9] */
+#define NNVSIC_JOINT_IN_E 7 /**< e[3] */
+#define NNVSIC_JOINT_IN_SIGMA 8 /**< sigma[1] */
+#define NNVSIC_JOINT_IN_Q_REST 9 /**< q_rest[9] */
+#define NNVSIC_JOINT_IN_Q_LO 10 /**< q_lo[9] */
+#define NNVSIC_JOINT_IN_Q_HI 11 /**< q_hi[9] */
+#define NNVSIC_JOINT_IN_PARAMS 12 /**< params[190] */
+#define NNVSIC_JOINT_N_IN 13
+#define NNVSIC_JOINT_OUT_P_CMD 0 /**< p_cmd[3] */
+#define NNVSIC_JOINT_OUT_Q_CMD 1 /**< q_cmd[9] */
+#define NNVSIC_JOINT_N_OUT 2
 
 /* Layout of the flat `state` vector of the control cycle (docs/cycle.md):
  * NNVSIC_STATE_<BLOCK> is the offset of a block, NNVSIC_STATE_<BLOCK>_N its
@@ -344,9 +414,9 @@
 #define NNVSIC_DIAG_P_CMD2_N 3
 
 /** Work sizes that fit every exported function (entries of arg, res, iw and w). */
-#define NNVSIC_SZ_ARG_MAX 9
-#define NNVSIC_SZ_RES_MAX 5
+#define NNVSIC_SZ_ARG_MAX 13
+#define NNVSIC_SZ_RES_MAX 19
 #define NNVSIC_SZ_IW_MAX 0
-#define NNVSIC_SZ_W_MAX 408
+#define NNVSIC_SZ_W_MAX 126
 
 #endif /* NNVSIC_MODEL_H */

@@ -15,7 +15,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     from modelgen.export.generate import REPO_ROOT, diff_tree, render_tree, write_tree
 
     cfg = load_config(args.config)
-    files = render_tree(cfg)
+    files = render_tree(cfg, methods=args.methods)
     out = Path(args.out) if args.out else REPO_ROOT / "generated"
     if args.check:
         diff = diff_tree(files, out)
@@ -78,6 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", help="output folder (default: generated/ of the repository)")
     g.add_argument("--check", action="store_true",
                    help="do not write: fail with a diff when the folder differs")
+    g.add_argument("--methods", default=None, metavar="LIST",
+                   help="comma-separated methods whose laws the build holds (cic, vdic, vsic, "
+                        "nnvsic; default: all four)")
     g.set_defaults(func=_cmd_generate)
 
     p = sub.add_parser("poses", help="tool poses at the rest posture, compiled C vs Pinocchio")

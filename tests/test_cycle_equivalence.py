@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -133,3 +134,43 @@ def test_closed_loop_rollout(scene: Scene, method: str) -> None:
     f_track = c_run[:, -lay.diag.size + lay.diag.offsets["f_I"]]
     assert f_track[-1] > 0.0  # in contact at the end, not diverged
     assert np.max(np.abs(f_track)) < 10.0 * cfg.force.f_d
+
+
+def _mixed_scene_text() -> str:
+    """A scene of our 9-DOF arm (arm 1) and the 7-DOF xArm7 (arm 2): arms of two sizes."""
+    from tests.conftest import ZOO, zoo_config_text
+
+    by_name = {r.name: r for r in ZOO}
+    first = zoo_config_text(by_name["arm9"])
+    second = zoo_config_text(by_name["xarm7"])
+    head, rest = first.split("[arm2]")
+    arm2 = second.split("[arm2]")[1].split("[object]")[0]
+    return head + "[arm2]" + arm2 + "[object]" + rest.split("[object]")[1]
+
+
+@pytest.mark.parametrize("method", ["cic", "nnvsic"])
+def test_arms_of_two_sizes(method: str, tmp_path: Path) -> None:
+    """n1 != n2: arm 2 gets its own joint stage (nnvsic_joint_arm2); C equals the reference."""
+    from modelgen.config import parse_config
+    from modelgen.export.generate import render_tree, write_tree
+    from modelgen.runtime.compiled import build_library
+
+    path = tmp_path / "mixed.toml"
+    path.write_text(_mixed_scene_text())
+    cfg = parse_config(path.read_text(), path)
+    arms = build_scene(cfg)
+    assert (arms[0].n, arms[1].n) == (9, 7)
+    files = render_tree(cfg, arms, methods=[method])
+    assert "#define NNVSIC_JOINT_ARM2_IS_ARM1 0" in files["nnvsic_model.h"]
+    assert "int nnvsic_joint_arm2(" in files["nnvsic_casadi.h"]
+    write_tree(files, tmp_path / "generated")
+    lib = CompiledModel(build_library(tmp_path / "generated", tmp_path / "build"))
+    lay = layout_of(cfg, arms)
+    ref = ReferenceCycle(cfg, arms, method)
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(200):
+        case = _random_case(rng, cfg, arms, lay)
+        for c, r in zip(lib.cycle(method, *case), ref.step(*case), strict=True):
+            worst = max(worst, _rel_err(c, r))
+    assert worst <= CYCLE_RANDOM_REL

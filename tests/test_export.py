@@ -8,16 +8,21 @@ import jinja2
 import pytest
 
 from modelgen.config import load_config
-from modelgen.export.artefacts import ARTEFACTS, CASADI_FUNCTIONS
+from modelgen.cycle_layout import METHODS
+from modelgen.errors import NnvsicError
+from modelgen.export.artefacts import ARTEFACTS, CASADI_FUNCTIONS, selected_functions
 from modelgen.export.generate import (
     REPO_ROOT,
     STAMP_MARK,
     TEMPLATE_DIR,
     _template_env,
     diff_tree,
+    drop_null_checks,
+    normalise_methods,
     render_tree,
     write_tree,
 )
+from modelgen.robots import build_scene
 
 GENERATED = REPO_ROOT / "generated"
 
@@ -62,9 +67,16 @@ def test_header_holds_dimensions_and_work_sizes(fresh: dict[str, str]) -> None:
     header = fresh["nnvsic_model.h"]
     assert "#define NNVSIC_NQ1 9" in header
     assert "#define NNVSIC_NQ2 9" in header
-    for f in CASADI_FUNCTIONS:
+    cfg = load_config()
+    emitted = selected_functions(cfg, build_scene(cfg), METHODS)
+    for f in emitted:
         assert f"#define {f.name.upper()}_SZ_W " in header
         assert f"int {f.name}(" in fresh["nnvsic_casadi.h"]
+    # the 9-DOF arms share one joint stage; nothing else is emitted (no cycle, no IK)
+    assert {f.name for f in CASADI_FUNCTIONS} - {f.name for f in emitted} == {"nnvsic_joint_arm2"}
+    assert "#define NNVSIC_JOINT_ARM2_IS_ARM1 1" in header
+    for name in ("nnvsic_joint_arm2", "nnvsic_ik_arm", "nnvsic_cycle_", "nnvsic_grasp_split"):
+        assert f"int {name}" not in fresh["nnvsic_casadi.h"], name
 
 
 def test_diff_reports_a_hand_edit(fresh: dict[str, str], tmp_path: Path) -> None:
@@ -109,3 +121,59 @@ def test_header_layout_offsets_match_the_layout(fresh: dict[str, str]) -> None:
             name = f"NNVSIC_{prefix}_{f.name.upper()}"
             assert int(macros[name]) == layout.offsets[f.name], name
             assert int(macros[name + "_N"]) == f.size, name
+
+
+def test_one_method_build_holds_that_law_only() -> None:
+    """--methods nnvsic: its law stage, the shared stages, stable method numbers."""
+    files = render_tree(load_config(), methods="nnvsic")
+    header, protos = files["nnvsic_model.h"], files["nnvsic_casadi.h"]
+    for m, index in zip(METHODS, range(4), strict=True):
+        assert f"#define NNVSIC_METHOD_{m.upper()} {index}\n" in header
+        assert (f"#define NNVSIC_HAS_METHOD_{m.upper()} 1" in header) == (m == "nnvsic")
+        assert (f"int nnvsic_law_{m}(" in protos) == (m == "nnvsic")
+    assert "#define NNVSIC_N_METHODS 4\n" in header
+    assert "#define NNVSIC_N_METHODS_BUILT 1\n" in header
+    for shared in ("nnvsic_fk_arm1", "nnvsic_fk_arm2", "nnvsic_object", "nnvsic_joint_arm1"):
+        assert f"int {shared}(" in protos
+    assert "NNVSIC_METHOD_NNVSIC)" in files["example_main.c"]
+    cic = render_tree(load_config(), methods=["cic"])
+    assert "NNVSIC_METHOD_CIC)" in cic["example_main.c"]  # the example runs a built method
+
+
+def test_methods_are_normalised_and_checked() -> None:
+    assert normalise_methods(None) == METHODS
+    assert normalise_methods("NNVSIC, cic,cic") == ("cic", "nnvsic")
+    assert normalise_methods(["vsic", "vdic"]) == ("vdic", "vsic")
+    bad: str | list[str]
+    for bad in ("", "cic,", "foo", "cic,nnvsic-paper", []):
+        with pytest.raises(NnvsicError, match="--methods"):
+            normalise_methods(bad)
+
+
+def test_generate_refuses_an_unknown_method(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                            ) -> None:
+    from modelgen.cli import main
+
+    out = tmp_path / "gen"
+    assert main(["generate", "--methods", "cic,foo", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["nnvsic: error: --methods: unknown method foo (known: cic, vdic, vsic, "
+                   "nnvsic)"]
+    assert not out.exists()  # nothing half-written
+    assert main(["generate", "--methods", "vsic", "--out", str(out)]) == 0
+    assert "#define NNVSIC_HAS_METHOD_VSIC 1" in (out / "nnvsic_model.h").read_text()
+    assert main(["generate", "--methods", "vsic", "--out", str(out), "--check"]) == 0
+    assert main(["generate", "--out", str(out), "--check"]) == 2  # all four differ
+
+
+def test_generated_code_has_no_null_tests(fresh: dict[str, str]) -> None:
+    """drop_null_checks removed every per-element NULL test, in both precisions."""
+    import re
+
+    for name in ("nnvsic_casadi.c", "nnvsic_casadi_f32.c"):
+        assert not re.search(r"arg\[\d+\]\?|res\[\d+\]!=0", fresh[name]), name
+        assert "=arg[0][0];" in fresh[name] and "res[0][0]=" in fresh[name]
+    casadi_text = "  a1=arg[2]? arg[2][5] : 0;\n  if (res[1]!=0) res[1][3]=a1;\n"
+    assert drop_null_checks(casadi_text) == "  a1=arg[2][5];\n  res[1][3]=a1;\n"
+    with pytest.raises(ValueError, match="unexpected CasADi code"):
+        drop_null_checks("  if (res[1]!=0) casadi_copy(w, 3, res[1]);\n")

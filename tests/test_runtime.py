@@ -23,6 +23,8 @@ from modelgen.runtime import Controller
 from tests.tolerances import FLOAT32_DQ_ABS, FLOAT32_FI_ABS, RUNTIME_TWIN_REL
 
 REPO = Path(__file__).resolve().parents[1]
+STATUS_METHOD = -10
+"""NNVSIC_E_METHOD (runtime/include/nnvsic_types.h): a method the build does not hold."""
 Ctrl = Controller | ReferenceController
 BACKENDS: dict[str, Callable[..., Ctrl]] = {
     "c": Controller.from_config, "python": ReferenceController.from_config}
@@ -253,3 +255,61 @@ def test_sensor_mount_and_sign_are_applied_alike() -> None:
     f1 = SensorMount(section).to_world(args["w1"], rot_t)
     f2 = SensorMount(c.cfg.arms[1]).to_world(args["w2"], ToolKinematics(c.arms[1])(args["q2"])[1])
     np.testing.assert_allclose(rc.diag["Fnet"][:3], f1[:3] + f2[:3], rtol=0, atol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def one_method_library(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The default scene built with ``--methods nnvsic`` (render_tree(cfg, methods=...))."""
+    from modelgen.config import load_config
+    from modelgen.export.generate import render_tree, write_tree
+    from modelgen.runtime.compiled import build_library
+
+    root = tmp_path_factory.mktemp("one_method")
+    write_tree(render_tree(load_config(), methods="nnvsic"), root / "generated")
+    return build_library(root / "generated", root / "build")
+
+
+def test_one_method_library_refuses_the_others(one_method_library: Path) -> None:
+    """nnvsic_init and nnvsic_cycle_eval give NNVSIC_E_METHOD for a method not in the build."""
+    import ctypes
+
+    from modelgen.errors import NnvsicError
+    from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, _CycleIn, _CycleOut
+
+    lib = CompiledModel(one_method_library)
+    assert lib.methods == ("nnvsic",)
+    assert CompiledModel.load().methods == ("cic", "vdic", "vsic", "nnvsic")
+    ctrl = Controller.from_config()  # for its params struct
+    sizes = [ctypes.c_int32() for _ in range(4)]
+    lib.lib.nnvsic_struct_sizes(*(ctypes.byref(x) for x in sizes))
+    ctx = (ctypes.c_double * (sizes[0].value // 8 + 1))()
+    init = lib.lib.nnvsic_init
+    init.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
+    init.restype = ctypes.c_int
+    for method, index in METHOD_INDEX.items():
+        expected = 0 if method == "nnvsic" else STATUS_METHOD
+        assert init(ctx, ctypes.addressof(ctrl.c_params), index) == expected, method
+    assert init(ctx, ctypes.addressof(ctrl.c_params), 4) == STATUS["NNVSIC_E_ARG"]
+    assert lib.status_name(STATUS_METHOD) == "NNVSIC_E_METHOD"
+    buf = [np.zeros(400) for _ in range(13)]
+    c_in = _CycleIn(*(b.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for b in buf[:9]))
+    c_out = _CycleOut(*(b.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for b in buf[9:]))
+    assert lib.lib.nnvsic_cycle_eval(METHOD_INDEX["cic"], ctypes.byref(c_in),
+                                     ctypes.byref(c_out)) == STATUS_METHOD
+    assert not np.any(buf[9]) and not np.any(buf[12])  # outputs untouched
+    with pytest.raises(NnvsicError, match="holds the methods nnvsic only, not 'cic'"):
+        Controller(ctrl.cfg, ctrl.arms, "cic", lib_path=one_method_library)
+
+
+def test_one_method_library_steps_as_the_full_one(one_method_library: Path) -> None:
+    """The same stages run: a one-method build equals the four-method one bit for bit."""
+    full = Controller.from_config(method="nnvsic")
+    one = Controller(full.cfg, full.arms, "nnvsic", lib_path=one_method_library)
+    args = _rest(full)
+    for k in range(40):
+        args["w1"][2] = args["w2"][2] = 2.0 * k
+        ra, rb = full.step(**args), one.step(**args)
+        assert ra.status == rb.status
+        np.testing.assert_array_equal(ra.q_cmd1, rb.q_cmd1)
+        np.testing.assert_array_equal(ra.q_cmd2, rb.q_cmd2)
+        np.testing.assert_array_equal(full.state, one.state)

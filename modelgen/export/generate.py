@@ -6,6 +6,7 @@ import difflib
 import importlib.metadata
 import re
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,15 +18,17 @@ import numpy as np
 import modelgen
 from modelgen.config import SceneConfig
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
+from modelgen.errors import NnvsicError
 from modelgen.export.artefacts import (
     ARTEFACTS,
-    CASADI_FUNCTIONS,
     CASADI_HEADER,
     CASADI_SOURCE,
     CASADI_SOURCE_F32,
     Artefact,
+    selected_functions,
 )
 from modelgen.robots import ArmModel, build_scene
+from modelgen.symbolic.cycle import Stage, joint_stage, law_stage, object_stage
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE_DIR = REPO_ROOT / "templates"
@@ -95,6 +98,29 @@ def inline_min_max(c_text: str) -> str:
             .replace("  return fmin(x, y);\n", "  return x<y ? x : y;\n"))
 
 
+_ARG_READ = re.compile(r"=arg\[(\d+)\]\? arg\[\1\]\[(\d+)\] : 0;")
+_RES_WRITE = re.compile(r"if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=")
+
+
+def drop_null_checks(c_text: str) -> str:
+    """CasADi's reads and writes of arguments without their test for a NULL pointer.
+
+    CasADi's calling convention lets a caller pass NULL for an input (read as zeros) or an
+    output (not written), so every element read is ``arg[k]? arg[k][i] : 0`` and every write
+    ``if (res[k]!=0) res[k][i]=...``: a test and a branch per element, which the compiler does
+    not merge (casadi/casadi#2541). The runtime passes every pointer, so the generated
+    functions of this project require non-NULL ``arg[k]`` and ``res[k]`` for each argument
+    (the model header says so). Raises ValueError if a test is left, i.e. CasADi changed
+    the form of its code.
+    """
+    out = _RES_WRITE.sub(r"res[\1][\2]=", _ARG_READ.sub(r"=arg[\1][\2];", c_text))
+    left = [line.strip() for line in out.splitlines()
+            if re.search(r"arg\[\d+\]\?|res\[\d+\]!=0", line)]
+    if left:
+        raise ValueError(f"drop_null_checks: unexpected CasADi code, e.g. {left[0]!r}")
+    return out
+
+
 def float32_variant(c_text: str) -> str:
     """The CasADi C text made single-precision: float literals and float math functions.
 
@@ -152,6 +178,41 @@ def _layout_context(layout: Layout) -> dict[str, Any]:
     }
 
 
+def _stage_context(macro: str, stage: Stage) -> dict[str, Any]:
+    """Index macros of a stage's arguments: ``NNVSIC_<STAGE>_IN_<NAME>``, ``_OUT_<NAME>``."""
+    return {
+        "macro": macro, "name": stage.name,
+        "inputs": [{"macro": f"{macro}_IN_{n.upper()}", "index": k, "size": size, "name": n}
+                   for k, (n, size) in enumerate(stage.inputs)],
+        "outputs": [{"macro": f"{macro}_OUT_{n.upper()}", "index": k, "size": size, "name": n}
+                    for k, (n, size) in enumerate(stage.outputs)],
+    }
+
+
+def normalise_methods(methods: str | Sequence[str] | None) -> tuple[str, ...]:
+    """The methods of a build, in the order of METHODS, from a list or ``"cic,nnvsic"``.
+
+    None means all four; a method named twice counts once.
+
+    Raises
+    ------
+    NnvsicError
+        On an unknown or empty method name, or an empty list (one line, for the CLI).
+    """
+    if methods is None:
+        return METHODS
+    names = methods.split(",") if isinstance(methods, str) else list(methods)
+    names = [str(n).strip().lower() for n in names]
+    if not names or any(not n for n in names):
+        raise NnvsicError(f"--methods: expected a comma-separated list of {', '.join(METHODS)}"
+                          f", got {methods!r}")
+    unknown = sorted({n for n in names if n not in METHODS})
+    if unknown:
+        raise NnvsicError(f"--methods: unknown method {', '.join(unknown)} (known: "
+                          f"{', '.join(METHODS)})")
+    return tuple(m for m in METHODS if m in names)
+
+
 def _template_env() -> jinja2.Environment:
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
@@ -163,8 +224,8 @@ def _template_env() -> jinja2.Environment:
     )
 
 
-def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
-                ) -> dict[str, str]:
+def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
+                methods: str | Sequence[str] | None = None) -> dict[str, str]:
     """Produce the text of every artefact of :data:`ARTEFACTS` for a scene, in memory.
 
     Parameters
@@ -173,15 +234,26 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         The validated scene config.
     arms
         Its arm models (built from ``cfg`` when not given).
+    methods
+        The methods the build holds (their law stages, ``NNVSIC_HAS_METHOD_<M>``): a list or
+        a comma-separated string of ``cic``, ``vdic``, ``vsic``, ``nnvsic``; None for all
+        four. ``NNVSIC_METHOD_<M>`` keeps its value for every method either way.
 
     Returns
     -------
     dict
         File name -> file text, one entry per artefact.
+
+    Raises
+    ------
+    NnvsicError
+        On an unknown method (see :func:`normalise_methods`).
     """
+    chosen = normalise_methods(methods)
     if arms is None:
         arms = build_scene(cfg)
-    functions = [(cf, cf.build(cfg, arms)) for cf in CASADI_FUNCTIONS]
+    selected = selected_functions(cfg, arms, chosen)
+    functions = [(cf, cf.build(cfg, arms)) for cf in selected]
     infos = [_function_info(f, cf.role) for cf, f in functions]
 
     with tempfile.TemporaryDirectory(prefix="nnvsic-cg-") as tmp:
@@ -189,7 +261,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         for _, f in functions:
             gen.add(f)
         gen.generate(tmp + "/")
-        source = inline_min_max((Path(tmp) / CASADI_SOURCE).read_text())
+        source = drop_null_checks(inline_min_max((Path(tmp) / CASADI_SOURCE).read_text()))
         casadi_text = {
             CASADI_SOURCE: source,
             CASADI_SOURCE_F32: float32_variant(source),
@@ -210,6 +282,12 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],
         "methods": list(METHODS),
+        "methods_built": list(chosen),
+        "example_method": "nnvsic" if "nnvsic" in chosen else chosen[0],
+        "joint_arm2_is_arm1": int(arms[0].n == arms[1].n),
+        "stages": [_stage_context("NNVSIC_OBJECT", object_stage(lay)),
+                   _stage_context("NNVSIC_LAW", law_stage(lay, chosen[0])),
+                   _stage_context("NNVSIC_JOINT", joint_stage(lay, 1))],
         "n_nodes": lay.n_nodes,
         "n_theta": lay.n_theta,
         "scene": cfg.scene.name,
@@ -232,12 +310,13 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None
         "artefacts": ARTEFACTS,
     }
     env = _template_env()
-    names = ", ".join(cf.name for cf in CASADI_FUNCTIONS)
+    names = ", ".join(cf.name for cf in selected)
     out: dict[str, str] = {}
     for art in ARTEFACTS:
         if art.source in ("casadi", "casadi-f32"):
             made_by = (f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}; "
-                       "min/max inlined by inline_min_max()")
+                       "min/max inlined by inline_min_max(), NULL tests of arg/res dropped by "
+                       "drop_null_checks()")
             if art.source == "casadi-f32":
                 made_by += f"; made single-precision by float32_variant() from {CASADI_SOURCE}"
             out[art.path] = stamp(art, cfg, made_by) + casadi_text[art.path]

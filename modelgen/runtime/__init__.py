@@ -106,6 +106,7 @@ class Controller:
         self.layout: CycleLayout = layout_of(cfg, arms)
         self.model = CompiledModel(lib_path or library_for(cfg))
         self.model.check_digest(cfg)
+        self.model.require_method(method)
         lib = self.model.lib
         lay = self.layout
         safety_t, params_t, input_t, output_t = _structs(lay.n1, lay.n2, lay.params.size,
@@ -148,7 +149,7 @@ class Controller:
         self._seq = 0
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
-            raise NnvsicError(f"nnvsic_init failed: {STATUS_NAMES.get(status, status)}")
+            raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}")
 
     @classmethod
     def from_config(cls, path: str | Path | None = None, method: str = "nnvsic") -> Controller:
@@ -216,6 +217,6 @@ class Controller:
         return StepResult(
             q_cmd1=np.array(out.q_cmd1[:], dtype=float),
             q_cmd2=np.array(out.q_cmd2[:], dtype=float), status=status,
-            status_name=STATUS_NAMES.get(status, f"unknown {status}"),
+            status_name=STATUS_NAMES.get(status) or self.model.status_name(status),
             diag=lay.diag.unpack(np.array(out.diag[:], dtype=float)),
             have_command=bool(out.have_command))

@@ -84,6 +84,25 @@ class CompiledModel:
         sizes = [ctypes.c_int() for _ in range(3)]
         self.lib.nnvsic_cycle_sizes(*(ctypes.byref(x) for x in sizes))
         self.state_size, self.params_size, self.diag_size = (int(x.value) for x in sizes)
+        self.lib.nnvsic_cycle_has_method.argtypes = [ctypes.c_int]
+        self.lib.nnvsic_cycle_has_method.restype = ctypes.c_int
+        self.lib.nnvsic_status_name.argtypes = [ctypes.c_int]
+        self.lib.nnvsic_status_name.restype = ctypes.c_char_p
+        self.methods = tuple(m for m in METHODS
+                             if self.lib.nnvsic_cycle_has_method(METHOD_INDEX[m]))
+        """The methods this library holds (``nnvsic generate --methods``), in METHODS order."""
+
+    def status_name(self, status: int) -> str:
+        """``nnvsic_status_name`` of the library (``NNVSIC_E_METHOD``, ...)."""
+        return str(self.lib.nnvsic_status_name(int(status)).decode())
+
+    def require_method(self, method: str) -> None:
+        """Fail with one line when ``method`` is unknown or not in this library's build."""
+        if method not in METHOD_INDEX:
+            raise ValueError(f"method must be one of {', '.join(METHOD_INDEX)}, got '{method}'")
+        if method not in self.methods:
+            raise NnvsicError(f"{self.path} holds the methods {', '.join(self.methods)} only, "
+                              f"not '{method}' (generate with --methods naming it)")
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> CompiledModel:
@@ -137,8 +156,7 @@ class CompiledModel:
         -------
         q_cmd1 : (n1,), q_cmd2 : (n2,), state_next : (state size,), diag : (diag size,)
         """
-        if method not in METHOD_INDEX:
-            raise ValueError(f"method must be one of {', '.join(METHOD_INDEX)}, got '{method}'")
+        self.require_method(method)
         n1, n2 = self.nq
         ins = [self._vec("q1", q1, n1), self._vec("q2", q2, n2), self._vec("F1", F1, 6),
                self._vec("F2", F2, 6), self._vec("xod", xod, 6), self._vec("dxod", dxod, 6),
@@ -150,5 +168,5 @@ class CompiledModel:
         status = self.lib.nnvsic_cycle_eval(METHOD_INDEX[method], ctypes.byref(c_in),
                                             ctypes.byref(c_out))
         if status != 0:
-            raise NnvsicError(f"nnvsic_cycle_eval returned status {status}")
+            raise NnvsicError(f"nnvsic_cycle_eval returned {self.status_name(status)}")
         return outs[0], outs[1], outs[2], outs[3]

@@ -67,21 +67,23 @@ def spd_solve(a: ca.SX, b: ca.SX) -> ca.SX:
     """Solve A X = B for a symmetric positive definite A (n x n) by an unrolled LDL^T.
 
     Cheaper in generated code than ``casadi.solve`` (no pivoting, no square roots); A is
-    J J^T + lambda^2 I here, positive definite by construction.
+    J J^T + lambda^2 I here, positive definite by construction. Column j of the
+    factorisation keeps ``m_ij = L_ij d_j`` before the division, so each term of the
+    elimination costs one product: ``m_ij = a_ij - sum_k L_ik m_jk``, ``d_j = m_jj``.
     """
     n = a.shape[0]
     low = [[ca.SX(0.0)] * n for _ in range(n)]
+    scaled = [[ca.SX(0.0)] * n for _ in range(n)]
     d = [ca.SX(0.0)] * n
     for j in range(n):
-        acc = a[j, j]
-        for k in range(j):
-            acc = acc - low[j][k] * low[j][k] * d[k]
-        d[j] = acc
-        for i in range(j + 1, n):
+        for i in range(j, n):
             acc = a[i, j]
             for k in range(j):
-                acc = acc - low[i][k] * low[j][k] * d[k]
-            low[i][j] = acc / d[j]
+                acc = acc - low[i][k] * scaled[j][k]
+            scaled[i][j] = acc
+        d[j] = scaled[j][j]
+        for i in range(j + 1, n):
+            low[i][j] = scaled[i][j] / d[j]
     cols = []
     for c in range(b.shape[1]):
         y = [ca.SX(0.0)] * n
@@ -191,34 +193,102 @@ def _gram(jac: ca.SX, damping2: ca.SX) -> ca.SX:
 
 def _ik_step(q: ca.SX, p_t: ca.SX, r_t: ca.SX, jac: ca.SX, p_cmd: ca.SX, r_cmd: ca.SX,
              q_rest: ca.SX, q_lo: ca.SX, q_hi: ca.SX, p: _Blocks) -> ca.SX:
-    """One damped least-squares step towards (p_cmd, r_cmd) with a null-space posture pull."""
+    """One damped least-squares step towards (p_cmd, r_cmd) with a null-space posture pull.
+
+    docs/cycle.md §8: ``dq = gain J^T A^-1 err + k_null (v - J^T A^-1 J v)``. Both terms go
+    through the same damped inverse, so they are gathered before the solve:
+    ``dq = J^T A^-1 (gain err - k_null J v) + k_null v`` (the same value by linearity, one
+    right-hand side and one product with J^T instead of two).
+    """
     err = ca.vertcat(p_cmd - p_t, 0.5 * _vee(r_cmd @ r_t.T - r_t @ r_cmd.T))
     a = _gram(jac, p["ik_damping"] * p["ik_damping"])
     v = q_rest - q
-    sol = spd_solve(a, ca.horzcat(err, jac @ v))
-    dq = p["ik_gain"] * (jac.T @ sol[:, 0]) + p["ik_k_null"] * (v - jac.T @ sol[:, 1])
+    rhs = p["ik_gain"] * err - p["ik_k_null"] * (jac @ v)
+    dq = jac.T @ spd_solve(a, rhs) + p["ik_k_null"] * v
     return _clip(q + dq, q_lo, q_hi)
 
 
-def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
-                inputs: dict[str, ca.SX]) -> dict[str, ca.SX]:
-    """SX expressions of the outputs of one cycle (docs/cycle.md), from SX ``inputs``.
+# -- the stages of one cycle (docs/cycle.md, "Stages") ---------------------------------------
 
-    ``inputs`` holds q1, q2, F1, F2, xod, dxod, ddxod, state, params; the result holds
-    q_cmd1, q_cmd2, state_next, diag.
+@dataclass(frozen=True)
+class Stage:
+    """Inputs and outputs of one generated stage function, in call order.
+
+    Attributes
+    ----------
+    name
+        C symbol of the function.
+    inputs, outputs
+        ``(name, length)`` of each argument, in CasADi's order (every argument is a dense
+        column; matrices are column-major).
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
-    lay: CycleLayout = layout_of(cfg, arms)
-    s = _Blocks(lay.state, inputs["state"])
-    p = _Blocks(lay.params, inputs["params"])
-    qs = (inputs["q1"], inputs["q2"])
-    forces = (inputs["F1"], inputs["F2"])
-    xod, dxod, ddxod = inputs["xod"], inputs["dxod"], inputs["ddxod"]
 
-    # 1. kinematics
-    kin = [tool_kinematics(arm, q) for arm, q in zip(arms, qs, strict=True)]
-    p_t = (kin[0][0], kin[1][0])
+    name: str
+    inputs: tuple[tuple[str, int], ...]
+    outputs: tuple[tuple[str, int], ...]
+
+    def symbols(self) -> dict[str, ca.SX]:
+        """One SX column symbol per input."""
+        return {name: ca.SX.sym(name, size) for name, size in self.inputs}
+
+    def function(self, ins: dict[str, ca.SX], outs: dict[str, ca.SX]) -> ca.Function:
+        """The CasADi Function of this stage, outputs dense, common subexpressions merged."""
+        missing = [n for n, _ in self.outputs if n not in outs]
+        if missing:
+            raise ValueError(f"{self.name}: outputs {missing} not built")
+        for name, size in self.outputs:
+            if outs[name].numel() != size:
+                raise ValueError(f"{self.name}.{name}: {outs[name].numel()} values, not {size}")
+        return ca.Function(self.name, [ins[n] for n, _ in self.inputs],
+                           [ca.densify(ca.vec(outs[n])) for n, _ in self.outputs],
+                           [n for n, _ in self.inputs], [n for n, _ in self.outputs],
+                           {"cse": True})
+
+
+def object_stage(lay: CycleLayout) -> Stage:
+    """``nnvsic_object``: §2-5 of docs/cycle.md, once per cycle (both arms)."""
+    return Stage(
+        "nnvsic_object",
+        (("p_T1", 3), ("p_T2", 3), ("F1", 6), ("F2", 6), ("xod", 6), ("dxod", 6),
+         ("ddxod", 6), ("x_om", 6), ("dx_om", 6), ("params", lay.params.size)),
+        (("x_om_next", 6), ("dx_om_next", 6), ("R_o", 9), ("p_ref1", 3), ("R_ref1", 9),
+         ("p_ref2", 3), ("R_ref2", 9), ("df1", 3), ("df2", 3), ("contact1", 1),
+         ("contact2", 1), ("f_I", 1), ("f_e", 6), ("fI", 12), ("fM", 12), ("Fnet", 6),
+         ("diag_x_om", 6), ("diag_p_T1", 3), ("diag_p_T2", 3)))
+
+
+def law_stage(lay: CycleLayout, method: str) -> Stage:
+    """``nnvsic_law_<method>``: §6 of docs/cycle.md for one arm (called once per arm)."""
+    return Stage(
+        f"nnvsic_law_{method}",
+        (("e", 3), ("de", 3), ("df", 3), ("contact", 1), ("theta", lay.n_theta), ("phi", 1),
+         ("k", 1), ("params", lay.params.size)),
+        (("e_next", 3), ("de_next", 3), ("diag_e", 3), ("K", 1), ("Fhat", 1),
+         ("theta_next", lay.n_theta), ("phi_next", 1), ("k_next", 1)))
+
+
+def joint_stage(lay: CycleLayout, arm_index: int) -> Stage:
+    """``nnvsic_joint_arm<i>``: §7-8 of docs/cycle.md for an arm of arm ``arm_index``'s size.
+
+    The arm's rest posture and limits, and the grasp side sigma_i, are inputs, so that one
+    function serves both arms when they have the same number of joints.
+    """
+    n = lay.n1 if arm_index == 1 else lay.n2
+    return Stage(
+        f"nnvsic_joint_arm{arm_index}",
+        (("q", n), ("p_T", 3), ("R_T", 9), ("J", 6 * n), ("p_ref", 3), ("R_ref", 9),
+         ("R_o", 9), ("e", 3), ("sigma", 1), ("q_rest", n), ("q_lo", n), ("q_hi", n),
+         ("params", lay.params.size)),
+        (("p_cmd", 3), ("q_cmd", n)))
+
+
+def object_stage_exprs(cfg: SceneConfig, lay: CycleLayout,
+                       ins: dict[str, ca.SX]) -> dict[str, ca.SX]:
+    """Outputs of :func:`object_stage` from its inputs: force split, f_e, HIC, references."""
+    p = _Blocks(lay.params, ins["params"])
+    p_t = (ins["p_T1"], ins["p_T2"])
+    forces = (ins["F1"], ins["F2"])
+    xod, dxod, ddxod = ins["xod"], ins["dxod"], ins["ddxod"]
 
     # 2. force decomposition and external wrench
     p_o_est = 0.5 * (p_t[0] + p_t[1])
@@ -231,7 +301,7 @@ def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
                      _deadband(f_e0[3:6], p["fe_db_torque"]))
 
     # 3. object-level HIC
-    x_om, dx_om = s["x_om"], s["dx_om"]
+    x_om, dx_om = ins["x_om"], ins["dx_om"]
     mu_x, mu_f = p["mu_x"], p["mu_f"]
     xdd_om = mu_x * ddxod + (f_e - mu_f * p["f_ed"] + p["hic_B"] * (mu_x * dxod - dx_om)
                              + mu_x * p["hic_K"] * (xod - x_om)) / p["hic_M"]
@@ -241,51 +311,154 @@ def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
     # 4. tool references
     r_o = rpy_matrix(x_next[3:6])
     p_o = x_next[0:3]
-
-    updates: dict[str, ca.SX] = {"x_om": x_next, "dx_om": dx_next}
-    diag: dict[str, ca.SX] = {"f_e": f_e, "fI": split["fI"], "fM": split["fM"],
-                              "Fnet": split["Fnet"], "x_om": x_next}
-    q_cmd = []
+    out: dict[str, ca.SX] = {
+        "x_om_next": x_next, "dx_om_next": dx_next, "R_o": r_o, "f_e": f_e,
+        "fI": split["fI"], "fM": split["fM"], "Fnet": split["Fnet"], "diag_x_om": x_next,
+        "diag_p_T1": p_t[0], "diag_p_T2": p_t[1]}
     f_track = ca.SX(0.0)
-    m_name, b_name = MB_PARAMS[method]
-    gate_name = GATE_PARAM[method]
     for idx in range(2):
         i = idx + 1
         sign = SIDES[idx]
         flip = ca.diag(ca.vertcat(1.0, sign, 1.0))
-        p_id = p_o + r_o @ p[f"r{i}"]
-        r_id = r_o @ p.mat3(f"rot{i}")
+        out[f"p_ref{i}"] = p_o + r_o @ p[f"r{i}"]
+        out[f"R_ref{i}"] = r_o @ p.mat3(f"rot{i}")
 
         # 5. errors in signed object axes
         f_int = split["fI"][6 * idx: 6 * idx + 3]
         f_tilde = flip @ (r_o.T @ f_int)
-        df = ca.vertcat(0.0, p["f_d"], 0.0) - f_tilde
+        out[f"df{i}"] = ca.vertcat(0.0, p["f_d"], 0.0) - f_tilde
         f_track = f_track + 0.5 * f_tilde[1]
         normal = r_o @ ca.vertcat(0.0, sign, 0.0)
-        contact = ca.dot(normal, forces[idx][0:3]) > p["f_contact"]
-        hold = ca.SX(0.0) if gate_name is None else p[gate_name] * (1 - contact)
+        out[f"contact{i}"] = ca.dot(normal, forces[idx][0:3]) > p["f_contact"]
+    out["f_I"] = f_track
+    return out
 
-        # 6. manipulator-level laws
-        e, de = s[f"e{i}"], s[f"de{i}"]
-        k_t = p["tan_K"]
-        edd_t = (df - p[b_name] * de - k_t * e) / p[m_name]
-        law = SQUEEZE_LAWS[method](i, e[1], de[1], df[1], hold, s, p, cfg)
-        edd = ca.vertcat(edd_t[0], law.edd, edd_t[2])
-        de_free = de + p["dt"] * edd
-        e_raw = e + p["dt"] * de_free
-        e_next = _clip(e_raw, -p["e_max"], p["e_max"])
-        de_next = ca.if_else(ca.fabs(e_raw) > p["e_max"], 0.0, de_free)
-        updates.update({f"e{i}": e_next, f"de{i}": de_next, **law.updates})
 
-        # 7. commanded pose, 8. joint command
-        p_cmd = p_id + r_o @ (flip @ e_next)
-        p_ti, r_ti, jac = kin[idx]
-        q_cmd.append(_ik_step(qs[idx], p_ti, r_ti, jac, p_cmd, r_id, p[f"q_rest{i}"],
-                              p[f"q_lo{i}"], p[f"q_hi{i}"], p))
-        diag.update({f"K{i}": law.report_k, f"Fhat{i}": law.f_hat, f"e{i}": e_next,
-                     f"df{i}": df, f"contact{i}": contact, f"p_T{i}": p_ti,
-                     f"p_cmd{i}": p_cmd})
-    diag["f_I"] = f_track
+def law_stage_exprs(cfg: SceneConfig, lay: CycleLayout, method: str,
+                    ins: dict[str, ca.SX]) -> dict[str, ca.SX]:
+    """Outputs of :func:`law_stage` from its inputs: one arm's law, adaptation and offsets.
+
+    The laws ``SQUEEZE_LAWS`` read and update the adaptive blocks of arm ``i`` by name; the
+    stage hands them this arm's blocks as ``theta1``, ``phi1`` and ``k1`` (the laws treat
+    both arms alike), so the one function serves arm 1 and arm 2.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+    p = _Blocks(lay.params, ins["params"])
+    adaptive = Layout("state", [lay.state.field("theta1"), lay.state.field("phi1"),
+                                lay.state.field("k1")])
+    s = _Blocks(adaptive, ca.vertcat(ins["theta"], ins["phi"], ins["k"]))
+    e, de, df = ins["e"], ins["de"], ins["df"]
+    m_name, b_name = MB_PARAMS[method]
+    gate_name = GATE_PARAM[method]
+    hold = ca.SX(0.0) if gate_name is None else p[gate_name] * (1 - ins["contact"])
+
+    # 6. manipulator-level laws: the tangential axes, then the method's squeeze axis
+    k_t = p["tan_K"]
+    edd_t = (df - p[b_name] * de - k_t * e) / p[m_name]
+    law = SQUEEZE_LAWS[method](1, e[1], de[1], df[1], hold, s, p, cfg)
+    edd = ca.vertcat(edd_t[0], law.edd, edd_t[2])
+    de_free = de + p["dt"] * edd
+    e_raw = e + p["dt"] * de_free
+    e_next = _clip(e_raw, -p["e_max"], p["e_max"])
+    de_next = ca.if_else(ca.fabs(e_raw) > p["e_max"], 0.0, de_free)
+    unknown = set(law.updates) - {"theta1", "phi1", "k1"}
+    if unknown:
+        raise ValueError(f"law {method} updates unknown state blocks {sorted(unknown)}")
+    return {"e_next": e_next, "de_next": de_next, "diag_e": e_next, "K": law.report_k,
+            "Fhat": law.f_hat, "theta_next": law.updates.get("theta1", ins["theta"]),
+            "phi_next": law.updates.get("phi1", ins["phi"]),
+            "k_next": law.updates.get("k1", ins["k"])}
+
+
+def joint_stage_exprs(lay: CycleLayout, ins: dict[str, ca.SX]) -> dict[str, ca.SX]:
+    """Outputs of :func:`joint_stage` from its inputs: commanded tool point and joint step."""
+    p = _Blocks(lay.params, ins["params"])
+    n = ins["q"].numel()
+    r_o = ca.reshape(ins["R_o"], 3, 3)
+    e = ins["e"]
+    # 7. commanded pose: p_im = p_id + R_o D_i e_i+, with D_i = diag(1, sigma_i, 1)
+    p_cmd = ins["p_ref"] + r_o @ ca.vertcat(e[0], ins["sigma"] * e[1], e[2])
+    # 8. joint command
+    q_cmd = _ik_step(ins["q"], ins["p_T"], ca.reshape(ins["R_T"], 3, 3),
+                     ca.reshape(ins["J"], 6, n), p_cmd, ca.reshape(ins["R_ref"], 3, 3),
+                     ins["q_rest"], ins["q_lo"], ins["q_hi"], p)
+    return {"p_cmd": p_cmd, "q_cmd": q_cmd}
+
+
+def build_object_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> ca.Function:
+    """CasADi Function ``nnvsic_object`` (:func:`object_stage`)."""
+    lay = layout_of(cfg, arms)
+    stage = object_stage(lay)
+    ins = stage.symbols()
+    return stage.function(ins, object_stage_exprs(cfg, lay, ins))
+
+
+def build_law_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
+                       method: str) -> ca.Function:
+    """CasADi Function ``nnvsic_law_<method>`` (:func:`law_stage`)."""
+    lay = layout_of(cfg, arms)
+    stage = law_stage(lay, method)
+    ins = stage.symbols()
+    return stage.function(ins, law_stage_exprs(cfg, lay, method, ins))
+
+
+def build_joint_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
+                         arm_index: int) -> ca.Function:
+    """CasADi Function ``nnvsic_joint_arm<i>`` (:func:`joint_stage`)."""
+    lay = layout_of(cfg, arms)
+    stage = joint_stage(lay, arm_index)
+    ins = stage.symbols()
+    return stage.function(ins, joint_stage_exprs(lay, ins))
+
+
+def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
+                inputs: dict[str, ca.SX]) -> dict[str, ca.SX]:
+    """SX expressions of the outputs of one cycle (docs/cycle.md), from SX ``inputs``.
+
+    ``inputs`` holds q1, q2, F1, F2, xod, dxod, ddxod, state, params; the result holds
+    q_cmd1, q_cmd2, state_next, diag. The stages are composed as the runtime calls them:
+    the kinematics of both arms, the object stage, the law stage of each arm, the joint
+    stage of each arm.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+    lay: CycleLayout = layout_of(cfg, arms)
+    s = _Blocks(lay.state, inputs["state"])
+    params = inputs["params"]
+    p = _Blocks(lay.params, params)
+    qs = (inputs["q1"], inputs["q2"])
+
+    # 1. kinematics
+    kin = [tool_kinematics(arm, q) for arm, q in zip(arms, qs, strict=True)]
+    obj = object_stage_exprs(cfg, lay, {
+        "p_T1": kin[0][0], "p_T2": kin[1][0], "F1": inputs["F1"], "F2": inputs["F2"],
+        "xod": inputs["xod"], "dxod": inputs["dxod"], "ddxod": inputs["ddxod"],
+        "x_om": s["x_om"], "dx_om": s["dx_om"], "params": params})
+    updates: dict[str, ca.SX] = {"x_om": obj["x_om_next"], "dx_om": obj["dx_om_next"]}
+    diag: dict[str, ca.SX] = {name: obj[name] for name in ("f_I", "f_e", "fI", "fM", "Fnet")}
+    diag["x_om"] = obj["diag_x_om"]
+    q_cmd = []
+    for idx in range(2):
+        i = idx + 1
+        law = law_stage_exprs(cfg, lay, method, {
+            "e": s[f"e{i}"], "de": s[f"de{i}"], "df": obj[f"df{i}"],
+            "contact": obj[f"contact{i}"], "theta": s[f"theta{i}"], "phi": s[f"phi{i}"],
+            "k": s[f"k{i}"], "params": params})
+        p_t, r_t, jac = kin[idx]
+        joint = joint_stage_exprs(lay, {
+            "q": qs[idx], "p_T": p_t, "R_T": ca.vec(r_t), "J": ca.vec(jac),
+            "p_ref": obj[f"p_ref{i}"], "R_ref": ca.vec(obj[f"R_ref{i}"]),
+            "R_o": ca.vec(obj["R_o"]), "e": law["e_next"], "sigma": ca.SX(SIDES[idx]),
+            "q_rest": p[f"q_rest{i}"], "q_lo": p[f"q_lo{i}"], "q_hi": p[f"q_hi{i}"],
+            "params": params})
+        q_cmd.append(joint["q_cmd"])
+        updates.update({f"e{i}": law["e_next"], f"de{i}": law["de_next"],
+                        f"theta{i}": law["theta_next"], f"phi{i}": law["phi_next"],
+                        f"k{i}": law["k_next"]})
+        diag.update({f"K{i}": law["K"], f"Fhat{i}": law["Fhat"], f"e{i}": law["diag_e"],
+                     f"df{i}": obj[f"df{i}"], f"contact{i}": obj[f"contact{i}"],
+                     f"p_T{i}": obj[f"diag_p_T{i}"], f"p_cmd{i}": joint["p_cmd"]})
 
     state_next = ca.vertcat(*[updates.get(f.name, s[f.name]) for f in lay.state.fields])
     diag_vec = ca.vertcat(*[diag[f.name] for f in lay.diag.fields])
@@ -299,7 +472,11 @@ OUTPUT_NAMES = ("q_cmd1", "q_cmd2", "state_next", "diag")
 
 def build_cycle_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
                          method: str) -> ca.Function:
-    """CasADi Function ``nnvsic_cycle_<method>`` of one control cycle, outputs dense."""
+    """CasADi Function ``nnvsic_cycle_<method>`` of one whole cycle, outputs dense.
+
+    For Python (benchmarks, checks); the generated C runs the stages one by one instead
+    (``nnvsic_cycle_eval``), with the same expressions.
+    """
     lay = layout_of(cfg, arms)
     sizes = {"q1": arms[0].n, "q2": arms[1].n, "F1": 6, "F2": 6, "xod": 6, "dxod": 6,
              "ddxod": 6, "state": lay.state.size, "params": lay.params.size}
@@ -308,24 +485,3 @@ def build_cycle_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
     return ca.Function(f"nnvsic_cycle_{method}", [inputs[n] for n in INPUT_NAMES],
                        [ca.densify(out[n]) for n in OUTPUT_NAMES], list(INPUT_NAMES),
                        list(OUTPUT_NAMES))
-
-
-def build_ik_function(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
-                      arm_index: int) -> ca.Function:
-    """CasADi Function ``nnvsic_ik_arm<i>(q, p_cmd[3], R_cmd[9], params) -> q_cmd``.
-
-    The joint-command step of docs/cycle.md §8 alone (the runtime's retreat uses it):
-    ``R_cmd`` is column-major, the gains and limits come from ``params``.
-    """
-    lay = layout_of(cfg, arms)
-    arm = arms[arm_index - 1]
-    q = ca.SX.sym("q", arm.n)
-    p_cmd = ca.SX.sym("p_cmd", 3)
-    r_cmd = ca.SX.sym("R_cmd", 9)
-    params = ca.SX.sym("params", lay.params.size)
-    p = _Blocks(lay.params, params)
-    p_t, r_t, jac = tool_kinematics(arm, q)
-    q_cmd = _ik_step(q, p_t, r_t, jac, p_cmd, ca.reshape(r_cmd, 3, 3), p[f"q_rest{arm_index}"],
-                     p[f"q_lo{arm_index}"], p[f"q_hi{arm_index}"], p)
-    return ca.Function(f"nnvsic_ik_arm{arm_index}", [q, p_cmd, r_cmd, params],
-                       [ca.densify(q_cmd)], ["q", "p_cmd", "R_cmd", "params"], ["q_cmd"])

@@ -23,6 +23,7 @@
 
 #include <stdint.h>
 
+#include "nnvsic_cycle.h"
 #include "nnvsic_model.h"
 #include "nnvsic_types.h"
 
@@ -112,15 +113,13 @@ typedef struct {
     uint32_t cycles;                            /**< calls since reset */
     uint32_t faults;                            /**< negative returns since reset */
     uint32_t warnings;                          /**< positive returns since reset */
-    const casadi_real *arg[NNVSIC_SZ_ARG_MAX + 1]; /**< argument pointers of the generated code */
-    casadi_real *res[NNVSIC_SZ_RES_MAX + 1];    /**< result pointers of the generated code */
-    casadi_int iw[NNVSIC_SZ_IW_MAX + 1];        /**< integer work of the generated code */
-    casadi_real w[NNVSIC_SZ_W_MAX + 1];         /**< real work of the generated code */
+    nnvsic_cycle_work work;                     /**< work of the generated stages */
     nnvsic_real F[2][6];                        /**< wrenches on the object, {W} (N, N m) */
     nnvsic_real p[2][3];                        /**< measured tool points, {W} (m) */
     nnvsic_real R[2][9];                        /**< measured tool orientations, col-major */
     nnvsic_real J1[6 * NNVSIC_NQ1];             /**< Jacobian of arm 1 [v; w], {W}, col-major */
     nnvsic_real J2[6 * NNVSIC_NQ2];             /**< Jacobian of arm 2 [v; w], {W}, col-major */
+    nnvsic_cycle_kin kin;                       /**< views of q, p, R, J for the stages */
     nnvsic_real q_cmd1[NNVSIC_NQ1];             /**< command of arm 1 being built (rad|m) */
     nnvsic_real q_cmd2[NNVSIC_NQ2];             /**< command of arm 2 being built (rad|m) */
 } nnvsic_ctx;
@@ -130,8 +129,10 @@ typedef struct {
  * @param ctx    caller-owned context (any content).
  * @param params parameters, kept by pointer: they must outlive ctx.
  * @param method NNVSIC_METHOD_CIC, _VDIC, _VSIC or _NNVSIC.
- * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method); NNVSIC_E_PARAMS (a parameter out of
- *         range: see nnvsic_check_params). On error ctx is left uninitialised.
+ * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method); NNVSIC_E_METHOD (a method this
+ *         build does not hold: NNVSIC_HAS_METHOD_<M> is not defined); NNVSIC_E_PARAMS (a
+ *         parameter out of range: see nnvsic_check_params). On error ctx is left
+ *         uninitialised.
  */
 nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method);
 
@@ -143,8 +144,8 @@ nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int meth
 nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
 
 /**
- * @brief One control cycle (docs/runtime.md): checks, wrench conversion, the generated cycle,
- *        force limit, command limits.
+ * @brief One control cycle (docs/runtime.md): checks, the kinematics of both arms (once),
+ *        wrench conversion, the generated stages, force limit, command limits.
  * @return NNVSIC_OK or NNVSIC_W_CMD_LIMITED with out->q_cmd* the new command; a negative
  *         nnvsic_status on a fault, with the state unchanged and out->q_cmd* the last safe
  *         command (NNVSIC_E_FORCE_LIMIT: the retreat command).

@@ -37,7 +37,9 @@ typedef enum {
     NNVSIC_E_FORCE_LIMIT = -7,   /**< internal force beyond f_internal_max: latched, the arms
                                       retreat along the grasp normals until nnvsic_reset */
     NNVSIC_E_PARAMS = -8,        /**< invalid parameters (nnvsic_init) */
-    NNVSIC_E_NOT_INIT = -9       /**< the context was not initialised by nnvsic_init */
+    NNVSIC_E_NOT_INIT = -9,      /**< the context was not initialised by nnvsic_init */
+    NNVSIC_E_METHOD = -10        /**< a known method (NNVSIC_METHOD_*) that this build does
+                                      not hold: generate with --methods naming it */
 } nnvsic_status;
 
 #ifdef __cplusplus

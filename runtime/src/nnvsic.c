@@ -1,7 +1,7 @@
 /**
  * @file nnvsic.c
- * @brief The firmware API of nnvsic.h: checks, wrench conversion, generated cycle, force limit
- *        and retreat, command limits. Follows docs/runtime.md step by step.
+ * @brief The firmware API of nnvsic.h: checks, kinematics, wrench conversion, the generated
+ *        stages, force limit and retreat, command limits. Follows docs/runtime.md step by step.
  */
 #include "nnvsic.h"
 #include "nnvsic_cycle.h"
@@ -16,24 +16,34 @@
 #ifdef NNVSIC_FLOAT32
 #define R_FABS fabsf
 #define R_SQRT sqrtf
-#define R_COS cosf
-#define R_SIN sinf
 #else
 #define R_FABS fabs
 #define R_SQRT sqrt
-#define R_COS cos
-#define R_SIN sin
 #endif
+
+/* 0 if every v[i] is finite, else NaN. Branch-free: x * 0 is (+-)0 for a finite x and NaN
+ * for an infinite or NaN one, and a NaN survives every sum; four sums keep the adds
+ * independent (and let the compiler use vector adds). Inlined, the loops see constant n. */
+static inline nnvsic_real nonfinite(const nnvsic_real *v, int n)
+{
+    nnvsic_real s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    const int whole = n - n % 4;
+    int i;
+    for (i = 0; i < whole; i += 4) {
+        s0 += v[i] * 0;
+        s1 += v[i + 1] * 0;
+        s2 += v[i + 2] * 0;
+        s3 += v[i + 3] * 0;
+    }
+    for (; i < n; ++i) {
+        s0 += v[i] * 0;
+    }
+    return (s0 + s1) + (s2 + s3);
+}
 
 static int finite_all(const nnvsic_real *v, int n)
 {
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return 0;
-        }
-    }
-    return 1;
+    return nonfinite(v, n) == 0;
 }
 
 static void copy(nnvsic_real *dst, const nnvsic_real *src, int n)
@@ -41,21 +51,28 @@ static void copy(nnvsic_real *dst, const nnvsic_real *src, int n)
     memcpy(dst, src, (size_t)n * sizeof(nnvsic_real));
 }
 
-/* FK of one arm at the measured q into ctx->p[arm], ctx->R[arm] and ctx->J1 / ctx->J2. */
+/* FK of one arm at the measured q into ctx->p[arm], ctx->R[arm] and ctx->J1 / ctx->J2: the
+ * one kinematics of the step, shared by the wrench conversion, the stages, the limits and the
+ * retreat. */
 static int tool_pose(nnvsic_ctx *ctx, int arm, const nnvsic_real *q)
 {
-    ctx->arg[0] = q;
-    ctx->res[0] = ctx->p[arm];
-    ctx->res[1] = ctx->R[arm];
-    ctx->res[2] = arm == 0 ? ctx->J1 : ctx->J2;
+    nnvsic_cycle_work *wk = &ctx->work;
+    wk->arg[0] = q;
+    wk->res[0] = ctx->p[arm];
+    wk->res[1] = ctx->R[arm];
+    wk->res[2] = arm == 0 ? ctx->J1 : ctx->J2;
+    ctx->kin.q[arm] = q;
+    ctx->kin.p[arm] = ctx->p[arm];
+    ctx->kin.R[arm] = ctx->R[arm];
+    ctx->kin.J[arm] = wk->res[2];
     if (arm == 0) {
-        return nnvsic_fk_arm1(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
+        return nnvsic_fk_arm1(wk->arg, wk->res, wk->iw, wk->w, 0);
     }
-    return nnvsic_fk_arm2(ctx->arg, ctx->res, ctx->iw, ctx->w, 0);
+    return nnvsic_fk_arm2(wk->arg, wk->res, wk->iw, wk->w, 0);
 }
 
 /* y = M x for a 3 x 3 column-major M. */
-static void mv3(const nnvsic_real *M, const nnvsic_real *x, nnvsic_real *y)
+static inline void mv3(const nnvsic_real *M, const nnvsic_real *x, nnvsic_real *y)
 {
     y[0] = M[0] * x[0] + M[3] * x[1] + M[6] * x[2];
     y[1] = M[1] * x[0] + M[4] * x[1] + M[7] * x[2];
@@ -112,25 +129,22 @@ static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_rea
                          const nnvsic_real *q_ref, int n)
 {
     const nnvsic_safety *s = &ctx->params->safety;
-    nnvsic_real dp[3] = {0, 0, 0}, dp2, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real dq_max = s->dq_max;
+    nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
     int i, acted = 0;
     for (i = 0; i < n; ++i) {
         nnvsic_real d = q_cmd[i] - q_ref[i];
-        if (d > s->dq_max) {
-            d = s->dq_max;
-            acted = 1;
-        } else if (d < -s->dq_max) {
-            d = -s->dq_max;
-            acted = 1;
-        }
-        q_cmd[i] = q_ref[i] + d;
-        dp[0] += J[6 * i] * d;
-        dp[1] += J[6 * i + 1] * d;
-        dp[2] += J[6 * i + 2] * d;
+        nnvsic_real c = d > dq_max ? dq_max : d;
+        c = c < -dq_max ? -dq_max : c;
+        acted |= c != d;
+        q_cmd[i] = q_ref[i] + c;
+        dp0 += J[6 * i] * c;
+        dp1 += J[6 * i + 1] * c;
+        dp2 += J[6 * i + 2] * c;
     }
-    dp2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
-    if (dp2 > lim * lim) {
-        nnvsic_real scale = lim / R_SQRT(dp2);
+    norm2 = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
+    if (norm2 > lim * lim) {
+        nnvsic_real scale = lim / R_SQRT(norm2);
         for (i = 0; i < n; ++i) {
             q_cmd[i] = q_ref[i] + scale * (q_cmd[i] - q_ref[i]);
         }
@@ -139,16 +153,14 @@ static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_rea
     return acted;
 }
 
-/* Both arms through step 8; returns NNVSIC_OK, NNVSIC_W_CMD_LIMITED or NNVSIC_E_EVAL. */
+/* Both arms through step 8 (finite commands in, finite commands out); returns NNVSIC_OK or
+ * NNVSIC_W_CMD_LIMITED. */
 static nnvsic_status limit_commands(nnvsic_ctx *ctx, const nnvsic_input *in)
 {
     const nnvsic_real *ref1 = ctx->have_command ? ctx->last_cmd1 : in->q1;
     const nnvsic_real *ref2 = ctx->have_command ? ctx->last_cmd2 : in->q2;
     int a = limit_command(ctx, ctx->J1, ctx->q_cmd1, ref1, NQ1);
     int b = limit_command(ctx, ctx->J2, ctx->q_cmd2, ref2, NQ2);
-    if (!finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2)) {
-        return NNVSIC_E_EVAL;
-    }
     return (a || b) ? NNVSIC_W_CMD_LIMITED : NNVSIC_OK;
 }
 
@@ -168,35 +180,35 @@ static nnvsic_status fault(nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_status st
     return st;
 }
 
+static const nnvsic_real IDENTITY[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+static const nnvsic_real ZERO3[3] = {0, 0, 0};
+
 /* The retreat command (docs/runtime.md), into ctx->q_cmd1/2 then the last safe command. */
 static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
 {
     const nnvsic_safety *s = &ctx->params->safety;
     nnvsic_real target[3];
     int arm, i;
-    nnvsic_status lim;
     ctx->retreat_s += s->retreat_speed * ctx->params->cycle[NNVSIC_PARAM_DT];
     if (ctx->retreat_s > s->retreat_distance) {
         ctx->retreat_s = s->retreat_distance;
     }
     for (arm = 0; arm < 2; ++arm) {
+        nnvsic_real p_cmd[3];
         for (i = 0; i < 3; ++i) {
             target[i] = ctx->retreat_p0[arm][i] - ctx->retreat_s * ctx->retreat_n[arm][i];
         }
-        ctx->arg[0] = arm == 0 ? in->q1 : in->q2;
-        ctx->arg[1] = target;
-        ctx->arg[2] = ctx->retreat_R[arm];
-        ctx->arg[3] = ctx->params->cycle;
-        ctx->res[0] = arm == 0 ? ctx->q_cmd1 : ctx->q_cmd2;
-        if ((arm == 0 ? nnvsic_ik_arm1 : nnvsic_ik_arm2)(ctx->arg, ctx->res, ctx->iw, ctx->w,
-                                                         0) != 0) {
+        /* the joint stage with p_ref = target, R_o = I and e = 0: p_cmd = target */
+        if (nnvsic_joint_step(arm, &ctx->kin, target, ctx->retreat_R[arm], IDENTITY, ZERO3,
+                              ctx->params->cycle, p_cmd, arm == 0 ? ctx->q_cmd1 : ctx->q_cmd2,
+                              &ctx->work) != NNVSIC_OK) {
             return fault(ctx, out, NNVSIC_E_EVAL);
         }
     }
-    lim = limit_commands(ctx, in);
-    if (lim == NNVSIC_E_EVAL) {
+    if (!(nonfinite(ctx->q_cmd1, NQ1) + nonfinite(ctx->q_cmd2, NQ2) == 0)) {
         return fault(ctx, out, NNVSIC_E_EVAL);
     }
+    (void)limit_commands(ctx, in);
     copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
     copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
     ctx->have_command = 1;
@@ -260,10 +272,13 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
 nnvsic_status nnvsic_init(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
 {
     nnvsic_status st;
-    if (ctx == NULL || params == NULL || nnvsic_cycle_function(method) == NULL) {
+    if (ctx == NULL || params == NULL || method < 0 || method >= NNVSIC_N_METHODS) {
         return NNVSIC_E_ARG;
     }
     ctx->initialised = 0;
+    if (!nnvsic_cycle_has_method(method)) {
+        return NNVSIC_E_METHOD;
+    }
     st = nnvsic_check_params(params);
     if (st != NNVSIC_OK) {
         return st;
@@ -313,6 +328,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     const nnvsic_params *prm;
     const nnvsic_safety *s;
     nnvsic_status st;
+    nnvsic_cycle_out cout;
     uint32_t seq[2];
     int arm, i;
 
@@ -341,9 +357,10 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     ctx->seen_seq = 1;
 
     /* 3. input checks */
-    if (!finite_all(in->q1, NQ1) || !finite_all(in->q2, NQ2) || !finite_all(in->w1, 6) ||
-        !finite_all(in->w2, 6) || !finite_all(in->xod, 6) || !finite_all(in->dxod, 6) ||
-        !finite_all(in->ddxod, 6)) {
+    if (!(nonfinite(in->q1, NQ1) + nonfinite(in->q2, NQ2) + nonfinite(in->w1, 6) +
+              nonfinite(in->w2, 6) + nonfinite(in->xod, 6) + nonfinite(in->dxod, 6) +
+              nonfinite(in->ddxod, 6) ==
+          0)) {
         return fault(ctx, out, NNVSIC_E_NONFINITE);
     }
     if (!in_range(in->q1, s->q_lower1, s->q_upper1, NQ1, s->q_fault_margin) ||
@@ -371,41 +388,32 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     sensor_to_world(&prm->sensor[0], ctx->R[0], in->w1, ctx->F[0]);
     sensor_to_world(&prm->sensor[1], ctx->R[1], in->w2, ctx->F[1]);
 
-    /* 6. the generated cycle */
-    ctx->arg[0] = in->q1;
-    ctx->arg[1] = in->q2;
-    ctx->arg[2] = ctx->F[0];
-    ctx->arg[3] = ctx->F[1];
-    ctx->arg[4] = in->xod;
-    ctx->arg[5] = in->dxod;
-    ctx->arg[6] = in->ddxod;
-    ctx->arg[7] = ctx->state;
-    ctx->arg[8] = prm->cycle;
-    ctx->res[0] = ctx->q_cmd1;
-    ctx->res[1] = ctx->q_cmd2;
-    ctx->res[2] = ctx->state_next;
-    ctx->res[3] = out->diag;
-    if (nnvsic_cycle_function(ctx->method)(ctx->arg, ctx->res, ctx->iw, ctx->w, 0) != 0 ||
-        !finite_all(ctx->q_cmd1, NQ1) || !finite_all(ctx->q_cmd2, NQ2) ||
-        !finite_all(ctx->state_next, NNVSIC_STATE_SIZE) ||
+    /* 6. the generated stages, on the kinematics of step 5 */
+    cout.q_cmd1 = ctx->q_cmd1;
+    cout.q_cmd2 = ctx->q_cmd2;
+    cout.state_next = ctx->state_next;
+    cout.diag = out->diag;
+    if (nnvsic_cycle_stages(ctx->method, &ctx->kin, ctx->F[0], ctx->F[1], in->xod, in->dxod,
+                            in->ddxod, ctx->state, prm->cycle, &cout, &ctx->work) != NNVSIC_OK ||
+        !(nonfinite(ctx->q_cmd1, NQ1) + nonfinite(ctx->q_cmd2, NQ2) +
+              nonfinite(ctx->state_next, NNVSIC_STATE_SIZE) ==
+          0) ||
         !isfinite(out->diag[NNVSIC_DIAG_F_I])) {
         return fault(ctx, out, NNVSIC_E_EVAL);
     }
 
     /* 7. force limit: latch and retreat */
     if (R_FABS(out->diag[NNVSIC_DIAG_F_I]) > s->f_internal_max) {
-        const nnvsic_real *x = out->diag + NNVSIC_DIAG_X_OM;
         copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
         ctx->latched = 1;
         ctx->retreat_s = 0;
         for (arm = 0; arm < 2; ++arm) {
-            /* n_i = R(rpy) (0, sigma_i, 0): sigma_i times the second column of R(rpy) */
+            /* n_i = R(x_om+) (0, sigma_i, 0): sigma_i times the second column of R_o, which
+             * the object stage left in the work */
             nnvsic_real sigma = arm == 0 ? NNVSIC_R(1.0) : NNVSIC_R(-1.0);
-            nnvsic_real cr = R_COS(x[3]), sr = R_SIN(x[3]), cp = R_COS(x[4]);
-            nnvsic_real sp = R_SIN(x[4]), cy = R_COS(x[5]), sy = R_SIN(x[5]);
-            ctx->retreat_n[arm][0] = sigma * (cy * sp * sr - sy * cr);
-            ctx->retreat_n[arm][1] = sigma * (sy * sp * sr + cy * cr);
-            ctx->retreat_n[arm][2] = sigma * (cp * sr);
+            for (i = 0; i < 3; ++i) {
+                ctx->retreat_n[arm][i] = sigma * ctx->work.R_o[3 + i];
+            }
             copy(ctx->retreat_p0[arm], ctx->p[arm], 3);
             copy(ctx->retreat_R[arm], ctx->R[arm], 9);
         }
@@ -414,10 +422,6 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
 
     /* 8. command limits */
     st = limit_commands(ctx, in);
-    if (st == NNVSIC_E_EVAL) {
-        copy(out->diag, ctx->diag, NNVSIC_DIAG_SIZE);
-        return fault(ctx, out, NNVSIC_E_EVAL);
-    }
 
     /* 9. commit */
     copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);
@@ -501,6 +505,8 @@ const char *nnvsic_status_name(int status)
         return "NNVSIC_E_PARAMS";
     case NNVSIC_E_NOT_INIT:
         return "NNVSIC_E_NOT_INIT";
+    case NNVSIC_E_METHOD:
+        return "NNVSIC_E_METHOD";
     default:
         return "NNVSIC_UNKNOWN";
     }

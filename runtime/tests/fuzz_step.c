@@ -102,7 +102,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     r.sane = 0;
     st = nnvsic_init(&ctx, &params, method);
     if (st != NNVSIC_OK) {
-        if (st != NNVSIC_E_ARG && st != NNVSIC_E_PARAMS) {
+        if (st != NNVSIC_E_ARG && st != NNVSIC_E_PARAMS &&
+            !(st == NNVSIC_E_METHOD && method < NNVSIC_N_METHODS &&
+              !nnvsic_cycle_has_method(method))) {
             fail("init status");
         }
         return 0;

@@ -308,9 +308,51 @@ static int test_reset_restores_initial_state(void)
     return 1;
 }
 
+/* Every method of the build initialises; one it does not hold gives NNVSIC_E_METHOD, an
+ * unknown number NNVSIC_E_ARG; the NNVSIC_HAS_METHOD_* macros agree with the library. */
+static int test_methods_of_the_build(void)
+{
+    nnvsic_ctx ctx;
+    int m, n_built = 0;
+    static const int has[NNVSIC_N_METHODS] = {
+#ifdef NNVSIC_HAS_METHOD_CIC
+        1,
+#else
+        0,
+#endif
+#ifdef NNVSIC_HAS_METHOD_VDIC
+        1,
+#else
+        0,
+#endif
+#ifdef NNVSIC_HAS_METHOD_VSIC
+        1,
+#else
+        0,
+#endif
+#ifdef NNVSIC_HAS_METHOD_NNVSIC
+        1,
+#else
+        0,
+#endif
+    };
+    for (m = 0; m < NNVSIC_N_METHODS; ++m) {
+        CHECK(nnvsic_cycle_has_method(m) == has[m]);
+        CHECK(nnvsic_init(&ctx, &P, m) == (has[m] ? NNVSIC_OK : NNVSIC_E_METHOD));
+        CHECK((nnvsic_law_function(m) != NULL) == has[m]);
+        n_built += has[m];
+    }
+    CHECK(n_built == NNVSIC_N_METHODS_BUILT);
+    CHECK(nnvsic_init(&ctx, &P, -1) == NNVSIC_E_ARG);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_N_METHODS) == NNVSIC_E_ARG);
+    CHECK(!nnvsic_cycle_has_method(NNVSIC_N_METHODS));
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
+    CHECK(strcmp(nnvsic_status_name(NNVSIC_E_METHOD), "NNVSIC_E_METHOD") == 0);
     CHECK(strcmp(nnvsic_status_name(12345), "NNVSIC_UNKNOWN") == 0);
     return 1;
 }
@@ -331,6 +373,7 @@ int main(void)
     run("command_step_is_limited", test_command_step_is_limited);
     run("two_contexts_do_not_interfere", test_two_contexts_do_not_interfere);
     run("reset_restores_initial_state", test_reset_restores_initial_state);
+    run("methods_of_the_build", test_methods_of_the_build);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
