@@ -65,7 +65,7 @@ docs: $(INSTALLED)
 clean:
 	rm -rf $(BUILD_DIR) $(DEMO_DIR) .pytest_cache .mypy_cache .ruff_cache
 
-## firmware-check: cross-compile the library for Cortex-M7 (double) and Cortex-M4F (float32), print sizes and the worst stack of nnvsic_step, fail on undefined symbols beyond libm
+## firmware-check: cross-compile the library for Cortex-M7 (double) and Cortex-M4F (float32), all methods and each single-method build; print sizes, flash goals and the worst stack of nnvsic_step, fail on undefined symbols beyond libm
 .PHONY: firmware-check
-firmware-check:
-	$(PYTHON) firmware/check.py
+firmware-check: $(INSTALLED)
+	$(PYTHON) firmware/check.py --nnvsic $(NNVSIC)

@@ -25,10 +25,18 @@ Cortex-M4F in float32) this script
 5. links ``generated/example_main.c`` with ``firmware/startup.c`` and ``firmware/mps2.ld`` into
    a complete image (newlib-nano and nosys stubs), which fails on any unresolved symbol.
 
+The default build (``generated/``, all four methods) goes through steps 1-5 in
+``build/fw/<target>``. Each single-method build (``nnvsic generate --methods <m>`` into
+``build/fw/trees/<m>``, with the ``nnvsic`` of ``--nnvsic``, default the repository's
+``.venv/bin/nnvsic``) goes through the same steps in ``build/fw/<target>-<m>``; the report
+prints ``.text`` of every build and the flash goals (:data:`FLASH_GOALS`) as met or missed.
+``--no-single-method`` skips them (the QEMU test fixture, which needs the default build only).
+
 With ``--vectors build/fw/vectors.h`` it also builds the QEMU test images
 ``build/fw/<target>/nnvsic_fw_test.elf`` (``firmware/test_main.c``, semihosting through
 ``--specs=rdimon.specs``). The report is printed and written to ``build/fw/report.json``.
-Standard library only: it runs with any Python 3.11.
+Standard library only: it runs with any Python 3.11 (the single-method trees come from the
+``nnvsic`` command, run as a subprocess).
 """
 
 from __future__ import annotations
@@ -66,8 +74,12 @@ class Target:
 
     @property
     def build_dir(self) -> Path:
-        """``build/fw/<name>``, relative to the repository."""
+        """``build/fw/<name>`` (the default build), relative to the repository."""
         return BUILD_FW / self.name
+
+    def dir_of(self, build: str) -> Path:
+        """``build/fw/<name>`` for the default build, ``build/fw/<name>-<method>`` otherwise."""
+        return self.build_dir if build == ALL else BUILD_FW / f"{self.name}-{build}"
 
     @property
     def precision_flags(self) -> tuple[str, ...]:
@@ -91,6 +103,13 @@ ALLOWED_UNDEFINED = frozenset(LIBM) | {f + "f" for f in LIBM} | {"memcpy", "mems
 """Symbols the library may need from the toolchain's libm/libc (see the module docstring)."""
 STACK_ROOT = "nnvsic_step"
 INDIRECT = "__indirect_call"
+ALL = "all"
+"""Name of the default build (every method, ``generated/``)."""
+FLASH_GOALS = {ALL: 96_000, "one": 56_000}
+"""Goals on ``.text`` of the library, bytes (96 kB and 56 kB read as 1000-byte kB, the stricter
+reading): the default build, and every single-method build."""
+TREES = BUILD_FW / "trees"
+DEFAULT_NNVSIC = Path(".venv") / "bin" / "nnvsic"
 
 
 class CheckError(RuntimeError):
@@ -126,40 +145,66 @@ def target_cflags(t: Target) -> list[str]:
 
 # -- 1. build -------------------------------------------------------------------------------
 
-def build_library(t: Target) -> Path:
-    """``build/fw/<t>/libnnvsic.a`` through runtime/Makefile; objects are rebuilt on new flags."""
+def build_library(t: Target, out_dir: Path = Path(), gen_dir: Path = GEN_DIR) -> Path:
+    """``<out_dir>/libnnvsic.a`` from ``gen_dir`` through runtime/Makefile (default: the
+    target's default build); objects are rebuilt on new flags."""
+    out_dir = out_dir if out_dir != Path() else t.build_dir
     extra = " ".join([*target_cflags(t), *ANALYSIS_FLAGS])
-    stamp = REPO_ROOT / t.build_dir / "flags.txt"
-    flags = f"{CC} {OPT} {extra} FLOAT32={int(t.float32)}\n"
+    stamp = REPO_ROOT / out_dir / "flags.txt"
+    flags = f"{CC} {OPT} {extra} FLOAT32={int(t.float32)} GEN_DIR={gen_dir}\n"
     if stamp.is_file() and stamp.read_text() != flags:
-        shutil.rmtree(REPO_ROOT / t.build_dir / "obj", ignore_errors=True)
-    archive = t.build_dir / "libnnvsic.a"
-    cmd = ["make", "-s", "-f", str(RUNTIME_MAKEFILE), f"GEN_DIR={GEN_DIR}",
-           f"BUILD_DIR={t.build_dir}", f"CC={CC}", "PIC=", f"OPT={OPT}",
+        shutil.rmtree(REPO_ROOT / out_dir / "obj", ignore_errors=True)
+    archive = out_dir / "libnnvsic.a"
+    cmd = ["make", "-s", "-f", str(RUNTIME_MAKEFILE), f"GEN_DIR={gen_dir}",
+           f"BUILD_DIR={out_dir}", f"CC={CC}", "PIC=", f"OPT={OPT}",
            f"EXTRA_CFLAGS={extra}", f"FLOAT32={int(t.float32)}", str(archive)]
-    _run(cmd, f"building the {t.name} library")
+    _run(cmd, f"building the {t.name} library of {gen_dir}")
+    stamp.parent.mkdir(parents=True, exist_ok=True)
     stamp.write_text(flags)
     return archive
 
 
-def compile_object(t: Target, source: Path, includes: list[Path]) -> Path:
-    """Compile one firmware source (runtime warnings, target flags) into build/fw/<t>/obj."""
+def compile_object(t: Target, source: Path, includes: list[Path], out_dir: Path = Path(),
+                   gen_dir: Path = GEN_DIR) -> Path:
+    """Compile one firmware source (runtime warnings, target flags) into <out_dir>/obj."""
+    out_dir = out_dir if out_dir != Path() else t.build_dir
     warnings, _ = warning_flags()
-    obj = t.build_dir / "obj" / f"fw_{source.stem}.o"
+    obj = out_dir / "obj" / f"fw_{source.stem}.o"
     cmd = [CC, *warnings, OPT, *target_cflags(t), *t.precision_flags,
-           "-Iruntime/include", f"-I{GEN_DIR}", *(f"-I{i}" for i in includes),
+           "-Iruntime/include", f"-I{gen_dir}", *(f"-I{i}" for i in includes),
            "-c", str(source), "-o", str(obj)]
     _run(cmd, f"compiling {source} for {t.name}")
     return obj
 
 
 def link_image(t: Target, objects: list[Path], out: Path, specs: list[str]) -> Path:
-    """Link objects + the target's library into an ELF for the MPS2 memory map."""
+    """Link objects + the library next to ``out`` into an ELF for the MPS2 memory map."""
     cmd = [CC, *t.cpu_flags, "-nostartfiles", "-T", str(FW_DIR / "mps2.ld"),
            "-Wl,--gc-sections", f"-Wl,-Map={out.with_suffix('.map')}", *specs,
-           *(str(o) for o in objects), f"-L{t.build_dir}", "-lnnvsic", "-lm", "-o", str(out)]
+           *(str(o) for o in objects), f"-L{out.parent}", "-lnnvsic", "-lm", "-o", str(out)]
     _run(cmd, f"linking {out}")
     return out
+
+
+def method_names(gen_dir: Path = GEN_DIR) -> list[str]:
+    """The methods of ``NNVSIC_METHOD_*`` in a generated header, by their number."""
+    text = (REPO_ROOT / gen_dir / "nnvsic_model.h").read_text()
+    found = sorted((int(v), k.lower()) for k, v in
+                   re.findall(r"^#define NNVSIC_METHOD_(\w+) (\d+)$", text, re.M))
+    if not found:
+        raise CheckError(f"no NNVSIC_METHOD_* in {gen_dir}/nnvsic_model.h")
+    return [name for _, name in found]
+
+
+def generate_single_method_trees(nnvsic: Path, methods: list[str]) -> dict[str, Path]:
+    """``nnvsic generate --methods <m> --out build/fw/trees/<m>`` for each method."""
+    trees = {}
+    for m in methods:
+        out = TREES / m
+        _run([str(nnvsic), "generate", "--methods", m, "--out", str(out)],
+             f"generating the {m}-only tree")
+        trees[m] = out
+    return trees
 
 
 # -- 2. sizes -------------------------------------------------------------------------------
@@ -292,7 +337,7 @@ def stack_usage(obj_dir: Path, casadi_header: Path) -> StackReport:
 
 @dataclass
 class TargetReport:
-    """Everything measured for one target."""
+    """Everything measured for one target and one build."""
 
     target: str
     description: str
@@ -300,26 +345,29 @@ class TargetReport:
     example_image: Sizes
     external_symbols: list[str]
     stack: StackReport
+    build: str = ALL
     test_image: str | None = None
     seconds: float = 0.0
     problems: list[str] = field(default_factory=list)
 
 
-def check_target(t: Target, vectors: Path | None) -> TargetReport:
-    """Steps 1-5 of the module docstring for one target (and the test image if asked)."""
+def check_target(t: Target, vectors: Path | None, build: str = ALL,
+                 gen_dir: Path = GEN_DIR) -> TargetReport:
+    """Steps 1-5 of the module docstring for one target and build (and the test image)."""
     start = time.monotonic()
-    archive = build_library(t)
+    out_dir = t.dir_of(build)
+    archive = build_library(t, out_dir, gen_dir)
     lib_sizes = archive_sizes(archive)
     external, bad = undefined_symbols(archive)
     problems = [f"undefined symbol not allowed: {s}" for s in bad]
-    stack = stack_usage(REPO_ROOT / t.build_dir / "obj", REPO_ROOT / GEN_DIR / "nnvsic_casadi.h")
-    startup = compile_object(t, FW_DIR / "startup.c", [])
-    example = compile_object(t, GEN_DIR / "example_main.c", [])
-    elf = link_image(t, [example, startup], t.build_dir / "example_main.elf",
+    stack = stack_usage(REPO_ROOT / out_dir / "obj", REPO_ROOT / gen_dir / "nnvsic_casadi.h")
+    startup = compile_object(t, FW_DIR / "startup.c", [], out_dir, gen_dir)
+    example = compile_object(t, gen_dir / "example_main.c", [], out_dir, gen_dir)
+    elf = link_image(t, [example, startup], out_dir / "example_main.elf",
                      ["--specs=nano.specs", "--specs=nosys.specs"])
     report = TargetReport(t.name, t.description, lib_sizes, image_sizes(elf), external, stack,
-                          problems=problems)
-    if vectors is not None:
+                          build=build, problems=problems)
+    if vectors is not None and build == ALL:
         test_obj = compile_object(t, FW_DIR / "test_main.c", [vectors.parent])
         test_elf = link_image(t, [test_obj, startup], t.build_dir / "nnvsic_fw_test.elf",
                               ["--specs=rdimon.specs"])
@@ -328,27 +376,53 @@ def check_target(t: Target, vectors: Path | None) -> TargetReport:
     return report
 
 
+def flash_goals(reports: list[TargetReport]) -> list[tuple[str, bool]]:
+    """Each target's flash goals (:data:`FLASH_GOALS`) with the measured numbers, met or not."""
+    lines = []
+    for t in TARGETS:
+        mine = [r for r in reports if r.target == t.name]
+        for r in mine:
+            if r.build == ALL:
+                goal = FLASH_GOALS[ALL]
+                lines.append((f"{t.name}: all methods .text {r.library.text:,} B <= {goal:,} B",
+                              r.library.text <= goal))
+        singles = [r for r in mine if r.build != ALL]
+        if singles:
+            worst = max(singles, key=lambda r: r.library.text)
+            goal = FLASH_GOALS["one"]
+            lines.append((f"{t.name}: one method .text <= {goal:,} B (largest: {worst.build}, "
+                          f"{worst.library.text:,} B)", worst.library.text <= goal))
+    return lines
+
+
 def print_report(reports: list[TargetReport], seconds: float) -> None:
     """The short report table."""
     print("nnvsic firmware check (arm-none-eabi-gcc -O2 -ffreestanding, library of runtime/ + "
-          "generated/)")
-    head = f"{'target':<7} {'.text':>8} {'.data':>6} {'.bss':>6} {'stack(step)':>12} " \
-           f"{'example.elf text/data/bss':>27}  build"
+          "generated/; one row per target and build: all methods, or one)")
+    head = f"{'target':<7} {'build':<7} {'.text':>8} {'.data':>6} {'.bss':>6} " \
+           f"{'stack(step)':>12} {'example.elf text/data/bss':>27}  build"
     print(head)
     print("-" * len(head))
     for r in reports:
         ex = r.example_image
-        print(f"{r.target:<7} {r.library.text:>8} {r.library.data:>6} {r.library.bss:>6} "
-              f"{r.stack.bytes:>10} B {f'{ex.text}/{ex.data}/{ex.bss}':>27}  {r.seconds:.1f} s")
+        print(f"{r.target:<7} {r.build:<7} {r.library.text:>8} {r.library.data:>6} "
+              f"{r.library.bss:>6} {r.stack.bytes:>10} B {f'{ex.text}/{ex.data}/{ex.bss}':>27}  "
+              f"{r.seconds:.1f} s")
     for r in reports:
+        if r.build != ALL:
+            continue
         print(f"\n{r.target} ({r.description}):")
         print(f"  external symbols: {', '.join(r.external_symbols) or 'none'}")
         print(f"  deepest {STACK_ROOT} path: {' -> '.join(r.stack.path)}")
         print(f"  + libm frames not counted: {', '.join(r.stack.libm_on_paths) or 'none'}")
         if r.test_image:
             print(f"  QEMU test image: {r.test_image}")
+    for r in reports:
         for p in r.problems:
-            print(f"  FAIL: {p}")
+            print(f"  FAIL ({r.target}, {r.build}): {p}")
+    print("\nflash goals:")
+    for text, ok in flash_goals(reports):
+        print(f"- [{'x' if ok else ' '}] {text} ({'met' if ok else 'missed'})")
     print(f"\nwall time {seconds:.1f} s")
 
 
@@ -358,6 +432,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--vectors", type=Path, default=None,
                         help="also build the QEMU test images against this vectors.h")
     parser.add_argument("--quiet", action="store_true", help="print only failures")
+    parser.add_argument("--no-single-method", action="store_true",
+                        help="check the default build (all methods) only")
+    parser.add_argument("--nnvsic", type=Path, default=DEFAULT_NNVSIC,
+                        help="the nnvsic command that writes the single-method trees "
+                             "(default: .venv/bin/nnvsic)")
+    parser.add_argument("--jobs", type=int, default=len(TARGETS),
+                        help=f"builds at a time (default {len(TARGETS)})")
     args = parser.parse_args(argv)
     missing = missing_tools()
     if missing:
@@ -369,17 +450,30 @@ def main(argv: list[str] | None = None) -> int:
         print(f"firmware check: {vectors} not found (firmware/make_vectors.py writes it)",
               file=sys.stderr)
         return 2
+    nnvsic = args.nnvsic if args.nnvsic.is_absolute() else REPO_ROOT / args.nnvsic
+    if not args.no_single_method and not nnvsic.is_file():
+        print(f"firmware check: {nnvsic} not found (run `make venv`, or pass --nnvsic, or "
+              "--no-single-method)", file=sys.stderr)
+        return 2
     start = time.monotonic()
     (REPO_ROOT / BUILD_FW).mkdir(parents=True, exist_ok=True)
     try:
-        with ThreadPoolExecutor(max_workers=len(TARGETS)) as pool:
-            reports = list(pool.map(lambda t: check_target(t, vectors), TARGETS))
+        builds: list[tuple[str, Path]] = [(ALL, GEN_DIR)]
+        if not args.no_single_method:
+            trees = generate_single_method_trees(nnvsic, method_names())
+            builds += sorted(trees.items(), key=lambda kv: method_names().index(kv[0]))
+        jobs = [(t, b, g) for b, g in builds for t in TARGETS]
+        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            reports = list(pool.map(lambda j: check_target(j[0], vectors, j[1], j[2]), jobs))
     except CheckError as exc:
         print(f"firmware check FAILED: {exc}", file=sys.stderr)
         return 1
     seconds = time.monotonic() - start
-    (REPO_ROOT / BUILD_FW / "report.json").write_text(
-        json.dumps({"seconds": seconds, "targets": [asdict(r) for r in reports]}, indent=2))
+    goals = flash_goals(reports)
+    (REPO_ROOT / BUILD_FW / "report.json").write_text(json.dumps(
+        {"seconds": seconds, "targets": [asdict(r) for r in reports if r.build == ALL],
+         "single_method": [asdict(r) for r in reports if r.build != ALL],
+         "flash_goals": [{"goal": text, "met": ok} for text, ok in goals]}, indent=2))
     if not args.quiet:
         print_report(reports, seconds)
     failed = [p for r in reports for p in r.problems]

@@ -109,7 +109,8 @@ def firmware() -> Firmware:
     _, seconds["vectors"] = _run([sys.executable, "-m", "firmware.make_vectors",
                                   "--out", str(BUILD_FW)], 300.0)
     _, seconds["check"] = _run([sys.executable, "firmware/check.py", "--quiet",
-                                "--vectors", str(BUILD_FW / "vectors.h")], 600.0)
+                                "--no-single-method", "--vectors", str(BUILD_FW / "vectors.h")],
+                               600.0)
     vec = json.loads((BUILD_FW / "vectors.json").read_text())
     exp = vec["expected"]
     expected = {k: np.array([e[k] for e in exp]) for k in ("q_cmd1", "q_cmd2")}
@@ -194,3 +195,22 @@ def test_report(firmware: Firmware) -> None:
             for t, r in firmware.runs.items()}
     summary = {"targets": rows, "seconds": firmware.seconds}
     (BUILD_FW / "qemu_report.json").write_text(json.dumps(summary, indent=2))
+
+
+def test_flash_goals_and_method_names() -> None:
+    """check.py's flash goals: met/missed per target, the largest single-method build counts."""
+    from firmware import check
+
+    assert check.method_names() == ["cic", "vdic", "vsic", "nnvsic"]
+    stack = check.StackReport(0, [], [], [])
+
+    def rep(target: str, build: str, text: int) -> check.TargetReport:
+        return check.TargetReport(target, "", check.Sizes(text, 0, 0), check.Sizes(0, 0, 0), [],
+                                  stack, build=build)
+
+    reports = [rep("m7", "all", 95_000), rep("m7", "cic", 20_000), rep("m7", "nnvsic", 57_000),
+               rep("m4f", "all", 97_000), rep("m4f", "cic", 50_000)]
+    goals = check.flash_goals(reports)
+    assert [ok for _, ok in goals] == [True, False, False, True]
+    assert "largest: nnvsic, 57,000 B" in goals[1][0]
+    assert check.flash_goals(reports[:1]) == [(goals[0][0], True)]  # no single-method row
