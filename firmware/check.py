@@ -146,8 +146,10 @@ def target_cflags(t: Target) -> list[str]:
 # -- 1. build -------------------------------------------------------------------------------
 
 def build_library(t: Target, out_dir: Path = Path(), gen_dir: Path = GEN_DIR) -> Path:
-    """``<out_dir>/libnnvsic.a`` from ``gen_dir`` through runtime/Makefile (default: the
-    target's default build); objects are rebuilt on new flags."""
+    """``<out_dir>/libnnvsic.a`` of ``gen_dir`` through runtime/Makefile.
+
+    ``out_dir`` defaults to the target's default build; objects are rebuilt on new flags.
+    """
     out_dir = out_dir if out_dir != Path() else t.build_dir
     extra = " ".join([*target_cflags(t), *ANALYSIS_FLAGS])
     stamp = REPO_ROOT / out_dir / "flags.txt"
