@@ -199,7 +199,14 @@ def test_report(firmware: Firmware) -> None:
 
 def test_flash_goals_and_method_names() -> None:
     """check.py's flash goals: met/missed per target, the largest single-method build counts."""
-    from firmware import check
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("nnvsic_fw_check",
+                                                  REPO_ROOT / "firmware" / "check.py")
+    assert spec is not None and spec.loader is not None
+    check: Any = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = check  # dataclasses look their module up
+    spec.loader.exec_module(check)
 
     assert check.method_names() == ["cic", "vdic", "vsic", "nnvsic"]
     stack = check.StackReport(0, [], [], [])
