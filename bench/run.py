@@ -1,16 +1,20 @@
 """Benchmarks of the compiled controller against its peers, measured side by side in one run.
 
-``make bench`` (or ``nnvsic bench``) prints four tables:
+``make bench`` (or ``nnvsic bench``) prints five tables and the goals:
 
 1. ns per call, median and min-max over interleaved rounds, with ratios: the full firmware call
-   ``nnvsic_step`` per method and the generated cycle alone, for the default 9-DOF scene and
-   the Panda scene; the compiled FK + Jacobian of one arm against Pinocchio's C++
-   ``forwardKinematics`` + ``computeFrameJacobian`` on the same arm; the Python reference
-   cycle; the CasADi ``Function`` called from Python.
+   ``nnvsic_step`` per method (one FK per arm, shared by the wrench conversion, the stages and
+   the limits) and the cycle alone (``nnvsic_cycle_eval``: FK and stages), for the default
+   9-DOF scene and the Panda scene; the compiled FK + Jacobian of one arm against Pinocchio's
+   C++ on the same arm (its fastest documented path, :data:`PIN_PATHS`); the Python reference
+   cycle; the CasADi ``Function`` of the whole cycle called from Python.
 2. instructions per call counted by ``valgrind --tool=callgrind`` (deterministic), for code
    built with ``-O2 -march=x86-64-v3``;
 3. memory: bytes of ctx, params and work, and heap allocations per cycle (valgrind memcheck);
-4. scaling of the cycle with the arms' degrees of freedom and with the WNN size (also a PNG).
+4. scaling of ``nnvsic_step`` (NNVSIC) with the arms' degrees of freedom and with the WNN size,
+   ns and instructions (also a PNG);
+5. the fair peer: our FK + J against each documented Pinocchio path, both sides built with the
+   same flags, at ``-O2`` and at ``-O3 -march=native``; time and instruction ratios.
 
 Results also go to ``build/bench/results.json``; the plot to ``build/bench/scaling.png``.
 """
@@ -45,6 +49,21 @@ OUT = ROOT / "build" / "bench"
 CMEEL = Path(np.__file__).resolve().parents[1] / "cmeel.prefix"
 PIN_DEFINES = ["-DNDEBUG", "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
                "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30"]
+"""Without ``PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION``: Pinocchio's algorithms are instantiated
+in bench/pin_bench.cpp and compiled with its flags, not taken from the wheel's library."""
+PIN_PATHS = ("fk-frame", "joint-jac", "frame-jac")
+"""Pinocchio's documented ways to the tool pose and frame Jacobian (bench/pin_bench.cpp):
+forwardKinematics + updateFramePlacement + computeFrameJacobian (the chain twice; the path
+of earlier versions of this benchmark), computeJointJacobians + getFrameJacobian, and
+computeFrameJacobian alone."""
+FLAG_SETS = {"-O2": ["-O2"], "-O3 -march=native": ["-O3", "-march=native"]}
+"""Flags of the fair-peer table, the same for both sides."""
+COUNT_FLAGS = {"-O2": ["-O2"], "-O3 -march=native": ["-O3", "-march=x86-64-v3"]}
+"""Flags of the builds callgrind counts: valgrind cannot run this machine's AVX-512, so the
+native build is counted as -O3 -march=x86-64-v3 (AVX2, FMA)."""
+STEP_GOAL_INSTR = 10_000
+STEP_GOAL_NS = 1_200.0
+"""Goals of the fused firmware step, NNVSIC, 9-DOF scene, -O2 (issue 11)."""
 
 
 def _run(cmd: list[str]) -> str:
@@ -55,14 +74,19 @@ def _median_ns(cmd: list[str]) -> float:
     return statistics.median(float(line.split()[1]) for line in _run(cmd).splitlines())
 
 
-def compile_bench_c(gen_dir: Path, lib_dir: Path, exe: Path, march: str | None = None) -> Path:
-    """bench/bench_c.c against a generated tree and its static library."""
+def _tag(flags: list[str]) -> str:
+    return "_".join(f.lstrip("-").replace("=", "-") for f in flags)
+
+
+def compile_bench_c(gen_dir: Path, lib_dir: Path, exe: Path,
+                    flags: list[str] | None = None) -> Path:
+    """bench/bench_c.c against a generated tree: linked with its -O2 static library, or, with
+    ``flags``, compiled together with every source of the library under those flags."""
     if exe.is_file() and exe.stat().st_mtime > (ROOT / "bench" / "bench_c.c").stat().st_mtime \
             and exe.stat().st_mtime > (lib_dir / "libnnvsic.a").stat().st_mtime:
         return exe
     exe.parent.mkdir(parents=True, exist_ok=True)
-    flags = ["-O2"] + ([f"-march={march}"] if march else [])
-    if march:  # rebuild the library's sources with the same -march for callgrind
+    if flags:
         srcs = sorted((ROOT / "runtime" / "src").glob("*.c"))
         mk = (gen_dir / "nnvsic_generated.mk").read_text()
         gen = re.search(r"NNVSIC_GENERATED_SRCS := (.*)", mk)
@@ -72,21 +96,23 @@ def compile_bench_c(gen_dir: Path, lib_dir: Path, exe: Path, march: str | None =
                f"-I{ROOT / 'runtime' / 'include'}", f"-I{gen_dir}", str(ROOT / "bench/bench_c.c"),
                *map(str, srcs), "-lm", "-o", str(exe)]
     else:
-        cmd = ["cc", "-std=c99", *flags, f"-I{ROOT / 'runtime' / 'include'}", f"-I{gen_dir}",
+        cmd = ["cc", "-std=c99", "-O2", f"-I{ROOT / 'runtime' / 'include'}", f"-I{gen_dir}",
                str(ROOT / "bench/bench_c.c"), str(lib_dir / "libnnvsic.a"), "-lm", "-o", str(exe)]
     subprocess.run(cmd, check=True)
     return exe
 
 
-def compile_pin_bench() -> Path:
-    """bench/pin_bench.cpp against the headers and library of the ``pin`` wheel (cached)."""
-    exe = OUT / "pin_bench"
+def compile_pin_bench(flags: list[str] | None = None) -> Path:
+    """bench/pin_bench.cpp against the headers of the ``pin`` wheel, with ``flags`` (cached)."""
+    flags = flags or ["-O2"]
+    exe = OUT / f"pin_bench_{_tag(flags)}"
     src = ROOT / "bench" / "pin_bench.cpp"
     if exe.is_file() and exe.stat().st_mtime > src.stat().st_mtime:
         return exe
     OUT.mkdir(parents=True, exist_ok=True)
-    print("compiling the Pinocchio C++ benchmark (about a minute, once)...", file=sys.stderr)
-    subprocess.run(["g++", "-O2", "-std=c++17", *PIN_DEFINES, f"-I{CMEEL / 'include'}",
+    print(f"compiling the Pinocchio C++ benchmark with {' '.join(flags)} (a minute or two, "
+          "once)...", file=sys.stderr)
+    subprocess.run(["g++", *flags, "-std=c++17", *PIN_DEFINES, f"-I{CMEEL / 'include'}",
                     f"-I{CMEEL / 'include' / 'eigen3'}", str(src), f"-L{CMEEL / 'lib'}",
                     "-lpinocchio_default", f"-Wl,-rpath,{CMEEL / 'lib'}", "-o", str(exe)],
                    check=True)
@@ -148,9 +174,13 @@ class Scene:
         self.exe = compile_bench_c(self.gen_dir, self.lib_dir, OUT / tag / "bench_c")
 
     def v3(self) -> Path:
-        """The benchmark built with -march=x86-64-v3, for callgrind."""
-        return compile_bench_c(self.gen_dir, self.lib_dir, OUT / self.tag / "bench_c_v3",
-                               march="x86-64-v3")
+        """The benchmark built with -O2 -march=x86-64-v3, for callgrind."""
+        return self.built(["-O2", "-march=x86-64-v3"])
+
+    def built(self, flags: list[str]) -> Path:
+        """The benchmark with every source of the library compiled with ``flags``."""
+        return compile_bench_c(self.gen_dir, self.lib_dir,
+                               OUT / self.tag / f"bench_c_{_tag(flags)}", flags)
 
 
 def _variant(text: str, name: str) -> SceneConfig:
@@ -169,7 +199,7 @@ def _py_ns(fn: Callable[[int], object], calls: int) -> float:
 
 def timing(default: Scene, panda: Scene, rounds: int) -> dict[str, list[float]]:
     """Table 1: every path, round after round (interleaved), ns per call."""
-    pin_exe = compile_pin_bench()
+    pin_exe = compile_pin_bench(FLAG_SETS["-O2"])
     models = {}
     for scene in (default, panda):
         models[scene.tag] = OUT / scene.tag / "arm1.pinmodel"
@@ -200,12 +230,18 @@ def timing(default: Scene, panda: Scene, rounds: int) -> dict[str, list[float]]:
                 _median_ns([str(scene.exe), "cycle", "3", "3", "4000"]))
             rows.setdefault(f"{t}: C FK + J arm 1", []).append(
                 _median_ns([str(scene.exe), "kin", "3", "20000"]))
-            rows.setdefault(f"{t}: Pinocchio C++ FK + J arm 1", []).append(
-                _median_ns([str(pin_exe), str(models[t]), "3", "20000"]))
+            for path in PIN_PATHS:
+                rows.setdefault(f"{t}: Pinocchio C++ FK + J arm 1 [{path}]", []).append(
+                    _median_ns([str(pin_exe), str(models[t]), path, "3", "20000"]))
         rows.setdefault("default: Python reference cycle nnvsic", []).append(
             _py_ns(lambda k: ref.step(*args(k)), 60))
         rows.setdefault("default: CasADi Function from Python nnvsic", []).append(
             _py_ns(lambda k: cas(*args(k)), 60))
+    for t in (default.tag, panda.tag):  # the peer's row: its fastest path in this run
+        fastest = min(PIN_PATHS, key=lambda path: statistics.median(
+            rows[f"{t}: Pinocchio C++ FK + J arm 1 [{path}]"]))
+        rows[f"{t}: Pinocchio C++ FK + J arm 1"] = rows[
+            f"{t}: Pinocchio C++ FK + J arm 1 [{fastest}]"]
     return rows
 
 
@@ -269,6 +305,41 @@ def scaling(rounds: int) -> list[dict[str, object]]:
     return out
 
 
+def fair_peer(default: Scene, rounds: int) -> list[dict[str, object]]:
+    """Table 5: our FK + J of arm 1 against each Pinocchio path, same flags on both sides.
+
+    For each flag set of :data:`FLAG_SETS` the C library sources and bench/pin_bench.cpp are
+    built with those flags; the two run round after round (interleaved). Instructions come
+    from the :data:`COUNT_FLAGS` builds: ``nnvsic_kin_tool_pose`` on our side,
+    ``pin_tool_pose`` (one call of the path) on Pinocchio's.
+    """
+    model = OUT / default.tag / "arm1.pinmodel"
+    write_pin_model(default.arms[0], model)
+    out = []
+    for label, flags in FLAG_SETS.items():
+        ours, pin = default.built(flags), compile_pin_bench(flags)
+        ours_count, pin_count = default.built(COUNT_FLAGS[label]), compile_pin_bench(
+            COUNT_FLAGS[label])
+        times: dict[str, list[float]] = {}
+        for _ in range(rounds):
+            times.setdefault("ours", []).append(_median_ns([str(ours), "kin", "3", "20000"]))
+            for path in PIN_PATHS:
+                times.setdefault(path, []).append(
+                    _median_ns([str(pin), str(model), path, "3", "20000"]))
+        ours_instr = callgrind_per_call(ours_count, ["kin"], "nnvsic_kin_tool_pose", 1000)
+        ours_ns = statistics.median(times["ours"])
+        for path in PIN_PATHS:
+            pin_instr = callgrind_per_call(pin_count, [str(model), path], "pin_tool_pose", 1000)
+            ns = statistics.median(times[path])
+            out.append({"flags": label, "count_flags": " ".join(COUNT_FLAGS[label]),
+                        "path": path, "ours_ns": ours_ns, "pin_ns": ns,
+                        "time_ratio": ns / ours_ns, "ours_instr": ours_instr,
+                        "pin_instr": pin_instr,
+                        "instr_ratio": None if ours_instr is None or pin_instr is None
+                        else pin_instr / ours_instr})
+    return out
+
+
 def plot_scaling(rows: list[dict[str, object]], path: Path) -> None:
     """Two panels: ns and instructions per NNVSIC step against DOF and against WNN nodes."""
     import matplotlib
@@ -305,6 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
     ap.add_argument("--no-scaling", action="store_true", help="skip table 4")
+    ap.add_argument("--no-peer", action="store_true",
+                    help="skip table 5 (it compiles Pinocchio with -O3 -march=native once)")
     args = ap.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     default = Scene(load_config(), "default")
@@ -354,24 +427,51 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nplot: {OUT / 'scaling.png'}")
         results["scaling"] = sc
 
+    peer: list[dict[str, object]] = []
+    if not args.no_peer:
+        peer = fair_peer(default, args.rounds)
+        print("\n## 5. fair peer: FK + J of arm 1 (9-DOF), both sides built with the same flags\n")
+        print("| flags | Pinocchio path | ours ns | Pinocchio ns | time ratio | ours instr | "
+              "Pinocchio instr | instr ratio |")
+        print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+        for r in peer:
+            print(f"| {r['flags']} | {r['path']} | {_fmt(float(r['ours_ns']))} | "  # type: ignore
+                  f"{_fmt(float(r['pin_ns']))} | {float(r['time_ratio']):.2f} | "  # type: ignore
+                  f"{_fmt(r['ours_instr'])} | {_fmt(r['pin_instr'])} | "  # type: ignore[arg-type]
+                  f"{_fmt(r['instr_ratio'], 2)} |")  # type: ignore[arg-type]
+        print(f"\ninstructions counted on builds with {COUNT_FLAGS['-O3 -march=native']!r} for "
+              "the -O3 -march=native rows (valgrind cannot run AVX-512)")
+        results["fair_peer"] = peer
+
     cycle_ns = statistics.median(rows["default: C cycle alone nnvsic"])
+    step_instr = instr["default: nnvsic_step nnvsic"]
     goals = [
-        ("NNVSIC cycle (generated nnvsic_cycle_nnvsic), 9-DOF scene, median <= 2000 ns",
-         cycle_ns <= 2000.0),
-        ("NNVSIC firmware call (nnvsic_step, cycle + safety layer), median <= 2000 ns",
-         base_step <= 2000.0),
-        ("NNVSIC cycle <= 12,000 instructions",
+        (f"fused NNVSIC step (nnvsic_step), 9-DOF scene, -O2: <= {STEP_GOAL_INSTR:,} "
+         f"instructions (measured {_fmt(step_instr)})",
+         (step_instr or 1e18) <= STEP_GOAL_INSTR),
+        (f"fused NNVSIC step, median <= {STEP_GOAL_NS:,.0f} ns (measured {base_step:,.0f})",
+         base_step <= STEP_GOAL_NS),
+        (f"NNVSIC cycle alone (nnvsic_cycle_eval: FK + stages), median <= 2,000 ns (measured "
+         f"{cycle_ns:,.0f})", cycle_ns <= 2000.0),
+        (f"NNVSIC cycle alone <= 12,000 instructions (measured "
+         f"{_fmt(instr['default: cycle alone nnvsic'])})",
          (instr["default: cycle alone nnvsic"] or 1e18) <= 12000),
-        ("NNVSIC firmware call <= 12,000 instructions",
-         (instr["default: nnvsic_step nnvsic"] or 1e18) <= 12000),
-        ("compiled FK + J >= 3x faster than Pinocchio C++ (9-DOF arm)",
-         statistics.median(rows["default: Pinocchio C++ FK + J arm 1"]) >= 3 * base_fk["default"]),
-        ("Python reference >= 100x slower than the C step",
-         statistics.median(rows["default: Python reference cycle nnvsic"]) >= 100 * base_step),
     ]
+    for r in peer:
+        best = min((x for x in peer if x["flags"] == r["flags"]),
+                   key=lambda x: float(x["pin_ns"]))  # type: ignore[arg-type]
+        if r is not best:
+            continue
+        goals.append((f"compiled FK + J >= 3x faster than Pinocchio's fastest path "
+                      f"({r['path']}), {r['flags']}: {float(r['time_ratio']):.2f}x in time, "  # type: ignore[arg-type]
+                      f"{_fmt(r['instr_ratio'], 2)}x in instructions",  # type: ignore[arg-type]
+                      float(r["time_ratio"]) >= 3.0))  # type: ignore[arg-type]
+    ref_ns = statistics.median(rows["default: Python reference cycle nnvsic"])
+    goals.append((f"Python reference >= 100x slower than the C step (measured "
+                  f"{ref_ns / base_step:,.0f}x)", ref_ns >= 100 * base_step))
     print("\n## goals\n")
     for text, ok in goals:
-        print(f"- [{'x' if ok else ' '}] {text}")
+        print(f"- [{'x' if ok else ' '}] {'met' if ok else 'missed'}: {text}")
     results["goals"] = {t: ok for t, ok in goals}
     (OUT / "results.json").write_text(json.dumps(results, indent=2))
     return 0

@@ -64,7 +64,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise NnvsicError(f"benchmark script not found: {path}")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else [])
+    argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else []) + (
+        ["--no-peer"] if args.no_peer else [])
     return int(module.main(argv))
 
 
@@ -95,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
     b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
     b.add_argument("--no-scaling", action="store_true", help="skip the scaling table")
+    b.add_argument("--no-peer", action="store_true",
+                   help="skip the fair-peer table (Pinocchio built at -O2 and -O3 -march=native)")
     b.set_defaults(func=_cmd_bench)
     return ap
 
