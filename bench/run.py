@@ -80,8 +80,11 @@ def _tag(flags: list[str]) -> str:
 
 def compile_bench_c(gen_dir: Path, lib_dir: Path, exe: Path,
                     flags: list[str] | None = None) -> Path:
-    """bench/bench_c.c against a generated tree: linked with its -O2 static library, or, with
-    ``flags``, compiled together with every source of the library under those flags."""
+    """bench/bench_c.c against a generated tree.
+
+    Linked with the tree's -O2 static library, or, with ``flags``, compiled together with
+    every source of the library under those flags.
+    """
     if exe.is_file() and exe.stat().st_mtime > (ROOT / "bench" / "bench_c.c").stat().st_mtime \
             and exe.stat().st_mtime > (lib_dir / "libnnvsic.a").stat().st_mtime:
         return exe
