@@ -133,6 +133,93 @@ static int test_joint_range(void) { return check_fault_holds(joint_beyond, NNVSI
 static int test_force_range(void) { return check_fault_holds(force_beyond, NNVSIC_E_WRENCH_RANGE); }
 static int test_torque_range(void) { return check_fault_holds(torque_beyond, NNVSIC_E_WRENCH_RANGE); }
 
+/* Every element of every real input, one at a time, as NaN, +Inf and -Inf: each gives
+ * NNVSIC_E_NONFINITE (the branch-free check of step 3 must see the tail of each array too). */
+static int test_nonfinite_every_element(void)
+{
+    static const nnvsic_real bad[3] = {NAN, INFINITY, -INFINITY};
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real *arrays[7];
+    int sizes[7] = {NNVSIC_NQ1, NNVSIC_NQ2, 6, 6, 6, 6, 6};
+    int a, i, b, n = 0;
+    uint32_t seq = 1;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (a = 0; a < 7; ++a) {
+        for (i = 0; i < sizes[a]; ++i) {
+            for (b = 0; b < 3; ++b) {
+                rest_input(&in, seq++);
+                arrays[0] = in.q1;
+                arrays[1] = in.q2;
+                arrays[2] = in.w1;
+                arrays[3] = in.w2;
+                arrays[4] = in.xod;
+                arrays[5] = in.dxod;
+                arrays[6] = in.ddxod;
+                arrays[a][i] = bad[b];
+                CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NONFINITE);
+                n++;
+            }
+        }
+    }
+    CHECK(n == 3 * (NNVSIC_NQ1 + NNVSIC_NQ2 + 30));
+    rest_input(&in, seq);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    return 1;
+}
+
+/* WNN gains so large that theta+ overflows while the command stays finite: the check of the
+ * cycle's next state gives NNVSIC_E_EVAL and the state is kept. */
+static int test_overflowing_state_is_an_eval_fault(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params p = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real state[NNVSIC_STATE_SIZE];
+    int i, has_inf = 0;
+    p.cycle[NNVSIC_PARAM_NN_PROJECT] = 0;
+    p.cycle[NNVSIC_PARAM_NN_GATE] = 0;
+    p.cycle[NNVSIC_PARAM_NN_RATE_W] = NNVSIC_R(1e200); /* the tests build in double */
+    p.cycle[NNVSIC_PARAM_NN_BETA2] = NNVSIC_R(1e200);
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    memcpy(state, nnvsic_state(&ctx), sizeof state);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_EVAL);
+    CHECK(same(nnvsic_state(&ctx), state, NNVSIC_STATE_SIZE));
+    CHECK(out.have_command == 0);
+    /* the same cycle, evaluated alone: a finite command, an infinite theta+ */
+    {
+        nnvsic_real F1[6] = {0, 0, 0, 0, 0, 0}, F2[6] = {0, 0, 0, 0, 0, 0}, zero[6] = {0};
+        nnvsic_real q1[NNVSIC_NQ1], q2[NNVSIC_NQ2], sn[NNVSIC_STATE_SIZE], dg[NNVSIC_DIAG_SIZE];
+        nnvsic_cycle_in ci;
+        nnvsic_cycle_out co;
+        ci.q1 = in.q1;
+        ci.q2 = in.q2;
+        ci.F1 = F1;
+        ci.F2 = F2;
+        ci.xod = in.xod;
+        ci.dxod = zero;
+        ci.ddxod = zero;
+        ci.state = state;
+        ci.params = p.cycle;
+        co.q_cmd1 = q1;
+        co.q_cmd2 = q2;
+        co.state_next = sn;
+        co.diag = dg;
+        CHECK(nnvsic_cycle_eval(NNVSIC_METHOD_NNVSIC, &ci, &co) == NNVSIC_OK);
+        for (i = 0; i < NNVSIC_NQ1; ++i) {
+            CHECK(isfinite(q1[i]));
+        }
+        for (i = 0; i < NNVSIC_STATE_SIZE; ++i) {
+            has_inf |= !isfinite(sn[i]);
+        }
+        CHECK(has_inf);
+    }
+    return 1;
+}
+
 static int test_fault_before_any_command_holds_q_rest(void)
 {
     nnvsic_ctx ctx;
@@ -364,6 +451,8 @@ int main(void)
     run("nonfinite_joint", test_nonfinite_joint);
     run("nonfinite_wrench", test_nonfinite_wrench);
     run("nonfinite_trajectory", test_nonfinite_trajectory);
+    run("nonfinite_every_element", test_nonfinite_every_element);
+    run("overflowing_state_is_an_eval_fault", test_overflowing_state_is_an_eval_fault);
     run("joint_range", test_joint_range);
     run("force_range", test_force_range);
     run("torque_range", test_torque_range);
