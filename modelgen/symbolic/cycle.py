@@ -68,22 +68,23 @@ def spd_solve(a: ca.SX, b: ca.SX) -> ca.SX:
 
     Cheaper in generated code than ``casadi.solve`` (no pivoting, no square roots); A is
     J J^T + lambda^2 I here, positive definite by construction. Column j of the
-    factorisation keeps ``m_ij = L_ij d_j`` before the division, so each term of the
-    elimination costs one product: ``m_ij = a_ij - sum_k L_ik m_jk``, ``d_j = m_jj``.
+    factorisation keeps ``m_ij = L_ij d_j`` before the scaling, so each term of the
+    elimination costs one product: ``m_ij = a_ij - sum_k L_ik m_jk``, ``d_j = m_jj``. The n
+    pivots are inverted once and every division by a pivot is a product with its inverse.
     """
     n = a.shape[0]
     low = [[ca.SX(0.0)] * n for _ in range(n)]
     scaled = [[ca.SX(0.0)] * n for _ in range(n)]
-    d = [ca.SX(0.0)] * n
+    d_inv = [ca.SX(0.0)] * n
     for j in range(n):
         for i in range(j, n):
             acc = a[i, j]
             for k in range(j):
                 acc = acc - low[i][k] * scaled[j][k]
             scaled[i][j] = acc
-        d[j] = scaled[j][j]
+        d_inv[j] = 1.0 / scaled[j][j]
         for i in range(j + 1, n):
-            low[i][j] = scaled[i][j] / d[j]
+            low[i][j] = scaled[i][j] * d_inv[j]
     cols = []
     for c in range(b.shape[1]):
         y = [ca.SX(0.0)] * n
@@ -94,7 +95,7 @@ def spd_solve(a: ca.SX, b: ca.SX) -> ca.SX:
             y[i] = acc
         x = [ca.SX(0.0)] * n
         for i in reversed(range(n)):
-            acc = y[i] / d[i]
+            acc = y[i] * d_inv[i]
             for k in range(i + 1, n):
                 acc = acc - low[k][i] * x[k]
             x[i] = acc
