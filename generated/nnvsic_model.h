@@ -133,8 +133,8 @@
 /** 1 when arm 2 has as many joints as arm 1 and runs nnvsic_joint_arm1 (no nnvsic_joint_arm2). */
 #define NNVSIC_JOINT_ARM2_IS_ARM1 1
 
-/* Arguments of the nnvsic_object stage (docs/cycle.md, "Stages"): the index of each input
- * in arg[] and of each output in res[] (with its length). */
+/* Arguments of the nnvsic_object stage (docs/cycle.md, "Stages"):
+ * the index of each input in arg[] and of each output in res[] (with its length). */
 #define NNVSIC_OBJECT_IN_P_T1 0 /**< p_T1[3] */
 #define NNVSIC_OBJECT_IN_P_T2 1 /**< p_T2[3] */
 #define NNVSIC_OBJECT_IN_F1 2 /**< F1[6] */
@@ -167,8 +167,8 @@
 #define NNVSIC_OBJECT_OUT_DIAG_P_T2 18 /**< diag_p_T2[3] */
 #define NNVSIC_OBJECT_N_OUT 19
 
-/* Arguments of the nnvsic_law_cic_<method> stage (docs/cycle.md, "Stages"): the index of each input
- * in arg[] and of each output in res[] (with its length). */
+/* Arguments of the nnvsic_law_<method> stage (docs/cycle.md, "Stages"):
+ * the index of each input in arg[] and of each output in res[] (with its length). */
 #define NNVSIC_LAW_IN_E 0 /**< e[3] */
 #define NNVSIC_LAW_IN_DE 1 /**< de[3] */
 #define NNVSIC_LAW_IN_DF 2 /**< df[3] */
@@ -188,8 +188,8 @@
 #define NNVSIC_LAW_OUT_K_NEXT 7 /**< k_next[1] */
 #define NNVSIC_LAW_N_OUT 8
 
-/* Arguments of the nnvsic_joint_arm1 stage (docs/cycle.md, "Stages"): the index of each input
- * in arg[] and of each output in res[] (with its length). */
+/* Arguments of the nnvsic_joint_arm<i> stage (docs/cycle.md, "Stages"):
+ * the index of each input in arg[] and of each output in res[] (with its length). */
 #define NNVSIC_JOINT_IN_Q 0 /**< q[9] */
 #define NNVSIC_JOINT_IN_P_T 1 /**< p_T[3] */
 #define NNVSIC_JOINT_IN_R_T 2 /**< R_T[9] */

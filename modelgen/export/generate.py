@@ -178,10 +178,10 @@ def _layout_context(layout: Layout) -> dict[str, Any]:
     }
 
 
-def _stage_context(macro: str, stage: Stage) -> dict[str, Any]:
+def _stage_context(macro: str, stage: Stage, title: str) -> dict[str, Any]:
     """Index macros of a stage's arguments: ``NNVSIC_<STAGE>_IN_<NAME>``, ``_OUT_<NAME>``."""
     return {
-        "macro": macro, "name": stage.name,
+        "macro": macro, "name": title,
         "inputs": [{"macro": f"{macro}_IN_{n.upper()}", "index": k, "size": size, "name": n}
                    for k, (n, size) in enumerate(stage.inputs)],
         "outputs": [{"macro": f"{macro}_OUT_{n.upper()}", "index": k, "size": size, "name": n}
@@ -285,9 +285,10 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
         "methods_built": list(chosen),
         "example_method": "nnvsic" if "nnvsic" in chosen else chosen[0],
         "joint_arm2_is_arm1": int(arms[0].n == arms[1].n),
-        "stages": [_stage_context("NNVSIC_OBJECT", object_stage(lay)),
-                   _stage_context("NNVSIC_LAW", law_stage(lay, chosen[0])),
-                   _stage_context("NNVSIC_JOINT", joint_stage(lay, 1))],
+        "stages": [_stage_context("NNVSIC_OBJECT", object_stage(lay), "nnvsic_object"),
+                   _stage_context("NNVSIC_LAW", law_stage(lay, chosen[0]),
+                                  "nnvsic_law_<method>"),
+                   _stage_context("NNVSIC_JOINT", joint_stage(lay, 1), "nnvsic_joint_arm<i>")],
         "n_nodes": lay.n_nodes,
         "n_theta": lay.n_theta,
         "scene": cfg.scene.name,

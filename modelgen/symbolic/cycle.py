@@ -1,9 +1,12 @@
-"""One control cycle of the two-level controller as a CasADi SX function per method.
+"""One control cycle of the two-level controller as CasADi SX stages (and as one function).
 
 Follows ``docs/cycle.md`` section by section (the reference implementation follows the same
-text independently). Every gain is read from the ``params`` input, so that tuning needs no
-regeneration; the structure (arm models, WNN size, wavelet, grasp weighting) is fixed at
-generation time.
+text independently). The generated C runs the cycle as stages ("Stages" in docs/cycle.md):
+:func:`object_stage` once, :func:`law_stage` of the method once per arm, :func:`joint_stage`
+once per arm, on the kinematics the runtime computes once per arm. :func:`cycle_exprs`
+composes the same stage expressions into the whole cycle for Python. Every gain is read from
+the ``params`` input, so that tuning needs no regeneration; the structure (arm models, WNN
+size, wavelet, grasp weighting) is fixed at generation time.
 """
 
 from __future__ import annotations

@@ -130,7 +130,8 @@ static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_rea
 {
     const nnvsic_safety *s = &ctx->params->safety;
     const nnvsic_real dq_max = s->dq_max;
-    nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2, lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2;
     int i, acted = 0;
     for (i = 0; i < n; ++i) {
         nnvsic_real d = q_cmd[i] - q_ref[i];
@@ -180,6 +181,7 @@ static nnvsic_status fault(nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_status st
     return st;
 }
 
+/* R_o and the offset the retreat hands to the joint stage: p_cmd = target + I (D 0). */
 static const nnvsic_real IDENTITY[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 static const nnvsic_real ZERO3[3] = {0, 0, 0};
 
