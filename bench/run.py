@@ -2,7 +2,8 @@
 
 ``make bench`` (or ``nnvsic bench``) prints five tables and the goals:
 
-1. ns per call, median and min-max over interleaved rounds, with ratios: the full firmware call
+1. ns per call, median and min-max over interleaved rounds (each round the fastest of
+   :data:`BATCHES` batches), with ratios: the full firmware call
    ``nnvsic_step`` per method (one FK per arm, shared by the wrench conversion, the stages and
    the limits) and the cycle alone (``nnvsic_cycle_eval``: FK and stages), for the default
    9-DOF scene and the Panda scene; the compiled FK + Jacobian of one arm against Pinocchio's
@@ -61,6 +62,8 @@ FLAG_SETS = {"-O2": ["-O2"], "-O3 -march=native": ["-O3", "-march=native"]}
 COUNT_FLAGS = {"-O2": ["-O2"], "-O3 -march=native": ["-O3", "-march=x86-64-v3"]}
 """Flags of the builds callgrind counts: valgrind cannot run this machine's AVX-512, so the
 native build is counted as -O3 -march=x86-64-v3 (AVX2, FMA)."""
+BATCHES = "5"
+"""Batches per C measurement (:func:`_batch_ns`)."""
 STEP_GOAL_INSTR = 10_000
 STEP_GOAL_NS = 1_200.0
 """Goals of the fused firmware step, NNVSIC, 9-DOF scene, -O2 (issue 11)."""
@@ -70,8 +73,14 @@ def _run(cmd: list[str]) -> str:
     return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
 
 
-def _median_ns(cmd: list[str]) -> float:
-    return statistics.median(float(line.split()[1]) for line in _run(cmd).splitlines())
+def _batch_ns(cmd: list[str]) -> float:
+    """Time per call (ns) of the fastest batch of a C benchmark run (``<batches> <calls>``).
+
+    On a shared machine a batch that the scheduler interrupts gets slower, never faster, so
+    the fastest of a few short batches estimates the cost of the code; the tables report the
+    median of these over the interleaved rounds.
+    """
+    return min(float(line.split()[1]) for line in _run(cmd).splitlines())
 
 
 def _tag(flags: list[str]) -> str:
@@ -228,14 +237,14 @@ def timing(default: Scene, panda: Scene, rounds: int) -> dict[str, list[float]]:
                 if t == "panda" and m != "nnvsic":
                     continue
                 rows.setdefault(f"{t}: C nnvsic_step {m}", []).append(
-                    _median_ns([str(scene.exe), "step", str(i), "3", "4000"]))
+                    _batch_ns([str(scene.exe), "step", str(i), BATCHES, "1000"]))
             rows.setdefault(f"{t}: C cycle alone nnvsic", []).append(
-                _median_ns([str(scene.exe), "cycle", "3", "3", "4000"]))
+                _batch_ns([str(scene.exe), "cycle", "3", BATCHES, "1000"]))
             rows.setdefault(f"{t}: C FK + J arm 1", []).append(
-                _median_ns([str(scene.exe), "kin", "3", "20000"]))
+                _batch_ns([str(scene.exe), "kin", BATCHES, "5000"]))
             for path in PIN_PATHS:
                 rows.setdefault(f"{t}: Pinocchio C++ FK + J arm 1 [{path}]", []).append(
-                    _median_ns([str(pin_exe), str(models[t]), path, "3", "20000"]))
+                    _batch_ns([str(pin_exe), str(models[t]), path, BATCHES, "5000"]))
         rows.setdefault("default: Python reference cycle nnvsic", []).append(
             _py_ns(lambda k: ref.step(*args(k)), 60))
         rows.setdefault("default: CasADi Function from Python nnvsic", []).append(
@@ -300,7 +309,7 @@ def scaling(rounds: int) -> list[dict[str, object]]:
     out = []
     for kind, name, cfg in cases:
         scene = Scene(cfg, f"scaling_{kind}_{name.replace('=', '')}")
-        ns = statistics.median(_median_ns([str(scene.exe), "step", "3", "3", "3000"])
+        ns = statistics.median(_batch_ns([str(scene.exe), "step", "3", BATCHES, "1000"])
                                for _ in range(rounds))
         instr = callgrind_per_call(scene.v3(), ["step", "3"], "nnvsic_step", 100)
         out.append({"kind": kind, "case": name, "dof": scene.arms[0].n,
@@ -325,10 +334,10 @@ def fair_peer(default: Scene, rounds: int) -> list[dict[str, object]]:
             COUNT_FLAGS[label])
         times: dict[str, list[float]] = {}
         for _ in range(rounds):
-            times.setdefault("ours", []).append(_median_ns([str(ours), "kin", "3", "20000"]))
+            times.setdefault("ours", []).append(_batch_ns([str(ours), "kin", BATCHES, "5000"]))
             for path in PIN_PATHS:
                 times.setdefault(path, []).append(
-                    _median_ns([str(pin), str(model), path, "3", "20000"]))
+                    _batch_ns([str(pin), str(model), path, BATCHES, "5000"]))
         ours_instr = callgrind_per_call(ours_count, ["kin"], "nnvsic_kin_tool_pose", 1000)
         ours_ns = statistics.median(times["ours"])
         for path in PIN_PATHS:
@@ -460,15 +469,20 @@ def main(argv: list[str] | None = None) -> int:
          f"{_fmt(instr['default: cycle alone nnvsic'])})",
          (instr["default: cycle alone nnvsic"] or 1e18) <= 12000),
     ]
-    for r in peer:
-        best = min((x for x in peer if x["flags"] == r["flags"]),
-                   key=lambda x: float(x["pin_ns"]))  # type: ignore[arg-type]
-        if r is not best:
+    for label in FLAG_SETS:
+        mine = [r for r in peer if r["flags"] == label]
+        if not mine:
             continue
-        goals.append((f"compiled FK + J >= 3x faster than Pinocchio's fastest path "
-                      f"({r['path']}), {r['flags']}: {float(r['time_ratio']):.2f}x in time, "  # type: ignore[arg-type]
-                      f"{_fmt(r['instr_ratio'], 2)}x in instructions",  # type: ignore[arg-type]
-                      float(r["time_ratio"]) >= 3.0))  # type: ignore[arg-type]
+        by_time = min(mine, key=lambda x: float(x["pin_ns"]))  # type: ignore[arg-type]
+        counted = [r for r in mine if r["instr_ratio"] is not None]
+        by_instr = min(counted, key=lambda x: float(x["pin_instr"])) if counted else None  # type: ignore[arg-type]
+        t_ratio = float(by_time["time_ratio"])  # type: ignore[arg-type]
+        i_ratio = None if by_instr is None else float(by_instr["instr_ratio"])  # type: ignore[arg-type]
+        goals.append((f"compiled FK + J >= 3x cheaper than Pinocchio's fastest path, {label}, in "
+                      f"time ({t_ratio:.2f}x against {by_time['path']}) and in instructions "
+                      f"({_fmt(i_ratio, 2)}x against "
+                      f"{'-' if by_instr is None else by_instr['path']})",
+                      t_ratio >= 3.0 and i_ratio is not None and i_ratio >= 3.0))
     ref_ns = statistics.median(rows["default: Python reference cycle nnvsic"])
     goals.append((f"Python reference >= 100x slower than the C step (measured "
                   f"{ref_ns / base_step:,.0f}x)", ref_ns >= 100 * base_step))
