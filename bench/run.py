@@ -373,7 +373,8 @@ def plot_scaling(rows: list[dict[str, object]], path: Path) -> None:
             ax2.plot(x, [float(r["instructions"]) / 1000 for r in sel],  # type: ignore
                      "s--", color="tab:orange")
             ax2.set_ylabel("thousand instructions (callgrind)", color="tab:orange")
-    fig.suptitle("Cost of one NNVSIC control cycle (nnvsic_step, -O2)")
+    fig.suptitle("Cost of the fused NNVSIC step (nnvsic_step, -O2; instructions at -O2 "
+                 "-march=x86-64-v3)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
