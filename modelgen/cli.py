@@ -29,7 +29,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     repo = _repo_generated()
     out = Path(args.out) if args.out else (repo or Path("generated"))
     in_repo = repo is not None and out.resolve() == repo.resolve()
-    files = render_tree(cfg, command=generate_command(cfg, default_out=in_repo))
+    files = render_tree(cfg, methods=args.methods,
+                        command=generate_command(cfg, default_out=in_repo,
+                                                 methods=args.methods))
     warn_rest_pose(args.config)
     if args.check:
         diff = diff_tree(files, out)
@@ -120,7 +122,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise NnvsicError(f"benchmark script not found: {path}")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else [])
+    argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else []) + (
+        ["--no-peer"] if args.no_peer else [])
     return int(module.main(argv))
 
 
@@ -146,6 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "repository; ./generated for an installed package)")
     g.add_argument("--check", action="store_true",
                    help="do not write: fail with a diff when the folder differs")
+    g.add_argument("--methods", default=None, metavar="LIST",
+                   help="comma-separated methods whose laws the build holds (cic, vdic, vsic, "
+                        "nnvsic; default: all four)")
     g.set_defaults(func=_cmd_generate)
 
     e = sub.add_parser("export", help="write a self-contained C package (CMake, make, "
@@ -188,6 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
     b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
     b.add_argument("--no-scaling", action="store_true", help="skip the scaling table")
+    b.add_argument("--no-peer", action="store_true",
+                   help="skip the fair-peer table (Pinocchio built at -O2 and -O3 -march=native)")
     b.set_defaults(func=_cmd_bench)
     return ap
 

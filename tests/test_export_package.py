@@ -393,8 +393,8 @@ def test_export_rewrites_its_own_files_and_keeps_the_users(tmp_path: Path) -> No
     (["--prefix", "a__b"], "lower-case C identifier"),
     (["--prefix", "m"], "clashes"),
     (["--prefix", "int"], "clashes"),
-    (["--methods", "nnvsic,pid"], "unknown method 'pid'"),
-    (["--methods", ","], "at least one"),
+    (["--methods", "nnvsic,pid"], "unknown method pid"),
+    (["--methods", ","], "expected a comma-separated list"),
     (["--config", "no/such.toml"], "no/such.toml"),
 ])
 def test_bad_arguments_are_one_line_errors(args: list[str], message: str, tmp_path: Path,
@@ -551,9 +551,9 @@ def test_one_method_export_holds_only_that_cycle(nnvsic_builds: dict[str, Path],
                                                  tmp_path: Path) -> None:
     root = nnvsic_builds["one"]
     out = run(["nm", "-g", "--defined-only", root / "lib" / "libnnvsic.a"])
-    assert "nnvsic_cycle_nnvsic" in out
+    assert "nnvsic_law_nnvsic" in out
     for other in ("cic", "vdic", "vsic"):
-        assert f"nnvsic_cycle_{other}\n" not in out
+        assert f"nnvsic_law_{other}\n" not in out
     (tmp_path / "one.c").write_text(r"""
 #include <stdio.h>
 #include "nnvsic.h"
@@ -569,7 +569,7 @@ int main(void)
 """)
     run(["cc", *CONSUMER_WARNINGS, f"-I{root / 'include'}", tmp_path / "one.c",
          root / "lib" / "libnnvsic.a", "-lm", "-o", tmp_path / "one"])
-    assert run([tmp_path / "one"]).split() == [str(STATUS["NNVSIC_E_ARG"]), "0", "nnvsic"]
+    assert run([tmp_path / "one"]).split() == [str(STATUS["NNVSIC_E_METHOD"]), "0", "nnvsic"]
 
 
 @needs_tools

@@ -21,14 +21,15 @@ from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, run
 from modelgen.errors import NnvsicError
 from modelgen.export.artefacts import (
     ARTEFACTS,
-    CASADI_FUNCTIONS,
     CASADI_HEADER,
     CASADI_SOURCE,
     CASADI_SOURCE_F32,
     Artefact,
+    selected_functions,
 )
 from modelgen.resources import resource
 from modelgen.robots import ArmModel, build_scene
+from modelgen.symbolic.cycle import Stage, joint_stage, law_stage, object_stage
 
 TEMPLATE_DIR = resource("templates")
 STAMP_MARK = "nnvsic generated file"
@@ -75,17 +76,21 @@ def is_default_config(cfg: SceneConfig) -> bool:
     return cfg.path.resolve() == DEFAULT_CONFIG.resolve()
 
 
-def generate_command(cfg: SceneConfig, default_out: bool = False) -> str:
+def generate_command(cfg: SceneConfig, default_out: bool = False,
+                     methods: str | Sequence[str] | None = None) -> str:
     """The command that regenerates a tree of ``cfg``, for the stamp of each of its files.
 
-    ``make generate`` for the default config written to the repository's ``generated/``
-    (``default_out``); else the ``nnvsic generate`` command line, with the config by its file
-    name and the output folder as :data:`THIS_FOLDER`.
+    ``make generate`` for the default config and every method written to the repository's
+    ``generated/`` (``default_out``); else the ``nnvsic generate`` command line, with the
+    config by its file name, the methods when not all, and the output folder as
+    :data:`THIS_FOLDER`.
     """
-    if default_out and is_default_config(cfg):
+    chosen = normalise_methods(methods)
+    if default_out and is_default_config(cfg) and chosen == METHODS:
         return MAKE_GENERATE
     config = "" if is_default_config(cfg) else f" --config {cfg.path.name}"
-    return f"nnvsic generate{config} --out {THIS_FOLDER}"
+    only = "" if chosen == METHODS else f" --methods {','.join(chosen)}"
+    return f"nnvsic generate{config}{only} --out {THIS_FOLDER}"
 
 
 def stamp(artefact: Artefact, cfg: SceneConfig, made_by: str,
@@ -125,6 +130,29 @@ def inline_min_max(c_text: str) -> str:
     """
     return (c_text.replace("  return fmax(x, y);\n", "  return x>y ? x : y;\n")
             .replace("  return fmin(x, y);\n", "  return x<y ? x : y;\n"))
+
+
+_ARG_READ = re.compile(r"=arg\[(\d+)\]\? arg\[\1\]\[(\d+)\] : 0;")
+_RES_WRITE = re.compile(r"if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=")
+
+
+def drop_null_checks(c_text: str) -> str:
+    """CasADi's reads and writes of arguments without their test for a NULL pointer.
+
+    CasADi's calling convention lets a caller pass NULL for an input (read as zeros) or an
+    output (not written), so every element read is ``arg[k]? arg[k][i] : 0`` and every write
+    ``if (res[k]!=0) res[k][i]=...``: a test and a branch per element, which the compiler does
+    not merge (casadi/casadi#2541). The runtime passes every pointer, so the generated
+    functions of this project require non-NULL ``arg[k]`` and ``res[k]`` for each argument
+    (the model header says so). Raises ValueError if a test is left, i.e. CasADi changed
+    the form of its code.
+    """
+    out = _RES_WRITE.sub(r"res[\1][\2]=", _ARG_READ.sub(r"=arg[\1][\2];", c_text))
+    left = [line.strip() for line in out.splitlines()
+            if re.search(r"arg\[\d+\]\?|res\[\d+\]!=0", line)]
+    if left:
+        raise ValueError(f"drop_null_checks: unexpected CasADi code, e.g. {left[0]!r}")
+    return out
 
 
 def float32_variant(c_text: str) -> str:
@@ -184,6 +212,41 @@ def _layout_context(layout: Layout) -> dict[str, Any]:
     }
 
 
+def _stage_context(macro: str, stage: Stage, title: str) -> dict[str, Any]:
+    """Index macros of a stage's arguments: ``NNVSIC_<STAGE>_IN_<NAME>``, ``_OUT_<NAME>``."""
+    return {
+        "macro": macro, "name": title,
+        "inputs": [{"macro": f"{macro}_IN_{n.upper()}", "index": k, "size": size, "name": n}
+                   for k, (n, size) in enumerate(stage.inputs)],
+        "outputs": [{"macro": f"{macro}_OUT_{n.upper()}", "index": k, "size": size, "name": n}
+                    for k, (n, size) in enumerate(stage.outputs)],
+    }
+
+
+def normalise_methods(methods: str | Sequence[str] | None) -> tuple[str, ...]:
+    """The methods of a build, in the order of METHODS, from a list or ``"cic,nnvsic"``.
+
+    None means all four; a method named twice counts once.
+
+    Raises
+    ------
+    NnvsicError
+        On an unknown or empty method name, or an empty list (one line, for the CLI).
+    """
+    if methods is None:
+        return METHODS
+    names = methods.split(",") if isinstance(methods, str) else list(methods)
+    names = [str(n).strip().lower() for n in names]
+    if not names or any(not n for n in names):
+        raise NnvsicError(f"--methods: expected a comma-separated list of {', '.join(METHODS)}"
+                          f", got {methods!r}")
+    unknown = sorted({n for n in names if n not in METHODS})
+    if unknown:
+        raise NnvsicError(f"--methods: unknown method {', '.join(unknown)} (known: "
+                          f"{', '.join(METHODS)})")
+    return tuple(m for m in METHODS if m in names)
+
+
 def _template_env() -> jinja2.Environment:
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
@@ -204,27 +267,16 @@ def split_stamp(text: str) -> tuple[str, str]:
     return "", text
 
 
-def check_methods(methods: Sequence[str] | None) -> tuple[str, ...]:
+def check_methods(methods: str | Sequence[str] | None) -> tuple[str, ...]:
     """The methods to build, in :data:`METHODS` order (all of them for None).
 
-    Raises
-    ------
-    NnvsicError
-        For an unknown method or an empty list.
+    The same as :func:`normalise_methods` (kept for the exporter).
     """
-    if methods is None:
-        return METHODS
-    unknown = [m for m in methods if m not in METHODS]
-    if unknown:
-        raise NnvsicError(f"unknown method {', '.join(repr(m) for m in unknown)}: "
-                          f"choose from {', '.join(METHODS)}")
-    if not methods:
-        raise NnvsicError(f"--methods needs at least one of {', '.join(METHODS)}")
-    return tuple(m for m in METHODS if m in methods)
+    return normalise_methods(methods)
 
 
 def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
-                methods: Sequence[str] | None = None, command: str | None = None
+                methods: str | Sequence[str] | None = None, command: str | None = None
                 ) -> dict[str, str]:
     """Produce the text of every artefact of :data:`ARTEFACTS` for a scene, in memory.
 
@@ -235,7 +287,9 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
     arms
         Its arm models (built from ``cfg`` when not given).
     methods
-        Cycle functions to emit (``nnvsic_cycle_<method>``); None for every method.
+        The methods the build holds (their law stages, ``NNVSIC_HAS_METHOD_<M>``): a list or
+        a comma-separated string of ``cic``, ``vdic``, ``vsic``, ``nnvsic``; None for all
+        four. ``NNVSIC_METHOD_<M>`` keeps its value for every method either way.
     command
         The command line that regenerates the tree, named in every stamp; default
         :func:`generate_command` of ``cfg`` for the repository's ``generated/``.
@@ -244,14 +298,19 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
     -------
     dict
         File name -> file text, one entry per artefact.
+
+    Raises
+    ------
+    NnvsicError
+        On an unknown method (see :func:`normalise_methods`).
     """
+    chosen = normalise_methods(methods)
     if arms is None:
         arms = build_scene(cfg)
-    built = check_methods(methods)
+    selected = selected_functions(cfg, arms, chosen)
+    functions = [(cf, cf.build(cfg, arms)) for cf in selected]
     if command is None:
         command = generate_command(cfg, default_out=True)
-    skipped = {f"nnvsic_cycle_{m}" for m in METHODS if m not in built}
-    functions = [(cf, cf.build(cfg, arms)) for cf in CASADI_FUNCTIONS if cf.name not in skipped]
     infos = [_function_info(f, cf.role) for cf, f in functions]
 
     with tempfile.TemporaryDirectory(prefix="nnvsic-cg-") as tmp:
@@ -259,7 +318,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
         for _, f in functions:
             gen.add(f)
         gen.generate(tmp + "/")
-        source = inline_min_max((Path(tmp) / CASADI_SOURCE).read_text())
+        source = drop_null_checks(inline_min_max((Path(tmp) / CASADI_SOURCE).read_text()))
         casadi_text = {
             CASADI_SOURCE: source,
             CASADI_SOURCE_F32: float32_variant(source),
@@ -280,7 +339,13 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],
         "methods": list(METHODS),
-        "built_methods": list(built),
+        "methods_built": list(chosen),
+        "example_method": "nnvsic" if "nnvsic" in chosen else chosen[0],
+        "joint_arm2_is_arm1": int(arms[0].n == arms[1].n),
+        "stages": [_stage_context("NNVSIC_OBJECT", object_stage(lay), "nnvsic_object"),
+                   _stage_context("NNVSIC_LAW", law_stage(lay, chosen[0]),
+                                  "nnvsic_law_<method>"),
+                   _stage_context("NNVSIC_JOINT", joint_stage(lay, 1), "nnvsic_joint_arm<i>")],
         "n_nodes": lay.n_nodes,
         "n_theta": lay.n_theta,
         "scene": cfg.scene.name,
@@ -303,12 +368,13 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
         "artefacts": ARTEFACTS,
     }
     env = _template_env()
-    names = ", ".join(cf.name for cf, _ in functions)
+    names = ", ".join(cf.name for cf in selected)
     out: dict[str, str] = {}
     for art in ARTEFACTS:
         if art.source in ("casadi", "casadi-f32"):
             made_by = (f"CasADi CodeGenerator {CODEGEN_OPTIONS}, functions {names}; "
-                       "min/max inlined by inline_min_max()")
+                       "min/max inlined by inline_min_max(), NULL tests of arg/res dropped by "
+                       "drop_null_checks()")
             if art.source == "casadi-f32":
                 made_by += f"; made single-precision by float32_variant() from {CASADI_SOURCE}"
             out[art.path] = stamp(art, cfg, made_by, command) + casadi_text[art.path]

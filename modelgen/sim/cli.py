@@ -100,7 +100,7 @@ SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "ob
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from modelgen.sim.output import OutputLock, Staging, check_out
-    from modelgen.sim.run import run_case, write_case
+    from modelgen.sim.run import check_plant, run_case, write_case
 
     _positive("--duration", args.duration)
     _positive("--stiffness", args.stiffness)
@@ -108,6 +108,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _positive("--width-estimate", args.width_estimate)
     _positive("--force", args.force, strict=False)
     _check_config(args.config)
+    check_plant(args.plant)  # before any note or warning
     objects = user_objects(args.object_file)
     name = chosen_object(args.object, objects)
     resolve_object(name, objects)
@@ -184,11 +185,13 @@ def _check_jobs(args: argparse.Namespace) -> None:
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
     from modelgen.sim.campaign import campaign_cases, run_campaign
+    from modelgen.sim.run import check_plant
     from modelgen.sim.scenarios import make_scenario
 
     _positive("--duration", args.duration)
     _check_config(args.config)
     _check_jobs(args)
+    check_plant(args.plant)  # before any note: a missing engine is the one line
     objects = user_objects(args.object_file)
     names = args.objects or (tuple(objects) if objects else tuple(OBJECTS))
     cfg = load_config(args.config)

@@ -38,10 +38,12 @@ typedef enum {
                                       retreat along the grasp normals until nnvsic_reset */
     NNVSIC_E_PARAMS = -8,        /**< invalid parameters (nnvsic_init) */
     NNVSIC_E_NOT_INIT = -9,      /**< the context was not initialised by nnvsic_init */
-    NNVSIC_E_ABI = -10           /**< nnvsic_init: the program was compiled against the headers
+    NNVSIC_E_ABI = -10,          /**< nnvsic_init: the program was compiled against the headers
                                       of another build (scene, precision or struct layout
                                       differ from the library's); the context stays
                                       uninitialised, so nnvsic_step never runs */
+    NNVSIC_E_METHOD = -11        /**< a known method (NNVSIC_METHOD_*) that this build does
+                                      not hold: generate with --methods naming it */
 } nnvsic_status;
 
 #ifdef __cplusplus
