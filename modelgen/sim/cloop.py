@@ -14,8 +14,9 @@ called once per case, in chunks for the progress callback. What it gets from Pyt
   mismatched Pinocchio models of :func:`modelgen.sim.plant.true_arm_model` (placements, joint
   kinds and axes), so the compiled FK carries the scenario's mismatch without a compile per
   case;
-- the sensor noise, drawn from the scenario's seed by the same numpy Generator in the same
-  order as the Python plant draws it (12 standard normals per period).
+- the random numbers, drawn from the scenario's seed by the same numpy Generators in the same
+  order as the Python plant draws them: per period 12 standard normals of sensor noise (the
+  Generator of the seed) and 4 uniforms of link jitter (its first spawned child).
 
 The shared library is compiled once per scene and cached under
 ``build/sim/<digest>/libnnsim.so``; the digest covers the C sources, the scene's generated
@@ -63,6 +64,12 @@ CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Wall", "-Wextra", "-Wpedantic", "-Wconve
 
 NOISE_PER_PERIOD = 12
 """Standard normals per control period: sensor 1 (6), then sensor 2 (6)."""
+
+JITTER_PER_PERIOD = 4
+"""Uniforms per control period: the jitter of sensor 1, sensor 2, command 1, command 2."""
+
+LINKS = 4
+"""NNSIM_LINKS: the delay lines, command 1, command 2, sensor 1, sensor 2."""
 
 QUEUE_MAX = 33
 """NNSIM_QUEUE_MAX: the servo delay of the compiled plant is at most 32 periods (160 ms)."""
@@ -150,6 +157,7 @@ def build_loop_library(lib_path: Path) -> Path:
 
 def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
     """The ctypes mirrors of csrc/nnsim.h for arrays of these sizes."""
+    smax = max(nq, 6)
 
     class Arm(ctypes.Structure):
         _fields_ = [("n_chain", _I), ("kind", _I * nq), ("iq", _I * nq),
@@ -169,7 +177,15 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
             ("t_release", _D), ("floor_z", _D), ("noise_sd", _D * 6), ("bias", (_D * 6) * 2),
             ("sensor_R", (_D * 9) * 2), ("sensor_p", (_D * 3) * 2), ("sensor_sign", _D * 2),
             ("n_push", _I), ("push", (_D * 3) * pmax),
+            ("link_cycles", _I * LINKS), ("link_jitter", _I * LINKS), ("ft_filter", _I),
+            ("ft_beta", _D), ("elastic", _I), ("joint_phi", ((_D * 4) * nq) * 2),
+            ("joint_gamma", ((_D * 6) * nq) * 2), ("stiffness_amplitude", _D),
+            ("stiffness_period", _D), ("face_amplitude", _D), ("face_period", _D),
         ]
+
+    class Delay(ctypes.Structure):
+        _fields_ = [("len", _I), ("head", _I), ("k", _I), ("started", _I),
+                    ("seq", _I * qmax), ("jit", _I * qmax), ("x", (_D * smax) * qmax)]
 
     class Traj(ctypes.Structure):
         _fields_ = [("rectangle", _I), ("pose0", _D * 6), ("t_start", _D), ("period", _D),
@@ -188,11 +204,12 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
             ("grip_rot", (_D * 9) * 2), ("p_T", (_D * 3) * 2), ("R_T", (_D * 9) * 2),
             ("v_T", (_D * 3) * 2), ("w_T", (_D * 3) * 2), ("normal", _D * 2),
             ("penetration", _D * 2), ("wrench", (_D * 6) * 2), ("slips", _I * 2),
-            ("twists", _I * 2),
+            ("twists", _I * 2), ("q_link", (_D * nq) * 2), ("dq_link", (_D * nq) * 2),
+            ("ft_filtered", (_D * 6) * 2), ("link", Delay * LINKS),
         ]
 
     return {"Arm": Arm, "PlantParams": PlantParams, "Traj": Traj, "Scenario": ScenarioC,
-            "State": State}
+            "State": State, "Delay": Delay}
 
 
 def _fill(dst: Any, values: npt.ArrayLike) -> None:
@@ -251,6 +268,7 @@ class LoopLibrary:
         _dp = ctypes.POINTER(_D)
         lib.nnsim_traj_eval.argtypes = [ctypes.c_void_p, _D, _dp, _dp, _dp]
         lib.nnsim_tool_pose.argtypes = [ctypes.c_void_p, _dp, _dp, _dp]
+        lib.nnsim_tool_jacobian.argtypes = [ctypes.c_void_p, _dp, _dp]
         for name in ("nnsim_log3", "nnsim_exp3", "nnsim_rpy"):
             getattr(lib, name).argtypes = [_dp, _dp]
 
@@ -341,6 +359,21 @@ class LoopLibrary:
         p.n_push = len(pp.pushes)
         for k, push in enumerate(pp.pushes):
             _fill(p.push[k], [push.t0, push.duration, push.force])
+        dl = pp.delay
+        for k, (cyc, jit) in enumerate(((dl.cycles, dl.jitter), (dl.cycles, dl.jitter),
+                                        (dl.sensor_cycles, dl.sensor_jitter),
+                                        (dl.sensor_cycles, dl.sensor_jitter))):
+            p.link_cycles[k], p.link_jitter[k] = cyc, jit
+        p.ft_filter = 1 if pp.ft_filter.enabled else 0
+        p.ft_beta = const.ft_beta
+        p.elastic = 1 if pp.elastic.enabled else 0
+        for i in range(2):
+            for j, (phi, gamma) in enumerate(zip(const.joint_phi[i], const.joint_gamma[i],
+                                                 strict=True)):
+                _fill(p.joint_phi[i][j], phi)
+                _fill(p.joint_gamma[i][j], gamma)
+        p.stiffness_amplitude, p.stiffness_period = ob.stiffness_amplitude, ob.stiffness_period
+        p.face_amplitude, p.face_period = ob.face_amplitude, ob.face_period
         sc.traj = self._traj_struct(scenario)
         sc.f_d = scenario.f_d
         return sc
@@ -362,7 +395,10 @@ class LoopLibrary:
         sc = self.scenario_struct(ctrl, scenario)
         dt = float(ctrl.cfg.scene.dt)
         n = max(1, int(round(scenario.duration / dt)))
-        noise = np.random.default_rng(scenario.seed).standard_normal((n, NOISE_PER_PERIOD))
+        rng = np.random.default_rng(scenario.seed)
+        jitter = rng.spawn(1)[0].random((n, JITTER_PER_PERIOD))  # Plant's _jitter_rng
+        noise = np.ascontiguousarray(np.hstack([rng.standard_normal((n, NOISE_PER_PERIOD)),
+                                                jitter]))
         trace = np.zeros((n, len(self.trace_names)))
         loop = (ctypes.c_double * (self.loop_size // 8 + 1))()
         status = self.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params),
@@ -422,6 +458,15 @@ class LoopLibrary:
                                  np.ctypeslib.as_ctypes(p), np.ctypeslib.as_ctypes(r))
         return p, r.reshape(3, 3)
 
+    def tool_jacobian(self, true_arm: TrueArm, q: npt.ArrayLike) -> Array:
+        """The tool point's Jacobian (6, n) from the C chain (columns in the arm's q order)."""
+        arm = self.arm_struct(true_arm)
+        qa = np.ascontiguousarray(q, dtype=float)
+        jac = np.zeros(6 * self.nq_max)
+        self.lib.nnsim_tool_jacobian(ctypes.addressof(arm), np.ctypeslib.as_ctypes(qa),
+                                     np.ctypeslib.as_ctypes(jac))
+        return jac.reshape(6, self.nq_max)[:, :qa.size]
+
     def so3(self, name: str, x: npt.ArrayLike) -> Array:
         """``log3`` (rotation -> (3,)), ``exp3`` ((3,) -> rotation) or ``rpy`` in C."""
         xa = np.ascontiguousarray(x, dtype=float).reshape(-1)
@@ -442,7 +487,21 @@ def c_snapshot(state: Any, n1: int, n2: int) -> dict[str, Array]:
     queue = arr(state.queue)
     has = arr(state.has_grip)
     q = arr(state.q)
+    links: dict[str, Array] = {}
+    for k, (name, m) in enumerate((("cmd_link1", n1), ("cmd_link2", n2), ("sensor_link1", 6),
+                                   ("sensor_link2", 6))):
+        d = state.link[k]
+        ln = int(d.len)
+        at = [(int(d.head) + j) % ln for j in range(ln)]
+        x = arr(d.x)[at, :m] if d.started else np.zeros((0, 0))
+        seq = arr(d.seq)[at] if d.started else np.zeros(ln)
+        jit = arr(d.jit)[at] if d.started else np.zeros(ln)
+        links.update({name: x, f"{name}_seq": seq, f"{name}_jit": jit})
     return {
+        **links,
+        "q_link1": arr(state.q_link)[0, :n1], "q_link2": arr(state.q_link)[1, :n2],
+        "dq_link1": arr(state.dq_link)[0, :n1], "dq_link2": arr(state.dq_link)[1, :n2],
+        "ft_filtered": arr(state.ft_filtered),
         "t": np.array(state.t), "q1": q[0, :n1], "q2": q[1, :n2],
         "queue1": queue[order, 0, :n1], "queue2": queue[order, 1, :n2],
         "p_o": arr(state.p_o), "R_o": arr(state.R_o).reshape(3, 3), "v_o": arr(state.v_o),
@@ -466,7 +525,11 @@ STATE_FIELDS: Mapping[str, Sequence[str]] = {
     "grip_point": ("grip_point",), "grip_rot": ("grip_rot",), "p_T": ("p_T",),
     "R_T": ("R_T",), "v_T": ("v_T",), "w_T": ("w_T",), "normal": ("normal",),
     "penetration": ("penetration",), "wrench": ("wrench",), "slips": ("slips",),
-    "twists": ("twists",),
+    "twists": ("twists",), "q_link": ("q_link1", "q_link2"),
+    "dq_link": ("dq_link1", "dq_link2"), "ft_filtered": ("ft_filtered",),
+    "link": tuple(f"{name}{suffix}" for name in ("cmd_link1", "cmd_link2", "sensor_link1",
+                                                  "sensor_link2")
+                  for suffix in ("", "_seq", "_jit")),
 }
 """Each field of ``nnsim_plant_state`` -> the snapshot keys that show it (checked by the
 tests: a new C field needs a name here and in both snapshots)."""
@@ -479,6 +542,12 @@ def unsupported(scenario: Scenario, queue_max: int = QUEUE_MAX, push_max: int = 
     if pp.servo.delay_cycles + 1 > queue_max:
         return (f"plant.servo.delay_cycles = {pp.servo.delay_cycles} is more than "
                 f"{queue_max - 1}")
+    dl = pp.delay
+    for what, cyc, jit in (("", dl.cycles, dl.jitter),
+                           ("sensor_", dl.sensor_cycles, dl.sensor_jitter)):
+        if cyc + jit + 1 > queue_max:
+            return (f"plant.delay.{what}cycles + plant.delay.{what}jitter = {cyc + jit} is "
+                    f"more than {queue_max - 1}")
     if len(pp.pushes) > push_max:
         return f"{len(pp.pushes)} pushes are more than {push_max}"
     if not math.isfinite(scenario.duration):

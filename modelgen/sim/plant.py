@@ -53,11 +53,24 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
+from modelgen.sim.effects import (
+    DelayLine,
+    DelayParams,
+    ElasticParams,
+    FilterParams,
+    SensorFilter,
+    joint_transition,
+    lag_factor,
+)
 
 __all__ = [
     "ArmMismatch",
+    "DelayParams",
+    "ElasticParams",
+    "FilterParams",
     "ObjectParams",
     "Plant",
     "PlantConstants",
@@ -156,6 +169,17 @@ class ObjectParams:
         A contact can only begin with a penetration below this (m); a tool found deeper
         inside the object without a contact has passed through it (no force), so an object
         that falls past a tool does not explode.
+    stiffness_amplitude : float
+        Relative variation a_k of the contact stiffness along the path:
+        k_e(t) = stiffness (1 + a_k sin(2 pi t / stiffness_period)); 0: constant.
+    stiffness_period : float
+        Its period (s).
+    face_amplitude : float
+        Amplitude A_f of a variation of the width under the tools along the path (m), added
+        to the breathing: w(t) = size[1] + A sin(2 pi t / width_period)
+        + A_f sin(2 pi t / face_period); 0: none.
+    face_period : float
+        Its period (s).
     """
 
     name: str = "box"
@@ -171,6 +195,10 @@ class ObjectParams:
     grip_damping_ratio: float = 0.7
     patch_radius: float = 0.02
     entry_depth: float = 0.01
+    stiffness_amplitude: float = 0.0
+    stiffness_period: float = 20.0
+    face_amplitude: float = 0.0
+    face_period: float = 20.0
 
     @property
     def grip_stiffness(self) -> float:
@@ -178,18 +206,36 @@ class ObjectParams:
         return self.mass * (2.0 * math.pi * self.grip_frequency) ** 2 / 2.0
 
     def width(self, t: float) -> float:
-        """True width w(t) along y_O (m)."""
-        if self.width_amplitude == 0.0:
-            return float(self.size[1])
-        return float(self.size[1] + self.width_amplitude
-                     * math.sin(2.0 * math.pi * t / self.width_period))
+        """True width w(t) along y_O (m): the breathing plus the variation along the path."""
+        w = float(self.size[1])
+        if self.width_amplitude != 0.0:
+            w = w + self.width_amplitude * math.sin(2.0 * math.pi * t / self.width_period)
+        if self.face_amplitude != 0.0:
+            w = w + self.face_amplitude * math.sin(2.0 * math.pi * t / self.face_period)
+        return float(w)
 
     def width_rate(self, t: float) -> float:
         """dw/dt (m/s)."""
-        if self.width_amplitude == 0.0:
-            return 0.0
-        om = 2.0 * math.pi / self.width_period
-        return float(self.width_amplitude * om * math.cos(om * t))
+        rate = 0.0
+        if self.width_amplitude != 0.0:
+            om = 2.0 * math.pi / self.width_period
+            rate = rate + self.width_amplitude * om * math.cos(om * t)
+        if self.face_amplitude != 0.0:
+            om = 2.0 * math.pi / self.face_period
+            rate = rate + self.face_amplitude * om * math.cos(om * t)
+        return float(rate)
+
+    def stiffness_at(self, t: float) -> float:
+        """Contact stiffness k_e(t) of each contact (N/m)."""
+        if self.stiffness_amplitude == 0.0:
+            return float(self.stiffness)
+        return float(self.stiffness * (1.0 + self.stiffness_amplitude
+                                       * math.sin(2.0 * math.pi * t / self.stiffness_period)))
+
+    @property
+    def stiffness_max(self) -> float:
+        """The largest k_e(t) (N/m)."""
+        return float(self.stiffness * (1.0 + abs(self.stiffness_amplitude)))
 
     def inertia(self) -> Array:
         """Inertia tensor about the centre in {O} (kg m^2), (3, 3)."""
@@ -301,6 +347,12 @@ class PlantParams:
         Initial object velocity [v; omega] in {W} (m/s, rad/s). The support holds the object
         still, so it matters from the release on: give it with ``support.t_release = 0``
         (a thrown or spinning object; the tests use it to exercise the rotation dynamics).
+    delay : DelayParams
+        Communication delay and jitter of the command and sensor links (default none).
+    elastic : ElasticParams
+        Joint elasticity of both arms (default rigid).
+    ft_filter : FilterParams
+        The F/T sensors' internal low-pass filter (default none).
     """
 
     servo: ServoParams = field(default_factory=ServoParams)
@@ -314,6 +366,9 @@ class PlantParams:
     gravity: float = 9.81
     substep: float = 0.0
     twist0: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    delay: DelayParams = field(default_factory=DelayParams)
+    elastic: ElasticParams = field(default_factory=ElasticParams)
+    ft_filter: FilterParams = field(default_factory=FilterParams)
 
 
 def true_arm_model(arm: ArmModel, mismatch: ArmMismatch) -> pin.Model:
@@ -392,16 +447,39 @@ class TrueArm:
                                  int)
         self._cont = [(i, j.idx_q) for i, j in enumerate(arm.joints) if j.kind == "continuous"]
 
-    def tool_pose(self, q: Array) -> tuple[Array, Array]:
-        """Position (3,) and orientation (3, 3) of the true tool point in {W} at encoders q."""
+    def _pin_q(self, q: Array) -> Array:
         qp = self._q
         qp[self._plain] = q[self._plain_v]
         for i, iq in self._cont:
             qp[iq] = math.cos(q[i])
             qp[iq + 1] = math.sin(q[i])
-        pin.framesForwardKinematics(self.model, self.data, qp)
+        return qp
+
+    def tool_pose(self, q: Array) -> tuple[Array, Array]:
+        """Position (3,) and orientation (3, 3) of the true tool point in {W} at encoders q."""
+        pin.framesForwardKinematics(self.model, self.data, self._pin_q(q))
         m = self.data.oMf[self.fid]
         return np.array(m.translation), np.array(m.rotation)
+
+    def jacobian(self, q: Array) -> Array:
+        """Jacobian (6, n) of the tool point's twist [v; omega] in {W} on the joint rates.
+
+        Pinocchio's frame Jacobian in ``LOCAL_WORLD_ALIGNED`` (the velocity of the tool point,
+        world axes), columns in the order of the arm's joints.
+        """
+        jac = pin.computeFrameJacobian(self.model, self.data, self._pin_q(q), self.fid,
+                                       pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return np.array(jac[:, [j.idx_v for j in self.arm.joints]])
+
+    def inertia_diagonal(self, q: Array) -> Array:
+        """Diagonal (n,) of the joint-space inertia matrix at q (kg m^2; kg for prismatic).
+
+        Pinocchio's CRBA on the URDF's inertias: the inertia each joint drives when the
+        others are locked.
+        """
+        mass = pin.crba(self.model, self.data, self._pin_q(q))
+        idx = [j.idx_v for j in self.arm.joints]
+        return np.array(np.diag(mass)[idx], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -424,6 +502,14 @@ class PlantConstants:
         Torsional grip stiffness (N m/rad) and damping (N m s/rad).
     inertia, inertia_inv : ndarray, shape (3, 3)
         Object inertia about its centre in {O} (kg m^2) and its inverse.
+    ft_beta : float
+        Per-sub-step factor of the F/T sensors' low-pass filter (1: no filter).
+    link_inertia : tuple of 2 ndarray, shape (n_i,)
+        Effective link inertia of each joint of each arm (kg m^2; empty with rigid joints).
+    joint_phi : tuple of 2 ndarray, shape (n_i, 2, 2)
+        Per joint, the exact sub-step transition of the link's [q, v] (empty: rigid).
+    joint_gamma : tuple of 2 ndarray, shape (n_i, 2, 3)
+        Per joint, its input matrix on [theta, dtheta, tau] (empty: rigid).
     """
 
     n_sub: int
@@ -436,6 +522,10 @@ class PlantConstants:
     c_r: float
     inertia: Array
     inertia_inv: Array
+    ft_beta: float = 1.0
+    link_inertia: tuple[Array, Array] = (np.zeros(0), np.zeros(0))
+    joint_phi: tuple[Array, Array] = (np.zeros((0, 2, 2)), np.zeros((0, 2, 2)))
+    joint_gamma: tuple[Array, Array] = (np.zeros((0, 2, 3)), np.zeros((0, 2, 3)))
 
 
 @dataclass
@@ -486,6 +576,10 @@ class Plant:
     slips, twists : list of int
         Per contact, the sub-steps spent at the tangential and at the torsional friction cap
         (the grip slid).
+    q_link, dq_link : list of ndarray
+        Link-side joint angles and rates of both arms (the true arm's posture); equal to
+        ``q`` and zero with rigid joints. With elastic joints ``q`` is the motor side, which
+        the encoders report.
     """
 
     def __init__(
@@ -507,6 +601,16 @@ class Plant:
         cmds = (self.q[0].copy(), self.q[1].copy())
         self._queue: deque[tuple[Array, Array]] = deque(
             [cmds] * (params.servo.delay_cycles + 1), maxlen=params.servo.delay_cycles + 1)
+        dl = params.delay
+        # the links: commands to arm 1 and arm 2, readings of sensor 1 and sensor 2; their
+        # jitter comes from a child of the noise Generator (the noise stream is unchanged)
+        self._cmd_links = (DelayLine(dl.cycles, dl.jitter), DelayLine(dl.cycles, dl.jitter))
+        self._sensor_links = (DelayLine(dl.sensor_cycles, dl.sensor_jitter),
+                              DelayLine(dl.sensor_cycles, dl.sensor_jitter))
+        self._jitter_rng = rng.spawn(1)[0]
+        self.q_link = [self.q[0].copy(), self.q[1].copy()]
+        self.dq_link = [np.zeros_like(self.q[0]), np.zeros_like(self.q[1])]
+        self._link_inertia = tuple(self._elastic_inertia(i) for i in range(2))
         ob = params.obj
         self._inertia_o = ob.inertia()
         self._inertia_inv = np.linalg.inv(self._inertia_o)
@@ -519,6 +623,7 @@ class Plant:
         self.h = self.dt / self.n_sub
         tau = params.servo.tau
         self._alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
+        self._joint_phi, self._joint_gamma = self._elastic_transitions()
         self.p_o = np.array(params.pose0[:3], dtype=float)
         self.R_o = np.array(pin.rpy.rpyToMatrix(*params.pose0[3:]))
         self.v_o = np.array(params.twist0[:3], dtype=float)
@@ -538,8 +643,54 @@ class Plant:
         self.penetration = [0.0, 0.0]
         self.wrench = [np.zeros(6), np.zeros(6)]
         self._contacts(commit=True)
+        self._ft_beta = lag_factor(params.ft_filter.cutoff, self.h)
+        self._filters = tuple(
+            SensorFilter(params.ft_filter, self.h,
+                         self.mounts[i].from_world(self.wrench[i], self.R_T[i]))
+            for i in range(2))
 
     # -- set-up ------------------------------------------------------------------------------
+    def _per_joint(self, values: tuple[float, ...], n: int, what: str) -> Array:
+        """One value for every joint, or one per joint, as an (n,) array."""
+        v = np.array(values, dtype=float)
+        if v.size == 1:
+            v = np.full(n, float(v[0]))
+        if v.size != n:
+            raise NnvsicError(f"plant.elastic.{what}: expected 1 or {n} values, got {v.size}")
+        if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
+            raise NnvsicError(f"plant.elastic.{what}: every value must be > 0, got "
+                              f"{list(values)}")
+        return v
+
+    def _elastic_inertia(self, i: int) -> Array:
+        """Effective link inertia of arm i's joints (empty with rigid joints)."""
+        el = self.params.elastic
+        if not el.enabled:
+            return np.zeros(0)
+        n = self.q[i].size
+        if el.inertia:
+            return self._per_joint(el.inertia, n, "inertia")
+        return np.maximum(self.true_arms[i].inertia_diagonal(self.q[i]), 1e-12)
+
+    def _elastic_transitions(self) -> tuple[tuple[Array, Array], tuple[Array, Array]]:
+        """Per arm, the exact sub-step matrices of every joint (empty with rigid joints)."""
+        el = self.params.elastic
+        phis: list[Array] = []
+        gammas: list[Array] = []
+        for i in range(2):
+            n = self.q[i].size
+            if not el.enabled:
+                phis.append(np.zeros((0, 2, 2)))
+                gammas.append(np.zeros((0, 2, 3)))
+                continue
+            k = self._per_joint(el.stiffness, n, "stiffness")
+            inertia = self._link_inertia[i]
+            pg = [joint_transition(k[j], 2.0 * el.damping_ratio * math.sqrt(k[j] * inertia[j]),
+                                   inertia[j], self.h) for j in range(n)]
+            phis.append(np.array([a for a, _ in pg]))
+            gammas.append(np.array([b for _, b in pg]))
+        return (phis[0], phis[1]), (gammas[0], gammas[1])
+
     def _substeps(self) -> int:
         """Sub-steps per control period from the fastest mode of the object on its springs."""
         p = self.params
@@ -552,12 +703,24 @@ class Plant:
         # torsional grips (the tools sit at the face centres, on the y_O axis)
         k_tilt = 2.0 * self._k_t * (0.5 * ob.size[1]) ** 2
         omegas = [
-            math.sqrt(2.0 * ob.stiffness / m),
+            math.sqrt(2.0 * ob.stiffness_max / m),
             math.sqrt(2.0 * self._k_t / m),
             math.sqrt(k_tilt / inertia[0]), math.sqrt(k_tilt / inertia[2]),
             math.sqrt(2.0 * self._k_r / inertia[1]),
             2.0 * self._c_n / m, 2.0 * self._c_t / m,
         ]
+        if p.elastic.enabled:
+            # the light links on the contact and grip springs (the joint springs are stepped
+            # exactly): k |J_j|^2 / I_j per joint, the Jacobian at the start posture
+            k_lin, k_rot = ob.stiffness_max + self._k_t, self._k_r
+            c_lin, c_rot = self._c_n + self._c_t, self._c_r
+            for i in range(2):
+                jac = self.true_arms[i].jacobian(self.q[i])
+                lin = np.sum(jac[:3] ** 2, axis=0)
+                rot = np.sum(jac[3:] ** 2, axis=0)
+                for j, inertia in enumerate(self._link_inertia[i]):
+                    omegas.append(math.sqrt((k_lin * lin[j] + k_rot * rot[j]) / inertia))
+                    omegas.append(2.0 * (c_lin * lin[j] + c_rot * rot[j]) / inertia)
         h = min(0.2 / max(omegas), 1e-3)
         return max(1, math.ceil(self.dt / h - 1e-9))
 
@@ -567,7 +730,13 @@ class Plant:
         return PlantConstants(n_sub=self.n_sub, h=self.h, alpha=self._alpha, k_t=self._k_t,
                               c_t=self._c_t, c_n=self._c_n, k_r=self._k_r, c_r=self._c_r,
                               inertia=self._inertia_o.copy(),
-                              inertia_inv=np.array(self._inertia_inv, dtype=float))
+                              inertia_inv=np.array(self._inertia_inv, dtype=float),
+                              ft_beta=self._ft_beta,
+                              link_inertia=(self._link_inertia[0].copy(),
+                                            self._link_inertia[1].copy()),
+                              joint_phi=(self._joint_phi[0].copy(), self._joint_phi[1].copy()),
+                              joint_gamma=(self._joint_gamma[0].copy(),
+                                           self._joint_gamma[1].copy()))
 
     def snapshot(self) -> dict[str, Array]:
         """The whole state, by name, as float arrays (copies; for comparisons and checks).
@@ -577,10 +746,23 @@ class Plant:
         ``t_released``, ``squeezed_since``, ``has_grip`` (2,), ``grip_point`` (2, 3; zero
         without a grip), ``grip_rot`` (2, 3, 3; zero without a grip), ``p_T``, ``R_T``,
         ``v_T``, ``w_T`` (2, ...), ``normal``, ``penetration`` (2,), ``wrench`` (2, 6),
-        ``slips``, ``twists`` (2,).
+        ``slips``, ``twists`` (2,); the effects: ``q_link1``, ``q_link2``, ``dq_link1``,
+        ``dq_link2`` (n,), ``ft_filtered`` (2, 6: the filters' state in the sensor frames),
+        and per link (``cmd_link1``, ``cmd_link2``, ``sensor_link1``, ``sensor_link2``) its
+        samples (length, m), ``<link>_seq`` and ``<link>_jit`` (length,), oldest first.
         """
         grips = self._grips
+        links: dict[str, Array] = {}
+        for name, line in (("cmd_link1", self._cmd_links[0]), ("cmd_link2", self._cmd_links[1]),
+                           ("sensor_link1", self._sensor_links[0]),
+                           ("sensor_link2", self._sensor_links[1])):
+            x, seq, jit = line.snapshot()
+            links.update({name: x, f"{name}_seq": seq, f"{name}_jit": jit})
         return {
+            **links,
+            "q_link1": self.q_link[0].copy(), "q_link2": self.q_link[1].copy(),
+            "dq_link1": self.dq_link[0].copy(), "dq_link2": self.dq_link[1].copy(),
+            "ft_filtered": np.array([f.y for f in self._filters]),
             "t": np.array(self.t), "q1": self.q[0].copy(), "q2": self.q[1].copy(),
             "queue1": np.array([c[0] for c in self._queue], dtype=float),
             "queue2": np.array([c[1] for c in self._queue], dtype=float),
@@ -604,18 +786,47 @@ class Plant:
         return self.q[0].copy(), self.q[1].copy()
 
     def read_sensors(self) -> tuple[Array, Array]:
-        """Raw F/T readings [f; tau] of both sensors in their own frames (N, N m)."""
+        """Raw F/T readings [f; tau] of both sensors in their own frames (N, N m).
+
+        What the controller receives this period: each reading passes its sensor link
+        (:meth:`_sensor_link_pass`, the delay and jitter of ``params.delay``).
+        """
         sp = self.params.sensor
         sd = np.array([sp.noise_force] * 3 + [sp.noise_torque] * 3)
         out = []
         for i, bias in enumerate((sp.bias1, sp.bias2)):
-            w = self.mounts[i].from_world(self.wrench[i], self.R_T[i])
+            w = self._sensed_wrench(i)
             out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
-        return out[0], out[1]
+        return self._sensor_link_pass(out[0], out[1])
+
+    def _sensed_wrench(self, i: int) -> Array:
+        """What sensor i's element measures in its frame: the filtered wrench, or the last one.
+
+        With ``params.ft_filter`` off, the wrench of the last sub-step converted to the sensor
+        frame (:meth:`SensorMount.from_world` on the true tool orientation); with it on, the
+        state of the sensor's internal low-pass filter, which sees that wrench every sub-step.
+        """
+        if self.params.ft_filter.enabled:
+            return self._filters[i].y.copy()
+        return self.mounts[i].from_world(self.wrench[i], self.R_T[i])
+
+    def _sensor_link_pass(self, w1: Array, w2: Array) -> tuple[Array, Array]:
+        """The readings through the two sensor links (two jitter draws, sensor 1 then 2)."""
+        u = self._jitter_rng.random(2)
+        return (self._sensor_links[0].send(w1, float(u[0])),
+                self._sensor_links[1].send(w2, float(u[1])))
 
     def command(self, q_cmd1: npt.ArrayLike, q_cmd2: npt.ArrayLike) -> None:
-        """Queue the joint commands of this control cycle (applied after the delay)."""
-        self._queue.append((np.array(q_cmd1, dtype=float), np.array(q_cmd2, dtype=float)))
+        """Send this cycle's joint commands: through the links, then queued for the servos.
+
+        The command links (``params.delay``, two jitter draws: arm 1 then arm 2) hand each
+        servo the newest command that has arrived; the servo applies it after
+        ``servo.delay_cycles`` more periods.
+        """
+        u = self._jitter_rng.random(2)
+        c1 = self._cmd_links[0].send(np.array(q_cmd1, dtype=float), float(u[0]))
+        c2 = self._cmd_links[1].send(np.array(q_cmd2, dtype=float), float(u[1]))
+        self._queue.append((c1, c2))
 
     # -- truth, for the trace ----------------------------------------------------------------
     @property
@@ -637,6 +848,7 @@ class Plant:
         ob = self.params.obj
         w = ob.width(self.t)
         dw = ob.width_rate(self.t)
+        k_e = ob.stiffness_at(self.t)
         y_o = self.R_o[:, 1]
         net = np.zeros(6)
         a, _, c = ob.size
@@ -660,7 +872,7 @@ class Plant:
             n = sig * y_o
             v_rel = self.v_T[i] - self.v_o - _skew_cross(self.w_o, r)
             vn = float(v_rel @ n)
-            normal = max(0.0, ob.stiffness * delta + self._c_n * (0.5 * dw + vn))
+            normal = max(0.0, k_e * delta + self._c_n * (0.5 * dw + vn))
             grip = self._grips[i]
             if grip is None:
                 grip = _Grip(point=r_o.copy(), rot=self.R_o.T @ self.R_T[i])
@@ -715,13 +927,21 @@ class Plant:
         h = self.h
         q_cmd = self._queue[0]
         for i in range(2):
-            self.q[i] = self.q[i] + self._alpha * (q_cmd[i] - self.q[i])
-            p, rot = self.true_arms[i].tool_pose(self.q[i])
+            q_old = self.q[i]
+            self.q[i] = q_old + self._alpha * (q_cmd[i] - q_old)
+            if self.params.elastic.enabled:
+                self._elastic_link(i, q_old)
+            else:
+                self.q_link[i] = self.q[i].copy()
+            p, rot = self.true_arms[i].tool_pose(self.q_link[i])
             self.v_T[i] = (p - self.p_T[i]) / h
             self.w_T[i] = pin.log3(rot @ self.R_T[i].T) / h
             self.p_T[i], self.R_T[i] = p, rot
         self.t += h
         net = self._contacts(commit=True)
+        if self.params.ft_filter.enabled:
+            for i in range(2):
+                self._filters[i].update(self.mounts[i].from_world(self.wrench[i], self.R_T[i]))
         if not self.released:
             self._check_release()
             if not self.released:
@@ -741,6 +961,25 @@ class Plant:
             self.p_o[2] = floor
             self.v_o[:] = 0.0
             self.w_o[:] = 0.0
+
+    def _elastic_link(self, i: int, q_old: Array) -> None:
+        """Step arm i's links on their joint springs over one sub-step (exact, inputs held).
+
+        Inputs: the motor angles ``q`` (after this sub-step's servo step), their rate over the
+        sub-step, and the joint torques of the contact, ``-J(q_link)^T F_i`` with F_i the
+        wrench the tool exerted on the object in the last sub-step. The links' gravity is taken
+        as compensated by the robot's own controller.
+        """
+        rate = (self.q[i] - q_old) / self.h
+        jac = self.true_arms[i].jacobian(self.q_link[i])
+        tau = -(jac.T @ self.wrench[i])
+        ql, vl = self.q_link[i], self.dq_link[i]
+        ph, ga = self._joint_phi[i], self._joint_gamma[i]
+        th = self.q[i]
+        self.q_link[i] = (ph[:, 0, 0] * ql + ph[:, 0, 1] * vl + ga[:, 0, 0] * th
+                          + ga[:, 0, 1] * rate + ga[:, 0, 2] * tau)
+        self.dq_link[i] = (ph[:, 1, 0] * ql + ph[:, 1, 1] * vl + ga[:, 1, 0] * th
+                           + ga[:, 1, 1] * rate + ga[:, 1, 2] * tau)
 
     def advance(self) -> None:
         """Advance the plant by one control period (n_sub sub-steps)."""

@@ -23,6 +23,13 @@ Every field of :class:`Scenario` can be overridden by a dotted name, for example
 ``plant.obj.mu=0.4``, ``plant.servo.tau=0.03``, ``trajectory.blend=2``,
 ``plant.pushes=[[35, 2, -30]]`` or ``plant.mismatch1.link_scale=1.01``
 (:func:`apply_overrides`).
+
+The effects of real hardware (docs/simulation.md, "Effects") are fields too:
+``plant.delay.*`` (communication delay and jitter), ``plant.elastic.*`` (joint elasticity),
+``plant.ft_filter.cutoff`` (the F/T sensors' own filter), ``plant.obj.stiffness_amplitude``
+and ``plant.obj.face_amplitude`` (contact stiffness and width varying along the path). The
+override ``preset=hardware`` (:data:`PRESETS`) turns them all on at once, before any other
+override, so ``--set preset=hardware --set plant.delay.cycles=2`` changes one of them.
 """
 
 from __future__ import annotations
@@ -41,6 +48,7 @@ from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
 __all__ = [
     "HARD",
     "OBJECTS",
+    "PRESETS",
     "SOFT",
     "ObjectSpec",
     "Scenario",
@@ -109,6 +117,29 @@ T_START = 10.0
 PERIOD = 80.0
 """Period of both trajectories (s)."""
 
+PRESETS: dict[str, dict[str, str]] = {
+    "none": {},
+    "hardware": {
+        # commands 1-2 periods late (5-10 ms), readings 0-1 period late
+        "plant.delay.cycles": "1",
+        "plant.delay.jitter": "1",
+        "plant.delay.sensor_cycles": "0",
+        "plant.delay.sensor_jitter": "1",
+        # harmonic-drive joints, K1 class of a mid-size component set; links from the URDF
+        "plant.elastic.stiffness": "[1e4]",
+        "plant.elastic.damping_ratio": "0.05",
+        # the F/T sensor's internal low-pass (time constant 8 ms)
+        "plant.ft_filter.cutoff": "20",
+        # contact stiffness +-20 % and width +-1 mm along the path, 4 periods per lap
+        "plant.obj.stiffness_amplitude": "0.2",
+        "plant.obj.stiffness_period": "20",
+        "plant.obj.face_amplitude": "0.001",
+        "plant.obj.face_period": "20",
+    },
+}
+"""Named sets of overrides (``preset=NAME``): ``hardware`` turns on every effect at the
+typical value of docs/simulation.md ("Effects"); ``none`` is the ideal plant."""
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -138,6 +169,8 @@ class Scenario:
         Steady window of the metrics (s).
     hard : bool
         Table 3 (hard) or Table 4 (soft).
+    preset : str
+        The preset of effects applied (:data:`PRESETS`; "" or ``none``: none).
     """
 
     name: str
@@ -151,6 +184,7 @@ class Scenario:
     band: float = 0.1
     steady_window: float = 20.0
     hard: bool = True
+    preset: str = ""
 
     @property
     def first_push(self) -> float | None:
@@ -210,7 +244,8 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenari
     """Return the scenario with fields set by dotted name (``{"plant.obj.mu": "0.4"}``).
 
     Values are read as JSON where they parse (numbers, lists, booleans), else as text, and
-    converted to the field's type; pushes take a list of ``[t0, duration, force]``.
+    converted to the field's type; pushes take a list of ``[t0, duration, force]``. The key
+    ``preset`` applies the named set of :data:`PRESETS` first, whatever its position.
 
     Raises
     ------
@@ -218,8 +253,16 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenari
         For an unknown field or a value of the wrong type.
     """
     out = scenario
+    if "preset" in overrides:
+        name = str(overrides["preset"]).strip()
+        if name not in PRESETS:
+            raise NnvsicError(f"unknown preset '{name}' (known: {', '.join(PRESETS)})")
+        for key, raw in PRESETS[name].items():
+            out = _replace_path(out, key.split("."), raw, key)
+        out = dataclasses.replace(out, preset=name)
     for key, raw in overrides.items():
-        out = _replace_path(out, key.split("."), raw, key)
+        if key != "preset":
+            out = _replace_path(out, key.split("."), raw, key)
     _check(out)
     return out
 
@@ -242,10 +285,43 @@ def _check(s: Scenario) -> None:
         (math.isfinite(s.duration) and s.duration <= 3600.0, "duration must be <= 3600 s"),
         (len(s.plant.twist0) == 6 and all(math.isfinite(x) for x in s.plant.twist0),
          f"plant.twist0 takes 6 finite values [v; omega], got {list(s.plant.twist0)}"),
+        *_effect_checks(s),
     ]
     for ok, msg in checks:
         if not ok:
             raise NnvsicError(msg)
+
+
+def _effect_checks(s: Scenario) -> list[tuple[bool, str]]:
+    """The ranges of the effects' fields (docs/simulation.md, "Effects")."""
+    pp = s.plant
+    dl, el, ob = pp.delay, pp.elastic, pp.obj
+    limit = 3600
+
+    def finite_pos(values: tuple[float, ...]) -> bool:
+        return all(math.isfinite(x) and x > 0.0 for x in values)
+
+    return [
+        (all(0 <= x <= limit for x in (dl.cycles, dl.jitter, dl.sensor_cycles,
+                                         dl.sensor_jitter)),
+         "plant.delay: cycles and jitters must be >= 0 (whole control periods)"),
+        (finite_pos(el.stiffness), f"plant.elastic.stiffness must be > 0, got "
+                                   f"{list(el.stiffness)}"),
+        (finite_pos(el.inertia), f"plant.elastic.inertia must be > 0, got "
+                                 f"{list(el.inertia)}"),
+        (math.isfinite(el.damping_ratio) and el.damping_ratio >= 0.0,
+         f"plant.elastic.damping_ratio must be >= 0, got {el.damping_ratio}"),
+        (math.isfinite(pp.ft_filter.cutoff) and pp.ft_filter.cutoff >= 0.0,
+         f"plant.ft_filter.cutoff must be >= 0 Hz (0: off), got {pp.ft_filter.cutoff}"),
+        (0.0 <= ob.stiffness_amplitude < 1.0,
+         f"plant.obj.stiffness_amplitude must be in [0, 1), got {ob.stiffness_amplitude}"),
+        (ob.face_amplitude >= 0.0 and ob.width_amplitude >= 0.0
+         and ob.width_amplitude + ob.face_amplitude < 0.5 * ob.size[1],
+         "plant.obj: width and face amplitudes must be >= 0 and together < half the width"),
+        (all(math.isfinite(x) and x > 0.0 for x in (ob.stiffness_period, ob.face_period,
+                                                     ob.width_period)),
+         "plant.obj: the periods of the variations must be > 0 s"),
+    ]
 
 
 def make_scenario(

@@ -21,9 +21,11 @@
  * Adding a plant effect: put its parameters in nnsim_plant_params and its state in
  * nnsim_plant_state, write it in nnsim_plant.c at the same place as in plant.py, mirror the
  * new fields in modelgen/sim/cloop.py (the struct sizes are checked at load) and name the
- * state in cloop.plant_state (the agreement test compares every field, and fails on a field
+ * state in cloop.STATE_FIELDS (the agreement test compares every field, and fails on a field
  * it cannot name). Random draws come in through the per-period @c noise array, drawn in Python
- * from the plant's numpy Generator in the same order as the Python plant draws them.
+ * from the plant's numpy Generators in the same order as the Python plant draws them. The
+ * effects that sit around any plant (link delay and jitter, the F/T filter) are the helpers of
+ * nnsim_effects.h, as modelgen/sim/effects.py holds them for the Python plants.
  */
 #ifndef NNSIM_H
 #define NNSIM_H
@@ -38,7 +40,11 @@ extern "C" {
 
 #define NNSIM_QUEUE_MAX 33  /**< servo delay_cycles + 1 at most (160 ms at 5 ms) */
 #define NNSIM_PUSH_MAX 32   /**< pushes per scenario at most */
-#define NNSIM_NOISE_PER_PERIOD 12 /**< standard normals per control period: sensor 1, 2 */
+#define NNSIM_NOISE_PER_PERIOD 16 /**< random numbers per control period: 12 standard normals
+                                     (sensor 1, then 2), then 4 uniforms in [0, 1): the
+                                     jitter of sensor 1, sensor 2, command 1, command 2 */
+#define NNSIM_SAMPLE_MAX (NNVSIC_NQ_MAX > 6 ? NNVSIC_NQ_MAX : 6) /**< values per link sample */
+#define NNSIM_LINKS 4       /**< delay lines: command 1, command 2, sensor 1, sensor 2 */
 #define NNSIM_TRACE_COLS 57 /**< columns of one trace row (modelgen.sim.run.TRACE_COLUMNS) */
 
 /** Status codes of nnsim_init and nnsim_run beyond those of nnvsic_init. */
@@ -117,6 +123,19 @@ typedef struct {
     /* pushes */
     int32_t n_push;           /**< number of pushes */
     double push[NNSIM_PUSH_MAX][3]; /**< t0 (s), duration (s), peak force along +Z (N) */
+    /* effects (docs/simulation.md, "Effects") */
+    int32_t link_cycles[NNSIM_LINKS]; /**< fixed delay of each link (control periods) */
+    int32_t link_jitter[NNSIM_LINKS]; /**< largest extra delay of each link (periods) */
+    int32_t ft_filter;        /**< 1: the sensors filter their wrench every sub-step */
+    double ft_beta;           /**< the filter's factor per sub-step, 1 - exp(-2 pi f_c h) */
+    int32_t elastic;          /**< 1: elastic joints (link on a spring to the motor) */
+    double joint_phi[2][NNVSIC_NQ_MAX][4];   /**< per joint, [q, v] transition (row-major) */
+    double joint_gamma[2][NNVSIC_NQ_MAX][6]; /**< per joint, input matrix on [theta, dtheta,
+                                                  tau] (2 x 3, row-major) */
+    double stiffness_amplitude; /**< a_k of k_e(t) = k_e (1 + a_k sin(2 pi t / period)) */
+    double stiffness_period;  /**< its period (s) */
+    double face_amplitude;    /**< A_f of the width's variation along the path (m) */
+    double face_period;       /**< its period (s) */
 } nnsim_plant_params;
 
 /** The desired object trajectory (modelgen.sim.trajectories.PaperTrajectory). */
@@ -137,6 +156,17 @@ typedef struct {
     nnsim_traj traj;          /**< x_od(t) */
     double f_d;               /**< desired internal force of the scenario (N), trace column */
 } nnsim_scenario;
+
+/** A delay line (modelgen.sim.effects.DelayLine): the samples sent, a ring buffer. */
+typedef struct {
+    int32_t len;              /**< samples held: cycles + jitter + 1 */
+    int32_t head;             /**< slot of the oldest sample */
+    int32_t k;                /**< periods sent so far */
+    int32_t started;          /**< 0 before the first sample */
+    int32_t seq[NNSIM_QUEUE_MAX]; /**< period each sample was sent in */
+    int32_t jit[NNSIM_QUEUE_MAX]; /**< its extra delay (periods) */
+    double x[NNSIM_QUEUE_MAX][NNSIM_SAMPLE_MAX]; /**< the samples */
+} nnsim_delay;
 
 /** The plant's state (the attributes of modelgen.sim.plant.Plant). */
 typedef struct {
@@ -159,6 +189,10 @@ typedef struct {
     double wrench[2][6];                 /**< wrench of robot i on the object at T_i (N, N m) */
     int32_t slips[2];                    /**< sub-steps at the tangential friction cap */
     int32_t twists[2];                   /**< sub-steps at the torsional friction cap */
+    double q_link[2][NNVSIC_NQ_MAX];     /**< link-side joints (q when rigid) */
+    double dq_link[2][NNVSIC_NQ_MAX];    /**< their rates (0 when rigid) */
+    double ft_filtered[2][6];            /**< the sensors' filter states (sensor frames) */
+    nnsim_delay link[NNSIM_LINKS];       /**< command 1, command 2, sensor 1, sensor 2 */
 } nnsim_plant_state;
 
 /** The whole loop: the controller's context and the plant. Caller-owned. */
@@ -183,7 +217,8 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
 
 /**
  * @brief Run @p count control periods (docs/simulation.md, "One control period").
- * @param noise  count x NNSIM_NOISE_PER_PERIOD standard normals (sensor 1, then sensor 2).
+ * @param noise  count x NNSIM_NOISE_PER_PERIOD random numbers (12 standard normals for the
+ *               sensor noise, then the 4 jitter uniforms; see NNSIM_NOISE_PER_PERIOD).
  * @param trace  count x NNSIM_TRACE_COLS, row-major: the trace rows of these periods.
  * @param states NULL, or count states: the plant after each period's advance.
  * @return NNSIM_OK, NNSIM_E_ARG or NNSIM_E_NOT_INIT.
@@ -206,6 +241,13 @@ void nnsim_traj_eval(const nnsim_traj *traj, double t, double *x, double *dx, do
 
 /** @brief Position (3) and orientation (9, row-major) of a true arm's tool point at q. */
 void nnsim_tool_pose(const nnsim_arm *arm, const double *q, double *p, double *R);
+
+/**
+ * @brief The tool point's Jacobian J (6 x NNVSIC_NQ_MAX, row-major; columns in the arm's q
+ *        order, zero past the chain): [v; omega] in {W} of the tool point on the joint rates
+ *        (Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian).
+ */
+void nnsim_tool_jacobian(const nnsim_arm *arm, const double *q, double *J);
 
 /** @brief Pinocchio's log3 of a rotation (row-major 9) into w (3). */
 void nnsim_log3(const double *R, double *w);

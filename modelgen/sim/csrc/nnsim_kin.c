@@ -259,3 +259,68 @@ void nnsim_tool_pose(const nnsim_arm *arm, const double *q, double *p, double *R
         p[i] += Mp[i];
     }
 }
+
+void nnsim_tool_jacobian(const nnsim_arm *arm, const double *q, double *J)
+{
+    double MR[9], Mp[3], Rj[9], pj[3], liR[9], lip[3], tmpR[9], tmpp[3], tool[3];
+    double axis_w[NNVSIC_NQ_MAX][3], origin[NNVSIC_NQ_MAX][3];
+    int j, i;
+    m3_eye(MR);
+    Mp[0] = Mp[1] = Mp[2] = 0.0;
+    for (i = 0; i < 6 * NNVSIC_NQ_MAX; ++i) {
+        J[i] = 0.0;
+    }
+    for (j = 0; j < arm->n_chain; ++j) {
+        double local[3] = {0.0, 0.0, 0.0};
+        int kind = arm->kind[j];
+        joint_motion(kind, arm->axis[j], q[arm->iq[j]], Rj, pj);
+        m3_mul(arm->place_R[j], Rj, liR);
+        m3_vec(arm->place_R[j], pj, lip);
+        for (i = 0; i < 3; ++i) {
+            lip[i] += arm->place_p[j][i];
+        }
+        if (j == 0) {
+            m3_copy(liR, MR);
+            v3_copy(lip, Mp);
+        } else {
+            m3_mul(MR, liR, tmpR);
+            m3_vec(MR, lip, tmpp);
+            for (i = 0; i < 3; ++i) {
+                tmpp[i] += Mp[i];
+            }
+            m3_copy(tmpR, MR);
+            v3_copy(tmpp, Mp);
+        }
+        if (kind == NNSIM_JOINT_R || kind == NNSIM_JOINT_P) {
+            v3_copy(arm->axis[j], local);
+        } else if (kind <= NNSIM_JOINT_RZ) {
+            local[kind - NNSIM_JOINT_RX] = 1.0;
+        } else {
+            local[kind - NNSIM_JOINT_PX] = 1.0;
+        }
+        m3_vec(MR, local, axis_w[j]);
+        v3_copy(Mp, origin[j]);
+    }
+    m3_vec(MR, arm->tool_p, tool);
+    for (i = 0; i < 3; ++i) {
+        tool[i] += Mp[i];
+    }
+    for (j = 0; j < arm->n_chain; ++j) {
+        int col = arm->iq[j], kind = arm->kind[j];
+        if (kind == NNSIM_JOINT_R || kind <= NNSIM_JOINT_RZ) {
+            double r[3], v[3];
+            for (i = 0; i < 3; ++i) {
+                r[i] = tool[i] - origin[j][i];
+            }
+            v3_cross(axis_w[j], r, v);
+            for (i = 0; i < 3; ++i) {
+                J[i * NNVSIC_NQ_MAX + col] = v[i];
+                J[(3 + i) * NNVSIC_NQ_MAX + col] = axis_w[j][i];
+            }
+        } else {
+            for (i = 0; i < 3; ++i) {
+                J[i * NNVSIC_NQ_MAX + col] = axis_w[j][i];
+            }
+        }
+    }
+}

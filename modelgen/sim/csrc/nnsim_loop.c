@@ -60,6 +60,7 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
 {
     const nnsim_plant_params *p;
     nnvsic_status st;
+    int k;
     if (loop == NULL || params == NULL || sc == NULL) {
         return NNSIM_E_ARG;
     }
@@ -70,6 +71,12 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
         || p->n_sub < 1 || !(p->h > 0.0) || !arm_ok(&p->arm[0], p->n1)
         || !arm_ok(&p->arm[1], p->n2)) {
         return NNSIM_E_RANGE;
+    }
+    for (k = 0; k < NNSIM_LINKS; ++k) {
+        if (p->link_cycles[k] < 0 || p->link_jitter[k] < 0
+            || p->link_cycles[k] > NNSIM_QUEUE_MAX - 1 - p->link_jitter[k]) {
+            return NNSIM_E_RANGE;
+        }
     }
     st = nnvsic_init(&loop->ctx, params, method);
     if (st != NNVSIC_OK) {
@@ -165,7 +172,8 @@ int nnsim_run(nnsim_loop *loop, int32_t count, const double *noise, double *trac
         in.seq2 = (uint32_t)(k + 1);
         status = (int)nnvsic_step(&loop->ctx, &in, &out);
         trace_row(loop, t, status, &in, &out, trace + (size_t)m * NNSIM_TRACE_COLS);
-        nnsim_plant_command(&loop->plant, p, out.q_cmd1, out.q_cmd2);
+        nnsim_plant_command(&loop->plant, p, out.q_cmd1, out.q_cmd2,
+                            noise + (size_t)m * NNSIM_NOISE_PER_PERIOD + 14);
         nnsim_plant_advance(&loop->plant, p);
         if (states != NULL) {
             states[m] = loop->plant;

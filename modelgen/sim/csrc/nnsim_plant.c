@@ -9,6 +9,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "nnsim_effects.h"
 #include "nnsim_math.h"
 #include "nnsim_plant.h"
 
@@ -19,21 +20,39 @@ static const double SIGMA[2] = {1.0, -1.0};
 
 double nnsim_plant_width(const nnsim_plant_params *p, double t)
 {
-    if (p->width_amplitude == 0.0) {
-        return p->size[1];
+    double w = p->size[1];
+    if (p->width_amplitude != 0.0) {
+        w = w + p->width_amplitude * sin(2.0 * NNSIM_PI * t / p->width_period);
     }
-    return p->size[1] + p->width_amplitude * sin(2.0 * NNSIM_PI * t / p->width_period);
+    if (p->face_amplitude != 0.0) {
+        w = w + p->face_amplitude * sin(2.0 * NNSIM_PI * t / p->face_period);
+    }
+    return w;
 }
 
 /* ObjectParams.width_rate: dw/dt (m/s). */
 static double width_rate(const nnsim_plant_params *p, double t)
 {
-    double om;
-    if (p->width_amplitude == 0.0) {
-        return 0.0;
+    double om, rate = 0.0;
+    if (p->width_amplitude != 0.0) {
+        om = 2.0 * NNSIM_PI / p->width_period;
+        rate = rate + p->width_amplitude * om * cos(om * t);
     }
-    om = 2.0 * NNSIM_PI / p->width_period;
-    return p->width_amplitude * om * cos(om * t);
+    if (p->face_amplitude != 0.0) {
+        om = 2.0 * NNSIM_PI / p->face_period;
+        rate = rate + p->face_amplitude * om * cos(om * t);
+    }
+    return rate;
+}
+
+/* ObjectParams.stiffness_at: k_e(t) (N/m). */
+static double stiffness_at(const nnsim_plant_params *p, double t)
+{
+    if (p->stiffness_amplitude == 0.0) {
+        return p->stiffness;
+    }
+    return p->stiffness
+           * (1.0 + p->stiffness_amplitude * sin(2.0 * NNSIM_PI * t / p->stiffness_period));
 }
 
 double nnsim_push_force(const nnsim_plant_params *p, double t)
@@ -55,6 +74,7 @@ static void contacts(nnsim_plant_state *s, const nnsim_plant_params *p, double *
 {
     double w = nnsim_plant_width(p, s->t);
     double dw = width_rate(p, s->t);
+    double k_e = stiffness_at(p, s->t);
     double y_o[3], a = p->size[0], c = p->size[2];
     int i, k;
     y_o[0] = s->R_o[1];
@@ -98,7 +118,7 @@ static void contacts(nnsim_plant_state *s, const nnsim_plant_params *p, double *
             v_rel[k] = s->v_T[i][k] - s->v_o[k] - wxr[k];
         }
         vn = v3_dot(v_rel, n);
-        normal = p->stiffness * delta + p->c_n * (0.5 * dw + vn);
+        normal = k_e * delta + p->c_n * (0.5 * dw + vn);
         normal = normal > 0.0 ? normal : 0.0; /* Python's max(0.0, x) */
         if (s->has_grip[i]) {
             v3_copy(s->grip_point[i], g_point);
@@ -177,6 +197,25 @@ static void contacts(nnsim_plant_state *s, const nnsim_plant_params *p, double *
     }
 }
 
+/* SensorMount.from_world(wrench_i, R_T_i): the wrench of contact i in sensor i's frame. */
+static void sensor_frame(const nnsim_plant_state *s, const nnsim_plant_params *p, int i,
+                         double *out)
+{
+    double fw[6], rot_ws[9], lever[3], lxf[3], tau_s_w[3];
+    int k;
+    for (k = 0; k < 6; ++k) {
+        fw[k] = s->wrench[i][k] * p->sensor_sign[i];
+    }
+    m3_mul(s->R_T[i], p->sensor_R[i], rot_ws);
+    m3_vec(s->R_T[i], p->sensor_p[i], lever);
+    v3_cross(lever, fw, lxf);
+    for (k = 0; k < 3; ++k) {
+        tau_s_w[k] = fw[3 + k] - lxf[k];
+    }
+    m3_tvec(rot_ws, fw, out);
+    m3_tvec(rot_ws, tau_s_w, out + 3);
+}
+
 void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p)
 {
     double net[6];
@@ -198,47 +237,57 @@ void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p)
     s->released = 0;
     s->t_released = NAN;
     s->squeezed_since = NAN;
+    memcpy(s->q_link, s->q, sizeof(s->q));
+    for (k = 0; k < NNSIM_LINKS; ++k) {
+        nnsim_delay_init(&s->link[k], p->link_cycles[k], p->link_jitter[k]);
+    }
     for (i = 0; i < 2; ++i) {
         nnsim_tool_pose(&p->arm[i], s->q[i], s->p_T[i], s->R_T[i]);
     }
     contacts(s, p, net);
-}
-
-void nnsim_plant_read_sensors(const nnsim_plant_state *s, const nnsim_plant_params *p,
-                              const double *z, double *w1, double *w2)
-{
-    double *out[2];
-    int i, k;
-    out[0] = w1;
-    out[1] = w2;
     for (i = 0; i < 2; ++i) {
-        /* SensorMount.from_world(wrench, R_T) */
-        double fw[6], rot_ws[9], lever[3], lxf[3], tau_s_w[3], f_s[3], tau_s[3];
-        for (k = 0; k < 6; ++k) {
-            fw[k] = s->wrench[i][k] * p->sensor_sign[i];
-        }
-        m3_mul(s->R_T[i], p->sensor_R[i], rot_ws);
-        m3_vec(s->R_T[i], p->sensor_p[i], lever);
-        v3_cross(lever, fw, lxf);
-        for (k = 0; k < 3; ++k) {
-            tau_s_w[k] = fw[3 + k] - lxf[k];
-        }
-        m3_tvec(rot_ws, fw, f_s);
-        m3_tvec(rot_ws, tau_s_w, tau_s);
-        for (k = 0; k < 3; ++k) {
-            out[i][k] = f_s[k] + p->bias[i][k] + p->noise_sd[k] * z[6 * i + k];
-            out[i][3 + k] = tau_s[k] + p->bias[i][3 + k] + p->noise_sd[3 + k] * z[6 * i + 3 + k];
-        }
+        sensor_frame(s, p, i, s->ft_filtered[i]);
     }
 }
 
-void nnsim_plant_command(nnsim_plant_state *s, const nnsim_plant_params *p, const double *q1,
-                         const double *q2)
+/* Plant._sensed_wrench: the filter's state, or the last wrench in the sensor frame. */
+static void sensed_wrench(const nnsim_plant_state *s, const nnsim_plant_params *p, int i,
+                          double *out)
 {
-    /* deque(maxlen=delay+1).append: the new command takes the oldest slot */
+    if (p->ft_filter) {
+        memcpy(out, s->ft_filtered[i], 6 * sizeof(double));
+    } else {
+        sensor_frame(s, p, i, out);
+    }
+}
+
+void nnsim_plant_read_sensors(nnsim_plant_state *s, const nnsim_plant_params *p,
+                              const double *z, double *w1, double *w2)
+{
+    double raw[2][6];
+    int i, k;
+    for (i = 0; i < 2; ++i) {
+        double ws[6];
+        sensed_wrench(s, p, i, ws);
+        for (k = 0; k < 6; ++k) {
+            raw[i][k] = ws[k] + p->bias[i][k] + p->noise_sd[k] * z[6 * i + k];
+        }
+    }
+    /* Plant._sensor_link_pass: sensor 1 then 2, jitter draws z[12], z[13] */
+    nnsim_delay_send(&s->link[2], p->link_cycles[2], p->link_jitter[2], raw[0], 6, z[12], w1);
+    nnsim_delay_send(&s->link[3], p->link_cycles[3], p->link_jitter[3], raw[1], 6, z[13], w2);
+}
+
+void nnsim_plant_command(nnsim_plant_state *s, const nnsim_plant_params *p, const double *q1,
+                         const double *q2, const double *u)
+{
+    /* through the command links (jitter draws u[0], u[1]), then
+     * deque(maxlen=delay+1).append: the new command takes the oldest slot */
     int slot = s->queue_head;
-    memcpy(s->queue[slot][0], q1, (size_t)p->n1 * sizeof(double));
-    memcpy(s->queue[slot][1], q2, (size_t)p->n2 * sizeof(double));
+    nnsim_delay_send(&s->link[0], p->link_cycles[0], p->link_jitter[0], q1, p->n1, u[0],
+                     s->queue[slot][0]);
+    nnsim_delay_send(&s->link[1], p->link_cycles[1], p->link_jitter[1], q2, p->n2, u[1],
+                     s->queue[slot][1]);
     s->queue_head = (slot + 1) % s->queue_len;
 }
 
@@ -260,6 +309,26 @@ static void check_release(nnsim_plant_state *s, const nnsim_plant_params *p)
     }
 }
 
+/* Plant._elastic_link: arm i's links on their joint springs over one sub-step. */
+static void elastic_link(nnsim_plant_state *s, const nnsim_plant_params *p, int i, int n,
+                         const double *q_old)
+{
+    double J[6 * NNVSIC_NQ_MAX];
+    int j, k;
+    nnsim_tool_jacobian(&p->arm[i], s->q_link[i], J);
+    for (j = 0; j < n; ++j) {
+        const double *ph = p->joint_phi[i][j], *ga = p->joint_gamma[i][j];
+        double rate = (s->q[i][j] - q_old[j]) / p->h;
+        double tau = 0.0, ql = s->q_link[i][j], vl = s->dq_link[i][j], th = s->q[i][j];
+        for (k = 0; k < 6; ++k) {
+            tau += J[k * NNVSIC_NQ_MAX + j] * s->wrench[i][k];
+        }
+        tau = -tau;
+        s->q_link[i][j] = ph[0] * ql + ph[1] * vl + ga[0] * th + ga[1] * rate + ga[2] * tau;
+        s->dq_link[i][j] = ph[2] * ql + ph[3] * vl + ga[3] * th + ga[4] * rate + ga[5] * tau;
+    }
+}
+
 /* Plant._substep */
 static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
 {
@@ -268,12 +337,18 @@ static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
     double net[6], force[3], w_b[3], iw[3], gyro[3], tq[3], dw[3], rot[9], e[9], wh[3];
     int i, k, n;
     for (i = 0; i < 2; ++i) {
-        double pT[3], RT[9], d[9], lg[3];
+        double pT[3], RT[9], d[9], lg[3], q_old[NNVSIC_NQ_MAX];
         n = i == 0 ? p->n1 : p->n2;
         for (k = 0; k < n; ++k) {
-            s->q[i][k] = s->q[i][k] + p->alpha * (q_cmd[i][k] - s->q[i][k]);
+            q_old[k] = s->q[i][k];
+            s->q[i][k] = q_old[k] + p->alpha * (q_cmd[i][k] - q_old[k]);
         }
-        nnsim_tool_pose(&p->arm[i], s->q[i], pT, RT);
+        if (p->elastic) {
+            elastic_link(s, p, i, n, q_old);
+        } else {
+            memcpy(s->q_link[i], s->q[i], sizeof(s->q[i]));
+        }
+        nnsim_tool_pose(&p->arm[i], s->q_link[i], pT, RT);
         for (k = 0; k < 3; ++k) {
             s->v_T[i][k] = (pT[k] - s->p_T[i][k]) / h;
         }
@@ -287,6 +362,13 @@ static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
     }
     s->t += h;
     contacts(s, p, net);
+    if (p->ft_filter) {
+        for (i = 0; i < 2; ++i) {
+            double x[6];
+            sensor_frame(s, p, i, x);
+            nnsim_filter_update(s->ft_filtered[i], x, p->ft_beta, 6);
+        }
+    }
     if (!s->released) {
         check_release(s, p);
         if (!s->released) {

@@ -11,13 +11,15 @@
 /** Plant.__init__: encoders at q0, commands q0, object at its initial pose, first contacts. */
 void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p);
 
-/** Plant.read_sensors: raw F/T readings [f; tau] of both sensors, with the noise z (12). */
-void nnsim_plant_read_sensors(const nnsim_plant_state *s, const nnsim_plant_params *p,
+/** Plant.read_sensors: the F/T readings [f; tau] the controller receives this period, with
+ *  the period's random numbers z (NNSIM_NOISE_PER_PERIOD: noise z[0..11], jitter z[12..13]). */
+void nnsim_plant_read_sensors(nnsim_plant_state *s, const nnsim_plant_params *p,
                               const double *z, double *w1, double *w2);
 
-/** Plant.command: queue this cycle's joint commands (applied after the delay). */
+/** Plant.command: send this cycle's joint commands through the command links (jitter draws
+ *  u[0], u[1]) and queue them for the servos (applied after the servo delay). */
 void nnsim_plant_command(nnsim_plant_state *s, const nnsim_plant_params *p, const double *q1,
-                         const double *q2);
+                         const double *q2, const double *u);
 
 /** Plant.advance: one control period (n_sub sub-steps). */
 void nnsim_plant_advance(nnsim_plant_state *s, const nnsim_plant_params *p);

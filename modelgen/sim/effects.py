@@ -1,0 +1,286 @@
+"""Plant-independent effects of real hardware: link delay with jitter, the F/T sensor's own filter.
+
+These helpers sit *around* a plant's dynamics, so any plant (the analytic one of
+:mod:`modelgen.sim.plant`, a MuJoCo one) gets the same effect from one implementation:
+
+- :class:`DelayLine` delays a stream of samples (joint commands on their way to a robot, F/T
+  readings on their way to the controller) by a fixed number of control periods plus a random
+  extra delay per sample (jitter). The receiver uses the newest sample that has arrived.
+- :class:`SensorFilter` is the F/T sensor's internal first-order low-pass filter, run at the
+  plant's own sub-step on the wrench in the sensor frame.
+- :func:`joint_transition` discretises a torsional spring-damper between a motor and a link of
+  given inertia exactly over a sub-step (the harmonic drive of an elastic joint); the plant
+  calls it once per joint and steps the link with the matrices it returns.
+
+The parameters of the effects are the dataclasses :class:`DelayParams`, :class:`ElasticParams`
+and :class:`FilterParams` (fields of :class:`modelgen.sim.plant.PlantParams`). Everything is
+deterministic: the jitter is drawn by the caller from a numpy Generator and passed in as a
+uniform number in [0, 1), so a compiled plant can replay the same draws.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "DelayLine",
+    "DelayParams",
+    "ElasticParams",
+    "FilterParams",
+    "SensorFilter",
+    "expm",
+    "jitter_cycles",
+    "joint_transition",
+    "lag_factor",
+]
+
+Array = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class DelayParams:
+    """Communication delay of the links between the controller and the two robots and sensors.
+
+    A sample sent in control period k arrives in period ``k + cycles + j_k``, with the jitter
+    ``j_k`` drawn uniformly from {0, ..., jitter} per sample and per link; the receiver uses
+    the newest sample that has arrived (a late one never replaces a newer one). The links of
+    arm 1 and arm 2 (and of sensor 1 and sensor 2) draw their jitter independently.
+
+    Attributes
+    ----------
+    cycles : int
+        Fixed delay of every joint command (control periods), on top of the servo's own
+        ``servo.delay_cycles``.
+    jitter : int
+        Largest random extra delay of a joint command (control periods).
+    sensor_cycles : int
+        Fixed delay of every F/T reading (control periods).
+    sensor_jitter : int
+        Largest random extra delay of an F/T reading (control periods).
+    """
+
+    cycles: int = 0
+    jitter: int = 0
+    sensor_cycles: int = 0
+    sensor_jitter: int = 0
+
+
+@dataclass(frozen=True)
+class ElasticParams:
+    """Joint elasticity: a torsional spring-damper between each motor and its link.
+
+    Attributes
+    ----------
+    stiffness : tuple of float
+        k_j of each joint (N m/rad; N/m for a prismatic joint): one value for every joint or
+        one per joint; empty: rigid joints (no effect).
+    damping_ratio : float
+        zeta_j of each joint: c_j = 2 zeta_j sqrt(k_j I_j).
+    inertia : tuple of float
+        Effective link inertia I_j of each joint (kg m^2; kg for a prismatic joint), one value
+        or one per joint; empty: the diagonal of the true arm's joint-space inertia matrix at
+        its rest posture (Pinocchio's CRBA on the URDF's inertias).
+    """
+
+    stiffness: tuple[float, ...] = ()
+    damping_ratio: float = 0.05
+    inertia: tuple[float, ...] = ()
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the joints are elastic."""
+        return len(self.stiffness) > 0
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """The F/T sensor's internal low-pass filter (both sensors).
+
+    Attributes
+    ----------
+    cutoff : float
+        Cut-off frequency f_c of a first-order low-pass filter on every wrench component in
+        the sensor frame (Hz); time constant 1 / (2 pi f_c), so at low frequency the reading
+        lags by that much. 0: no filter.
+    """
+
+    cutoff: float = 0.0
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the sensors filter."""
+        return self.cutoff > 0.0
+
+
+def jitter_cycles(u: float, jitter: int) -> int:
+    """The extra delay of one sample (cycles) from a uniform draw u in [0, 1)."""
+    if jitter <= 0:
+        return 0
+    return min(jitter, int(math.floor(u * (jitter + 1))))
+
+
+class DelayLine:
+    """A link that delays samples by ``cycles`` control periods plus a per-sample jitter.
+
+    Call :meth:`send` once per control period, in order; it returns the sample the receiver
+    uses in that period. Before the first ``cycles + jitter`` periods the receiver has the
+    first sample (the stream is taken to have been running with it before the start).
+
+    Parameters
+    ----------
+    cycles
+        Fixed delay (control periods, >= 0).
+    jitter
+        Largest random extra delay (control periods, >= 0).
+
+    Attributes
+    ----------
+    length : int
+        Samples held: ``cycles + jitter + 1``.
+    """
+
+    def __init__(self, cycles: int, jitter: int) -> None:
+        if cycles < 0 or jitter < 0:
+            raise ValueError(f"delay and jitter must be >= 0 cycles, got {cycles}, {jitter}")
+        self.cycles = int(cycles)
+        self.jitter = int(jitter)
+        self.length = self.cycles + self.jitter + 1
+        self._k = 0
+        self._seq = np.zeros(self.length, dtype=np.int64)
+        self._jit = np.zeros(self.length, dtype=np.int64)
+        self._x: Array | None = None
+        self._head = 0  # slot of the oldest sample
+
+    def send(self, sample: npt.ArrayLike, u: float) -> Array:
+        """Send this period's sample (with the jitter draw u in [0, 1)); return the one used.
+
+        Returns
+        -------
+        ndarray
+            A copy of the newest sample that has arrived by this period.
+        """
+        x = np.array(sample, dtype=float)
+        k = self._k
+        if self._x is None:  # the stream before the start: this sample, already arrived
+            self._x = np.tile(x, (self.length, 1))
+            self._seq[:] = k - self.length + np.arange(self.length)
+            self._jit[:] = 0
+            self._head = 0
+        slot = self._head
+        self._x[slot] = x
+        self._seq[slot] = k
+        self._jit[slot] = jitter_cycles(u, self.jitter)
+        self._head = (slot + 1) % self.length
+        best = -1
+        best_seq = 0
+        for m in range(self.length):  # the oldest always qualifies: seq = k - cycles - jitter
+            s = int(self._seq[m])
+            if s + self.cycles + int(self._jit[m]) <= k and (best < 0 or s > best_seq):
+                best, best_seq = m, s
+        self._k = k + 1
+        return self._x[best].copy()
+
+    def snapshot(self) -> tuple[Array, Array, Array]:
+        """Samples (length, m), their send periods and their jitters (length,), oldest first.
+
+        Before the first :meth:`send` the samples are empty (0, 0) and the rest zero.
+        """
+        order = [(self._head + j) % self.length for j in range(self.length)]
+        if self._x is None:
+            return (np.zeros((0, 0)), np.zeros(self.length), np.zeros(self.length))
+        return (self._x[order].copy(), self._seq[order].astype(float),
+                self._jit[order].astype(float))
+
+
+def lag_factor(cutoff: float, h: float) -> float:
+    """Per-step factor ``1 - exp(-2 pi f_c h)`` of a first-order low-pass at cut-off f_c (Hz)."""
+    if cutoff <= 0.0:
+        return 1.0
+    return 1.0 - math.exp(-2.0 * math.pi * cutoff * h)
+
+
+class SensorFilter:
+    """The first-order low-pass inside an F/T sensor, y <- y + beta (x - y) every sub-step.
+
+    Parameters
+    ----------
+    params
+        The filter's cut-off.
+    h
+        The step at which the plant calls :meth:`update` (s), the sensor's internal rate.
+    x0
+        The wrench the filter starts from (its input at rest), (6,).
+
+    Attributes
+    ----------
+    beta : float
+        :func:`lag_factor` of the cut-off and h.
+    y : ndarray, shape (6,)
+        The filtered wrench [f; tau] in the sensor frame (N, N m).
+    """
+
+    def __init__(self, params: FilterParams, h: float, x0: npt.ArrayLike) -> None:
+        self.beta = lag_factor(params.cutoff, h)
+        self.y = np.array(x0, dtype=float)
+
+    def update(self, x: npt.ArrayLike) -> Array:
+        """Advance one step with input x (6,); return the filtered wrench."""
+        self.y = self.y + self.beta * (np.asarray(x, dtype=float) - self.y)
+        return self.y
+
+
+def expm(a: npt.ArrayLike) -> Array:
+    """Matrix exponential by scaling and squaring of a degree-18 Taylor series (small matrices).
+
+    Accurate to a few ulp relative to the norm for the 5 x 5 systems of
+    :func:`joint_transition` (numpy has no expm, and the plant needs no SciPy).
+    """
+    m = np.array(a, dtype=float)
+    norm = float(np.max(np.sum(np.abs(m), axis=1))) if m.size else 0.0
+    s = max(0, int(math.ceil(math.log2(norm / 0.25))) if norm > 0.25 else 0)
+    x = m / (2.0 ** s)
+    term = np.eye(m.shape[0])
+    out = np.eye(m.shape[0])
+    for k in range(1, 19):
+        term = term @ x / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def joint_transition(stiffness: float, damping: float, inertia: float, h: float
+                     ) -> tuple[Array, Array]:
+    """Exact step of a link on a spring-damper to its motor, inputs held over the step.
+
+    The link angle q and rate v obey ``I dv/dt = k (theta - q) + c (dtheta - v) + tau`` with
+    the motor angle theta, its rate dtheta and the external joint torque tau held constant over
+    the step h (zero-order hold). Then ``[q, v](t + h) = Phi [q, v](t) + Gamma [theta, dtheta,
+    tau]`` exactly, whatever k h^2 / I: the step stays stable for stiff joints on light links.
+
+    Parameters
+    ----------
+    stiffness, damping, inertia
+        k (N m/rad), c (N m s/rad), I (kg m^2), all > 0 (k, I) and >= 0 (c).
+    h
+        Step (s).
+
+    Returns
+    -------
+    phi : ndarray, shape (2, 2)
+    gamma : ndarray, shape (2, 3)
+    """
+    k, c, i = float(stiffness), float(damping), float(inertia)
+    aug = np.zeros((5, 5))
+    aug[0, 1] = 1.0
+    aug[1, 0] = -k / i
+    aug[1, 1] = -c / i
+    aug[1, 2] = k / i
+    aug[1, 3] = c / i
+    aug[1, 4] = 1.0 / i
+    e = expm(aug * h)
+    return e[:2, :2].copy(), e[:2, 2:].copy()
