@@ -5,7 +5,9 @@ and run.simulate; these tests hold them together: piece by piece (SO(3) maps, th
 FK with mismatch on every robot of the zoo, the trajectories) and as whole loops, period by
 period on every field of the plant's state and on every trace column, over a 2 s run of each
 method and a run that goes through contact, grip slip and twist, the support's release, a push,
-a breathing balloon, a servo delay, a rectangle with its corners and a mismatch of both arms.
+a breathing balloon, a servo delay, a rectangle with its corners and a mismatch of both arms,
+and over each effect of hardware (link delay and jitter, elastic joints, the F/T filter,
+contact stiffness and width along the path) and the hardware preset.
 """
 
 from __future__ import annotations
@@ -277,6 +279,76 @@ def test_events_agree(name: str) -> None:
     _check_agreement(tr_py, tr_c, py, c)
 
 
+EFFECTS: dict[str, tuple[str, str, float, dict[str, str]]] = {
+    # commands 1 + {0, 1, 2} periods late on top of a servo delay, readings 1 + {0, 1}
+    "delay": ("plastic", "cic", 2.5, {
+        "plant.delay.cycles": "1", "plant.delay.jitter": "2", "plant.servo.delay_cycles": "1",
+        "plant.delay.sensor_cycles": "1", "plant.delay.sensor_jitter": "1"}),
+    # a stiffness per joint, the links' inertia from the URDF
+    "elastic": ("plastic", "nnvsic", 2.5, {
+        "plant.elastic.stiffness": "[3e4, 3e4, 2e4, 2e4, 1e4, 1e4, 5e3, 5e3, 5e3]",
+        "plant.elastic.damping_ratio": "0.03"}),
+    "filter": ("plastic", "vdic", 2.5, {"plant.ft_filter.cutoff": "5"}),
+    # fast variations, so that 2.5 s see several periods
+    "contact": ("plastic", "vsic", 2.5, {
+        "plant.obj.stiffness_amplitude": "0.3", "plant.obj.stiffness_period": "0.7",
+        "plant.obj.face_amplitude": "0.002", "plant.obj.face_period": "0.5"}),
+    "preset": ("cardboard", "nnvsic", 3.0, {"preset": "hardware"}),
+}
+
+
+@pytest.mark.parametrize("name", list(EFFECTS))
+def test_effects_agree(name: str) -> None:
+    """Each effect is on (its state moves), and the loops agree period by period."""
+    obj, method, duration, overrides = EFFECTS[name]
+    ctrl = make_controller("c", method)
+    scen = make_scenario(obj, "circle", seed=3, duration=duration, overrides=overrides)
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    col = {n: tr_py[:, j] for j, n in enumerate(NAMES)}
+    assert np.max(col["f_true"]) > 10.0
+    if name in ("delay", "preset"):
+        for link in ("cmd_link1", "cmd_link2", "sensor_link1", "sensor_link2"):
+            jit = np.array([s[f"{link}_jit"] for s in py])
+            assert jit.max() >= 1.0, link
+    if name in ("elastic", "preset"):
+        bend = max(float(np.max(np.abs(s["q_link1"] - s["q1"]))) for s in py)
+        assert bend > 1e-4
+    if name in ("filter", "preset"):
+        lagging = [float(np.max(np.abs(s["ft_filtered"][0]))) for s in py]
+        assert max(lagging) > 10.0
+    if name in ("contact", "preset"):
+        # the preset's variations are slow (20 s): 3 s see a part of them
+        share = 0.2 if name == "contact" else 0.05
+        ratio = col["N1"][col["pen1"] > 1e-3] / col["pen1"][col["pen1"] > 1e-3]
+        assert np.ptp(ratio) > share * scen.plant.obj.stiffness
+        assert np.ptp(col["width"]) > share * 5e-3
+    _check_agreement(tr_py, tr_c, py, c)
+
+
+def test_effects_change_the_compiled_loop() -> None:
+    """Each effect alone moves the compiled loop's trace (none is silently off in C)."""
+    ctrl = make_controller("c", "nnvsic")
+    base = simulate(ctrl, make_scenario("plastic", duration=2.0, seed=3), engine="c")
+    for name, (obj, _, _, overrides) in EFFECTS.items():
+        scen = make_scenario(obj, "circle", duration=2.0, seed=3, overrides=overrides)
+        tr = simulate(ctrl, scen, engine="c")
+        if obj == "plastic":
+            assert np.max(np.abs(tr["f_I"] - base["f_I"])) > 0.5, name
+
+
+def test_tool_jacobian_is_pinocchios_on_the_zoo(lib: cloop.LoopLibrary, zoo_config: Path
+                                                ) -> None:
+    """The compiled Jacobian of a true arm (for the elastic joints) is Pinocchio's."""
+    cfg = load_config(zoo_config)
+    rng = np.random.default_rng(8)
+    for arm in build_scene(cfg):
+        true = TrueArm(arm, MISMATCH)
+        for _ in range(5):
+            q = arm.random_q(rng)
+            jac = lib.tool_jacobian(true, q)
+            assert np.max(np.abs(jac - true.jacobian(q))) <= CLOOP_FK_ABS
+
+
 def test_turned_offset_sensors_agree() -> None:
     """Sensors turned and offset from the tool points, one counting with sign -1."""
     ctrl = make_controller("c", "nnvsic")
@@ -315,6 +387,11 @@ def test_auto_engine_and_its_refusals() -> None:
     assert resolve_engine("auto", ctrl, scen) == "c"
     assert resolve_engine("auto", ref, scen) == "python"
     assert resolve_engine("python", ctrl, scen) == "python"
+    for key in ("plant.delay.jitter", "plant.delay.sensor_cycles"):
+        late = make_scenario("plastic", duration=0.05, overrides={key: "33"})
+        assert resolve_engine("auto", ctrl, late) == "python"
+        with pytest.raises(NnvsicError, match=key.rsplit(".", 1)[0]):
+            resolve_engine("c", ctrl, late)
     slow = make_scenario("plastic", duration=0.05,
                          overrides={"plant.servo.delay_cycles": "40"})
     assert resolve_engine("auto", ctrl, slow) == "python"
@@ -353,6 +430,12 @@ def test_c_status_codes(lib: cloop.LoopLibrary) -> None:
         setattr(sc.plant, field, value)
         assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
                                   ctypes.addressof(sc)) == -101, field
+    for k in range(cloop.LINKS):
+        for cyc, jit in ((-1, 0), (0, -1), (cloop.QUEUE_MAX - 1, 1), (0, cloop.QUEUE_MAX)):
+            sc = lib.scenario_struct(ctrl, scen)
+            sc.plant.link_cycles[k], sc.plant.link_jitter[k] = cyc, jit
+            assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                                      ctypes.addressof(sc)) == -101, (k, cyc, jit)
     sc = lib.scenario_struct(ctrl, scen)
     sc.plant.arm[0].iq[0] = 99
     assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,

@@ -10,11 +10,15 @@ import pinocchio as pin
 import pytest
 
 from modelgen.config import SceneConfig, load_config
+from modelgen.errors import NnvsicError
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel, build_scene
 from modelgen.sim.plant import (
     ArmMismatch,
+    DelayParams,
+    ElasticParams,
+    FilterParams,
     ObjectParams,
     Plant,
     PlantParams,
@@ -25,6 +29,8 @@ from modelgen.sim.plant import (
     TrueArm,
     push_force,
 )
+from modelgen.sim.scenarios import PRESETS, make_scenario
+from tests.tolerances import EFFECT_ELASTIC_REL, EFFECT_FILTER_LAG_REL
 
 DT = 0.005
 QUIET = SensorParams(noise_force=0.0, noise_torque=0.0, bias1=(0.0,) * 6, bias2=(0.0,) * 6)
@@ -214,3 +220,217 @@ def test_a_tool_deep_inside_has_passed_through(
     allowed = _plant(scene, PlantParams(obj=_box(0.30, entry_depth=0.05), sensor=QUIET,
                                         support=sup))
     assert allowed.normal[0] == pytest.approx(4000.0 * 0.02, rel=1e-3)
+
+
+# -- the effects (docs/simulation.md, "Effects") ---------------------------------------------
+
+HELD = SupportParams(t_release=math.inf, release_force=math.inf)
+"""The support never lets go: the object stays put, a still reference for the contacts."""
+
+
+def _press(scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]], params: PlantParams,
+           seconds: float, speed: float = 0.02, seed: int = 0
+           ) -> tuple[Plant, list[tuple[np.ndarray, np.ndarray]], list[float]]:
+    """Drive tool 1 along +y of {W} at ``speed`` (m/s) into a held box; arm 2 stays.
+
+    Returns the plant, the readings of every period and the true normal force of tool 1.
+    """
+    _, arms = scene
+    p = _plant(scene, params, seed)
+    kin = ToolKinematics(arms[0])
+    q_cmd = arms[0].q_rest.copy()
+    readings, normals = [], []
+    for _ in range(int(round(seconds / DT))):
+        readings.append(p.read_sensors())
+        normals.append(p.normal[0])
+        jac = kin(q_cmd)[2][:3]
+        q_cmd = q_cmd + np.linalg.pinv(jac) @ np.array([0.0, speed * DT, 0.0])
+        p.command(q_cmd, arms[1].q_rest)
+        p.advance()
+    return p, readings, normals
+
+
+def test_command_delay_adds_to_the_servo_delay(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    _, arms = scene
+    for cycles, servo in ((1, 0), (2, 1)):
+        p = _plant(scene, PlantParams(obj=_box(0.22), sensor=QUIET,
+                                      servo=ServoParams(tau=0.0, delay_cycles=servo),
+                                      delay=DelayParams(cycles=cycles)))
+        q0 = arms[0].q_rest.copy()
+        moved = []
+        for _ in range(cycles + servo + 3):
+            p.command(q0 + 0.01, arms[1].q_rest)
+            p.advance()
+            moved.append(float(p.q[0][0] - q0[0]))
+        late = cycles + servo
+        assert moved[:late] == [0.0] * late and moved[late] == pytest.approx(0.01, rel=1e-12)
+
+
+def test_sensor_delay_and_jitter_replay_the_plain_readings(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """The same seed with and without the links: late readings are earlier plain ones."""
+    base = PlantParams(obj=_box(0.25), support=HELD)
+    _, plain, _ = _press(scene, base, 0.6)
+    assert max(float(np.linalg.norm(r[0][:3])) for r in plain) > 20.0  # they change
+    _, late, _ = _press(scene, dataclasses.replace(base, delay=DelayParams(sensor_cycles=2)),
+                        0.6)
+    for k in range(2, len(plain)):
+        for i in range(2):
+            assert np.array_equal(late[k][i], plain[k - 2][i])
+    jit = dataclasses.replace(base, delay=DelayParams(sensor_cycles=1, sensor_jitter=2))
+    runs = [_press(scene, jit, 0.6, seed=seed)[1] for seed in (0, 0, 1)]
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(runs[0], runs[1], strict=True))
+    lags = []
+    for k in range(3, len(plain)):
+        match = [k - s for s in range(k - 3, k) if np.array_equal(runs[0][k][0], plain[s][0])]
+        assert len(match) == 1
+        lags.append(match[0])
+    assert set(lags) == {1, 2, 3}  # jitter: 1 + {0, 1, 2} periods
+    assert sorted(lags) != lags  # not one after the other
+    same_seed_1 = [np.array_equal(a[0], b[0]) for a, b in zip(runs[0], runs[2], strict=True)]
+    assert not all(same_seed_1)  # another seed draws another jitter
+
+
+def test_sensor_filter_lags_a_force_ramp_by_its_time_constant(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """Pressing at constant speed, the force ramps; the 20 Hz filter reads it 8 ms late."""
+    cutoff = 20.0
+    quiet = PlantParams(obj=_box(0.25, normal_damping_ratio=0.0), support=HELD, sensor=QUIET)
+    _, raw, normals = _press(scene, quiet, 0.8)
+    _, filt, _ = _press(scene, dataclasses.replace(quiet, ft_filter=FilterParams(cutoff)), 0.8)
+    t = np.arange(len(raw)) * DT
+    f_raw = np.array([np.linalg.norm(r[0][:3]) for r in raw])
+    f_flt = np.array([np.linalg.norm(r[0][:3]) for r in filt])
+    ramp = (f_raw > 5.0) & (t < t[-1] - 0.05)
+    assert np.count_nonzero(ramp) > 40 and np.ptp(f_raw[ramp]) > 20.0
+    # the time at which the unfiltered reading had the filtered value: t - lag
+    back = np.interp(f_flt[ramp], f_raw, t)
+    lag = float(np.median(t[ramp] - back))
+    assert lag == pytest.approx(1.0 / (2.0 * math.pi * cutoff), rel=EFFECT_FILTER_LAG_REL)
+    assert np.max(np.abs(np.array(normals) - 0.0)) > 20.0
+
+
+def test_elastic_joints_deflect_by_the_contact_torque_over_k(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """Held still against a box, each link sits at theta - (J^T F)/k; encoders show theta."""
+    _, arms = scene
+    k = 2e3
+    params = PlantParams(obj=_box(0.25), support=HELD, sensor=QUIET,
+                         elastic=ElasticParams(stiffness=(k,), damping_ratio=0.7))
+    p, _, _ = _press(scene, params, 0.7)
+    q_cmd = p._queue[-1][0].copy()
+    for _ in range(int(round(1.5 / DT))):  # hold still: the links settle
+        p.command(q_cmd, arms[1].q_rest)
+        p.advance()
+    assert p.normal[0] > 20.0
+    tau = -(p.true_arms[0].jacobian(p.q_link[0]).T @ p.wrench[0])
+    assert np.max(np.abs(tau)) > 1.0
+    assert p.q_link[0] - p.q[0] == pytest.approx(tau / k, rel=EFFECT_ELASTIC_REL, abs=1e-7)
+    assert np.array_equal(p.read_joints()[0], p.q[0])  # motor side
+    # the tool gave way: a rigid arm at the same motor posture penetrates deeper
+    rigid = dataclasses.replace(params, elastic=ElasticParams())
+    r, _, _ = _press(scene, rigid, 0.7)
+    for _ in range(int(round(1.5 / DT))):
+        r.command(q_cmd, arms[1].q_rest)
+        r.advance()
+    assert r.penetration[0] > p.penetration[0] + 1e-4
+    assert np.array_equal(r.q_link[0], r.q[0]) and not np.any(r.dq_link[0])
+    # the links' inertia: the URDF's, by CRBA at the rest posture
+    diag = np.diag(pin.crba(p.true_arms[0].model, p.true_arms[0].data,
+                            arms[0].pin_q(arms[0].q_rest)))
+    assert p.constants.link_inertia[0] == pytest.approx(diag[[j.idx_v for j in arms[0].joints]])
+    # very light links on the contact and grip springs need finer sub-steps
+    light = _plant(scene, dataclasses.replace(
+        params, elastic=ElasticParams(stiffness=(k,), inertia=(1e-5,))))
+    assert light.n_sub > 3 * r.n_sub
+
+
+def test_elastic_joints_oscillate_at_sqrt_k_over_i(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """Out of contact, a step of the motors rings the links at sqrt(k/I) of each joint."""
+    _, arms = scene
+    k, inertia = 500.0, 0.05
+    p = _plant(scene, PlantParams(obj=_box(0.1), sensor=QUIET, servo=ServoParams(tau=0.0),
+                                  elastic=ElasticParams(stiffness=(k,), inertia=(inertia,),
+                                                        damping_ratio=0.0)))
+    step = arms[0].q_rest + 0.001
+    t, x = [], []
+    for n in range(200):
+        p.command(step, arms[1].q_rest)
+        p.advance()
+        t.append((n + 1) * DT)
+        x.append(float(p.q_link[0][3] - step[3]))
+    x_arr = np.array(x)
+    crossings = np.flatnonzero(np.diff(np.sign(x_arr)) != 0)
+    period = 2.0 * float(np.mean(np.diff(np.array(t)[crossings])))
+    assert period == pytest.approx(2.0 * math.pi * math.sqrt(inertia / k), rel=0.02)
+    assert np.max(np.abs(x_arr)) == pytest.approx(0.001, rel=0.05)  # undamped: full swing
+
+
+def test_elastic_parameters_are_checked(scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]
+                                        ) -> None:
+    with pytest.raises(NnvsicError, match="expected 1 or 9 values"):
+        _plant(scene, PlantParams(elastic=ElasticParams(stiffness=(1e4, 2e4))))
+    with pytest.raises(NnvsicError, match="must be > 0"):
+        _plant(scene, PlantParams(elastic=ElasticParams(stiffness=(1e4,), inertia=(0.0,))))
+
+
+def test_contact_stiffness_and_width_vary_along_the_path(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """Tools held still in a held box: N / delta follows k_e(t); the width moves delta."""
+    ob = _box(0.27, normal_damping_ratio=0.0, stiffness_amplitude=0.3,
+              stiffness_period=0.4)
+    p = _plant(scene, PlantParams(obj=ob, support=HELD, sensor=QUIET))
+    ratios, want = [], []
+    for _ in range(100):
+        p.command(*p.read_joints())
+        p.advance()
+        ratios.append(p.normal[0] / p.penetration[0])
+        want.append(ob.stiffness_at(p.t))
+    assert ratios == pytest.approx(want, rel=1e-12)
+    assert max(want) == pytest.approx(4000.0 * 1.3, rel=1e-3)
+    assert min(want) == pytest.approx(4000.0 * 0.7, rel=1e-3)
+    face = dataclasses.replace(ob, stiffness_amplitude=0.0, face_amplitude=0.002,
+                               face_period=0.4)
+    f = _plant(scene, PlantParams(obj=face, support=HELD, sensor=QUIET))
+    pen = []
+    for _ in range(80):
+        f.command(*f.read_joints())
+        f.advance()
+        pen.append(f.penetration[0] - 0.5 * (face.width(f.t) - 0.27))
+    assert np.ptp(pen) < 1e-12  # delta = w(t)/2 + const
+    assert face.width(0.1) == pytest.approx(0.27 + 0.002)
+    assert face.width_rate(0.0) == pytest.approx(0.002 * 2.0 * math.pi / 0.4)
+
+
+def test_hardware_preset_turns_every_effect_on() -> None:
+    plain = make_scenario("plastic")
+    hw = make_scenario("plastic", overrides={"plant.delay.cycles": "2", "preset": "hardware"})
+    assert hw.preset == "hardware" and plain.preset == ""
+    pp = hw.plant
+    assert pp.delay.cycles == 2  # an explicit override wins over the preset, in any order
+    assert pp.delay.jitter >= 1 and pp.delay.sensor_jitter >= 1
+    assert pp.elastic.enabled and pp.ft_filter.enabled
+    assert pp.obj.stiffness_amplitude > 0.0 and pp.obj.face_amplitude > 0.0
+    changed = {key.split(".")[1] for key in PRESETS["hardware"]}
+    assert changed == {"delay", "elastic", "ft_filter", "obj"}
+    assert make_scenario("plastic", overrides={"preset": "none"}).plant == plain.plant
+    with pytest.raises(NnvsicError, match="unknown preset 'lab'"):
+        make_scenario("plastic", overrides={"preset": "lab"})
+
+
+@pytest.mark.parametrize(("key", "value", "match"), [
+    ("plant.delay.jitter", "-1", "plant.delay"),
+    ("plant.delay.sensor_cycles", "-2", "plant.delay"),
+    ("plant.elastic.stiffness", "[1e4, -1]", "stiffness must be > 0"),
+    ("plant.elastic.damping_ratio", "-0.1", "damping_ratio"),
+    ("plant.ft_filter.cutoff", "-5", "cutoff"),
+    ("plant.ft_filter.cutoff", "nan", "cutoff"),
+    ("plant.obj.stiffness_amplitude", "1", "stiffness_amplitude"),
+    ("plant.obj.face_amplitude", "0.2", "amplitudes"),
+    ("plant.obj.face_period", "0", "periods"),
+])
+def test_effect_overrides_are_checked(key: str, value: str, match: str) -> None:
+    with pytest.raises(NnvsicError, match=match):
+        make_scenario("plastic", overrides={key: value})

@@ -109,3 +109,15 @@ CLOOP_FK_ABS = 1e-12
 
 # The C trajectory against PaperTrajectory: the same operations on values of order 1.
 CLOOP_TRAJ_ABS = 1e-14
+
+# The F/T filter's lag on a force ramp, measured in the plant against the unfiltered reading:
+# the lag of a first-order filter on a ramp is its time constant only once the start
+# transient (e^(-t/tau)) has died out, and the ramp is not quite linear (the servo lag
+# bends the tool's speed at the start): 10 % of 8 ms, well below the 100 % of a filter off or
+# run at the control period instead of the sub-step.
+EFFECT_FILTER_LAG_REL = 0.1
+
+# Elastic joints held against a box: the link deflection is (J^T F)/k only in the static
+# limit; after 1.5 s at damping ratio 0.7 the residual motion and the change of J over the
+# deflection are below 1e-3 relative.
+EFFECT_ELASTIC_REL = 1e-3

@@ -127,8 +127,9 @@ class DelayLine:
     """A link that delays samples by ``cycles`` control periods plus a per-sample jitter.
 
     Call :meth:`send` once per control period, in order; it returns the sample the receiver
-    uses in that period. Before the first ``cycles + jitter`` periods the receiver has the
-    first sample (the stream is taken to have been running with it before the start).
+    uses in that period. Until the first sample arrives the receiver has ``initial`` (the
+    stream is taken to have been sending it before the start), or the first sample if
+    ``initial`` is None.
 
     Parameters
     ----------
@@ -136,6 +137,8 @@ class DelayLine:
         Fixed delay (control periods, >= 0).
     jitter
         Largest random extra delay (control periods, >= 0).
+    initial
+        What the stream sent before the start (a servo's hold posture), or None.
 
     Attributes
     ----------
@@ -143,7 +146,8 @@ class DelayLine:
         Samples held: ``cycles + jitter + 1``.
     """
 
-    def __init__(self, cycles: int, jitter: int) -> None:
+    def __init__(self, cycles: int, jitter: int, initial: npt.ArrayLike | None = None
+                 ) -> None:
         if cycles < 0 or jitter < 0:
             raise ValueError(f"delay and jitter must be >= 0 cycles, got {cycles}, {jitter}")
         self.cycles = int(cycles)
@@ -154,6 +158,15 @@ class DelayLine:
         self._jit = np.zeros(self.length, dtype=np.int64)
         self._x: Array | None = None
         self._head = 0  # slot of the oldest sample
+        if initial is not None:
+            self._prefill(np.array(initial, dtype=float))
+
+    def _prefill(self, x: Array) -> None:
+        """The stream before the start: x sent in each of the ``length`` last periods."""
+        self._x = np.tile(x, (self.length, 1))
+        self._seq[:] = self._k - self.length + np.arange(self.length)
+        self._jit[:] = 0
+        self._head = 0
 
     def send(self, sample: npt.ArrayLike, u: float) -> Array:
         """Send this period's sample (with the jitter draw u in [0, 1)); return the one used.
@@ -166,10 +179,8 @@ class DelayLine:
         x = np.array(sample, dtype=float)
         k = self._k
         if self._x is None:  # the stream before the start: this sample, already arrived
-            self._x = np.tile(x, (self.length, 1))
-            self._seq[:] = k - self.length + np.arange(self.length)
-            self._jit[:] = 0
-            self._head = 0
+            self._prefill(x)
+        assert self._x is not None
         slot = self._head
         self._x[slot] = x
         self._seq[slot] = k

@@ -604,7 +604,9 @@ class Plant:
         dl = params.delay
         # the links: commands to arm 1 and arm 2, readings of sensor 1 and sensor 2; their
         # jitter comes from a child of the noise Generator (the noise stream is unchanged)
-        self._cmd_links = (DelayLine(dl.cycles, dl.jitter), DelayLine(dl.cycles, dl.jitter))
+        # (a servo holds its start posture until the first command arrives)
+        self._cmd_links = (DelayLine(dl.cycles, dl.jitter, cmds[0]),
+                           DelayLine(dl.cycles, dl.jitter, cmds[1]))
         self._sensor_links = (DelayLine(dl.sensor_cycles, dl.sensor_jitter),
                               DelayLine(dl.sensor_cycles, dl.sensor_jitter))
         self._jitter_rng = rng.spawn(1)[0]

@@ -17,10 +17,27 @@ int32_t nnsim_jitter_cycles(double u, int32_t jitter)
     return j < jitter ? j : jitter;
 }
 
-void nnsim_delay_init(nnsim_delay *d, int32_t cycles, int32_t jitter)
+/* DelayLine._prefill: x sent in each of the len last periods. */
+static void prefill(nnsim_delay *d, const double *x, int32_t m)
+{
+    int32_t j;
+    for (j = 0; j < d->len; ++j) {
+        memcpy(d->x[j], x, (size_t)m * sizeof(double));
+        d->seq[j] = d->k - d->len + j;
+        d->jit[j] = 0;
+    }
+    d->head = 0;
+    d->started = 1;
+}
+
+void nnsim_delay_init(nnsim_delay *d, int32_t cycles, int32_t jitter, const double *initial,
+                      int32_t m)
 {
     memset(d, 0, sizeof(*d));
     d->len = cycles + jitter + 1;
+    if (initial != NULL) {
+        prefill(d, initial, m);
+    }
 }
 
 void nnsim_delay_send(nnsim_delay *d, int32_t cycles, int32_t jitter, const double *x,
@@ -28,13 +45,7 @@ void nnsim_delay_send(nnsim_delay *d, int32_t cycles, int32_t jitter, const doub
 {
     int32_t k = d->k, slot, best = -1, best_seq = 0, j;
     if (!d->started) { /* the stream before the start: this sample, already arrived */
-        for (j = 0; j < d->len; ++j) {
-            memcpy(d->x[j], x, (size_t)m * sizeof(double));
-            d->seq[j] = k - d->len + j;
-            d->jit[j] = 0;
-        }
-        d->head = 0;
-        d->started = 1;
+        prefill(d, x, m);
     }
     slot = d->head;
     memcpy(d->x[slot], x, (size_t)m * sizeof(double));

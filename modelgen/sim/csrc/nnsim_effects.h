@@ -12,8 +12,10 @@
 /** effects.jitter_cycles: the extra delay (periods) of one sample from a uniform u in [0, 1). */
 int32_t nnsim_jitter_cycles(double u, int32_t jitter);
 
-/** DelayLine(cycles, jitter): an empty line of cycles + jitter + 1 samples. */
-void nnsim_delay_init(nnsim_delay *d, int32_t cycles, int32_t jitter);
+/** DelayLine(cycles, jitter, initial): a line of cycles + jitter + 1 samples, filled with
+ *  initial (m values) or, with initial NULL, with the first sample sent. */
+void nnsim_delay_init(nnsim_delay *d, int32_t cycles, int32_t jitter, const double *initial,
+                      int32_t m);
 
 /**
  * DelayLine.send: send this period's sample x (m values) with the jitter draw u; copy the

@@ -238,8 +238,12 @@ void nnsim_plant_init(nnsim_plant_state *s, const nnsim_plant_params *p)
     s->t_released = NAN;
     s->squeezed_since = NAN;
     memcpy(s->q_link, s->q, sizeof(s->q));
-    for (k = 0; k < NNSIM_LINKS; ++k) {
-        nnsim_delay_init(&s->link[k], p->link_cycles[k], p->link_jitter[k]);
+    /* the servos hold q0 until the first command arrives; the sensor links start with
+     * their first reading */
+    nnsim_delay_init(&s->link[0], p->link_cycles[0], p->link_jitter[0], p->q0[0], p->n1);
+    nnsim_delay_init(&s->link[1], p->link_cycles[1], p->link_jitter[1], p->q0[1], p->n2);
+    for (k = 2; k < NNSIM_LINKS; ++k) {
+        nnsim_delay_init(&s->link[k], p->link_cycles[k], p->link_jitter[k], NULL, 6);
     }
     for (i = 0; i < 2; ++i) {
         nnsim_tool_pose(&p->arm[i], s->q[i], s->p_T[i], s->R_T[i]);
