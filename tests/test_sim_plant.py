@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -434,3 +435,23 @@ def test_hardware_preset_turns_every_effect_on() -> None:
 def test_effect_overrides_are_checked(key: str, value: str, match: str) -> None:
     with pytest.raises(NnvsicError, match=match):
         make_scenario("plastic", overrides={key: value})
+
+
+@pytest.mark.parametrize(("setting", "message"), [
+    ("preset=lab", "nnvsic: error: unknown preset 'lab' (known: none, hardware)"),
+    ("plant.delay.jitter=-1",
+     "nnvsic: error: plant.delay: cycles and jitters must be >= 0 (whole control periods)"),
+    ("plant.elastic.stiffness=[1e4,2e4]",
+     "nnvsic: error: plant.elastic.stiffness: expected 1 or 9 values, got 2"),
+])
+def test_cli_refuses_a_bad_effect_in_one_line(setting: str, message: str,
+                                              capsys: pytest.CaptureFixture[str],
+                                              tmp_path: Path) -> None:
+    from modelgen.cli import main
+
+    out = tmp_path / "x"
+    rc = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
+               "--duration", "0.1", "--no-plots", "--set", setting, "--out", str(out)])
+    assert rc == 2
+    assert capsys.readouterr().err.strip().splitlines() == [message]
+    assert not out.exists()

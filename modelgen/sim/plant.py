@@ -40,7 +40,22 @@ squeeze axis, arm 1 grips the face at y_O = -w/2 and arm 2 the face at y_O = +w/
   tared.
 - **Sub-steps.** The object dynamics run at ``h = dt / n_sub`` with n_sub chosen so that
   ``omega_max h <= 0.2`` (omega_max: the fastest mode of the contact, grip and torsion
-  springs on the object's mass and inertia) and ``h <= 1 ms`` (or a fixed ``substep``).
+  springs on the object's mass and inertia, and with elastic joints of each link on them)
+  and ``h <= 1 ms`` (or a fixed ``substep``).
+
+Effects of real hardware (docs/simulation.md, "Effects of real hardware"; all off by default):
+
+- **Communication delay and jitter** (``delay``): commands and readings pass delay lines of
+  :mod:`modelgen.sim.effects` (:meth:`Plant.command`, :meth:`Plant._sensor_link_pass`), the
+  jitter drawn from the first child of the noise Generator.
+- **Joint elasticity** (``elastic``): each link sits on a torsional spring-damper behind its
+  motor, ``I_j q'' = k_j (theta - q) + c_j (theta' - q') - (J^T F_i)_j``, I_j from the URDF
+  (CRBA at the rest posture), stepped exactly per sub-step (:meth:`Plant._elastic_link`); the
+  encoders report the motor side theta, the tool's pose is the FK of the link side q.
+- **F/T filter** (``ft_filter``): the sensor's first-order low-pass, fed every sub-step
+  (:meth:`Plant._sensed_wrench`).
+- **Contact along the path** (``obj.stiffness_amplitude``, ``obj.face_amplitude``): k_e(t) and
+  a width variation w(t) in time along the trajectory.
 """
 
 from __future__ import annotations
