@@ -345,6 +345,11 @@ def test_elastic_joints_deflect_by_the_contact_torque_over_k(
     light = _plant(scene, dataclasses.replace(
         params, elastic=ElasticParams(stiffness=(k,), inertia=(1e-5,))))
     assert light.n_sub > 3 * r.n_sub
+    # ... for their stiffness alone, too (no damping anywhere)
+    undamped = dataclasses.replace(params.obj, normal_damping_ratio=0.0, grip_damping_ratio=0.0)
+    light = _plant(scene, dataclasses.replace(
+        params, obj=undamped, elastic=ElasticParams(stiffness=(k,), inertia=(1e-5,))))
+    assert light.n_sub > 3 * r.n_sub
 
 
 def test_elastic_joints_oscillate_at_sqrt_k_over_i(
