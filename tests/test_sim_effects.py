@@ -9,7 +9,9 @@ import pytest
 
 from modelgen.sim.effects import (
     DelayLine,
+    DelayParams,
     FilterParams,
+    Links,
     SensorFilter,
     expm,
     jitter_cycles,
@@ -119,3 +121,24 @@ def test_joint_transition_is_the_spring_damper(k: float, inertia: float) -> None
         x = phi @ x + gamma @ u
     assert x[0] == pytest.approx(0.01 + 1.5 / k, rel=1e-9)
     assert abs(x[1]) < 1e-9
+
+
+def test_links_draw_jitter_from_a_child_and_leave_the_noise_alone() -> None:
+    """The jitter of the four links: the seed's first child, 2 draws at the reading, 2 at
+    the command; the noise Generator's own stream does not move."""
+    rng = np.random.default_rng(21)
+    links = Links(DelayParams(cycles=1, jitter=2, sensor_cycles=0, sensor_jitter=1),
+                  (np.zeros(3), np.ones(3)), rng)
+    assert np.array_equal(rng.standard_normal(4), np.random.default_rng(21).standard_normal(4))
+    child = np.random.default_rng(21).spawn(1)[0].random((50, 4))
+    for k in range(50):
+        w1, _ = links.readings(np.full(6, float(k)), np.full(6, -float(k)))
+        q1, q2 = links.commands(np.full(3, float(k)), np.full(3, 2.0 * k))
+        snap = links.snapshot()
+        assert snap["sensor_link1_jit"][-1] == jitter_cycles(child[k, 0], 1)
+        assert snap["sensor_link2_jit"][-1] == jitter_cycles(child[k, 1], 1)
+        assert snap["cmd_link1_jit"][-1] == jitter_cycles(child[k, 2], 2)
+        assert snap["cmd_link2_jit"][-1] == jitter_cycles(child[k, 3], 2)
+        if k == 0:  # the servos hold their start posture; the sensors have the first reading
+            assert np.array_equal(q1, np.zeros(3)) and np.array_equal(q2, np.ones(3))
+            assert np.array_equal(w1, np.zeros(6))

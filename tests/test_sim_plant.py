@@ -445,7 +445,8 @@ def test_effect_overrides_are_checked(key: str, value: str, match: str) -> None:
 @pytest.mark.parametrize(("setting", "message"), [
     ("preset=lab", "nnvsic: error: unknown preset 'lab' (known: none, hardware)"),
     ("plant.delay.jitter=-1",
-     "nnvsic: error: plant.delay: cycles and jitters must be >= 0 (whole control periods)"),
+     "nnvsic: error: plant.delay: cycles and jitters must be whole control periods from 0 "
+     "to 3600"),
     ("plant.elastic.stiffness=[1e4,2e4]",
      "nnvsic: error: plant.elastic.stiffness: expected 1 or 9 values, got 2"),
 ])

@@ -396,7 +396,7 @@ class LoopLibrary:
         dt = float(ctrl.cfg.scene.dt)
         n = max(1, int(round(scenario.duration / dt)))
         rng = np.random.default_rng(scenario.seed)
-        jitter = rng.spawn(1)[0].random((n, JITTER_PER_PERIOD))  # Plant's _jitter_rng
+        jitter = rng.spawn(1)[0].random((n, JITTER_PER_PERIOD))  # effects.Links.rng
         noise = np.ascontiguousarray(np.hstack([rng.standard_normal((n, NOISE_PER_PERIOD)),
                                                 jitter]))
         trace = np.zeros((n, len(self.trace_names)))

@@ -6,6 +6,9 @@ These helpers sit *around* a plant's dynamics, so any plant (the analytic one of
 - :class:`DelayLine` delays a stream of samples (joint commands on their way to a robot, F/T
   readings on their way to the controller) by a fixed number of control periods plus a random
   extra delay per sample (jitter). The receiver uses the newest sample that has arrived.
+  :class:`Links` holds the four lines of a dual-arm cell (commands to arm 1 and 2, readings of
+  sensor 1 and 2) and their jitter Generator: a plant passes its readings through
+  :meth:`Links.readings` and the controller's commands through :meth:`Links.commands`.
 - :class:`SensorFilter` is the F/T sensor's internal first-order low-pass filter, run at the
   plant's own sub-step on the wrench in the sensor frame.
 - :func:`joint_transition` discretises a torsional spring-damper between a motor and a link of
@@ -28,6 +31,7 @@ import numpy.typing as npt
 
 __all__ = [
     "DelayLine",
+    "Links",
     "DelayParams",
     "ElasticParams",
     "FilterParams",
@@ -205,6 +209,52 @@ class DelayLine:
             return (np.zeros((0, 0)), np.zeros(self.length), np.zeros(self.length))
         return (self._x[order].copy(), self._seq[order].astype(float),
                 self._jit[order].astype(float))
+
+
+class Links:
+    """The four links of a dual-arm cell, with the jitter drawn from the case's seed.
+
+    Parameters
+    ----------
+    params
+        Delay and jitter of the command and the sensor links.
+    q0
+        The arms' start postures: each servo holds it until the first command arrives.
+    rng
+        The plant's noise Generator (the one seeded with the case's seed); the jitter comes
+        from its first spawned child, so the noise stream is unchanged and a compiled plant
+        can replay the draws (``numpy.random.default_rng(seed).spawn(1)[0]``: per period two
+        uniforms at the reading, sensor 1 then 2, two at the command, arm 1 then 2).
+    """
+
+    NAMES = ("cmd_link1", "cmd_link2", "sensor_link1", "sensor_link2")
+    """Names of the lines in :meth:`snapshot`, in the order of the compiled plant's."""
+
+    def __init__(self, params: DelayParams, q0: tuple[npt.ArrayLike, npt.ArrayLike],
+                 rng: np.random.Generator) -> None:
+        self.rng = rng.spawn(1)[0]
+        self.lines = (DelayLine(params.cycles, params.jitter, q0[0]),
+                      DelayLine(params.cycles, params.jitter, q0[1]),
+                      DelayLine(params.sensor_cycles, params.sensor_jitter),
+                      DelayLine(params.sensor_cycles, params.sensor_jitter))
+
+    def readings(self, w1: npt.ArrayLike, w2: npt.ArrayLike) -> tuple[Array, Array]:
+        """This period's F/T readings in; the ones the controller receives out."""
+        u = self.rng.random(2)
+        return self.lines[2].send(w1, float(u[0])), self.lines[3].send(w2, float(u[1]))
+
+    def commands(self, q1: npt.ArrayLike, q2: npt.ArrayLike) -> tuple[Array, Array]:
+        """This period's joint commands in; the ones that reach the servos out."""
+        u = self.rng.random(2)
+        return self.lines[0].send(q1, float(u[0])), self.lines[1].send(q2, float(u[1]))
+
+    def snapshot(self) -> dict[str, Array]:
+        """Per line (:data:`NAMES`): its samples, ``<name>_seq`` and ``<name>_jit``."""
+        out: dict[str, Array] = {}
+        for name, line in zip(self.NAMES, self.lines, strict=True):
+            x, seq, jit = line.snapshot()
+            out.update({name: x, f"{name}_seq": seq, f"{name}_jit": jit})
+        return out
 
 
 def lag_factor(cutoff: float, h: float) -> float:

@@ -46,8 +46,8 @@ squeeze axis, arm 1 grips the face at y_O = -w/2 and arm 2 the face at y_O = +w/
 Effects of real hardware (docs/simulation.md, "Effects of real hardware"; all off by default):
 
 - **Communication delay and jitter** (``delay``): commands and readings pass delay lines of
-  :mod:`modelgen.sim.effects` (:meth:`Plant.command`, :meth:`Plant._sensor_link_pass`), the
-  jitter drawn from the first child of the noise Generator.
+  :class:`modelgen.sim.effects.Links` (in :meth:`Plant.read_sensors` and
+  :meth:`Plant.command`), the jitter drawn from the first child of the noise Generator.
 - **Joint elasticity** (``elastic``): each link sits on a torsional spring-damper behind its
   motor, ``I_j q'' = k_j (theta - q) + c_j (theta' - q') - (J^T F_i)_j``, I_j from the URDF
   (CRBA at the rest posture), stepped exactly per sub-step (:meth:`Plant._elastic_link`); the
@@ -72,10 +72,10 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.effects import (
-    DelayLine,
     DelayParams,
     ElasticParams,
     FilterParams,
+    Links,
     SensorFilter,
     joint_transition,
     lag_factor,
@@ -616,15 +616,9 @@ class Plant:
         cmds = (self.q[0].copy(), self.q[1].copy())
         self._queue: deque[tuple[Array, Array]] = deque(
             [cmds] * (params.servo.delay_cycles + 1), maxlen=params.servo.delay_cycles + 1)
-        dl = params.delay
         # the links: commands to arm 1 and arm 2, readings of sensor 1 and sensor 2; their
         # jitter comes from a child of the noise Generator (the noise stream is unchanged)
-        # (a servo holds its start posture until the first command arrives)
-        self._cmd_links = (DelayLine(dl.cycles, dl.jitter, cmds[0]),
-                           DelayLine(dl.cycles, dl.jitter, cmds[1]))
-        self._sensor_links = (DelayLine(dl.sensor_cycles, dl.sensor_jitter),
-                              DelayLine(dl.sensor_cycles, dl.sensor_jitter))
-        self._jitter_rng = rng.spawn(1)[0]
+        self._links = Links(params.delay, cmds, rng)
         self.q_link = [self.q[0].copy(), self.q[1].copy()]
         self.dq_link = [np.zeros_like(self.q[0]), np.zeros_like(self.q[1])]
         self._link_inertia = tuple(self._elastic_inertia(i) for i in range(2))
@@ -769,14 +763,8 @@ class Plant:
         samples (length, m), ``<link>_seq`` and ``<link>_jit`` (length,), oldest first.
         """
         grips = self._grips
-        links: dict[str, Array] = {}
-        for name, line in (("cmd_link1", self._cmd_links[0]), ("cmd_link2", self._cmd_links[1]),
-                           ("sensor_link1", self._sensor_links[0]),
-                           ("sensor_link2", self._sensor_links[1])):
-            x, seq, jit = line.snapshot()
-            links.update({name: x, f"{name}_seq": seq, f"{name}_jit": jit})
         return {
-            **links,
+            **self._links.snapshot(),
             "q_link1": self.q_link[0].copy(), "q_link2": self.q_link[1].copy(),
             "dq_link1": self.dq_link[0].copy(), "dq_link2": self.dq_link[1].copy(),
             "ft_filtered": np.array([f.y for f in self._filters]),
@@ -806,7 +794,7 @@ class Plant:
         """Raw F/T readings [f; tau] of both sensors in their own frames (N, N m).
 
         What the controller receives this period: each reading passes its sensor link
-        (:meth:`_sensor_link_pass`, the delay and jitter of ``params.delay``).
+        (:meth:`Links.readings`, the delay and jitter of ``params.delay``).
         """
         sp = self.params.sensor
         sd = np.array([sp.noise_force] * 3 + [sp.noise_torque] * 3)
@@ -814,7 +802,7 @@ class Plant:
         for i, bias in enumerate((sp.bias1, sp.bias2)):
             w = self._sensed_wrench(i)
             out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
-        return self._sensor_link_pass(out[0], out[1])
+        return self._links.readings(out[0], out[1])
 
     def _sensed_wrench(self, i: int) -> Array:
         """What sensor i's element measures in its frame: the filtered wrench, or the last one.
@@ -827,12 +815,6 @@ class Plant:
             return self._filters[i].y.copy()
         return self.mounts[i].from_world(self.wrench[i], self.R_T[i])
 
-    def _sensor_link_pass(self, w1: Array, w2: Array) -> tuple[Array, Array]:
-        """The readings through the two sensor links (two jitter draws, sensor 1 then 2)."""
-        u = self._jitter_rng.random(2)
-        return (self._sensor_links[0].send(w1, float(u[0])),
-                self._sensor_links[1].send(w2, float(u[1])))
-
     def command(self, q_cmd1: npt.ArrayLike, q_cmd2: npt.ArrayLike) -> None:
         """Send this cycle's joint commands: through the links, then queued for the servos.
 
@@ -840,10 +822,7 @@ class Plant:
         servo the newest command that has arrived; the servo applies it after
         ``servo.delay_cycles`` more periods.
         """
-        u = self._jitter_rng.random(2)
-        c1 = self._cmd_links[0].send(np.array(q_cmd1, dtype=float), float(u[0]))
-        c2 = self._cmd_links[1].send(np.array(q_cmd2, dtype=float), float(u[1]))
-        self._queue.append((c1, c2))
+        self._queue.append(self._links.commands(q_cmd1, q_cmd2))
 
     # -- truth, for the trace ----------------------------------------------------------------
     @property

@@ -304,7 +304,7 @@ def _effect_checks(s: Scenario) -> list[tuple[bool, str]]:
     return [
         (all(0 <= x <= limit for x in (dl.cycles, dl.jitter, dl.sensor_cycles,
                                          dl.sensor_jitter)),
-         "plant.delay: cycles and jitters must be >= 0 (whole control periods)"),
+         f"plant.delay: cycles and jitters must be whole control periods from 0 to {limit}"),
         (finite_pos(el.stiffness), f"plant.elastic.stiffness must be > 0, got "
                                    f"{list(el.stiffness)}"),
         (finite_pos(el.inertia), f"plant.elastic.inertia must be > 0, got "
