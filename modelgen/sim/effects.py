@@ -239,12 +239,12 @@ class Links:
                       DelayLine(params.sensor_cycles, params.sensor_jitter))
 
     def readings(self, w1: npt.ArrayLike, w2: npt.ArrayLike) -> tuple[Array, Array]:
-        """This period's F/T readings in; the ones the controller receives out."""
+        """Pass the F/T readings of this period; return the ones the controller receives."""
         u = self.rng.random(2)
         return self.lines[2].send(w1, float(u[0])), self.lines[3].send(w2, float(u[1]))
 
     def commands(self, q1: npt.ArrayLike, q2: npt.ArrayLike) -> tuple[Array, Array]:
-        """This period's joint commands in; the ones that reach the servos out."""
+        """Pass the joint commands of this period; return the ones that reach the servos."""
         u = self.rng.random(2)
         return self.lines[0].send(q1, float(u[0])), self.lines[1].send(q2, float(u[1]))
 
