@@ -124,8 +124,10 @@ def test_joint_transition_is_the_spring_damper(k: float, inertia: float) -> None
 
 
 def test_links_draw_jitter_from_a_child_and_leave_the_noise_alone() -> None:
-    """The jitter of the four links: the seed's first child, 2 draws at the reading, 2 at
-    the command; the noise Generator's own stream does not move."""
+    """The links' jitter comes from the seed's first child; the noise stream does not move.
+
+    Two draws at the reading (sensor 1, 2), two at the command (arm 1, 2).
+    """
     rng = np.random.default_rng(21)
     links = Links(DelayParams(cycles=1, jitter=2, sensor_cycles=0, sensor_jitter=1),
                   (np.zeros(3), np.ones(3)), rng)
