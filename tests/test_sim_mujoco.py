@@ -413,3 +413,142 @@ def test_sensor_reading_is_the_analytic_plants(ctrl: ControllerLike) -> None:
     back = mounts[0].to_world(clean.read_sensors()[0] - np.array(scen.plant.sensor.bias1),
                               clean.R_T[0])
     assert np.max(np.abs(back - clean.wrench[0])) < 1e-12
+
+
+# -- the effects of real hardware on MuJoCo (docs/simulation.md, "The effects on MuJoCo") ----
+def _replay(ctrl: ControllerLike, overrides: dict[str, str], commands: list[tuple[object, object]]
+            ) -> tuple[list[np.ndarray], list[np.ndarray], MujocoPlant]:
+    """Drive a MuJoCo plant with given commands; its readings and joints per period."""
+    scen = make_scenario("plastic", overrides=overrides)
+    pl = _plant(ctrl, scen)
+    readings, joints = [], []
+    for q1, q2 in commands:
+        w1, w2 = pl.read_sensors()
+        readings.append(np.concatenate([w1, w2]))
+        joints.append(np.concatenate(pl.read_joints()))
+        pl.command(q1, q2)
+        pl.advance()
+    return readings, joints, pl
+
+
+_SQUEEZE: list[tuple[np.ndarray, np.ndarray]] = []
+
+
+def _squeeze_commands(ctrl: ControllerLike) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The controller's commands of the first 1.6 s of a plastic-box case on MuJoCo (the
+    approach and the squeeze), recorded once, to replay open loop.
+    """
+    if not _SQUEEZE:
+        scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)
+        ctrl.reset()
+        configure_controller(ctrl, scen)
+        pl = _plant(ctrl, scen)
+        for k in range(int(round(1.6 / 0.005))):
+            q1, q2 = pl.read_joints()
+            w1, w2 = pl.read_sensors()
+            r = ctrl.step(q1, q2, w1, w2, *scen.trajectory(k * 0.005), seq1=k + 1, seq2=k + 1)
+            _SQUEEZE.append((np.array(r.q_cmd1), np.array(r.q_cmd2)))
+            pl.command(r.q_cmd1, r.q_cmd2)
+            pl.advance()
+    return list(_SQUEEZE)
+
+
+def test_mujoco_delays_readings_and_commands_as_the_links_say(ctrl: ControllerLike) -> None:
+    """A sensor delay of 2 periods shifts the readings by 2; a command delay of 1 shifts the
+    joints by 1 (the servos hold the rest posture until the first command arrives).
+    """
+    cmds = _squeeze_commands(ctrl)
+    quiet = {"plant.sensor.noise_force": "0", "plant.sensor.noise_torque": "0"}
+    r0, j0, _ = _replay(ctrl, quiet, cmds)
+    r2, _, _ = _replay(ctrl, {**quiet, "plant.delay.sensor_cycles": "2"}, cmds)
+    _, j1, _ = _replay(ctrl, {**quiet, "plant.delay.cycles": "1"}, cmds)
+    q0 = tuple(np.array(a.q_rest, float) for a in ctrl.arms)
+    _, jref, _ = _replay(ctrl, quiet, [q0, *cmds[:-1]])
+    assert np.abs(np.array(r0)[:, :3]).max() > 10.0  # the replay squeezes the object
+    np.testing.assert_array_equal(np.array(r2[2:]), np.array(r0[:-2]))
+    np.testing.assert_allclose(np.array(j1), np.array(jref), rtol=0, atol=1e-12)
+    assert np.abs(np.array(j1) - np.array(j0)).max() > 1e-6  # the delay changed something
+
+
+def test_mujoco_jitter_is_the_analytic_plants(ctrl: ControllerLike) -> None:
+    """With jitter, both plants draw it from the same child of the seed's Generator."""
+    from modelgen.sim.plant import Plant
+
+    scen = make_scenario("plastic", overrides={"plant.delay.jitter": "2",
+                                                "plant.delay.sensor_jitter": "2"})
+    pl = _plant(ctrl, scen)
+    cfg = ctrl.cfg
+    mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+    ref = Plant(ctrl.arms, mounts, scen.plant, float(cfg.scene.dt),
+                (ctrl.arms[0].q_rest, ctrl.arms[1].q_rest), np.random.default_rng(0))
+    for q1, q2 in _squeeze_commands(ctrl)[:20]:
+        pl.read_sensors()
+        ref.read_sensors()
+        pl.command(q1, q2)
+        ref.command(q1, q2)
+    a, b = pl._links.snapshot(), ref._links.snapshot()
+    for name in ("cmd_link1_jit", "cmd_link2_jit", "sensor_link1_jit", "sensor_link2_jit"):
+        np.testing.assert_array_equal(a[name], b[name])
+    assert any(np.any(a[n] > 0) for n in a if n.endswith("_jit"))
+
+
+def test_mujoco_sensor_filter_runs_at_the_physics_step(ctrl: ControllerLike,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """With a 5 Hz sensor filter each reading is the first-order filter, stepped every 1 ms,
+    of the sensor-frame wrench that the unfiltered plant reads (the filter does not touch
+    the physics, so the two replays see the same wrenches).
+    """
+    from modelgen.sim import effects
+
+    cmds = _squeeze_commands(ctrl)
+    quiet = {"plant.sensor.noise_force": "0", "plant.sensor.noise_torque": "0",
+             "plant.sensor.bias1": "[0,0,0,0,0,0]", "plant.sensor.bias2": "[0,0,0,0,0,0]"}
+    raw, _, _ = _replay(ctrl, quiet, cmds)
+    inputs: list[np.ndarray] = []
+    update = effects.SensorFilter.update
+
+    def logged(self: effects.SensorFilter, x: object) -> np.ndarray:
+        inputs.append(np.array(x, dtype=float))
+        return update(self, x)
+
+    monkeypatch.setattr(effects.SensorFilter, "update", logged)
+    filt, _, pl = _replay(ctrl, {**quiet, "plant.ft_filter.cutoff": "5"}, cmds)
+    n_sub = pl.n_sub
+    per = np.array(inputs).reshape(len(cmds), n_sub, 2, 6)  # period, step, sensor, wrench
+    # the last physics step of period k is what the unfiltered plant reads at period k + 1
+    np.testing.assert_allclose(per[:-1, -1].reshape(-1, 12), np.array(raw[1:]), rtol=0,
+                               atol=1e-9)
+    beta = effects.lag_factor(5.0, pl.settings.timestep)
+    y = np.array(raw[0]).reshape(2, 6)
+    for k in range(1, len(cmds)):
+        for step in range(n_sub):
+            y = y + beta * (per[k - 1, step] - y)
+        np.testing.assert_allclose(np.array(filt[k]), y.reshape(-1), rtol=0, atol=1e-9)
+    f_raw = np.linalg.norm(np.array(raw)[:, :3], axis=1).max()
+    assert f_raw > 10.0  # the replay squeezed: the filter had something to lag
+    assert np.abs(np.array(filt) - np.array(raw)).max() > 1.0
+
+
+def test_mujoco_contact_varies_along_the_path(ctrl: ControllerLike) -> None:
+    """k_e(t) and the face variation reach the plates' springs."""
+    scen = make_scenario("plastic", overrides={"plant.obj.stiffness_amplitude": "0.2",
+                                                "plant.obj.stiffness_period": "2",
+                                                "plant.obj.face_amplitude": "0.002",
+                                                "plant.obj.face_period": "2"})
+    pl = _plant(ctrl, scen)
+    ob = scen.plant.obj
+    for _ in range(100):  # 0.5 s: a quarter period, sin = 1
+        pl.command(*pl.read_joints())
+        pl.advance()
+    jid = pl._plate_jid
+    np.testing.assert_allclose(pl.model.jnt_stiffness[jid], ob.stiffness_at(pl.t), rtol=1e-12)
+    assert ob.stiffness_at(pl.t) > 1.19 * ob.stiffness
+    rest = pl.model.qpos_spring[pl._plate_qadr]
+    np.testing.assert_allclose(pl._spring0 - rest, 0.5 * (ob.width(pl.t) - ob.size[1]),
+                               rtol=0, atol=1e-15)
+
+
+def test_mujoco_refuses_elastic_joints(ctrl: ControllerLike) -> None:
+    scen = make_scenario("plastic", overrides={"plant.elastic.stiffness": "[1e4]"})
+    with pytest.raises(NnvsicError, match="analytic plant only"):
+        _plant(ctrl, scen)

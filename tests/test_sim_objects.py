@@ -66,7 +66,7 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str,
 def test_user_objects_are_read(object_file: Path) -> None:
     objs = load_objects(object_file)
     box, ball = objs["box30"], objs["ball"]
-    assert (box.label, box.preset, box.obj.size, box.obj.mu) == ("30 cm foam box", False,
+    assert (box.label, box.paper_object, box.obj.size, box.obj.mu) == ("30 cm foam box", False,
                                                                  (0.3, 0.29, 0.3), 0.8)
     assert box.obj.normal_damping_ratio == 0.2 and box.width_estimate is None
     assert len(box.pushes) == 2 and box.pushes[0].force == -20.0  # the hard objects' default
@@ -82,7 +82,7 @@ def test_the_scene_estimate_stands_for_a_user_object(scene_30: Path, object_file
                    controller=ctrl, objects=objs)
     s = res.scenario
     assert (s.width_estimate, s.mass_estimate, s.f_d, s.note) == (0.3, 0.35, 30.0, "")
-    assert s.label == "30 cm foam box" and not s.preset
+    assert s.label == "30 cm foam box" and not s.paper_object
     assert s.plant.obj.stiffness == 3000.0
     vals = ctrl.layout.params.unpack(ctrl.params)
     assert np.allclose(vals["r2"], [0.0, 0.15, 0.0]) and float(vals["mass"][0]) == 0.35

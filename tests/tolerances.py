@@ -145,3 +145,15 @@ MUJOCO_SERVO_TAIL_ABS = 0.006
 # lever of up to ~1 m, over up to 9 joints: <= 5e-6 m). 2e-5 m and rad leave 4x room; a wrong
 # stand-off or yaw is off by centimetres or tenths of a radian.
 REST_POSE_ABS = 2e-5
+
+# The F/T filter's lag on a force ramp, measured in the plant against the unfiltered reading:
+# the lag of a first-order filter on a ramp is its time constant only once the start
+# transient (e^(-t/tau)) has died out, and the ramp is not quite linear (the servo lag
+# bends the tool's speed at the start): 10 % of 8 ms, well below the 100 % of a filter off or
+# run at the control period instead of the sub-step.
+EFFECT_FILTER_LAG_REL = 0.1
+
+# Elastic joints held against a box: the link deflection is (J^T F)/k only in the static
+# limit; after 1.5 s at damping ratio 0.7 the residual motion and the change of J over the
+# deflection are below 1e-3 relative.
+EFFECT_ELASTIC_REL = 1e-3

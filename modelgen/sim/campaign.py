@@ -202,7 +202,7 @@ _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "
 
 def _name(s: CaseSummary) -> str:
     """The object's name in tables and figures (a preset's as in the paper)."""
-    if s.scenario.preset:
+    if s.scenario.paper_object:
         return _MATERIAL.get(s.case.obj, s.case.obj)
     return s.scenario.label or s.case.obj
 
@@ -213,8 +213,8 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
 
     User objects get a table of their own with our values only.
     """
-    presets = [s for s in summaries if s.scenario.preset]
-    users = [s for s in summaries if not s.scenario.preset and s.case.label not in VARIANTS]
+    presets = [s for s in summaries if s.scenario.paper_object]
+    users = [s for s in summaries if not s.scenario.paper_object and s.case.label not in VARIANTS]
     by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in presets}
     head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
             "Overshoot (%) | IAE (N s) | RMSE (N) |")
@@ -488,7 +488,7 @@ def _write_outputs(folder: Path, summaries: Sequence[CaseSummary], *, backend: s
             "object": s.case.obj, "object_label": _name(s), "trajectory": s.case.trajectory,
             "label": s.case.label, "method": s.case.method, "metrics": s.metrics,
             "verdict": s.verdict,
-            "paper": (dataclasses.asdict(p) if s.scenario.preset and (
+            "paper": (dataclasses.asdict(p) if s.scenario.paper_object and (
                 p := paper_row(s.case.obj, s.case.trajectory, s.case.label)) else None),
         } for s in summaries],
     }

@@ -40,6 +40,10 @@ Model:
 - **Collisions.** Every URDF collision geometry collides with the other arm and with the
   object (core and plates); an arm's self-collision is off (a chain's neighbouring collision
   cylinders overlap at their joints).
+- **Effects of real hardware** (:mod:`modelgen.sim.effects`, the analytic plant's helpers):
+  link delay and jitter (``delay``), the sensors' own filter at the 1 ms physics step
+  (``ft_filter``), and k_e(t) and the face variation on the plates' springs. Elastic joints
+  (``elastic``) are refused with one line: they would need another arm model.
 
 The truth recorded in the trace: ``normal[i]``, the sum of the normal contact forces between
 arm i and its plate; ``penetration[i]``, the plate's compression from its rest position;
@@ -65,6 +69,7 @@ from modelgen.config import SceneConfig
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
+from modelgen.sim.effects import Links, SensorFilter
 from modelgen.sim.plant import ArmMismatch, PlantParams, push_force
 
 __all__ = ["MujocoPlant", "MujocoSettings", "build_spec", "require_mujoco"]
@@ -401,7 +406,8 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
         plate.add_joint(name=f"plate{i + 1}_slide", type=mj.mjtJoint.mjJNT_SLIDE,
                         axis=[0.0, sig, 0.0], stiffness=ob.stiffness, damping=c_n,
                         armature=plate_armature,
-                        range=[-max(0.02, 2.0 * ob.width_amplitude), travel],
+                        range=[-max(0.02, 2.0 * (ob.width_amplitude + ob.face_amplitude)),
+                               travel],
                         limited=mj.mjtLimited.mjLIMITED_TRUE, solref_limit=solref)
         if ob.shape == "sphere":
             quat = _quat(np.array(pin.rpy.rpyToMatrix(math.pi / 2, 0.0, 0.0)))
@@ -487,6 +493,9 @@ class MujocoPlant:
         settings: MujocoSettings | None = None,
     ) -> None:
         mj = require_mujoco()
+        if params.elastic.enabled:
+            raise NnvsicError("plant.elastic (joint elasticity) is modelled by the analytic plant "
+                              "only: use --plant analytic, or leave plant.elastic unset")
         self._mj = mj
         self.settings = settings or MujocoSettings()
         self.params = params
@@ -560,6 +569,10 @@ class MujocoPlant:
         cmds = (np.array(q0[0], float), np.array(q0[1], float))
         self._queue: deque[tuple[Array, Array]] = deque(
             [cmds] * (params.servo.delay_cycles + 1), maxlen=params.servo.delay_cycles + 1)
+        # the effects around the physics (modelgen.sim.effects), as in the analytic plant:
+        # the links' delay and jitter, the sensors' own filter at the physics step
+        self._links = Links(params.delay, cmds, rng)
+        self._filters: tuple[SensorFilter, SensorFilter] | None = None
         self.released = False
         self.t_released = math.nan
         self._squeezed_since = math.nan
@@ -570,6 +583,12 @@ class MujocoPlant:
         self.wrench = [np.zeros(6), np.zeros(6)]
         self.arm_contact_force = 0.0
         self._update_truth()
+        if params.ft_filter.enabled:
+            self._filters = (
+                SensorFilter(params.ft_filter, self.settings.timestep,
+                             self.mounts[0].from_world(self.wrench[0], self.R_T[0])),
+                SensorFilter(params.ft_filter, self.settings.timestep,
+                             self.mounts[1].from_world(self.wrench[1], self.R_T[1])))
 
     # -- set-up helpers ------------------------------------------------------------------------
     def _locked_ids(self, cfg: SceneConfig) -> list[int]:
@@ -606,12 +625,16 @@ class MujocoPlant:
                 m.actuator_biasprm[a, 2] = -(kp * tau + float(full[v, v]) / tau)
 
     def _apply_width(self, t: float) -> None:
-        """Move the plates' spring rest positions with the width w(t) (the balloon breathes)."""
+        """The object's variations at time t: the plates' spring rest positions follow the
+        width w(t) (the balloon breathes; the face varies along the path), and their spring
+        stiffness follows k_e(t) (``obj.stiffness_amplitude``), as in the analytic plant.
+        """
         ob = self.params.obj
-        if ob.width_amplitude == 0.0:
-            return
-        dw = ob.width(t) - float(ob.size[1])
-        self.model.qpos_spring[self._plate_qadr] = self._spring0 - 0.5 * dw
+        if ob.width_amplitude != 0.0 or ob.face_amplitude != 0.0:
+            dw = ob.width(t) - float(ob.size[1])
+            self.model.qpos_spring[self._plate_qadr] = self._spring0 - 0.5 * dw
+        if ob.stiffness_amplitude != 0.0:
+            self.model.jnt_stiffness[self._plate_jid] = ob.stiffness_at(t)
 
     # -- what the controller reads -------------------------------------------------------------
     def read_joints(self) -> tuple[Array, Array]:
@@ -626,13 +649,19 @@ class MujocoPlant:
         sd = np.array([sp.noise_force] * 3 + [sp.noise_torque] * 3)
         out = []
         for i, bias in enumerate((sp.bias1, sp.bias2)):
-            w = self.mounts[i].from_world(self.wrench[i], self.R_T[i])
+            if self._filters is not None:
+                w = np.array(self._filters[i].y)
+            else:
+                w = self.mounts[i].from_world(self.wrench[i], self.R_T[i])
             out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
-        return out[0], out[1]
+        return self._links.readings(out[0], out[1])
 
     def command(self, q_cmd1: npt.ArrayLike, q_cmd2: npt.ArrayLike) -> None:
-        """Queue the joint commands of this control cycle (applied after the delay)."""
-        self._queue.append((np.array(q_cmd1, dtype=float), np.array(q_cmd2, dtype=float)))
+        """Send this cycle's joint commands: through the links (``params.delay``), then queued
+        for the servos (applied after ``servo.delay_cycles``).
+        """
+        q1, q2 = self._links.commands(q_cmd1, q_cmd2)
+        self._queue.append((np.array(q1, dtype=float), np.array(q2, dtype=float)))
 
     # -- truth, for the trace ------------------------------------------------------------------
     @property
@@ -799,6 +828,12 @@ class MujocoPlant:
                                                     if self.released else 0.0)
             mj.mj_step(m, d)
             self.t = t_next
+            if self._filters is not None:  # the sensors' own filter runs at the physics step
+                for i in range(2):
+                    s = self._site[i]
+                    rot = np.array(d.site_xmat[s]).reshape(3, 3)
+                    self._filters[i].update(
+                        self.mounts[i].from_world(self.tool_wrench_world(i), rot))
             if not self.released:
                 self.normal, self.arm_contact_force = self._contact_normals()
                 self._check_release()
