@@ -625,9 +625,11 @@ class MujocoPlant:
                 m.actuator_biasprm[a, 2] = -(kp * tau + float(full[v, v]) / tau)
 
     def _apply_width(self, t: float) -> None:
-        """The object's variations at time t: the plates' spring rest positions follow the
-        width w(t) (the balloon breathes; the face varies along the path), and their spring
-        stiffness follows k_e(t) (``obj.stiffness_amplitude``), as in the analytic plant.
+        """Apply the object's variations at time t to the plates' springs.
+
+        Their rest positions follow the width w(t) (the balloon breathes; the face varies along
+        the path), and their stiffness follows k_e(t) (``obj.stiffness_amplitude``), as in the
+        analytic plant.
         """
         ob = self.params.obj
         if ob.width_amplitude != 0.0 or ob.face_amplitude != 0.0:
@@ -657,8 +659,9 @@ class MujocoPlant:
         return self._links.readings(out[0], out[1])
 
     def command(self, q_cmd1: npt.ArrayLike, q_cmd2: npt.ArrayLike) -> None:
-        """Send this cycle's joint commands: through the links (``params.delay``), then queued
-        for the servos (applied after ``servo.delay_cycles``).
+        """Send this cycle's joint commands: through the links, then to the servos' queue.
+
+        The links are ``params.delay``; the servos apply them after ``servo.delay_cycles``.
         """
         q1, q2 = self._links.commands(q_cmd1, q_cmd2)
         self._queue.append((np.array(q1, dtype=float), np.array(q2, dtype=float)))
