@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from modelgen.cli import main
@@ -416,7 +418,8 @@ def test_sensor_reading_is_the_analytic_plants(ctrl: ControllerLike) -> None:
 
 
 # -- the effects of real hardware on MuJoCo (docs/simulation.md, "The effects on MuJoCo") ----
-def _replay(ctrl: ControllerLike, overrides: dict[str, str], commands: list[tuple[object, object]]
+def _replay(ctrl: ControllerLike, overrides: dict[str, str],
+            commands: Sequence[tuple[npt.ArrayLike, npt.ArrayLike]]
             ) -> tuple[list[np.ndarray], list[np.ndarray], MujocoPlant]:
     """Drive a MuJoCo plant with given commands; its readings and joints per period."""
     scen = make_scenario("plastic", overrides=overrides)
@@ -435,8 +438,9 @@ _SQUEEZE: list[tuple[np.ndarray, np.ndarray]] = []
 
 
 def _squeeze_commands(ctrl: ControllerLike) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The controller's commands of the first 1.6 s of a plastic-box case on MuJoCo (the
-    approach and the squeeze), recorded once, to replay open loop.
+    """The controller's commands of the first 1.6 s of a plastic-box case on MuJoCo.
+
+    The approach and the squeeze, recorded once, to replay open loop.
     """
     if not _SQUEEZE:
         scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)
@@ -454,15 +458,16 @@ def _squeeze_commands(ctrl: ControllerLike) -> list[tuple[np.ndarray, np.ndarray
 
 
 def test_mujoco_delays_readings_and_commands_as_the_links_say(ctrl: ControllerLike) -> None:
-    """A sensor delay of 2 periods shifts the readings by 2; a command delay of 1 shifts the
-    joints by 1 (the servos hold the rest posture until the first command arrives).
+    """A sensor delay of 2 periods shifts the readings by 2; a command delay of 1, the joints.
+
+    The servos hold the rest posture until the first command arrives.
     """
     cmds = _squeeze_commands(ctrl)
     quiet = {"plant.sensor.noise_force": "0", "plant.sensor.noise_torque": "0"}
     r0, j0, _ = _replay(ctrl, quiet, cmds)
     r2, _, _ = _replay(ctrl, {**quiet, "plant.delay.sensor_cycles": "2"}, cmds)
     _, j1, _ = _replay(ctrl, {**quiet, "plant.delay.cycles": "1"}, cmds)
-    q0 = tuple(np.array(a.q_rest, float) for a in ctrl.arms)
+    q0 = (np.array(ctrl.arms[0].q_rest, float), np.array(ctrl.arms[1].q_rest, float))
     _, jref, _ = _replay(ctrl, quiet, [q0, *cmds[:-1]])
     assert np.abs(np.array(r0)[:, :3]).max() > 10.0  # the replay squeezes the object
     np.testing.assert_array_equal(np.array(r2[2:]), np.array(r0[:-2]))
@@ -494,9 +499,10 @@ def test_mujoco_jitter_is_the_analytic_plants(ctrl: ControllerLike) -> None:
 
 def test_mujoco_sensor_filter_runs_at_the_physics_step(ctrl: ControllerLike,
                                                       monkeypatch: pytest.MonkeyPatch) -> None:
-    """With a 5 Hz sensor filter each reading is the first-order filter, stepped every 1 ms,
-    of the sensor-frame wrench that the unfiltered plant reads (the filter does not touch
-    the physics, so the two replays see the same wrenches).
+    """With a 5 Hz sensor filter each reading is the filter, stepped every 1 ms, of the wrench.
+
+    The wrench in the sensor frame that the unfiltered plant reads: the filter does not touch
+    the physics, so the two replays see the same wrenches.
     """
     from modelgen.sim import effects
 
@@ -507,7 +513,7 @@ def test_mujoco_sensor_filter_runs_at_the_physics_step(ctrl: ControllerLike,
     inputs: list[np.ndarray] = []
     update = effects.SensorFilter.update
 
-    def logged(self: effects.SensorFilter, x: object) -> np.ndarray:
+    def logged(self: effects.SensorFilter, x: npt.ArrayLike) -> np.ndarray:
         inputs.append(np.array(x, dtype=float))
         return update(self, x)
 
