@@ -14,7 +14,7 @@ DEMO_DIR ?= demo_out
 ENSURE := tools/ensure-system-packages
 
 .PHONY: all venv generate generate-check build runtime-tests test test-steps demo bench lint \
-	docs clean system-packages system-packages-test
+	docs clean system-packages system-packages-test system-packages-bench
 
 all: build
 
@@ -25,6 +25,10 @@ system-packages:
 ## system-packages-test: the same for make test: also CMake, pkg-config, Arm toolchain, QEMU
 system-packages-test:
 	@$(ENSURE) base test
+
+## system-packages-bench: the same for make bench: also valgrind and g++
+system-packages-bench:
+	@$(ENSURE) base bench
 
 $(INSTALLED): pyproject.toml setup.py | system-packages
 	$(PYTHON) -m venv $(VENV)
@@ -66,7 +70,7 @@ demo: generate build
 	@echo "demo: table and figures in $(DEMO_DIR)/"
 
 ## bench: timing of the compiled functions (medians and ratios, one run)
-bench: build
+bench: build | system-packages-bench
 	$(NNVSIC) bench
 
 ## lint: ruff and mypy over the package, the tests and the benchmarks

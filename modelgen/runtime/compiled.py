@@ -126,7 +126,9 @@ class CompiledModel:
         if self.digest != cfg.digest:
             raise NnvsicError(f"{self.path} was generated from another scene than "
                               f"{cfg.path.name} (digest {self.digest[:12]} != "
-                              f"{cfg.digest[:12]}): run `make generate build`")
+                              f"{cfg.digest[:12]}): pass that scene's library, or none "
+                              "(Controller.from_config and `nnvsic poses` build the scene's "
+                              "own library)")
 
     def tool_pose(self, arm: int, q: npt.ArrayLike) -> tuple[Array, Array, Array]:
         """Pose and Jacobian of tool ``arm`` (1 or 2) at ``q``, computed by the C library.
