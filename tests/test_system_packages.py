@@ -95,7 +95,7 @@ def test_a_failed_install_is_reported(tmp_path: Path) -> None:
 def test_the_list_parses_and_make_test_checks_it_first() -> None:
     rows = [ln.split(None, 2) for ln in LIST.read_text().splitlines()
             if ln.strip() and not ln.startswith("#")]
-    assert all(len(r) == 3 and set(r[0].split(",")) <= {"base", "test"} for r in rows)
+    assert all(len(r) == 3 and set(r[0].split(",")) <= {"base", "test", "bench"} for r in rows)
     packages = {r[1] for r in rows}
     assert {"gcc-arm-none-eabi", "libnewlib-arm-none-eabi", "qemu-system-arm", "cmake",
             "pkg-config", "python3-venv"} <= packages
