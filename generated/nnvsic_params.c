@@ -148,10 +148,14 @@ const nnvsic_params nnvsic_default_params = {
     .sensor = {
         { .R_ts = { NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0) },
           .p_ts = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
-          .sign = NNVSIC_R(1.0) },
+          .sign = NNVSIC_R(1.0),
+          .payload_mass = NNVSIC_R(0.0),
+          .payload_com = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) } },
         { .R_ts = { NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.0) },
           .p_ts = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
-          .sign = NNVSIC_R(1.0) },
+          .sign = NNVSIC_R(1.0),
+          .payload_mass = NNVSIC_R(0.0),
+          .payload_com = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) } },
     },
     .safety = {
         .q_lower1 = { NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.618), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-2.9671), NNVSIC_R(-2.0944), NNVSIC_R(-3.0543) },
@@ -164,8 +168,14 @@ const nnvsic_params nnvsic_default_params = {
         .f_internal_max = NNVSIC_R(150.0),
         .retreat_speed = NNVSIC_R(0.02),
         .retreat_distance = NNVSIC_R(0.05),
-        .dq_max = NNVSIC_R(0.02),
+        .qd_max = NNVSIC_R(4.0),
         .v_tool_max = NNVSIC_R(0.5),
+        .track_warn = NNVSIC_R(0.05),
         .stale_cycles = 10,
+    },
+    .ft = {
+        .cutoff_hz = NNVSIC_R(0.0),
+        .tare_cycles = 40,
+        .tare_at_reset = 1,
     },
 };

@@ -88,6 +88,11 @@ class ArmSection:
     ft_sign: float = _f("+1: the sensor reports the wrench the robot exerts on the object; "
                         "-1: the wrench the object exerts on the robot", "", 1.0, min=-1.0,
                         max=1.0)
+    ft_payload_mass: float = _f("mass of the tool or payload beyond the F/T sensor, whose "
+                                "weight the front-end takes off every reading ([ft])", "kg",
+                                0.0, min=0.0)
+    ft_payload_com: tuple[float, ...] = _f("centre of mass of that payload in the sensor frame "
+                                           "S_i", "m", [0.0, 0.0, 0.0], len=3)
 
 
 @dataclass(frozen=True)
@@ -252,10 +257,32 @@ class SafetySection:
     retreat_speed: float = _f("speed of the retreat along the grasp normals", "m/s", 0.02,
                               min=0.0)
     retreat_distance: float = _f("length of the retreat", "m", 0.05, min=0.0)
-    dq_max: float = _f("largest joint command increment per cycle", "rad|m", 0.02, min=0.0)
+    qd_max: float = _f("largest joint command speed: the increment per cycle is at most "
+                       "qd_max dt, whatever dt is (it replaces the per-cycle dq_max)",
+                       "rad/s|m/s", 4.0, min=0.0)
     v_tool_max: float = _f("largest tool-point speed of the command", "m/s", 0.5, min=0.0)
+    track_warn: float = _f("a measured tool point farther than this from its commanded point "
+                           "gives the warning NNVSIC_W_TRACKING (keep it above the rest "
+                           "pose's stand-off; 0: off)", "m", 0.05, min=0.0)
     stale_cycles: int = _f("a sensor sequence number that does not advance for this many "
                            "cycles is a fault", "", 10, min=1)
+
+
+@dataclass(frozen=True)
+class FtSection:
+    """F/T front-end of the runtime, for both sensors (docs/runtime.md, "F/T front-end").
+
+    Per reading, in the sensor frame: the payload's weight (``ft_payload_mass``,
+    ``ft_payload_com`` of each arm) comes off, then the tare bias, then a first-order low-pass.
+    """
+
+    tare_cycles: int = _f("length of a tare window: the bias is the mean of this many "
+                          "gravity-compensated readings (0: no tare)", "cycles", 40, min=0)
+    tare_at_reset: bool = _f("every reset starts a tare window, so the first tare_cycles "
+                             "cycles must be out of contact (the rest pose is); false: the "
+                             "bias stays 0 until nnvsic_tare()", "", True)
+    cutoff_hz: float = _f("cut-off of the first-order low-pass on each reading (0: off)",
+                          "Hz", 0.0, min=0.0)
 
 
 @dataclass(frozen=True)
@@ -276,6 +303,7 @@ class SceneConfig:
     nnvsic: NnvsicSection
     ik: IkSection
     safety: SafetySection
+    ft: FtSection
     digest: str
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
@@ -369,7 +397,15 @@ _SECTIONS: dict[str, type] = {
     "nnvsic": NnvsicSection,
     "ik": IkSection,
     "safety": SafetySection,
+    "ft": FtSection,
 }
+
+RETIRED_KEYS: dict[tuple[str, str], str] = {
+    ("safety", "dq_max"): "was a joint increment per cycle; it is now qd_max, a speed in "
+                          "rad/s or m/s (qd_max = dq_max / dt)",
+}
+"""Keys that were removed, with what replaced them: a config naming one is refused with that
+line instead of being read under another meaning."""
 _REQUIRED_SECTIONS = ("arm1", "arm2")
 
 
@@ -523,6 +559,9 @@ def parse_config(text: str, path: Path) -> SceneConfig:
     for key in _REQUIRED_SECTIONS:
         if key not in raw:
             raise ConfigError(f"{label}: missing table [{key}]")
+    for (table, key), why in RETIRED_KEYS.items():
+        if key in raw.get(table, {}):
+            raise ConfigError(f"{label} [{table}] {key}: {why}")
     sections = {k: _load_table(cls, raw.get(k, {}), f"{label} [{k}]")
                 for k, cls in _SECTIONS.items()}
     arms = (sections["arm1"], sections["arm2"])
@@ -546,6 +585,7 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         nnvsic=sections["nnvsic"],
         ik=sections["ik"],
         safety=sections["safety"],
+        ft=sections["ft"],
         digest=h.hexdigest(),
     )
 

@@ -330,6 +330,10 @@ class RuntimeParams:
         Per arm: R_ts (9, column-major), p_ts (3, m), sign (+-1).
     safety
         The fields of ``nnvsic_safety`` by name (joint limits as arrays).
+    payloads
+        Per arm: payload mass (kg) and centre of mass (3, m, sensor frame) beyond the sensor.
+    ft
+        The fields of ``nnvsic_ft_params`` by name (``FT_FIELDS``).
     """
 
     cycle: Array
@@ -337,6 +341,8 @@ class RuntimeParams:
     vsic_k0: float
     sensors: tuple[tuple[Array, Array, float], tuple[Array, Array, float]]
     safety: dict[str, Array | float | int]
+    payloads: tuple[tuple[float, Array], tuple[float, Array]]
+    ft: dict[str, float | int]
 
 
 def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> RuntimeParams:
@@ -356,13 +362,24 @@ def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Runtime
         "q_fault_margin": sf.q_fault_margin, "force_range": sf.force_range,
         "torque_range": sf.torque_range, "f_internal_max": sf.f_internal_max,
         "retreat_speed": sf.retreat_speed, "retreat_distance": sf.retreat_distance,
-        "dq_max": sf.dq_max, "v_tool_max": sf.v_tool_max, "stale_cycles": sf.stale_cycles,
+        "qd_max": sf.qd_max, "v_tool_max": sf.v_tool_max, "track_warn": sf.track_warn,
+        "stale_cycles": sf.stale_cycles,
     }
+    payloads = tuple((float(sec.ft_payload_mass), np.array(sec.ft_payload_com, dtype=float))
+                     for sec in cfg.arms)
+    ft: dict[str, float | int] = {"cutoff_hz": float(cfg.ft.cutoff_hz),
+                                  "tare_cycles": int(cfg.ft.tare_cycles),
+                                  "tare_at_reset": int(cfg.ft.tare_at_reset)}
     return RuntimeParams(cycle=default_params(cfg, arms), x_o0=np.array(cfg.object.pose0),
-                         vsic_k0=cfg.vsic.K0, sensors=(sensors[0], sensors[1]), safety=safety)
+                         vsic_k0=cfg.vsic.K0, sensors=(sensors[0], sensors[1]), safety=safety,
+                         payloads=(payloads[0], payloads[1]), ft=ft)
 
 
 SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin",
                  "force_range", "torque_range", "f_internal_max", "retreat_speed",
-                 "retreat_distance", "dq_max", "v_tool_max", "stale_cycles")
+                 "retreat_distance", "qd_max", "v_tool_max", "track_warn", "stale_cycles")
 """Fields of ``nnvsic_safety``, in the order of the C struct."""
+
+FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset")
+"""Fields of ``nnvsic_ft_params`` (nnvsic_ft.h), in the order of the C struct; the last two
+are int32."""

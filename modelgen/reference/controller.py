@@ -24,6 +24,8 @@ from modelgen.cycle_layout import (
     runtime_params,
 )
 from modelgen.reference.cycle import ReferenceCycle, ik_command
+from modelgen.reference.frontend import FrontEndState, lowpass_gain
+from modelgen.reference.frontend import reset_state as ft_reset_state
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import sensor_to_world
 from modelgen.robots import ArmModel, build_scene
@@ -31,13 +33,17 @@ from modelgen.robots import ArmModel, build_scene
 Array = npt.NDArray[np.float64]
 
 STATUS_NAMES = {
-    0: "NNVSIC_OK", 1: "NNVSIC_W_CMD_LIMITED", -1: "NNVSIC_E_ARG", -2: "NNVSIC_E_EVAL",
+    0: "NNVSIC_OK", 1: "NNVSIC_W_CMD_LIMITED", 2: "NNVSIC_W_JOINT_LIMIT", 3: "NNVSIC_W_TRACKING",
+    -1: "NNVSIC_E_ARG", -2: "NNVSIC_E_EVAL",
     -3: "NNVSIC_E_NONFINITE", -4: "NNVSIC_E_JOINT_RANGE", -5: "NNVSIC_E_WRENCH_RANGE",
     -6: "NNVSIC_E_STALE_SENSOR", -7: "NNVSIC_E_FORCE_LIMIT", -8: "NNVSIC_E_PARAMS",
     -9: "NNVSIC_E_NOT_INIT", -10: "NNVSIC_E_ABI", -11: "NNVSIC_E_METHOD",
 }
 """The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
 STATUS = {name: code for code, name in STATUS_NAMES.items()}
+FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
+         "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5}
+"""The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
 
@@ -56,6 +62,14 @@ class StepResult:
         Diagnostics by name (docs/cycle.md §9), the last good ones on a fault.
     have_command
         False until a command was ever computed.
+    flags
+        ``NNVSIC_FLAG_*`` bits of the cycle (:data:`FLAGS`; 0 on a fault).
+    sat_joint
+        Per arm, the first joint (0-based, q order) whose command sits at its limit; -1: none.
+    track_err
+        Per arm, distance of the measured tool point from its commanded point (2,), m.
+    ft
+        Per sensor, the front-end's output in its frame (6,), N, N m.
     """
 
     q_cmd1: Array
@@ -64,6 +78,10 @@ class StepResult:
     status_name: str
     diag: dict[str, Array]
     have_command: bool
+    flags: int = 0
+    sat_joint: tuple[int, int] = (-1, -1)
+    track_err: Array = field(default_factory=lambda: np.zeros(2))
+    ft: tuple[Array, Array] = field(default_factory=lambda: (np.zeros(6), np.zeros(6)))
 
 
 @dataclass
@@ -129,10 +147,35 @@ class ReferenceController:
         self._latch: _Latch | None = None
         self._auto_seq = 0
         self.cycles = self.faults = self.warnings = 0
+        ft = self.runtime.ft
+        self._ft = [ft_reset_state(int(ft["tare_cycles"]), bool(ft["tare_at_reset"]))
+                    for _ in range(2)]
+
+    def tare(self) -> None:
+        """``nnvsic_tare``: the next ``tare_cycles`` steps take both sensors' bias.
+
+        Raises
+        ------
+        ValueError
+            When ``[ft] tare_cycles`` is 0 (tare is off; C: ``NNVSIC_E_ARG``).
+        """
+        n = int(self.runtime.ft["tare_cycles"])
+        if n < 1:
+            raise ValueError("tare is off ([ft] tare_cycles is 0)")
+        for s in self._ft:
+            s.start_tare(n)
+
+    def ft_bias(self, arm: int) -> Array:
+        """``nnvsic_ft_bias``: the bias of sensor ``arm`` (1 or 2) in its frame, (6,)."""
+        if arm not in (1, 2):
+            raise ValueError(f"arm must be 1 or 2, got {arm}")
+        return self._ft[arm - 1].bias.copy()
 
     # -- docs/runtime.md, step by step -------------------------------------------------------
 
-    def _result(self, status: int, q1: Array, q2: Array) -> StepResult:
+    def _result(self, status: int, q1: Array, q2: Array, flags: int = 0,
+                sat: tuple[int, int] = (-1, -1), track: Array | None = None,
+                ft: tuple[Array, Array] | None = None) -> StepResult:
         if status < 0:
             self.faults += 1
         elif status > 0:
@@ -140,7 +183,9 @@ class ReferenceController:
         return StepResult(q_cmd1=q1.copy(), q_cmd2=q2.copy(), status=status,
                           status_name=STATUS_NAMES[status],
                           diag=self.layout.diag.unpack(self._diag),
-                          have_command=self._have_command)
+                          have_command=self._have_command, flags=flags, sat_joint=sat,
+                          track_err=np.zeros(2) if track is None else track,
+                          ft=(self._ft[0].y.copy(), self._ft[1].y.copy()) if ft is None else ft)
 
     def _fault(self, status: int) -> StepResult:
         return self._result(status, self._last_cmd[0], self._last_cmd[1])
@@ -152,11 +197,12 @@ class ReferenceController:
     def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
         """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""
         sf = self.runtime.safety
-        dq_max = float(sf["dq_max"])
+        dt = float(self.params[self.layout.params.offsets["dt"]])
+        dq_max = float(sf["qd_max"]) * dt
         d = q_cmd - q_ref
         acted = bool(np.any(np.abs(d) > dq_max))
         d = np.clip(d, -dq_max, dq_max)
-        lim = float(sf["v_tool_max"]) * float(self.params[self.layout.params.offsets["dt"]])
+        lim = float(sf["v_tool_max"]) * dt
         dp = float(np.linalg.norm(jac[0:3] @ d))
         if dp > lim:
             d = (lim / dp) * d
@@ -225,7 +271,20 @@ class ReferenceController:
         if self._latch is not None:
             return self._retreat(q, jacs)
 
-        forces = [self._sensor_to_world(k, w[k], poses[k][1]) for k in range(2)]
+        # 5. the F/T front-end (committed with the state), then the wrenches on the object
+        flags = FLAGS["TARING"] if any(s.tare_left > 0 for s in self._ft) else 0
+        ft_next = [s.copy() for s in self._ft]
+        po = self.layout.params.offsets
+        gain = lowpass_gain(float(self.runtime.ft["cutoff_hz"]), float(self.params[po["dt"]]))
+        ft_out = []
+        for k in range(2):
+            r_ts, _p_ts, sign = self.runtime.sensors[k]
+            mass, com = self.runtime.payloads[k]
+            rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
+            ft_out.append(ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
+                                          gravity=float(self.params[po["gravity"]]),
+                                          gain=gain))
+        forces = [self._sensor_to_world(k, ft_out[k], poses[k][1]) for k in range(2)]
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
             q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self.params)
         f_i = diag[lay.diag.offsets["f_I"]]
@@ -243,9 +302,36 @@ class ReferenceController:
                 rot=[poses[k][1].copy() for k in range(2)])
             return self._retreat(q, jacs)
 
-        cmds, status = self._limit_both([q_cmd1, q_cmd2], q, jacs)
+        # 8. warnings of the joint stage's command
+        sat = []
+        track = np.zeros(2)
+        for k, q_cmd in enumerate((q_cmd1, q_cmd2)):
+            lo = self.params[self.layout.params.slice(f"q_lo{k + 1}")]
+            hi = self.params[self.layout.params.slice(f"q_hi{k + 1}")]
+            at = np.flatnonzero((q_cmd <= lo) | (q_cmd >= hi))
+            sat.append(int(at[0]) if at.size else -1)
+            if at.size:
+                flags |= FLAGS[f"JOINT_LIMIT{k + 1}"]
+            track[k] = float(np.linalg.norm(poses[k][0] - d[f"p_cmd{k + 1}"]))
+            warn = float(sf["track_warn"])
+            if warn > 0.0 and track[k] > warn:
+                flags |= FLAGS[f"TRACKING{k + 1}"]
+        # 9. command limits
+        cmds, limited = self._limit_both([q_cmd1, q_cmd2], q, jacs)
+        if limited != STATUS["NNVSIC_OK"]:
+            flags |= FLAGS["CMD_LIMITED"]
+        status = STATUS["NNVSIC_OK"]
+        for name, bits in (("NNVSIC_W_TRACKING", FLAGS["TRACKING1"] | FLAGS["TRACKING2"]),
+                           ("NNVSIC_W_JOINT_LIMIT", FLAGS["JOINT_LIMIT1"] | FLAGS["JOINT_LIMIT2"]),
+                           ("NNVSIC_W_CMD_LIMITED", FLAGS["CMD_LIMITED"])):
+            if flags & bits:
+                status = STATUS[name]
+                break
+        # 10. commit
+        self._ft = ft_next
         self.state = state_next
         self._last_cmd = cmds
         self._diag = diag
         self._have_command = True
-        return self._result(status, cmds[0], cmds[1])
+        return self._result(status, cmds[0], cmds[1], flags, (sat[0], sat[1]), track,
+                            (ft_out[0], ft_out[1]))

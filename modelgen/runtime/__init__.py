@@ -18,7 +18,14 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, CycleLayout, layout_of, runtime_params
+from modelgen.cycle_layout import (
+    FT_FIELDS,
+    METHODS,
+    SAFETY_FIELDS,
+    CycleLayout,
+    layout_of,
+    runtime_params,
+)
 from modelgen.errors import NnvsicError
 from modelgen.reference.controller import STATUS_NAMES, StepResult
 from modelgen.resources import cache_dir, default_library
@@ -36,10 +43,15 @@ def _arr(n: int) -> type[ctypes.Array[ctypes.c_double]]:
 
 
 def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, type, type]:
-    """The ctypes mirrors of nnvsic_sensor, nnvsic_safety, nnvsic_params, input and output."""
+    """The ctypes mirrors of nnvsic_safety, nnvsic_params, input and output."""
 
     class Sensor(ctypes.Structure):
-        _fields_ = [("R_ts", _arr(9)), ("p_ts", _arr(3)), ("sign", _real)]
+        _fields_ = [("R_ts", _arr(9)), ("p_ts", _arr(3)), ("sign", _real),
+                    ("payload_mass", _real), ("payload_com", _arr(3))]
+
+    class Ft(ctypes.Structure):
+        _fields_ = [("cutoff_hz", _real), ("tare_cycles", ctypes.c_int32),
+                    ("tare_at_reset", ctypes.c_int32)]
 
     class Safety(ctypes.Structure):
         _fields_ = [("q_lower1", _arr(n1)), ("q_upper1", _arr(n1)), ("q_lower2", _arr(n2)),
@@ -49,7 +61,7 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
 
     class Params(ctypes.Structure):
         _fields_ = [("cycle", _arr(n_params)), ("x_o0", _arr(6)), ("vsic_K0", _real),
-                    ("sensor", Sensor * 2), ("safety", Safety)]
+                    ("sensor", Sensor * 2), ("safety", Safety), ("ft", Ft)]
 
     class Input(ctypes.Structure):
         _fields_ = [("q1", _arr(n1)), ("q2", _arr(n2)), ("w1", _arr(6)), ("w2", _arr(6)),
@@ -58,7 +70,9 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
 
     class Output(ctypes.Structure):
         _fields_ = [("q_cmd1", _arr(n1)), ("q_cmd2", _arr(n2)), ("diag", _arr(n_diag)),
-                    ("have_command", ctypes.c_int32), ("status", ctypes.c_int32)]
+                    ("have_command", ctypes.c_int32), ("status", ctypes.c_int32),
+                    ("flags", ctypes.c_uint32), ("sat_joint", ctypes.c_int32 * 2),
+                    ("track_err", _arr(2)), ("ft1", _arr(6)), ("ft2", _arr(6))]
 
     return Safety, Params, Input, Output
 
@@ -135,6 +149,10 @@ class Controller:
             self.c_params.sensor[k].R_ts[:] = rot.tolist()
             self.c_params.sensor[k].p_ts[:] = pos.tolist()
             self.c_params.sensor[k].sign = sign
+            self.c_params.sensor[k].payload_mass = rt.payloads[k][0]
+            self.c_params.sensor[k].payload_com[:] = rt.payloads[k][1].tolist()
+        for name in FT_FIELDS:
+            setattr(self.c_params.ft, name, rt.ft[name])
         for name in SAFETY_FIELDS:
             value = rt.safety[name]
             if isinstance(value, np.ndarray):
@@ -152,6 +170,11 @@ class Controller:
         lib.nnvsic_state.restype = ctypes.POINTER(ctypes.c_double)
         lib.nnvsic_set_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)]
         lib.nnvsic_set_state.restype = ctypes.c_int
+        lib.nnvsic_tare.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_tare.restype = ctypes.c_int
+        lib.nnvsic_ft_bias.argtypes = [ctypes.c_void_p, ctypes.c_int,
+                                       ctypes.POINTER(ctypes.c_double)]
+        lib.nnvsic_ft_bias.restype = ctypes.c_int
         self._seq = 0
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
@@ -196,6 +219,22 @@ class Controller:
         if status != 0:
             raise NnvsicError(f"nnvsic_reset: {STATUS_NAMES.get(status, status)}")
 
+    def tare(self) -> None:
+        """``nnvsic_tare``: the next ``ft.tare_cycles`` steps take both sensors' bias."""
+        status = self.model.lib.nnvsic_tare(self._ctx)
+        if status != 0:
+            raise NnvsicError(f"nnvsic_tare: {STATUS_NAMES.get(status, status)} (tare is off "
+                              "when [ft] tare_cycles is 0)")
+
+    def ft_bias(self, arm: int) -> Array:
+        """``nnvsic_ft_bias``: the bias of sensor ``arm`` (1 or 2) in its frame, (6,) N, N m."""
+        out = np.zeros(6)
+        status = self.model.lib.nnvsic_ft_bias(
+            self._ctx, int(arm) - 1, out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        if status != 0:
+            raise NnvsicError(f"nnvsic_ft_bias: arm must be 1 or 2, got {arm}")
+        return out
+
     def step(self, q1: npt.ArrayLike, q2: npt.ArrayLike, w1: npt.ArrayLike, w2: npt.ArrayLike,
              xod: npt.ArrayLike, dxod: npt.ArrayLike, ddxod: npt.ArrayLike,
              seq1: int | None = None, seq2: int | None = None) -> StepResult:
@@ -225,4 +264,7 @@ class Controller:
             q_cmd2=np.array(out.q_cmd2[:], dtype=float), status=status,
             status_name=STATUS_NAMES.get(status) or self.model.status_name(status),
             diag=lay.diag.unpack(np.array(out.diag[:], dtype=float)),
-            have_command=bool(out.have_command))
+            have_command=bool(out.have_command), flags=int(out.flags),
+            sat_joint=(int(out.sat_joint[0]), int(out.sat_joint[1])),
+            track_err=np.array(out.track_err[:], dtype=float),
+            ft=(np.array(out.ft1[:], dtype=float), np.array(out.ft2[:], dtype=float)))

@@ -24,20 +24,13 @@
 #include <stdint.h>
 
 #include "nnvsic_cycle.h"
+#include "nnvsic_ft.h"
 #include "nnvsic_model.h"
 #include "nnvsic_types.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/** F/T sensor mounting of one arm: the sensor frame S_i in the tool frame T_i. */
-typedef struct {
-    nnvsic_real R_ts[9]; /**< rotation of S_i in T_i, column-major (-) */
-    nnvsic_real p_ts[3]; /**< origin of S_i in T_i (m) */
-    nnvsic_real sign;    /**< +1: the sensor reports the wrench the robot exerts on the object;
-                              -1: the wrench the object exerts on the robot */
-} nnvsic_sensor;
 
 /** Limits of the safety layer (docs/runtime.md). */
 typedef struct {
@@ -51,8 +44,11 @@ typedef struct {
     nnvsic_real f_internal_max;   /**< |f_I| beyond: latched fault and retreat (N) */
     nnvsic_real retreat_speed;    /**< speed of the retreat along -n_i (m/s) */
     nnvsic_real retreat_distance; /**< length of the retreat (m) */
-    nnvsic_real dq_max;           /**< largest joint command increment per cycle (rad|m) */
+    nnvsic_real qd_max;           /**< largest joint command speed (rad/s|m/s): the increment
+                                       per cycle is at most qd_max dt */
     nnvsic_real v_tool_max;       /**< largest speed of a commanded tool point (m/s) */
+    nnvsic_real track_warn;       /**< a measured tool point farther than this from its
+                                       commanded point: NNVSIC_W_TRACKING (m; 0: off) */
     int32_t stale_cycles;         /**< cycles without a new sensor sequence number: fault */
 } nnvsic_safety;
 
@@ -63,7 +59,16 @@ typedef struct {
     nnvsic_real vsic_K0;                  /**< initial VSIC stiffness (N/m) */
     nnvsic_sensor sensor[2];              /**< F/T sensors of arm 1 and arm 2 */
     nnvsic_safety safety;                 /**< safety layer */
+    nnvsic_ft_params ft;                  /**< F/T front-end (nnvsic_ft.h) */
 } nnvsic_params;
+
+/** Bits of nnvsic_output.flags: the warnings of the cycle, and the tare in progress. */
+#define NNVSIC_FLAG_CMD_LIMITED (1u << 0)  /**< NNVSIC_W_CMD_LIMITED (either arm) */
+#define NNVSIC_FLAG_JOINT_LIMIT1 (1u << 1) /**< NNVSIC_W_JOINT_LIMIT on arm 1 */
+#define NNVSIC_FLAG_JOINT_LIMIT2 (1u << 2) /**< NNVSIC_W_JOINT_LIMIT on arm 2 */
+#define NNVSIC_FLAG_TRACKING1 (1u << 3)    /**< NNVSIC_W_TRACKING on arm 1 */
+#define NNVSIC_FLAG_TRACKING2 (1u << 4)    /**< NNVSIC_W_TRACKING on arm 2 */
+#define NNVSIC_FLAG_TARING (1u << 5)       /**< a tare window ran this cycle (no warning) */
 
 /** The parameters of the config the library was generated from (generated nnvsic_params.c). */
 extern const nnvsic_params nnvsic_default_params;
@@ -89,6 +94,13 @@ typedef struct {
                                              K1, K2, x_om, ...); unchanged on a fault */
     int32_t have_command;               /**< 1 once a command was ever computed */
     int32_t status;                     /**< the returned nnvsic_status, again */
+    uint32_t flags;                     /**< NNVSIC_FLAG_* of this cycle (0 on a fault) */
+    int32_t sat_joint[2];               /**< per arm, the first joint (0-based, q order) whose
+                                             command sits at its limit; -1: none */
+    nnvsic_real track_err[2];           /**< per arm, |p_Ti - p_cmd,i|: measured tool point
+                                             to its commanded point, {W} (m) */
+    nnvsic_real ft1[6];                 /**< front-end output of sensor 1, S_1 (N, N m) */
+    nnvsic_real ft2[6];                 /**< front-end output of sensor 2, S_2 (N, N m) */
 } nnvsic_output;
 
 /** The controller's context. Caller-owned; read it through the API, never write it. */
@@ -124,6 +136,8 @@ typedef struct {
     nnvsic_cycle_kin kin;                       /**< views of q, p, R, J for the stages */
     nnvsic_real q_cmd1[NNVSIC_NQ1];             /**< command of arm 1 being built (rad|m) */
     nnvsic_real q_cmd2[NNVSIC_NQ2];             /**< command of arm 2 being built (rad|m) */
+    nnvsic_ft_state ft[2];                      /**< F/T front-end of sensor 1 and 2 */
+    nnvsic_ft_state ft_next[2];                 /**< the cycle's front-end, before commit */
 } nnvsic_ctx;
 
 /* The real type of the generated code and of this API must be the same (a build with only
@@ -179,12 +193,28 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
 
 /**
  * @brief One control cycle (docs/runtime.md): checks, the kinematics of both arms (once),
- *        wrench conversion, the generated stages, force limit, command limits.
- * @return NNVSIC_OK or NNVSIC_W_CMD_LIMITED with out->q_cmd* the new command; a negative
+ *        F/T front-end, wrench conversion, the generated stages, force limit, command limits,
+ *        warnings.
+ * @return NNVSIC_OK or a warning (NNVSIC_W_CMD_LIMITED, _W_JOINT_LIMIT, _W_TRACKING: the
+ *         largest that holds, all of them in out->flags) with out->q_cmd* the new command; a negative
  *         nnvsic_status on a fault, with the state unchanged and out->q_cmd* the last safe
  *         command (NNVSIC_E_FORCE_LIMIT: the retreat command).
  */
 nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out);
+
+/**
+ * @brief Start a tare of both F/T sensors: the next params->ft.tare_cycles calls average the
+ *        gravity-compensated readings, which then become the bias (nnvsic_ft.h). Call it
+ *        only while neither tool touches anything. Output bit NNVSIC_FLAG_TARING is set
+ *        while the window runs.
+ * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, or ft.tare_cycles is 0: tare is off);
+ *         NNVSIC_E_NOT_INIT.
+ */
+nnvsic_status nnvsic_tare(nnvsic_ctx *ctx);
+
+/** @brief The bias of sensor `arm` (0 or 1) in its frame (6: N, N m); NNVSIC_E_ARG for a
+ *         NULL pointer or another arm. */
+nnvsic_status nnvsic_ft_bias(const nnvsic_ctx *ctx, int arm, nnvsic_real *bias);
 
 /** @brief NNVSIC_OK if every parameter is in range, else NNVSIC_E_PARAMS (or _E_ARG). */
 nnvsic_status nnvsic_check_params(const nnvsic_params *params);

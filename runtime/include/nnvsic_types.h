@@ -21,12 +21,19 @@ typedef double nnvsic_real;
 
 /**
  * Status of a call: 0 ok, positive a warning (the outputs are valid), negative a fault (the
- * controller state is left as it was and the outputs hold the last safe command).
+ * controller state is left as it was and the outputs hold the last safe command). When
+ * several warnings hold in one cycle the status is the largest of them; every one that holds
+ * is a bit of nnvsic_output.flags (NNVSIC_FLAG_*).
  */
 typedef enum {
     NNVSIC_OK = 0,               /**< success */
-    NNVSIC_W_CMD_LIMITED = 1,    /**< a joint increment or the tool speed of the command was
-                                      limited to dq_max / v_tool_max */
+    NNVSIC_W_CMD_LIMITED = 1,    /**< a joint speed or the tool speed of the command was
+                                      limited to qd_max / v_tool_max */
+    NNVSIC_W_JOINT_LIMIT = 2,    /**< a joint command sits at its command limit (joint limit
+                                      - q_margin): the arm cannot follow the commanded tool
+                                      pose along that joint (out.sat_joint names it) */
+    NNVSIC_W_TRACKING = 3,       /**< a measured tool point is farther than track_warn from
+                                      its commanded point (out.track_err) */
     NNVSIC_E_ARG = -1,           /**< a NULL pointer, an unknown method or arm index */
     NNVSIC_E_EVAL = -2,          /**< a generated function failed or produced NaN/Inf */
     NNVSIC_E_NONFINITE = -3,     /**< NaN or Inf in an input */

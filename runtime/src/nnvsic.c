@@ -1,10 +1,12 @@
 /**
  * @file nnvsic.c
- * @brief The firmware API of nnvsic.h: checks, kinematics, wrench conversion, the generated
- *        stages, force limit and retreat, command limits. Follows docs/runtime.md step by step.
+ * @brief The firmware API of nnvsic.h: checks, kinematics, F/T front-end (nnvsic_ft.c), wrench
+ *        conversion, the generated stages, force limit and retreat, command limits, warnings.
+ *        Follows docs/runtime.md step by step.
  */
 #include "nnvsic.h"
 #include "nnvsic_cycle.h"
+#include "nnvsic_ft.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -129,8 +131,9 @@ static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_rea
                          const nnvsic_real *q_ref, int n)
 {
     const nnvsic_safety *s = &ctx->params->safety;
-    const nnvsic_real dq_max = s->dq_max;
-    const nnvsic_real lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real dt = ctx->params->cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real dq_max = s->qd_max * dt;
+    const nnvsic_real lim = s->v_tool_max * dt;
     nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2;
     int i, acted = 0;
     for (i = 0; i < n; ++i) {
@@ -172,6 +175,32 @@ static void hold_outputs(const nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_statu
     copy(out->diag, ctx->diag, NNVSIC_DIAG_SIZE);
     out->have_command = ctx->have_command;
     out->status = (int32_t)st;
+    out->flags = 0;
+    out->sat_joint[0] = out->sat_joint[1] = -1;
+    out->track_err[0] = out->track_err[1] = 0;
+    copy(out->ft1, ctx->ft[0].y, 6);
+    copy(out->ft2, ctx->ft[1].y, 6);
+}
+
+/* The first joint of an arm whose command (the joint stage's, before step 8) sits at its
+ * command limit q_lo / q_hi (the stage clamps to them exactly); -1 if none. */
+static int32_t saturated_joint(const nnvsic_real *q_cmd, const nnvsic_real *lo,
+                               const nnvsic_real *hi, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (q_cmd[i] <= lo[i] || q_cmd[i] >= hi[i]) {
+            return (int32_t)i;
+        }
+    }
+    return -1;
+}
+
+/* |a - b| of two 3-vectors. */
+static nnvsic_real dist3(const nnvsic_real *a, const nnvsic_real *b)
+{
+    nnvsic_real d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return R_SQRT(d0 * d0 + d1 * d1 + d2 * d2);
 }
 
 static nnvsic_status fault(nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_status st)
@@ -265,7 +294,12 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
     }
     if (!(s->q_fault_margin >= 0) || !(s->force_range >= 0) || !(s->torque_range >= 0) ||
         !(s->f_internal_max >= 0) || !(s->retreat_speed >= 0) || !(s->retreat_distance >= 0) ||
-        !(s->dq_max >= 0) || !(s->v_tool_max >= 0) || s->stale_cycles < 1) {
+        !(s->qd_max >= 0) || !(s->v_tool_max >= 0) || s->stale_cycles < 1) {
+        return NNVSIC_E_PARAMS;
+    }
+    /* the F/T front-end and the warnings (docs/runtime.md, "Front-end", "Warnings") */
+    if (nnvsic_ft_check(&params->ft, params->sensor) != NNVSIC_OK || !isfinite(s->qd_max) ||
+        !isfinite(s->track_warn) || !(s->track_warn >= 0)) {
         return NNVSIC_E_PARAMS;
     }
     return NNVSIC_OK;
@@ -348,6 +382,33 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
     ctx->latched = 0;
     ctx->retreat_s = 0;
     ctx->cycles = ctx->faults = ctx->warnings = 0;
+    nnvsic_ft_reset(&ctx->ft[0], &ctx->params->ft);
+    nnvsic_ft_reset(&ctx->ft[1], &ctx->params->ft);
+    return NNVSIC_OK;
+}
+
+nnvsic_status nnvsic_tare(nnvsic_ctx *ctx)
+{
+    if (ctx == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        return NNVSIC_E_NOT_INIT;
+    }
+    if (ctx->params->ft.tare_cycles < 1) {
+        return NNVSIC_E_ARG;
+    }
+    nnvsic_ft_start_tare(&ctx->ft[0], &ctx->params->ft);
+    nnvsic_ft_start_tare(&ctx->ft[1], &ctx->params->ft);
+    return NNVSIC_OK;
+}
+
+nnvsic_status nnvsic_ft_bias(const nnvsic_ctx *ctx, int arm, nnvsic_real *bias)
+{
+    if (ctx == NULL || bias == NULL || arm < 0 || arm > 1) {
+        return NNVSIC_E_ARG;
+    }
+    copy(bias, ctx->ft[arm].bias, 6);
     return NNVSIC_OK;
 }
 
@@ -358,6 +419,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     nnvsic_status st;
     nnvsic_cycle_out cout;
     uint32_t seq[2];
+    uint32_t flags = 0;
     int arm, i;
 
     if (ctx == NULL || in == NULL || out == NULL) {
@@ -412,9 +474,20 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return retreat(ctx, in, out);
     }
 
-    /* 5. wrenches on the object */
-    sensor_to_world(&prm->sensor[0], ctx->R[0], in->w1, ctx->F[0]);
-    sensor_to_world(&prm->sensor[1], ctx->R[1], in->w2, ctx->F[1]);
+    /* 5. F/T front-end (gravity, tare, low-pass; committed in step 10), then the wrenches
+     * on the object */
+    for (arm = 0; arm < 2; ++arm) {
+        ctx->ft_next[arm] = ctx->ft[arm];
+        if (ctx->ft[arm].tare_left > 0) {
+            flags |= NNVSIC_FLAG_TARING;
+        }
+    }
+    nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
+                   prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1, out->ft1);
+    nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
+                   prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2, out->ft2);
+    sensor_to_world(&prm->sensor[0], ctx->R[0], out->ft1, ctx->F[0]);
+    sensor_to_world(&prm->sensor[1], ctx->R[1], out->ft2, ctx->F[1]);
 
     /* 6. the generated stages, on the kinematics of step 5 */
     cout.q_cmd1 = ctx->q_cmd1;
@@ -448,10 +521,35 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return retreat(ctx, in, out);
     }
 
-    /* 8. command limits */
-    st = limit_commands(ctx, in);
+    /* 8. warnings of the joint stage's command: a joint at its command limit, a tool point
+     * off its commanded point */
+    out->sat_joint[0] = saturated_joint(ctx->q_cmd1, prm->cycle + NNVSIC_PARAM_Q_LO1,
+                                        prm->cycle + NNVSIC_PARAM_Q_HI1, NQ1);
+    out->sat_joint[1] = saturated_joint(ctx->q_cmd2, prm->cycle + NNVSIC_PARAM_Q_LO2,
+                                        prm->cycle + NNVSIC_PARAM_Q_HI2, NQ2);
+    out->track_err[0] = dist3(ctx->p[0], out->diag + NNVSIC_DIAG_P_CMD1);
+    out->track_err[1] = dist3(ctx->p[1], out->diag + NNVSIC_DIAG_P_CMD2);
+    for (arm = 0; arm < 2; ++arm) {
+        if (out->sat_joint[arm] >= 0) {
+            flags |= arm == 0 ? NNVSIC_FLAG_JOINT_LIMIT1 : NNVSIC_FLAG_JOINT_LIMIT2;
+        }
+        if (s->track_warn > 0 && out->track_err[arm] > s->track_warn) {
+            flags |= arm == 0 ? NNVSIC_FLAG_TRACKING1 : NNVSIC_FLAG_TRACKING2;
+        }
+    }
 
-    /* 9. commit */
+    /* 9. command limits */
+    if (limit_commands(ctx, in) != NNVSIC_OK) {
+        flags |= NNVSIC_FLAG_CMD_LIMITED;
+    }
+    st = (flags & (NNVSIC_FLAG_TRACKING1 | NNVSIC_FLAG_TRACKING2)) != 0      ? NNVSIC_W_TRACKING
+         : (flags & (NNVSIC_FLAG_JOINT_LIMIT1 | NNVSIC_FLAG_JOINT_LIMIT2)) != 0 ? NNVSIC_W_JOINT_LIMIT
+         : (flags & NNVSIC_FLAG_CMD_LIMITED) != 0                          ? NNVSIC_W_CMD_LIMITED
+                                                                           : NNVSIC_OK;
+
+    /* 10. commit */
+    ctx->ft[0] = ctx->ft_next[0];
+    ctx->ft[1] = ctx->ft_next[1];
     copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);
     copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
     copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
@@ -465,6 +563,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     }
     out->have_command = 1;
     out->status = (int32_t)st;
+    out->flags = flags;
     if (st != NNVSIC_OK) {
         ctx->warnings++;
     }
@@ -515,6 +614,10 @@ const char *nnvsic_status_name(int status)
         return "NNVSIC_OK";
     case NNVSIC_W_CMD_LIMITED:
         return "NNVSIC_W_CMD_LIMITED";
+    case NNVSIC_W_JOINT_LIMIT:
+        return "NNVSIC_W_JOINT_LIMIT";
+    case NNVSIC_W_TRACKING:
+        return "NNVSIC_W_TRACKING";
     case NNVSIC_E_ARG:
         return "NNVSIC_E_ARG";
     case NNVSIC_E_EVAL:

@@ -96,7 +96,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         int idx = which % NNVSIC_PARAM_SIZE;
         params.cycle[idx] = take_real(&r, params.cycle[idx]);
         if (which & 0x8000) {
-            params.safety.dq_max = take_real(&r, params.safety.dq_max);
+            params.safety.qd_max = take_real(&r, params.safety.qd_max);
+            params.ft.cutoff_hz = take_real(&r, params.ft.cutoff_hz);
+            params.sensor[which & 1].payload_mass =
+                take_real(&r, params.sensor[which & 1].payload_mass);
         }
     }
     r.sane = 0;
@@ -132,7 +135,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (st >= -10 && st <= 5) {
             status_count[st + 10]++;
         }
-        if (st < NNVSIC_E_NOT_INIT || st > NNVSIC_W_CMD_LIMITED || st == NNVSIC_E_PARAMS) {
+        if (st < NNVSIC_E_NOT_INIT || st > NNVSIC_W_TRACKING || st == NNVSIC_E_PARAMS) {
             fail("step status");
         }
         if (out.status != (int32_t)st) {

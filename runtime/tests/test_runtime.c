@@ -310,7 +310,9 @@ static int test_command_step_is_limited(void)
     nnvsic_input in;
     nnvsic_output out, prev;
     int i;
-    tight.safety.dq_max = NNVSIC_R(1e-4);
+    /* 1e-4 rad per cycle; the far target is also a tracking warning: off here */
+    tight.safety.qd_max = NNVSIC_R(1e-4) / P.cycle[NNVSIC_PARAM_DT];
+    tight.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
@@ -322,6 +324,7 @@ static int test_command_step_is_limited(void)
     }
     tight = P;
     tight.safety.v_tool_max = NNVSIC_R(1e-3); /* 5 um per cycle */
+    tight.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
