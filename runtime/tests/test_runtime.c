@@ -439,10 +439,353 @@ static int test_methods_of_the_build(void)
     return 1;
 }
 
+/* ---- warnings (docs/runtime.md, "Warnings") ------------------------------------------- */
+
+/* The joint stage's command of arm 1 at a lowered command limit: NNVSIC_W_JOINT_LIMIT, the
+ * flag of arm 1 only, and the joint named; with the limit back, no warning. */
+static int test_joint_limit_warning(void)
+{
+    nnvsic_status st;
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    prm.safety.track_warn = 0;
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    /* at rest the 2 cm stand-off is closed at v_tool_max: only NNVSIC_W_CMD_LIMITED */
+    rest_input(&in, 1);
+    st = nnvsic_step(&ctx, &in, &out);
+    CHECK(st == NNVSIC_OK || st == NNVSIC_W_CMD_LIMITED);
+    CHECK((out.flags & ~(NNVSIC_FLAG_TARING | NNVSIC_FLAG_CMD_LIMITED)) == 0);
+    CHECK(out.sat_joint[0] == -1 && out.sat_joint[1] == -1);
+    prm.cycle[NNVSIC_PARAM_Q_HI1 + 3] = P.cycle[NNVSIC_PARAM_Q_REST1 + 3] - NNVSIC_R(0.1);
+    rest_input(&in, 2);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
+    CHECK(out.status == NNVSIC_W_JOINT_LIMIT);
+    CHECK((out.flags & NNVSIC_FLAG_JOINT_LIMIT1) != 0);
+    CHECK((out.flags & NNVSIC_FLAG_JOINT_LIMIT2) == 0);
+    CHECK(out.sat_joint[0] == 3 && out.sat_joint[1] == -1);
+    /* the lower limit of arm 2 too */
+    prm.cycle[NNVSIC_PARAM_Q_LO2 + 5] = P.cycle[NNVSIC_PARAM_Q_REST2 + 5] + NNVSIC_R(0.1);
+    rest_input(&in, 3);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
+    CHECK((out.flags & NNVSIC_FLAG_JOINT_LIMIT2) != 0 && out.sat_joint[1] == 5);
+    prm = P;
+    prm.safety.track_warn = 0;
+    rest_input(&in, 4);
+    st = nnvsic_step(&ctx, &in, &out);
+    CHECK(st == NNVSIC_OK || st == NNVSIC_W_CMD_LIMITED);
+    CHECK((out.flags & (NNVSIC_FLAG_JOINT_LIMIT1 | NNVSIC_FLAG_JOINT_LIMIT2)) == 0);
+    return 1;
+}
+
+/* Arm 1 measured 0.3 rad off its rest about its first joint: its tool point is far from its
+ * commanded point, NNVSIC_W_TRACKING (over the command limit it also hits), track_err is
+ * |p_T1 - p_cmd1| of the diagnostics; a larger track_warn, or 0, silences it. */
+static int test_tracking_warning(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    double d2 = 0;
+    int i;
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) <= NNVSIC_W_CMD_LIMITED);
+    CHECK((out.flags & (NNVSIC_FLAG_TRACKING1 | NNVSIC_FLAG_TRACKING2)) == 0);
+    CHECK(out.track_err[0] < P.safety.track_warn && out.track_err[1] < P.safety.track_warn);
+    CHECK(out.track_err[0] > 0.015); /* the stand-off */
+    rest_input(&in, 2);
+    in.q1[0] += NNVSIC_R(0.3);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_TRACKING);
+    CHECK((out.flags & NNVSIC_FLAG_TRACKING1) != 0 && (out.flags & NNVSIC_FLAG_TRACKING2) == 0);
+    CHECK((out.flags & NNVSIC_FLAG_CMD_LIMITED) != 0); /* the status is the largest warning */
+    for (i = 0; i < 3; ++i) {
+        double d = (double)(out.diag[NNVSIC_DIAG_P_T1 + i] - out.diag[NNVSIC_DIAG_P_CMD1 + i]);
+        d2 += d * d;
+    }
+    CHECK(fabs(sqrt(d2) - (double)out.track_err[0]) < 1e-12);
+    CHECK(out.track_err[0] > P.safety.track_warn);
+    prm.safety.track_warn = out.track_err[0] + NNVSIC_R(0.01);
+    rest_input(&in, 3);
+    in.q1[0] += NNVSIC_R(0.3);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_CMD_LIMITED);
+    prm.safety.track_warn = 0;
+    rest_input(&in, 4);
+    in.q1[0] += NNVSIC_R(0.3);
+    CHECK((nnvsic_step(&ctx, &in, &out), (out.flags & NNVSIC_FLAG_TRACKING1) == 0));
+    return 1;
+}
+
+/* qd_max is a speed: the largest joint increment is qd_max dt at either dt. */
+static int test_joint_speed_limit_is_per_second(void)
+{
+    static const nnvsic_real dts[2] = {NNVSIC_R(0.005), NNVSIC_R(0.001)};
+    int k, i;
+    for (k = 0; k < 2; ++k) {
+        nnvsic_ctx ctx;
+        nnvsic_params prm = P;
+        nnvsic_input in;
+        nnvsic_output out, prev;
+        double biggest = 0;
+        prm.cycle[NNVSIC_PARAM_DT] = dts[k];
+        prm.safety.qd_max = NNVSIC_R(0.02);
+        prm.safety.track_warn = 0;
+        CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+        rest_input(&in, 1);
+        CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
+        in.xod[2] += NNVSIC_R(0.1);
+        in.seq1 = in.seq2 = 2;
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_CMD_LIMITED);
+        for (i = 0; i < NNVSIC_NQ1; ++i) {
+            double d = fabs((double)(out.q_cmd1[i] - prev.q_cmd1[i]));
+            biggest = d > biggest ? d : biggest;
+        }
+        CHECK(fabs(biggest - 0.02 * (double)dts[k]) < 1e-12);
+    }
+    return 1;
+}
+
+/* ---- F/T front-end (docs/runtime.md, "F/T front-end") --------------------------------- */
+
+static const nnvsic_real BIAS1[6] = {1.5, -2.0, 3.0, 0.1, -0.2, 0.3};
+
+/* A tare window at reset: the bias is the mean of the first tare_cycles readings (bias 0
+ * meanwhile, flag TARING set), then it comes off every reading. */
+static int test_tare_at_reset(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real bias[6];
+    uint32_t k;
+    int i;
+    prm.ft.tare_cycles = 10;
+    prm.ft.tare_at_reset = 1;
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 10; ++k) {
+        rest_input(&in, k);
+        for (i = 0; i < 6; ++i) {
+            /* readings around BIAS1: +-0.5 N alternately, mean BIAS1 */
+            in.w1[i] = BIAS1[i] + ((k % 2) ? NNVSIC_R(0.5) : NNVSIC_R(-0.5));
+        }
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK((out.flags & NNVSIC_FLAG_TARING) != 0);
+        if (k < 10) {
+            CHECK(fabs((double)(out.ft1[2] - in.w1[2])) < 1e-12); /* bias still 0 */
+        }
+    }
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK);
+    for (i = 0; i < 6; ++i) {
+        CHECK(fabs((double)(bias[i] - BIAS1[i])) < 1e-12);
+    }
+    CHECK(nnvsic_ft_bias(&ctx, 1, bias) == NNVSIC_OK);
+    CHECK(fabs((double)(bias[2] - 30.0)) < 1e-12); /* sensor 2 read 30 N all along */
+    rest_input(&in, 11);
+    for (i = 0; i < 6; ++i) {
+        in.w1[i] = BIAS1[i];
+    }
+    in.w1[2] += 7;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+    CHECK(fabs((double)out.ft1[2] - 7.0) < 1e-12 && fabs((double)out.ft1[0]) < 1e-12);
+    CHECK(nnvsic_ft_bias(&ctx, 2, bias) == NNVSIC_E_ARG);
+    return 1;
+}
+
+/* No tare at reset: the readings pass unchanged until nnvsic_tare, whose window then takes
+ * the bias; nnvsic_tare refuses when tare is off. */
+static int test_tare_on_request(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real bias[6];
+    uint32_t k;
+    CHECK(nnvsic_tare(NULL) == NNVSIC_E_ARG);
+    prm.ft.tare_cycles = 4;
+    prm.ft.tare_at_reset = 0;
+    prm.ft.cutoff_hz = 0;
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 3; ++k) {
+        rest_input(&in, k);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+        CHECK(out.ft1[2] == in.w1[2] && out.ft2[2] == in.w2[2]);
+    }
+    CHECK(nnvsic_tare(&ctx) == NNVSIC_OK);
+    for (k = 4; k <= 7; ++k) {
+        rest_input(&in, k);
+        in.w1[1] = (nnvsic_real)k; /* 4, 5, 6, 7: mean 5.5 */
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK((out.flags & NNVSIC_FLAG_TARING) != 0);
+    }
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK);
+    CHECK(fabs((double)bias[1] - 5.5) < 1e-12 && fabs((double)bias[2] - 30.0) < 1e-12);
+    rest_input(&in, 8);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(fabs((double)out.ft1[1] + 5.5) < 1e-12 && fabs((double)out.ft1[2]) < 1e-12);
+    /* a reset clears the bias (no tare at reset here) */
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[1] == 0);
+    prm.ft.tare_cycles = 0;
+    CHECK(nnvsic_tare(&ctx) == NNVSIC_E_ARG);
+    return 1;
+}
+
+/* The first-order low-pass: a step of 10 N is followed as 10 (1 - (1 - a)^n),
+ * a = 1 - exp(-2 pi f_c dt); cutoff 0 passes the reading. */
+static int test_lowpass_filter(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    const double fc = 5.0, dt = (double)P.cycle[NNVSIC_PARAM_DT];
+    const double a = 1.0 - exp(-2.0 * 3.141592653589793 * fc * dt);
+    uint32_t k;
+    prm.ft.tare_at_reset = 0;
+    prm.ft.cutoff_hz = (nnvsic_real)fc;
+    CHECK(fabs((double)nnvsic_ft_alpha(prm.ft.cutoff_hz, P.cycle[NNVSIC_PARAM_DT]) - a) < 1e-12);
+    CHECK(nnvsic_ft_alpha(0, P.cycle[NNVSIC_PARAM_DT]) == NNVSIC_R(1.0));
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.w1[2] = 0;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(out.ft1[2] == 0); /* starts at the first sample */
+    for (k = 1; k <= 20; ++k) {
+        rest_input(&in, k + 1);
+        in.w1[2] = 10;
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK(fabs((double)out.ft1[2] - 10.0 * (1.0 - pow(1.0 - a, (double)k))) < 1e-9);
+    }
+    CHECK(out.ft1[2] < NNVSIC_R(10.0) && out.ft1[2] > NNVSIC_R(9.0));
+    /* the diagnostics see the filtered force: tool 1's squeeze is the filter's output */
+    prm.ft.cutoff_hz = 0;
+    rest_input(&in, 30);
+    in.w1[2] = 3;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(out.ft1[2] == NNVSIC_R(3.0));
+    return 1;
+}
+
+/* Payload gravity: nnvsic_ft_gravity against hand-worked numbers, and a reading that is only
+ * the payload's weight comes out zero at two orientations of the tool. */
+static int test_payload_gravity(void)
+{
+    static const nnvsic_real I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    /* 90 degrees about x: y -> z, z -> -y; column-major */
+    static const nnvsic_real RX[9] = {1, 0, 0, 0, 0, 1, 0, -1, 0};
+    nnvsic_sensor sen = P.sensor[0];
+    nnvsic_real w[6], w_rest[6];
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k, i;
+    const double m = 1.5, g = 9.81, mg = m * g;
+    sen.payload_mass = NNVSIC_R(1.5);
+    sen.payload_com[0] = NNVSIC_R(0.1);
+    sen.payload_com[1] = 0;
+    sen.payload_com[2] = NNVSIC_R(0.05);
+    sen.sign = 1;
+    /* S = W: the robot holds the payload up with +m g along z; torque c x f */
+    nnvsic_ft_gravity(&sen, I3, NNVSIC_R(9.81), w);
+    CHECK(fabs((double)w[0]) < 1e-12 && fabs((double)w[1]) < 1e-12);
+    CHECK(fabs((double)w[2] - mg) < 1e-12);
+    CHECK(fabs((double)w[3]) < 1e-12 && fabs((double)w[4] + 0.1 * mg) < 1e-12 &&
+          fabs((double)w[5]) < 1e-12);
+    /* S turned 90 degrees about x: the sensor's y is world z, so the robot holds +m g along
+     * y_S; c x (0, mg, 0) = (-0.05 mg, 0, 0.1 mg) */
+    nnvsic_ft_gravity(&sen, RX, NNVSIC_R(9.81), w);
+    CHECK(fabs((double)w[1] - mg) < 1e-12 && fabs((double)w[2]) < 1e-12);
+    CHECK(fabs((double)w[3] + 0.05 * mg) < 1e-12 && fabs((double)w[5] - 0.1 * mg) < 1e-12);
+    sen.sign = -1;
+    nnvsic_ft_gravity(&sen, I3, NNVSIC_R(9.81), w);
+    CHECK(fabs((double)w[2] + mg) < 1e-12);
+    /* through the step: the reading is the weight alone, at two configurations */
+    prm.sensor[0].payload_mass = NNVSIC_R(1.5);
+    prm.sensor[0].payload_com[0] = NNVSIC_R(0.1);
+    prm.sensor[0].payload_com[2] = NNVSIC_R(0.05);
+    prm.ft.tare_at_reset = 0;
+    prm.ft.cutoff_hz = 0;
+    prm.safety.track_warn = 0;
+    for (k = 0; k < 2; ++k) {
+        nnvsic_real p[3], R[9], J[6 * NNVSIC_NQ_MAX], Rws[9];
+        int r, c;
+        CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+        rest_input(&in, 1);
+        in.q1[4] += NNVSIC_R(0.7) * (nnvsic_real)k;
+        in.q1[6] -= NNVSIC_R(0.5) * (nnvsic_real)k;
+        nnvsic_kin_tool_pose(1, in.q1, p, R, J);
+        for (c = 0; c < 3; ++c) {
+            for (r = 0; r < 3; ++r) {
+                Rws[3 * c + r] = R[r] * prm.sensor[0].R_ts[3 * c] +
+                                 R[3 + r] * prm.sensor[0].R_ts[3 * c + 1] +
+                                 R[6 + r] * prm.sensor[0].R_ts[3 * c + 2];
+            }
+        }
+        nnvsic_ft_gravity(&prm.sensor[0], Rws, prm.cycle[NNVSIC_PARAM_GRAVITY], w);
+        for (i = 0; i < 6; ++i) {
+            in.w1[i] = w[i];
+        }
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        for (i = 0; i < 6; ++i) {
+            CHECK(fabs((double)out.ft1[i]) < 1e-12);
+        }
+        if (k == 0) {
+            memcpy(w_rest, w, sizeof w_rest);
+        } else {
+            double d = 0;
+            for (i = 0; i < 3; ++i) {
+                d += fabs((double)(w[i] - w_rest[i]));
+            }
+            CHECK(d > 1.0); /* the tool turned: the weight reads differently */
+        }
+    }
+    return 1;
+}
+
+/* The new parameters are checked by nnvsic_init. */
+static int test_front_end_params_checked(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params bad = P;
+    bad.ft.cutoff_hz = -1;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.ft.tare_cycles = 0;
+    bad.ft.tare_at_reset = 1;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.ft.tare_cycles = -3;
+    bad.ft.tare_at_reset = 0;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.sensor[1].payload_mass = -0.1;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.sensor[0].payload_com[1] = NAN;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.safety.track_warn = -0.01;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.safety.qd_max = INFINITY;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_METHOD), "NNVSIC_E_METHOD") == 0);
+    CHECK(strcmp(nnvsic_status_name(NNVSIC_W_JOINT_LIMIT), "NNVSIC_W_JOINT_LIMIT") == 0);
+    CHECK(strcmp(nnvsic_status_name(NNVSIC_W_TRACKING), "NNVSIC_W_TRACKING") == 0);
     CHECK(strcmp(nnvsic_status_name(12345), "NNVSIC_UNKNOWN") == 0);
     return 1;
 }
@@ -466,6 +809,14 @@ int main(void)
     run("two_contexts_do_not_interfere", test_two_contexts_do_not_interfere);
     run("reset_restores_initial_state", test_reset_restores_initial_state);
     run("methods_of_the_build", test_methods_of_the_build);
+    run("joint_limit_warning", test_joint_limit_warning);
+    run("tracking_warning", test_tracking_warning);
+    run("joint_speed_limit_is_per_second", test_joint_speed_limit_is_per_second);
+    run("tare_at_reset", test_tare_at_reset);
+    run("tare_on_request", test_tare_on_request);
+    run("lowpass_filter", test_lowpass_filter);
+    run("payload_gravity", test_payload_gravity);
+    run("front_end_params_checked", test_front_end_params_checked);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
