@@ -564,6 +564,9 @@ def parse_config(text: str, path: Path) -> SceneConfig:
             raise ConfigError(f"{label} [{table}] {key}: {why}")
     sections = {k: _load_table(cls, raw.get(k, {}), f"{label} [{k}]")
                 for k, cls in _SECTIONS.items()}
+    if sections["ft"].tare_at_reset and sections["ft"].tare_cycles < 1:
+        raise ConfigError(f"{label} [ft] tare_at_reset: needs tare_cycles >= 1 (or set "
+                          "tare_at_reset = false)")
     arms = (sections["arm1"], sections["arm2"])
     urdfs = tuple(resolve_urdf(a.urdf, path.parent, f"{label} [arm{i + 1}] urdf")
                   for i, a in enumerate(arms))
