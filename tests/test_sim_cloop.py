@@ -70,7 +70,8 @@ def _both(ctrl: ControllerLike, scen: Scenario
     configure_controller(ctrl, scen)
     tr_c, c_states = cloop.loop_library(ctrl).run(ctrl, scen, states=True)
     assert c_states is not None
-    return tr_py.data, tr_c, py_states, c_states
+    assert tr_py.joints is not None  # the joint columns are compared too
+    return np.hstack([tr_py.data, tr_py.joints]), tr_c, py_states, c_states
 
 
 def _worst(py: list[dict[str, np.ndarray]], c: list[dict[str, np.ndarray]]

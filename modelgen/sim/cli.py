@@ -27,7 +27,8 @@ _ENGINE_HELP = ("the loop: c (compiled plant and driver, C backend only), python
                 "plant, any backend) or auto (default: c when it can)")
 
 _SUMMARY = ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns", "rmse_N",
-            "contact_time_s", "dropped", "status_min", "wall_time_s")
+            "contact_time_s", "dropped", "status_min", "warn_joint_limit_cycles",
+            "warn_tracking_cycles", "track_err_max_m", "wall_time_s")
 
 
 def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
@@ -100,7 +101,7 @@ SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "ob
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from modelgen.sim.output import OutputLock, Staging, check_out
-    from modelgen.sim.run import check_plant, run_case, write_case
+    from modelgen.sim.run import check_plant, run_case, warning_lines, write_case
 
     _positive("--duration", args.duration)
     _positive("--stiffness", args.stiffness)
@@ -151,7 +152,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         v = m.get(key)
         shown = "not settled" if v is None and key == "settling_time_s" else (
             f"{v:.4g}" if isinstance(v, float) else str(v))
-        print(f"  {key:<22} {shown}")
+        print(f"  {key:<24} {shown}")
+    for line in warning_lines(m):
+        print(f"nnvsic: warning: {line}", file=sys.stderr)
     print(f"wrote {len(paths)} files into {out}")
     return 0
 

@@ -255,6 +255,9 @@ class LoopLibrary:
 
         if self.trace_names != tuple(name for name, _ in TRACE_COLUMNS):
             raise NnvsicError(f"{self.path}: trace columns differ from TRACE_COLUMNS")
+        lib.nnsim_trace_cols.restype = _I
+        self.trace_cols = int(lib.nnsim_trace_cols())
+        """Columns of a row: TRACE_COLUMNS, then the joint columns of the scene."""
         rt = [_I() for _ in range(4)]
         lib.nnvsic_struct_sizes(*(ctypes.byref(x) for x in rt))
         self.runtime_sizes = tuple(int(x.value) for x in rt)
@@ -388,7 +391,8 @@ class LoopLibrary:
 
         Returns
         -------
-        trace : ndarray, shape (n, len(TRACE_COLUMNS))
+        trace : ndarray, shape (n, len(TRACE_COLUMNS) + 2 (n1 + n2))
+            The base columns, then the joint columns (:func:`modelgen.sim.run.joint_columns`).
         states : list of dict, or None
             With ``states``: :func:`c_snapshot` of the plant after each period's advance.
         """
@@ -401,7 +405,10 @@ class LoopLibrary:
         jitter = rng.spawn(1)[0].random((n, JITTER_PER_PERIOD))  # effects.Links.rng
         noise = np.ascontiguousarray(np.hstack([rng.standard_normal((n, NOISE_PER_PERIOD)),
                                                 jitter]))
-        trace = np.zeros((n, len(self.trace_names)))
+        trace = np.zeros((n, self.trace_cols))
+        if self.trace_cols != len(self.trace_names) + 2 * (ctrl.arms[0].n + ctrl.arms[1].n):
+            raise NnvsicError(f"{self.path}: {self.trace_cols} trace columns do not fit the "
+                              "scene's joints")
         loop = (ctypes.c_double * (self.loop_size // 8 + 1))()
         status = self.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params),
                                      METHOD_INDEX[ctrl.method], ctypes.addressof(sc))
@@ -581,8 +588,9 @@ def simulate_c(ctrl: Controller, scenario: Scenario, *,
 
     Returns
     -------
-    ndarray, shape (n, len(TRACE_COLUMNS))
-        One row per control period, as :func:`modelgen.sim.run.simulate` writes it.
+    ndarray, shape (n, len(TRACE_COLUMNS) + 2 (n1 + n2))
+        One row per control period, as :func:`modelgen.sim.run.simulate` writes it: the base
+        columns, then the joint columns.
     """
     trace, _ = loop_library(ctrl).run(ctrl, scenario, progress=progress)
     return trace

@@ -34,6 +34,7 @@ import numpy.typing as npt
 from modelgen.config import SceneConfig
 from modelgen.cycle_layout import METHODS, CycleLayout
 from modelgen.errors import NnvsicError
+from modelgen.reference.controller import FLAGS as FLAG_BITS
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.metrics import force_metrics
@@ -121,8 +122,29 @@ TRACE_COLUMNS: tuple[tuple[str, str], ...] = (
     *((f"tool2_{a}", "m: true tool point 2") for a in _AX),
     *((f"cmdtool1_{a}", "m: commanded tool point 1") for a in _AX),
     *((f"cmdtool2_{a}", "m: commanded tool point 2") for a in _AX),
+    ("flags", "NNVSIC_FLAG_* bits of the cycle (1 command limited, 2/4 joint limit arm 1/2, "
+              "8/16 tracking arm 1/2, 32 taring)"),
+    ("track_err1", "m: measured tool point 1 to its commanded point (the controller's)"),
+    ("track_err2", "m: the same for tool 2"),
+    ("sat_joint1", "first joint of arm 1 (0-based, q order) whose command sits at its limit, "
+                   "-1 none"),
+    ("sat_joint2", "the same for arm 2"),
 )
-"""Columns of ``trace.csv``: name and "unit: meaning"."""
+"""The scene-independent columns of ``trace.csv``: name and "unit: meaning". The joint
+columns of :func:`joint_columns` follow them."""
+
+
+def joint_columns(n1: int, n2: int) -> tuple[tuple[str, str], ...]:
+    """The joint columns of ``trace.csv`` after :data:`TRACE_COLUMNS`, for arms of n1, n2 joints.
+
+    ``q1_j``, ``q2_j``: measured joints as the controller read them; ``qcmd1_j``, ``qcmd2_j``:
+    the commands it returned (rad|m; j 0-based in Pinocchio's depth-first q order, the order
+    of ``q_rest``).
+    """
+    return (*((f"q1_{j}", "rad|m: measured joint j of arm 1") for j in range(n1)),
+            *((f"q2_{j}", "rad|m: measured joint j of arm 2") for j in range(n2)),
+            *((f"qcmd1_{j}", "rad|m: joint command j of arm 1") for j in range(n1)),
+            *((f"qcmd2_{j}", "rad|m: joint command j of arm 2") for j in range(n2)))
 
 _COL = {name: k for k, (name, _) in enumerate(TRACE_COLUMNS)}
 
@@ -221,13 +243,40 @@ class Trace:
     ----------
     data : ndarray, shape (n, len(TRACE_COLUMNS))
         The samples.
+    joints : ndarray, shape (n, 2 (n1 + n2)), or None
+        The joint columns (:func:`joint_columns`), when the run recorded them.
+    n1 : int
+        Joints of arm 1 (how ``joints`` splits; 0 without joints).
     """
 
     data: Array
+    joints: Array | None = None
+    n1: int = 0
+
+    @classmethod
+    def from_rows(cls, rows: Array, n1: int) -> Trace:
+        """Split rows of the base columns, then the joint columns, as the compiled loop writes."""
+        n_base = len(TRACE_COLUMNS)
+        if rows.shape[1] == n_base:
+            return cls(np.ascontiguousarray(rows))
+        return cls(np.ascontiguousarray(rows[:, :n_base]),
+                   np.ascontiguousarray(rows[:, n_base:]), n1)
+
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the joint columns (empty without them)."""
+        if self.joints is None:
+            return ()
+        n2 = self.joints.shape[1] // 2 - self.n1
+        return tuple(name for name, _ in joint_columns(self.n1, n2))
 
     def __getitem__(self, name: str) -> Array:
-        """Column ``name`` (n,)."""
-        return self.data[:, _COL[name]]
+        """Column ``name`` (n,), a base column or a joint column."""
+        if name in _COL:
+            return self.data[:, _COL[name]]
+        names = self.joint_names()
+        if self.joints is None or name not in names:
+            raise KeyError(name)
+        return self.joints[:, names.index(name)]
 
     def columns(self, prefix: str, names: Sequence[str]) -> Array:
         """Columns ``prefix + name`` side by side, (n, len(names))."""
@@ -235,14 +284,17 @@ class Trace:
 
     def decimate(self, every: int) -> Trace:
         """Every ``every``-th sample (for light plots)."""
-        return Trace(self.data[::max(1, every)].copy())
+        step = max(1, every)
+        return Trace(self.data[::step].copy(),
+                     None if self.joints is None else self.joints[::step].copy(), self.n1)
 
     def to_csv(self, path: Path) -> None:
-        """Write the trace as CSV with a header row of the column names."""
+        """Write the trace as CSV with a header row of the column names (joints last)."""
+        rows = self.data if self.joints is None else np.hstack([self.data, self.joints])
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow([name for name, _ in TRACE_COLUMNS])
-            for row in self.data:
+            w.writerow([name for name, _ in TRACE_COLUMNS] + list(self.joint_names()))
+            for row in rows:
                 w.writerow([f"{x:.9g}" for x in row])
 
 
@@ -327,7 +379,8 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     if use == "c":
         from modelgen.sim.cloop import simulate_c
 
-        return Trace(simulate_c(ctrl, scenario, progress=progress))  # type: ignore[arg-type]
+        rows = simulate_c(ctrl, scenario, progress=progress)  # type: ignore[arg-type]
+        return Trace.from_rows(rows, ctrl.arms[0].n)
     return _python_loop(ctrl, scenario, progress=progress, plant=plant, observer=observer)
 
 
@@ -348,6 +401,7 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
                        (arms[0].q_rest, arms[1].q_rest), rng)
     n = max(1, int(round(scenario.duration / dt)))
     data = np.zeros((n, len(TRACE_COLUMNS)))
+    joints = np.zeros((n, 2 * (arms[0].n + arms[1].n)))
     traj = scenario.trajectory
     f_d = scenario.f_d
     every = max(1, n // 100)
@@ -370,14 +424,17 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
         row += list(world.object_pose()) + list(xod) + list(np.asarray(d["x_om"]))
         row += list(np.asarray(d["f_e"])) + list(world.p_T[0]) + list(world.p_T[1])
         row += list(np.asarray(d["p_cmd1"])) + list(np.asarray(d["p_cmd2"]))
+        row += [float(r.flags), float(r.track_err[0]), float(r.track_err[1]),
+                float(r.sat_joint[0]), float(r.sat_joint[1])]
         data[k] = row
+        joints[k] = np.concatenate([q1, q2, r.q_cmd1, r.q_cmd2])
         world.command(r.q_cmd1, r.q_cmd2)
         world.advance()
         if observer is not None:
             observer(world, k)
         if progress is not None and (k % every == 0 or k == n - 1):
             progress((k + 1) / n)
-    return Trace(data)
+    return Trace(data, joints, arms[0].n)
 
 
 def _first_time(t: Array, mask: npt.NDArray[np.bool_]) -> float | None:
@@ -393,7 +450,11 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
     ``object_error_rms_m`` (true object position against x_od, from the release on),
     ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
-    ``n_faults``, ``first_fault_s``.
+    ``n_faults``, ``first_fault_s``; per runtime warning (docs/runtime.md, "Warnings") the
+    cycles it held (``warn_cmd_limited_cycles``, ``warn_joint_limit_cycles``,
+    ``warn_tracking_cycles``), when it first held (``first_joint_limit_s``,
+    ``first_tracking_s``), ``track_err_max_m`` (the largest distance of a measured tool point
+    from its commanded point) and ``sat_joints`` (per arm, the joints that sat at a limit).
     """
     t = trace["t"]
     fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=0.0, t_dist=scenario.first_push,
@@ -420,6 +481,48 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
         "first_fault_s": _first_time(t, status < 0),
         "final_f_I_N": float(trace["f_I"][-1]),
     })
+    out.update(warning_summary(trace))
+    return out
+
+
+def warning_summary(trace: Trace) -> dict[str, Any]:
+    """The runtime warnings of a run, from the ``flags``, ``track_err`` and ``sat_joint`` columns.
+
+    Keys as in :func:`case_metrics`.
+    """
+    t = trace["t"]
+    flags = trace["flags"].astype(np.int64)
+    lim = (flags & (FLAG_BITS["JOINT_LIMIT1"] | FLAG_BITS["JOINT_LIMIT2"])) != 0
+    trk = (flags & (FLAG_BITS["TRACKING1"] | FLAG_BITS["TRACKING2"])) != 0
+    sat = [sorted({int(j) for j in trace[f"sat_joint{i}"] if j >= 0}) for i in (1, 2)]
+    return {
+        "warn_cmd_limited_cycles": int(np.count_nonzero(flags & FLAG_BITS["CMD_LIMITED"])),
+        "warn_joint_limit_cycles": int(np.count_nonzero(lim)),
+        "warn_tracking_cycles": int(np.count_nonzero(trk)),
+        "first_joint_limit_s": _first_time(t, lim),
+        "first_tracking_s": _first_time(t, trk),
+        "track_err_max_m": float(np.max(np.maximum(trace["track_err1"], trace["track_err2"]))),
+        "sat_joints": {"arm1": sat[0], "arm2": sat[1]},
+    }
+
+
+def warning_lines(metrics: Mapping[str, Any]) -> list[str]:
+    """One line per runtime warning that held in a run (what the CLI prints), else none."""
+    out = []
+    n = metrics.get("warn_joint_limit_cycles") or 0
+    if n:
+        joints = metrics.get("sat_joints", {})
+        which = "; ".join(f"{arm} joint{'s' if len(js) > 1 else ''} "
+                          f"{', '.join(str(j) for j in js)}"
+                          for arm, js in joints.items() if js)
+        out.append(f"NNVSIC_W_JOINT_LIMIT in {n} cycles from t = "
+                   f"{metrics['first_joint_limit_s']:.3g} s ({which} at a command limit): "
+                   "the arm cannot follow its command there")
+    n = metrics.get("warn_tracking_cycles") or 0
+    if n:
+        out.append(f"NNVSIC_W_TRACKING in {n} cycles from t = "
+                   f"{metrics['first_tracking_s']:.3g} s: a tool point was up to "
+                   f"{100 * metrics['track_err_max_m']:.3g} cm off its command")
     return out
 
 

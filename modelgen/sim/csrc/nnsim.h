@@ -45,7 +45,10 @@ extern "C" {
                                      jitter of sensor 1, sensor 2, command 1, command 2 */
 #define NNSIM_SAMPLE_MAX (NNVSIC_NQ_MAX > 6 ? NNVSIC_NQ_MAX : 6) /**< values per link sample */
 #define NNSIM_LINKS 4       /**< delay lines: command 1, command 2, sensor 1, sensor 2 */
-#define NNSIM_TRACE_COLS 57 /**< columns of one trace row (modelgen.sim.run.TRACE_COLUMNS) */
+#define NNSIM_TRACE_BASE 62 /**< the scene-independent columns of a trace row
+                                 (modelgen.sim.run.TRACE_COLUMNS) */
+/** Columns of one trace row: the base ones, then q1, q2, q_cmd1, q_cmd2 (JOINT_COLUMNS). */
+#define NNSIM_TRACE_COLS (NNSIM_TRACE_BASE + 2 * (NNVSIC_NQ1 + NNVSIC_NQ2))
 
 /** Status codes of nnsim_init and nnsim_run beyond those of nnvsic_init. */
 enum {
@@ -226,8 +229,12 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
 int nnsim_run(nnsim_loop *loop, int32_t count, const double *noise, double *trace,
               nnsim_plant_state *states);
 
-/** @brief Comma-separated names of the trace columns, in order. */
+/** @brief Comma-separated names of the NNSIM_TRACE_BASE base columns, in order (the joint
+ *         columns that follow are named by modelgen.sim.run.joint_columns). */
 const char *nnsim_trace_names(void);
+
+/** @brief NNSIM_TRACE_COLS of this build (the base columns and the joint ones). */
+int32_t nnsim_trace_cols(void);
 
 /** @brief sizeof of the public structs, for bindings that mirror them. */
 void nnsim_struct_sizes(int32_t *loop, int32_t *scenario, int32_t *plant_state,

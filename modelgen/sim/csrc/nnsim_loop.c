@@ -18,11 +18,17 @@ static const char TRACE_NAMES[] =
     "status,push_z,released,obj_x,obj_y,obj_z,obj_roll,obj_pitch,obj_yaw,des_x,des_y,des_z,"
     "des_roll,des_pitch,des_yaw,cmd_x,cmd_y,cmd_z,cmd_roll,cmd_pitch,cmd_yaw,fe_fx,fe_fy,"
     "fe_fz,fe_tx,fe_ty,fe_tz,tool1_x,tool1_y,tool1_z,tool2_x,tool2_y,tool2_z,cmdtool1_x,"
-    "cmdtool1_y,cmdtool1_z,cmdtool2_x,cmdtool2_y,cmdtool2_z";
+    "cmdtool1_y,cmdtool1_z,cmdtool2_x,cmdtool2_y,cmdtool2_z,flags,track_err1,track_err2,"
+    "sat_joint1,sat_joint2";
 
 const char *nnsim_trace_names(void)
 {
     return TRACE_NAMES;
+}
+
+int32_t nnsim_trace_cols(void)
+{
+    return NNSIM_TRACE_COLS;
 }
 
 void nnsim_struct_sizes(int32_t *loop, int32_t *scenario, int32_t *plant_state, int32_t *arm)
@@ -146,6 +152,23 @@ static void trace_row(const nnsim_loop *loop, double t, int status, const nnvsic
     }
     for (i = 0; i < 3; ++i) {
         row[c++] = d[NNVSIC_DIAG_P_CMD2 + i];
+    }
+    row[c++] = (double)out->flags;
+    row[c++] = out->track_err[0];
+    row[c++] = out->track_err[1];
+    row[c++] = (double)out->sat_joint[0];
+    row[c++] = (double)out->sat_joint[1];
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        row[c++] = in->q1[i];
+    }
+    for (i = 0; i < NNVSIC_NQ2; ++i) {
+        row[c++] = in->q2[i];
+    }
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        row[c++] = out->q_cmd1[i];
+    }
+    for (i = 0; i < NNVSIC_NQ2; ++i) {
+        row[c++] = out->q_cmd2[i];
     }
 }
 
