@@ -1,0 +1,87 @@
+"""The runtime's warnings and F/T front-end in closed loop: trace columns, metrics, CLI lines."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from modelgen.cli import main
+from modelgen.reference.controller import FLAGS
+from modelgen.runtime import Controller
+from modelgen.sim.plant import SensorParams
+from modelgen.sim.run import TRACE_COLUMNS, joint_columns, make_controller, run_case, write_case
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_trace_has_joint_positions_and_commands(backend: str, tmp_path: Path) -> None:
+    res = run_case("plastic", "circle", "cic", backend=backend, duration=0.5, seed=3)
+    ctrl = make_controller(backend, "cic")
+    n1, n2 = ctrl.arms[0].n, ctrl.arms[1].n
+    tr = res.trace
+    assert tr.joints is not None and tr.joints.shape == (100, 2 * (n1 + n2))
+    np.testing.assert_array_equal(tr["q1_0"][:1], ctrl.arms[0].q_rest[:1])  # starts at rest
+    # the command of period k is what the servo follows: period k + 1 moved towards it
+    k = 10
+    q, cmd = tr["q2_3"], tr["qcmd2_3"]
+    assert abs(cmd[k] - q[k + 1]) < abs(cmd[k] - q[k]) or cmd[k] == q[k]
+    write_case(res, tmp_path, plots=False)
+    with (tmp_path / "trace.csv").open() as fh:
+        header = next(csv.reader(fh))
+    base = [name for name, _ in TRACE_COLUMNS]
+    assert header[:4] == ["t", "f_I", "f_d", "K"]  # the fixed columns of DESIGN.md stay first
+    assert header == base + [name for name, _ in joint_columns(n1, n2)]
+
+
+def test_default_run_has_no_joint_or_tracking_warning() -> None:
+    res = run_case("plastic", "circle", "nnvsic", backend="c", duration=6.0, seed=1)
+    m = res.metrics
+    assert m["warn_joint_limit_cycles"] == 0 and m["warn_tracking_cycles"] == 0
+    assert m["first_joint_limit_s"] is None and m["sat_joints"] == {"arm1": [], "arm2": []}
+    assert 0.015 < m["track_err_max_m"] < 0.05  # the stand-off closes under the threshold
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_a_pinned_joint_is_reported(backend: str) -> None:
+    """Joint 1 of arm 1 held just past its rest value: the warning, its cycles and its joint."""
+    ctrl = make_controller(backend, "nnvsic")
+    hi = ctrl.params[ctrl.layout.params.slice("q_hi1")].copy()
+    hi[1] = float(ctrl.arms[0].q_rest[1]) - 0.05
+    res = run_case("plastic", "circle", "nnvsic", backend=backend, duration=2.0, seed=1,
+                   params={"q_hi1": hi}, controller=ctrl)
+    m = res.metrics
+    assert m["warn_joint_limit_cycles"] > 100 and m["sat_joints"]["arm1"] == [1]
+    assert m["first_joint_limit_s"] == 0.0
+    flags = res.trace["flags"].astype(int)
+    assert np.all(flags[res.trace["sat_joint1"] >= 0] & FLAGS["JOINT_LIMIT1"])
+    assert np.any(res.trace["status"] == 2)
+
+
+def test_simulate_prints_one_line_per_warning(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """A tracking threshold under the stand-off: simulate says so in one line on stderr."""
+    text = Path(Controller.from_config().cfg.path).read_text()
+    cfg = tmp_path / "tight.toml"
+    cfg.write_text(text + "\n[safety]\ntrack_warn = 0.01\n")
+    rc = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
+               "--duration", "1", "--no-plots", "--config", str(cfg), "--out",
+               str(tmp_path / "out")])
+    assert rc == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(err) == 1 and "NNVSIC_W_TRACKING in" in err[0] and "cm off its command" in err[0]
+
+
+def test_tare_takes_the_simulated_sensor_bias() -> None:
+    """The plant's sensors read with a bias; the tare at reset finds it (noise averaged)."""
+    ctrl = make_controller("c", "nnvsic")
+    run_case("plastic", "circle", "nnvsic", backend="c", duration=1.0, seed=4, controller=ctrl)
+    assert isinstance(ctrl, Controller)
+    sp = SensorParams()
+    n = ctrl.cfg.ft.tare_cycles
+    for arm, bias in ((1, sp.bias1), (2, sp.bias2)):
+        got = ctrl.ft_bias(arm)
+        # the mean of n readings of noise sd 0.2 N / 0.01 N m: 5 sd of the mean
+        np.testing.assert_allclose(got[:3], bias[:3], rtol=0, atol=5 * 0.2 / np.sqrt(n))
+        np.testing.assert_allclose(got[3:], bias[3:], rtol=0, atol=5 * 0.01 / np.sqrt(n))
