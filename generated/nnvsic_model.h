@@ -245,131 +245,131 @@
  * NNVSIC_PARAM_<BLOCK> is the offset of a block, NNVSIC_PARAM_<BLOCK>_N its
  * length. */
 #define NNVSIC_PARAM_SIZE 190
-#define NNVSIC_PARAM_DT 0 /**< [s] control period */
+#define NNVSIC_PARAM_DT 0 /**< [s] control period (from [scene] dt) */
 #define NNVSIC_PARAM_DT_N 1
-#define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda */
+#define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda (from [scene] t_ref) */
 #define NNVSIC_PARAM_T_REF_N 1
-#define NNVSIC_PARAM_GRAVITY 2 /**< [m/s^2] gravity acceleration */
+#define NNVSIC_PARAM_GRAVITY 2 /**< [m/s^2] gravity acceleration (from [scene] gravity) */
 #define NNVSIC_PARAM_GRAVITY_N 1
-#define NNVSIC_PARAM_MASS 3 /**< [kg] estimated object mass */
+#define NNVSIC_PARAM_MASS 3 /**< [kg] estimated object mass (from [object] mass_estimate) */
 #define NNVSIC_PARAM_MASS_N 1
-#define NNVSIC_PARAM_HIC_M 4 /**< [kg|kg m^2] object-level inertia per axis */
+#define NNVSIC_PARAM_HIC_M 4 /**< [kg|kg m^2] object-level inertia per axis (from [hic] M) */
 #define NNVSIC_PARAM_HIC_M_N 6
-#define NNVSIC_PARAM_HIC_B 10 /**< [N s/m|N m s] object-level damping per axis */
+#define NNVSIC_PARAM_HIC_B 10 /**< [N s/m|N m s] object-level damping per axis (from [hic] B) */
 #define NNVSIC_PARAM_HIC_B_N 6
-#define NNVSIC_PARAM_HIC_K 16 /**< [N/m|N m] object-level stiffness per axis */
+#define NNVSIC_PARAM_HIC_K 16 /**< [N/m|N m] object-level stiffness per axis (from [hic] K) */
 #define NNVSIC_PARAM_HIC_K_N 6
-#define NNVSIC_PARAM_MU_X 22 /**< [-] position-mode selector */
+#define NNVSIC_PARAM_MU_X 22 /**< [-] position-mode selector (from [hic] mu_x) */
 #define NNVSIC_PARAM_MU_X_N 1
-#define NNVSIC_PARAM_MU_F 23 /**< [-] force-mode selector */
+#define NNVSIC_PARAM_MU_F 23 /**< [-] force-mode selector (from [hic] mu_f) */
 #define NNVSIC_PARAM_MU_F_N 1
-#define NNVSIC_PARAM_F_ED 24 /**< [N|N m] desired external wrench (force mode) */
+#define NNVSIC_PARAM_F_ED 24 /**< [N|N m] desired external wrench (force mode) (from [hic] f_ed) */
 #define NNVSIC_PARAM_F_ED_N 6
-#define NNVSIC_PARAM_FE_DB_FORCE 30 /**< [N] dead band of the force components of f_e */
+#define NNVSIC_PARAM_FE_DB_FORCE 30 /**< [N] dead band of the force components of f_e (from [split] fe_deadband_force) */
 #define NNVSIC_PARAM_FE_DB_FORCE_N 1
-#define NNVSIC_PARAM_FE_DB_TORQUE 31 /**< [N m] dead band of the torque components of f_e */
+#define NNVSIC_PARAM_FE_DB_TORQUE 31 /**< [N m] dead band of the torque components of f_e (from [split] fe_deadband_torque) */
 #define NNVSIC_PARAM_FE_DB_TORQUE_N 1
-#define NNVSIC_PARAM_FE_ACCEL 32 /**< [-] 1: add m xdd_od to f_e; 0: not */
+#define NNVSIC_PARAM_FE_ACCEL 32 /**< [-] 1: add m xdd_od to f_e; 0: not (from [split] fe_accel) */
 #define NNVSIC_PARAM_FE_ACCEL_N 1
-#define NNVSIC_PARAM_R1 33 /**< [m] grasp offset of tool 1 in {O} (estimated geometry) */
+#define NNVSIC_PARAM_R1 33 /**< [m] grasp offset of tool 1 in {O} (estimated geometry) (from [object] width_estimate) */
 #define NNVSIC_PARAM_R1_N 3
-#define NNVSIC_PARAM_R2 36 /**< [m] grasp offset of tool 2 in {O} */
+#define NNVSIC_PARAM_R2 36 /**< [m] grasp offset of tool 2 in {O} (from [object] width_estimate) */
 #define NNVSIC_PARAM_R2_N 3
-#define NNVSIC_PARAM_ROT1 39 /**< [-] grasp orientation of tool 1 in {O}, column-major */
+#define NNVSIC_PARAM_ROT1 39 /**< [-] grasp orientation of tool 1 in {O}, column-major (from [object] grasp1_rpy) */
 #define NNVSIC_PARAM_ROT1_N 9
-#define NNVSIC_PARAM_ROT2 48 /**< [-] grasp orientation of tool 2 in {O}, column-major */
+#define NNVSIC_PARAM_ROT2 48 /**< [-] grasp orientation of tool 2 in {O}, column-major (from [object] grasp2_rpy) */
 #define NNVSIC_PARAM_ROT2_N 9
-#define NNVSIC_PARAM_F_D 57 /**< [N] desired internal force */
+#define NNVSIC_PARAM_F_D 57 /**< [N] desired internal force (from [force] f_d) */
 #define NNVSIC_PARAM_F_D_N 1
-#define NNVSIC_PARAM_F_CONTACT 58 /**< [N] normal force of contact (adaptation gate) */
+#define NNVSIC_PARAM_F_CONTACT 58 /**< [N] normal force of contact (adaptation gate) (from [force] f_contact) */
 #define NNVSIC_PARAM_F_CONTACT_N 1
-#define NNVSIC_PARAM_E_MAX 59 /**< [m] bound on each component of e_i */
+#define NNVSIC_PARAM_E_MAX 59 /**< [m] bound on each component of e_i (from [force] e_max) */
 #define NNVSIC_PARAM_E_MAX_N 1
-#define NNVSIC_PARAM_TAN_K 60 /**< [N/m] stiffness of the tangential axes of every method */
+#define NNVSIC_PARAM_TAN_K 60 /**< [N/m] stiffness of the tangential axes of every method (from [force] tangential_K) */
 #define NNVSIC_PARAM_TAN_K_N 1
-#define NNVSIC_PARAM_CIC_M 61 /**< [kg] CIC inertia */
+#define NNVSIC_PARAM_CIC_M 61 /**< [kg] CIC inertia (from [cic] M) */
 #define NNVSIC_PARAM_CIC_M_N 1
-#define NNVSIC_PARAM_CIC_B 62 /**< [N s/m] CIC damping */
+#define NNVSIC_PARAM_CIC_B 62 /**< [N s/m] CIC damping (from [cic] B) */
 #define NNVSIC_PARAM_CIC_B_N 1
-#define NNVSIC_PARAM_CIC_K 63 /**< [N/m] CIC stiffness */
+#define NNVSIC_PARAM_CIC_K 63 /**< [N/m] CIC stiffness (from [cic] K) */
 #define NNVSIC_PARAM_CIC_K_N 1
-#define NNVSIC_PARAM_VDIC_M 64 /**< [kg] VDIC inertia */
+#define NNVSIC_PARAM_VDIC_M 64 /**< [kg] VDIC inertia (from [vdic] M) */
 #define NNVSIC_PARAM_VDIC_M_N 1
-#define NNVSIC_PARAM_VDIC_B 65 /**< [N s/m] VDIC damping */
+#define NNVSIC_PARAM_VDIC_B 65 /**< [N s/m] VDIC damping (from [vdic] B) */
 #define NNVSIC_PARAM_VDIC_B_N 1
-#define NNVSIC_PARAM_VDIC_SIGMA 66 /**< [-] VDIC update rate per t_ref */
+#define NNVSIC_PARAM_VDIC_SIGMA 66 /**< [-] VDIC update rate per t_ref (from [vdic] sigma) */
 #define NNVSIC_PARAM_VDIC_SIGMA_N 1
-#define NNVSIC_PARAM_VDIC_PHI_MAX 67 /**< [m/s] VDIC bound on |Phi| */
+#define NNVSIC_PARAM_VDIC_PHI_MAX 67 /**< [m/s] VDIC bound on |Phi| (from [vdic] phi_max) */
 #define NNVSIC_PARAM_VDIC_PHI_MAX_N 1
-#define NNVSIC_PARAM_VDIC_GATE 68 /**< [-] 1: hold Phi without contact */
+#define NNVSIC_PARAM_VDIC_GATE 68 /**< [-] 1: hold Phi without contact (from [vdic] hold_without_contact) */
 #define NNVSIC_PARAM_VDIC_GATE_N 1
-#define NNVSIC_PARAM_VSIC_M 69 /**< [kg] VSIC inertia */
+#define NNVSIC_PARAM_VSIC_M 69 /**< [kg] VSIC inertia (from [vsic] M) */
 #define NNVSIC_PARAM_VSIC_M_N 1
-#define NNVSIC_PARAM_VSIC_B 70 /**< [N s/m] VSIC damping */
+#define NNVSIC_PARAM_VSIC_B 70 /**< [N s/m] VSIC damping (from [vsic] B) */
 #define NNVSIC_PARAM_VSIC_B_N 1
-#define NNVSIC_PARAM_VSIC_LAM 71 /**< [1/m] VSIC update rate per t_ref */
+#define NNVSIC_PARAM_VSIC_LAM 71 /**< [1/m] VSIC update rate per t_ref (from [vsic] lam) */
 #define NNVSIC_PARAM_VSIC_LAM_N 1
-#define NNVSIC_PARAM_VSIC_K_MAX 72 /**< [N/m] VSIC bound on K */
+#define NNVSIC_PARAM_VSIC_K_MAX 72 /**< [N/m] VSIC bound on K (from [vsic] K_max) */
 #define NNVSIC_PARAM_VSIC_K_MAX_N 1
-#define NNVSIC_PARAM_VSIC_SIGN 73 /**< [-] -1: K falls with df (descent); +1: K grows (printed) */
+#define NNVSIC_PARAM_VSIC_SIGN 73 /**< [-] -1: K falls with df (descent); +1: K grows (printed) (from [vsic] law) */
 #define NNVSIC_PARAM_VSIC_SIGN_N 1
-#define NNVSIC_PARAM_VSIC_GATE 74 /**< [-] 1: hold K without contact */
+#define NNVSIC_PARAM_VSIC_GATE 74 /**< [-] 1: hold K without contact (from [vsic] hold_without_contact) */
 #define NNVSIC_PARAM_VSIC_GATE_N 1
-#define NNVSIC_PARAM_NN_M 75 /**< [kg] NNVSIC inertia */
+#define NNVSIC_PARAM_NN_M 75 /**< [kg] NNVSIC inertia (from [nnvsic] M) */
 #define NNVSIC_PARAM_NN_M_N 1
-#define NNVSIC_PARAM_NN_B 76 /**< [N s/m] NNVSIC damping */
+#define NNVSIC_PARAM_NN_B 76 /**< [N s/m] NNVSIC damping (from [nnvsic] B) */
 #define NNVSIC_PARAM_NN_B_N 1
-#define NNVSIC_PARAM_NN_BETA1 77 /**< [1/s] leakage gain */
+#define NNVSIC_PARAM_NN_BETA1 77 /**< [1/s] leakage gain (from [nnvsic] beta1) */
 #define NNVSIC_PARAM_NN_BETA1_N 1
-#define NNVSIC_PARAM_NN_BETA2 78 /**< [-] force-error gain */
+#define NNVSIC_PARAM_NN_BETA2 78 /**< [-] force-error gain (from [nnvsic] beta2) */
 #define NNVSIC_PARAM_NN_BETA2_N 1
-#define NNVSIC_PARAM_NN_SIGN 79 /**< [-] sign of the beta2 term: -1 descent, +1 as printed */
+#define NNVSIC_PARAM_NN_SIGN 79 /**< [-] sign of the beta2 term: -1 descent, +1 as printed (from [nnvsic] law) */
 #define NNVSIC_PARAM_NN_SIGN_N 1
-#define NNVSIC_PARAM_NN_LEAK0 80 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) */
+#define NNVSIC_PARAM_NN_LEAK0 80 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) (from [nnvsic] law) */
 #define NNVSIC_PARAM_NN_LEAK0_N 1
-#define NNVSIC_PARAM_NN_PROJECT 81 /**< [-] 1: project theta into its bounds; 0: not */
+#define NNVSIC_PARAM_NN_PROJECT 81 /**< [-] 1: project theta into its bounds; 0: not (from [nnvsic] law) */
 #define NNVSIC_PARAM_NN_PROJECT_N 1
-#define NNVSIC_PARAM_NN_INV_MASS 82 /**< [-] 1: scale the Gamma e' term by 1/M */
+#define NNVSIC_PARAM_NN_INV_MASS 82 /**< [-] 1: scale the Gamma e' term by 1/M (from [nnvsic] inv_mass) */
 #define NNVSIC_PARAM_NN_INV_MASS_N 1
-#define NNVSIC_PARAM_NN_RATE_C 83 /**< [-] adaptation rate of the centres c (multiplies their rows) */
+#define NNVSIC_PARAM_NN_RATE_C 83 /**< [-] adaptation rate of the centres c (multiplies their rows) (from [nnvsic] law, [nnvsic] rate_c) */
 #define NNVSIC_PARAM_NN_RATE_C_N 1
-#define NNVSIC_PARAM_NN_RATE_B 84 /**< [-] adaptation rate of the widths b */
+#define NNVSIC_PARAM_NN_RATE_B 84 /**< [-] adaptation rate of the widths b (from [nnvsic] law, [nnvsic] rate_b) */
 #define NNVSIC_PARAM_NN_RATE_B_N 1
-#define NNVSIC_PARAM_NN_RATE_W 85 /**< [-] adaptation rate of the weights W */
+#define NNVSIC_PARAM_NN_RATE_W 85 /**< [-] adaptation rate of the weights W (from [nnvsic] law, [nnvsic] rate_w) */
 #define NNVSIC_PARAM_NN_RATE_W_N 1
-#define NNVSIC_PARAM_NN_GATE 86 /**< [-] 1: hold theta without contact */
+#define NNVSIC_PARAM_NN_GATE 86 /**< [-] 1: hold theta without contact (from [nnvsic] hold_without_contact) */
 #define NNVSIC_PARAM_NN_GATE_N 1
-#define NNVSIC_PARAM_NN_E_SCALE 87 /**< [m] e_s */
+#define NNVSIC_PARAM_NN_E_SCALE 87 /**< [m] e_s (from [nnvsic] e_scale) */
 #define NNVSIC_PARAM_NN_E_SCALE_N 1
-#define NNVSIC_PARAM_NN_F_SCALE 88 /**< [N] f_s */
+#define NNVSIC_PARAM_NN_F_SCALE 88 /**< [N] f_s (from [nnvsic] f_scale) */
 #define NNVSIC_PARAM_NN_F_SCALE_N 1
-#define NNVSIC_PARAM_NN_B_MIN 89 /**< [-] projection: lower bound of b */
+#define NNVSIC_PARAM_NN_B_MIN 89 /**< [-] projection: lower bound of b (from [nnvsic] b_min) */
 #define NNVSIC_PARAM_NN_B_MIN_N 1
-#define NNVSIC_PARAM_NN_W_MAX 90 /**< [N] projection: bound on |W| */
+#define NNVSIC_PARAM_NN_W_MAX 90 /**< [N] projection: bound on |W| (from [nnvsic] w_max) */
 #define NNVSIC_PARAM_NN_W_MAX_N 1
-#define NNVSIC_PARAM_NN_C_MAX 91 /**< [-] projection: bound on |c| */
+#define NNVSIC_PARAM_NN_C_MAX 91 /**< [-] projection: bound on |c| (from [nnvsic] c_max) */
 #define NNVSIC_PARAM_NN_C_MAX_N 1
-#define NNVSIC_PARAM_NN_K_EPS 92 /**< [m] guard of the reported stiffness */
+#define NNVSIC_PARAM_NN_K_EPS 92 /**< [m] guard of the reported stiffness (from [nnvsic] k_eps) */
 #define NNVSIC_PARAM_NN_K_EPS_N 1
-#define NNVSIC_PARAM_NN_THETA0 93 /**< [mixed] initial WNN parameters (and leakage target) */
+#define NNVSIC_PARAM_NN_THETA0 93 /**< [mixed] initial WNN parameters (and leakage target) (from [nnvsic] w0, [nnvsic] b0, [nnvsic] c_span) */
 #define NNVSIC_PARAM_NN_THETA0_N 40
-#define NNVSIC_PARAM_IK_DAMPING 133 /**< [-] DLS damping lambda */
+#define NNVSIC_PARAM_IK_DAMPING 133 /**< [-] DLS damping lambda (from [ik] damping) */
 #define NNVSIC_PARAM_IK_DAMPING_N 1
-#define NNVSIC_PARAM_IK_GAIN 134 /**< [-] fraction of the pose error removed per cycle */
+#define NNVSIC_PARAM_IK_GAIN 134 /**< [-] fraction of the pose error removed per cycle (from [ik] gain) */
 #define NNVSIC_PARAM_IK_GAIN_N 1
-#define NNVSIC_PARAM_IK_K_NULL 135 /**< [-] null-space pull towards q_rest */
+#define NNVSIC_PARAM_IK_K_NULL 135 /**< [-] null-space pull towards q_rest (from [ik] k_null) */
 #define NNVSIC_PARAM_IK_K_NULL_N 1
-#define NNVSIC_PARAM_Q_REST1 136 /**< [rad|m] rest posture of arm 1 */
+#define NNVSIC_PARAM_Q_REST1 136 /**< [rad|m] rest posture of arm 1 (from [arm1] q_rest) */
 #define NNVSIC_PARAM_Q_REST1_N 9
-#define NNVSIC_PARAM_Q_LO1 145 /**< [rad|m] lowest command of arm 1 (limit + margin) */
+#define NNVSIC_PARAM_Q_LO1 145 /**< [rad|m] lowest command of arm 1 (limit + margin) (from [ik] q_margin) */
 #define NNVSIC_PARAM_Q_LO1_N 9
-#define NNVSIC_PARAM_Q_HI1 154 /**< [rad|m] highest command of arm 1 (limit - margin) */
+#define NNVSIC_PARAM_Q_HI1 154 /**< [rad|m] highest command of arm 1 (limit - margin) (from [ik] q_margin) */
 #define NNVSIC_PARAM_Q_HI1_N 9
-#define NNVSIC_PARAM_Q_REST2 163 /**< [rad|m] rest posture of arm 2 */
+#define NNVSIC_PARAM_Q_REST2 163 /**< [rad|m] rest posture of arm 2 (from [arm2] q_rest) */
 #define NNVSIC_PARAM_Q_REST2_N 9
-#define NNVSIC_PARAM_Q_LO2 172 /**< [rad|m] lowest command of arm 2 */
+#define NNVSIC_PARAM_Q_LO2 172 /**< [rad|m] lowest command of arm 2 (from [ik] q_margin) */
 #define NNVSIC_PARAM_Q_LO2_N 9
-#define NNVSIC_PARAM_Q_HI2 181 /**< [rad|m] highest command of arm 2 */
+#define NNVSIC_PARAM_Q_HI2 181 /**< [rad|m] highest command of arm 2 (from [ik] q_margin) */
 #define NNVSIC_PARAM_Q_HI2_N 9
 
 /* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):

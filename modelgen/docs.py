@@ -1,4 +1,4 @@
-"""Rewrite the generated parts of the docs: docs/config.md and README's command-line synopsis.
+"""Rewrite the generated parts of the docs: docs/config.md, docs/params.md, README's synopsis.
 
 ``make docs`` runs ``python -m modelgen.docs`` in a checkout; ``tests/test_docs.py`` checks
 that both are up to date.
@@ -36,7 +36,10 @@ def main(root: Path | None = None) -> int:
     from modelgen.resources import checkout_path
 
     base = root if root is not None else checkout_path(what="make docs")
+    from modelgen.param_names import names_markdown
+
     (base / "docs" / "config.md").write_text(reference_markdown())
+    (base / "docs" / "params.md").write_text(names_markdown())
     readme = base / "README.md"
     readme.write_text(readme_with_synopsis(readme.read_text(), synopsis()))
     return 0

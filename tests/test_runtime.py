@@ -116,7 +116,8 @@ def test_command_step_is_limited(backend: str) -> None:
     args["xod"][2] += 0.2
     r = ctrl.step(**args)
     assert r.status_name == "NNVSIC_W_CMD_LIMITED"
-    assert np.max(np.abs(r.q_cmd1 - first.q_cmd1)) <= ctrl.cfg.safety.qd_max * ctrl.cfg.scene.dt + 1e-12
+    step = ctrl.cfg.safety.qd_max * ctrl.cfg.scene.dt
+    assert np.max(np.abs(r.q_cmd1 - first.q_cmd1)) <= step + 1e-12
     kin = ToolKinematics(ctrl.arms[0])
     moved = np.linalg.norm(kin(r.q_cmd1)[0] - kin(first.q_cmd1)[0])
     assert moved <= 1.01 * ctrl.cfg.safety.v_tool_max * ctrl.cfg.scene.dt

@@ -21,7 +21,7 @@ import pytest
 
 from modelgen.config import DEFAULT_CONFIG, load_config
 from modelgen.errors import ConfigError, NnvsicError
-from modelgen.reference.controller import FLAGS, STATUS, ReferenceController
+from modelgen.reference.controller import FLAGS, ReferenceController
 from modelgen.reference.frontend import payload_wrench
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.runtime import Controller

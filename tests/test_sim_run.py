@@ -76,7 +76,7 @@ def test_cli_bad_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path) -
                                                    str(tmp_path / "missing.toml")])
     assert "unknown field" in _one_line_error(capsys, [*base, "--object", "sponge", "--set",
                                                        "plant.obj.colour=3"])
-    assert "unknown controller parameter" in _one_line_error(
+    assert "--param: unknown name 'zeta' (valid: scene.dt," in _one_line_error(
         capsys, [*base, "--object", "sponge", "--duration", "0.01", "--param", "zeta=1"])
     assert "--jobs" in _one_line_error(capsys, ["campaign", "--out", str(tmp_path / "c"),
                                                 "--jobs", "0"])

@@ -50,7 +50,7 @@ def test_a_pinned_joint_is_reported(backend: str) -> None:
     hi = ctrl.params[ctrl.layout.params.slice("q_hi1")].copy()
     hi[1] = float(ctrl.arms[0].q_rest[1]) - 0.05
     res = run_case("plastic", "circle", "nnvsic", backend=backend, duration=2.0, seed=1,
-                   params={"q_hi1": hi}, controller=ctrl)
+                   params={"q_hi1": hi.tolist()}, controller=ctrl)
     m = res.metrics
     assert m["warn_joint_limit_cycles"] > 100 and m["sat_joints"]["arm1"] == [1]
     assert m["first_joint_limit_s"] == 0.0

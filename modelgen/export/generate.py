@@ -200,6 +200,16 @@ def _safety_field(name: str, value: Any) -> dict[str, Any]:
     return {"name": name, "kind": kind, "vals": _reals(arr)}
 
 
+def _toml_source(layout: Layout, name: str) -> str:
+    """" (from [section] field, ...)" for a params block (modelgen.param_names), else ""."""
+    if layout.name != "params":
+        return ""
+    from modelgen.param_names import source_of
+
+    names = [f"[{n.split('.')[0]}] {n.split('.')[1]}" for n in source_of(name)]
+    return f" (from {', '.join(names)})" if names else ""
+
+
 def _layout_context(layout: Layout) -> dict[str, Any]:
     prefix = {"state": "STATE", "params": "PARAM", "diag": "DIAG"}[layout.name]
     return {
@@ -207,7 +217,8 @@ def _layout_context(layout: Layout) -> dict[str, Any]:
         "macro": prefix,
         "size": layout.size,
         "fields": [{"macro": f"NNVSIC_{prefix}_{f.name.upper()}", "offset": layout.offsets[f.name],
-                    "size": f.size, "unit": f.unit or "-", "doc": f.doc}
+                    "size": f.size, "unit": f.unit or "-",
+                    "doc": f.doc + _toml_source(layout, f.name)}
                    for f in layout.fields],
     }
 

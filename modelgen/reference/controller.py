@@ -24,7 +24,7 @@ from modelgen.cycle_layout import (
     runtime_params,
 )
 from modelgen.reference.cycle import ReferenceCycle, ik_command
-from modelgen.reference.frontend import FrontEndState, lowpass_gain
+from modelgen.reference.frontend import lowpass_gain
 from modelgen.reference.frontend import reset_state as ft_reset_state
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import sensor_to_world
@@ -306,9 +306,9 @@ class ReferenceController:
         sat = []
         track = np.zeros(2)
         for k, q_cmd in enumerate((q_cmd1, q_cmd2)):
-            lo = self.params[self.layout.params.slice(f"q_lo{k + 1}")]
-            hi = self.params[self.layout.params.slice(f"q_hi{k + 1}")]
-            at = np.flatnonzero((q_cmd <= lo) | (q_cmd >= hi))
+            q_lo = self.params[self.layout.params.slice(f"q_lo{k + 1}")]
+            q_hi = self.params[self.layout.params.slice(f"q_hi{k + 1}")]
+            at = np.flatnonzero((q_cmd <= q_lo) | (q_cmd >= q_hi))
             sat.append(int(at[0]) if at.size else -1)
             if at.size:
                 flags |= FLAGS[f"JOINT_LIMIT{k + 1}"]

@@ -44,7 +44,7 @@ def payload_wrench(mass: float, com: Array, sign: float, rot_ws: Array, gravity:
 
 
 def lowpass_gain(cutoff_hz: float, dt: float) -> float:
-    """a = 1 - exp(-2 pi f_c dt) of the first-order low-pass (1 when ``cutoff_hz`` is 0)."""
+    """A = 1 - exp(-2 pi f_c dt) of the first-order low-pass (1 when ``cutoff_hz`` is 0)."""
     if not cutoff_hz > 0.0:
         return 1.0
     return 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)

@@ -7,7 +7,6 @@ SIGINT during a campaign or a sweep prints one line (how many cases are kept for
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import re
 import sys
@@ -41,15 +40,23 @@ def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
     return out
 
 
-def _params(items: list[str] | None) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, raw in _pairs(items, "--param").items():
-        try:
-            value = json.loads(raw)
-        except json.JSONDecodeError as exc:
-            raise NnvsicError(f"--param {key}: '{raw}' is not a number or a list") from exc
-        out[key] = value
-    return out
+def _params(items: list[str] | None, config: str | None) -> dict[str, Any]:
+    """The params blocks of every ``--param section.field=VALUE`` (modelgen.param_names).
+
+    Prints one line per deprecated name used.
+    """
+    pairs = _pairs(items, "--param")
+    if not pairs:
+        return {}
+    from modelgen.config import load_config
+    from modelgen.param_names import resolve_all
+    from modelgen.robots import build_scene
+
+    cfg = load_config(config)
+    blocks, notes = resolve_all(cfg, build_scene(cfg), pairs.items())
+    for note in notes:
+        print(f"nnvsic: warning: {note}", file=sys.stderr)
+    return dict(blocks)
 
 
 def _positive(name: str, value: float | None, strict: bool = True) -> None:
@@ -114,7 +121,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     name = chosen_object(args.object, objects)
     resolve_object(name, objects)
     overrides = _pairs(args.set, "--set")
-    params = _params(args.param)
+    params = _params(args.param, args.config)
     out = Path(args.out)
     renderer = None
     if args.render:
@@ -278,7 +285,8 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--set", action="append", metavar="FIELD=VALUE",
                    help="any scenario field by dotted name, e.g. plant.obj.mu=0.4 (repeatable)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
-                   help="a controller params field, e.g. nn_B=5000 (repeatable)")
+                   help="a controller parameter by its scene TOML name, e.g. nnvsic.B=5000 "
+                        "(repeatable; docs/params.md)")
     s.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     s.add_argument("--no-plots", action="store_true", help="skip the PNG files")
     s.add_argument("--render", action="store_true",
