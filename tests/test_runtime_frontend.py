@@ -188,6 +188,29 @@ def test_tare_on_request(backend: str) -> None:
         ctrl.tare()
 
 
+def test_tare_swap_does_not_step_the_filter(backend: str) -> None:
+    """With the filter on, a reading equal to the bias is 0 right at the end of the window."""
+    ctrl = BACKENDS[backend](method="cic")
+    _set_ft(ctrl, tare_cycles=5, tare_at_reset=1, cutoff_hz=5.0)
+    for k in range(6):
+        args = _rest(ctrl)
+        args["w1"] = BIAS.copy()
+        r = ctrl.step(**args)
+        np.testing.assert_allclose(r.ft[0], BIAS if k < 4 else 0.0, rtol=0, atol=1e-12)
+
+
+def test_fault_leaves_the_front_end(backend: str) -> None:
+    """The force-limit fault (after the front-end ran) commits none of its state."""
+    ctrl = BACKENDS[backend](method="cic")
+    _set_ft(ctrl, tare_cycles=3, tare_at_reset=1, cutoff_hz=0.0)
+    assert ctrl.step(**_rest(ctrl)).ft[0][2] == 30.0
+    args = _rest(ctrl)
+    args["w1"][2] = args["w2"][2] = 2.0 * ctrl.cfg.safety.f_internal_max
+    r = ctrl.step(**args)
+    assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
+    assert r.ft[0][2] == 30.0 and r.flags == 0
+
+
 def test_lowpass_follows_a_step_at_its_cutoff(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
     fc, dt = 5.0, ctrl.cfg.scene.dt

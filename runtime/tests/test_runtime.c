@@ -110,6 +110,8 @@ static int check_fault_holds(void (*spoil)(nnvsic_input *), nnvsic_status expect
     CHECK(same(out.q_cmd2, good.q_cmd2, NNVSIC_NQ2));
     CHECK(same(out.diag, good.diag, NNVSIC_DIAG_SIZE));
     CHECK(out.have_command == 1);
+    CHECK(out.flags == 0 && out.sat_joint[0] == -1 && out.sat_joint[1] == -1);
+    CHECK(out.track_err[0] == 0 && same(out.ft1, good.ft1, 6));
     /* and the next good input goes on from the same state */
     rest_input(&in, 7);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
@@ -749,6 +751,57 @@ static int test_payload_gravity(void)
     return 1;
 }
 
+/* With the filter on, the end of a tare window moves the filter state with the bias: a
+ * constant reading of the bias comes out 0 right at the swap, not (1 - a) b. */
+static int test_tare_swap_does_not_step_the_filter(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    uint32_t k;
+    int i;
+    prm.ft.tare_cycles = 5;
+    prm.ft.tare_at_reset = 1;
+    prm.ft.cutoff_hz = NNVSIC_R(5.0);
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 6; ++k) {
+        rest_input(&in, k);
+        for (i = 0; i < 6; ++i) {
+            in.w1[i] = BIAS1[i];
+        }
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        for (i = 0; i < 6; ++i) {
+            CHECK(fabs((double)out.ft1[i] - (k < 5 ? (double)BIAS1[i] : 0.0)) < 1e-12);
+        }
+    }
+    return 1;
+}
+
+/* A fault after the front-end ran (the force limit) leaves its state as it was: out.ft1 is
+ * the last committed output, and the tare window did not advance. */
+static int test_fault_leaves_the_front_end(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real bias[6];
+    prm.ft.tare_cycles = 3;
+    prm.ft.tare_at_reset = 1;
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(out.ft1[2] == NNVSIC_R(30.0));
+    rest_input(&in, 2);
+    in.w1[2] = in.w2[2] = 2 * P.safety.f_internal_max; /* within the sensor's range */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    CHECK(out.ft1[2] == NNVSIC_R(30.0) && out.flags == 0);
+    CHECK(ctx.ft[0].tare_left == 2); /* read here for the test only */
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[2] == 0);
+    return 1;
+}
+
 /* The new parameters are checked by nnvsic_init. */
 static int test_front_end_params_checked(void)
 {
@@ -816,6 +869,8 @@ int main(void)
     run("tare_on_request", test_tare_on_request);
     run("lowpass_filter", test_lowpass_filter);
     run("payload_gravity", test_payload_gravity);
+    run("tare_swap_does_not_step_the_filter", test_tare_swap_does_not_step_the_filter);
+    run("fault_leaves_the_front_end", test_fault_leaves_the_front_end);
     run("front_end_params_checked", test_front_end_params_checked);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
