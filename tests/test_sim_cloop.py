@@ -96,7 +96,8 @@ def _check_agreement(tr_py: np.ndarray, tr_c: np.ndarray, py: list[dict[str, np.
     assert tr_c.shape == tr_py.shape
     assert np.all(np.isfinite(tr_c))
     excess = (np.abs(tr_c - tr_py) / np.maximum(1.0, np.abs(tr_py))).max(axis=0)
-    bad = {NAMES[j]: float(excess[j]) for j in np.flatnonzero(excess > CLOOP_TOL)}
+    names = NAMES + [f"joint column {j}" for j in range(tr_c.shape[1] - len(NAMES))]
+    bad = {names[j]: float(excess[j]) for j in np.flatnonzero(excess > CLOOP_TOL)}
     assert not bad, f"trace columns beyond {CLOOP_TOL}: {bad}"
     worst = _worst(py, c)
     bad = {k: v for k, v in worst.items() if not v <= CLOOP_TOL}
