@@ -170,7 +170,8 @@ const nnvsic_params nnvsic_default_params = {
         .retreat_distance = NNVSIC_R(0.05),
         .qd_max = NNVSIC_R(4.0),
         .v_tool_max = NNVSIC_R(0.5),
-        .track_warn = NNVSIC_R(0.05),
+        .track_warn = NNVSIC_R(0.03),
+        .track_time = NNVSIC_R(0.5),
         .stale_cycles = 10,
     },
     .ft = {

@@ -262,8 +262,12 @@ class SafetySection:
                        "rad/s|m/s", 4.0, min=0.0)
     v_tool_max: float = _f("largest tool-point speed of the command", "m/s", 0.5, min=0.0)
     track_warn: float = _f("a measured tool point farther than this from its commanded point "
-                           "gives the warning NNVSIC_W_TRACKING (keep it above the rest "
-                           "pose's stand-off; 0: off)", "m", 0.05, min=0.0)
+                           "for track_time gives the warning NNVSIC_W_TRACKING (0: off)", "m",
+                           0.03, min=0.0)
+    track_time: float = _f("how long the tool point must stay off by more than track_warn, "
+                           "without a break, before NNVSIC_W_TRACKING (longer than the "
+                           "approach from the rest pose takes; 0: at once)", "s", 0.5,
+                           min=0.0)
     stale_cycles: int = _f("a sensor sequence number that does not advance for this many "
                            "cycles is a fault", "", 10, min=1)
 

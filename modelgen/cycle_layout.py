@@ -363,7 +363,7 @@ def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Runtime
         "torque_range": sf.torque_range, "f_internal_max": sf.f_internal_max,
         "retreat_speed": sf.retreat_speed, "retreat_distance": sf.retreat_distance,
         "qd_max": sf.qd_max, "v_tool_max": sf.v_tool_max, "track_warn": sf.track_warn,
-        "stale_cycles": sf.stale_cycles,
+        "track_time": sf.track_time, "stale_cycles": sf.stale_cycles,
     }
     payloads = tuple((float(sec.ft_payload_mass), np.array(sec.ft_payload_com, dtype=float))
                      for sec in cfg.arms)
@@ -377,7 +377,8 @@ def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Runtime
 
 SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin",
                  "force_range", "torque_range", "f_internal_max", "retreat_speed",
-                 "retreat_distance", "qd_max", "v_tool_max", "track_warn", "stale_cycles")
+                 "retreat_distance", "qd_max", "v_tool_max", "track_warn", "track_time",
+                 "stale_cycles")
 """Fields of ``nnvsic_safety``, in the order of the C struct."""
 
 FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset")

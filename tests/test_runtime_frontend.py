@@ -98,6 +98,7 @@ def test_joint_at_its_command_limit_warns(backend: str) -> None:
 
 def test_tool_off_its_command_warns(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
+    _set_safety(ctrl, "track_time", 0.0)  # at once
     r = ctrl.step(**_rest(ctrl))
     assert r.flags & TRACKING == 0
     assert 0.015 < r.track_err[0] < ctrl.cfg.safety.track_warn  # the rest pose's stand-off
@@ -112,6 +113,20 @@ def test_tool_off_its_command_warns(backend: str) -> None:
     _set_safety(ctrl, "track_warn", 0.0)  # off
     r = ctrl.step(**args)
     assert r.flags & TRACKING == 0 and r.status_name == "NNVSIC_W_CMD_LIMITED"
+
+
+def test_tracking_warning_waits_for_track_time(backend: str) -> None:
+    """Off by ~0.2 m: the warning comes once track_time has passed without a break."""
+    ctrl = BACKENDS[backend](method="cic")
+    _set_safety(ctrl, "track_time", 2.5 * ctrl.cfg.scene.dt)
+    seen = []
+    for k in range(1, 9):
+        args = _rest(ctrl)
+        if k != 4:
+            args["q1"][0] += 0.3
+        seen.append(bool(ctrl.step(**args).flags & FLAGS["TRACKING1"]))
+    assert seen == [k == 3 or k >= 7 for k in range(1, 9)]
+    assert ctrl.cfg.safety.track_time == 0.5  # the default: longer than the approach
 
 
 @pytest.mark.parametrize("dt", [0.005, 0.001])

@@ -40,7 +40,7 @@ def test_default_run_has_no_joint_or_tracking_warning() -> None:
     m = res.metrics
     assert m["warn_joint_limit_cycles"] == 0 and m["warn_tracking_cycles"] == 0
     assert m["first_joint_limit_s"] is None and m["sat_joints"] == {"arm1": [], "arm2": []}
-    assert 0.015 < m["track_err_max_m"] < 0.05  # the stand-off closes under the threshold
+    assert 0.015 < m["track_err_max_m"] < 0.03  # the stand-off, closed in well under 0.5 s
 
 
 @pytest.mark.parametrize("backend", ["c", "python"])
@@ -64,7 +64,7 @@ def test_simulate_prints_one_line_per_warning(tmp_path: Path,
     """A tracking threshold under the stand-off: simulate says so in one line on stderr."""
     text = Path(Controller.from_config().cfg.path).read_text()
     cfg = tmp_path / "tight.toml"
-    cfg.write_text(text + "\n[safety]\ntrack_warn = 0.01\n")
+    cfg.write_text(text + "\n[safety]\ntrack_warn = 0.01\ntrack_time = 0.0\n")
     rc = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
                "--duration", "1", "--no-plots", "--config", str(cfg), "--out",
                str(tmp_path / "out")])

@@ -150,6 +150,7 @@ class ReferenceController:
         ft = self.runtime.ft
         self._ft = [ft_reset_state(int(ft["tare_cycles"]), bool(ft["tare_at_reset"]))
                     for _ in range(2)]
+        self._track_over = [0, 0]
 
     def tare(self) -> None:
         """``nnvsic_tare``: the next ``tare_cycles`` steps take both sensors' bias.
@@ -305,6 +306,8 @@ class ReferenceController:
         # 8. warnings of the joint stage's command
         sat = []
         track = np.zeros(2)
+        over = [0, 0]
+        dt = float(self.params[po["dt"]])
         for k, q_cmd in enumerate((q_cmd1, q_cmd2)):
             q_lo = self.params[self.layout.params.slice(f"q_lo{k + 1}")]
             q_hi = self.params[self.layout.params.slice(f"q_hi{k + 1}")]
@@ -314,7 +317,8 @@ class ReferenceController:
                 flags |= FLAGS[f"JOINT_LIMIT{k + 1}"]
             track[k] = float(np.linalg.norm(poses[k][0] - d[f"p_cmd{k + 1}"]))
             warn = float(sf["track_warn"])
-            if warn > 0.0 and track[k] > warn:
+            over[k] = self._track_over[k] + 1 if (warn > 0.0 and track[k] > warn) else 0
+            if over[k] > 0 and over[k] * dt >= float(sf["track_time"]):
                 flags |= FLAGS[f"TRACKING{k + 1}"]
         # 9. command limits
         cmds, limited = self._limit_both([q_cmd1, q_cmd2], q, jacs)
@@ -328,6 +332,7 @@ class ReferenceController:
                 status = STATUS[name]
                 break
         # 10. commit
+        self._track_over = over
         self._ft = ft_next
         self.state = state_next
         self._last_cmd = cmds

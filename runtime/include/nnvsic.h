@@ -48,7 +48,9 @@ typedef struct {
                                        per cycle is at most qd_max dt */
     nnvsic_real v_tool_max;       /**< largest speed of a commanded tool point (m/s) */
     nnvsic_real track_warn;       /**< a measured tool point farther than this from its
-                                       commanded point: NNVSIC_W_TRACKING (m; 0: off) */
+                                       commanded point ... (m; 0: off) */
+    nnvsic_real track_time;       /**< ... for this long without a break: NNVSIC_W_TRACKING
+                                       (s; 0: at once) */
     int32_t stale_cycles;         /**< cycles without a new sensor sequence number: fault */
 } nnvsic_safety;
 
@@ -98,7 +100,7 @@ typedef struct {
     int32_t sat_joint[2];               /**< per arm, the first joint (0-based, q order) whose
                                              command sits at its limit; -1: none */
     nnvsic_real track_err[2];           /**< per arm, |p_Ti - p_cmd,i|: measured tool point
-                                             to its commanded point, {W} (m) */
+                                             to its commanded point, {W} (m), this cycle */
     nnvsic_real ft1[6];                 /**< front-end output of sensor 1, S_1 (N, N m) */
     nnvsic_real ft2[6];                 /**< front-end output of sensor 2, S_2 (N, N m) */
 } nnvsic_output;
@@ -136,6 +138,8 @@ typedef struct {
     nnvsic_cycle_kin kin;                       /**< views of q, p, R, J for the stages */
     nnvsic_real q_cmd1[NNVSIC_NQ1];             /**< command of arm 1 being built (rad|m) */
     nnvsic_real q_cmd2[NNVSIC_NQ2];             /**< command of arm 2 being built (rad|m) */
+    int32_t track_over[2];                      /**< cycles each tool point has been off its
+                                                     command by more than track_warn */
     nnvsic_ft_state ft[2];                      /**< F/T front-end of sensor 1 and 2 */
     nnvsic_ft_state ft_next[2];                 /**< the cycle's front-end, before commit */
 } nnvsic_ctx;

@@ -32,8 +32,9 @@ typedef enum {
     NNVSIC_W_JOINT_LIMIT = 2,    /**< a joint command sits at its command limit (joint limit
                                       - q_margin): the arm cannot follow the commanded tool
                                       pose along that joint (out.sat_joint names it) */
-    NNVSIC_W_TRACKING = 3,       /**< a measured tool point is farther than track_warn from
-                                      its commanded point (out.track_err) */
+    NNVSIC_W_TRACKING = 3,       /**< a measured tool point has been farther than track_warn
+                                      from its commanded point for track_time
+                                      (out.track_err) */
     NNVSIC_E_ARG = -1,           /**< a NULL pointer, an unknown method or arm index */
     NNVSIC_E_EVAL = -2,          /**< a generated function failed or produced NaN/Inf */
     NNVSIC_E_NONFINITE = -3,     /**< NaN or Inf in an input */

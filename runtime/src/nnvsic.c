@@ -299,7 +299,8 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
     }
     /* the F/T front-end and the warnings (docs/runtime.md, "Front-end", "Warnings") */
     if (nnvsic_ft_check(&params->ft, params->sensor) != NNVSIC_OK || !isfinite(s->qd_max) ||
-        !isfinite(s->track_warn) || !(s->track_warn >= 0)) {
+        !isfinite(s->track_warn) || !(s->track_warn >= 0) || !isfinite(s->track_time) ||
+        !(s->track_time >= 0)) {
         return NNVSIC_E_PARAMS;
     }
     return NNVSIC_OK;
@@ -382,6 +383,7 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
     ctx->latched = 0;
     ctx->retreat_s = 0;
     ctx->cycles = ctx->faults = ctx->warnings = 0;
+    ctx->track_over[0] = ctx->track_over[1] = 0;
     nnvsic_ft_reset(&ctx->ft[0], &ctx->params->ft);
     nnvsic_ft_reset(&ctx->ft[1], &ctx->params->ft);
     return NNVSIC_OK;
@@ -420,6 +422,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     nnvsic_cycle_out cout;
     uint32_t seq[2];
     uint32_t flags = 0;
+    int32_t over[2];
     int arm, i;
 
     if (ctx == NULL || in == NULL || out == NULL) {
@@ -533,7 +536,12 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         if (out->sat_joint[arm] >= 0) {
             flags |= arm == 0 ? NNVSIC_FLAG_JOINT_LIMIT1 : NNVSIC_FLAG_JOINT_LIMIT2;
         }
-        if (s->track_warn > 0 && out->track_err[arm] > s->track_warn) {
+        /* off by more than track_warn for track_time without a break (committed in 10) */
+        over[arm] = (s->track_warn > 0 && out->track_err[arm] > s->track_warn)
+                        ? ctx->track_over[arm] + 1
+                        : 0;
+        if (over[arm] > 0 &&
+            (nnvsic_real)over[arm] * prm->cycle[NNVSIC_PARAM_DT] >= s->track_time) {
             flags |= arm == 0 ? NNVSIC_FLAG_TRACKING1 : NNVSIC_FLAG_TRACKING2;
         }
     }
@@ -548,6 +556,8 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
                                                                            : NNVSIC_OK;
 
     /* 10. commit */
+    ctx->track_over[0] = over[0];
+    ctx->track_over[1] = over[1];
     ctx->ft[0] = ctx->ft_next[0];
     ctx->ft[1] = ctx->ft_next[1];
     copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);

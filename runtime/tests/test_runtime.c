@@ -492,6 +492,7 @@ static int test_tracking_warning(void)
     nnvsic_output out;
     double d2 = 0;
     int i;
+    prm.safety.track_time = 0; /* at once; the persistence has its own test */
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) <= NNVSIC_W_CMD_LIMITED);
@@ -517,6 +518,32 @@ static int test_tracking_warning(void)
     rest_input(&in, 4);
     in.q1[0] += NNVSIC_R(0.3);
     CHECK((nnvsic_step(&ctx, &in, &out), (out.flags & NNVSIC_FLAG_TRACKING1) == 0));
+    return 1;
+}
+
+/* The tracking warning waits for track_time of error above track_warn without a break: with
+ * 2.5 cycles' worth it comes at the third cycle off, and a cycle back on track restarts it. */
+static int test_tracking_warning_waits_for_track_time(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    uint32_t k;
+    prm.safety.track_time = NNVSIC_R(2.5) * P.cycle[NNVSIC_PARAM_DT];
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 8; ++k) {
+        rest_input(&in, k);
+        if (k != 4) {
+            in.q1[0] += NNVSIC_R(0.3); /* off by ~0.2 m, except in cycle 4 */
+        }
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK(((out.flags & NNVSIC_FLAG_TRACKING1) != 0) == (k == 3 || k >= 7));
+    }
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK); /* a reset restarts the count */
+    rest_input(&in, 1);
+    in.q1[0] += NNVSIC_R(0.3);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0 && (out.flags & NNVSIC_FLAG_TRACKING1) == 0);
     return 1;
 }
 
@@ -827,6 +854,9 @@ static int test_front_end_params_checked(void)
     bad.safety.track_warn = -0.01;
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     bad = P;
+    bad.safety.track_time = NAN;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
     bad.safety.qd_max = INFINITY;
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
@@ -864,6 +894,7 @@ int main(void)
     run("methods_of_the_build", test_methods_of_the_build);
     run("joint_limit_warning", test_joint_limit_warning);
     run("tracking_warning", test_tracking_warning);
+    run("tracking_warning_waits_for_track_time", test_tracking_warning_waits_for_track_time);
     run("joint_speed_limit_is_per_second", test_joint_speed_limit_is_per_second);
     run("tare_at_reset", test_tare_at_reset);
     run("tare_on_request", test_tare_on_request);
