@@ -48,9 +48,9 @@ typedef struct {
                                        per cycle is at most qd_max dt */
     nnvsic_real v_tool_max;       /**< largest speed of a commanded tool point (m/s) */
     nnvsic_real track_warn;       /**< a measured tool point farther than this from its
-                                       commanded point ... (m; 0: off) */
-    nnvsic_real track_time;       /**< ... for this long without a break: NNVSIC_W_TRACKING
-                                       (s; 0: at once) */
+                                       commanded point for track_time: NNVSIC_W_TRACKING
+                                       (m; 0: off) */
+    nnvsic_real track_time;       /**< how long, without a break (s; 0: at once) */
     int32_t stale_cycles;         /**< cycles without a new sensor sequence number: fault */
 } nnvsic_safety;
 
