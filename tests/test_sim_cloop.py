@@ -327,6 +327,24 @@ def test_effects_agree(name: str) -> None:
     _check_agreement(tr_py, tr_c, py, c)
 
 
+def test_payload_weight_agrees() -> None:
+    """Tools of 0.8 and 0.5 kg on the sensors: both loops read the same weights."""
+    ctrl = make_controller("c", "cic")
+    scen = make_scenario("plastic", "circle", seed=3, duration=1.5, overrides={
+        "plant.sensor.payload_mass1": "0.8", "plant.sensor.payload_com1": "[0.01, -0.02, 0.06]",
+        "plant.sensor.payload_mass2": "0.5", "plant.sensor.payload_com2": "[0.0, 0.03, 0.04]"})
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    free = simulate(ctrl, make_scenario("plastic", "circle", seed=3, duration=1.5),
+                    engine="c")
+    # the front-end is not told the weights: during the tare window (bias 0) f_e sees them,
+    # 1.3 kg x g, less f_e's dead band of 2 N on either side of zero (without them
+    # f_e_z = +m_est g is above the band, with them below it)
+    n = ctrl.cfg.ft.tare_cycles
+    lift = tr_py[:n - 1, NAMES.index("fe_fz")] - free["fe_fz"][:n - 1]
+    np.testing.assert_allclose(lift, -(1.3 * 9.81 - 2 * 2.0), rtol=0, atol=1e-3)
+    _check_agreement(tr_py, tr_c, py, c)
+
+
 def test_effects_change_the_compiled_loop() -> None:
     """Each effect alone moves the compiled loop's trace (none is silently off in C)."""
     ctrl = make_controller("c", "nnvsic")

@@ -85,3 +85,41 @@ def test_tare_takes_the_simulated_sensor_bias() -> None:
         # the mean of n readings of noise sd 0.2 N / 0.01 N m: 5 sd of the mean
         np.testing.assert_allclose(got[:3], bias[:3], rtol=0, atol=5 * 0.2 / np.sqrt(n))
         np.testing.assert_allclose(got[3:], bias[3:], rtol=0, atol=5 * 0.01 / np.sqrt(n))
+
+
+def _scene(tmp_path: Path, name: str, extra: str, arm_extra: str = "") -> Path:
+    text = Path(Controller.from_config().cfg.path).read_text()
+    if arm_extra:
+        text = text.replace('tool_frame = "tool"\n', 'tool_frame = "tool"\n' + arm_extra)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text + extra)
+    return path
+
+
+def test_payload_weight_is_compensated_in_closed_loop(tmp_path: Path) -> None:
+    """0.8 kg tools on both sensors of the plant. Without tare: told to the front-end, the run
+    is the payload-free one; not told, the weights show as a 2 m g lift in f_e. With the tare
+    at reset (the default) the untold weights are mostly taken off too."""
+    payload = {"plant.sensor.payload_mass1": "0.8", "plant.sensor.payload_mass2": "0.8",
+               "plant.sensor.payload_com1": "[0.0, 0.0, 0.05]",
+               "plant.sensor.payload_com2": "[0.0, 0.0, 0.05]"}
+    no_tare = "\n[ft]\ntare_at_reset = false\n"
+    told = _scene(tmp_path, "told", no_tare,
+                  "ft_payload_mass = 0.8\nft_payload_com = [0.0, 0.0, 0.05]\n")
+    untold = _scene(tmp_path, "untold", no_tare)
+
+    def fe_z(config: Path | None, overrides: dict[str, str]) -> np.ndarray:
+        r = run_case("plastic", "circle", "cic", backend="python", duration=2.0, seed=5,
+                     config=config, overrides=overrides)
+        return r.trace["fe_fz"]
+
+    base = fe_z(untold, {})
+    np.testing.assert_allclose(fe_z(told, payload), base, rtol=0, atol=1e-6)
+    lift = fe_z(untold, payload) - base
+    assert np.median(lift) < -10.0  # most of 2 m g = 15.7 N (less f_e's dead band)
+    tared = fe_z(None, payload) - fe_z(None, {})
+    n = Controller.from_config().cfg.ft.tare_cycles
+    assert np.median(tared[:n]) < -10.0  # the window keeps the old bias, 0
+    # then the weight at the rest orientation is off, until the contact turns the tools
+    # (about 1 s; after it f_e's dead band of 2 N flips at other instants)
+    assert np.max(np.abs(tared[n:180])) < 0.05

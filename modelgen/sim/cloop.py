@@ -181,6 +181,7 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
             ("ft_beta", _D), ("elastic", _I), ("joint_phi", ((_D * 4) * nq) * 2),
             ("joint_gamma", ((_D * 6) * nq) * 2), ("stiffness_amplitude", _D),
             ("stiffness_period", _D), ("face_amplitude", _D), ("face_period", _D),
+            ("payload_mass", _D * 2), ("payload_com", (_D * 3) * 2),
         ]
 
     class Delay(ctypes.Structure):
@@ -357,6 +358,8 @@ class LoopLibrary:
         sp = pp.sensor
         _fill(p.noise_sd, [sp.noise_force] * 3 + [sp.noise_torque] * 3)
         _fill(p.bias, np.array([sp.bias1, sp.bias2], dtype=float))
+        _fill(p.payload_mass, [sp.payload_mass1, sp.payload_mass2])
+        _fill(p.payload_com, np.array([sp.payload_com1, sp.payload_com2], dtype=float))
         for i in range(2):
             _fill(p.sensor_R[i], mounts[i].rot_ts)
             _fill(p.sensor_p[i], mounts[i].p_ts)

@@ -70,7 +70,7 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.effects import Links, SensorFilter
-from modelgen.sim.plant import ArmMismatch, PlantParams, push_force
+from modelgen.sim.plant import ArmMismatch, PlantParams, payload_reading, push_force
 
 __all__ = ["MujocoPlant", "MujocoSettings", "build_spec", "require_mujoco"]
 
@@ -655,6 +655,7 @@ class MujocoPlant:
                 w = np.array(self._filters[i].y)
             else:
                 w = self.mounts[i].from_world(self.wrench[i], self.R_T[i])
+            w = w + payload_reading(sp, i, self.mounts[i], self.R_T[i], self.params.gravity)
             out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
         return self._links.readings(out[0], out[1])
 

@@ -295,12 +295,37 @@ class SensorParams:
         component, independent per sample.
     bias1, bias2 : tuple of 6 float
         Constant offset of each sensor's reading [f; tau] (N, N m).
+    payload_mass1, payload_mass2 : float
+        Mass of the tool beyond each sensor (kg), whose weight the reading holds at the true
+        orientation (0: none, as if tared; the scene's ``ft_payload_mass`` tells the
+        controller's front-end).
+    payload_com1, payload_com2 : tuple of 3 float
+        Its centre of mass in the sensor frame (m).
     """
 
     noise_force: float = 0.2
     noise_torque: float = 0.01
     bias1: Vec6 = (0.15, -0.10, 0.20, 0.005, -0.003, 0.002)
     bias2: Vec6 = (-0.10, 0.15, -0.20, -0.004, 0.002, 0.003)
+    payload_mass1: float = 0.0
+    payload_mass2: float = 0.0
+    payload_com1: Vec3 = (0.0, 0.0, 0.0)
+    payload_com2: Vec3 = (0.0, 0.0, 0.0)
+
+
+def payload_reading(sp: SensorParams, i: int, mount: SensorMount, rot_t: Array,
+                    gravity: float) -> Array:
+    """What sensor i reads of its payload's weight at the true tool orientation, (6,).
+
+    ``sign [-m g_S; -c x m g_S]``, ``g_S = R_WS^T (0, 0, -g)``: the robot side holds the
+    payload up. Zero without a payload (``payload_mass1/2`` of :class:`SensorParams`).
+    """
+    mass = (sp.payload_mass1, sp.payload_mass2)[i]
+    com = np.array((sp.payload_com1, sp.payload_com2)[i], dtype=float)
+    rot_ws = rot_t @ mount.rot_ts
+    held = -mass * (rot_ws.T @ np.array([0.0, 0.0, -gravity]))
+    return np.asarray(mount.sign * np.concatenate([held, np.cross(com, held)]),
+                      dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -800,9 +825,14 @@ class Plant:
         sd = np.array([sp.noise_force] * 3 + [sp.noise_torque] * 3)
         out = []
         for i, bias in enumerate((sp.bias1, sp.bias2)):
-            w = self._sensed_wrench(i)
+            w = self._sensed_wrench(i) + self._payload_weight(i)
             out.append(w + np.array(bias) + sd * self.rng.standard_normal(6))
         return self._links.readings(out[0], out[1])
+
+    def _payload_weight(self, i: int) -> Array:
+        """The weight of the tool beyond sensor i as it reads it (:func:`payload_reading`)."""
+        return payload_reading(self.params.sensor, i, self.mounts[i], self.R_T[i],
+                               self.params.gravity)
 
     def _sensed_wrench(self, i: int) -> Array:
         """What sensor i's element measures in its frame: the filtered wrench, or the last one.

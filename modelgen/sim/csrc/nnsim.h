@@ -139,6 +139,8 @@ typedef struct {
     double stiffness_period;  /**< its period (s) */
     double face_amplitude;    /**< A_f of the width's variation along the path (m) */
     double face_period;       /**< its period (s) */
+    double payload_mass[2];   /**< mass beyond each sensor, read as its weight (kg) */
+    double payload_com[2][3]; /**< its centre of mass in the sensor frame (m) */
 } nnsim_plant_params;
 
 /** The desired object trajectory (modelgen.sim.trajectories.PaperTrajectory). */

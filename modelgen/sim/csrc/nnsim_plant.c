@@ -265,16 +265,37 @@ static void sensed_wrench(const nnsim_plant_state *s, const nnsim_plant_params *
     }
 }
 
+/* Plant._payload_weight: the payload's weight as sensor i reads it, on the true orientation:
+ * sign [-m g_S; -c x m g_S], g_S = R_WS^T (0, 0, -g). */
+static void payload_weight(const nnsim_plant_state *s, const nnsim_plant_params *p, int i,
+                           double *out)
+{
+    double rot_ws[9], gs[3], f[3], tau[3];
+    const double g_w[3] = {0.0, 0.0, -p->gravity};
+    int k;
+    m3_mul(s->R_T[i], p->sensor_R[i], rot_ws);
+    m3_tvec(rot_ws, g_w, gs);
+    for (k = 0; k < 3; ++k) {
+        f[k] = -p->payload_mass[i] * gs[k];
+    }
+    v3_cross(p->payload_com[i], f, tau);
+    for (k = 0; k < 3; ++k) {
+        out[k] = p->sensor_sign[i] * f[k];
+        out[3 + k] = p->sensor_sign[i] * tau[k];
+    }
+}
+
 void nnsim_plant_read_sensors(nnsim_plant_state *s, const nnsim_plant_params *p,
                               const double *z, double *w1, double *w2)
 {
     double raw[2][6];
     int i, k;
     for (i = 0; i < 2; ++i) {
-        double ws[6];
+        double ws[6], wg[6];
         sensed_wrench(s, p, i, ws);
+        payload_weight(s, p, i, wg);
         for (k = 0; k < 6; ++k) {
-            raw[i][k] = ws[k] + p->bias[i][k] + p->noise_sd[k] * z[6 * i + k];
+            raw[i][k] = ws[k] + wg[k] + p->bias[i][k] + p->noise_sd[k] * z[6 * i + k];
         }
     }
     /* Plant._sensor_link_pass: sensor 1 then 2, jitter draws z[12], z[13] */
