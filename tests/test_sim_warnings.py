@@ -97,9 +97,12 @@ def _scene(tmp_path: Path, name: str, extra: str, arm_extra: str = "") -> Path:
 
 
 def test_payload_weight_is_compensated_in_closed_loop(tmp_path: Path) -> None:
-    """0.8 kg tools on both sensors of the plant. Without tare: told to the front-end, the run
-    is the payload-free one; not told, the weights show as a 2 m g lift in f_e. With the tare
-    at reset (the default) the untold weights are mostly taken off too."""
+    """0.8 kg tools on both sensors of the plant: compensated, shown, or tared.
+
+    Without tare: told to the front-end, the run is the payload-free one; not told, the
+    weights show as a 2 m g lift in f_e. With the tare at reset (the default) the untold
+    weights come off after its window.
+    """
     payload = {"plant.sensor.payload_mass1": "0.8", "plant.sensor.payload_mass2": "0.8",
                "plant.sensor.payload_com1": "[0.0, 0.0, 0.05]",
                "plant.sensor.payload_com2": "[0.0, 0.0, 0.05]"}
