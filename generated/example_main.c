@@ -19,6 +19,8 @@
  *   plan_object_pose     desired object pose, rate and acceleration for this cycle
  *   send_joint_commands  joint position commands to the servo drives
  *   on_fault             report a fault (log, LED, fieldbus)
+ *   on_warning           report a joint at its limit or a tool off its command (the task
+ *                        may stop; docs/firmware.md, "What each status means")
  *   enter_safe_state     brakes on after too many consecutive faults
  * Arm 1 has 9 joints, arm 2 9; methods in this build: cic, vdic, vsic, nnvsic.
  */
@@ -87,6 +89,13 @@ __attribute__((weak)) void on_fault(nnvsic_status status, uint32_t consecutive)
     (void)consecutive;
 }
 
+__attribute__((weak)) void on_warning(nnvsic_status status, uint32_t flags, uint32_t consecutive)
+{
+    (void)status;
+    (void)flags;
+    (void)consecutive;
+}
+
 __attribute__((weak)) void enter_safe_state(void)
 {
     for (;;) {
@@ -95,7 +104,9 @@ __attribute__((weak)) void enter_safe_state(void)
 
 int main(void)
 {
-    uint32_t cycle = 0, consecutive_faults = 0;
+    uint32_t cycle = 0, consecutive_faults = 0, consecutive_warnings = 0;
+    const uint32_t off_task = NNVSIC_FLAG_JOINT_LIMIT1 | NNVSIC_FLAG_JOINT_LIMIT2 |
+                              NNVSIC_FLAG_TRACKING1 | NNVSIC_FLAG_TRACKING2;
     nnvsic_status st;
 
     params = nnvsic_default_params;
@@ -119,6 +130,12 @@ int main(void)
             }
         } else {
             consecutive_faults = 0;
+            /* The command is safe to send, but the arm cannot do all that it is told. */
+            if ((out.flags & off_task) != 0) {
+                on_warning(st, out.flags, ++consecutive_warnings);
+            } else {
+                consecutive_warnings = 0;
+            }
         }
         if (out.have_command) {
             send_joint_commands(out.q_cmd1, out.q_cmd2);
