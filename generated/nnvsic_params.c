@@ -11,8 +11,15 @@
  * @brief nnvsic_default_params: every parameter of scene 'default' from default.toml.
  *
  * Copy it into a caller-owned nnvsic_params and change fields to tune: no regeneration.
+ * nnvsic_param_ranges: what each parameter may be (modelgen/param_ranges.py), checked by
+ * nnvsic_check_params at nnvsic_init and nnvsic_set_params.
  */
+#include <math.h>
+#include <stddef.h>
+
 #include "nnvsic.h"
+
+#define NNVSIC_RANGE_INF ((nnvsic_real)INFINITY)
 
 const nnvsic_params nnvsic_default_params = {
     .cycle = {
@@ -169,3 +176,267 @@ const nnvsic_params nnvsic_default_params = {
         .stale_cycles = 10,
     },
 };
+
+const nnvsic_param_range nnvsic_param_ranges[] = {
+    /* dt: 1e-05 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_DT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_R(1.0)},
+    /* t_ref: 1e-05 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_T_REF) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_RANGE_INF},
+    /* gravity: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_GRAVITY) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* mass: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* hic_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* hic_B: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* hic_K: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* mu_x: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MU_X) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
+    /* mu_f: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MU_F) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
+    /* f_ed: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_ED) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* fe_db_force: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_FORCE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* fe_db_torque: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_TORQUE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* fe_accel: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_ACCEL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* r1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* r2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* rot1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* rot2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* f_d: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_D) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* f_contact: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* e_max: 0.0001 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_E_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0001), NNVSIC_RANGE_INF},
+    /* tan_K: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_TAN_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* cic_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* cic_B: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* cic_K: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vdic_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* vdic_B: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* vdic_sigma: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_SIGMA) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vdic_phi_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_PHI_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vdic_gate: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vsic_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* vsic_B: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vsic_lam: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_LAM) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vsic_K_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_K_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* vsic_sign: +1 or -1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vsic_gate: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* nn_B: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_beta1: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_beta2: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_sign: +1 or -1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_leak0: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_LEAK0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_project: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_PROJECT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_inv_mass: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_INV_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_rate_c: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_C) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_rate_b: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_rate_w: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_W) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_gate: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_e_scale: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_E_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* nn_f_scale: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_F_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* nn_b_min: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B_MIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+    /* nn_w_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_W_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_c_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_C_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* nn_k_eps: 1e-12 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_EPS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-12), NNVSIC_RANGE_INF},
+    /* nn_theta0:c: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_theta0:b: 1e-06 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 16) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
+    /* nn_theta0:w: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 32) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(8),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* ik_damping: 1e-06 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_DAMPING) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
+    /* ik_gain: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_GAIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
+    /* ik_k_null: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_K_NULL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
+    /* q_rest1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* q_lo1: finite, <= `q_hi1` */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO1) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(9),
+     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* q_hi1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* q_rest2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* q_lo2: finite, <= `q_hi2` */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO2) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(9),
+     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* q_hi2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* x_o0: finite */
+    {(int16_t)(offsetof(nnvsic_params, x_o0)), (int16_t)(0), (int16_t)(6),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vsic_K0: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, vsic_K0)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* sensor.R_ts: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, R_ts)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* sensor.R_ts: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, R_ts)), (int16_t)(0), (int16_t)(9),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* sensor.p_ts: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, p_ts)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* sensor.p_ts: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, p_ts)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* sensor.sign: +1 or -1 */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, sign)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* sensor.sign: +1 or -1 */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, sign)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* safety.q_lower1: finite, <= `safety.q_upper1` */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_lower1)), (int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper1)), (int16_t)(NNVSIC_NQ1),
+     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* safety.q_upper1: finite */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper1)), (int16_t)(0), (int16_t)(NNVSIC_NQ1),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* safety.q_lower2: finite, <= `safety.q_upper2` */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_lower2)), (int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper2)), (int16_t)(NNVSIC_NQ2),
+     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* safety.q_upper2: finite */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper2)), (int16_t)(0), (int16_t)(NNVSIC_NQ2),
+     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* safety.q_fault_margin: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_fault_margin)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.force_range: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, force_range)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.torque_range: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, torque_range)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.f_internal_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, f_internal_max)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.retreat_speed: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, retreat_speed)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.retreat_distance: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, retreat_distance)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.dq_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, dq_max)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.v_tool_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, v_tool_max)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+    /* safety.stale_cycles: 1 <= x <= 2.14748e+09 */
+    {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, stale_cycles)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_INT, NNVSIC_R(1.0), NNVSIC_R(2147483647.0)},
+};
+
+const int32_t nnvsic_n_param_ranges =
+    (int32_t)(sizeof nnvsic_param_ranges / sizeof nnvsic_param_ranges[0]);

@@ -19,6 +19,7 @@ import modelgen
 from modelgen.config import DEFAULT_CONFIG, SceneConfig
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
 from modelgen.errors import NnvsicError
+from modelgen.param_ranges import RANGES, Range, cycle_slice, is_cycle
 from modelgen.export.artefacts import (
     ARTEFACTS,
     CASADI_HEADER,
@@ -200,6 +201,60 @@ def _safety_field(name: str, value: Any) -> dict[str, Any]:
     return {"name": name, "kind": kind, "vals": _reals(arr)}
 
 
+_RANGE_KIND = {"real": "NNVSIC_RANGE_REAL", "sign": "NNVSIC_RANGE_SIGN",
+               "flag": "NNVSIC_RANGE_FLAG", "int": "NNVSIC_RANGE_INT",
+               "order": "NNVSIC_RANGE_ORDER"}
+
+
+def _c_bound(x: float) -> str:
+    if x == float("inf"):
+        return "NNVSIC_RANGE_INF"
+    if x == -float("inf"):
+        return "-NNVSIC_RANGE_INF"
+    return f"NNVSIC_R({float(x)!r})"
+
+
+def _range_places(r: Range, params: Layout) -> list[tuple[str, str]]:
+    """(C byte-offset expression, size expression) of each place entry ``r`` checks."""
+    if is_cycle(r):
+        sizes = {f.name: f.size for f in params.fields}
+        sl = cycle_slice(r.name, params.offsets, sizes)
+        block = r.name.partition(":")[0]
+        first = sl.start - params.offsets[block]
+        index = f"NNVSIC_PARAM_{block.upper()}" + (f" + {first}" if first else "")
+        return [(f"offsetof(nnvsic_params, cycle) + ({index}) * sizeof(nnvsic_real)",
+                 str(sl.stop - sl.start))]
+    if r.name == "x_o0":
+        return [("offsetof(nnvsic_params, x_o0)", "6")]
+    if r.name == "vsic_K0":
+        return [("offsetof(nnvsic_params, vsic_K0)", "1")]
+    struct, field = r.name.split(".", 1)
+    if struct == "sensor":
+        n = {"R_ts": "9", "p_ts": "3", "sign": "1"}[field]
+        return [(f"offsetof(nnvsic_params, sensor) + {k} * sizeof(nnvsic_sensor) + "
+                 f"offsetof(nnvsic_sensor, {field})", n) for k in range(2)]
+    size = {"1": "NNVSIC_NQ1", "2": "NNVSIC_NQ2"}[field[-1]] if field.startswith(
+        ("q_lower", "q_upper")) else "1"
+    return [(f"offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, {field})", size)]
+
+
+def _range_rows(params: Layout) -> list[dict[str, str]]:
+    """The rows of the generated nnvsic_param_ranges, one per place of each RANGES entry."""
+    rows = []
+    for r in RANGES:
+        places = _range_places(r, params)
+        uppers = (_range_places(BY_NAME_RANGE[r.upper], params) if r.kind == "order"
+                  else [("0", "")] * len(places))
+        for (offset, size), (upper, _) in zip(places, uppers, strict=True):
+            rows.append({"name": r.name, "bounds": r.bounds_text(), "offset": offset,
+                         "upper": upper, "size": size, "kind": _RANGE_KIND[r.kind],
+                         "lo": _c_bound(r.lo), "hi": _c_bound(r.hi)})
+    return rows
+
+
+BY_NAME_RANGE = {r.name: r for r in RANGES}
+
+
 def _layout_context(layout: Layout) -> dict[str, Any]:
     prefix = {"state": "STATE", "params": "PARAM", "diag": "DIAG"}[layout.name]
     return {
@@ -336,6 +391,7 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
         "sensors": [{"R_ts": _reals(r), "p_ts": _reals(p), "sign": repr(float(sg))}
                     for r, p, sg in rt.sensors],
         "safety": [_safety_field(name, rt.safety[name]) for name in SAFETY_FIELDS],
+        "param_ranges": _range_rows(lay.params),
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],
         "methods": list(METHODS),

@@ -14,9 +14,11 @@
  *       // the last safe command (out.have_command == 0 before the first good cycle)
  *   }
  * @endcode
- * The context keeps a pointer to the caller's params: they must outlive it, and a change to
- * them takes effect at the next nnvsic_step (tuning needs no regeneration). Two contexts never
- * share state. The behaviour, step by step, is in docs/runtime.md.
+ * The context holds its own validated copy of the params: nnvsic_init and nnvsic_set_params
+ * check every value (nnvsic_check_params) before they copy it, so no step ever runs on an
+ * unsafe parameter, and a later change to the caller's struct does nothing until it is
+ * handed to nnvsic_set_params (tuning needs no regeneration). Two contexts never share
+ * state. The behaviour, step by step, is in docs/runtime.md.
  */
 #ifndef NNVSIC_H
 #define NNVSIC_H
@@ -68,6 +70,32 @@ typedef struct {
 /** The parameters of the config the library was generated from (generated nnvsic_params.c). */
 extern const nnvsic_params nnvsic_default_params;
 
+/** What an entry of nnvsic_param_ranges asks of its values. */
+typedef enum {
+    NNVSIC_RANGE_REAL = 0,  /**< finite and lo <= v <= hi */
+    NNVSIC_RANGE_SIGN = 1,  /**< exactly -1 or +1 */
+    NNVSIC_RANGE_FLAG = 2,  /**< exactly 0 or 1 */
+    NNVSIC_RANGE_INT = 3,   /**< one int32_t in [lo, hi] */
+    NNVSIC_RANGE_ORDER = 4  /**< finite and v[i] <= the value at offset upper, i < size */
+} nnvsic_range_kind;
+
+/** One entry of the table of parameter ranges (modelgen/param_ranges.py, the one source of
+ *  the C checks, the config schema and the Python twin). */
+typedef struct {
+    int16_t offset;  /**< byte offset of the first value in nnvsic_params */
+    int16_t upper;   /**< NNVSIC_RANGE_ORDER: byte offset of the bounding values; else 0 */
+    int16_t size;    /**< number of values */
+    int16_t kind;    /**< nnvsic_range_kind */
+    nnvsic_real lo;  /**< least allowed value (REAL, INT) */
+    nnvsic_real hi;  /**< largest allowed value (REAL, INT) */
+} nnvsic_param_range;
+
+/** Every parameter's range (generated nnvsic_params.c, from modelgen/param_ranges.py). */
+extern const nnvsic_param_range nnvsic_param_ranges[];
+
+/** Number of entries of nnvsic_param_ranges. */
+extern const int32_t nnvsic_n_param_ranges;
+
 /** Inputs of one cycle, all measured or planned at the same instant. */
 typedef struct {
     nnvsic_real q1[NNVSIC_NQ1]; /**< measured joints of arm 1 (rad|m) */
@@ -93,19 +121,22 @@ typedef struct {
 
 /** The controller's context. Caller-owned; read it through the API, never write it. */
 typedef struct {
-    const nnvsic_params *params;                /**< the caller's parameters (by pointer) */
     int32_t method;                             /**< NNVSIC_METHOD_* */
     int32_t initialised;                        /**< 1 after a successful nnvsic_init; its
                                                      offset is the same in every build (the
                                                      ABI check of nnvsic_init_abi writes it) */
+    nnvsic_params params;                       /**< the validated copy every step reads
+                                                     (nnvsic_init, nnvsic_set_params) */
     nnvsic_real state[NNVSIC_STATE_SIZE];       /**< controller state, NNVSIC_STATE_* */
     nnvsic_real state_next[NNVSIC_STATE_SIZE];  /**< the cycle's next state, before commit */
     nnvsic_real last_cmd1[NNVSIC_NQ1];          /**< last safe command of arm 1 (rad|m) */
     nnvsic_real last_cmd2[NNVSIC_NQ2];          /**< last safe command of arm 2 (rad|m) */
     nnvsic_real diag[NNVSIC_DIAG_SIZE];         /**< last good diagnostics, NNVSIC_DIAG_* */
     int32_t have_command;                       /**< 1 once a command was computed */
-    uint32_t last_seq[2];                       /**< previous sensor sequence numbers */
-    int32_t stale[2];                           /**< cycles each sensor's number stood still */
+    uint32_t last_seq[2];                       /**< highest sensor sequence numbers seen
+                                                     (modulo 2^32, serial-number order) */
+    int32_t stale[2];                           /**< cycles each sensor's number did not
+                                                     advance, saturated at INT32_MAX */
     int32_t seen_seq;                           /**< 1 after the first call since reset */
     int32_t latched;                            /**< 1 while the force-limit fault holds */
     nnvsic_real retreat_s;                      /**< distance retreated so far (m) */
@@ -137,12 +168,14 @@ typedef char nnvsic_real_is_casadi_real[sizeof(nnvsic_real) == sizeof(casadi_rea
  * digest, sizeof(nnvsic_real), sizeof(nnvsic_ctx), sizeof(nnvsic_params)), so a program built
  * against the headers of another scene or precision gets NNVSIC_E_ABI instead of running.
  * @param ctx    caller-owned context (any content).
- * @param params parameters, kept by pointer: they must outlive ctx.
+ * @param params parameters, checked (nnvsic_check_params) and copied into ctx: the caller's
+ *               struct may go away or change afterwards.
  * @param method NNVSIC_METHOD_CIC, _VDIC, _VSIC or _NNVSIC.
  * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, unknown method); NNVSIC_E_METHOD (a method this
  *         build does not hold: NNVSIC_HAS_METHOD_<M> is not defined); NNVSIC_E_ABI (headers
  *         of another build); NNVSIC_E_PARAMS (a parameter out of range: see
- *         nnvsic_check_params). On error ctx is left uninitialised.
+ *         nnvsic_check_params). On every error a non-NULL ctx is left uninitialised (also a
+ *         ctx that was in use: nnvsic_step then returns NNVSIC_E_NOT_INIT).
  */
 #define nnvsic_init(ctx, params, method)                                                     \
     nnvsic_init_abi((ctx), (params), (method), NNVSIC_MODEL_DIGEST,                           \
@@ -186,8 +219,26 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
  */
 nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out);
 
-/** @brief NNVSIC_OK if every parameter is in range, else NNVSIC_E_PARAMS (or _E_ARG). */
+/**
+ * @brief Every value of params against its entry of nnvsic_param_ranges (finite, in range,
+ *        lower limits <= upper limits; docs/runtime.md has the table).
+ * @return NNVSIC_OK, NNVSIC_E_PARAMS, or NNVSIC_E_ARG for NULL.
+ */
 nnvsic_status nnvsic_check_params(const nnvsic_params *params);
+
+/**
+ * @brief Replace the parameters of an initialised context: the only way to change them.
+ *
+ * The new values take effect at the next nnvsic_step; the state, the last command, the
+ * watchdog and the latch are kept (x_o0, vsic_K0 and nn_theta0 are used at the next
+ * nnvsic_reset).
+ * @return NNVSIC_OK; NNVSIC_E_ARG (NULL); NNVSIC_E_NOT_INIT; NNVSIC_E_PARAMS (a value out of
+ *         range: nothing changes, the context keeps its previous, valid parameters).
+ */
+nnvsic_status nnvsic_set_params(nnvsic_ctx *ctx, const nnvsic_params *params);
+
+/** @brief The parameters a context runs on (read-only), NULL if ctx is NULL. */
+const nnvsic_params *nnvsic_get_params(const nnvsic_ctx *ctx);
 
 /** @brief Read-only view of the controller state (NNVSIC_STATE_* offsets), NULL if ctx is. */
 const nnvsic_real *nnvsic_state(const nnvsic_ctx *ctx);

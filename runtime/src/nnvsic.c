@@ -128,9 +128,9 @@ static int wrench_in_range(const nnvsic_real *w, const nnvsic_safety *s)
 static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_real *q_cmd,
                          const nnvsic_real *q_ref, int n)
 {
-    const nnvsic_safety *s = &ctx->params->safety;
+    const nnvsic_safety *s = &ctx->params.safety;
     const nnvsic_real dq_max = s->dq_max;
-    const nnvsic_real lim = s->v_tool_max * ctx->params->cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real lim = s->v_tool_max * ctx->params.cycle[NNVSIC_PARAM_DT];
     nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2;
     int i, acted = 0;
     for (i = 0; i < n; ++i) {
@@ -188,10 +188,10 @@ static const nnvsic_real ZERO3[3] = {0, 0, 0};
 /* The retreat command (docs/runtime.md), into ctx->q_cmd1/2 then the last safe command. */
 static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
 {
-    const nnvsic_safety *s = &ctx->params->safety;
+    const nnvsic_safety *s = &ctx->params.safety;
     nnvsic_real target[3];
     int arm, i;
-    ctx->retreat_s += s->retreat_speed * ctx->params->cycle[NNVSIC_PARAM_DT];
+    ctx->retreat_s += s->retreat_speed * ctx->params.cycle[NNVSIC_PARAM_DT];
     if (ctx->retreat_s > s->retreat_distance) {
         ctx->retreat_s = s->retreat_distance;
     }
@@ -202,7 +202,7 @@ static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_out
         }
         /* the joint stage with p_ref = target, R_o = I and e = 0: p_cmd = target */
         if (nnvsic_joint_step(arm, &ctx->kin, target, ctx->retreat_R[arm], IDENTITY, ZERO3,
-                              ctx->params->cycle, p_cmd, arm == 0 ? ctx->q_cmd1 : ctx->q_cmd2,
+                              ctx->params.cycle, p_cmd, arm == 0 ? ctx->q_cmd1 : ctx->q_cmd2,
                               &ctx->work) != NNVSIC_OK) {
             return fault(ctx, out, NNVSIC_E_EVAL);
         }
@@ -217,58 +217,84 @@ static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_out
     return fault(ctx, out, NNVSIC_E_FORCE_LIMIT);
 }
 
+/* The values of one entry of nnvsic_param_ranges, at its byte offset in params. */
+static const nnvsic_real *range_values(const nnvsic_params *params, int32_t offset)
+{
+    return (const nnvsic_real *)(const void *)((const char *)params + offset);
+}
+
+/* 1 if the values of entry r of nnvsic_param_ranges are allowed. */
+static int range_ok(const nnvsic_params *params, const nnvsic_param_range *r)
+{
+    const nnvsic_real *v = range_values(params, r->offset);
+    int i;
+    if (r->kind == NNVSIC_RANGE_INT) {
+        int32_t n;
+        memcpy(&n, (const char *)params + r->offset, sizeof n);
+        return (nnvsic_real)n >= r->lo && (nnvsic_real)n <= r->hi;
+    }
+    if (!finite_all(v, r->size)) {
+        return 0;
+    }
+    for (i = 0; i < r->size; ++i) {
+        int ok;
+        switch (r->kind) {
+        case NNVSIC_RANGE_SIGN:
+            ok = v[i] == NNVSIC_R(1.0) || v[i] == NNVSIC_R(-1.0);
+            break;
+        case NNVSIC_RANGE_FLAG:
+            ok = v[i] == NNVSIC_R(0.0) || v[i] == NNVSIC_R(1.0);
+            break;
+        case NNVSIC_RANGE_ORDER: {
+            const nnvsic_real *u = range_values(params, r->upper);
+            ok = isfinite(u[i]) && v[i] <= u[i];
+            break;
+        }
+        default:
+            ok = v[i] >= r->lo && v[i] <= r->hi;
+            break;
+        }
+        if (!ok) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 nnvsic_status nnvsic_check_params(const nnvsic_params *params)
 {
-    const nnvsic_real *c;
-    const nnvsic_safety *s;
-    int i;
-    static const int positive[] = {
-        NNVSIC_PARAM_DT, NNVSIC_PARAM_T_REF, NNVSIC_PARAM_CIC_M, NNVSIC_PARAM_VDIC_M,
-        NNVSIC_PARAM_VDIC_B, NNVSIC_PARAM_VSIC_M, NNVSIC_PARAM_NN_M, NNVSIC_PARAM_NN_E_SCALE,
-        NNVSIC_PARAM_NN_F_SCALE, NNVSIC_PARAM_NN_B_MIN};
+    int32_t k;
     if (params == NULL) {
         return NNVSIC_E_ARG;
     }
-    c = params->cycle;
-    s = &params->safety;
-    if (!finite_all(c, NNVSIC_PARAM_SIZE) || !finite_all(params->x_o0, 6) ||
-        !isfinite(params->vsic_K0)) {
-        return NNVSIC_E_PARAMS;
-    }
-    for (i = 0; i < (int)(sizeof positive / sizeof positive[0]); ++i) {
-        if (!(c[positive[i]] > 0)) {
+    for (k = 0; k < nnvsic_n_param_ranges; ++k) {
+        if (!range_ok(params, &nnvsic_param_ranges[k])) {
             return NNVSIC_E_PARAMS;
         }
-    }
-    for (i = 0; i < 6; ++i) {
-        if (!(c[NNVSIC_PARAM_HIC_M + i] > 0)) {
-            return NNVSIC_E_PARAMS;
-        }
-    }
-    for (i = 0; i < NQ1; ++i) {
-        if (c[NNVSIC_PARAM_Q_LO1 + i] > c[NNVSIC_PARAM_Q_HI1 + i] ||
-            s->q_lower1[i] > s->q_upper1[i]) {
-            return NNVSIC_E_PARAMS;
-        }
-    }
-    for (i = 0; i < NQ2; ++i) {
-        if (c[NNVSIC_PARAM_Q_LO2 + i] > c[NNVSIC_PARAM_Q_HI2 + i] ||
-            s->q_lower2[i] > s->q_upper2[i]) {
-            return NNVSIC_E_PARAMS;
-        }
-    }
-    for (i = 0; i < 2; ++i) {
-        if (!finite_all(params->sensor[i].R_ts, 9) || !finite_all(params->sensor[i].p_ts, 3) ||
-            (params->sensor[i].sign != NNVSIC_R(1.0) && params->sensor[i].sign != NNVSIC_R(-1.0))) {
-            return NNVSIC_E_PARAMS;
-        }
-    }
-    if (!(s->q_fault_margin >= 0) || !(s->force_range >= 0) || !(s->torque_range >= 0) ||
-        !(s->f_internal_max >= 0) || !(s->retreat_speed >= 0) || !(s->retreat_distance >= 0) ||
-        !(s->dq_max >= 0) || !(s->v_tool_max >= 0) || s->stale_cycles < 1) {
-        return NNVSIC_E_PARAMS;
     }
     return NNVSIC_OK;
+}
+
+nnvsic_status nnvsic_set_params(nnvsic_ctx *ctx, const nnvsic_params *params)
+{
+    nnvsic_status st;
+    if (ctx == NULL || params == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        return NNVSIC_E_NOT_INIT;
+    }
+    st = nnvsic_check_params(params);
+    if (st != NNVSIC_OK) {
+        return st;
+    }
+    ctx->params = *params;
+    return NNVSIC_OK;
+}
+
+const nnvsic_params *nnvsic_get_params(const nnvsic_ctx *ctx)
+{
+    return ctx == NULL ? NULL : &ctx->params;
 }
 
 /* 1 if the strings are equal (strcmp without libc: the firmware links libm and memcpy only). */
@@ -300,10 +326,13 @@ nnvsic_status nnvsic_init_abi(nnvsic_ctx *ctx, const nnvsic_params *params, int 
 nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int method)
 {
     nnvsic_status st;
-    if (ctx == NULL || params == NULL || method < 0 || method >= NNVSIC_N_METHODS) {
+    if (ctx == NULL) {
         return NNVSIC_E_ARG;
     }
-    ctx->initialised = 0;
+    ctx->initialised = 0; /* every failure below leaves it so */
+    if (params == NULL || method < 0 || method >= NNVSIC_N_METHODS) {
+        return NNVSIC_E_ARG;
+    }
     if (!nnvsic_cycle_has_method(method)) {
         return NNVSIC_E_METHOD;
     }
@@ -311,7 +340,7 @@ nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int me
     if (st != NNVSIC_OK) {
         return st;
     }
-    ctx->params = params;
+    ctx->params = *params;
     ctx->method = method;
     ctx->initialised = 1;
     return nnvsic_reset(ctx);
@@ -327,15 +356,15 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
     if (ctx->initialised != 1) {
         return NNVSIC_E_NOT_INIT;
     }
-    c = ctx->params->cycle;
+    c = ctx->params.cycle;
     for (i = 0; i < NNVSIC_STATE_SIZE; ++i) {
         ctx->state[i] = 0;
     }
-    copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params->x_o0, 6);
+    copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params.x_o0, 6);
     copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
     copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
-    ctx->state[NNVSIC_STATE_K1] = ctx->params->vsic_K0;
-    ctx->state[NNVSIC_STATE_K2] = ctx->params->vsic_K0;
+    ctx->state[NNVSIC_STATE_K1] = ctx->params.vsic_K0;
+    ctx->state[NNVSIC_STATE_K2] = ctx->params.vsic_K0;
     copy(ctx->last_cmd1, c + NNVSIC_PARAM_Q_REST1, NQ1);
     copy(ctx->last_cmd2, c + NNVSIC_PARAM_Q_REST2, NQ2);
     for (i = 0; i < NNVSIC_DIAG_SIZE; ++i) {
@@ -367,7 +396,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         /* out is left alone: after NNVSIC_E_ABI its layout may not be the library's */
         return NNVSIC_E_NOT_INIT;
     }
-    prm = ctx->params;
+    prm = &ctx->params;
     s = &prm->safety;
     ctx->cycles++;
 
@@ -375,12 +404,14 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     seq[0] = in->seq1;
     seq[1] = in->seq2;
     for (arm = 0; arm < 2; ++arm) {
-        if (ctx->seen_seq && seq[arm] == ctx->last_seq[arm]) {
-            ctx->stale[arm]++;
-        } else {
+        /* serial-number order modulo 2^32: seq advances when seq - last is in [1, 2^31) */
+        uint32_t ahead = seq[arm] - ctx->last_seq[arm];
+        if (!ctx->seen_seq || (ahead != 0u && ahead < 0x80000000u)) {
             ctx->stale[arm] = 0;
+            ctx->last_seq[arm] = seq[arm];
+        } else if (ctx->stale[arm] < INT32_MAX) {
+            ctx->stale[arm]++;
         }
-        ctx->last_seq[arm] = seq[arm];
     }
     ctx->seen_seq = 1;
 

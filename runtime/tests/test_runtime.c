@@ -5,6 +5,7 @@
  *        Ends with the line "N passed, N failed".
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -436,6 +437,205 @@ static int test_methods_of_the_build(void)
     return 1;
 }
 
+/* A squeeze of f on both sensors along their z (the sign of rest_input's 30 N): f > 0
+ * compresses the object, f < 0 pulls it apart. */
+static void squeeze(nnvsic_input *in, nnvsic_real f)
+{
+    in->w1[2] = f;
+    in->w2[2] = f;
+}
+
+/* Issue 9: a failed (re-)init of a working context leaves it uninitialised, whatever the
+ * reason (NULL params, unknown method, a method not built, bad params). */
+static int test_failed_reinit_leaves_ctx_uninitialised(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params bad = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    bad.safety.dq_max = NAN;
+    rest_input(&in, 1);
+    for (k = 0; k < 3; ++k) {
+        nnvsic_status st;
+        CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        st = k == 0 ? nnvsic_init(&ctx, NULL, NNVSIC_METHOD_NNVSIC)
+           : k == 1 ? nnvsic_init(&ctx, &P, 7)
+                    : nnvsic_init(&ctx, &bad, NNVSIC_METHOD_NNVSIC);
+        CHECK(st == (k == 2 ? NNVSIC_E_PARAMS : NNVSIC_E_ARG));
+        in.seq1 = in.seq2 = (uint32_t)(k + 2);
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
+        CHECK(nnvsic_reset(&ctx) == NNVSIC_E_NOT_INIT);
+    }
+    return 1;
+}
+
+/* Issue 9: every safety value is checked finite at init (NaN and +-Inf each). */
+static int test_init_rejects_nonfinite_safety(void)
+{
+    static const nnvsic_real bad_values[3] = {NAN, INFINITY, -INFINITY};
+    nnvsic_ctx ctx;
+    int b, f;
+    for (b = 0; b < 3; ++b) {
+        for (f = 0; f < 14; ++f) {
+            nnvsic_params p = P;
+            nnvsic_real v = bad_values[b];
+            switch (f) {
+            case 0: p.safety.q_lower1[0] = v; break;
+            case 1: p.safety.q_upper1[NNVSIC_NQ1 - 1] = v; break;
+            case 2: p.safety.q_lower2[1] = v; break;
+            case 3: p.safety.q_upper2[0] = v; break;
+            case 4: p.safety.q_fault_margin = v; break;
+            case 5: p.safety.force_range = v; break;
+            case 6: p.safety.torque_range = v; break;
+            case 7: p.safety.f_internal_max = v; break;
+            case 8: p.safety.retreat_speed = v; break;
+            case 9: p.safety.retreat_distance = v; break;
+            case 10: p.safety.dq_max = v; break;
+            case 11: p.safety.v_tool_max = v; break;
+            case 12: p.x_o0[2] = v; break;
+            default: p.vsic_K0 = v; break;
+            }
+            if (nnvsic_init(&ctx, &p, NNVSIC_METHOD_CIC) != NNVSIC_E_PARAMS) {
+                printf("  field %d value %g accepted\n", f, (double)v);
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+/* Issue 9: the caller's struct changed after init (NaN force limit, negative dt and dq_max)
+ * cannot switch the safety layer off: the context runs on its validated copy. */
+static int test_params_changed_behind_the_ctx_are_not_used(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params p = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    p.safety.f_internal_max = NAN;
+    p.safety.dq_max = -1;
+    p.cycle[NNVSIC_PARAM_DT] = -1;
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 2);
+    squeeze(&in, P.safety.f_internal_max * NNVSIC_R(2.7)); /* about 400 N */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
+/* Issue 9: the force limit holds in tension too (|f_I|, not f_I). */
+static int test_force_limit_in_tension(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 2);
+    squeeze(&in, -P.safety.f_internal_max * 2);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    CHECK(out.diag[NNVSIC_DIAG_F_I] < -P.safety.f_internal_max);
+    rest_input(&in, 3); /* latched: the force back to normal does not release it */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
+/* Issue 9: a sequence number that goes backwards, or toggles 7, 8, 7, 8, is stale; one that
+ * wraps from 2^32 - 1 to 0 advances. */
+static int test_watchdog_backwards_toggle_and_wrap(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    int32_t k, n = P.safety.stale_cycles;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 0; k <= n; ++k) { /* 7, 8 fresh, then 7, 8, 7, ... never beyond 8: stale */
+        rest_input(&in, (uint32_t)(7 + k % 2));
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    rest_input(&in, (uint32_t)(7 + (n + 1) % 2));
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    for (k = 0; k < n; ++k) { /* 100, 99, 98, ...: backwards */
+        rest_input(&in, (uint32_t)(100 - k));
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    rest_input(&in, (uint32_t)(100 - n));
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    rest_input(&in, 101); /* beyond the highest seen: fresh again */
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    for (k = 0; k < 3 * n; ++k) { /* ..., 2^32 - 2, 2^32 - 1, 0, 1, ...: advances */
+        rest_input(&in, 0xFFFFFFF0u + (uint32_t)k);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    return 1;
+}
+
+/* Issue 9: the stale counter saturates at INT32_MAX instead of overflowing (past 2^31
+ * stale cycles), and the fault stays. */
+static int test_watchdog_saturates_past_2_31(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 5);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    ctx.stale[0] = INT32_MAX - 2; /* as after 2^31 - 3 stale cycles */
+    ctx.stale[1] = INT32_MAX - 2;
+    for (k = 0; k < 5; ++k) {
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+        CHECK(ctx.stale[0] > 0 && ctx.stale[1] > 0);
+    }
+    CHECK(ctx.stale[0] == INT32_MAX && ctx.stale[1] == INT32_MAX);
+    rest_input(&in, 6);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(ctx.stale[0] == 0 && ctx.stale[1] == 0);
+    return 1;
+}
+
+/* nnvsic_set_params: the only way to change the params of a running context. A bad set is
+ * refused whole (the old params stay, bit for bit); a good one acts at the next step. */
+static int test_set_params(void)
+{
+    nnvsic_ctx ctx, fresh;
+    nnvsic_params p = P, before;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_set_params(NULL, &P) == NNVSIC_E_ARG);
+    CHECK(nnvsic_init(&fresh, &P, 99) == NNVSIC_E_ARG);
+    CHECK(nnvsic_set_params(&fresh, &P) == NNVSIC_E_NOT_INIT);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_set_params(&ctx, NULL) == NNVSIC_E_ARG);
+    CHECK(nnvsic_get_params(NULL) == NULL);
+    before = *nnvsic_get_params(&ctx);
+    p.cycle[NNVSIC_PARAM_DT] = 0;                 /* --param dt=0 */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    p = P;
+    p.cycle[NNVSIC_PARAM_NN_B] = -4600;           /* --param nn_B=-4600 */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    p = P;
+    p.safety.dq_max = 0.01;
+    p.safety.q_lower2[0] = p.safety.q_upper2[0] + 1; /* the good change comes with a bad one */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    CHECK(memcmp(nnvsic_get_params(&ctx), &before, sizeof before) == 0);
+    p = P;
+    p.safety.f_internal_max = 20; /* below rest_input's 30 N squeeze */
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+    CHECK(nnvsic_get_params(&ctx)->safety.f_internal_max == 20);
+    rest_input(&in, 2);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
@@ -446,6 +646,7 @@ static int test_status_names(void)
 
 int main(void)
 {
+    setvbuf(stdout, NULL, _IOLBF, 0); /* each line out before a sanitizer abort */
     P = nnvsic_default_params;
     run("init_rejects_bad_args", test_init_rejects_bad_args);
     run("nonfinite_joint", test_nonfinite_joint);
@@ -463,6 +664,14 @@ int main(void)
     run("two_contexts_do_not_interfere", test_two_contexts_do_not_interfere);
     run("reset_restores_initial_state", test_reset_restores_initial_state);
     run("methods_of_the_build", test_methods_of_the_build);
+    run("failed_reinit_leaves_ctx_uninitialised", test_failed_reinit_leaves_ctx_uninitialised);
+    run("init_rejects_nonfinite_safety", test_init_rejects_nonfinite_safety);
+    run("params_changed_behind_the_ctx_are_not_used",
+        test_params_changed_behind_the_ctx_are_not_used);
+    run("force_limit_in_tension", test_force_limit_in_tension);
+    run("watchdog_backwards_toggle_and_wrap", test_watchdog_backwards_toggle_and_wrap);
+    run("watchdog_saturates_past_2_31", test_watchdog_saturates_past_2_31);
+    run("set_params", test_set_params);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;

@@ -1,0 +1,282 @@
+"""The one table of what every runtime parameter may be: the C checks, the schema and the twin.
+
+Every value of ``nnvsic_params`` (the cycle's params vector, ``x_o0``, ``vsic_K0``, the sensors
+and the safety layer) has one :class:`Range` here. The same table
+
+- is rendered into the generated ``nnvsic_params.c`` (``nnvsic_param_ranges``), which
+  ``nnvsic_check_params`` in runtime/src/nnvsic.c walks (``nnvsic_init``, ``nnvsic_set_params``);
+- gives the bounds of the config fields that set a parameter (``param=`` of
+  :func:`modelgen.config._f`), so the TOML schema accepts what C accepts;
+- checks the Python twin (:class:`modelgen.reference.controller.ReferenceController`), the
+  binding's params (:class:`modelgen.runtime.Controller`) and ``--param`` / ``--set``
+  (:func:`modelgen.sim.run.configure_controller`) through :func:`check_runtime`.
+
+tests/test_param_ranges.py feeds the boundary values of every entry to all of them and
+compares the verdicts. This module imports nothing of modelgen (config.py imports it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+INF = math.inf
+INT32_MAX = 2**31 - 1
+
+KINDS = ("real", "sign", "flag", "int", "order")
+"""``real``: finite and lo <= v <= hi; ``sign``: exactly -1 or +1; ``flag``: exactly 0 or 1;
+``int``: an int32 in [lo, hi]; ``order``: finite, and v[i] <= upper[i] element by element."""
+
+
+@dataclass(frozen=True)
+class Range:
+    """What one parameter block may hold.
+
+    Attributes
+    ----------
+    name
+        A block of the params vector (``"nn_B"``; ``"nn_theta0:b"`` for the widths of
+        theta0), or a field of the struct: ``"x_o0"``, ``"vsic_K0"``, ``"sensor.R_ts"``,
+        ``"sensor.p_ts"``, ``"sensor.sign"`` (both sensors), ``"safety.NAME"``.
+    lo, hi
+        Inclusive bounds (``real`` and ``int``); -inf / inf: none beyond finiteness.
+    kind
+        One of :data:`KINDS`.
+    upper
+        For ``order``: the block that bounds this one from above (same size).
+    config
+        The TOML field (``"section.field"``) whose value becomes this parameter one to one
+        (a scalar field fills every element), or ``""`` when none does.
+    why
+        One phrase: why this range (it shows in the error message).
+    """
+
+    name: str
+    lo: float = -INF
+    hi: float = INF
+    kind: str = "real"
+    upper: str = ""
+    config: str = ""
+    why: str = ""
+
+    def verdict(self, values: npt.ArrayLike, upper: npt.ArrayLike | None = None) -> str:
+        """``""`` if every value is allowed, else what is wrong (one phrase)."""
+        v = np.asarray(values, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(v)):
+            return "must be finite"
+        if self.kind == "sign":
+            return "" if np.all((v == 1.0) | (v == -1.0)) else "must be +1 or -1"
+        if self.kind == "flag":
+            return "" if np.all((v == 0.0) | (v == 1.0)) else "must be 0 or 1"
+        if self.kind == "int" and not np.all(v == np.round(v)):
+            return "must be an integer"
+        if self.kind == "order":
+            u = np.asarray(upper, dtype=float).reshape(-1)
+            if not np.all(np.isfinite(u)) or np.any(v > u):
+                return f"must be <= {self.upper} element by element"
+            return ""
+        if np.any(v < self.lo):
+            return f"must be >= {self.lo:g}"
+        if np.any(v > self.hi):
+            return f"must be <= {self.hi:g}"
+        return ""
+
+    def bounds_text(self) -> str:
+        """The allowed values in words, for the docs."""
+        if self.kind == "sign":
+            return "+1 or -1"
+        if self.kind == "flag":
+            return "0 or 1"
+        if self.kind == "order":
+            return f"finite, <= `{self.upper}`"
+        lo = "" if self.lo == -INF else f"{self.lo:g} <= "
+        hi = "" if self.hi == INF else f" <= {self.hi:g}"
+        what = "integer" if self.kind == "int" else "finite"
+        return f"{lo}x{hi}" if lo or hi else what
+
+
+
+
+
+def _r(name: str, lo: float = -INF, hi: float = INF, config: str = "", why: str = "",
+       kind: str = "real") -> Range:
+    return Range(name=name, lo=lo, hi=hi, kind=kind, config=config, why=why)
+
+
+POSITIVE = 1e-9
+"""The least value of a parameter that is divided by (an inertia, a scale): > 0 with margin."""
+
+RANGES: tuple[Range, ...] = (
+    # the params vector, in layout order
+    _r("dt", 1e-5, 1.0, "scene.dt", "the control period"),
+    _r("t_ref", 1e-5, INF, "scene.t_ref", "divides the per-sample gains"),
+    _r("gravity", 0.0, INF, "scene.gravity"),
+    _r("mass", 0.0, INF, "object.mass_estimate"),
+    _r("hic_M", POSITIVE, INF, "hic.M", "divides the object-level law"),
+    _r("hic_B", 0.0, INF, "hic.B"),
+    _r("hic_K", 0.0, INF, "hic.K"),
+    _r("mu_x", 0.0, 1.0, "hic.mu_x"),
+    _r("mu_f", 0.0, 1.0, "hic.mu_f"),
+    _r("f_ed", config="hic.f_ed"),
+    _r("fe_db_force", 0.0, INF, "split.fe_deadband_force"),
+    _r("fe_db_torque", 0.0, INF, "split.fe_deadband_torque"),
+    Range("fe_accel", kind="flag", config="split.fe_accel"),
+    _r("r1"), _r("r2"), _r("rot1"), _r("rot2"),
+    _r("f_d", 0.0, INF, "force.f_d"),
+    _r("f_contact", 0.0, INF, "force.f_contact"),
+    _r("e_max", 1e-4, INF, "force.e_max"),
+    _r("tan_K", 0.0, INF, "force.tangential_K"),
+    _r("cic_M", POSITIVE, INF, "cic.M"), _r("cic_B", 0.0, INF, "cic.B"),
+    _r("cic_K", 0.0, INF, "cic.K"),
+    _r("vdic_M", POSITIVE, INF, "vdic.M"), _r("vdic_B", POSITIVE, INF, "vdic.B"),
+    _r("vdic_sigma", 0.0, INF, "vdic.sigma"), _r("vdic_phi_max", 0.0, INF, "vdic.phi_max"),
+    Range("vdic_gate", kind="flag", config="vdic.hold_without_contact"),
+    _r("vsic_M", POSITIVE, INF, "vsic.M"), _r("vsic_B", 0.0, INF, "vsic.B"),
+    _r("vsic_lam", 0.0, INF, "vsic.lam"), _r("vsic_K_max", 0.0, INF, "vsic.K_max"),
+    Range("vsic_sign", kind="sign"), Range("vsic_gate", kind="flag",
+                                           config="vsic.hold_without_contact"),
+    _r("nn_M", POSITIVE, INF, "nnvsic.M"), _r("nn_B", 0.0, INF, "nnvsic.B"),
+    _r("nn_beta1", 0.0, INF, "nnvsic.beta1"), _r("nn_beta2", 0.0, INF, "nnvsic.beta2"),
+    Range("nn_sign", kind="sign"), Range("nn_leak0", kind="flag"),
+    Range("nn_project", kind="flag"), Range("nn_inv_mass", kind="flag",
+                                            config="nnvsic.inv_mass"),
+    _r("nn_rate_c", 0.0, INF, "nnvsic.rate_c"), _r("nn_rate_b", 0.0, INF, "nnvsic.rate_b"),
+    _r("nn_rate_w", 0.0, INF, "nnvsic.rate_w"),
+    Range("nn_gate", kind="flag", config="nnvsic.hold_without_contact"),
+    _r("nn_e_scale", POSITIVE, INF, "nnvsic.e_scale", "divides e"),
+    _r("nn_f_scale", POSITIVE, INF, "nnvsic.f_scale", "divides df"),
+    _r("nn_b_min", POSITIVE, INF, "nnvsic.b_min", "divides by the widths"),
+    _r("nn_w_max", 0.0, INF, "nnvsic.w_max"), _r("nn_c_max", 0.0, INF, "nnvsic.c_max"),
+    _r("nn_k_eps", 1e-12, INF, "nnvsic.k_eps", "guards a division"),
+    _r("nn_theta0:c"), _r("nn_theta0:b", 1e-6, INF, "nnvsic.b0", "divides by the widths"),
+    _r("nn_theta0:w", config="nnvsic.w0"),
+    _r("ik_damping", 1e-6, INF, "ik.damping", "keeps J J^T + lambda^2 I invertible"),
+    _r("ik_gain", 0.0, 1.0, "ik.gain"), _r("ik_k_null", 0.0, 1.0, "ik.k_null"),
+    _r("q_rest1"), Range("q_lo1", kind="order", upper="q_hi1"), _r("q_hi1"),
+    _r("q_rest2"), Range("q_lo2", kind="order", upper="q_hi2"), _r("q_hi2"),
+    # the rest of nnvsic_params
+    _r("x_o0", config="object.pose0"),
+    _r("vsic_K0", 0.0, INF, "vsic.K0"),
+    _r("sensor.R_ts"), _r("sensor.p_ts"),
+    Range("sensor.sign", kind="sign", config="arm1.ft_sign"),
+    Range("safety.q_lower1", kind="order", upper="safety.q_upper1"), _r("safety.q_upper1"),
+    Range("safety.q_lower2", kind="order", upper="safety.q_upper2"), _r("safety.q_upper2"),
+    _r("safety.q_fault_margin", 0.0, INF, "safety.q_fault_margin"),
+    _r("safety.force_range", 0.0, INF, "safety.force_range"),
+    _r("safety.torque_range", 0.0, INF, "safety.torque_range"),
+    _r("safety.f_internal_max", 0.0, INF, "safety.f_internal_max"),
+    _r("safety.retreat_speed", 0.0, INF, "safety.retreat_speed"),
+    _r("safety.retreat_distance", 0.0, INF, "safety.retreat_distance"),
+    _r("safety.dq_max", 0.0, INF, "safety.dq_max"),
+    _r("safety.v_tool_max", 0.0, INF, "safety.v_tool_max"),
+    _r("safety.stale_cycles", 1, INT32_MAX, "safety.stale_cycles", "an int32 count",
+       kind="int"),
+)
+"""Every parameter's range, cycle blocks first (in layout order), then the struct's fields."""
+
+BY_NAME: dict[str, Range] = {r.name: r for r in RANGES}
+BY_CONFIG: dict[str, Range] = {r.config: r for r in RANGES if r.config}
+
+THETA_PARTS = ("c", "b", "w")
+"""Sub-blocks of nn_theta0 = [c (2n); b (2n); W (n)] for n nodes."""
+
+
+def config_bounds(name: str) -> dict[str, Any]:
+    """Metadata of the config field that sets parameter ``name``: ``min``/``max``/``values``."""
+    r = BY_NAME[name]
+    if r.kind == "sign":
+        return {"values": (-1.0, 1.0)}
+    md: dict[str, Any] = {}
+    if r.lo != -INF:
+        md["min"] = r.lo
+    if r.hi != INF:
+        md["max"] = r.hi
+    return md
+
+
+def cycle_slice(name: str, offsets: Mapping[str, int], sizes: Mapping[str, int]) -> slice:
+    """Index range in the params vector of a cycle entry (``nn_theta0:b`` included)."""
+    block, _, part = name.partition(":")
+    start, size = offsets[block], sizes[block]
+    if not part:
+        return slice(start, start + size)
+    n = size // 5  # theta = 2n centres, 2n widths, n weights (N = 2 inputs)
+    first = {"c": 0, "b": 2 * n, "w": 4 * n}[part]
+    length = {"c": 2 * n, "b": 2 * n, "w": n}[part]
+    return slice(start + first, start + first + length)
+
+
+def is_cycle(r: Range) -> bool:
+    """True for an entry of the params vector (not a field of the rest of the struct)."""
+    return "." not in r.name and r.name not in ("x_o0", "vsic_K0")
+
+
+@dataclass(frozen=True)
+class Values:
+    """Every value of one ``nnvsic_params``, in the shape :func:`check_runtime` reads.
+
+    Attributes
+    ----------
+    cycle
+        The params vector; ``offsets``/``sizes`` its layout (block name -> index, length).
+    x_o0, vsic_K0
+        Initial object pose (6,), initial VSIC stiffness (N/m).
+    sensors
+        Per arm (R_ts (9,), p_ts (3,), sign).
+    safety
+        The ``nnvsic_safety`` fields by name.
+    """
+
+    cycle: np.ndarray
+    offsets: Mapping[str, int]
+    sizes: Mapping[str, int]
+    x_o0: np.ndarray
+    vsic_K0: float
+    sensors: Sequence[tuple[Any, Any, float]]
+    safety: Mapping[str, Any]
+
+    def block(self, name: str) -> list[np.ndarray]:
+        """The values of entry ``name`` (one array; two for the sensors' fields)."""
+        if name.startswith("sensor."):
+            k = ("R_ts", "p_ts", "sign").index(name.split(".", 1)[1])
+            return [np.asarray(s[k], dtype=float).reshape(-1) for s in self.sensors]
+        if name.startswith("safety."):
+            return [np.asarray(self.safety[name.split(".", 1)[1]], dtype=float).reshape(-1)]
+        if name == "x_o0":
+            return [np.asarray(self.x_o0, dtype=float).reshape(-1)]
+        if name == "vsic_K0":
+            return [np.asarray([self.vsic_K0], dtype=float)]
+        return [np.asarray(self.cycle, dtype=float)[cycle_slice(name, self.offsets,
+                                                                self.sizes)]]
+
+
+def check_runtime(values: Values, only: Iterable[str] | None = None) -> str:
+    """``""`` when every parameter is in its range, else one line naming the first that is not.
+
+    ``only`` limits the check to the entries named (and those ordered against them).
+    """
+    names = None if only is None else set(only)
+    for r in RANGES:
+        if names is not None and r.name not in names and r.upper not in names:
+            continue
+        uppers = values.block(r.upper) if r.kind == "order" else None
+        for k, v in enumerate(values.block(r.name)):
+            why = r.verdict(v, uppers[k] if uppers is not None else None)
+            if why:
+                shown = v.tolist() if v.size > 1 else float(v[0])
+                return f"parameter {r.name} {why}, got {shown}"
+    return ""
+
+
+def docs_table() -> str:
+    """The ranges as a Markdown table (docs/runtime.md, written by ``make docs``)."""
+    rows = ["| parameter | allowed | set by (TOML) |", "| --- | --- | --- |"]
+    for r in RANGES:
+        rows.append(f"| `{r.name}` | {r.bounds_text()} | "
+                    f"{'`' + r.config + '`' if r.config else '(derived)'} |")
+    return "\n".join(rows)
