@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from modelgen.errors import ConfigError
+from modelgen.param_ranges import config_bounds
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 """Folder of the data shipped with the package (URDFs, configs)."""
@@ -39,7 +40,14 @@ HALF_PI = math.pi / 2.0
 
 
 def _f(doc: str, unit: str = "", default: Any = dataclasses.MISSING, **meta: Any) -> Any:
-    """Declare a config field with its documentation, unit and checks (``min``, ``len``...)."""
+    """Declare a config field with its documentation, unit and checks (``min``, ``len``...).
+
+    ``param="NAME"`` names the runtime parameter the field sets: its bounds (``min``, ``max``,
+    or the allowed ``values``) then come from :data:`modelgen.param_ranges.RANGES`, the table
+    the C checks are generated from, so the schema accepts exactly what the runtime accepts.
+    """
+    if "param" in meta:
+        meta = {**config_bounds(meta["param"]), **meta}
     md = {"doc": doc, "unit": unit, **meta}
     if isinstance(default, list | dict):
         value = default
@@ -61,10 +69,10 @@ class SceneSection:
     """Global settings of the scene."""
 
     name: str = _f("name of the scene, written into the generated stamp", "", "default")
-    dt: float = _f("control period", "s", 0.005, min=1e-5, max=1.0)
-    gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, min=0.0)
+    dt: float = _f("control period", "s", 0.005, param="dt")
+    gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, param="gravity")
     t_ref: float = _f("sample period that the per-sample gains sigma and lambda of Table 2 "
-                      "refer to (the paper's 5 ms)", "s", 0.005, min=1e-5)
+                      "refer to (the paper's 5 ms)", "s", 0.005, param="t_ref")
 
 
 @dataclass(frozen=True)
@@ -86,8 +94,8 @@ class ArmSection:
     ft_frame: Placement = _f("placement of the F/T sensor frame S_i in the tool frame T_i", "",
                              Placement())
     ft_sign: float = _f("+1: the sensor reports the wrench the robot exerts on the object; "
-                        "-1: the wrench the object exerts on the robot", "", 1.0, min=-1.0,
-                        max=1.0)
+                        "-1: the wrench the object exerts on the robot", "", 1.0,
+                        param="sensor.sign")
 
 
 @dataclass(frozen=True)
@@ -96,9 +104,9 @@ class ObjectSection:
 
     width_estimate: float = _f("estimated width along the squeeze axis y_O", "m", 0.22,
                                min=1e-3, max=2.0)
-    mass_estimate: float = _f("estimated mass, for the gravity wrench F_G", "kg", 0.3, min=0.0)
+    mass_estimate: float = _f("estimated mass, for the gravity wrench F_G", "kg", 0.3, param="mass")
     pose0: tuple[float, ...] = _f("initial object pose x_o(0) = [p; rpy] in {W}", "m|rad",
-                                  [0.0, 0.0, 0.885, 0.0, 0.0, 0.0], len=6)
+                                  [0.0, 0.0, 0.885, 0.0, 0.0, 0.0], len=6, param="x_o0")
     grasp1_rpy: tuple[float, ...] = _f("R_1: tool 1 orientation in {O}", "rad",
                                        [-HALF_PI, 0.0, 0.0], len=3)
     grasp2_rpy: tuple[float, ...] = _f("R_2: tool 2 orientation in {O}", "rad",
@@ -113,9 +121,9 @@ class SplitSection:
                         "paper's blockdiag(Delta, Delta) or the identity (Moore-Penrose)", "",
                         "paper", choices=("paper", "moore_penrose"))
     fe_deadband_force: float = _f("dead band on each force component of f_e", "N", 2.0,
-                                  min=0.0)
+                                  param="fe_db_force")
     fe_deadband_torque: float = _f("dead band on each torque component of f_e", "N m", 0.2,
-                                   min=0.0)
+                                   param="fe_db_torque")
     fe_accel: bool = _f("add m xdd_od to f_e (the object's inertia along the desired motion)",
                         "", False)
 
@@ -125,17 +133,15 @@ class HicSection:
     """Object-level hybrid impedance (Eq. 19-21), diagonal per axis of x_o = [p; rpy]."""
 
     M: tuple[float, ...] = _f("virtual inertia per axis", "kg|kg m^2", [300.0] * 6, len=6,
-                              min=1e-9)
+                              param="hic_M")
     B: tuple[float, ...] = _f("virtual damping per axis", "N s/m|N m s", [500.0] * 6, len=6,
-                              min=0.0)
+                              param="hic_B")
     K: tuple[float, ...] = _f("virtual stiffness per axis", "N/m|N m", [700.0] * 6, len=6,
-                              min=0.0)
-    mu_x: float = _f("position-mode selector (1 free space, 0 force mode)", "", 1.0,
-                     min=0.0, max=1.0)
-    mu_f: float = _f("force-mode selector (0 free space, 1 force mode)", "", 0.0,
-                     min=0.0, max=1.0)
+                              param="hic_K")
+    mu_x: float = _f("position-mode selector (1 free space, 0 force mode)", "", 1.0, param="mu_x")
+    mu_f: float = _f("force-mode selector (0 free space, 1 force mode)", "", 0.0, param="mu_f")
     f_ed: tuple[float, ...] = _f("desired external wrench in force mode", "N|N m", [0.0] * 6,
-                                 len=6)
+                                 len=6, param="f_ed")
 
 
 @dataclass(frozen=True)
@@ -143,34 +149,34 @@ class ForceSection:
     """Desired internal (squeeze) force."""
 
     f_d: float = _f("desired internal force along the grasp normals (40 hard, 15 soft)", "N",
-                    40.0, min=0.0)
+                    40.0, param="f_d")
     f_contact: float = _f("normal force above which a tool counts as in contact (gates the "
-                          "adaptation of the laws that ask for it)", "N", 1.0, min=0.0)
+                          "adaptation of the laws that ask for it)", "N", 1.0, param="f_contact")
     e_max: float = _f("bound on each component of the manipulator-level offset e_i", "m", 0.1,
-                      min=1e-4)
+                      param="e_max")
     tangential_K: float = _f("stiffness of the manipulator-level impedance on the tangential "
                              "axes (x, z of {O}) for every method: it keeps the grasp from "
-                             "turning the object (docs/paper.md)", "N/m", 4000.0, min=0.0)
+                             "turning the object (docs/paper.md)", "N/m", 4000.0, param="tan_K")
 
 
 @dataclass(frozen=True)
 class CicSection:
     """Method 1, constant impedance (Table 2)."""
 
-    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
-    B: float = _f("impedance damping", "N s/m", 3000.0, min=0.0)
-    K: float = _f("impedance stiffness", "N/m", 0.0, min=0.0)
+    M: float = _f("impedance inertia", "kg", 200.0, param="cic_M")
+    B: float = _f("impedance damping", "N s/m", 3000.0, param="cic_B")
+    K: float = _f("impedance stiffness", "N/m", 0.0, param="cic_K")
 
 
 @dataclass(frozen=True)
 class VdicSection:
     """Method 2, variable damping impedance (Table 2)."""
 
-    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
-    B: float = _f("impedance damping", "N s/m", 3500.0, min=1e-9)
+    M: float = _f("impedance inertia", "kg", 200.0, param="vdic_M")
+    B: float = _f("impedance damping", "N s/m", 3500.0, param="vdic_B")
     sigma: float = _f("update rate of the adaptive term Phi (per t_ref sample)", "", 0.08,
-                      min=0.0)
-    phi_max: float = _f("bound on |Phi|", "m/s", 0.02, min=0.0)
+                      param="vdic_sigma")
+    phi_max: float = _f("bound on |Phi|", "m/s", 0.02, param="vdic_phi_max")
     hold_without_contact: bool = _f("hold Phi while the tool is not in contact (our reading; "
                                     "false is the law as printed, which winds up)", "", True)
 
@@ -179,11 +185,12 @@ class VdicSection:
 class VsicSection:
     """Method 3, variable stiffness impedance from force feedback (Table 2)."""
 
-    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
-    B: float = _f("impedance damping", "N s/m", 3300.0, min=0.0)
-    lam: float = _f("stiffness update rate lambda (per t_ref sample)", "1/m", 0.05, min=0.0)
-    K0: float = _f("initial stiffness", "N/m", 0.0, min=0.0)
-    K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, min=0.0)
+    M: float = _f("impedance inertia", "kg", 200.0, param="vsic_M")
+    B: float = _f("impedance damping", "N s/m", 3300.0, param="vsic_B")
+    lam: float = _f("stiffness update rate lambda (per t_ref sample)", "1/m", 0.05,
+                    param="vsic_lam")
+    K0: float = _f("initial stiffness", "N/m", 0.0, param="vsic_K0")
+    K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, param="vsic_K_max")
     law: str = _f("'descent': K_k = K_k-1 - lambda df (K falls while the squeeze is short); "
                   "'printed': K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
                   "descent", choices=("descent", "printed"))
@@ -194,12 +201,12 @@ class VsicSection:
 class NnvsicSection:
     """Manipulator-level NNVSIC with its wavelet neural network (Table 2)."""
 
-    M: float = _f("impedance inertia", "kg", 200.0, min=1e-9)
-    B: float = _f("impedance damping", "N s/m", 4600.0, min=0.0)
-    beta1: float = _f("leakage gain beta_1 of the update law", "1/s", 0.25, min=0.0)
-    beta2: float = _f("force-error gain beta_2 of the update law", "", 1.2, min=0.0)
+    M: float = _f("impedance inertia", "kg", 200.0, param="nn_M")
+    B: float = _f("impedance damping", "N s/m", 4600.0, param="nn_B")
+    beta1: float = _f("leakage gain beta_1 of the update law", "1/s", 0.25, param="nn_beta1")
+    beta2: float = _f("force-error gain beta_2 of the update law", "", 1.2, param="nn_beta2")
     n_nodes: int = _f("number of wavelet nodes n", "", 8, min=1, max=64)
-    w0: float = _f("initial output weights W(0)", "N", 10.0)
+    w0: float = _f("initial output weights W(0)", "N", 10.0, param="nn_theta0:w")
     wavelet: str = _f("mother wavelet of the nodes", "", "mexican_hat",
                       choices=("mexican_hat", "morlet"))
     law: str = _f("'descent': theta' = G e' - beta1 (theta - theta0) - beta2 G df, projected "
@@ -208,31 +215,33 @@ class NnvsicSection:
                   choices=("descent", "paper_exact"))
     inv_mass: bool = _f("scale the G e' term by 1/M (the stability proof's form)", "", False)
     rate_c: float = _f("adaptation rate of the centres c: multiplies their rows of the "
-                       "update (Eq. 28 is 1; law = 'paper_exact' uses 1)", "", 0.001, min=0.0)
-    rate_b: float = _f("adaptation rate of the widths b (paper_exact: 1)", "", 0.001, min=0.0)
-    rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1, min=0.0)
+                       "update (Eq. 28 is 1; law = 'paper_exact' uses 1)", "", 0.001,
+                       param="nn_rate_c")
+    rate_b: float = _f("adaptation rate of the widths b (paper_exact: 1)", "", 0.001,
+                       param="nn_rate_b")
+    rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1,
+                       param="nn_rate_w")
     hold_without_contact: bool = _f("hold theta while the tool is not in contact", "", False)
-    e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, min=1e-9)
-    f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, min=1e-9)
-    b0: float = _f("initial widths b of every node", "", 1.0, min=1e-6)
+    e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, param="nn_e_scale")
+    f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, param="nn_f_scale")
+    b0: float = _f("initial widths b of every node", "", 1.0, param="nn_theta0:b")
     c_span: float = _f("initial centres on the grid [-c_span, c_span]^2 (see docs/cycle.md)",
                        "", 1.0, min=0.0)
-    b_min: float = _f("projection: lower bound of the widths b", "", 0.05, min=1e-9)
-    w_max: float = _f("projection: bound on |W|", "N", 1000.0, min=0.0)
-    c_max: float = _f("projection: bound on |c| (normalised input range)", "", 2.0, min=0.0)
+    b_min: float = _f("projection: lower bound of the widths b", "", 0.05, param="nn_b_min")
+    w_max: float = _f("projection: bound on |W|", "N", 1000.0, param="nn_w_max")
+    c_max: float = _f("projection: bound on |c| (normalised input range)", "", 2.0,
+                      param="nn_c_max")
     k_eps: float = _f("guard of the reported stiffness K = F e / (e^2 + k_eps^2)", "m", 1e-3,
-                      min=1e-12)
+                      param="nn_k_eps")
 
 
 @dataclass(frozen=True)
 class IkSection:
     """Joint command: one damped least-squares step with a null-space posture term."""
 
-    damping: float = _f("lambda of J^T (J J^T + lambda^2 I)^-1", "", 0.05, min=1e-6)
-    gain: float = _f("fraction of the pose error removed per cycle", "", 1.0, min=0.0,
-                     max=1.0)
-    k_null: float = _f("null-space pull towards q_rest per cycle", "", 0.05, min=0.0,
-                       max=1.0)
+    damping: float = _f("lambda of J^T (J J^T + lambda^2 I)^-1", "", 0.05, param="ik_damping")
+    gain: float = _f("fraction of the pose error removed per cycle", "", 1.0, param="ik_gain")
+    k_null: float = _f("null-space pull towards q_rest per cycle", "", 0.05, param="ik_k_null")
     q_margin: float = _f("commands stay this far inside the joint limits", "rad|m", 0.02,
                          min=0.0)
 
@@ -242,20 +251,23 @@ class SafetySection:
     """Runtime safety layer: input ranges, force limit and retreat, command limits, watchdog."""
 
     q_fault_margin: float = _f("a measured joint beyond its limit by more than this is a fault",
-                               "rad|m", 0.05, min=0.0)
+                               "rad|m", 0.05, param="safety.q_fault_margin")
     force_range: float = _f("a sensor force component beyond this is a fault", "N", 500.0,
-                            min=0.0)
+                            param="safety.force_range")
     torque_range: float = _f("a sensor torque component beyond this is a fault", "N m", 50.0,
-                             min=0.0)
+                             param="safety.torque_range")
     f_internal_max: float = _f("internal force f_I above this latches a fault and a retreat",
-                               "N", 150.0, min=0.0)
+                               "N", 150.0, param="safety.f_internal_max")
     retreat_speed: float = _f("speed of the retreat along the grasp normals", "m/s", 0.02,
-                              min=0.0)
-    retreat_distance: float = _f("length of the retreat", "m", 0.05, min=0.0)
-    dq_max: float = _f("largest joint command increment per cycle", "rad|m", 0.02, min=0.0)
-    v_tool_max: float = _f("largest tool-point speed of the command", "m/s", 0.5, min=0.0)
+                              param="safety.retreat_speed")
+    retreat_distance: float = _f("length of the retreat", "m", 0.05,
+                                 param="safety.retreat_distance")
+    dq_max: float = _f("largest joint command increment per cycle", "rad|m", 0.02,
+                       param="safety.dq_max")
+    v_tool_max: float = _f("largest tool-point speed of the command", "m/s", 0.5,
+                           param="safety.v_tool_max")
     stale_cycles: int = _f("a sensor sequence number that does not advance for this many "
-                           "cycles is a fault", "", 10, min=1)
+                           "cycles is a fault", "", 10, param="safety.stale_cycles")
 
 
 @dataclass(frozen=True)
@@ -384,6 +396,9 @@ def _check_range(v: float, md: typing.Mapping[str, Any], where: str) -> None:
         raise ConfigError(f"{where}: must be >= {md['min']}, got {v}")
     if "max" in md and v > md["max"]:
         raise ConfigError(f"{where}: must be <= {md['max']}, got {v}")
+    if "values" in md and v not in md["values"]:
+        raise ConfigError(f"{where}: must be one of {', '.join(f'{x:g}' for x in md['values'])}, "
+                          f"got {v}")
 
 
 def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -> Any:

@@ -8,6 +8,7 @@ they agree on where each quantity sits. The equations are in ``docs/cycle.md``.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +16,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig
+from modelgen.param_ranges import Values, check_runtime
 from modelgen.robots import ArmModel
 
 Array = npt.NDArray[np.float64]
@@ -366,3 +368,22 @@ SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin
                  "force_range", "torque_range", "f_internal_max", "retreat_speed",
                  "retreat_distance", "dq_max", "v_tool_max", "stale_cycles")
 """Fields of ``nnvsic_safety``, in the order of the C struct."""
+
+
+def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
+                 ) -> Values:
+    """The values of ``rt`` (with ``cycle`` in place of ``rt.cycle`` if given) for the checks."""
+    return Values(cycle=np.asarray(rt.cycle if cycle is None else cycle, dtype=float),
+                  offsets=lay.params.offsets,
+                  sizes={f.name: f.size for f in lay.params.fields}, x_o0=rt.x_o0,
+                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
+
+
+def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None,
+                 only: Iterable[str] | None = None) -> str:
+    """``nnvsic_check_params`` in Python: ``""``, or one line naming the first bad parameter.
+
+    The ranges are :data:`modelgen.param_ranges.RANGES`, the table the C checks are
+    generated from.
+    """
+    return check_runtime(range_values(lay, rt, cycle), only)

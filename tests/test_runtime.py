@@ -241,6 +241,7 @@ def test_sensor_mount_and_sign_are_applied_alike() -> None:
     c.c_params.sensor[0].R_ts[:] = rot.tolist()
     c.c_params.sensor[0].p_ts[:] = list(xyz)
     c.c_params.sensor[0].sign = -1.0
+    c.apply_params()
     sensors = list(py.runtime.sensors)
     sensors[0] = (rot, np.array(xyz), -1.0)
     py.runtime = dataclasses.replace(py.runtime, sensors=(sensors[0], sensors[1]))

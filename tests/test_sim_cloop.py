@@ -364,6 +364,7 @@ def test_turned_offset_sensors_agree() -> None:
         ctrl.c_params.sensor[k].R_ts[:] = rot.reshape(-1, order="F").tolist()
         ctrl.c_params.sensor[k].p_ts[:] = list(xyz)
         ctrl.c_params.sensor[k].sign = sign
+    ctrl.apply_params()
     scen = make_scenario("plastic", "circle", duration=1.5, seed=4)
     tr_py, tr_c, py, c = _both(ctrl, scen)
     assert np.max(tr_py[:, NAMES.index("f_I")]) > 10.0

@@ -274,7 +274,9 @@ def test_case_store_refuses_a_resume_with_other_settings_and_a_fresh_run_over_an
 def test_controller_is_built_once_per_process_and_params_are_put_back() -> None:
     ctrl, reused = controller_for("python", "vsic", None)
     p0 = ctrl.params.copy()
-    ctrl.params = p0 + 1.0
+    changed = p0.copy()
+    changed[ctrl.layout.params.offsets["f_d"]] += 1.0
+    ctrl.params = changed
     again, reused2 = controller_for("python", "vsic", None)
     assert again is ctrl and reused2 and not reused
     np.testing.assert_array_equal(again.params, p0)

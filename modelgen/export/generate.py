@@ -19,7 +19,6 @@ import modelgen
 from modelgen.config import DEFAULT_CONFIG, SceneConfig
 from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
 from modelgen.errors import NnvsicError
-from modelgen.param_ranges import RANGES, Range, cycle_slice, is_cycle
 from modelgen.export.artefacts import (
     ARTEFACTS,
     CASADI_HEADER,
@@ -28,6 +27,7 @@ from modelgen.export.artefacts import (
     Artefact,
     selected_functions,
 )
+from modelgen.param_ranges import BY_NAME, RANGES, Range, cycle_slice, is_cycle
 from modelgen.resources import resource
 from modelgen.robots import ArmModel, build_scene
 from modelgen.symbolic.cycle import Stage, joint_stage, law_stage, object_stage
@@ -243,7 +243,7 @@ def _range_rows(params: Layout) -> list[dict[str, str]]:
     rows = []
     for r in RANGES:
         places = _range_places(r, params)
-        uppers = (_range_places(BY_NAME_RANGE[r.upper], params) if r.kind == "order"
+        uppers = (_range_places(BY_NAME[r.upper], params) if r.kind == "order"
                   else [("0", "")] * len(places))
         for (offset, size), (upper, _) in zip(places, uppers, strict=True):
             rows.append({"name": r.name, "bounds": r.bounds_text(), "offset": offset,
@@ -252,7 +252,6 @@ def _range_rows(params: Layout) -> list[dict[str, str]]:
     return rows
 
 
-BY_NAME_RANGE = {r.name: r for r in RANGES}
 
 
 def _layout_context(layout: Layout) -> dict[str, Any]:

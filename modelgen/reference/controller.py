@@ -7,6 +7,7 @@ step, like ``runtime/src/nnvsic.c``.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,10 +16,12 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig, load_config
+from modelgen.errors import NnvsicError
 from modelgen.cycle_layout import (
     METHODS,
     CycleLayout,
     RuntimeParams,
+    check_params,
     layout_of,
     reset_state,
     runtime_params,
@@ -38,6 +41,8 @@ STATUS_NAMES = {
 }
 """The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
 STATUS = {name: code for code, name in STATUS_NAMES.items()}
+INT32_MAX = 2**31 - 1
+"""Where the stale counters saturate (int32_t in C)."""
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
 
@@ -87,9 +92,18 @@ class ReferenceController:
     Attributes
     ----------
     params
-        The cycle's params vector (assign a modified copy to tune; read at every step).
+        The cycle's params vector (a copy; assign a whole vector to tune). Like
+        ``nnvsic_set_params``, an assignment is checked against
+        :data:`modelgen.param_ranges.RANGES` first and refused whole (NnvsicError, one line)
+        when a value is out of range: the controller never steps on an unsafe parameter.
     runtime
-        Every runtime parameter (sensors, safety), as ``nnvsic_default_params``.
+        Every runtime parameter (sensors, safety), as ``nnvsic_default_params`` (a copy;
+        assign a whole :class:`RuntimeParams` to change it, checked the same way).
+
+    Raises
+    ------
+    NnvsicError
+        When the scene's parameters are out of range (``nnvsic_init``'s NNVSIC_E_PARAMS).
     """
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
@@ -100,8 +114,12 @@ class ReferenceController:
         self.arms = arms
         self.method = method
         self.layout: CycleLayout = layout_of(cfg, arms)
-        self.runtime: RuntimeParams = runtime_params(cfg, arms)
-        self.params: Array = self.runtime.cycle.copy()
+        rt = runtime_params(cfg, arms)
+        why = check_params(self.layout, rt)
+        if why:
+            raise NnvsicError(f"nnvsic_init: {why}")
+        self._runtime: RuntimeParams = copy.deepcopy(rt)
+        self._params: Array = rt.cycle.copy()
         self._cycle = ReferenceCycle(cfg, arms, method)
         self._kin = (ToolKinematics(arms[0]), ToolKinematics(arms[1]))
         self.reset()
@@ -113,14 +131,41 @@ class ReferenceController:
         cfg = load_config(path)
         return cls(cfg, build_scene(cfg), method)
 
+    @property
+    def params(self) -> Array:
+        """The cycle's params vector (a copy)."""
+        return self._params.copy()
+
+    @params.setter
+    def params(self, value: npt.ArrayLike) -> None:
+        v = np.array(value, dtype=float).reshape(-1)
+        if v.size != self.layout.params.size:
+            raise ValueError(f"params must have {self.layout.params.size} values, got {v.size}")
+        why = check_params(self.layout, self._runtime, v)
+        if why:
+            raise NnvsicError(f"nnvsic_set_params: {why}")
+        self._params = v
+
+    @property
+    def runtime(self) -> RuntimeParams:
+        """Every runtime parameter but the params vector (a copy)."""
+        return copy.deepcopy(self._runtime)
+
+    @runtime.setter
+    def runtime(self, value: RuntimeParams) -> None:
+        why = check_params(self.layout, value, self._params)
+        if why:
+            raise NnvsicError(f"nnvsic_set_params: {why}")
+        self._runtime = copy.deepcopy(value)
+
     def reset(self) -> None:
         """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
         lay = self.layout
-        self.state = reset_state(lay, self.runtime.x_o0,
-                                 self.params[lay.params.slice("nn_theta0")],
-                                 self.runtime.vsic_k0)
-        self._last_cmd = [self.params[lay.params.slice("q_rest1")].copy(),
-                          self.params[lay.params.slice("q_rest2")].copy()]
+        self.state = reset_state(lay, self._runtime.x_o0,
+                                 self._params[lay.params.slice("nn_theta0")],
+                                 self._runtime.vsic_k0)
+        self._last_cmd = [self._params[lay.params.slice("q_rest1")].copy(),
+                          self._params[lay.params.slice("q_rest2")].copy()]
         self._diag = lay.diag.zeros()
         self._have_command = False
         self._last_seq = [0, 0]
@@ -146,17 +191,17 @@ class ReferenceController:
         return self._result(status, self._last_cmd[0], self._last_cmd[1])
 
     def _sensor_to_world(self, k: int, w: Array, rot_t: Array) -> Array:
-        r_ts, p_ts, sign = self.runtime.sensors[k]
+        r_ts, p_ts, sign = self._runtime.sensors[k]
         return sensor_to_world(w, rot_t, r_ts.reshape(3, 3, order="F"), p_ts, sign)
 
     def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
         """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""
-        sf = self.runtime.safety
+        sf = self._runtime.safety
         dq_max = float(sf["dq_max"])
         d = q_cmd - q_ref
         acted = bool(np.any(np.abs(d) > dq_max))
         d = np.clip(d, -dq_max, dq_max)
-        lim = float(sf["v_tool_max"]) * float(self.params[self.layout.params.offsets["dt"]])
+        lim = float(sf["v_tool_max"]) * float(self._params[self.layout.params.offsets["dt"]])
         dp = float(np.linalg.norm(jac[0:3] @ d))
         if dp > lim:
             d = (lim / dp) * d
@@ -176,12 +221,12 @@ class ReferenceController:
 
     def _retreat(self, q_meas: list[Array], jacs: list[Array]) -> StepResult:
         assert self._latch is not None
-        sf = self.runtime.safety
+        sf = self._runtime.safety
         latch = self._latch
-        dt = float(self.params[self.layout.params.offsets["dt"]])
+        dt = float(self._params[self.layout.params.offsets["dt"]])
         latch.s = min(latch.s + float(sf["retreat_speed"]) * dt, float(sf["retreat_distance"]))
         cmds = [ik_command(self._cycle, k + 1, q_meas[k], latch.p0[k] - latch.s * latch.n[k],
-                           latch.rot[k], self.params) for k in range(2)]
+                           latch.rot[k], self._params) for k in range(2)]
         cmds, _ = self._limit_both(cmds, q_meas, jacs)
         self._last_cmd = cmds
         self._have_command = True
@@ -192,16 +237,21 @@ class ReferenceController:
              seq1: int | None = None, seq2: int | None = None) -> StepResult:
         """One cycle with raw sensor wrenches (docs/runtime.md); seq None counts up by itself."""
         lay = self.layout
-        sf = self.runtime.safety
+        sf = self._runtime.safety
         self.cycles += 1
         if seq1 is None or seq2 is None:
             self._auto_seq += 1
         seqs = [self._auto_seq if seq1 is None else int(seq1),
                 self._auto_seq if seq2 is None else int(seq2)]
         for k in range(2):
-            self._stale[k] = self._stale[k] + 1 if (self._seen_seq
-                                                    and seqs[k] == self._last_seq[k]) else 0
-            self._last_seq[k] = seqs[k]
+            # serial-number order modulo 2^32: the number advances when (seq - last) mod 2^32
+            # is in [1, 2^31); else it is stale (the count saturates at INT32_MAX)
+            ahead = (seqs[k] - self._last_seq[k]) % 2**32
+            if not self._seen_seq or 0 < ahead < 2**31:
+                self._stale[k] = 0
+                self._last_seq[k] = seqs[k] % 2**32
+            else:
+                self._stale[k] = min(self._stale[k] + 1, INT32_MAX)
         self._seen_seq = True
 
         q = [np.array(q1, dtype=float).reshape(lay.n1), np.array(q2, dtype=float).reshape(lay.n2)]
@@ -227,7 +277,7 @@ class ReferenceController:
 
         forces = [self._sensor_to_world(k, w[k], poses[k][1]) for k in range(2)]
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
-            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self.params)
+            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self._params)
         f_i = diag[lay.diag.offsets["f_I"]]
         if not (all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next))
                 and np.isfinite(f_i)):

@@ -13,12 +13,21 @@ from __future__ import annotations
 import ctypes
 import fcntl
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, CycleLayout, layout_of, runtime_params
+from modelgen.cycle_layout import (
+    METHODS,
+    SAFETY_FIELDS,
+    CycleLayout,
+    RuntimeParams,
+    check_params,
+    layout_of,
+    runtime_params,
+)
 from modelgen.errors import NnvsicError
 from modelgen.reference.controller import STATUS_NAMES, StepResult
 from modelgen.resources import cache_dir, default_library
@@ -96,8 +105,15 @@ class Controller:
     cfg, arms, layout
         The scene, its arm models and the cycle's layouts.
     c_params
-        The ``nnvsic_params`` struct given to ``nnvsic_init`` (edit ``c_params.safety`` fields
-        to change the safety layer; changes take effect at the next step).
+        A mirror of the ``nnvsic_params`` the context runs on. The context holds its own
+        validated copy: edit ``c_params`` (``c_params.safety``, ``c_params.sensor``...), then
+        call :meth:`apply_params`, which hands it to ``nnvsic_set_params``; assigning
+        :attr:`params` does both for the params vector.
+
+    Raises
+    ------
+    NnvsicError
+        When the scene's parameters are out of range (NNVSIC_E_PARAMS of ``nnvsic_init``).
     """
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
@@ -152,10 +168,15 @@ class Controller:
         lib.nnvsic_state.restype = ctypes.POINTER(ctypes.c_double)
         lib.nnvsic_set_state.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)]
         lib.nnvsic_set_state.restype = ctypes.c_int
+        lib.nnvsic_set_params.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t)]
+        lib.nnvsic_set_params.restype = ctypes.c_int
+        lib.nnvsic_get_params.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_get_params.restype = ctypes.POINTER(params_t)
         self._seq = 0
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
-            raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}")
+            raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}"
+                              + self._why(self.c_params))
 
     @classmethod
     def from_config(cls, path: str | Path | None = None, method: str = "nnvsic") -> Controller:
@@ -174,6 +195,47 @@ class Controller:
         if v.size != self.layout.params.size:
             raise ValueError(f"params must have {self.layout.params.size} values, got {v.size}")
         self.c_params.cycle[:] = v.tolist()
+        self.apply_params()  # on a refusal c_params is put back to the running params
+
+    def _why(self, p: ctypes.Structure) -> str:
+        """': <the first parameter out of range>' by the Python check of the same table."""
+        why = check_params(self.layout, self.runtime_of(p))
+        return f": {why}" if why else ""
+
+    def runtime_of(self, p: ctypes.Structure) -> RuntimeParams:
+        """The values of an ``nnvsic_params`` mirror as :class:`RuntimeParams`."""
+        q: Any = p
+        sensors = [(np.array(s.R_ts[:]), np.array(s.p_ts[:]), float(s.sign)) for s in q.sensor]
+        safety: dict[str, Array | float | int] = {}
+        for name in SAFETY_FIELDS:
+            value = getattr(q.safety, name)
+            safety[name] = (int(value) if name == "stale_cycles" else
+                            float(value) if isinstance(value, float) else np.array(value[:]))
+        return RuntimeParams(cycle=np.array(q.cycle[:]), x_o0=np.array(q.x_o0[:]),
+                             vsic_k0=float(q.vsic_K0), sensors=(sensors[0], sensors[1]),
+                             safety=safety)
+
+    def apply_params(self) -> None:
+        """Hand :attr:`c_params` to ``nnvsic_set_params``: effective at the next step.
+
+        Raises
+        ------
+        NnvsicError
+            With the first parameter out of range; the context keeps its previous parameters,
+            and ``c_params`` is put back to them.
+        """
+        lib = self.model.lib
+        status = lib.nnvsic_set_params(self._ctx, ctypes.byref(self.c_params))
+        if status != 0:
+            why = self._why(self.c_params)
+            ctypes.memmove(ctypes.byref(self.c_params), lib.nnvsic_get_params(self._ctx),
+                           ctypes.sizeof(self.c_params))
+            raise NnvsicError(f"nnvsic_set_params: {self.model.status_name(status)}{why}")
+
+    @property
+    def params_address(self) -> int:
+        """Address of the ``nnvsic_params`` the context runs on (for the compiled loop)."""
+        return ctypes.addressof(self.model.lib.nnvsic_get_params(self._ctx).contents)
 
     @property
     def state(self) -> Array:

@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim.plants import PLANTS
@@ -41,12 +43,28 @@ def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
 
 
 def _params(items: list[str] | None) -> dict[str, Any]:
+    """``--param NAME=VALUE`` as a dict, each value checked against its range first.
+
+    The range is the one of :data:`modelgen.param_ranges.RANGES`, the table that the C checks
+    (``nnvsic_set_params``) are generated from; what depends on other values (``q_lo1 <=
+    q_hi1``) is checked when the controller takes them (:func:`configure_controller`).
+    """
+    from modelgen.param_ranges import BY_NAME, THETA_PARTS
+
     out: dict[str, Any] = {}
     for key, raw in _pairs(items, "--param").items():
         try:
             value = json.loads(raw)
-        except json.JSONDecodeError as exc:
+            arr = np.asarray(value, dtype=float).reshape(-1)
+        except (json.JSONDecodeError, TypeError, ValueError) as exc:
             raise NnvsicError(f"--param {key}: '{raw}' is not a number or a list") from exc
+        names = [f"{key}:{p}" for p in THETA_PARTS] if key == "nn_theta0" else [key]
+        for name in names:
+            r = BY_NAME.get(name)
+            why = ("must be finite" if not np.all(np.isfinite(arr)) else
+                   r.verdict(arr) if r is not None and r.kind != "order" else "")
+            if why:
+                raise NnvsicError(f"--param {key}={raw}: {why}")
         out[key] = value
     return out
 

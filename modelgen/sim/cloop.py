@@ -403,7 +403,7 @@ class LoopLibrary:
                                                 jitter]))
         trace = np.zeros((n, len(self.trace_names)))
         loop = (ctypes.c_double * (self.loop_size // 8 + 1))()
-        status = self.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params),
+        status = self.lib.nnsim_init(loop, ctrl.params_address,
                                      METHOD_INDEX[ctrl.method], ctypes.addressof(sc))
         if status != 0:
             raise NnvsicError(f"nnsim_init failed with status {status}")
