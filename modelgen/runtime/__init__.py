@@ -35,7 +35,7 @@ from modelgen.robots import ArmModel, build_scene
 from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, build_library
 
 Array = npt.NDArray[np.float64]
-__all__ = ["Controller", "StepResult", "library_for"]
+__all__ = ["Controller", "StepResult", "fill_params", "library_for"]
 
 _real = ctypes.c_double
 
@@ -70,6 +70,26 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
                     ("have_command", ctypes.c_int32), ("status", ctypes.c_int32)]
 
     return Safety, Params, Input, Output
+
+
+def fill_params(c_params: ctypes.Structure, rt: RuntimeParams) -> None:
+    """Write every value of ``rt`` into an ``nnvsic_params`` mirror (no check)."""
+    q: Any = c_params
+    q.cycle[:] = np.asarray(rt.cycle, dtype=float).tolist()
+    q.x_o0[:] = np.asarray(rt.x_o0, dtype=float).tolist()
+    q.vsic_K0 = float(rt.vsic_k0)
+    for k, (rot, pos, sign) in enumerate(rt.sensors):
+        q.sensor[k].R_ts[:] = np.asarray(rot, dtype=float).tolist()
+        q.sensor[k].p_ts[:] = np.asarray(pos, dtype=float).tolist()
+        q.sensor[k].sign = float(sign)
+    for name in SAFETY_FIELDS:
+        value = rt.safety[name]
+        if isinstance(value, np.ndarray):
+            getattr(q.safety, name)[:] = value.tolist()
+        elif name == "stale_cycles":
+            setattr(q.safety, name, int(value))
+        else:
+            setattr(q.safety, name, float(value))
 
 
 def library_for(cfg: SceneConfig) -> Path:
@@ -143,20 +163,7 @@ class Controller:
         self.c_params = params_t()
         self._in = input_t()
         self._out = output_t()
-        rt = runtime_params(cfg, arms)
-        self.c_params.cycle[:] = rt.cycle.tolist()
-        self.c_params.x_o0[:] = rt.x_o0.tolist()
-        self.c_params.vsic_K0 = rt.vsic_k0
-        for k, (rot, pos, sign) in enumerate(rt.sensors):
-            self.c_params.sensor[k].R_ts[:] = rot.tolist()
-            self.c_params.sensor[k].p_ts[:] = pos.tolist()
-            self.c_params.sensor[k].sign = sign
-        for name in SAFETY_FIELDS:
-            value = rt.safety[name]
-            if isinstance(value, np.ndarray):
-                getattr(self.c_params.safety, name)[:] = value.tolist()
-            else:
-                setattr(self.c_params.safety, name, value)
+        fill_params(self.c_params, runtime_params(cfg, arms))
         lib.nnvsic_init.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t), ctypes.c_int]
         lib.nnvsic_init.restype = ctypes.c_int
         lib.nnvsic_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(input_t),

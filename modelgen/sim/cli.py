@@ -49,7 +49,7 @@ def _params(items: list[str] | None) -> dict[str, Any]:
     (``nnvsic_set_params``) are generated from; what depends on other values (``q_lo1 <=
     q_hi1``) is checked when the controller takes them (:func:`configure_controller`).
     """
-    from modelgen.param_ranges import BY_NAME, THETA_PARTS
+    from modelgen.param_ranges import BY_NAME, THETA_PARTS, cycle_slice
 
     out: dict[str, Any] = {}
     for key, raw in _pairs(items, "--param").items():
@@ -58,11 +58,13 @@ def _params(items: list[str] | None) -> dict[str, Any]:
             arr = np.asarray(value, dtype=float).reshape(-1)
         except (json.JSONDecodeError, TypeError, ValueError) as exc:
             raise NnvsicError(f"--param {key}: '{raw}' is not a number or a list") from exc
-        names = [f"{key}:{p}" for p in THETA_PARTS] if key == "nn_theta0" else [key]
-        for name in names:
+        parts = ([(f"{key}:{p}", cycle_slice(f"{key}:{p}", {key: 0}, {key: arr.size}))
+                  for p in THETA_PARTS] if key == "nn_theta0" and arr.size % 5 == 0
+                 else [(key, slice(None))])
+        for name, part in parts:
             r = BY_NAME.get(name)
             why = ("must be finite" if not np.all(np.isfinite(arr)) else
-                   r.verdict(arr) if r is not None and r.kind != "order" else "")
+                   r.verdict(arr[part]) if r is not None and r.kind != "order" else "")
             if why:
                 raise NnvsicError(f"--param {key}={raw}: {why}")
         out[key] = value

@@ -1,0 +1,253 @@
+"""The one table of parameter ranges (modelgen/param_ranges.py) against everything that checks.
+
+Every entry of :data:`RANGES`, at its boundary values and just beyond them (and NaN, +-Inf,
+and the values a sign or a flag must not take), goes to
+
+- the Python check (:func:`modelgen.cycle_layout.check_params`),
+- the C library (``nnvsic_check_params``, whose checks are generated from the table),
+- the Python twin (``ReferenceController.params`` / ``.runtime``, as ``nnvsic_set_params``),
+- the C binding (``Controller.params`` / ``apply_params``, through ``nnvsic_set_params``),
+- the TOML schema, for the entries a config field sets one to one,
+- ``--param`` (``_params`` and :func:`configure_controller`), for the params vector, and
+  ``--set`` for the scenario fields that become parameters (``f_d``, ``mass_estimate``);
+
+every one of them must give the same verdict.
+"""
+
+from __future__ import annotations
+
+import copy
+import ctypes
+import dataclasses
+import json
+import math
+import re
+import tomllib
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+from modelgen.config import DEFAULT_CONFIG, parse_config
+from modelgen.cycle_layout import RuntimeParams, check_params, runtime_params
+from modelgen.errors import NnvsicError
+from modelgen.param_ranges import BY_NAME, INT32_MAX, RANGES, Range, cycle_slice, is_cycle
+from modelgen.reference.controller import ReferenceController
+from modelgen.runtime import Controller, fill_params
+from modelgen.sim.cli import _params
+from modelgen.sim.run import configure_controller
+from modelgen.sim.scenarios import apply_overrides, make_scenario
+
+NAN, INF = math.nan, math.inf
+
+
+@pytest.fixture(scope="module")
+def both() -> tuple[Controller, ReferenceController]:
+    """The C binding and the Python twin of the default scene (method CIC)."""
+    return Controller.from_config(method="cic"), ReferenceController.from_config(method="cic")
+
+
+def _candidates(r: Range, current: np.ndarray, upper: np.ndarray | None) -> list[float]:
+    """Boundary values of entry ``r`` and values just beyond them."""
+    if r.kind == "sign":
+        return [-1.0, 1.0, 0.0, 0.5, -1.5, NAN]
+    if r.kind == "flag":
+        return [0.0, 1.0, 0.5, -1.0, 2.0, NAN]
+    if r.kind == "int":
+        return [r.lo, r.lo - 1, r.hi, 7.0, -5.0]  # hi + 1 does not fit the C int32
+    if r.kind == "order":
+        assert upper is not None
+        u = float(np.min(upper))
+        return [u, float(np.nextafter(u, INF)), u + 1.0, NAN, -INF]
+    out = [NAN, INF, -INF, float(np.ravel(current)[0])]
+    for b, away in ((r.lo, -INF), (r.hi, INF)):
+        if math.isfinite(b):
+            out += [b, float(np.nextafter(b, away))]
+    if not math.isfinite(r.lo) and not math.isfinite(r.hi):
+        out += [-1e300, 1e300]
+    return out
+
+
+def _with(rt: RuntimeParams, lay: Any, name: str, value: float) -> RuntimeParams:
+    """``rt`` with every value of entry ``name`` (sensor 1's for the sensors) set."""
+    rt = copy.deepcopy(rt)
+    if is_cycle(BY_NAME[name]):
+        cycle = rt.cycle.copy()
+        cycle[cycle_slice(name, lay.params.offsets,
+                          {f.name: f.size for f in lay.params.fields})] = value
+        return dataclasses.replace(rt, cycle=cycle)
+    if name == "x_o0":
+        return dataclasses.replace(rt, x_o0=np.full(6, value))
+    if name == "vsic_K0":
+        return dataclasses.replace(rt, vsic_k0=value)
+    struct, field = name.split(".", 1)
+    if struct == "sensor":
+        k = ("R_ts", "p_ts", "sign").index(field)
+        s0 = list(rt.sensors[0])
+        s0[k] = value if field == "sign" else np.full(np.size(s0[k]), value)
+        return dataclasses.replace(rt, sensors=(tuple(s0), rt.sensors[1]))  # type: ignore[arg-type]
+    safety = dict(rt.safety)
+    old = safety[field]
+    safety[field] = (np.full(np.size(old), value) if isinstance(old, np.ndarray)
+                     else int(value) if field == "stale_cycles" else value)
+    return dataclasses.replace(rt, safety=safety)
+
+
+def _accepts(fn: Callable[[], object]) -> bool:
+    try:
+        fn()
+    except NnvsicError:
+        return False
+    return True
+
+
+def _toml_value(r: Range, v: float) -> str:
+    if r.kind == "flag" and v in (0.0, 1.0):
+        return "true" if v == 1.0 else "false"
+    if r.kind == "int":
+        return str(int(v))
+    return repr(float(v))
+
+
+def _set_toml(text: str, table: str, key: str, value: str) -> str:
+    """``text`` with ``key = value`` in ``[table]`` (single-line values, as default.toml has).
+
+    (modelgen.scene.toml_edit checks its edit by comparing the parsed result, which a NaN
+    never equals.)
+    """
+    lines = text.splitlines()
+    out, current, done = [], "", False
+    for line in lines:
+        m = re.match(r"^\[(\w+)\]\s*$", line)
+        if m:
+            current = m.group(1)
+            out.append(line)
+            if current == table:
+                out.append(f"{key} = {value}")
+                done = True
+            continue
+        if current == table and re.match(rf"^{re.escape(key)}\s*=", line):
+            continue
+        out.append(line)
+    if not done:
+        out += [f"[{table}]", f"{key} = {value}"]
+    return "\n".join(out) + "\n"
+
+
+def _config_accepts(text: str, r: Range, v: float) -> bool:
+    table, key = r.config.split(".", 1)
+    edited = _set_toml(text, table, key, _toml_value(r, v))
+    assert tomllib.loads(edited)[table][key] is not None
+    return _accepts(lambda: parse_config(edited, DEFAULT_CONFIG))
+
+
+def _block_json(lay: Any, cycle: np.ndarray, name: str) -> tuple[str, str]:
+    block = name.partition(":")[0]
+    return block, json.dumps(cycle[lay.params.slice(block)].tolist())
+
+
+def test_every_checker_gives_the_verdict_of_the_table(
+        both: tuple[Controller, ReferenceController]) -> None:
+    c, py = both
+    lay = c.layout
+    rt0 = runtime_params(c.cfg, c.arms)
+    text = DEFAULT_CONFIG.read_text()
+    scen = make_scenario("plastic", "circle", duration=0.05)
+    probe = type(c.c_params)()
+    check = c.model.lib.nnvsic_check_params
+    check.argtypes = [ctypes.c_void_p]
+    check.restype = ctypes.c_int
+    n_checked = n_refused = 0
+    for r in RANGES:
+        upper = (np.concatenate([np.ravel(x) for x in _values(rt0, lay, r.upper)])
+                 if r.kind == "order" else None)
+        current = np.concatenate([np.ravel(x) for x in _values(rt0, lay, r.name)])
+        verdicts = []
+        for v in _candidates(r, current, upper):
+            rt = _with(rt0, lay, r.name, v)
+            want = check_params(lay, rt) == ""
+            fill_params(probe, rt)
+            got = {"python": want, "C nnvsic_check_params": check(ctypes.addressof(probe)) == 0}
+            if is_cycle(r):
+                def set_twin(rt: RuntimeParams = rt) -> None:
+                    py.params = rt.cycle
+
+                def set_c(rt: RuntimeParams = rt) -> None:
+                    c.params = rt.cycle
+                block, value = _block_json(lay, rt.cycle, r.name)
+
+                def set_param(block: str = block, value: str = value) -> None:
+                    configure_controller(py, scen, _params([f"{block}={value}"]))
+                got["--param"] = _accepts(set_param)
+            else:
+                def set_twin(rt: RuntimeParams = rt) -> None:
+                    py.runtime = rt
+
+                def set_c(rt: RuntimeParams = rt) -> None:
+                    fill_params(c.c_params, rt)
+                    c.apply_params()
+            got["twin"] = _accepts(set_twin)
+            got["C binding"] = _accepts(set_c)
+            if r.config:
+                got["TOML"] = _config_accepts(text, r, v)
+            if r.name in ("f_d", "mass"):
+                field = {"f_d": "f_d", "mass": "mass_estimate"}[r.name]
+
+                def set_scenario(field: str = field, v: float = v) -> None:
+                    configure_controller(py, apply_overrides(scen, {field: repr(v)}))
+                got["--set"] = _accepts(set_scenario)
+            assert len(set(got.values())) == 1, (r.name, v, got)
+            verdicts.append(want)
+            n_checked += 1
+            n_refused += not want
+            # back to the scene's values before the next candidate
+            py.params = rt0.cycle
+            py.runtime = rt0
+            fill_params(c.c_params, rt0)
+            c.apply_params()
+        assert any(verdicts) and not all(verdicts), (r.name, verdicts)
+    assert n_checked > 400 and n_refused > 200
+
+
+def _values(rt: RuntimeParams, lay: Any, name: str) -> list[np.ndarray]:
+    from modelgen.cycle_layout import range_values
+
+    return range_values(lay, rt).block(name)
+
+
+def test_the_table_covers_every_parameter(both: tuple[Controller, ReferenceController]) -> None:
+    """Each block of the params vector and each field of the struct has an entry."""
+    from modelgen.cycle_layout import SAFETY_FIELDS
+
+    lay = both[0].layout
+    names = {r.name.partition(":")[0] for r in RANGES}
+    assert {f.name for f in lay.params.fields} <= names
+    assert {f"safety.{n}" for n in SAFETY_FIELDS} <= names
+    assert {"x_o0", "vsic_K0", "sensor.R_ts", "sensor.p_ts", "sensor.sign"} <= names
+    assert BY_NAME["safety.stale_cycles"].hi == INT32_MAX
+    # the theta0 parts tile the block
+    sizes = {f.name: f.size for f in lay.params.fields}
+    parts = [cycle_slice(f"nn_theta0:{p}", lay.params.offsets, sizes) for p in "cbw"]
+    assert parts[0].start == lay.params.offsets["nn_theta0"]
+    assert parts[0].stop == parts[1].start and parts[1].stop == parts[2].start
+    assert parts[2].stop == parts[0].start + sizes["nn_theta0"]
+
+
+def test_param_flag_refuses_unsafe_values_in_one_line(capsys: pytest.CaptureFixture[str],
+                                                      tmp_path: Any) -> None:
+    """`--param dt=0` and `--param nn_B=-4600` (issue 9): exit 2, one line, nothing written."""
+    from modelgen.cli import main
+
+    for bad, why in (("dt=0", "must be >= 1e-05"), ("nn_B=-4600", "must be >= 0"),
+                     ("nn_theta0=[1, 2]", None), ("vsic_sign=0.5", "must be +1 or -1")):
+        out = tmp_path / bad.split("=")[0]
+        code = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method",
+                     "cic", "--duration", "0.05", "--no-plots", "--param", bad,
+                     "--out", str(out)])
+        err = capsys.readouterr().err
+        assert code == 2, bad
+        assert len(err.strip().splitlines()) == 1, err
+        if why:
+            assert why in err, err
+        assert not out.exists()
