@@ -277,6 +277,8 @@ def docs_table() -> str:
     """The ranges as a Markdown table (docs/runtime.md, written by ``make docs``)."""
     rows = ["| parameter | allowed | set by (TOML) |", "| --- | --- | --- |"]
     for r in RANGES:
-        rows.append(f"| `{r.name}` | {r.bounds_text()} | "
-                    f"{'`' + r.config + '`' if r.config else '(derived)'} |")
+        where = f"`{r.config}`" if r.config else "(derived)"
+        if r.config.startswith("arm1."):  # the same field of both arm tables
+            where = f"`{r.config}`, `arm2.{r.config.split('.', 1)[1]}`"
+        rows.append(f"| `{r.name}` | {r.bounds_text()} | {where} |")
     return "\n".join(rows)

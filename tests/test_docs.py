@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from modelgen.cli import synopsis
-from modelgen.docs import SYNOPSIS_BEGIN, SYNOPSIS_END, readme_with_synopsis
+from modelgen.docs import SYNOPSIS_BEGIN, SYNOPSIS_END, readme_with_synopsis, with_ranges
 from modelgen.reference.controller import STATUS_NAMES
 
 REPO = Path(__file__).resolve().parents[1]
@@ -104,3 +104,9 @@ def test_readme_states_the_machine_of_its_times() -> None:
     text = _flat((REPO / "README.md").read_text())
     assert "the machine of every measurement in this README: a 2-core x86-64" in text
     assert "Measured on the machine above" in text
+
+
+def test_runtime_md_lists_the_parameter_ranges_of_the_code() -> None:
+    """docs/runtime.md's table of ranges is the one of modelgen/param_ranges.py."""
+    text = (REPO / "docs" / "runtime.md").read_text()
+    assert with_ranges(text) == text, "run `make docs`"
