@@ -13,8 +13,8 @@ BUILD_DIR := build
 DEMO_DIR ?= demo_out
 ENSURE := tools/ensure-system-packages
 
-.PHONY: all venv generate generate-check build runtime-tests test test-steps demo bench lint \
-	docs clean system-packages system-packages-test system-packages-bench
+.PHONY: all venv generate generate-check build runtime-tests fuzz mutants test test-steps demo \
+	bench lint docs clean system-packages system-packages-test system-packages-bench
 
 all: build
 
@@ -54,12 +54,22 @@ build: $(INSTALLED)
 runtime-tests: generate-check
 	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) check
 
-## test: install what is missing, check generated/ is fresh, build, C runtime tests,
-## firmware check, every Python test suite
+## fuzz: the libFuzzer target (clang) for LIBFUZZER_SECONDS (20 s), then the line coverage of
+## runtime/src/nnvsic.c by the seeded fuzz driver (fails below 95 %) and by the corpus
+fuzz: generate-check
+	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) libfuzzer coverage
+
+## mutants: apply each mutant of runtime/tests/mutants.txt to the runtime, run the fast C tests,
+## fail if one survives
+mutants: generate-check
+	$(PYTHON) runtime/tests/mutants.py --gen-dir $(GEN_DIR)
+
+## test: install what is missing, check generated/ is fresh, build, C runtime tests, fuzzing,
+## mutants, firmware check, every Python test suite
 test: system-packages-test
 	@$(MAKE) --no-print-directory test-steps
 
-test-steps: generate-check build runtime-tests firmware-check
+test-steps: generate-check build runtime-tests fuzz mutants firmware-check
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x

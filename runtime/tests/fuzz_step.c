@@ -1,13 +1,32 @@
 /**
  * @file fuzz_step.c
- * @brief Fuzz target of nnvsic_init + nnvsic_step: arbitrary bytes become a method, parameter
- *        overrides, a few cycles of inputs and sequence numbers.
+ * @brief Structure-aware fuzz target of the whole API: the bytes are a program of calls on one
+ *        context, built from mostly-valid values, checked against a model of the contract.
  *
- * Built as a libFuzzer target with clang (-DNNVSIC_LIBFUZZER -fsanitize=fuzzer,address,
- * undefined), or with any compiler as a seeded random-bytes driver (the default main below),
- * which `make runtime-tests` runs under -fsanitize=address,undefined. A contract violation
- * (a status outside the enum, non-finite outputs on success, a state that changed on a fault)
- * aborts, so the sanitizer or the driver reports it.
+ * The bytes choose a method, parameter changes and then a long sequence of operations:
+ * cycles (a resting or servoed arm, a squeeze near the force limit in compression or
+ * tension, faults injected one at a time, sequence numbers that advance, repeat, go back,
+ * toggle or wrap), resets, nnvsic_set_params, re-inits (good, unknown method, NULL, bad
+ * params, another ABI), nnvsic_set_state and the small calls. Parameter changes walk the
+ * generated table nnvsic_param_ranges (the map of every value of nnvsic_params): each picks
+ * an entry and sets one of its values on, inside or just beyond a bound, or far away, so the
+ * safety, sensor, x_o0 and gain parameters are all varied. Past the end of the bytes every
+ * further operation is a plain good cycle, so even a short input gives a long run.
+ *
+ * The model checked at every call (a violation aborts, so the sanitizer or the driver reports
+ * it): the status is one of the enum and out->status repeats it; the step's input checks give
+ * exactly the status of the first failing check (NaN, joint range, wrench range, watchdog in
+ * serial-number order); a fault leaves the state as it was; a success gives finite commands
+ * within dq_max of the reference and |f_I| <= f_internal_max; once latched, every cycle that
+ * passes the input checks retreats until a reset; init and set_params accept a parameter set
+ * exactly when every entry of the table holds (checked here independently of the library),
+ * and a refused set changes nothing; a context whose init failed answers NNVSIC_E_NOT_INIT.
+ *
+ * Built as a libFuzzer target with clang (-DNNVSIC_LIBFUZZER -fsanitize=fuzzer,...), or with
+ * any compiler as a seeded random-bytes driver (main below: `fuzz_step N SEED`;
+ * `fuzz_step --replay FILE...` runs saved inputs, for coverage; `fuzz_step --seeds DIR N`
+ * writes the first N inputs of the seeded driver, libFuzzer's seed corpus), which
+ * `make runtime-tests` runs under -fsanitize=address,undefined. It prints the statuses every call returned.
  */
 #include <math.h>
 #include <stdint.h>
@@ -17,51 +36,41 @@
 
 #include "nnvsic.h"
 
-/* Status histogram of the driver (index status + 10), to show which paths were reached. */
-static long status_count[16];
+#define N_STATUS 16
+/* Statuses returned by any call (index status + 11), to show which paths were reached. */
+static long status_count[N_STATUS];
 
 typedef struct {
     const uint8_t *data;
     size_t size, pos;
-    int sane; /* 1: only small perturbations (reaches the cycle); 0: any value */
 } reader;
 
-static uint8_t take_byte(reader *r)
+static uint8_t take(reader *r)
 {
     return r->pos < r->size ? r->data[r->pos++] : 0;
 }
 
-/* A real from the bytes: often a small perturbation, sometimes any bit pattern (NaN, Inf). */
-static nnvsic_real take_real(reader *r, nnvsic_real around)
+static uint32_t take32(reader *r)
 {
-    uint8_t kind = take_byte(r);
-    nnvsic_real v;
-    if (r->sane) {
-        kind = (uint8_t)(kind % 160);
-    }
-    if (kind < 160) {
-        int8_t d = (int8_t)take_byte(r);
-        return around + (nnvsic_real)d * NNVSIC_R(0.001) * (nnvsic_real)(1 + (kind & 7));
-    }
-    if (kind < 250) {
-        int16_t d = (int16_t)(take_byte(r) | (take_byte(r) << 8));
-        return (nnvsic_real)d * NNVSIC_R(0.05);
-    }
-    memset(&v, 0, sizeof v);
-    {
-        size_t i;
-        uint8_t *p = (uint8_t *)&v;
-        for (i = 0; i < sizeof v; ++i) {
-            p[i] = take_byte(r);
-        }
-    }
-    return v;
+    uint32_t v = take(r);
+    v |= (uint32_t)take(r) << 8;
+    v |= (uint32_t)take(r) << 16;
+    return v | (uint32_t)take(r) << 24;
 }
 
 static void fail(const char *what)
 {
     fprintf(stderr, "contract violation: %s\n", what);
     abort();
+}
+
+static nnvsic_status seen(nnvsic_status st)
+{
+    if (st < NNVSIC_E_METHOD || st > NNVSIC_W_CMD_LIMITED) {
+        fail("status outside nnvsic_status");
+    }
+    status_count[st + 11]++;
+    return st;
 }
 
 static int finite_all(const nnvsic_real *v, int n)
@@ -75,105 +84,627 @@ static int finite_all(const nnvsic_real *v, int n)
     return 1;
 }
 
+/* --- parameters through the generated table ------------------------------------------- */
+
+static nnvsic_real *at(nnvsic_params *p, int32_t offset)
+{
+    return (nnvsic_real *)(void *)((char *)p + offset);
+}
+
+/* The table's verdict on p, written here apart from nnvsic_check_params. */
+static int params_ok(const nnvsic_params *p)
+{
+    int32_t k, i;
+    for (k = 0; k < nnvsic_n_param_ranges; ++k) {
+        const nnvsic_param_range *r = &nnvsic_param_ranges[k];
+        const nnvsic_real *v = at((nnvsic_params *)(uintptr_t)p, r->offset);
+        if (r->kind == NNVSIC_RANGE_INT) {
+            int32_t n;
+            memcpy(&n, v, sizeof n);
+            if ((double)n < (double)r->lo || (double)n > (double)r->hi) {
+                return 0;
+            }
+            continue;
+        }
+        for (i = 0; i < r->size; ++i) {
+            double x = (double)v[i];
+            if (!isfinite(x)) {
+                return 0;
+            }
+            if (r->kind == NNVSIC_RANGE_SIGN && fabs(x) != 1.0) {
+                return 0;
+            }
+            if (r->kind == NNVSIC_RANGE_FLAG && x != 0.0 && x != 1.0) {
+                return 0;
+            }
+            if (r->kind == NNVSIC_RANGE_REAL && (x < (double)r->lo || x > (double)r->hi)) {
+                return 0;
+            }
+            if (r->kind == NNVSIC_RANGE_ORDER) {
+                double u = (double)at((nnvsic_params *)(uintptr_t)p, r->upper)[i];
+                if (!isfinite(u) || x > u) {
+                    return 0;
+                }
+            }
+        }
+    }
+    return 1;
+}
+
+/* One value of one entry of the table, on, inside or beyond a bound, or far away. */
+static void mutate(nnvsic_params *p, reader *r)
+{
+    const nnvsic_param_range *e =
+        &nnvsic_param_ranges[(take(r) | take(r) << 8) % nnvsic_n_param_ranges];
+    int i = take(r) % e->size, all = take(r) & 1, j;
+    uint8_t how = take(r);
+    nnvsic_real *v = at(p, e->offset), x = v[i];
+    double lo = (double)e->lo, hi = (double)e->hi, cur = (double)x, y;
+    if (e->kind == NNVSIC_RANGE_INT) {
+        static const int32_t ints[8] = {1, 2, 3, 10, 25, 0, -1, INT32_MAX};
+        int32_t n = ints[how % 8];
+        memcpy(v, &n, sizeof n);
+        return;
+    }
+    switch (how % 14) {
+    case 0: y = isfinite(lo) ? lo : -1.0; break;
+    case 1: y = isfinite(hi) ? hi : 1e3; break;
+    case 2: y = isfinite(lo) ? lo - (fabs(lo) * 1e-6 + 1e-12) : -1e30; break;
+    case 3: y = isfinite(hi) ? hi + (fabs(hi) * 1e-6 + 1e-12) : 1e30; break;
+    case 4: y = cur * 0.5; break;
+    case 5: y = cur * 2.0 + 0.01; break;
+    case 6: y = cur * 10.0; break;
+    case 7: y = cur + (double)(int8_t)take(r) * 1e-3; break;
+    case 8: y = -cur; break;
+    case 9: y = NAN; break;
+    case 10: y = (how & 16) ? INFINITY : -INFINITY; break;
+    case 11: y = (how & 16) ? 1e100 : 1e200; break; /* finite, but overflows the cycle */
+    case 12: y = (how & 16) ? 1.0 : 0.0; break;     /* a flag or sign value */
+    default:
+        y = e->kind == NNVSIC_RANGE_ORDER ? (double)at(p, e->upper)[i] : -1.0;
+        break;
+    }
+    for (j = all ? 0 : i; j < (all ? e->size : i + 1); ++j) {
+        v[j] = (nnvsic_real)y;
+    }
+}
+
+/* --- the model of the context --------------------------------------------------------- */
+
+typedef struct {
+    nnvsic_ctx ctx;
+    nnvsic_params params;  /* what the context should be running on */
+    int initialised, latched, have_cmd, seen_seq;
+    uint32_t last_seq[2];
+    int64_t stale[2];
+    nnvsic_real last_cmd1[NNVSIC_NQ1], last_cmd2[NNVSIC_NQ2];
+    long steps;
+} model;
+
+static void model_reset(model *m)
+{
+    m->latched = 0;
+    m->have_cmd = 0;
+    m->seen_seq = 0;
+    m->last_seq[0] = m->last_seq[1] = 0;
+    m->stale[0] = m->stale[1] = 0;
+}
+
+static void check_init(model *m, const nnvsic_params *p, int method, nnvsic_status st)
+{
+    nnvsic_status want = NNVSIC_OK;
+    if (p == NULL || method < 0 || method >= NNVSIC_N_METHODS) {
+        want = NNVSIC_E_ARG;
+    } else if (!nnvsic_cycle_has_method(method)) {
+        want = NNVSIC_E_METHOD;
+    } else if (!params_ok(p)) {
+        want = NNVSIC_E_PARAMS;
+    }
+    if (st != want) {
+        fail("init status");
+    }
+    m->initialised = st == NNVSIC_OK;
+    if (m->initialised) {
+        m->params = *p;
+        model_reset(m);
+        if (memcmp(nnvsic_get_params(&m->ctx), p, sizeof *p) != 0) {
+            fail("init did not copy the params");
+        }
+    }
+}
+
+/* The status that step 3 of docs/runtime.md must give for in (0: none). */
+static nnvsic_status input_verdict(const model *m, const nnvsic_input *in)
+{
+    const nnvsic_safety *s = &m->params.safety;
+    int i;
+    if (!finite_all(in->q1, NNVSIC_NQ1) || !finite_all(in->q2, NNVSIC_NQ2) ||
+        !finite_all(in->w1, 6) || !finite_all(in->w2, 6) || !finite_all(in->xod, 6) ||
+        !finite_all(in->dxod, 6) || !finite_all(in->ddxod, 6)) {
+        return NNVSIC_E_NONFINITE;
+    }
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        if (in->q1[i] < s->q_lower1[i] - s->q_fault_margin ||
+            in->q1[i] > s->q_upper1[i] + s->q_fault_margin) {
+            return NNVSIC_E_JOINT_RANGE;
+        }
+    }
+    for (i = 0; i < NNVSIC_NQ2; ++i) {
+        if (in->q2[i] < s->q_lower2[i] - s->q_fault_margin ||
+            in->q2[i] > s->q_upper2[i] + s->q_fault_margin) {
+            return NNVSIC_E_JOINT_RANGE;
+        }
+    }
+    for (i = 0; i < 3; ++i) {
+        if (fabs((double)in->w1[i]) > (double)s->force_range ||
+            fabs((double)in->w2[i]) > (double)s->force_range ||
+            fabs((double)in->w1[i + 3]) > (double)s->torque_range ||
+            fabs((double)in->w2[i + 3]) > (double)s->torque_range) {
+            return NNVSIC_E_WRENCH_RANGE;
+        }
+    }
+    if (m->stale[0] >= s->stale_cycles || m->stale[1] >= s->stale_cycles) {
+        return NNVSIC_E_STALE_SENSOR;
+    }
+    return NNVSIC_OK;
+}
+
+/* The watchdog of the model: serial-number order modulo 2^32, in 64-bit arithmetic. */
+static void model_watchdog(model *m, const nnvsic_input *in)
+{
+    uint32_t seq[2];
+    int k;
+    seq[0] = in->seq1;
+    seq[1] = in->seq2;
+    for (k = 0; k < 2; ++k) {
+        int64_t ahead = ((int64_t)seq[k] - (int64_t)m->last_seq[k]) & 0xFFFFFFFFLL;
+        if (!m->seen_seq || (ahead >= 1 && ahead <= 0x7FFFFFFFLL)) {
+            m->stale[k] = 0;
+            m->last_seq[k] = seq[k];
+        } else if (m->stale[k] < INT32_MAX) {
+            m->stale[k]++;
+        }
+    }
+    m->seen_seq = 1;
+}
+
+/* A new command: finite, each increment within dq_max of the reference (the last command, or
+ * the measured q before the first), and between the reference and the command range
+ * [q_lo, q_hi] of the params (the joint stage clamps into it, the limits only shorten). */
+static void check_command(const model *m, const nnvsic_real *q, const nnvsic_real *ref, int n,
+                          int lo_at, int hi_at)
+{
+    const nnvsic_real *c = m->params.cycle;
+    double dq_max = (double)m->params.safety.dq_max, tol = dq_max * 1e-9 + 1e-12;
+    int i;
+    if (!finite_all(q, n)) {
+        fail("a non-finite command");
+    }
+    for (i = 0; i < n; ++i) {
+        double lo = fmin((double)c[lo_at + i], (double)ref[i]);
+        double hi = fmax((double)c[hi_at + i], (double)ref[i]);
+        if (fabs((double)(q[i] - ref[i])) > dq_max + tol) {
+            fail("a joint increment beyond dq_max");
+        }
+        if ((double)q[i] < lo - 1e-9 || (double)q[i] > hi + 1e-9) {
+            fail("a command outside [q_lo, q_hi] and the reference");
+        }
+    }
+}
+
+static void do_step(model *m, const nnvsic_input *in)
+{
+    static nnvsic_real before[NNVSIC_STATE_SIZE];
+    nnvsic_output out;
+    nnvsic_status st, pre;
+    const nnvsic_safety *s = &m->params.safety;
+    memcpy(before, nnvsic_state(&m->ctx), sizeof before);
+    st = seen(nnvsic_step(&m->ctx, in, &out));
+    m->steps++;
+    if (!m->initialised) {
+        if (st != NNVSIC_E_NOT_INIT) {
+            fail("step on an uninitialised context");
+        }
+        return;
+    }
+    if (out.status != (int32_t)st) {
+        fail("out.status");
+    }
+    model_watchdog(m, in);
+    pre = input_verdict(m, in);
+    if (pre != NNVSIC_OK) {
+        if (st != pre) {
+            fail("input check status");
+        }
+    } else if (st < 0 && st != NNVSIC_E_EVAL && st != NNVSIC_E_FORCE_LIMIT) {
+        fail("a fault on good inputs");
+    } else if (m->latched && st != NNVSIC_E_FORCE_LIMIT && st != NNVSIC_E_EVAL) {
+        fail("a latched context did not retreat");
+    }
+    if (st >= 0 || st == NNVSIC_E_FORCE_LIMIT) { /* a new command (the retreat's too) */
+        check_command(m, out.q_cmd1, m->have_cmd ? m->last_cmd1 : in->q1, NNVSIC_NQ1,
+                      NNVSIC_PARAM_Q_LO1, NNVSIC_PARAM_Q_HI1);
+        check_command(m, out.q_cmd2, m->have_cmd ? m->last_cmd2 : in->q2, NNVSIC_NQ2,
+                      NNVSIC_PARAM_Q_LO2, NNVSIC_PARAM_Q_HI2);
+    }
+    if (st >= 0) {
+        if (!finite_all(nnvsic_state(&m->ctx), NNVSIC_STATE_SIZE)) {
+            fail("non-finite state on success");
+        }
+        if (fabs((double)out.diag[NNVSIC_DIAG_F_I]) > (double)s->f_internal_max) {
+            fail("|f_I| beyond f_internal_max without a latch");
+        }
+        if (out.have_command != 1) {
+            fail("have_command after a success");
+        }
+    } else if (memcmp(before, nnvsic_state(&m->ctx), sizeof before) != 0) {
+        fail("state changed on a fault");
+    }
+    if (st == NNVSIC_E_FORCE_LIMIT) {
+        if (!m->latched &&
+            !(fabs((double)out.diag[NNVSIC_DIAG_F_I]) > (double)s->f_internal_max)) {
+            fail("a latch without |f_I| beyond f_internal_max");
+        }
+        m->latched = 1;
+    }
+    if (out.have_command) {
+        memcpy(m->last_cmd1, out.q_cmd1, sizeof m->last_cmd1);
+        memcpy(m->last_cmd2, out.q_cmd2, sizeof m->last_cmd2);
+        m->have_cmd = 1;
+    } else if (m->have_cmd) {
+        fail("have_command went back to 0 without a reset");
+    }
+}
+
+/* A mostly-valid input: the arm at rest or where it was commanded, a squeeze, one fault. */
+static void make_input(model *m, reader *r, nnvsic_input *in, uint32_t *seq)
+{
+    const nnvsic_params *p = &m->params;
+    uint8_t servo = take(r), force = take(r), spoil = take(r), seqm = take(r);
+    nnvsic_real f = NNVSIC_R(30.0);
+    int i;
+    for (i = 0; i < NNVSIC_NQ1; ++i) {
+        in->q1[i] = (m->have_cmd && servo < 200) ? m->last_cmd1[i]
+                                                 : p->cycle[NNVSIC_PARAM_Q_REST1 + i];
+    }
+    for (i = 0; i < NNVSIC_NQ2; ++i) {
+        in->q2[i] = (m->have_cmd && servo < 200) ? m->last_cmd2[i]
+                                                 : p->cycle[NNVSIC_PARAM_Q_REST2 + i];
+    }
+    if (servo >= 240) { /* a small offset of one joint */
+        in->q1[servo % NNVSIC_NQ1] += (nnvsic_real)(int8_t)take(r) * NNVSIC_R(1e-4);
+    }
+    switch (force % 12) {
+    case 1: f = 0; break;
+    case 2: f = p->cycle[NNVSIC_PARAM_F_D]; break;
+    case 3: f = p->safety.f_internal_max * NNVSIC_R(1.5); break;  /* compression: latch */
+    case 4: f = -p->safety.f_internal_max * NNVSIC_R(1.5); break; /* tension: latch */
+    case 5: f = p->safety.f_internal_max * NNVSIC_R(0.9); break;
+    case 6: f = (nnvsic_real)(int8_t)take(r); break;
+    default: break; /* 0 (past the end of the bytes): the resting 30 N */
+    }
+    memset(in->w1, 0, sizeof in->w1);
+    memset(in->w2, 0, sizeof in->w2);
+    in->w1[2] = f;
+    in->w2[2] = f;
+    for (i = 0; i < 6; ++i) {
+        in->xod[i] = p->x_o0[i];
+        in->dxod[i] = 0;
+        in->ddxod[i] = 0;
+    }
+    if (force >= 200) { /* a moving target */
+        in->xod[force % 3] += (nnvsic_real)(int8_t)take(r) * NNVSIC_R(1e-3);
+        in->dxod[force % 6] = (nnvsic_real)(int8_t)take(r) * NNVSIC_R(1e-3);
+    }
+    switch (spoil % 24) { /* at most one fault, most cycles (and 0) none */
+    case 5: {
+        nnvsic_real *arrays[7];
+        static const int sizes[7] = {NNVSIC_NQ1, NNVSIC_NQ2, 6, 6, 6, 6, 6};
+        int a = take(r) % 7;
+        arrays[0] = in->q1;
+        arrays[1] = in->q2;
+        arrays[2] = in->w1;
+        arrays[3] = in->w2;
+        arrays[4] = in->xod;
+        arrays[5] = in->dxod;
+        arrays[6] = in->ddxod;
+        arrays[a][take(r) % sizes[a]] = (spoil & 32) ? (nnvsic_real)NAN
+                                                     : (nnvsic_real)INFINITY;
+        break;
+    }
+    case 1:
+        in->q1[take(r) % NNVSIC_NQ1] = p->safety.q_upper1[0] + p->safety.q_fault_margin + 1;
+        break;
+    case 2:
+        in->q2[take(r) % NNVSIC_NQ2] = p->safety.q_lower2[0] - p->safety.q_fault_margin - 1;
+        break;
+    case 3:
+        in->w2[take(r) % 3] = p->safety.force_range * NNVSIC_R(1.01) + 1;
+        break;
+    case 4:
+        in->w1[3 + take(r) % 3] = -p->safety.torque_range * NNVSIC_R(1.01) - 1;
+        break;
+    default:
+        break;
+    }
+    switch (seqm % 16) { /* the sensors' numbers; 0 and most: both advance */
+    case 6: break;                                 /* both repeat */
+    case 1: seq[0] -= 1; break;                    /* sensor 1 goes back */
+    case 2: seq[0] ^= 1u; seq[1] += 1; break;      /* toggles */
+    case 3: seq[0] += 0x7FFFFFFFu; seq[1] += 1; break; /* the largest step ahead */
+    case 4: seq[0] += 0x80000000u; seq[1] += 1; break; /* half way round: not ahead */
+    case 5: seq[1] = 0xFFFFFFFFu - (seqm >> 4); seq[0] += 1; break; /* near the wrap */
+    default: seq[0] += 1; seq[1] += 1; break;
+    }
+    in->seq1 = seq[0];
+    in->seq2 = seq[1];
+}
+
+static void do_set_params(model *m, reader *r)
+{
+    nnvsic_params p = m->params, before;
+    int n = 1 + take(r) % 3, k;
+    nnvsic_status st;
+    for (k = 0; k < n; ++k) {
+        mutate(&p, r);
+    }
+    if (m->initialised) {
+        before = *nnvsic_get_params(&m->ctx);
+    }
+    st = seen(nnvsic_set_params(&m->ctx, &p));
+    if (!m->initialised) {
+        if (st != NNVSIC_E_NOT_INIT) {
+            fail("set_params on an uninitialised context");
+        }
+        return;
+    }
+    if (st != (params_ok(&p) ? NNVSIC_OK : NNVSIC_E_PARAMS)) {
+        fail("set_params status");
+    }
+    if (st == NNVSIC_OK) {
+        m->params = p;
+    }
+    if (memcmp(nnvsic_get_params(&m->ctx), st == NNVSIC_OK ? &p : &before, sizeof p) != 0) {
+        fail("set_params: the params in force");
+    }
+}
+
+static void do_reinit(model *m, reader *r, int method)
+{
+    uint8_t how = take(r);
+    nnvsic_params p = m->initialised ? m->params : nnvsic_default_params;
+    nnvsic_status st;
+    switch (how % 6) {
+    case 0:
+        st = seen(nnvsic_init(&m->ctx, NULL, method));
+        check_init(m, NULL, method, st);
+        break;
+    case 1:
+        method = (how & 8) ? NNVSIC_N_METHODS + (how >> 4) : -1 - (how >> 4);
+        st = seen(nnvsic_init(&m->ctx, &p, method));
+        check_init(m, &p, method, st);
+        break;
+    case 2:
+        mutate(&p, r);
+        st = seen(nnvsic_init(&m->ctx, &p, method));
+        check_init(m, &p, method, st);
+        break;
+    case 3: /* the headers of another build */
+        st = seen(nnvsic_init_abi(&m->ctx, &p, method, (how & 8) ? "0" : NNVSIC_MODEL_DIGEST,
+                                  (int32_t)sizeof(nnvsic_real) + ((how & 16) ? 4 : 0),
+                                  (int32_t)sizeof(nnvsic_ctx) + ((how & 24) ? 0 : 8),
+                                  (int32_t)sizeof(nnvsic_params) - ((how & 32) ? 8 : 0)));
+        if (st != NNVSIC_E_ABI) {
+            fail("init_abi status");
+        }
+        m->initialised = 0;
+        break;
+    default:
+        st = seen(nnvsic_init(&m->ctx, &p, method));
+        check_init(m, &p, method, st);
+        break;
+    }
+}
+
+static void do_misc(model *m, reader *r)
+{
+    uint8_t how = take(r);
+    nnvsic_input in;
+    nnvsic_output out;
+    uint32_t c, f, w;
+    int32_t a, b, d, e;
+    memset(&in, 0, sizeof in);
+    switch (how % 8) {
+    case 0:
+        if (seen(nnvsic_step(NULL, &in, &out)) != NNVSIC_E_ARG ||
+            seen(nnvsic_step(&m->ctx, NULL, &out)) != NNVSIC_E_ARG ||
+            seen(nnvsic_step(&m->ctx, &in, NULL)) != NNVSIC_E_ARG) {
+            fail("step with NULL");
+        }
+        break;
+    case 1: {
+        static nnvsic_real st[NNVSIC_STATE_SIZE];
+        nnvsic_status s;
+        memcpy(st, nnvsic_state(&m->ctx), sizeof st);
+        st[take(r) % NNVSIC_STATE_SIZE] = (how & 8) ? (nnvsic_real)NAN : st[0];
+        s = seen(nnvsic_set_state(&m->ctx, st));
+        if (s != (!m->initialised ? NNVSIC_E_NOT_INIT
+                                  : (how & 8) ? NNVSIC_E_NONFINITE : NNVSIC_OK)) {
+            fail("set_state status");
+        }
+        if (seen(nnvsic_set_state(&m->ctx, NULL)) != NNVSIC_E_ARG ||
+            seen(nnvsic_set_state(NULL, st)) != NNVSIC_E_ARG) {
+            fail("set_state with NULL");
+        }
+        break;
+    }
+    case 2:
+        if (seen(nnvsic_check_params(NULL)) != NNVSIC_E_ARG ||
+            seen(nnvsic_set_params(&m->ctx, NULL)) != NNVSIC_E_ARG ||
+            seen(nnvsic_set_params(NULL, &m->params)) != NNVSIC_E_ARG ||
+            seen(nnvsic_reset(NULL)) != NNVSIC_E_ARG ||
+            seen(nnvsic_init(NULL, &m->params, 0)) != NNVSIC_E_ARG ||
+            seen(nnvsic_init_abi(NULL, &m->params, 0, NNVSIC_MODEL_DIGEST, 8, 0, 0)) !=
+                NNVSIC_E_ARG ||
+            nnvsic_state(NULL) != NULL || nnvsic_get_params(NULL) != NULL) {
+            fail("NULL arguments");
+        }
+        break;
+    case 3:
+        nnvsic_counters(&m->ctx, &c, &f, &w);
+        nnvsic_counters(&m->ctx, NULL, NULL, NULL);
+        nnvsic_counters(NULL, &c, &f, &w);
+        if (m->initialised && c > (uint32_t)m->steps) {
+            fail("counters");
+        }
+        break;
+    case 4: {
+        int code = (int)(int8_t)take(r) % 14;
+        if (nnvsic_status_name(code) == NULL) {
+            fail("status name");
+        }
+        break;
+    }
+    case 5:
+        nnvsic_struct_sizes(&a, &b, &d, &e);
+        nnvsic_struct_sizes(NULL, NULL, NULL, NULL);
+        if (a != (int32_t)sizeof(nnvsic_ctx) || b != (int32_t)sizeof(nnvsic_params)) {
+            fail("struct sizes");
+        }
+        break;
+    default: {
+        nnvsic_status s = seen(nnvsic_reset(&m->ctx));
+        if (s != (m->initialised ? NNVSIC_OK : NNVSIC_E_NOT_INIT)) {
+            fail("reset status");
+        }
+        if (m->initialised) {
+            model_reset(m);
+        }
+        break;
+    }
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static nnvsic_ctx ctx;
-    static nnvsic_params params;
-    static nnvsic_real before[NNVSIC_STATE_SIZE];
-    reader r = {data, size, 0, 0};
+    static model m;
+    reader r = {data, size, 0};
     nnvsic_input in;
-    nnvsic_output out;
-    int method = take_byte(&r) % 5; /* 4 is invalid on purpose */
-    int n_over = take_byte(&r) % 8, n_cycles = 1 + take_byte(&r) % 8, i, k;
+    uint32_t seq[2];
+    int method = take(&r) % NNVSIC_N_METHODS, n_mut = take(&r) % 4, k;
+    long n_ops = 16 + (long)(take(&r) | (take(&r) & 1) << 8); /* 16 ... 527 */
+    nnvsic_params p = nnvsic_default_params;
     nnvsic_status st;
 
-    params = nnvsic_default_params;
-    r.sane = take_byte(&r) < 128;
-    for (i = 0; i < n_over; ++i) {
-        int which = take_byte(&r) | (take_byte(&r) << 8);
-        int idx = which % NNVSIC_PARAM_SIZE;
-        params.cycle[idx] = take_real(&r, params.cycle[idx]);
-        if (which & 0x8000) {
-            params.safety.dq_max = take_real(&r, params.safety.dq_max);
-        }
+    memset(&m, 0, sizeof m);
+    for (k = 0; k < n_mut; ++k) {
+        mutate(&p, &r);
     }
-    r.sane = 0;
-    st = nnvsic_init(&ctx, &params, method);
-    if (st != NNVSIC_OK) {
-        if (st != NNVSIC_E_ARG && st != NNVSIC_E_PARAMS &&
-            !(st == NNVSIC_E_METHOD && method < NNVSIC_N_METHODS &&
-              !nnvsic_cycle_has_method(method))) {
-            fail("init status");
-        }
-        return 0;
-    }
+    st = seen(nnvsic_init(&m.ctx, &p, method));
+    check_init(&m, &p, method, st);
+    seq[0] = take32(&r);
+    seq[1] = seq[0] + 1u;
     memset(&in, 0, sizeof in);
-    for (k = 0; k < n_cycles; ++k) {
-        r.sane = take_byte(&r) < 200;
-        for (i = 0; i < NNVSIC_NQ1; ++i) {
-            in.q1[i] = take_real(&r, params.cycle[NNVSIC_PARAM_Q_REST1 + i]);
+    for (k = 0; k < n_ops; ++k) {
+        uint8_t op = take(&r);
+        if (!m.initialised && op % 4 != 3) { /* most of the time, start again */
+            nnvsic_params good = params_ok(&m.params) ? m.params : nnvsic_default_params;
+            st = seen(nnvsic_init(&m.ctx, &good, method));
+            check_init(&m, &good, method, st);
         }
-        for (i = 0; i < NNVSIC_NQ2; ++i) {
-            in.q2[i] = take_real(&r, params.cycle[NNVSIC_PARAM_Q_REST2 + i]);
-        }
-        for (i = 0; i < 6; ++i) {
-            in.w1[i] = take_real(&r, i == 2 ? NNVSIC_R(30.0) : NNVSIC_R(0.0));
-            in.w2[i] = take_real(&r, i == 2 ? NNVSIC_R(30.0) : NNVSIC_R(0.0));
-            in.xod[i] = take_real(&r, params.x_o0[i]);
-            in.dxod[i] = take_real(&r, 0);
-            in.ddxod[i] = take_real(&r, 0);
-        }
-        in.seq1 = (uint32_t)(k + (take_byte(&r) < 16 ? 0 : 1));
-        in.seq2 = (uint32_t)k + 1u;
-        memcpy(before, nnvsic_state(&ctx), sizeof before);
-        st = nnvsic_step(&ctx, &in, &out);
-        if (st >= -10 && st <= 5) {
-            status_count[st + 10]++;
-        }
-        if (st < NNVSIC_E_NOT_INIT || st > NNVSIC_W_CMD_LIMITED || st == NNVSIC_E_PARAMS) {
-            fail("step status");
-        }
-        if (out.status != (int32_t)st) {
-            fail("out.status");
-        }
-        if (st >= 0) {
-            if (!finite_all(out.q_cmd1, NNVSIC_NQ1) || !finite_all(out.q_cmd2, NNVSIC_NQ2) ||
-                !finite_all(nnvsic_state(&ctx), NNVSIC_STATE_SIZE)) {
-                fail("non-finite output on success");
-            }
-        } else if (memcmp(before, nnvsic_state(&ctx), sizeof before) != 0) {
-            fail("state changed on a fault");
+        if (r.pos >= r.size || op < 200) {
+            make_input(&m, &r, &in, seq);
+            do_step(&m, &in);
+        } else if (op < 212) {
+            do_set_params(&m, &r);
+        } else if (op < 222) {
+            do_reinit(&m, &r, method);
+        } else {
+            do_misc(&m, &r);
         }
     }
     return 0;
 }
 
-#ifndef NNVSIC_LIBFUZZER
-/* Seeded random-bytes driver: fuzz_step [EXECUTIONS] [SEED]. */
+static void print_statuses(void)
+{
+    int k, reached = 0;
+    printf("statuses:");
+    for (k = 0; k < N_STATUS; ++k) {
+        if (status_count[k] > 0) {
+            printf(" %s=%ld", nnvsic_status_name(k - 11), status_count[k]);
+            reached++;
+        }
+    }
+    printf(" (%d of 13)\n", reached);
+}
+
+#ifdef NNVSIC_LIBFUZZER
+/* libFuzzer's main runs the target; the histogram is printed when it exits. */
+__attribute__((constructor)) static void at_start(void)
+{
+    atexit(print_statuses);
+}
+#else
+/* fuzz_step [EXECUTIONS] [SEED]: seeded random bytes; fuzz_step --replay FILE...: saved inputs
+ * (a libFuzzer corpus), for the coverage report. */
 int main(int argc, char **argv)
 {
-    long n = argc > 1 ? atol(argv[1]) : 10000, k;
-    unsigned long seed = argc > 2 ? strtoul(argv[2], NULL, 10) : 1;
     static uint8_t buf[4096];
+    long n = argc > 1 ? atol(argv[1]) : 2000, k;
+    unsigned long seed = argc > 2 ? strtoul(argv[2], NULL, 10) : 1;
+    if (argc > 3 && strcmp(argv[1], "--seeds") == 0) { /* a seed corpus for libFuzzer */
+        n = atol(argv[3]);
+        for (k = 0; k < n; ++k) {
+            char name[4096];
+            FILE *fh;
+            size_t len, i;
+            seed = seed * 6364136223846793005UL + 1442695040888963407UL;
+            len = (size_t)((seed >> 33) % 512);
+            for (i = 0; i < len; ++i) {
+                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
+                buf[i] = (uint8_t)(seed >> 56);
+            }
+            snprintf(name, sizeof name, "%s/seed-%04ld", argv[2], k);
+            fh = fopen(name, "wb");
+            if (fh == NULL || fwrite(buf, 1, len, fh) != len) {
+                fprintf(stderr, "cannot write %s\n", name);
+                return 2;
+            }
+            fclose(fh);
+        }
+        return 0;
+    }
+    if (argc > 1 && strcmp(argv[1], "--replay") == 0) {
+        for (k = 2; k < argc; ++k) {
+            FILE *fh = fopen(argv[k], "rb");
+            size_t len;
+            if (fh == NULL) {
+                fprintf(stderr, "cannot open %s\n", argv[k]);
+                return 2;
+            }
+            len = fread(buf, 1, sizeof buf, fh);
+            fclose(fh);
+            LLVMFuzzerTestOneInput(buf, len);
+        }
+        printf("fuzz: %d inputs replayed, 0 contract violations; ", argc - 2);
+        print_statuses();
+        return 0;
+    }
     for (k = 0; k < n; ++k) {
         size_t len, i;
         seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-        len = (size_t)((seed >> 33) % sizeof buf);
+        len = (size_t)((seed >> 33) % 512);
         for (i = 0; i < len; ++i) {
             seed = seed * 6364136223846793005UL + 1442695040888963407UL;
             buf[i] = (uint8_t)(seed >> 56);
         }
         LLVMFuzzerTestOneInput(buf, len);
     }
-    printf("fuzz: %ld executions, 0 contract violations; step statuses:", n);
-    for (k = 0; k < 16; ++k) {
-        if (status_count[k] > 0) {
-            printf(" %s=%ld", nnvsic_status_name((int)k - 10), status_count[k]);
-        }
-    }
-    printf("\n");
+    printf("fuzz: %ld executions, 0 contract violations; ", n);
+    print_statuses();
     return 0;
 }
 #endif
