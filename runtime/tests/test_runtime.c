@@ -261,15 +261,16 @@ static int test_force_limit_latches_and_retreats(void)
     nnvsic_ctx ctx;
     nnvsic_input in;
     nnvsic_output out;
-    nnvsic_real p0[3], R[9], J[6 * NNVSIC_NQ_MAX], p1[3];
+    nnvsic_real p0[3], R[9], J[6 * NNVSIC_NQ_MAX], p1[3], p20[3], p21[3];
     nnvsic_real state[NNVSIC_STATE_SIZE];
     uint32_t k;
-    double moved = 0, prev = 0;
+    double moved = 0, prev = 0, moved2 = 0, prev2 = 0;
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
     memcpy(state, nnvsic_state(&ctx), sizeof state);
     nnvsic_kin_tool_pose(1, in.q1, p0, R, J);
+    nnvsic_kin_tool_pose(2, in.q2, p20, R, J);
     /* 0.05 m at 0.02 m/s is 500 cycles of 5 ms; run 700 */
     for (k = 2; k < 700; ++k) {
         rest_input(&in, k);
@@ -294,9 +295,16 @@ static int test_force_limit_latches_and_retreats(void)
          * inward: from the next cycle on the retreat is monotonic */
         CHECK(k == 2 || moved >= prev - 1e-9);
         prev = moved;
+        /* and arm 2 along +y (its inward normal is -y) */
+        nnvsic_kin_tool_pose(2, out.q_cmd2, p21, R, J);
+        moved2 = (double)(p21[1] - p20[1]);
+        CHECK(k == 2 || moved2 >= prev2 - 1e-9);
+        prev2 = moved2;
     }
     CHECK(moved > 0.8 * (double)P.safety.retreat_distance);
     CHECK(moved < 1.2 * (double)P.safety.retreat_distance);
+    CHECK(moved2 > 0.8 * (double)P.safety.retreat_distance);
+    CHECK(moved2 < 1.2 * (double)P.safety.retreat_distance);
     CHECK(same(nnvsic_state(&ctx), state, NNVSIC_STATE_SIZE));
     CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
     rest_input(&in, 500);
@@ -636,6 +644,130 @@ static int test_set_params(void)
     return 1;
 }
 
+/* nnvsic_init_abi: each of the four build facts that differs gives NNVSIC_E_ABI and leaves
+ * the context uninitialised (also one that was running). */
+static int test_init_abi_refuses_other_builds(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    const int32_t r = (int32_t)sizeof(nnvsic_real), c = (int32_t)sizeof(nnvsic_ctx),
+                  p = (int32_t)sizeof(nnvsic_params);
+    int k;
+    rest_input(&in, 1);
+    for (k = 0; k < 5; ++k) {
+        nnvsic_status st;
+        CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+        st = nnvsic_init_abi(&ctx, &P, NNVSIC_METHOD_CIC, k == 0 ? "other" : NNVSIC_MODEL_DIGEST,
+                             k == 1 ? 4 : r, k == 2 ? c + 8 : c, k == 3 ? p - 8 : p);
+        if (k == 4) {
+            CHECK(st == NNVSIC_OK);
+            CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        } else {
+            CHECK(st == NNVSIC_E_ABI);
+            CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
+        }
+    }
+    return 1;
+}
+
+/* The sensor sign: a sensor mounted with sign -1 that reads -w gives the wrench of a sign +1
+ * sensor that reads w, and so the same cycle. */
+static int test_sensor_sign(void)
+{
+    nnvsic_ctx a, b;
+    nnvsic_params neg = P;
+    nnvsic_input in;
+    nnvsic_output oa, ob;
+    int i;
+    neg.sensor[0].sign = -P.sensor[0].sign;
+    neg.sensor[1].sign = -P.sensor[1].sign;
+    CHECK(nnvsic_init(&a, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&b, &neg, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.w1[0] = 3;
+    in.w1[4] = -0.5;
+    CHECK(nnvsic_step(&a, &in, &oa) >= 0);
+    for (i = 0; i < 6; ++i) {
+        in.w1[i] = -in.w1[i];
+        in.w2[i] = -in.w2[i];
+    }
+    CHECK(nnvsic_step(&b, &in, &ob) >= 0);
+    CHECK(oa.diag[NNVSIC_DIAG_F_I] > 0);
+    CHECK(same(oa.diag, ob.diag, NNVSIC_DIAG_SIZE));
+    CHECK(same(oa.q_cmd1, ob.q_cmd1, NNVSIC_NQ1));
+    return 1;
+}
+
+/* The sensor's offset p_ts in the tool frame: a sensor at p_ts reading (f, tau) gives the
+ * wrench of a sensor at the tool point reading (f, tau + p_ts x f) (with R_ts = I). */
+static int test_sensor_lever(void)
+{
+    static const nnvsic_real off[3] = {0.02, -0.03, 0.05};
+    static const nnvsic_real I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    nnvsic_ctx a, b;
+    nnvsic_params pa = P, pb = P;
+    nnvsic_input in;
+    nnvsic_output oa, ob;
+    nnvsic_real f[3], *t;
+    int i, k;
+    for (k = 0; k < 2; ++k) {
+        memcpy(pa.sensor[k].R_ts, I3, sizeof I3);
+        memcpy(pb.sensor[k].R_ts, I3, sizeof I3);
+        memcpy(pa.sensor[k].p_ts, off, sizeof off);
+        memset(pb.sensor[k].p_ts, 0, sizeof pb.sensor[k].p_ts);
+    }
+    CHECK(nnvsic_init(&a, &pa, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&b, &pb, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.w1[0] = 3;
+    in.w1[1] = -4;
+    in.w2[0] = -2;
+    in.w2[1] = 5;
+    CHECK(nnvsic_step(&a, &in, &oa) >= 0);
+    for (k = 0; k < 2; ++k) {
+        t = k == 0 ? in.w1 : in.w2;
+        for (i = 0; i < 3; ++i) {
+            f[i] = t[i];
+        }
+        t[3] += off[1] * f[2] - off[2] * f[1];
+        t[4] += off[2] * f[0] - off[0] * f[2];
+        t[5] += off[0] * f[1] - off[1] * f[0];
+    }
+    CHECK(nnvsic_step(&b, &in, &ob) >= 0);
+    for (i = 0; i < 12; ++i) {
+        CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FI + i] - ob.diag[NNVSIC_DIAG_FI + i])) < 1e-9);
+    }
+    for (i = 0; i < 6; ++i) {
+        CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FNET + i] - ob.diag[NNVSIC_DIAG_FNET + i])) <
+              1e-9);
+    }
+    CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FNET + 3] - in.w1[3])) > 1e-3); /* a real lever */
+    return 1;
+}
+
+/* A squeeze short of f_d (30 N < 40 N): both commanded tool points go inward of their
+ * reference points on the estimated surface, arm 1 along +y, arm 2 along -y. */
+static int test_both_tools_squeeze_inward(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    uint32_t k;
+    double half = 0.5 * (double)(P.cycle[NNVSIC_PARAM_R2 + 1] - P.cycle[NNVSIC_PARAM_R1 + 1]);
+    CHECK(P.cycle[NNVSIC_PARAM_F_D] > 30);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 40; ++k) {
+        rest_input(&in, k);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    /* the object command stays upright here: p_ref_i = p_om -+ half y */
+    CHECK(fabs((double)out.diag[NNVSIC_DIAG_X_OM + 3]) < 1e-3);
+    CHECK(out.diag[NNVSIC_DIAG_P_CMD1 + 1] > out.diag[NNVSIC_DIAG_X_OM + 1] - half + 1e-4);
+    CHECK(out.diag[NNVSIC_DIAG_P_CMD2 + 1] < out.diag[NNVSIC_DIAG_X_OM + 1] + half - 1e-4);
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
@@ -672,6 +804,10 @@ int main(void)
     run("watchdog_backwards_toggle_and_wrap", test_watchdog_backwards_toggle_and_wrap);
     run("watchdog_saturates_past_2_31", test_watchdog_saturates_past_2_31);
     run("set_params", test_set_params);
+    run("init_abi_refuses_other_builds", test_init_abi_refuses_other_builds);
+    run("sensor_sign", test_sensor_sign);
+    run("sensor_lever", test_sensor_lever);
+    run("both_tools_squeeze_inward", test_both_tools_squeeze_inward);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
