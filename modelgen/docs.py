@@ -1,8 +1,10 @@
-"""Rewrite the generated parts of the docs: docs/config.md, README's command-line synopsis and
-the table of parameter ranges in docs/runtime.md.
+"""Rewrite the generated parts of the docs: config.md, README's synopsis, runtime.md's ranges.
+
+They are docs/config.md, README's command-line synopsis and the table of parameter ranges in
+docs/runtime.md.
 
 ``make docs`` runs ``python -m modelgen.docs`` in a checkout; ``tests/test_docs.py`` checks
-that both are up to date.
+that they are up to date.
 """
 
 from __future__ import annotations
@@ -50,8 +52,7 @@ def readme_with_synopsis(readme: str, synopsis: str) -> str:
 
 
 def main(root: Path | None = None) -> int:
-    """Rewrite ``docs/config.md``, the synopsis of ``README.md`` and the ranges of
-    ``docs/runtime.md`` under ``root``."""
+    """Rewrite ``docs/config.md``, README's synopsis and runtime.md's ranges under ``root``."""
     from modelgen.cli import synopsis
     from modelgen.config import reference_markdown
     from modelgen.resources import checkout_path

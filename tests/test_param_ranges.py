@@ -84,9 +84,9 @@ def _with(rt: RuntimeParams, lay: Any, name: str, value: float) -> RuntimeParams
     struct, field = name.split(".", 1)
     if struct == "sensor":
         k = ("R_ts", "p_ts", "sign").index(field)
-        s0 = list(rt.sensors[0])
+        s0: list[Any] = list(rt.sensors[0])
         s0[k] = value if field == "sign" else np.full(np.size(s0[k]), value)
-        return dataclasses.replace(rt, sensors=(tuple(s0), rt.sensors[1]))  # type: ignore[arg-type]
+        return dataclasses.replace(rt, sensors=(tuple(s0), rt.sensors[1]))
     safety = dict(rt.safety)
     old = safety[field]
     safety[field] = (np.full(np.size(old), value) if isinstance(old, np.ndarray)

@@ -87,6 +87,54 @@ def test_stale_sensor_watchdog(backend: str) -> None:
     assert ctrl.step(**_rest(ctrl), seq1=9, seq2=9).status >= 0
 
 
+SEQUENCES = {
+    "toggle 7, 8": [7, 8] * 8,
+    "backwards": list(range(100, 80, -1)),
+    "repeat then advance": [5] * 12 + [6, 7],
+    "wrap through 2^32": [2**32 - 3 + k for k in range(14)],
+    "half way round": [0] + [2**31] * 12,  # 2^31 ahead is not ahead (nor behind): stale
+    "half way and back": [0, 2**31, 2**31 + 1, 1] * 4,  # advances every other number
+}
+
+
+@pytest.mark.parametrize("case", sorted(SEQUENCES))
+def test_watchdog_counts_numbers_that_do_not_advance_alike(case: str) -> None:
+    """Issue 9: backwards and toggling numbers are stale, a wrap advances, in C and the twin."""
+    c, py = Controller.from_config(method="cic"), ReferenceController.from_config(method="cic")
+    got = []
+    for seq in SEQUENCES[case]:
+        rc = c.step(**_rest(c), seq1=seq % 2**32, seq2=seq % 2**32)
+        rp = py.step(**_rest(py), seq1=seq % 2**32, seq2=seq % 2**32)
+        assert rc.status_name == rp.status_name, (case, seq)
+        got.append(rc.status_name)
+    stale = "NNVSIC_E_STALE_SENSOR" in got
+    assert stale == (case in ("toggle 7, 8", "backwards", "repeat then advance",
+                              "half way round")), got
+
+
+def test_twin_watchdog_saturates() -> None:
+    """The twin's stale counter stops at INT32_MAX, as the C one (int32_t)."""
+    from modelgen.reference.controller import INT32_MAX
+
+    py = ReferenceController.from_config(method="cic")
+    py.step(**_rest(py), seq1=3, seq2=3)
+    py._stale = [INT32_MAX - 1, INT32_MAX - 1]
+    for _ in range(3):
+        assert py.step(**_rest(py), seq1=3, seq2=3).status_name == "NNVSIC_E_STALE_SENSOR"
+    assert py._stale == [INT32_MAX, INT32_MAX]
+
+
+def test_force_limit_in_tension(backend: str) -> None:
+    """Issue 9: |f_I| is limited, so pulling the object apart latches as squeezing does."""
+    ctrl = BACKENDS[backend](method="cic")
+    args = _rest(ctrl)
+    ctrl.step(**args)
+    args["w1"][2] = args["w2"][2] = -2.0 * ctrl.cfg.safety.f_internal_max
+    r = ctrl.step(**args)
+    assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
+    assert r.diag["f_I"][0] < -ctrl.cfg.safety.f_internal_max
+
+
 def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:
     ctrl = BACKENDS[backend](method="nnvsic")
     kin = ToolKinematics(ctrl.arms[0])

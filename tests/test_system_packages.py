@@ -1,8 +1,8 @@
 """tools/ensure-system-packages: what ``make test`` installs on a fresh machine, or asks for.
 
-The script runs on a PATH from which the Arm toolchain and QEMU are missing, with a fake
-apt-get that records its arguments and "installs" stand-ins; ``id`` is faked to run it as root
-and as a user.
+The script runs on a PATH from which the Arm toolchain, QEMU, clang and llvm are missing, with
+a fake apt-get that records its arguments and "installs" stand-ins; ``id`` is faked to run it
+as root and as a user.
 """
 
 from __future__ import annotations
@@ -32,6 +32,9 @@ else echo rdimon.specs; fi\\n' > {bin}/arm-none-eabi-gcc; chmod +x {bin}/arm-non
         libnewlib-arm-none-eabi) touch {bin}/newlib ;;
         qemu-system-arm) printf '#!/bin/sh\\n' > {bin}/qemu-system-arm
             chmod +x {bin}/qemu-system-arm ;;
+        clang) printf '#!/bin/sh\\n' > {bin}/clang; chmod +x {bin}/clang ;;
+        llvm) for t in llvm-profdata llvm-cov; do printf '#!/bin/sh\\n' > {bin}/$t
+            chmod +x {bin}/$t; done ;;
         esac
     done
 fi
@@ -65,7 +68,7 @@ def test_as_root_the_missing_packages_are_installed(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     calls = log.read_text().splitlines()
     assert calls == ["update -qq", "install -y -qq --no-install-recommends gcc-arm-none-eabi "
-                     "libnewlib-arm-none-eabi qemu-system-arm"]
+                     "libnewlib-arm-none-eabi clang llvm qemu-system-arm"]
     assert "installing system packages: gcc-arm-none-eabi" in proc.stdout
     again = _ensure(env, "base", "test")  # now everything is there: silent, no apt-get
     assert (again.returncode, again.stdout, again.stderr) == (0, "", "")
@@ -79,7 +82,7 @@ def test_as_a_user_one_line_says_what_to_install(tmp_path: Path) -> None:
     assert proc.stderr.count("\n") == 1
     assert proc.stderr.startswith("nnvsic: missing system packages")
     assert proc.stderr.rstrip().endswith("sudo apt-get install -y gcc-arm-none-eabi "
-                                         "libnewlib-arm-none-eabi qemu-system-arm")
+                                         "libnewlib-arm-none-eabi clang llvm qemu-system-arm")
     assert not log.exists()
     assert _ensure(env, "base").returncode == 0  # the base group has all it needs
 

@@ -16,7 +16,6 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.errors import NnvsicError
 from modelgen.cycle_layout import (
     METHODS,
     CycleLayout,
@@ -26,6 +25,7 @@ from modelgen.cycle_layout import (
     reset_state,
     runtime_params,
 )
+from modelgen.errors import NnvsicError
 from modelgen.reference.cycle import ReferenceCycle, ik_command
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import sensor_to_world
