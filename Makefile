@@ -55,9 +55,14 @@ runtime-tests: generate-check
 	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) check
 
 ## fuzz: the libFuzzer target (clang) for LIBFUZZER_SECONDS (20 s), then the line coverage of
-## runtime/src/nnvsic.c by the seeded fuzz driver (fails below 95 %) and by the corpus
+## runtime/src/nnvsic.c by the seeded fuzz driver (fails below 95 %) and by the corpus, and
+## the seeded driver on a one-method build (where NNVSIC_E_METHOD can occur)
+ONE_METHOD := $(BUILD_DIR)/rt-tests/one-method
 fuzz: generate-check
 	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(GEN_DIR) libfuzzer coverage
+	$(NNVSIC) generate --methods nnvsic --out $(ONE_METHOD)/generated > /dev/null
+	$(MAKE) --no-print-directory -s -f runtime/tests/Makefile GEN_DIR=$(ONE_METHOD)/generated \
+		OUT=$(ONE_METHOD) FUZZ_RUNS=300 fuzz-seeded
 
 ## mutants: apply each mutant of runtime/tests/mutants.txt to the runtime, run the fast C tests,
 ## fail if one survives

@@ -30,7 +30,7 @@
 #define EXAMPLE_FAULT_LIMIT 200u
 
 static nnvsic_ctx ctx;       /* caller-owned controller state, no heap */
-static nnvsic_params params; /* a copy of the defaults, tunable at run time */
+static nnvsic_params params; /* a copy of the defaults; tune it, then nnvsic_set_params */
 static nnvsic_input in;
 static nnvsic_output out;
 

@@ -36,7 +36,8 @@ typedef enum {
                                       stale_cycles cycles */
     NNVSIC_E_FORCE_LIMIT = -7,   /**< internal force beyond f_internal_max: latched, the arms
                                       retreat along the grasp normals until nnvsic_reset */
-    NNVSIC_E_PARAMS = -8,        /**< invalid parameters (nnvsic_init) */
+    NNVSIC_E_PARAMS = -8,        /**< a parameter out of its range (nnvsic_init,
+                                      nnvsic_set_params; see nnvsic_param_ranges) */
     NNVSIC_E_NOT_INIT = -9,      /**< the context was not initialised by nnvsic_init */
     NNVSIC_E_ABI = -10,          /**< nnvsic_init: the program was compiled against the headers
                                       of another build (scene, precision or struct layout

@@ -29,9 +29,12 @@ SRCS := $(RT_SRCS) $(addprefix $(GEN_DIR)/,$(NNVSIC_GENERATED_SRCS))
 SRCS_F32 := $(RT_SRCS) $(addprefix $(GEN_DIR)/,$(NNVSIC_GENERATED_SRCS_F32))
 HDRS := $(wildcard $(RUNTIME_DIR)/include/*.h) $(wildcard $(GEN_DIR)/*.h)
 
-.PHONY: check libfuzzer coverage
+.PHONY: check fuzz-seeded libfuzzer coverage
 check: $(OUT)/test_runtime $(OUT)/fuzz_step
 	$(OUT)/test_runtime
+	$(OUT)/fuzz_step $(FUZZ_RUNS) 1
+
+fuzz-seeded: $(OUT)/fuzz_step
 	$(OUT)/fuzz_step $(FUZZ_RUNS) 1
 
 # bounded: -max_total_time; the corpus stays in $(OUT)/corpus and grows from run to run
