@@ -177,6 +177,9 @@ const nnvsic_params nnvsic_default_params = {
     },
 };
 
+/* The byte offsets of the table are int16_t: a params struct beyond 32767 B fails here. */
+typedef char nnvsic_params_offsets_fit_int16[sizeof(nnvsic_params) <= 32767 ? 1 : -1];
+
 const nnvsic_param_range nnvsic_param_ranges[] = {
     /* dt: 1e-05 <= x <= 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_DT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
