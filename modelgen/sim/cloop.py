@@ -6,9 +6,10 @@ docs/simulation.md, the desired trajectory and the driver are C (``modelgen/sim/
 with the static library of the controller's scene (the one ``runtime/Makefile`` builds) and
 called once per case, in chunks for the progress callback. What it gets from Python:
 
-- the controller's own parameters: the ``nnvsic_params`` struct of the
-  :class:`modelgen.runtime.Controller`, after :func:`modelgen.sim.run.configure_controller`,
-  passed by pointer (nothing is copied or re-derived);
+- the controller's own parameters: the ``nnvsic_params`` that the context of the
+  :class:`modelgen.runtime.Controller` runs on after
+  :func:`modelgen.sim.run.configure_controller` (``Controller.params_address``), which the
+  loop's ``nnvsic_init`` checks and copies (nothing is re-derived);
 - the plant's constants as :class:`modelgen.sim.plant.Plant` derives them
   (:attr:`~modelgen.sim.plant.Plant.constants`), and the true arms' chains read from the
   mismatched Pinocchio models of :func:`modelgen.sim.plant.true_arm_model` (placements, joint

@@ -207,7 +207,7 @@ typedef struct {
 /**
  * @brief Bind the loop to the controller's params and a case; reset both.
  * @param loop   caller-owned loop (any content).
- * @param params the controller's parameters (kept by pointer by nnvsic_init).
+ * @param params the controller's parameters (checked and copied by nnvsic_init).
  * @param method NNVSIC_METHOD_*.
  * @param sc     the case (kept by pointer).
  * @return NNSIM_OK, NNSIM_E_ARG, NNSIM_E_RANGE, or the negative status of nnvsic_init.
