@@ -251,3 +251,25 @@ def test_param_flag_refuses_unsafe_values_in_one_line(capsys: pytest.CaptureFixt
         if why:
             assert why in err, err
         assert not out.exists()
+
+
+def test_a_scene_whose_parameters_are_out_of_range_is_refused(
+        tmp_path: Any, capsys: pytest.CaptureFixture[str]) -> None:
+    """A margin wider than half a joint range makes q_lo > q_hi.
+
+    `generate` refuses the scene with one line (its defaults would fail nnvsic_init), and so
+    does the twin.
+    """
+    from modelgen.cli import main
+    from modelgen.robots import build_scene
+
+    cfg_path = tmp_path / "wide.toml"
+    cfg_path.write_text(_set_toml(DEFAULT_CONFIG.read_text(), "ik", "q_margin", "10.0"))
+    out = tmp_path / "gen"
+    assert main(["generate", "--config", str(cfg_path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "q_lo1 must be <= q_hi1" in err[0], err
+    assert not out.exists()
+    cfg = parse_config(cfg_path.read_text(), cfg_path)
+    with pytest.raises(NnvsicError, match="q_lo1 must be <= q_hi1"):
+        ReferenceController(cfg, build_scene(cfg))

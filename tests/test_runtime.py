@@ -186,6 +186,36 @@ def test_two_controllers_do_not_interfere() -> None:
     assert not np.array_equal(a.state, b.state)
 
 
+def test_binding_changes_params_only_through_set_params() -> None:
+    """Issue 9: the context runs on its checked copy, changed only by nnvsic_set_params.
+
+    An edit of ``c_params`` does nothing until ``apply_params``; a refused set (NaN force
+    limit, dt = 0) raises one line and keeps the params in force, in the context and in
+    ``c_params``.
+    """
+    from modelgen.errors import NnvsicError
+
+    c = Controller.from_config(method="cic")
+    before = c.params
+    c.step(**_rest(c))
+    c.c_params.safety.f_internal_max = 20.0  # below the 30 N squeeze, not applied yet
+    assert c.step(**_rest(c)).status >= 0
+    c.apply_params()
+    assert c.step(**_rest(c)).status_name == "NNVSIC_E_FORCE_LIMIT"
+    c.reset()
+    c.c_params.safety.f_internal_max = float("nan")
+    with pytest.raises(NnvsicError, match="safety.f_internal_max must be finite") as err:
+        c.apply_params()
+    assert "\n" not in str(err.value)
+    assert c.c_params.safety.f_internal_max == 20.0  # put back to the params in force
+    bad = before.copy()
+    bad[c.layout.params.offsets["dt"]] = 0.0
+    with pytest.raises(NnvsicError, match="parameter dt must be >= 1e-05"):
+        c.params = bad
+    np.testing.assert_array_equal(c.params, before)
+    assert c.step(**_rest(c)).status_name == "NNVSIC_E_FORCE_LIMIT"  # still 20 N
+
+
 def test_params_change_takes_effect_without_regeneration() -> None:
     ctrl = Controller.from_config(method="cic")
     lay = ctrl.layout.params

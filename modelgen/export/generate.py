@@ -17,7 +17,14 @@ import numpy as np
 
 import modelgen
 from modelgen.config import DEFAULT_CONFIG, SceneConfig
-from modelgen.cycle_layout import METHODS, SAFETY_FIELDS, Layout, layout_of, runtime_params
+from modelgen.cycle_layout import (
+    METHODS,
+    SAFETY_FIELDS,
+    Layout,
+    check_params,
+    layout_of,
+    runtime_params,
+)
 from modelgen.errors import NnvsicError
 from modelgen.export.artefacts import (
     ARTEFACTS,
@@ -381,6 +388,9 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
 
     lay = layout_of(cfg, arms)
     rt = runtime_params(cfg, arms)
+    why = check_params(lay, rt)
+    if why:  # nnvsic_default_params would fail nnvsic_init: refuse the scene here
+        raise NnvsicError(f"{cfg.path.name}: the scene's {why}")
     context: dict[str, Any] = {
         "param_fields": [{"name": f.name, "unit": f.unit or "-", "doc": f.doc,
                           "vals": _reals(rt.cycle[lay.params.slice(f.name)])}
