@@ -151,9 +151,13 @@ def main(argv: list[str] | None = None) -> int:
                 raise CompileError(text)
             code, text = run([str(exe), *extra], REPO)
             if code != 0:
-                last = [ln for ln in text.splitlines() if "FAIL" in ln or "violation" in ln
-                        or "runtime error" in ln or "ERROR" in ln or ln == "timeout"]
-                return f"{test}: {last[0].strip() if last else f'exit {code}'}"
+                lines = text.splitlines()
+                named = [ln[5:].strip() for ln in lines if ln.startswith("FAIL ")]
+                why = [ln.strip() for ln in lines if "violation" in ln or "runtime error" in ln
+                       or "ERROR" in ln or ln == "timeout"]
+                if named:  # the failed test function of test_runtime
+                    return f"{test}: {named[0]}"
+                return f"{test}: {why[0] if why else f'exit {code}'}"
         return ""
 
     t0 = time.monotonic()
