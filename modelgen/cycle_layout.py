@@ -8,7 +8,6 @@ they agree on where each quantity sits. The equations are in ``docs/cycle.md``.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -379,11 +378,11 @@ def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
                   vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
 
 
-def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None,
-                 only: Iterable[str] | None = None) -> str:
+def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
+                 ) -> str:
     """``nnvsic_check_params`` in Python: ``""``, or one line naming the first bad parameter.
 
     The ranges are :data:`modelgen.param_ranges.RANGES`, the table the C checks are
     generated from.
     """
-    return check_runtime(range_values(lay, rt, cycle), only)
+    return check_runtime(range_values(lay, rt, cycle))

@@ -18,7 +18,7 @@ compares the verdicts. This module imports nothing of modelgen (config.py import
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -255,15 +255,12 @@ class Values:
                                                                 self.sizes)]]
 
 
-def check_runtime(values: Values, only: Iterable[str] | None = None) -> str:
+def check_runtime(values: Values) -> str:
     """``""`` when every parameter is in its range, else one line naming the first that is not.
 
-    ``only`` limits the check to the entries named (and those ordered against them).
+    The same walk as ``nnvsic_check_params`` over the generated table, in the same order.
     """
-    names = None if only is None else set(only)
     for r in RANGES:
-        if names is not None and r.name not in names and r.upper not in names:
-            continue
         uppers = values.block(r.upper) if r.kind == "order" else None
         for k, v in enumerate(values.block(r.name)):
             why = r.verdict(v, uppers[k] if uppers is not None else None)

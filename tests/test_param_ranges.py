@@ -273,3 +273,22 @@ def test_a_scene_whose_parameters_are_out_of_range_is_refused(
     cfg = parse_config(cfg_path.read_text(), cfg_path)
     with pytest.raises(NnvsicError, match="q_lo1 must be <= q_hi1"):
         ReferenceController(cfg, build_scene(cfg))
+
+
+@pytest.mark.parametrize("table, key, value", [
+    ("arm1", "ft_sign", "0.5"),           # passed the schema, refused by C (issue 9)
+    ("safety", "stale_cycles", "2147483648"),  # does not fit the C int32
+    ("safety", "stale_cycles", "10000000000"),
+    ("nnvsic", "B", "-4600.0"),
+    ("scene", "dt", "0.0"),
+    ("safety", "dq_max", "nan"),
+    ("safety", "f_internal_max", "inf"),
+])
+def test_the_schema_refuses_what_c_refuses(table: str, key: str, value: str) -> None:
+    """The values of issue 9 that the config let through now fail with one line."""
+    from modelgen.errors import ConfigError
+
+    text = _set_toml(DEFAULT_CONFIG.read_text(), table, key, value)
+    with pytest.raises(ConfigError) as err:
+        parse_config(text, DEFAULT_CONFIG)
+    assert "\n" not in str(err.value) and key in str(err.value)
