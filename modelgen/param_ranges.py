@@ -100,9 +100,6 @@ class Range:
         return f"{lo}x{hi}" if lo or hi else what
 
 
-
-
-
 def _r(name: str, lo: float = -INF, hi: float = INF, config: str = "", why: str = "",
        kind: str = "real") -> Range:
     return Range(name=name, lo=lo, hi=hi, kind=kind, config=config, why=why)
@@ -266,7 +263,8 @@ def check_runtime(values: Values) -> str:
             why = r.verdict(v, uppers[k] if uppers is not None else None)
             if why:
                 shown = v.tolist() if v.size > 1 else float(v[0])
-                return f"parameter {r.name} {why}, got {shown}"
+                because = f" ({r.why})" if r.why else ""
+                return f"parameter {r.name} {why}{because}, got {shown}"
     return ""
 
 

@@ -66,7 +66,8 @@ def _params(items: list[str] | None) -> dict[str, Any]:
             why = ("must be finite" if not np.all(np.isfinite(arr)) else
                    r.verdict(arr[part]) if r is not None and r.kind != "order" else "")
             if why:
-                raise NnvsicError(f"--param {key}={raw}: {why}")
+                because = f" ({r.why})" if r is not None and r.why else ""
+                raise NnvsicError(f"--param {key}={raw}: {why}{because}")
         out[key] = value
     return out
 
