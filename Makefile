@@ -63,7 +63,8 @@ test-steps: generate-check build runtime-tests firmware-check
 	$(PY) -m pytest -q
 
 ## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x
-## 4 methods, C backend, 16 cases of 90 s simulated): table.md, results.json and figures in demo_out/
+## 4 methods and the 2 NNVSIC ablations, C backend, 24 cases of 90 s simulated): table.md,
+## results.json and figures in demo_out/
 demo: generate build
 	$(NNVSIC) poses
 	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2 --resume

@@ -11,6 +11,7 @@ import math
 
 import pytest
 
+from modelgen.cycle_layout import METHODS
 from modelgen.sim.run import run_case
 from modelgen.sim.scenarios import OBJECTS
 from tests.tolerances import BACKEND_METRICS_REL
@@ -36,3 +37,53 @@ def test_python_and_c_backends_give_the_same_metrics() -> None:
         if a is not None:
             assert math.isfinite(a)
             assert abs(a - b) <= BACKEND_METRICS_REL * max(1.0, abs(b)), (key, a, b)
+
+
+def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
+    """nnvsic-frozen and nnvsic-paper are rows of every object and trajectory."""
+    from modelgen.sim import cli
+    from modelgen.sim.campaign import ROW_LABELS, campaign_cases
+
+    assert cli.ROW_LABELS == ROW_LABELS
+    cases = campaign_cases()
+    for obj in OBJECTS:
+        for tr in ("circle", "rectangle"):
+            labels = {c.label for c in cases if c.obj == obj and c.trajectory == tr}
+            assert {"nnvsic-frozen", "nnvsic-paper", *METHODS} <= labels, (obj, tr)
+    assert len(cases) == 4 * 2 * 6 + 4 * 2  # and vsic-printed, vdic-nohold on the circle
+    assert not any(c.label == "vsic-printed" for c in campaign_cases(variants=False))
+
+
+def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
+    """Tables 3-4 carry the paper's value only where ours measures the same thing."""
+    from modelgen.sim.campaign import (
+        COMPARABLE_KEYS,
+        CONTROL_COLUMNS,
+        Case,
+        CaseSummary,
+        table_markdown,
+    )
+    from modelgen.sim.scenarios import make_scenario
+
+    scen = make_scenario("plastic", "circle")
+    metrics = {"settling_time_s": 1.5, "steady_state_error_N": 0.114, "overshoot_pct": 2.5,
+               "iae_Ns": 60.0, "rmse_N": 4.3, "steady_state_error_true_N": 0.0123,
+               "noise_floor_N": 0.113, "band_entry_s": 1.4, "iae_approach_Ns": 50.0,
+               "iae_hold_Ns": 3.0, "rmse_hold_N": 0.2, "push1_peak_deviation_N": 0.05,
+               "push1_recovery_time_s": 0.0, "push2_peak_deviation_N": 0.06,
+               "push2_recovery_time_s": None}
+    sums = [CaseSummary(Case("plastic", "circle", lab), dict(metrics), None,  # type: ignore[arg-type]
+                        scen, {"tracked": lab != "nnvsic-paper",
+                               "failure": "" if lab != "nnvsic-paper" else "dropped"})
+            for lab in ("cic", "nnvsic", "nnvsic-frozen", "nnvsic-paper")]
+    text = table_markdown(sums, "c")
+    main = text.split("### Table 3")[0]
+    head = next(line for line in main.splitlines() if line.startswith("| Material"))
+    assert head.count("|") == 3 + len(COMPARABLE_KEYS) + 1
+    assert "Steady-state error" not in head and "0.11 (51.00)" not in main
+    assert "| Plastic box | Circle | Method 1 (CIC) | 1.50 (9.96) | 2.50 (146.91) |" in main
+    assert "| Plastic box | Circle | NNVSIC, WNN frozen at θ₀ | 1.50 (—) |" in main
+    assert "noise floor (0.11-0.11 N in these cases)" in main
+    ctl = text.split("### Table 3")[1]
+    assert all(h in ctl for _, h in CONTROL_COLUMNS)
+    assert "| Plastic box | Circle | NNVSIC, printed law | no, dropped | 0.012 | 0.114 |" in ctl

@@ -89,3 +89,66 @@ def test_paper_tables_transcribed() -> None:
     assert paper_row("plastic", "circle", "nnvsic").settling_time_s is None  # type: ignore[union-attr]
     assert paper_row("balloon", "circle", "vsic").rmse_N == pytest.approx(5.13)  # type: ignore[union-attr]
     assert paper_row("plastic", "circle", "nnvsic-paper") is None
+
+
+def test_control_metrics_noise_floor_and_true_error() -> None:
+    """The noise floor is mean |f_I - f_true|; the true error ignores the sensor's noise."""
+    t = _t(40.0)
+    f_d = 10.0
+    rng = np.random.default_rng(1)
+    f_true = np.full_like(t, f_d - 0.5)
+    noise = 0.2 * rng.standard_normal(t.size)
+    m = mt.control_metrics(t, f_true + noise, f_true, f_d, steady_window=10.0)
+    st = t >= t[-1] - 10.0
+    assert m.noise_floor_N == pytest.approx(float(np.mean(np.abs(noise[st]))))
+    assert m.noise_floor_N == pytest.approx(0.2 * math.sqrt(2 / math.pi), rel=0.05)
+    assert m.noise_sd_N == pytest.approx(0.2, rel=0.05)
+    assert m.steady_state_error_true_N == pytest.approx(0.5)
+    assert m.steady_state_error_measured_N == pytest.approx(
+        float(np.mean(np.abs(f_d - f_true[st] - noise[st]))))
+
+
+def test_control_metrics_approach_hold_split() -> None:
+    """A ramp to f_d at 2 s: the approach holds its error, the hold holds the rest."""
+    t = _t(10.0 + DT / 2)
+    f_d = 20.0
+    f_true = np.minimum(f_d, f_d * t / 2.0)
+    f_true[t >= 6.0] = f_d - 1.0  # a constant 1 N short from 6 s on: inside the band
+    m = mt.control_metrics(t, f_true, f_true, f_d)
+    # band entry at f_true = 0.9 f_d: t = 1.8 s
+    assert m.band_entry_s == pytest.approx(1.8, abs=2 * DT)
+    # approach: the integral of f_d (1 - t/2) over [0, 1.8)
+    assert m.iae_approach_Ns == pytest.approx(f_d * (1.8 - 1.8 ** 2 / 4), rel=2e-3)
+    # hold: the rest of the ramp (1.8..2 s) plus 1 N over 6..10 s
+    assert m.iae_hold_Ns == pytest.approx(f_d * 0.2 ** 2 / 4 + 4.0, rel=2e-3)
+    sel = t >= 1.8 - DT / 2
+    assert m.rmse_hold_N == pytest.approx(math.sqrt(np.mean((f_d - f_true[sel]) ** 2)),
+                                          rel=1e-3)
+    never = mt.control_metrics(t, np.zeros_like(t), np.zeros_like(t), f_d)
+    assert never.band_entry_s is None and never.iae_hold_Ns is None
+    assert never.rmse_hold_N is None and never.rmse_approach_N == pytest.approx(f_d)
+
+
+def test_push_response_peak_and_recovery() -> None:
+    """A dip of 5 N at 10 s that decays with tau = 1 s: back into +-10 % at tau ln(5/1)."""
+    t = _t(40.0)
+    f_d = 10.0
+    f_true = np.full_like(t, f_d)
+    after = t >= 10.0
+    f_true[after] -= 5.0 * np.exp(-(t[after] - 10.0) / 1.0)
+    # a second push at 20 s that never recovers before the end
+    f_true[t >= 20.0] = f_d + 3.0
+    m = mt.control_metrics(t, f_true, f_true, f_d, pushes=((20.0, 2.0), (10.0, -1.0),
+                                                           (50.0, 1.0)))
+    assert len(m.pushes) == 2  # the push after the end is left out; sorted by onset
+    p1, p2 = m.pushes
+    assert p1.t0_s == 10.0 and p1.force_N == -1.0
+    assert p1.peak_deviation_N == pytest.approx(5.0)
+    assert p1.recovery_time_s == pytest.approx(math.log(5.0), abs=2 * DT)
+    assert p2.peak_deviation_N == pytest.approx(3.0) and p2.recovery_time_s is None
+    d = m.as_dict()
+    assert d["push1_recovery_time_s"] == p1.recovery_time_s
+    assert d["push_recovery_time_max_s"] is None
+    assert d["push_peak_deviation_max_N"] == pytest.approx(5.0)
+    calm = mt.push_response(t, np.full_like(t, f_d), f_d, 5.0, None)
+    assert calm.recovery_time_s == 0.0 and calm.peak_deviation_N == 0.0

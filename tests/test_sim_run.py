@@ -111,7 +111,8 @@ def test_campaign_small(tmp_path: Path) -> None:
     table = (tmp_path / "table.md").read_text()
     assert "| Plastic box | Circle | NNVSIC |" in table
     assert "(47.11)" in table  # the paper's NNVSIC overshoot beside ours
-    assert "nnvsic-paper" in table
+    assert "| Plastic box | Circle | NNVSIC, printed law |" in table  # an ablation row
+    assert "Steady-state error" not in table.split("### Table 3")[0]  # not beside the paper
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["cases"]) == 3 and doc["cases"][0]["paper"]["iae_Ns"] == 584.98
     assert (tmp_path / "force_plastic_circle.png").exists()

@@ -8,8 +8,11 @@ a staging folder and renames:
 
 - ``results.json``: every case's metrics (:func:`modelgen.sim.run.case_metrics`), the
   paper's published row beside it, the settings and the metric definitions;
-- ``table.md``: Tables 3 (hard objects) and 4 (soft objects) in the paper's layout, each
-  cell "ours (paper)", then the printed-law variants;
+- ``table.md``: Tables 3 (hard objects) and 4 (soft objects) in the paper's layout with the
+  columns comparable with the paper's (:data:`COMPARABLE_KEYS`), each cell "ours (paper)",
+  rows for the four methods and the ablations ``nnvsic-frozen`` and ``nnvsic-paper``
+  (:data:`ROW_LABELS`); under each, the control measures (:data:`CONTROL_COLUMNS`, ours
+  only); then the other printed-law variants;
 - ``force_<object>_<trajectory>.png`` (Fig. 15/22), ``radar_hard.png`` and
   ``radar_soft.png`` (Fig. 16/23), ``stiffness_nnvsic.png`` (Fig. 24),
   ``object_<object>.png`` (Fig. 12/19) and ``tools_3d_<object>.png`` (Fig. 13/20), the last
@@ -21,9 +24,10 @@ User objects (``objects``, from an object file) get their own table, "Your objec
 values only, under their own labels, and ``radar_objects.png``: no paper column and no paper
 object name is ever shown for them.
 
-The variants are the ablations of :data:`modelgen.sim.ablations.ABLATIONS` (the registry the
-sweep shares), run on the circle: ``nnvsic-frozen`` (WNN rates 0), ``nnvsic-paper`` (Eq. 28 as
-printed), ``vsic-printed`` and ``vdic-nohold``. Each changes only the controller's params.
+The ablations are those of :data:`modelgen.sim.ablations.ABLATIONS` (the registry the sweep
+shares): ``nnvsic-frozen`` (WNN rates 0) and ``nnvsic-paper`` (Eq. 28 as printed) are rows
+of the tables on every object and trajectory; the variants ``vsic-printed`` and
+``vdic-nohold`` run on the circle. Each changes only the controller's params.
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ from modelgen.sim import metrics as metric_defs
 from modelgen.sim.ablations import ABLATIONS, ablation_params, method_of
 from modelgen.sim.execute import Executor, Progress, controller_for, worker_info
 from modelgen.sim.output import CaseStore, OutputLock, Staging, check_out
-from modelgen.sim.paper_tables import METRIC_KEYS, paper_row
+from modelgen.sim.paper_tables import paper_row
 from modelgen.sim.run import (
     TRACE_COLUMNS,
     ControllerLike,
@@ -59,8 +63,8 @@ from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, ObjectSpec, Scenario, ma
 from modelgen.sim.tracking import tracked
 from modelgen.sim.trajectories import TRAJECTORIES
 
-__all__ = ["VARIANTS", "Case", "CaseSummary", "campaign_cases", "run_campaign",
-           "table_markdown"]
+__all__ = ["COMPARABLE_KEYS", "CONTROL_COLUMNS", "ROW_LABELS", "VARIANTS", "Case", "CaseSummary",
+           "campaign_cases", "not_comparable", "run_campaign", "table_markdown"]
 
 VARIANTS: dict[str, tuple[str, str, dict[str, Any]]] = {
     name: (a.method, a.section, dict(a.changes)) for name, a in ABLATIONS.items()}
@@ -119,12 +123,18 @@ class CaseSummary:
 
 def campaign_cases(objects: Sequence[str] = tuple(OBJECTS),
                    trajectories: Sequence[str] = TRAJECTORIES,
-                   methods: Sequence[str] = METHODS, variants: bool = True) -> list[Case]:
-    """The cases: every object x trajectory x method, then the variants on the circle."""
-    cases = [Case(o, tr, m) for o in objects for tr in trajectories for m in methods]
+                   methods: Sequence[str] | None = None, variants: bool = True) -> list[Case]:
+    """The cases: every object x trajectory x row label, then the other variants on the circle.
+
+    ``methods`` are the row labels (default :data:`ROW_LABELS`: the four methods and the
+    ablations ``nnvsic-frozen`` and ``nnvsic-paper``); with ``variants``, every ablation not
+    among them runs on the circle too.
+    """
+    rows = tuple(ROW_LABELS if methods is None else methods)
+    cases = [Case(o, tr, m) for o in objects for tr in trajectories for m in rows]
     if variants:
         cases += [Case(o, "circle", v) for o in objects for v in VARIANTS
-                  if "circle" in trajectories]
+                  if "circle" in trajectories and v not in rows]
     return cases
 
 
@@ -195,7 +205,8 @@ def _fmt(x: Any, digits: int = 2) -> str:
 
 
 _LABELS = {"cic": "Method 1 (CIC)", "vdic": "Method 2 (VDIC)", "vsic": "Method 3 (VSIC)",
-           "nnvsic": "NNVSIC"}
+           "nnvsic": "NNVSIC", "nnvsic-frozen": "NNVSIC, WNN frozen at θ₀",
+           "nnvsic-paper": "NNVSIC, printed law"}
 _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "Sponge",
              "balloon": "Balloon"}
 
@@ -207,67 +218,139 @@ def _name(s: CaseSummary) -> str:
     return s.scenario.label or s.case.obj
 
 
+ROW_LABELS: tuple[str, ...] = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
+"""The rows of Tables 3-4 on every object and trajectory: the four methods, then the two
+ablations that say what the WNN's adaptation and our reading of Eq. 28 buy."""
+
+COMPARABLE_KEYS = ("settling_time_s", "overshoot_pct", "iae_Ns", "rmse_N")
+"""The columns printed beside the paper's numbers: same signal (the measured f_I), same
+window and same definition as the paper's Tables 3-4 (Eq. 64-65)."""
+
+CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("steady_state_error_true_N", "SSE true (N)"),
+    ("steady_state_error_N", "SSE measured (N)"),
+    ("noise_floor_N", "noise floor (N)"),
+    ("band_entry_s", "band entry (s)"),
+    ("iae_approach_Ns", "IAE approach (N s)"),
+    ("iae_hold_Ns", "IAE hold (N s)"),
+    ("rmse_hold_N", "RMSE hold (N)"),
+    ("push1_peak_deviation_N", "push 1 peak (N)"),
+    ("push1_recovery_time_s", "push 1 recovery (s)"),
+    ("push2_peak_deviation_N", "push 2 peak (N)"),
+    ("push2_recovery_time_s", "push 2 recovery (s)"),
+)
+"""The control measures (``modelgen.sim.metrics.control_metrics``): key and column head."""
+
+def not_comparable(summaries: Sequence[CaseSummary]) -> str:
+    """What table.md says of the columns that it does not print beside the paper's."""
+    floors = [float(s.metrics["noise_floor_N"]) for s in summaries
+              if s.metrics.get("noise_floor_N") is not None]
+    span = (f" ({min(floors):.2f}-{max(floors):.2f} N in these cases)" if floors else "")
+    return ("Not beside the paper: the steady-state error. On the measured f_I it cannot fall "
+            "below the sensor's noise floor" + span + ", which every method that tracks "
+            "reaches, while the true squeeze is often closer to f_d by ten times; the paper's "
+            "0.2-51 N come from its hardware. It is in the control table below, on the true "
+            "squeeze and on the measured force, beside the noise floor. The IAE and RMSE "
+            "beside the paper are whole-run values, as the paper's are: they mostly measure "
+            "the approach (see IAE approach / hold below).")
+
+
+
+
+def _row_name(label: str) -> str:
+    return _LABELS.get(label, label)
+
+
 def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                    plant: str = "analytic") -> str:
-    """Tables 3 and 4 in the paper's layout, each cell "ours (paper)", and the variants.
+    """Tables 3 and 4 in the paper's layout, the control measures, and the variants.
 
-    User objects get a table of their own with our values only.
+    The paper's Tables 3-4 keep only :data:`COMPARABLE_KEYS`, each cell "ours (paper)", with
+    a row for each label of :data:`ROW_LABELS` that ran (the ablations have no paper value);
+    the control table gives :data:`CONTROL_COLUMNS` and the tracking verdict, ours only. User
+    objects get tables of their own with our values only.
     """
-    presets = [s for s in summaries if s.scenario.paper_object]
-    users = [s for s in summaries if not s.scenario.paper_object and s.case.label not in VARIANTS]
-    by = {(s.case.obj, s.case.trajectory, s.case.label): s.metrics for s in presets}
-    head = ("| Material | Trajectory | Method | Settling time (s) | Steady-state error (N) | "
-            "Overshoot (%) | IAE (N s) | RMSE (N) |")
-    rule = "| --- | --- | --- | --- | --- | --- | --- | --- |"
+    rows = [s for s in summaries if s.case.label in ROW_LABELS]
+    presets = [s for s in rows if s.scenario.paper_object]
+    users = [s for s in rows if not s.scenario.paper_object]
+    by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in presets}
+    heads = {"settling_time_s": "Settling time (s)", "overshoot_pct": "Overshoot (%)",
+             "iae_Ns": "IAE (N s)", "rmse_N": "RMSE (N)"}
+    head = ("| Material | Trajectory | Method | "
+            + " | ".join(heads[k] for k in COMPARABLE_KEYS) + " |")
+    rule = "| --- | --- | --- |" + " --- |" * len(COMPARABLE_KEYS)
+    chead = ("| Material | Trajectory | Method | tracked | "
+             + " | ".join(h for _, h in CONTROL_COLUMNS) + " |")
+    crule = "| --- | --- | --- | --- |" + " --- |" * len(CONTROL_COLUMNS)
+
+    def control_row(material: str, s: CaseSummary) -> str:
+        v = s.verdict or {}
+        verdict = _fmt(v.get("tracked")) if v else "—"
+        if v and not v.get("tracked") and v.get("failure"):
+            verdict += f", {v['failure']}"
+        return (f"| {material} | {s.case.trajectory.capitalize()} | {_row_name(s.case.label)} "
+                f"| {verdict} | "
+                + " | ".join(_fmt(s.metrics.get(k), 3 if k.endswith("_N") else 2)
+                             for k, _ in CONTROL_COLUMNS) + " |")
+
     if presets:
         out = ["# Internal force tracking: ours (paper)", "",
                f"Simulated with the `{backend}` backend on the `{plant}` plant. Each cell is our "
                "value, then the "
-               "paper's published one in parentheses (— : not settled, or lost in the paper's "
-               "OCR). Metric definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.",
+               "paper's published one in parentheses (— : not settled, lost in the paper's "
+               "OCR, or a row the paper does not have). Only the columns that measure the same "
+               "thing as the paper's stand beside it. " + not_comparable(presets) + " Metric "
+               "definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.",
                ""]
     else:
         out = ["# Internal force tracking", "",
                f"Simulated with the `{backend}` backend on the `{plant}` plant (— : not settled). "
                "Metric definitions: "
                "`docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
-    for title, objs, f_d in (("Table 3: hard objects (f_d = 40 N)", HARD, 40),
-                             ("Table 4: soft objects (f_d = 15 N)", SOFT, 15)):
-        del f_d
+    for title, objs in (("Table 3: hard objects (f_d = 40 N)", HARD),
+                        ("Table 4: soft objects (f_d = 15 N)", SOFT)):
         if not any(s.case.obj in objs for s in presets):
             continue
         out += [f"## {title}", "", head, rule]
+        ctl = [f"### {title.split(':')[0]}: control measures (ours; no paper values)", "",
+               chead, crule]
         for o in objs:
             for tr in TRAJECTORIES:
-                for m in METHODS:
+                for m in ROW_LABELS:
                     if (o, tr, m) not in by:
                         continue
-                    ours = by[(o, tr, m)]
+                    s = by[(o, tr, m)]
                     pap = paper_row(o, tr, m)
                     cells = []
-                    for k in METRIC_KEYS:
+                    for k in COMPARABLE_KEYS:
                         p = getattr(pap, k) if pap is not None else None
-                        cells.append(f"{_fmt(ours.get(k))} ({_fmt(p)})")
+                        cells.append(f"{_fmt(s.metrics.get(k))} ({_fmt(p)})")
                     out.append(f"| {_MATERIAL.get(o, o)} | {tr.capitalize()} | "
-                               f"{_LABELS.get(m, m)} | " + " | ".join(cells) + " |")
-        out.append("")
+                               f"{_row_name(m)} | " + " | ".join(cells) + " |")
+                    ctl.append(control_row(_MATERIAL.get(o, o), s))
+        out += ["", *ctl, ""]
     if users:
         out += ["## Your objects (no paper values)", "", head, rule]
         for s in users:
             out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {s.case.trajectory.capitalize()} | "
-                       f"{_LABELS.get(s.case.label, s.case.label)} | "
-                       + " | ".join(_fmt(s.metrics.get(k)) for k in METRIC_KEYS) + " |")
+                       f"{_row_name(s.case.label)} | "
+                       + " | ".join(_fmt(s.metrics.get(k)) for k in COMPARABLE_KEYS) + " |")
+        out += ["", "### Your objects: control measures", "", chead, crule]
+        for s in users:
+            out.append(control_row(f"{_name(s)} (f_d = {s.f_d:g} N)", s))
         out.append("")
-    var = [s for s in summaries if s.case.label in VARIANTS]
+    var = [s for s in summaries if s.case.label in VARIANTS and s.case.label not in ROW_LABELS]
     if var:
         out += ["## Printed laws (circle; no paper values)", "",
-                "| Material | Variant | Settling time (s) | Steady-state error (N) | "
+                "| Material | Variant | tracked | SSE true (N) | Settling time (s) | "
                 "Overshoot (%) | IAE (N s) | RMSE (N) | contact at (s) | dropped |",
-                "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+                "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for s in var:
             vm = s.metrics
-            out.append(f"| {_name(s)} | {s.case.label} | "
-                       + " | ".join(_fmt(vm.get(k)) for k in METRIC_KEYS)
+            tr_ok = _fmt((s.verdict or {}).get("tracked")) if s.verdict else "—"
+            out.append(f"| {_name(s)} | {s.case.label} | {tr_ok} | "
+                       f"{_fmt(vm.get('steady_state_error_true_N'), 3)} | "
+                       + " | ".join(_fmt(vm.get(k)) for k in COMPARABLE_KEYS)
                        + f" | {_fmt(vm.get('contact_time_s'))} | {_fmt(vm.get('dropped'))} |")
         out.append("")
     return "\n".join(out)

@@ -20,6 +20,10 @@ from modelgen.sim.plants import PLANTS
 from modelgen.sim.scenarios import OBJECTS, ObjectSpec, load_objects, resolve_object
 from modelgen.sim.trajectories import TRAJECTORIES
 
+ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
+"""The campaign's table rows (``modelgen.sim.campaign.ROW_LABELS``; kept here so that the
+parser does not import the campaign)."""
+
 __all__ = ["add_sim_commands"]
 
 ENGINES = ("auto", "c", "python")
@@ -201,7 +205,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         if note:
             print(f"nnvsic: note: {name}: {note}", file=sys.stderr)
     cases = campaign_cases(objects=names, trajectories=args.trajectories or TRAJECTORIES,
-                           methods=args.methods or METHODS, variants=not args.no_variants)
+                           methods=args.methods or None, variants=not args.no_variants)
     out = Path(args.out)
     try:
         run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
@@ -302,9 +306,12 @@ def add_sim_commands(sub: Any) -> None:
                    help="TOML file of [objects.NAME] tables: your own objects (no paper "
                         "columns in the table)")
     c.add_argument("--trajectories", nargs="+", choices=TRAJECTORIES, help="subset")
-    c.add_argument("--methods", nargs="+", choices=METHODS, help="subset of methods")
+    c.add_argument("--methods", nargs="+", choices=ROW_LABELS, metavar="LABEL",
+                   help="subset of the table's rows: cic, vdic, vsic, nnvsic, and the "
+                        "ablations nnvsic-frozen, nnvsic-paper (default: all six)")
     c.add_argument("--no-variants", action="store_true",
-                   help="skip the printed-law variants (nnvsic-paper, vsic-printed, vdic-nohold)")
+                   help="skip the printed-law variants of the baselines (vsic-printed, "
+                        "vdic-nohold)")
     c.add_argument("--set", action="append", metavar="FIELD=VALUE",
                    help="a scenario field for every case (repeatable)")
     c.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)

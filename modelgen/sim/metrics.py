@@ -25,6 +25,26 @@ Definitions (:func:`force_metrics`):
 - **RMSE** (N), Eq. 65: sqrt(mean of df^2) over the samples of W.
 
 Extra values: the peak |df| in the steady window, the peak f_I over W, whether f_I reached f_d.
+
+**Control metrics** (:func:`control_metrics`) read the plant's *true* squeeze f_true(t) (the
+mean normal contact force, free of sensor noise and bias) beside the measured f_I(t), so that
+what the controller did is told apart from what the sensor adds:
+
+- **noise floor** (N): the mean of |f_I - f_true| over the steady window, the steady-state
+  error that a perfect controller (f_true = f_d) would show on the measured force;
+  ``noise_sd_N`` is the standard deviation of f_I - f_true there;
+- **steady-state error, true** (N): the mean of |f_d - f_true| over the steady window
+  (``steady_state_error_N`` above is the same on the measured f_I);
+- **push response**, for each push k of the scenario that starts inside the run, over its
+  window [t0_k, t0_(k+1)) (to the end of the run for the last): the **peak deviation** (N),
+  max |f_true - f_d| in the window, and the **recovery time** (s), from t0_k to the first
+  sample after which f_true stays in the band f_d (1 +- band) up to the end of the window
+  (0 when it never left the band; None when the window ends outside the band);
+- **approach / hold split**: the band entry t_in is the first sample with
+  |f_true - f_d| <= band f_d; the approach is [0, t_in), the hold [t_in, end]; IAE and RMSE
+  of f_d - f_true on each (IAE by the trapezoidal rule, RMSE over the samples; a part with
+  fewer than two samples has IAE 0, and the hold of a run that never enters the band is
+  empty: None).
 """
 
 from __future__ import annotations
@@ -37,6 +57,10 @@ import numpy.typing as npt
 
 __all__ = [
     "BAND",
+    "ControlMetrics",
+    "PushResponse",
+    "control_metrics",
+    "push_response",
     "STEADY_WINDOW",
     "ForceMetrics",
     "force_metrics",
@@ -200,4 +224,151 @@ def force_metrics(t: npt.ArrayLike, f_i: npt.ArrayLike, f_d: float, *, t0: float
         settle_window_end_s=float(min(end, float(ta[-1]))),
         steady_window_s=float(steady_window if ta[-1] - ta[0] >= 2 * steady_window
                               else 0.5 * (ta[-1] - ta[0])),
+    )
+
+
+@dataclass(frozen=True)
+class PushResponse:
+    """The response of the true squeeze to one push (see the module docstring).
+
+    Attributes
+    ----------
+    t0_s : float
+        Onset of the push (s).
+    force_N : float
+        Peak push force along +Z of {W} (N).
+    peak_deviation_N : float
+        Largest |f_true - f_d| (N) from the onset to the next push (or the end).
+    recovery_time_s : float or None
+        Time (s) from the onset until f_true is back in the band for good (within the
+        push's window); 0 if it never left; None if the window ends outside the band.
+    """
+
+    t0_s: float
+    force_N: float
+    peak_deviation_N: float
+    recovery_time_s: float | None
+
+
+def push_response(t: npt.ArrayLike, f_true: npt.ArrayLike, f_d: float, t0: float,
+                  t_next: float | None, *, force: float = 0.0,
+                  band: float = BAND) -> PushResponse:
+    """The peak deviation (N) and recovery time (s) of f_true after a push at ``t0`` (s).
+
+    The window is [t0, t_next) (t_next None: to the last sample).
+    """
+    ta, fa = _arrays(t, f_true)
+    end = ta[-1] + 1e-12 if t_next is None else t_next
+    sel = (ta >= t0 - 1e-12) & (ta < end)
+    ts, fs = ta[sel], fa[sel]
+    if ts.size == 0:
+        return PushResponse(float(t0), float(force), 0.0, None)
+    err = np.abs(fs - f_d)
+    inside = err <= band * abs(f_d)
+    if not inside[-1]:
+        rec = None
+    else:
+        out = np.flatnonzero(~inside)
+        rec = 0.0 if out.size == 0 else float(ts[int(out[-1]) + 1] - t0)
+    return PushResponse(float(t0), float(force), float(err.max()), rec)
+
+
+@dataclass(frozen=True)
+class ControlMetrics:
+    """The control metrics of one run (units in the names); see the module docstring."""
+
+    noise_floor_N: float
+    noise_sd_N: float
+    steady_state_error_true_N: float
+    steady_state_error_measured_N: float
+    band_entry_s: float | None
+    iae_approach_Ns: float
+    iae_hold_Ns: float | None
+    rmse_approach_N: float
+    rmse_hold_N: float | None
+    pushes: tuple[PushResponse, ...]
+
+    def as_dict(self) -> dict[str, float | None]:
+        """The metrics as a flat JSON-ready dict.
+
+        The scalars, then ``push<k>_t0_s``, ``push<k>_peak_deviation_N`` and
+        ``push<k>_recovery_time_s`` for k = 1, 2, ..., and the worst push
+        (``push_peak_deviation_max_N``, ``push_recovery_time_max_s``: None when a push did not
+        recover, or when there is no push).
+        """
+        out: dict[str, float | None] = {
+            k: v for k, v in asdict(self).items() if k != "pushes"}
+        for k, p in enumerate(self.pushes, start=1):
+            out[f"push{k}_t0_s"] = p.t0_s
+            out[f"push{k}_peak_deviation_N"] = p.peak_deviation_N
+            out[f"push{k}_recovery_time_s"] = p.recovery_time_s
+        if self.pushes:
+            out["push_peak_deviation_max_N"] = max(p.peak_deviation_N for p in self.pushes)
+            recs = [p.recovery_time_s for p in self.pushes]
+            out["push_recovery_time_max_s"] = (None if any(r is None for r in recs)
+                                               else max(r for r in recs if r is not None))
+        else:
+            out["push_peak_deviation_max_N"] = None
+            out["push_recovery_time_max_s"] = None
+        return out
+
+
+def _split(ta: np.ndarray, err: np.ndarray, sel: np.ndarray) -> tuple[float, float | None]:
+    """IAE (N s) and RMSE (N) of ``err`` on the samples ``sel`` (RMSE None if none)."""
+    ts, es = ta[sel], err[sel]
+    if es.size == 0:
+        return 0.0, None
+    area = float(np.trapezoid(np.abs(es), ts)) if es.size >= 2 else 0.0
+    return area, float(math.sqrt(float(np.mean(es * es))))
+
+
+def control_metrics(t: npt.ArrayLike, f_i: npt.ArrayLike, f_true: npt.ArrayLike, f_d: float,
+                    *, pushes: tuple[tuple[float, float], ...] = (), band: float = BAND,
+                    steady_window: float = STEADY_WINDOW) -> ControlMetrics:
+    """The control metrics of a run (module docstring).
+
+    Parameters
+    ----------
+    t, f_i, f_true
+        Sample times (s), measured tracked force f_I (N) and the plant's true squeeze (N),
+        of the same length.
+    f_d
+        Desired internal force (N).
+    pushes
+        (onset t0 in s, peak force in N) of each push, any order; those starting after the
+        last sample are left out.
+    band
+        Band as a fraction of f_d.
+    steady_window
+        Length of the steady window (s), as for :func:`steady_state_error`.
+    """
+    ta, fa = _arrays(t, f_i)
+    _, ft = _arrays(ta, f_true)
+    span = ta[-1] - ta[0]
+    w = steady_window if span >= 2.0 * steady_window else 0.5 * span
+    st = ta >= ta[-1] - w
+    gap = fa[st] - ft[st]
+    err = f_d - ft
+    inside = np.abs(err) <= band * abs(f_d)
+    first = np.flatnonzero(inside)
+    t_in = float(ta[first[0]]) if first.size else None
+    hold = ta >= t_in if t_in is not None else np.zeros_like(inside)
+    iae_a, rmse_a = _split(ta, err, ~hold)
+    iae_h, rmse_h = _split(ta, err, hold)
+    starts = sorted((float(p0), float(fp)) for p0, fp in pushes if p0 <= ta[-1])
+    resp = tuple(
+        push_response(ta, ft, f_d, p0, starts[k + 1][0] if k + 1 < len(starts) else None,
+                      force=fp, band=band)
+        for k, (p0, fp) in enumerate(starts))
+    return ControlMetrics(
+        noise_floor_N=float(np.mean(np.abs(gap))),
+        noise_sd_N=float(np.std(gap)),
+        steady_state_error_true_N=float(np.mean(np.abs(err[st]))),
+        steady_state_error_measured_N=float(np.mean(np.abs(f_d - fa[st]))),
+        band_entry_s=t_in,
+        iae_approach_Ns=iae_a,
+        iae_hold_Ns=iae_h if t_in is not None else None,
+        rmse_approach_N=rmse_a if rmse_a is not None else 0.0,
+        rmse_hold_N=rmse_h,
+        pushes=resp,
     )

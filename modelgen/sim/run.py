@@ -36,7 +36,7 @@ from modelgen.cycle_layout import METHODS, CycleLayout
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
-from modelgen.sim.metrics import force_metrics
+from modelgen.sim.metrics import control_metrics, force_metrics
 from modelgen.sim.plant import push_force
 from modelgen.sim.plants import PLANTS, make_plant
 from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
@@ -393,7 +393,9 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
     ``object_error_rms_m`` (true object position against x_od, from the release on),
     ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
-    ``n_faults``, ``first_fault_s``.
+    ``n_faults``, ``first_fault_s``, and the control metrics of
+    :func:`modelgen.sim.metrics.control_metrics` (noise floor, true-squeeze error, push
+    response, approach/hold split).
     """
     t = trace["t"]
     fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=0.0, t_dist=scenario.first_push,
@@ -420,6 +422,11 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
         "first_fault_s": _first_time(t, status < 0),
         "final_f_I_N": float(trace["f_I"][-1]),
     })
+    pushes = tuple((p.t0, p.force) for p in scenario.plant.pushes
+                   if p.t0 < scenario.duration and p.force != 0.0)
+    out.update(control_metrics(t, trace["f_I"], f_true, scenario.f_d, pushes=pushes,
+                               band=scenario.band,
+                               steady_window=scenario.steady_window).as_dict())
     return out
 
 
