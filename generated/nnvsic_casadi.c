@@ -118,7 +118,7 @@ static const casadi_int casadi_s1[3] = {3, 1, 1};
 static const casadi_int casadi_s2[3] = {3, 3, 1};
 static const casadi_int casadi_s3[3] = {6, 9, 1};
 static const casadi_int casadi_s4[3] = {6, 1, 1};
-static const casadi_int casadi_s5[3] = {190, 1, 1};
+static const casadi_int casadi_s5[3] = {193, 1, 1};
 static const casadi_int casadi_s6[3] = {1, 1, 1};
 static const casadi_int casadi_s7[3] = {12, 1, 1};
 static const casadi_int casadi_s8[3] = {40, 1, 1};
@@ -1077,7 +1077,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_fk_arm2_work_bytes(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-/* nnvsic_object:(p_T1[3],p_T2[3],F1[6],F2[6],xod[6],dxod[6],ddxod[6],x_om[6],dx_om[6],params[190])->(x_om_next[6],dx_om_next[6],R_o[9],p_ref1[3],R_ref1[9],p_ref2[3],R_ref2[9],df1[3],df2[3],contact1,contact2,f_I,f_e[6],fI[12],fM[12],Fnet[6],diag_x_om[6],diag_p_T1[3],diag_p_T2[3]) */
+/* nnvsic_object:(p_T1[3],p_T2[3],F1[6],F2[6],xod[6],dxod[6],ddxod[6],x_om[6],dx_om[6],params[193])->(x_om_next[6],dx_om_next[6],R_o[9],p_ref1[3],R_ref1[9],p_ref2[3],R_ref2[9],df1[3],df2[3],contact1,contact2,f_I,f_e[6],fI[12],fM[12],Fnet[6],diag_x_om[6],diag_p_T1[3],diag_p_T2[3]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1852,7 +1852,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_object_work_bytes(casadi_int *sz_arg, casadi_int
   return 0;
 }
 
-/* nnvsic_law_cic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[190])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
+/* nnvsic_law_cic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[193])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15;
@@ -2115,7 +2115,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_law_cic_work_bytes(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-/* nnvsic_law_vdic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[190])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
+/* nnvsic_law_vdic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[193])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -2278,7 +2278,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a07-a08);
   a12=(a12*a08);
   a07=(a07-a12);
-  a12=arg[7][1];
+  a12=arg[7][69];
   a01=(a01/a12);
   a12=arg[7][66];
   a01=(a01*a12);
@@ -2395,7 +2395,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_law_vdic_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
-/* nnvsic_law_vsic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[190])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
+/* nnvsic_law_vsic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[193])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -2403,13 +2403,13 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=arg[7][0];
   a02=arg[1][0];
   a03=arg[2][0];
-  a04=arg[7][70];
+  a04=arg[7][71];
   a05=(a04*a02);
   a03=(a03-a05);
   a05=arg[7][60];
   a06=(a05*a00);
   a03=(a03-a06);
-  a06=arg[7][69];
+  a06=arg[7][70];
   a03=(a03/a06);
   a03=(a01*a03);
   a02=(a02+a03);
@@ -2423,32 +2423,39 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a09=arg[0][1];
   a10=arg[1][1];
   a11=arg[2][1];
-  a12=(a04*a10);
-  a12=(a11-a12);
-  a13=arg[6][0];
-  a14=(a13*a09);
-  a12=(a12-a14);
-  a12=(a12/a06);
-  a12=(a01*a12);
-  a10=(a10+a12);
-  a12=(a01*a10);
-  a09=(a09+a12);
-  a12=casadi_fmax(a09,a07);
-  a12=casadi_fmin(a12,a03);
-  res[0][1]=a12;
-  a14=arg[0][2];
+  a12=arg[7][76];
+  a13=arg[7][57];
+  a13=(a12*a13);
+  a13=(a11-a13);
+  a14=(a04*a10);
+  a13=(a13-a14);
+  a14=arg[6][0];
+  a15=arg[7][77];
+  a12=(a12*a15);
+  a12=(a09-a12);
+  a12=(a14*a12);
+  a13=(a13-a12);
+  a13=(a13/a06);
+  a13=(a01*a13);
+  a10=(a10+a13);
+  a13=(a01*a10);
+  a09=(a09+a13);
+  a13=casadi_fmax(a09,a07);
+  a13=casadi_fmin(a13,a03);
+  res[0][1]=a13;
+  a12=arg[0][2];
   a15=arg[1][2];
   a16=arg[2][2];
   a04=(a04*a15);
   a16=(a16-a04);
-  a05=(a05*a14);
+  a05=(a05*a12);
   a16=(a16-a05);
   a16=(a16/a06);
   a16=(a01*a16);
   a15=(a15+a16);
   a16=(a01*a15);
-  a14=(a14+a16);
-  a07=casadi_fmax(a14,a07);
+  a12=(a12+a16);
+  a07=casadi_fmax(a12,a07);
   a07=casadi_fmin(a07,a03);
   res[0][2]=a07;
   a00=casadi_fabs(a00);
@@ -2461,118 +2468,118 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a09=(!a09);
   a09=(a09?a10:0);
   res[1][1]=a09;
-  a14=casadi_fabs(a14);
-  a03=(a03<a14);
+  a12=casadi_fabs(a12);
+  a03=(a03<a12);
   a03=(!a03);
   a03=(a03?a15:0);
   res[1][2]=a03;
   res[2][0]=a08;
-  res[2][1]=a12;
+  res[2][1]=a13;
   res[2][2]=a07;
-  res[3][0]=a13;
+  res[3][0]=a14;
   a07=0.;
   res[4][0]=a07;
-  a12=arg[4][0];
-  res[5][0]=a12;
-  a12=arg[4][1];
-  res[5][1]=a12;
-  a12=arg[4][2];
-  res[5][2]=a12;
-  a12=arg[4][3];
-  res[5][3]=a12;
-  a12=arg[4][4];
-  res[5][4]=a12;
-  a12=arg[4][5];
-  res[5][5]=a12;
-  a12=arg[4][6];
-  res[5][6]=a12;
-  a12=arg[4][7];
-  res[5][7]=a12;
-  a12=arg[4][8];
-  res[5][8]=a12;
-  a12=arg[4][9];
-  res[5][9]=a12;
-  a12=arg[4][10];
-  res[5][10]=a12;
-  a12=arg[4][11];
-  res[5][11]=a12;
-  a12=arg[4][12];
-  res[5][12]=a12;
-  a12=arg[4][13];
-  res[5][13]=a12;
-  a12=arg[4][14];
-  res[5][14]=a12;
-  a12=arg[4][15];
-  res[5][15]=a12;
-  a12=arg[4][16];
-  res[5][16]=a12;
-  a12=arg[4][17];
-  res[5][17]=a12;
-  a12=arg[4][18];
-  res[5][18]=a12;
-  a12=arg[4][19];
-  res[5][19]=a12;
-  a12=arg[4][20];
-  res[5][20]=a12;
-  a12=arg[4][21];
-  res[5][21]=a12;
-  a12=arg[4][22];
-  res[5][22]=a12;
-  a12=arg[4][23];
-  res[5][23]=a12;
-  a12=arg[4][24];
-  res[5][24]=a12;
-  a12=arg[4][25];
-  res[5][25]=a12;
-  a12=arg[4][26];
-  res[5][26]=a12;
-  a12=arg[4][27];
-  res[5][27]=a12;
-  a12=arg[4][28];
-  res[5][28]=a12;
-  a12=arg[4][29];
-  res[5][29]=a12;
-  a12=arg[4][30];
-  res[5][30]=a12;
-  a12=arg[4][31];
-  res[5][31]=a12;
-  a12=arg[4][32];
-  res[5][32]=a12;
-  a12=arg[4][33];
-  res[5][33]=a12;
-  a12=arg[4][34];
-  res[5][34]=a12;
-  a12=arg[4][35];
-  res[5][35]=a12;
-  a12=arg[4][36];
-  res[5][36]=a12;
-  a12=arg[4][37];
-  res[5][37]=a12;
-  a12=arg[4][38];
-  res[5][38]=a12;
-  a12=arg[4][39];
-  res[5][39]=a12;
-  a12=arg[5][0];
-  res[6][0]=a12;
-  a12=1.;
-  a08=arg[7][74];
+  a13=arg[4][0];
+  res[5][0]=a13;
+  a13=arg[4][1];
+  res[5][1]=a13;
+  a13=arg[4][2];
+  res[5][2]=a13;
+  a13=arg[4][3];
+  res[5][3]=a13;
+  a13=arg[4][4];
+  res[5][4]=a13;
+  a13=arg[4][5];
+  res[5][5]=a13;
+  a13=arg[4][6];
+  res[5][6]=a13;
+  a13=arg[4][7];
+  res[5][7]=a13;
+  a13=arg[4][8];
+  res[5][8]=a13;
+  a13=arg[4][9];
+  res[5][9]=a13;
+  a13=arg[4][10];
+  res[5][10]=a13;
+  a13=arg[4][11];
+  res[5][11]=a13;
+  a13=arg[4][12];
+  res[5][12]=a13;
+  a13=arg[4][13];
+  res[5][13]=a13;
+  a13=arg[4][14];
+  res[5][14]=a13;
+  a13=arg[4][15];
+  res[5][15]=a13;
+  a13=arg[4][16];
+  res[5][16]=a13;
+  a13=arg[4][17];
+  res[5][17]=a13;
+  a13=arg[4][18];
+  res[5][18]=a13;
+  a13=arg[4][19];
+  res[5][19]=a13;
+  a13=arg[4][20];
+  res[5][20]=a13;
+  a13=arg[4][21];
+  res[5][21]=a13;
+  a13=arg[4][22];
+  res[5][22]=a13;
+  a13=arg[4][23];
+  res[5][23]=a13;
+  a13=arg[4][24];
+  res[5][24]=a13;
+  a13=arg[4][25];
+  res[5][25]=a13;
+  a13=arg[4][26];
+  res[5][26]=a13;
+  a13=arg[4][27];
+  res[5][27]=a13;
+  a13=arg[4][28];
+  res[5][28]=a13;
+  a13=arg[4][29];
+  res[5][29]=a13;
+  a13=arg[4][30];
+  res[5][30]=a13;
+  a13=arg[4][31];
+  res[5][31]=a13;
+  a13=arg[4][32];
+  res[5][32]=a13;
+  a13=arg[4][33];
+  res[5][33]=a13;
+  a13=arg[4][34];
+  res[5][34]=a13;
+  a13=arg[4][35];
+  res[5][35]=a13;
+  a13=arg[4][36];
+  res[5][36]=a13;
+  a13=arg[4][37];
+  res[5][37]=a13;
+  a13=arg[4][38];
+  res[5][38]=a13;
+  a13=arg[4][39];
+  res[5][39]=a13;
+  a13=arg[5][0];
+  res[6][0]=a13;
+  a13=1.;
+  a08=arg[7][75];
   a03=arg[3][0];
-  a03=(a12-a03);
+  a03=(a13-a03);
   a08=(a08*a03);
-  a12=(a12-a08);
+  a13=(a13-a08);
   a08=arg[7][1];
   a01=(a01/a08);
-  a08=arg[7][73];
+  a08=arg[7][74];
   a01=(a01*a08);
-  a08=arg[7][71];
+  a08=arg[7][72];
   a01=(a01*a08);
   a01=(a01*a11);
-  a12=(a12*a01);
-  a13=(a13+a12);
-  a13=casadi_fmax(a13,a07);
-  a07=arg[7][72];
-  a13=casadi_fmin(a13,a07);
-  res[7][0]=a13;
+  a13=(a13*a01);
+  a14=(a14+a13);
+  a14=casadi_fmax(a14,a07);
+  a07=arg[7][73];
+  a14=casadi_fmin(a14,a07);
+  res[7][0]=a14;
   return 0;
 }
 
@@ -2675,7 +2682,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_law_vsic_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
-/* nnvsic_law_nnvsic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[190])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
+/* nnvsic_law_nnvsic:(e[3],de[3],df[3],contact,theta[40],phi,k,params[193])->(e_next[3],de_next[3],diag_e[3],K,Fhat,theta_next[40],phi_next,k_next) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -2691,13 +2698,13 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a001=arg[7][0];
   a002=arg[1][0];
   a003=arg[2][0];
-  a004=arg[7][76];
+  a004=arg[7][79];
   a005=(a004*a002);
   a003=(a003-a005);
   a005=arg[7][60];
   a006=(a005*a000);
   a003=(a003-a006);
-  a006=arg[7][75];
+  a006=arg[7][78];
   a003=(a003/a006);
   a003=(a001*a003);
   a002=(a002+a003);
@@ -2715,7 +2722,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a012=(a011-a012);
   a013=arg[4][32];
   a014=1.;
-  a015=arg[7][87];
+  a015=arg[7][90];
   a015=(a009/a015);
   a016=arg[4][0];
   a017=(a015-a016);
@@ -2723,7 +2730,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a017=(a017/a018);
   a019=casadi_sq(a017);
   a020=(a014-a019);
-  a021=arg[7][88];
+  a021=arg[7][91];
   a021=(a011/a021);
   a022=arg[4][1];
   a023=(a021-a022);
@@ -2922,30 +2929,30 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res[2][2]=a007;
   a007=(a029*a009);
   a009=casadi_sq(a009);
-  a113=arg[7][92];
+  a113=arg[7][95];
   a113=casadi_sq(a113);
   a009=(a009+a113);
   a007=(a007/a009);
   res[3][0]=a007;
   res[4][0]=a029;
-  a029=arg[7][81];
+  a029=arg[7][84];
   a007=0.;
   a029=(a029!=a007);
-  a007=arg[7][86];
+  a007=arg[7][89];
   a009=arg[3][0];
   a009=(a014-a009);
   a007=(a007*a009);
   a007=(a014-a007);
   a007=(a007*a001);
-  a001=arg[7][83];
+  a001=arg[7][86];
   a001=(a007*a001);
-  a009=arg[7][82];
+  a009=arg[7][85];
   a006=(a009/a006);
   a014=(a014-a009);
   a006=(a006+a014);
   a006=(a006*a010);
-  a010=arg[7][79];
-  a014=arg[7][78];
+  a010=arg[7][82];
+  a014=arg[7][81];
   a010=(a010*a014);
   a010=(a010*a011);
   a006=(a006+a010);
@@ -2960,16 +2967,16 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a011=(a011-a010);
   a010=(a011/a018);
   a010=(a006*a010);
-  a026=arg[7][77];
-  a014=arg[7][80];
-  a009=arg[7][93];
+  a026=arg[7][80];
+  a014=arg[7][83];
+  a009=arg[7][96];
   a009=(a014*a009);
   a009=(a016-a009);
   a009=(a026*a009);
   a010=(a010+a009);
   a010=(a001*a010);
   a016=(a016-a010);
-  a010=arg[7][91];
+  a010=arg[7][94];
   a009=(-a010);
   a113=casadi_fmax(a016,a009);
   a113=casadi_fmin(a113,a010);
@@ -2985,7 +2992,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a027=(a027-a113);
   a113=(a027/a024);
   a113=(a006*a113);
-  a020=arg[7][94];
+  a020=arg[7][97];
   a020=(a014*a020);
   a020=(a022-a020);
   a020=(a026*a020);
@@ -3009,7 +3016,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a022=(a022-a113);
   a113=(a022/a033);
   a113=(a006*a113);
-  a040=arg[7][95];
+  a040=arg[7][98];
   a040=(a014*a040);
   a040=(a031-a040);
   a040=(a026*a040);
@@ -3029,7 +3036,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a041=(a041-a113);
   a113=(a041/a038);
   a113=(a006*a113);
-  a035=arg[7][96];
+  a035=arg[7][99];
   a035=(a014*a035);
   a035=(a036-a035);
   a035=(a026*a035);
@@ -3053,7 +3060,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a036=(a036-a113);
   a113=(a036/a045);
   a113=(a006*a113);
-  a052=arg[7][97];
+  a052=arg[7][100];
   a052=(a014*a052);
   a052=(a043-a052);
   a052=(a026*a052);
@@ -3073,7 +3080,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a053=(a053-a113);
   a113=(a053/a050);
   a113=(a006*a113);
-  a047=arg[7][98];
+  a047=arg[7][101];
   a047=(a014*a047);
   a047=(a048-a047);
   a047=(a026*a047);
@@ -3097,7 +3104,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a048=(a048-a113);
   a113=(a048/a057);
   a113=(a006*a113);
-  a064=arg[7][99];
+  a064=arg[7][102];
   a064=(a014*a064);
   a064=(a055-a064);
   a064=(a026*a064);
@@ -3117,7 +3124,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a065=(a065-a113);
   a113=(a065/a062);
   a113=(a006*a113);
-  a059=arg[7][100];
+  a059=arg[7][103];
   a059=(a014*a059);
   a059=(a060-a059);
   a059=(a026*a059);
@@ -3141,7 +3148,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a113);
   a113=(a060/a069);
   a113=(a006*a113);
-  a076=arg[7][101];
+  a076=arg[7][104];
   a076=(a014*a076);
   a076=(a067-a076);
   a076=(a026*a076);
@@ -3161,7 +3168,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a077=(a077-a113);
   a113=(a077/a074);
   a113=(a006*a113);
-  a071=arg[7][102];
+  a071=arg[7][105];
   a071=(a014*a071);
   a071=(a072-a071);
   a071=(a026*a071);
@@ -3185,7 +3192,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a072=(a072-a113);
   a113=(a072/a081);
   a113=(a006*a113);
-  a088=arg[7][103];
+  a088=arg[7][106];
   a088=(a014*a088);
   a088=(a079-a088);
   a088=(a026*a088);
@@ -3205,7 +3212,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a089=(a089-a113);
   a113=(a089/a086);
   a113=(a006*a113);
-  a083=arg[7][104];
+  a083=arg[7][107];
   a083=(a014*a083);
   a083=(a084-a083);
   a083=(a026*a083);
@@ -3229,7 +3236,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a084=(a084-a113);
   a113=(a084/a093);
   a113=(a006*a113);
-  a100=arg[7][105];
+  a100=arg[7][108];
   a100=(a014*a100);
   a100=(a091-a100);
   a100=(a026*a100);
@@ -3249,7 +3256,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a101=(a101-a113);
   a113=(a101/a098);
   a113=(a006*a113);
-  a095=arg[7][106];
+  a095=arg[7][109];
   a095=(a014*a095);
   a095=(a096-a095);
   a095=(a026*a095);
@@ -3273,7 +3280,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a111=(a111-a113);
   a113=(a111/a104);
   a113=(a006*a113);
-  a110=arg[7][107];
+  a110=arg[7][110];
   a110=(a014*a110);
   a110=(a103-a110);
   a110=(a026*a110);
@@ -3293,7 +3300,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a028=(a028-a113);
   a113=(a028/a108);
   a113=(a006*a113);
-  a106=arg[7][108];
+  a106=arg[7][111];
   a106=(a014*a106);
   a106=(a107-a106);
   a106=(a026*a106);
@@ -3306,19 +3313,19 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a107=(a008?a107:0);
   a009=(a009+a107);
   res[5][15]=a009;
-  a009=arg[7][84];
+  a009=arg[7][87];
   a009=(a007*a009);
   a017=(a017/a018);
   a017=(a017*a011);
   a017=(a006*a017);
-  a011=arg[7][109];
+  a011=arg[7][112];
   a011=(a014*a011);
   a011=(a018-a011);
   a011=(a026*a011);
   a017=(a017+a011);
   a017=(a009*a017);
   a018=(a018-a017);
-  a017=arg[7][89];
+  a017=arg[7][92];
   a011=casadi_fmax(a018,a017);
   a011=(a029?a011:0);
   a018=(a008?a018:0);
@@ -3327,7 +3334,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a023=(a023/a024);
   a023=(a023*a027);
   a023=(a006*a023);
-  a027=arg[7][110];
+  a027=arg[7][113];
   a027=(a014*a027);
   a027=(a024-a027);
   a027=(a026*a027);
@@ -3342,7 +3349,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a032=(a032/a033);
   a032=(a032*a022);
   a032=(a006*a032);
-  a022=arg[7][111];
+  a022=arg[7][114];
   a022=(a014*a022);
   a022=(a033-a022);
   a022=(a026*a022);
@@ -3357,7 +3364,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a037=(a037/a038);
   a037=(a037*a041);
   a037=(a006*a037);
-  a041=arg[7][112];
+  a041=arg[7][115];
   a041=(a014*a041);
   a041=(a038-a041);
   a041=(a026*a041);
@@ -3372,7 +3379,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a044=(a044/a045);
   a044=(a044*a036);
   a044=(a006*a044);
-  a036=arg[7][113];
+  a036=arg[7][116];
   a036=(a014*a036);
   a036=(a045-a036);
   a036=(a026*a036);
@@ -3387,7 +3394,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a049=(a049/a050);
   a049=(a049*a053);
   a049=(a006*a049);
-  a053=arg[7][114];
+  a053=arg[7][117];
   a053=(a014*a053);
   a053=(a050-a053);
   a053=(a026*a053);
@@ -3402,7 +3409,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a056=(a056/a057);
   a056=(a056*a048);
   a056=(a006*a056);
-  a048=arg[7][115];
+  a048=arg[7][118];
   a048=(a014*a048);
   a048=(a057-a048);
   a048=(a026*a048);
@@ -3417,7 +3424,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a061=(a061/a062);
   a061=(a061*a065);
   a061=(a006*a061);
-  a065=arg[7][116];
+  a065=arg[7][119];
   a065=(a014*a065);
   a065=(a062-a065);
   a065=(a026*a065);
@@ -3432,7 +3439,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a068=(a068/a069);
   a068=(a068*a060);
   a068=(a006*a068);
-  a060=arg[7][117];
+  a060=arg[7][120];
   a060=(a014*a060);
   a060=(a069-a060);
   a060=(a026*a060);
@@ -3447,7 +3454,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a073=(a073/a074);
   a073=(a073*a077);
   a073=(a006*a073);
-  a077=arg[7][118];
+  a077=arg[7][121];
   a077=(a014*a077);
   a077=(a074-a077);
   a077=(a026*a077);
@@ -3462,7 +3469,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a080=(a080/a081);
   a080=(a080*a072);
   a080=(a006*a080);
-  a072=arg[7][119];
+  a072=arg[7][122];
   a072=(a014*a072);
   a072=(a081-a072);
   a072=(a026*a072);
@@ -3477,7 +3484,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a085=(a085/a086);
   a085=(a085*a089);
   a085=(a006*a085);
-  a089=arg[7][120];
+  a089=arg[7][123];
   a089=(a014*a089);
   a089=(a086-a089);
   a089=(a026*a089);
@@ -3492,7 +3499,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a092=(a092/a093);
   a092=(a092*a084);
   a092=(a006*a092);
-  a084=arg[7][121];
+  a084=arg[7][124];
   a084=(a014*a084);
   a084=(a093-a084);
   a084=(a026*a084);
@@ -3507,7 +3514,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a097=(a097/a098);
   a097=(a097*a101);
   a097=(a006*a097);
-  a101=arg[7][122];
+  a101=arg[7][125];
   a101=(a014*a101);
   a101=(a098-a101);
   a101=(a026*a101);
@@ -3522,7 +3529,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a015=(a015/a104);
   a015=(a015*a111);
   a015=(a006*a015);
-  a111=arg[7][123];
+  a111=arg[7][126];
   a111=(a014*a111);
   a111=(a104-a111);
   a111=(a026*a111);
@@ -3537,7 +3544,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a021=(a021/a108);
   a021=(a021*a028);
   a021=(a006*a021);
-  a028=arg[7][124];
+  a028=arg[7][127];
   a028=(a014*a028);
   a028=(a108-a028);
   a028=(a026*a028);
@@ -3549,17 +3556,17 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a108=(a008?a108:0);
   a017=(a017+a108);
   res[5][31]=a017;
-  a017=arg[7][85];
+  a017=arg[7][88];
   a007=(a007*a017);
   a025=(a006*a025);
-  a017=arg[7][125];
+  a017=arg[7][128];
   a017=(a014*a017);
   a017=(a013-a017);
   a017=(a026*a017);
   a025=(a025-a017);
   a025=(a007*a025);
   a013=(a013+a025);
-  a025=arg[7][90];
+  a025=arg[7][93];
   a017=(-a025);
   a108=casadi_fmax(a013,a017);
   a108=casadi_fmin(a108,a025);
@@ -3568,7 +3575,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a108=(a108+a013);
   res[5][32]=a108;
   a039=(a006*a039);
-  a108=arg[7][126];
+  a108=arg[7][129];
   a108=(a014*a108);
   a108=(a030-a108);
   a108=(a026*a108);
@@ -3582,7 +3589,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a039=(a039+a030);
   res[5][33]=a039;
   a051=(a006*a051);
-  a039=arg[7][127];
+  a039=arg[7][130];
   a039=(a014*a039);
   a039=(a042-a039);
   a039=(a026*a039);
@@ -3596,7 +3603,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a051=(a051+a042);
   res[5][34]=a051;
   a063=(a006*a063);
-  a051=arg[7][128];
+  a051=arg[7][131];
   a051=(a014*a051);
   a051=(a054-a051);
   a051=(a026*a051);
@@ -3610,7 +3617,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a063=(a063+a054);
   res[5][35]=a063;
   a075=(a006*a075);
-  a063=arg[7][129];
+  a063=arg[7][132];
   a063=(a014*a063);
   a063=(a066-a063);
   a063=(a026*a063);
@@ -3624,7 +3631,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a075=(a075+a066);
   res[5][36]=a075;
   a087=(a006*a087);
-  a075=arg[7][130];
+  a075=arg[7][133];
   a075=(a014*a075);
   a075=(a078-a075);
   a075=(a026*a075);
@@ -3638,7 +3645,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a087=(a087+a078);
   res[5][37]=a087;
   a099=(a006*a099);
-  a087=arg[7][131];
+  a087=arg[7][134];
   a087=(a014*a087);
   a087=(a090-a087);
   a087=(a026*a087);
@@ -3652,7 +3659,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a099=(a099+a090);
   res[5][38]=a099;
   a006=(a006*a109);
-  a109=arg[7][132];
+  a109=arg[7][135];
   a014=(a014*a109);
   a014=(a102-a014);
   a026=(a026*a014);
@@ -3771,7 +3778,7 @@ CASADI_SYMBOL_EXPORT int nnvsic_law_nnvsic_work_bytes(casadi_int *sz_arg, casadi
   return 0;
 }
 
-/* nnvsic_joint_arm1:(q[9],p_T[3],R_T[9],J[54],p_ref[3],R_ref[9],R_o[9],e[3],sigma,q_rest[9],q_lo[9],q_hi[9],params[190])->(p_cmd[3],q_cmd[9]) */
+/* nnvsic_joint_arm1:(q[9],p_T[3],R_T[9],J[54],p_ref[3],R_ref[9],R_o[9],e[3],sigma,q_rest[9],q_lo[9],q_hi[9],params[193])->(p_cmd[3],q_cmd[9]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -3824,11 +3831,11 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res[0][2]=a003;
   a006=arg[0][0];
   a002=arg[3][0];
-  a005=arg[12][134];
+  a005=arg[12][137];
   a004=arg[1][0];
   a000=(a000-a004);
   a000=(a005*a000);
-  a004=arg[12][135];
+  a004=arg[12][138];
   a007=arg[9][0];
   a007=(a007-a006);
   a008=(a002*a007);
@@ -3899,7 +3906,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a008=(a008+a033);
   a033=casadi_sq(a030);
   a008=(a008+a033);
-  a033=arg[12][133];
+  a033=arg[12][136];
   a033=casadi_sq(a033);
   a008=(a008+a033);
   a034=(a000/a008);

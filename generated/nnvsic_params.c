@@ -74,6 +74,8 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(0.02),
         /* vdic_gate [-]: 1: hold Phi without contact */
         NNVSIC_R(1.0),
+        /* vdic_tau [s]: time base of sigma: M/B (impedance) or t_ref (sample) */
+        NNVSIC_R(0.05714285714285714),
         /* vsic_M [kg]: VSIC inertia */
         NNVSIC_R(200.0),
         /* vsic_B [N s/m]: VSIC damping */
@@ -83,9 +85,13 @@ const nnvsic_params nnvsic_default_params = {
         /* vsic_K_max [N/m]: VSIC bound on K */
         NNVSIC_R(20000.0),
         /* vsic_sign [-]: -1: K falls with df (descent); +1: K grows (printed) */
-        NNVSIC_R(-1.0),
-        /* vsic_gate [-]: 1: hold K without contact */
         NNVSIC_R(1.0),
+        /* vsic_gate [-]: 1: hold K without contact */
+        NNVSIC_R(0.0),
+        /* vsic_target [-]: 1: K pulls e towards vsic_depth against -f (law target) */
+        NNVSIC_R(1.0),
+        /* vsic_depth [m]: depth of the target behind the estimated surface */
+        NNVSIC_R(0.1),
         /* nn_M [kg]: NNVSIC inertia */
         NNVSIC_R(200.0),
         /* nn_B [N s/m]: NNVSIC damping */

@@ -171,6 +171,11 @@ class VdicSection:
     sigma: float = _f("update rate of the adaptive term Phi (per t_ref sample)", "", 0.08,
                       min=0.0)
     phi_max: float = _f("bound on |Phi|", "m/s", 0.02, min=0.0)
+    time_base: str = _f("time base of sigma: 'impedance': per impedance time constant M/B "
+                        "(Phi' = sigma df / M; stable for sigma < 1, our default); 'sample': "
+                        "per t_ref sample (Phi' = sigma df / (B t_ref); stable only for "
+                        "B > M sigma / t_ref, without servo lag)", "", "impedance",
+                        choices=("impedance", "sample"))
     hold_without_contact: bool = _f("hold Phi while the tool is not in contact (our reading; "
                                     "false is the law as printed, which winds up)", "", True)
 
@@ -184,10 +189,16 @@ class VsicSection:
     lam: float = _f("stiffness update rate lambda (per t_ref sample)", "1/m", 0.05, min=0.0)
     K0: float = _f("initial stiffness", "N/m", 0.0, min=0.0)
     K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, min=0.0)
-    law: str = _f("'descent': K_k = K_k-1 - lambda df (K falls while the squeeze is short); "
-                  "'printed': K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
-                  "descent", choices=("descent", "printed"))
-    hold_without_contact: bool = _f("hold K while the tool is not in contact", "", True)
+    law: str = _f("'target': M e'' + B e' + K (e - depth) = -f with K_k = K_k-1 + lambda df, "
+                  "the arm a spring of stiffness K towards a target behind the surface, stiffer "
+                  "to push harder (our default); 'descent': M e'' + B e' + K e = df with "
+                  "K_k = K_k-1 - lambda df (K stays near 0); 'printed': the same with "
+                  "K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
+                  "target", choices=("target", "descent", "printed"))
+    depth: float = _f("depth of the target of law 'target' behind the estimated surface, "
+                      "along the inward normal", "m", 0.1, min=1e-6)
+    hold_without_contact: bool = _f("hold K while the tool is not in contact (law 'target' "
+                                    "needs K to grow before contact)", "", False)
 
 
 @dataclass(frozen=True)

@@ -322,6 +322,9 @@ def _first_edd(method: str, cfg: SceneConfig, arms: Arms, df: float, e: float = 
         return (df - cfg.cic.K * e) / cfg.cic.M
     if method == "vdic":
         return df / cfg.vdic.M
+    if method == "vsic" and cfg.vsic.law == "target":
+        # the spring K0 (e - depth) against the measured force f = f_d - df
+        return (df - cfg.force.f_d - cfg.vsic.K0 * (e - cfg.vsic.depth)) / cfg.vsic.M
     if method == "vsic":
         return (df - cfg.vsic.K0 * e) / cfg.vsic.M
     theta0 = initial_state(cfg, arms)[ReferenceCycle(cfg, arms).layout.state.slice("theta1")]
@@ -348,7 +351,11 @@ def test_free_approach_moves_both_tools_inward(cfg: SceneConfig, arms: Arms, met
             e = s["e" + k]
             np.testing.assert_array_equal(e[[0, 2]], [0.0, 0.0])
             np.testing.assert_array_equal(s["de" + k][[0, 2]], [0.0, 0.0])
-            assert e[1] > previous[i - 1]
+            if method == "vsic" and n == 0 and cfg.vsic.K0 == 0.0:
+                # law target: with K0 = 0 the arm moves once K has grown, from cycle 2
+                assert e[1] == 0.0
+            else:
+                assert e[1] > previous[i - 1]
             previous[i - 1] = e[1]
             np.testing.assert_array_equal(d["e" + k], e)
             inward = r_o @ (np.array([0.0, 1.0, 0.0]) * (1.0 if i == 1 else -1.0))
@@ -495,7 +502,9 @@ def test_vdic_phi_is_held_without_contact_and_moves_otherwise(
     cfg: SceneConfig, arms: Arms
 ) -> None:
     cyc = _cycle(cfg, arms, "vdic")
-    rate = cfg.scene.dt / cfg.scene.t_ref * cfg.vdic.sigma / cfg.vdic.B
+    assert cfg.vdic.time_base == "impedance"
+    # sigma per impedance time constant tau = M/B: Phi moves by dt sigma df / M per cycle
+    rate = cfg.scene.dt / (cfg.vdic.M / cfg.vdic.B) * cfg.vdic.sigma / cfg.vdic.B
     state = initial_state(cfg, arms)
     held = _params(cfg, arms, vdic_gate=1.0)
     for _ in range(3):
@@ -515,15 +524,25 @@ def test_vdic_phi_is_held_without_contact_and_moves_otherwise(
 def test_adaptive_rates_scale_with_dt_over_t_ref(
     cfg: SceneConfig, arms: Arms, dt: float, t_ref: float
 ) -> None:
-    """Φ and k move by (dt/t_ref) of their per-sample gains (continuous-time laws)."""
-    params = _params(cfg, arms, dt=dt, t_ref=t_ref, vdic_gate=0.0, vsic_gate=0.0)
+    """Φ and k move by (dt/τ) of their gains (continuous-time laws); VDIC's τ = vdic_tau.
+
+    With ``time_base = "sample"`` VDIC's τ is t_ref; the default is M/B, which does not move
+    with t_ref.
+    """
+    params = _params(cfg, arms, dt=dt, t_ref=t_ref, vdic_gate=0.0, vsic_gate=0.0,
+                     vdic_tau=t_ref)
     state = _state(cfg, arms, k1=1000.0, k2=1000.0)
     _, _, s, _ = _step(_cycle(cfg, arms, "vdic"), arms, cfg, params=params)
     np.testing.assert_allclose(s["phi1"], dt / t_ref * cfg.vdic.sigma * cfg.force.f_d
                                / cfg.vdic.B, rtol=1e-12)
-    _, _, s, _ = _step(_cycle(cfg, arms, "vsic"), arms, cfg, state=state, params=params)
-    np.testing.assert_allclose(s["k1"], 1000.0 - dt / t_ref * cfg.vsic.lam * cfg.force.f_d,
+    default = _params(cfg, arms, dt=dt, t_ref=t_ref, vdic_gate=0.0)
+    _, _, s, _ = _step(_cycle(cfg, arms, "vdic"), arms, cfg, params=default)
+    np.testing.assert_allclose(s["phi1"], dt * cfg.vdic.sigma * cfg.force.f_d / cfg.vdic.M,
                                rtol=1e-12)
+    sign = -1.0 if cfg.vsic.law == "descent" else 1.0
+    _, _, s, _ = _step(_cycle(cfg, arms, "vsic"), arms, cfg, state=state, params=params)
+    np.testing.assert_allclose(s["k1"], 1000.0 + sign * dt / t_ref * cfg.vsic.lam
+                               * cfg.force.f_d, rtol=1e-12)
 
 
 def test_vdic_phi_is_clipped_and_drives_e(cfg: SceneConfig, arms: Arms) -> None:
@@ -557,25 +576,48 @@ def test_vsic_stiffness_update_in_contact(
     e = 0.002
     state = _state(cfg, arms, k1=start, k2=start, e1=[0.0, e, 0.0], e2=[0.0, e, 0.0])
     F = (np.concatenate([10.0 * Y, np.zeros(3)]), np.concatenate([-10.0 * Y, np.zeros(3)]))
-    _, _, s, d = _step(cyc, arms, cfg, F=F, state=state, params=_params(cfg, arms,
-                                                                          vsic_sign=sign))
-    for k in "12":
-        np.testing.assert_allclose(s["k" + k], expected, rtol=1e-12)
-        assert d["K" + k] == start  # the value used this cycle
-        np.testing.assert_allclose(s["e" + k][1],
-                                   e + cfg.scene.dt**2 * (30.0 - start * e) / cfg.vsic.M,
-                                   rtol=1e-12)
+    for target in (0.0, 1.0):
+        params = _params(cfg, arms, vsic_sign=sign, vsic_target=target)
+        _, _, s, d = _step(cyc, arms, cfg, F=F, state=state, params=params)
+        for k in "12":
+            np.testing.assert_allclose(s["k" + k], expected, rtol=1e-12)
+            assert d["K" + k] == start  # the value used this cycle
+            if target:
+                # law target: M e'' = -f - k (e - depth), f = 10 N the measured squeeze
+                edd = (-10.0 - start * (e - cfg.vsic.depth)) / cfg.vsic.M
+            else:
+                edd = (30.0 - start * e) / cfg.vsic.M
+            np.testing.assert_allclose(s["e" + k][1], e + cfg.scene.dt**2 * edd, rtol=1e-12)
+
+
+def test_vsic_target_law_holds_f_d_where_k_depth_balances_it(cfg: SceneConfig,
+                                                            arms: Arms) -> None:
+    """Law target at rest: e'' = 0 where k (depth - e) equals the measured squeeze."""
+    assert cfg.vsic.law == "target" and cfg.vsic.depth == 0.1
+    cyc = _cycle(cfg, arms, "vsic")
+    f = cfg.force.f_d
+    e = 0.02
+    k = f / (cfg.vsic.depth - e)
+    state = _state(cfg, arms, k1=k, k2=k, e1=[0.0, e, 0.0], e2=[0.0, e, 0.0])
+    F = (np.concatenate([f * Y, np.zeros(3)]), np.concatenate([-f * Y, np.zeros(3)]))
+    _, _, s, _ = _step(cyc, arms, cfg, F=F, state=state)
+    for i in "12":
+        np.testing.assert_allclose(s["e" + i][1], e, rtol=1e-12)
+        np.testing.assert_allclose(s["k" + i], k, rtol=1e-12)  # df = 0: k stays
 
 
 def test_vsic_stiffness_is_held_without_contact(cfg: SceneConfig, arms: Arms) -> None:
     cyc = _cycle(cfg, arms, "vsic")
-    _, _, s, d = _step(cyc, arms, cfg)
+    held = _params(cfg, arms, vsic_gate=1.0)
+    _, _, s, d = _step(cyc, arms, cfg, params=held)
     assert s["k1"] == cfg.vsic.K0 and s["k2"] == cfg.vsic.K0
     state = _state(cfg, arms, k1=1000.0, k2=1000.0)
-    _, _, s, _ = _step(cyc, arms, cfg, state=state)
+    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=held)
     assert s["k1"] == 1000.0 and s["k2"] == 1000.0
-    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=_params(cfg, arms, vsic_gate=0.0))
-    np.testing.assert_allclose(s["k1"], 1000.0 - 0.05 * cfg.force.f_d, rtol=1e-12)
+    # the default (law target) lets k grow before contact, so that the arm reaches the object
+    assert not cfg.vsic.hold_without_contact
+    _, _, s, _ = _step(cyc, arms, cfg, state=state)
+    np.testing.assert_allclose(s["k1"], 1000.0 + 0.05 * cfg.force.f_d, rtol=1e-12)
 
 
 def _nn_expected_theta(

@@ -50,7 +50,7 @@ def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
         for tr in ("circle", "rectangle"):
             labels = {c.label for c in cases if c.obj == obj and c.trajectory == tr}
             assert {"nnvsic-frozen", "nnvsic-paper", *METHODS} <= labels, (obj, tr)
-    assert len(cases) == 4 * 2 * 6 + 4 * 2  # and vsic-printed, vdic-nohold on the circle
+    assert len(cases) == 4 * 2 * 6 + 4 * 4  # and the four baseline variants on the circle
     assert not any(c.label == "vsic-printed" for c in campaign_cases(variants=False))
 
 

@@ -362,7 +362,8 @@ def _squeeze_vdic(
     """VDIC (Method 2) on the squeeze axis, with its Φ update (§6).
 
     ë = (df − B ė + B Φ) / M with this cycle's Φ, then
-    Φ⁺ = clip(Φ + (1 − hold) (dt/t_ref) σ df / B, −Φ_max, Φ_max).
+    Φ⁺ = clip(Φ + (1 − hold) (dt/τ) σ df / B, −Φ_max, Φ_max), τ = ``vdic_tau`` (s): M/B
+    (σ per impedance time constant) or t_ref (σ per sample).
 
     Parameters
     ----------
@@ -373,7 +374,7 @@ def _squeeze_vdic(
     adaptive : _Adaptive
         Current adaptive state; only ``phi`` (m/s) is used and updated.
     p : _Params
-        Reads ``dt``, ``t_ref``, ``vdic_M``, ``vdic_B``, ``vdic_sigma``, ``vdic_phi_max``.
+        Reads ``dt``, ``vdic_tau``, ``vdic_M``, ``vdic_B``, ``vdic_sigma``, ``vdic_phi_max``.
 
     Returns
     -------
@@ -383,7 +384,7 @@ def _squeeze_vdic(
     B = p.s("vdic_B")
     phi = adaptive.phi
     edd = (df - B * de + B * phi) / p.s("vdic_M")
-    rate = (p.s("dt") / p.s("t_ref")) * p.s("vdic_sigma")
+    rate = (p.s("dt") / p.s("vdic_tau")) * p.s("vdic_sigma")
     phi_max = p.s("vdic_phi_max")
     phi_next = min(max(phi + (1.0 - hold) * rate * df / B, -phi_max), phi_max)
     return _SqueezeLaw(edd=edd, K=0.0, Fhat=0.0,
@@ -395,8 +396,10 @@ def _squeeze_vsic(
 ) -> _SqueezeLaw:
     """VSIC (Method 3, our reading of Jiao et al. 2022) on the squeeze axis (§6).
 
-    ë = (df − B ė − k e) / M with this cycle's k, then
-    k⁺ = clip(k + (1 − hold) (dt/t_ref) sign λ df, 0, K_max).
+    With ``vsic_target`` = 1 (law ``target``): ë = (df − f_d − B ė − k (e − d)) / M, the arm a
+    spring of stiffness k towards a target at depth d = ``vsic_depth`` (m) behind the estimated
+    surface against the measured force f = f_d − df; with 0: ë = (df − B ė − k e) / M. In
+    both, with this cycle's k, then k⁺ = clip(k + (1 − hold) (dt/t_ref) sign λ df, 0, K_max).
 
     Parameters
     ----------
@@ -407,8 +410,8 @@ def _squeeze_vsic(
     adaptive : _Adaptive
         Current adaptive state; only ``k`` (N/m) is used and updated.
     p : _Params
-        Reads ``dt``, ``t_ref``, ``vsic_M``, ``vsic_B``, ``vsic_lam``, ``vsic_sign``,
-        ``vsic_K_max``.
+        Reads ``dt``, ``t_ref``, ``f_d``, ``vsic_M``, ``vsic_B``, ``vsic_lam``, ``vsic_sign``,
+        ``vsic_K_max``, ``vsic_target``, ``vsic_depth``.
 
     Returns
     -------
@@ -416,7 +419,9 @@ def _squeeze_vsic(
         ë, K = k (the value used this cycle), F̂ = 0 and the state with k⁺.
     """
     k = adaptive.k
-    edd = (df - p.s("vsic_B") * de - k * e) / p.s("vsic_M")
+    tgt = p.s("vsic_target")
+    force_term = df - tgt * p.s("f_d")  # -f, the measured force, under law target
+    edd = (force_term - p.s("vsic_B") * de - k * (e - tgt * p.s("vsic_depth"))) / p.s("vsic_M")
     rate = (p.s("dt") / p.s("t_ref")) * p.s("vsic_sign") * p.s("vsic_lam")
     k_next = min(max(k + (1.0 - hold) * rate * df, 0.0), p.s("vsic_K_max"))
     return _SqueezeLaw(edd=edd, K=k, Fhat=0.0,

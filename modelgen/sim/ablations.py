@@ -9,6 +9,8 @@ fields of its config section changed, and nothing else. Its name says what it is
 | ``nnvsic-paper`` | nnvsic | Eq. 28 as printed: ``[nnvsic] law = "paper_exact"`` |
 | ``vsic-printed`` | vsic | K grows with the force error: ``[vsic] law = "printed"`` |
 | ``vdic-nohold`` | vdic | Phi adapts without contact: ``[vdic] hold_without_contact = false`` |
+| ``vdic-sample`` | vdic | sigma per 5 ms sample: ``[vdic] time_base = "sample"`` |
+| ``vsic-descent`` | vsic | K on e, falling with the force error: ``[vsic] law = "descent"`` |
 
 A *label* is a method or an ablation name. The changes reach the controller only through its
 ``params`` vector (:func:`ablation_params`): nothing is regenerated or rebuilt.
@@ -61,6 +63,10 @@ ABLATIONS: dict[str, Ablation] = {
                              "VSIC with K growing with the force error (law = printed)"),
     "vdic-nohold": Ablation("vdic", "vdic", {"hold_without_contact": False},
                             "VDIC whose Phi adapts without contact"),
+    "vdic-sample": Ablation("vdic", "vdic", {"time_base": "sample"},
+                            "VDIC with sigma per t_ref sample (time_base = sample)"),
+    "vsic-descent": Ablation("vsic", "vsic", {"law": "descent"},
+                             "VSIC with K on e and falling with the force error (law = descent)"),
 }
 """Ablation name -> :class:`Ablation`; the one registry of the campaign and the sweep."""
 

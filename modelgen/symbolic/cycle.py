@@ -131,7 +131,7 @@ def _law_vdic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p
               cfg: SceneConfig) -> _SqueezeLaw:
     phi = s[f"phi{i}"]
     edd = (df - p["vdic_B"] * de + p["vdic_B"] * phi) / p["vdic_M"]
-    rate = (p["dt"] / p["t_ref"]) * p["vdic_sigma"] * df / p["vdic_B"]
+    rate = (p["dt"] / p["vdic_tau"]) * p["vdic_sigma"] * df / p["vdic_B"]
     phi_next = _clip(phi + (1 - hold) * rate, -p["vdic_phi_max"], p["vdic_phi_max"])
     return _SqueezeLaw(edd=edd, report_k=ca.SX(0.0), f_hat=ca.SX(0.0),
                        updates={f"phi{i}": phi_next})
@@ -140,7 +140,9 @@ def _law_vdic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p
 def _law_vsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p: _Blocks,
               cfg: SceneConfig) -> _SqueezeLaw:
     k = s[f"k{i}"]
-    edd = (df - p["vsic_B"] * de - k * e) / p["vsic_M"]
+    # law target (vsic_target = 1): M e'' + B e' + k (e - depth) = df - f_d = -f
+    tgt = p["vsic_target"]
+    edd = (df - tgt * p["f_d"] - p["vsic_B"] * de - k * (e - tgt * p["vsic_depth"])) / p["vsic_M"]
     rate = (p["dt"] / p["t_ref"]) * p["vsic_sign"] * p["vsic_lam"] * df
     k_next = _clip(k + (1 - hold) * rate, 0.0, p["vsic_K_max"])
     return _SqueezeLaw(edd=edd, report_k=k, f_hat=ca.SX(0.0), updates={f"k{i}": k_next})
