@@ -87,3 +87,43 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     ctl = text.split("### Table 3")[1]
     assert all(h in ctl for _, h in CONTROL_COLUMNS)
     assert "| Plastic box | Circle | NNVSIC, printed law | no, dropped | 0.012 | 0.114 |" in ctl
+
+
+ACCEPT_BAND_ENTRY_S = {"plastic": 2.5, "cardboard": 2.5, "sponge": 8.0, "balloon": 8.0}
+"""Acceptance: the true squeeze enters f_d +- 10 % within this time (s) of the start (the
+approach from 2 cm outside the estimate and 1 cm of gap per side included). Measured with
+the default parameter set: NNVSIC 1.6, 1.6, 3.9, 5.5 s; the WNN frozen at theta0: 3.5, 3.5,
+15.1, 22.3 s. The thresholds sit between, with a margin of about 1.5x on each side: this is
+where adaptation matters (the hold is tracked either way, see test below)."""
+
+
+def _accepted(obj: str, metrics: dict[str, object], tracked_ok: bool) -> bool:
+    entry = metrics["band_entry_s"]
+    return (tracked_ok and entry is not None
+            and float(entry) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("obj", list(OBJECTS))
+def test_adaptation_is_what_passes_the_acceptance(obj: str) -> None:
+    """NNVSIC passes; the same controller with its WNN frozen at theta0 fails, on every object.
+
+    Both track the hold (the true squeeze stays in the band from 40 s on): the frozen WNN is a
+    fixed stiffness-free impedance that integrates the force error too. What the adaptation
+    buys is the approach: it brings the squeeze into the band 2-4x sooner.
+    """
+    from modelgen.sim.ablations import ablation_params
+    from modelgen.sim.run import make_controller
+    from modelgen.sim.tracking import tracked
+
+    results = {}
+    for label in ("nnvsic", "nnvsic-frozen"):
+        ctrl = make_controller("c", "nnvsic")
+        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl,
+                       params=ablation_params(ctrl, label))
+        verdict = tracked(res.trace, res.scenario, res.metrics)
+        assert verdict.tracked, (label, verdict)  # both hold the squeeze
+        results[label] = res.metrics
+    assert _accepted(obj, results["nnvsic"], True)
+    assert not _accepted(obj, results["nnvsic-frozen"], True)
+    a, f = results["nnvsic"], results["nnvsic-frozen"]
+    assert float(f["iae_approach_Ns"]) > 1.4 * float(a["iae_approach_Ns"])
