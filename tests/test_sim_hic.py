@@ -37,7 +37,7 @@ the end of the window (measured 0.1 %)."""
 
 
 def _at(t: npt.NDArray[np.float64], ts: float) -> int:
-    return int(min(np.searchsorted(t, ts), t.size - 1))
+    return min(int(np.searchsorted(t, ts)), int(t.size) - 1)
 
 
 def test_force_mode_yields_to_a_push_and_ignores_x_od() -> None:
@@ -60,6 +60,20 @@ def test_force_mode_yields_to_a_push_and_ignores_x_od() -> None:
     assert dz == pytest.approx(impulse / cfg.hic.B[2], rel=IMPULSE_REL)
     # no spring in force mode: it stays where the push left it
     assert abs(float(tr["cmd_z"][-1] - tr["cmd_z"][i1])) < 1e-3
+
+
+def test_force_mode_drifts_against_a_desired_external_force() -> None:
+    """With f_ed and nothing to push against, x_om drifts at -f_ed / B_o (f_e stays 0)."""
+    cfg = load_config()
+    f_ed = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]
+    res = run_case("cardboard", "circle", "cic", backend="c", duration=20.0,
+                   overrides={"plant.pushes": "[]"}, params={**FORCE_MODE, "f_ed": f_ed})
+    tr, t = res.trace, res.trace["t"]
+    assert not res.metrics["dropped"]
+    sel = (t >= 12.0) & (t <= 18.0)
+    slope = float(np.polyfit(t[sel], tr["cmd_z"][sel], 1)[0])
+    assert slope == pytest.approx(-f_ed[2] / cfg.hic.B[2], rel=0.05)
+    assert np.ptp(tr["cmd_x"][t > 10.0]) < 1e-3
 
 
 def test_position_mode_comes_back_to_x_od_after_the_push() -> None:
