@@ -1,5 +1,7 @@
-"""Closed-loop checks of the baselines' readings (docs/paper.md): VSIC's stiffness varies and
-settles where the object needs it; VDIC is stable, its per-sample reading is not.
+"""Closed-loop checks of the baselines' readings of docs/paper.md.
+
+VSIC's stiffness varies and settles where the object needs it; VDIC is stable, its
+per-sample reading is not.
 
 Each case is one 90 s circle on the compiled loop (about 0.5 s).
 """
@@ -62,7 +64,7 @@ def test_vdic_with_sigma_per_impedance_time_constant_tracks(obj: str) -> None:
 
 
 def test_vdic_per_sample_reading_limit_cycles() -> None:
-    """sigma per 5 ms sample: sigma M / (B t_ref) = 0.91, and the servo lag makes it cycle."""
+    """Sigma per 5 ms sample: sigma M / (B t_ref) = 0.91, and the servo lag makes it cycle."""
     res, verdict = _run("plastic", "vdic-sample", "vdic")
     assert not verdict.tracked and verdict.failure == "out of band"
     assert res.metrics["steady_state_error_true_N"] > 0.2 * res.scenario.f_d
