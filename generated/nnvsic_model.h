@@ -60,7 +60,7 @@
 #define NNVSIC_FK_ARM2_SZ_W 63
 
 /* nnvsic_object: object stage (docs/cycle.md §2-5): force split, external wrench, HIC, tool references, force errors and contact of both arms
- *   inputs:  p_T1[3x1], p_T2[3x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], x_om[6x1], dx_om[6x1], params[193x1]
+ *   inputs:  p_T1[3x1], p_T2[3x1], F1[6x1], F2[6x1], xod[6x1], dxod[6x1], ddxod[6x1], x_om[6x1], dx_om[6x1], params[195x1]
  *   outputs: x_om_next[6x1], dx_om_next[6x1], R_o[9x1], p_ref1[3x1], R_ref1[9x1], p_ref2[3x1], R_ref2[9x1], df1[3x1], df2[3x1], contact1[1x1], contact2[1x1], f_I[1x1], f_e[6x1], fI[12x1], fM[12x1], Fnet[6x1], diag_x_om[6x1], diag_p_T1[3x1], diag_p_T2[3x1]
  */
 #define NNVSIC_OBJECT_SZ_ARG 10
@@ -69,7 +69,7 @@
 #define NNVSIC_OBJECT_SZ_W 62
 
 /* nnvsic_law_cic: law stage of the CIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
- *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[193x1]
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
  *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
 #define NNVSIC_LAW_CIC_SZ_ARG 8
@@ -78,7 +78,7 @@
 #define NNVSIC_LAW_CIC_SZ_W 16
 
 /* nnvsic_law_vdic: law stage of the VDIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
- *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[193x1]
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
  *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
 #define NNVSIC_LAW_VDIC_SZ_ARG 8
@@ -87,7 +87,7 @@
 #define NNVSIC_LAW_VDIC_SZ_W 18
 
 /* nnvsic_law_vsic: law stage of the VSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
- *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[193x1]
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
  *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
 #define NNVSIC_LAW_VSIC_SZ_ARG 8
@@ -96,16 +96,16 @@
 #define NNVSIC_LAW_VSIC_SZ_W 17
 
 /* nnvsic_law_nnvsic: law stage of the NNVSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
- *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[193x1]
+ *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
  *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
  */
 #define NNVSIC_LAW_NNVSIC_SZ_ARG 8
 #define NNVSIC_LAW_NNVSIC_SZ_RES 8
 #define NNVSIC_LAW_NNVSIC_SZ_IW 0
-#define NNVSIC_LAW_NNVSIC_SZ_W 117
+#define NNVSIC_LAW_NNVSIC_SZ_W 119
 
 /* nnvsic_joint_arm1: joint stage of arm 1 (docs/cycle.md §7-8): commanded tool point and one damped least-squares step; also arm 2's when both have as many joints, and the retreat's
- *   inputs:  q[9x1], p_T[3x1], R_T[9x1], J[54x1], p_ref[3x1], R_ref[9x1], R_o[9x1], e[3x1], sigma[1x1], q_rest[9x1], q_lo[9x1], q_hi[9x1], params[193x1]
+ *   inputs:  q[9x1], p_T[3x1], R_T[9x1], J[54x1], p_ref[3x1], R_ref[9x1], R_o[9x1], e[3x1], sigma[1x1], q_rest[9x1], q_lo[9x1], q_hi[9x1], params[195x1]
  *   outputs: p_cmd[3x1], q_cmd[9x1]
  */
 #define NNVSIC_JOINT_ARM1_SZ_ARG 13
@@ -148,7 +148,7 @@
 #define NNVSIC_OBJECT_IN_DDXOD 6 /**< ddxod[6] */
 #define NNVSIC_OBJECT_IN_X_OM 7 /**< x_om[6] */
 #define NNVSIC_OBJECT_IN_DX_OM 8 /**< dx_om[6] */
-#define NNVSIC_OBJECT_IN_PARAMS 9 /**< params[193] */
+#define NNVSIC_OBJECT_IN_PARAMS 9 /**< params[195] */
 #define NNVSIC_OBJECT_N_IN 10
 #define NNVSIC_OBJECT_OUT_X_OM_NEXT 0 /**< x_om_next[6] */
 #define NNVSIC_OBJECT_OUT_DX_OM_NEXT 1 /**< dx_om_next[6] */
@@ -180,7 +180,7 @@
 #define NNVSIC_LAW_IN_THETA 4 /**< theta[40] */
 #define NNVSIC_LAW_IN_PHI 5 /**< phi[1] */
 #define NNVSIC_LAW_IN_K 6 /**< k[1] */
-#define NNVSIC_LAW_IN_PARAMS 7 /**< params[193] */
+#define NNVSIC_LAW_IN_PARAMS 7 /**< params[195] */
 #define NNVSIC_LAW_N_IN 8
 #define NNVSIC_LAW_OUT_E_NEXT 0 /**< e_next[3] */
 #define NNVSIC_LAW_OUT_DE_NEXT 1 /**< de_next[3] */
@@ -206,7 +206,7 @@
 #define NNVSIC_JOINT_IN_Q_REST 9 /**< q_rest[9] */
 #define NNVSIC_JOINT_IN_Q_LO 10 /**< q_lo[9] */
 #define NNVSIC_JOINT_IN_Q_HI 11 /**< q_hi[9] */
-#define NNVSIC_JOINT_IN_PARAMS 12 /**< params[193] */
+#define NNVSIC_JOINT_IN_PARAMS 12 /**< params[195] */
 #define NNVSIC_JOINT_N_IN 13
 #define NNVSIC_JOINT_OUT_P_CMD 0 /**< p_cmd[3] */
 #define NNVSIC_JOINT_OUT_Q_CMD 1 /**< q_cmd[9] */
@@ -244,7 +244,7 @@
 /* Layout of the flat `params` vector of the control cycle (docs/cycle.md):
  * NNVSIC_PARAM_<BLOCK> is the offset of a block, NNVSIC_PARAM_<BLOCK>_N its
  * length. */
-#define NNVSIC_PARAM_SIZE 193
+#define NNVSIC_PARAM_SIZE 195
 #define NNVSIC_PARAM_DT 0 /**< [s] control period */
 #define NNVSIC_PARAM_DT_N 1
 #define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda */
@@ -337,45 +337,49 @@
 #define NNVSIC_PARAM_NN_PROJECT_N 1
 #define NNVSIC_PARAM_NN_INV_MASS 85 /**< [-] 1: scale the Gamma e' term by 1/M */
 #define NNVSIC_PARAM_NN_INV_MASS_N 1
-#define NNVSIC_PARAM_NN_RATE_C 86 /**< [-] adaptation rate of the centres c (multiplies their rows) */
+#define NNVSIC_PARAM_NN_USE_E 86 /**< [-] 1: the Gamma term takes e instead of e' (error_term offset) */
+#define NNVSIC_PARAM_NN_USE_E_N 1
+#define NNVSIC_PARAM_NN_K_OUT 87 /**< [-] 1: the WNN output is K(t), the law's term K e (output stiffness) */
+#define NNVSIC_PARAM_NN_K_OUT_N 1
+#define NNVSIC_PARAM_NN_RATE_C 88 /**< [-] adaptation rate of the centres c (multiplies their rows) */
 #define NNVSIC_PARAM_NN_RATE_C_N 1
-#define NNVSIC_PARAM_NN_RATE_B 87 /**< [-] adaptation rate of the widths b */
+#define NNVSIC_PARAM_NN_RATE_B 89 /**< [-] adaptation rate of the widths b */
 #define NNVSIC_PARAM_NN_RATE_B_N 1
-#define NNVSIC_PARAM_NN_RATE_W 88 /**< [-] adaptation rate of the weights W */
+#define NNVSIC_PARAM_NN_RATE_W 90 /**< [-] adaptation rate of the weights W */
 #define NNVSIC_PARAM_NN_RATE_W_N 1
-#define NNVSIC_PARAM_NN_GATE 89 /**< [-] 1: hold theta without contact */
+#define NNVSIC_PARAM_NN_GATE 91 /**< [-] 1: hold theta without contact */
 #define NNVSIC_PARAM_NN_GATE_N 1
-#define NNVSIC_PARAM_NN_E_SCALE 90 /**< [m] e_s */
+#define NNVSIC_PARAM_NN_E_SCALE 92 /**< [m] e_s */
 #define NNVSIC_PARAM_NN_E_SCALE_N 1
-#define NNVSIC_PARAM_NN_F_SCALE 91 /**< [N] f_s */
+#define NNVSIC_PARAM_NN_F_SCALE 93 /**< [N] f_s */
 #define NNVSIC_PARAM_NN_F_SCALE_N 1
-#define NNVSIC_PARAM_NN_B_MIN 92 /**< [-] projection: lower bound of b */
+#define NNVSIC_PARAM_NN_B_MIN 94 /**< [-] projection: lower bound of b */
 #define NNVSIC_PARAM_NN_B_MIN_N 1
-#define NNVSIC_PARAM_NN_W_MAX 93 /**< [N] projection: bound on |W| */
+#define NNVSIC_PARAM_NN_W_MAX 95 /**< [N] projection: bound on |W| */
 #define NNVSIC_PARAM_NN_W_MAX_N 1
-#define NNVSIC_PARAM_NN_C_MAX 94 /**< [-] projection: bound on |c| */
+#define NNVSIC_PARAM_NN_C_MAX 96 /**< [-] projection: bound on |c| */
 #define NNVSIC_PARAM_NN_C_MAX_N 1
-#define NNVSIC_PARAM_NN_K_EPS 95 /**< [m] guard of the reported stiffness */
+#define NNVSIC_PARAM_NN_K_EPS 97 /**< [m] guard of the reported stiffness */
 #define NNVSIC_PARAM_NN_K_EPS_N 1
-#define NNVSIC_PARAM_NN_THETA0 96 /**< [mixed] initial WNN parameters (and leakage target) */
+#define NNVSIC_PARAM_NN_THETA0 98 /**< [mixed] initial WNN parameters (and leakage target) */
 #define NNVSIC_PARAM_NN_THETA0_N 40
-#define NNVSIC_PARAM_IK_DAMPING 136 /**< [-] DLS damping lambda */
+#define NNVSIC_PARAM_IK_DAMPING 138 /**< [-] DLS damping lambda */
 #define NNVSIC_PARAM_IK_DAMPING_N 1
-#define NNVSIC_PARAM_IK_GAIN 137 /**< [-] fraction of the pose error removed per cycle */
+#define NNVSIC_PARAM_IK_GAIN 139 /**< [-] fraction of the pose error removed per cycle */
 #define NNVSIC_PARAM_IK_GAIN_N 1
-#define NNVSIC_PARAM_IK_K_NULL 138 /**< [-] null-space pull towards q_rest */
+#define NNVSIC_PARAM_IK_K_NULL 140 /**< [-] null-space pull towards q_rest */
 #define NNVSIC_PARAM_IK_K_NULL_N 1
-#define NNVSIC_PARAM_Q_REST1 139 /**< [rad|m] rest posture of arm 1 */
+#define NNVSIC_PARAM_Q_REST1 141 /**< [rad|m] rest posture of arm 1 */
 #define NNVSIC_PARAM_Q_REST1_N 9
-#define NNVSIC_PARAM_Q_LO1 148 /**< [rad|m] lowest command of arm 1 (limit + margin) */
+#define NNVSIC_PARAM_Q_LO1 150 /**< [rad|m] lowest command of arm 1 (limit + margin) */
 #define NNVSIC_PARAM_Q_LO1_N 9
-#define NNVSIC_PARAM_Q_HI1 157 /**< [rad|m] highest command of arm 1 (limit - margin) */
+#define NNVSIC_PARAM_Q_HI1 159 /**< [rad|m] highest command of arm 1 (limit - margin) */
 #define NNVSIC_PARAM_Q_HI1_N 9
-#define NNVSIC_PARAM_Q_REST2 166 /**< [rad|m] rest posture of arm 2 */
+#define NNVSIC_PARAM_Q_REST2 168 /**< [rad|m] rest posture of arm 2 */
 #define NNVSIC_PARAM_Q_REST2_N 9
-#define NNVSIC_PARAM_Q_LO2 175 /**< [rad|m] lowest command of arm 2 */
+#define NNVSIC_PARAM_Q_LO2 177 /**< [rad|m] lowest command of arm 2 */
 #define NNVSIC_PARAM_Q_LO2_N 9
-#define NNVSIC_PARAM_Q_HI2 184 /**< [rad|m] highest command of arm 2 */
+#define NNVSIC_PARAM_Q_HI2 186 /**< [rad|m] highest command of arm 2 */
 #define NNVSIC_PARAM_Q_HI2_N 9
 
 /* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):

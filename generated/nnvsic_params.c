@@ -108,6 +108,10 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(1.0),
         /* nn_inv_mass [-]: 1: scale the Gamma e' term by 1/M */
         NNVSIC_R(0.0),
+        /* nn_use_e [-]: 1: the Gamma term takes e instead of e' (error_term offset) */
+        NNVSIC_R(0.0),
+        /* nn_k_out [-]: 1: the WNN output is K(t), the law's term K e (output stiffness) */
+        NNVSIC_R(0.0),
         /* nn_rate_c [-]: adaptation rate of the centres c (multiplies their rows) */
         NNVSIC_R(0.001),
         /* nn_rate_b [-]: adaptation rate of the widths b */

@@ -223,6 +223,13 @@ class NnvsicSection:
     rate_b: float = _f("adaptation rate of the widths b (paper_exact: 1)", "", 0.001, min=0.0)
     rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1, min=0.0)
     hold_without_contact: bool = _f("hold theta while the tool is not in contact", "", False)
+    error_term: str = _f("what the Gamma term of the update multiplies: 'rate' e' (Eq. 28 and "
+                         "the proof, our default) or 'offset' e (the text after Eq. 27 prints "
+                         "Gamma^T e-hat)", "", "rate", choices=("rate", "offset"))
+    output: str = _f("what the WNN's output is: 'force' F-hat = K(t) e, the law's term "
+                     "(Eq. 28, our default), or 'stiffness' K(t) itself, the term K(t) e "
+                     "(Section 5: 'the output of the NN was the stiffness')", "", "force",
+                     choices=("force", "stiffness"))
     e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, min=1e-9)
     f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, min=1e-9)
     b0: float = _f("initial widths b of every node", "", 1.0, min=1e-6)

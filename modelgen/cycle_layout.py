@@ -180,6 +180,9 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("nn_leak0", 1, "", "1: leak towards theta0; 0: towards 0 (as printed)"),
         Field("nn_project", 1, "", "1: project theta into its bounds; 0: not"),
         Field("nn_inv_mass", 1, "", "1: scale the Gamma e' term by 1/M"),
+        Field("nn_use_e", 1, "", "1: the Gamma term takes e instead of e' (error_term offset)"),
+        Field("nn_k_out", 1, "", "1: the WNN output is K(t), the law's term K e (output "
+              "stiffness)"),
         Field("nn_rate_c", 1, "", "adaptation rate of the centres c (multiplies their rows)"),
         Field("nn_rate_b", 1, "", "adaptation rate of the widths b"),
         Field("nn_rate_w", 1, "", "adaptation rate of the weights W"),
@@ -290,6 +293,7 @@ def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
         "nn_rate_c": 1.0 if exact else nn.rate_c, "nn_rate_b": 1.0 if exact else nn.rate_b,
         "nn_rate_w": 1.0 if exact else nn.rate_w,
         "nn_gate": float(nn.hold_without_contact),
+        "nn_use_e": float(nn.error_term == "offset"), "nn_k_out": float(nn.output == "stiffness"),
         "nn_e_scale": nn.e_scale, "nn_f_scale": nn.f_scale, "nn_b_min": nn.b_min,
         "nn_w_max": nn.w_max, "nn_c_max": nn.c_max, "nn_k_eps": nn.k_eps,
         "nn_theta0": initial_theta(nn.n_nodes, nn.w0, nn.b0, nn.c_span),

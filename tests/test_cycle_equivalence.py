@@ -18,7 +18,7 @@ from tests.tolerances import CYCLE_RANDOM_REL, CYCLE_ROLLOUT_REL
 N_RANDOM = 1000
 N_ROLLOUT = 2000
 FLAGS = ("vdic_gate", "vsic_gate", "nn_leak0", "nn_project", "nn_inv_mass", "nn_gate",
-         "fe_accel")
+         "fe_accel", "vsic_target", "nn_use_e", "nn_k_out")
 
 Scene = tuple[SceneConfig, tuple[ArmModel, ArmModel], CycleLayout, CompiledModel]
 
@@ -40,6 +40,7 @@ def _random_case(rng: np.random.Generator, cfg: SceneConfig, arms: tuple[ArmMode
         params[flag] = np.array([float(rng.integers(0, 2))])
     params["nn_sign"] = np.array([rng.choice([-1.0, 1.0])])
     params["vsic_sign"] = np.array([rng.choice([-1.0, 1.0])])
+    params["vdic_tau"] = np.array([rng.choice([cfg.scene.t_ref, cfg.vdic.M / cfg.vdic.B])])
     params["mu_x"] = np.array([float(rng.integers(0, 2))])
     params["mu_f"] = 1.0 - params["mu_x"]
     params["f_ed"] = rng.normal(0.0, 5.0, 6)

@@ -440,6 +440,9 @@ def _squeeze_nnvsic(
 ) -> _SqueezeLaw:
     """NNVSIC on the squeeze axis: ë = (df − B ė − F̂) / M, then the WNN update (§6).
 
+    With ``nn_k_out`` = 1 the WNN's output is the stiffness: ë = (df − B ė − F̂ e) / M and
+    K = F̂; with ``nn_use_e`` = 1 the Γ term of the update takes e (m) instead of ė.
+
     Parameters
     ----------
     e, de, df : float
@@ -464,10 +467,13 @@ def _squeeze_nnvsic(
     X = np.array([e / p.s("nn_e_scale"), df / p.s("nn_f_scale")])
     f_hat, gamma = wnn_eval(X, adaptive.theta, n_nodes, N_INPUTS, wavelet)
     M = p.s("nn_M")
-    edd = (df - p.s("nn_B") * de - f_hat) / M
-    theta_next = _wnn_update(adaptive.theta, gamma, de, df, hold, M, p, n_nodes)
+    kout, use_e = p.s("nn_k_out"), p.s("nn_use_e")  # 0 or 1 (flags)
+    term = (1.0 - kout) * f_hat + kout * f_hat * e  # output stiffness: K(t) = F-hat, term K e
+    edd = (df - p.s("nn_B") * de - term) / M
+    rate_or_offset = (1.0 - use_e) * de + use_e * e
+    theta_next = _wnn_update(adaptive.theta, gamma, rate_or_offset, df, hold, M, p, n_nodes)
     k_eps = p.s("nn_k_eps")
-    K = f_hat * e / (e * e + k_eps * k_eps)
+    K = (1.0 - kout) * f_hat * e / (e * e + k_eps * k_eps) + kout * f_hat
     return _SqueezeLaw(edd=edd, K=K, Fhat=f_hat,
                        adaptive=_Adaptive(theta=theta_next, phi=adaptive.phi, k=adaptive.k))
 
@@ -494,7 +500,7 @@ def _wnn_update(
     theta, gamma : ndarray, shape (n(2N+1),)
         This cycle's WNN parameters and Γ = ∂F̂/∂theta.
     de, df : float
-        Squeeze-axis rate (m/s) and force error (N).
+        Squeeze-axis rate (m/s; the offset e in m when ``nn_use_e`` = 1) and force error (N).
     hold : float
         1 freezes theta this cycle.
     M : float

@@ -155,11 +155,16 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
     x_in = ca.vertcat(e / p["nn_e_scale"], df / p["nn_f_scale"])
     f_hat = wnn_expr(x_in, theta, n, N_INPUTS, cfg.nnvsic.wavelet)
     gamma = ca.gradient(f_hat, theta)
-    edd = (df - p["nn_B"] * de - f_hat) / p["nn_M"]
+    # the law's term: F-hat itself (output force), or F-hat e (output stiffness)
+    kout = p["nn_k_out"]
+    term = f_hat * ((1 - kout) + kout * e)
+    edd = (df - p["nn_B"] * de - term) / p["nn_M"]
     g = p["nn_inv_mass"] / p["nn_M"] + (1 - p["nn_inv_mass"])
-    # theta_dot = g Gamma de - beta1 (theta - leak0 theta0) + sign beta2 Gamma df, with the
-    # scalar factors gathered first so that each of the n(2N+1) entries costs few operations
-    grad_coef = g * de + p["nn_sign"] * p["nn_beta2"] * df
+    # theta_dot = g Gamma de - beta1 (theta - leak0 theta0) + sign beta2 Gamma df (de replaced
+    # by e when nn_use_e = 1), with the scalar factors gathered first so that each of the
+    # n(2N+1) entries costs few operations
+    use_e = p["nn_use_e"]
+    grad_coef = g * ((1 - use_e) * de + use_e * e) + p["nn_sign"] * p["nn_beta2"] * df
     leak_target = p["nn_leak0"] * p["nn_theta0"]
     theta_dot = grad_coef * gamma - p["nn_beta1"] * (theta - leak_target)
     m = n * N_INPUTS
@@ -172,7 +177,8 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
                            ca.fmax(raw[m:2 * m], p["nn_b_min"]),
                            _clip(raw[2 * m:], -p["nn_w_max"], p["nn_w_max"]))
     theta_next = ca.if_else(p["nn_project"] != 0, projected, raw)
-    report_k = f_hat * e / (e * e + p["nn_k_eps"] * p["nn_k_eps"])
+    report_k = ((1 - kout) * f_hat * e / (e * e + p["nn_k_eps"] * p["nn_k_eps"])
+                + kout * f_hat)
     return _SqueezeLaw(edd=edd, report_k=report_k, f_hat=f_hat,
                        updates={f"theta{i}": theta_next})
 

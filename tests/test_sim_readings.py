@@ -1,0 +1,58 @@
+"""The readings of Eq. 27-28 (modelgen/sim/readings.py): what docs/paper.md says of them.
+
+Six 90 s cases on the compiled loop (about 3 s), and the params each reading changes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from modelgen.errors import NnvsicError
+from modelgen.sim import readings as rd
+from modelgen.sim.run import make_controller
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_each_reading_changes_what_it_says() -> None:
+    ctrl = make_controller("c", "nnvsic")
+    assert rd.reading_params(ctrl, "ours") == {}
+    p = rd.reading_params(ctrl, "eq28")
+    assert float(p["nn_sign"][0]) == 1.0 and float(p["nn_project"][0]) == 0.0
+    assert float(p["nn_rate_c"][0]) == 1.0 and float(p["nn_leak0"][0]) == 0.0
+    assert float(rd.reading_params(ctrl, "eq28-descent")["nn_sign"][0]) == -1.0
+    assert float(rd.reading_params(ctrl, "offset")["nn_use_e"][0]) == 1.0
+    assert float(rd.reading_params(ctrl, "stiffness")["nn_k_out"][0]) == 1.0
+    assert set(rd.reading_params(ctrl, "printed-sign")) == {"nn_sign"}
+    with pytest.raises(NnvsicError, match="unknown reading"):
+        rd.reading_params(ctrl, "nope")
+
+
+def test_the_sign_of_beta2_decides_and_k_is_not_fig_24() -> None:
+    rows = rd.run_readings(("eq28", "printed-sign", "eq28-descent"), ("plastic", "sponge"))
+    by = {(r.reading, r.obj): r for r in rows}
+    for obj in ("plastic", "sponge"):
+        eq28 = by[("eq28", obj)]
+        assert not eq28.tracked and eq28.failure == "dropped"
+        assert eq28.k_min < -30000.0 and eq28.k_end < -4000.0  # not Fig. 24's 13,500 -> 0
+        printed = by[("printed-sign", obj)]
+        assert not printed.tracked and printed.k_at_1s > 9000.0  # Fig. 24's start, dropped
+        descent = by[("eq28-descent", obj)]
+        assert descent.tracked and abs(descent.k_end) < 10.0
+    text = rd.readings_markdown(rows)
+    assert "| `eq28` | +β₂ΓᵀΔf | Γᵀė | force | printed | 0/2 (dropped) | never |" in text
+    paper = (ROOT / "docs" / "paper.md").read_text()
+    assert "| `eq28` | +β₂ΓᵀΔf | Γᵀė | force | printed | 0/4 (dropped) | never |" in paper
+
+
+def test_readings_cli_refuses_a_file_as_out(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "f"
+    f.write_text("x")
+    assert rd.main(["--out", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"readings: error: --out {f} is not a folder"]
+    assert np.isfinite(rd.READINGS["ours"].params.get("nn_sign", 0.0))
