@@ -68,6 +68,7 @@ test-steps: generate-check build runtime-tests firmware-check
 demo: generate build
 	$(NNVSIC) poses
 	$(NNVSIC) campaign --out $(DEMO_DIR) --trajectories circle --no-variants --jobs 2 --resume
+	@cat $(DEMO_DIR)/table.md
 	@echo "demo: table and figures in $(DEMO_DIR)/"
 
 ## bench: timing of the compiled functions (medians and ratios, one run)
