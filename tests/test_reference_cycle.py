@@ -674,6 +674,27 @@ def test_nnvsic_update_law_and_reported_stiffness(
         np.testing.assert_allclose(s["de" + k][1], de + cfg.scene.dt * edd, rtol=1e-12)
 
 
+def test_nnvsic_readings_offset_and_stiffness_output(cfg: SceneConfig, arms: Arms) -> None:
+    """nn_use_e: the Gamma term takes e; nn_k_out: the WNN output is K, the law's term K e."""
+    cyc = _cycle(cfg, arms, "nnvsic")
+    theta = cyc.layout.state.unpack(initial_state(cfg, arms))["theta1"]
+    e, de = 0.004, 0.02
+    state = _state(cfg, arms, e1=[0.0, e, 0.0], de1=[0.0, de, 0.0])
+    # Gamma^T e: the same update with e in place of e'
+    _, _, s, _ = _step(cyc, arms, cfg, state=state,
+                       params=_params(cfg, arms, nn_project=0.0, nn_use_e=1.0))
+    _, expected = _nn_expected_theta(cfg, arms, theta, e, e, cfg.force.f_d)
+    np.testing.assert_allclose(s["theta1"], expected, rtol=1e-12, atol=1e-15)
+    # output stiffness: e'' = (df - B e' - F-hat e) / M and K = F-hat
+    _, _, s, d = _step(cyc, arms, cfg, state=state,
+                       params=_params(cfg, arms, nn_project=0.0, nn_k_out=1.0))
+    f_hat, expected = _nn_expected_theta(cfg, arms, theta, e, de, cfg.force.f_d)
+    np.testing.assert_allclose(d["K1"], f_hat, rtol=1e-12)
+    np.testing.assert_allclose(s["theta1"], expected, rtol=1e-12, atol=1e-15)
+    edd = (cfg.force.f_d - cfg.nnvsic.B * de - f_hat * e) / cfg.nnvsic.M
+    np.testing.assert_allclose(s["de1"][1], de + cfg.scene.dt * edd, rtol=1e-12)
+
+
 def test_nnvsic_reported_stiffness_is_finite_at_zero_offset(cfg: SceneConfig, arms: Arms) -> None:
     _, _, _, d = _step(_cycle(cfg, arms, "nnvsic"), arms, cfg)
     assert d["K1"] == 0.0 and d["Fhat1"] != 0.0
