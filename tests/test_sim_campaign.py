@@ -54,6 +54,16 @@ def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
     assert not any(c.label == "vsic-printed" for c in campaign_cases(variants=False))
 
 
+def test_the_frozen_ablation_freezes_every_wnn_block() -> None:
+    from modelgen.sim.ablations import ablation_params
+    from modelgen.sim.run import make_controller
+
+    ctrl = make_controller("c", "nnvsic")
+    got = ablation_params(ctrl, "nnvsic-frozen")
+    assert set(got) == {"nn_rate_c", "nn_rate_b", "nn_rate_w"}
+    assert all(float(v[0]) == 0.0 for v in got.values())
+
+
 def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     """Tables 3-4 carry the paper's value only where ours measures the same thing."""
     from modelgen.sim.campaign import (
@@ -85,7 +95,12 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     assert "| Plastic box | Circle | NNVSIC, WNN frozen at θ₀ | 1.50 (—) |" in main
     assert "noise floor (0.11-0.11 N in these cases)" in main
     ctl = text.split("### Table 3")[1]
-    assert all(h in ctl for _, h in CONTROL_COLUMNS)
+    chead = next(line for line in ctl.splitlines() if line.startswith("| Material"))
+    for h in ("tracked", "SSE true (N)", "SSE measured (N)", "noise floor (N)", "band entry (s)",
+              "IAE approach (N s)", "IAE hold (N s)", "RMSE hold (N)", "push 1 peak (N)",
+              "push 1 recovery (s)", "push 2 peak (N)", "push 2 recovery (s)"):
+        assert f"| {h} |" in chead, h
+    assert len(CONTROL_COLUMNS) == 11
     assert "| Plastic box | Circle | NNVSIC, printed law | no, dropped | 0.012 | 0.114 |" in ctl
 
 
@@ -127,3 +142,20 @@ def test_adaptation_is_what_passes_the_acceptance(obj: str) -> None:
     assert not _accepted(obj, results["nnvsic-frozen"], True)
     a, f = results["nnvsic"], results["nnvsic-frozen"]
     assert float(f["iae_approach_Ns"]) > 1.4 * float(a["iae_approach_Ns"])
+
+
+@pytest.mark.parametrize("obj", ["plastic", "sponge"])
+def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
+    """Adapting only c and b passes the acceptance; adapting only W does not (README).
+
+    Measured band entries: c and b only 1.65 s (plastic), 4.1 s (sponge); W only 2.6 s and
+    12.1 s; all three 1.6 s and 3.9 s.
+    """
+    from modelgen.sim.run import make_controller
+    from modelgen.sim.tracking import tracked
+
+    for rates, ok in (({"nn_rate_w": 0.0}, True), ({"nn_rate_c": 0.0, "nn_rate_b": 0.0}, False)):
+        ctrl = make_controller("c", "nnvsic")
+        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl, params=rates)
+        verdict = tracked(res.trace, res.scenario, res.metrics)
+        assert _accepted(obj, res.metrics, verdict.tracked) is ok, (rates, res.metrics)
