@@ -196,9 +196,9 @@ def test_cross_check_ideal_settings(obj: str) -> None:
     """Both plants agree on settling, overshoot, hold RMSE and the true squeeze, every method.
 
     Below 1 % of f_d a metric is under the resolution that matters (tests/tolerances.py): both
-    plants must then be under it. VDIC never settles and rides a limit cycle (docs/
-    simulation.md): its true squeeze is compared by its RMS error over the hold, not point by
-    point, since the two plants' cycles drift out of phase.
+    plants must then be under it. A case that does not settle (VDIC's per-sample reading
+    rode a limit cycle, docs/paper.md) has its true squeeze compared by its RMS error over the
+    hold, not point by point, since two plants' cycles drift out of phase.
     """
     for method in METHODS:
         a, m = (run_case(obj, "circle", method, duration=CROSS_DURATION, overrides=IDEAL,
