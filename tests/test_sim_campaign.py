@@ -159,3 +159,25 @@ def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
         res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl, params=rates)
         verdict = tracked(res.trace, res.scenario, res.metrics)
         assert _accepted(obj, res.metrics, verdict.tracked) is ok, (rates, res.metrics)
+
+
+SWEEP_CELLS = [
+    # (k_e N/m, width error m, nnvsic tracks, frozen WNN tracks): README, "The sweep"
+    (5000.0, 0.02, True, False),   # a gap to close: adaptation wins
+    (1581.13883008, 0.03, True, False),
+    (1581.13883008, -0.02, False, True),  # estimate too narrow: the frozen WNN wins
+]
+
+
+@pytest.mark.parametrize(("k_e", "w_err", "nn_ok", "frozen_ok"), SWEEP_CELLS)
+def test_where_the_sweep_says_adaptation_matters(k_e: float, w_err: float, nn_ok: bool,
+                                                 frozen_ok: bool) -> None:
+    """The sweep's verdicts of NNVSIC and the frozen WNN in three cells of the default grid."""
+    from modelgen.sim.sweep import SweepCase, make_settings, run_sweep_case
+
+    settings = make_settings(methods=["nnvsic", "nnvsic-frozen"],
+                             stiffness=f"{k_e}:{k_e}:1", width_error=f"{w_err}:{w_err}:1")
+    got = {label: run_sweep_case((settings, SweepCase(label, 0, 0, k_e, w_err)))["verdict"]
+           for label in ("nnvsic", "nnvsic-frozen")}
+    assert got["nnvsic"]["tracked"] is nn_ok, got
+    assert got["nnvsic-frozen"]["tracked"] is frozen_ok, got
