@@ -12,7 +12,7 @@ same sign error; these run the controller against the plant and check what physi
   (compliance), by f_e / K_o.
 
 Costs: two 30 s cases on the compiled loop (about 1 s) and two 7 s cases on the Python loop
-(about 6 s each), which the torque needs to reach the plant's object.
+(about 1 s each), which the torque needs to reach the plant's object.
 """
 
 from __future__ import annotations
