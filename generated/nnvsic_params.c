@@ -81,6 +81,8 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(0.02),
         /* vdic_gate [-]: 1: hold Phi without contact */
         NNVSIC_R(1.0),
+        /* vdic_tau [s]: time base of sigma: M/B (impedance) or t_ref (sample) */
+        NNVSIC_R(0.05714285714285714),
         /* vsic_M [kg]: VSIC inertia */
         NNVSIC_R(200.0),
         /* vsic_B [N s/m]: VSIC damping */
@@ -90,9 +92,13 @@ const nnvsic_params nnvsic_default_params = {
         /* vsic_K_max [N/m]: VSIC bound on K */
         NNVSIC_R(20000.0),
         /* vsic_sign [-]: -1: K falls with df (descent); +1: K grows (printed) */
-        NNVSIC_R(-1.0),
-        /* vsic_gate [-]: 1: hold K without contact */
         NNVSIC_R(1.0),
+        /* vsic_gate [-]: 1: hold K without contact */
+        NNVSIC_R(0.0),
+        /* vsic_target [-]: 1: K pulls e towards vsic_depth against -f (law target) */
+        NNVSIC_R(1.0),
+        /* vsic_depth [m]: depth of the target behind the estimated surface */
+        NNVSIC_R(0.1),
         /* nn_M [kg]: NNVSIC inertia */
         NNVSIC_R(200.0),
         /* nn_B [N s/m]: NNVSIC damping */
@@ -108,6 +114,10 @@ const nnvsic_params nnvsic_default_params = {
         /* nn_project [-]: 1: project theta into its bounds; 0: not */
         NNVSIC_R(1.0),
         /* nn_inv_mass [-]: 1: scale the Gamma e' term by 1/M */
+        NNVSIC_R(0.0),
+        /* nn_use_e [-]: 1: the Gamma term takes e instead of e' (error_term offset) */
+        NNVSIC_R(0.0),
+        /* nn_k_out [-]: 1: the WNN output is K(t), the law's term K e (output stiffness) */
         NNVSIC_R(0.0),
         /* nn_rate_c [-]: adaptation rate of the centres c (multiplies their rows) */
         NNVSIC_R(0.001),

@@ -177,6 +177,11 @@ class VdicSection:
     sigma: float = _f("update rate of the adaptive term Phi (per t_ref sample)", "", 0.08,
                       param="vdic_sigma")
     phi_max: float = _f("bound on |Phi|", "m/s", 0.02, param="vdic_phi_max")
+    time_base: str = _f("time base of sigma: 'impedance': per impedance time constant M/B "
+                        "(Phi' = sigma df / M; stable for sigma < 1, our default); 'sample': "
+                        "per t_ref sample (Phi' = sigma df / (B t_ref); stable only for "
+                        "B > M sigma / t_ref, without servo lag)", "", "impedance",
+                        choices=("impedance", "sample"))
     hold_without_contact: bool = _f("hold Phi while the tool is not in contact (our reading; "
                                     "false is the law as printed, which winds up)", "", True)
 
@@ -191,10 +196,16 @@ class VsicSection:
                     param="vsic_lam")
     K0: float = _f("initial stiffness", "N/m", 0.0, param="vsic_K0")
     K_max: float = _f("upper bound of the stiffness", "N/m", 20000.0, param="vsic_K_max")
-    law: str = _f("'descent': K_k = K_k-1 - lambda df (K falls while the squeeze is short); "
-                  "'printed': K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
-                  "descent", choices=("descent", "printed"))
-    hold_without_contact: bool = _f("hold K while the tool is not in contact", "", True)
+    law: str = _f("'target': M e'' + B e' + K (e - depth) = -f with K_k = K_k-1 + lambda df, "
+                  "the arm a spring of stiffness K towards a target behind the surface, stiffer "
+                  "to push harder (our default); 'descent': M e'' + B e' + K e = df with "
+                  "K_k = K_k-1 - lambda df (K stays near 0); 'printed': the same with "
+                  "K_k = K_k-1 + lambda df (the design's reading, stalls)", "",
+                  "target", choices=("target", "descent", "printed"))
+    depth: float = _f("depth of the target of law 'target' behind the estimated surface, "
+                      "along the inward normal", "m", 0.1, param="vsic_depth")
+    hold_without_contact: bool = _f("hold K while the tool is not in contact (law 'target' "
+                                    "needs K to grow before contact)", "", False)
 
 
 @dataclass(frozen=True)
@@ -222,6 +233,13 @@ class NnvsicSection:
     rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1,
                        param="nn_rate_w")
     hold_without_contact: bool = _f("hold theta while the tool is not in contact", "", False)
+    error_term: str = _f("what the Gamma term of the update multiplies: 'rate' e' (Eq. 28 and "
+                         "the proof, our default) or 'offset' e (the text after Eq. 27 prints "
+                         "Gamma^T e-hat)", "", "rate", choices=("rate", "offset"))
+    output: str = _f("what the WNN's output is: 'force' F-hat = K(t) e, the law's term "
+                     "(Eq. 28, our default), or 'stiffness' K(t) itself, the term K(t) e "
+                     "(Section 5: 'the output of the NN was the stiffness')", "", "force",
+                     choices=("force", "stiffness"))
     e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, param="nn_e_scale")
     f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, param="nn_f_scale")
     b0: float = _f("initial widths b of every node", "", 1.0, param="nn_theta0:b")

@@ -11,6 +11,7 @@ import math
 
 import pytest
 
+from modelgen.cycle_layout import METHODS
 from modelgen.sim.run import run_case
 from modelgen.sim.scenarios import OBJECTS
 from tests.tolerances import BACKEND_METRICS_REL
@@ -36,3 +37,147 @@ def test_python_and_c_backends_give_the_same_metrics() -> None:
         if a is not None:
             assert math.isfinite(a)
             assert abs(a - b) <= BACKEND_METRICS_REL * max(1.0, abs(b)), (key, a, b)
+
+
+def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
+    """nnvsic-frozen and nnvsic-paper are rows of every object and trajectory."""
+    from modelgen.sim import cli
+    from modelgen.sim.campaign import ROW_LABELS, campaign_cases
+
+    assert cli.ROW_LABELS == ROW_LABELS
+    cases = campaign_cases()
+    for obj in OBJECTS:
+        for tr in ("circle", "rectangle"):
+            labels = {c.label for c in cases if c.obj == obj and c.trajectory == tr}
+            assert {"nnvsic-frozen", "nnvsic-paper", *METHODS} <= labels, (obj, tr)
+    assert len(cases) == 4 * 2 * 6 + 4 * 4  # and the four baseline variants on the circle
+    assert not any(c.label == "vsic-printed" for c in campaign_cases(variants=False))
+
+
+def test_the_frozen_ablation_freezes_every_wnn_block() -> None:
+    from modelgen.sim.ablations import ablation_params
+    from modelgen.sim.run import make_controller
+
+    ctrl = make_controller("c", "nnvsic")
+    got = ablation_params(ctrl, "nnvsic-frozen")
+    assert set(got) == {"nn_rate_c", "nn_rate_b", "nn_rate_w"}
+    assert all(float(v[0]) == 0.0 for v in got.values())
+
+
+def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
+    """Tables 3-4 carry the paper's value only where ours measures the same thing."""
+    from modelgen.sim.campaign import (
+        COMPARABLE_KEYS,
+        CONTROL_COLUMNS,
+        Case,
+        CaseSummary,
+        table_markdown,
+    )
+    from modelgen.sim.scenarios import make_scenario
+
+    scen = make_scenario("plastic", "circle")
+    metrics = {"settling_time_s": 1.5, "steady_state_error_N": 0.114, "overshoot_pct": 2.5,
+               "iae_Ns": 60.0, "rmse_N": 4.3, "steady_state_error_true_N": 0.0123,
+               "noise_floor_N": 0.113, "band_entry_s": 1.4, "iae_approach_Ns": 50.0,
+               "iae_hold_Ns": 3.0, "rmse_hold_N": 0.2, "push1_peak_deviation_N": 0.05,
+               "push1_recovery_time_s": 0.0, "push2_peak_deviation_N": 0.06,
+               "push2_recovery_time_s": None}
+    sums = [CaseSummary(Case("plastic", "circle", lab), dict(metrics), None,  # type: ignore[arg-type]
+                        scen, {"tracked": lab != "nnvsic-paper",
+                               "failure": "" if lab != "nnvsic-paper" else "dropped"})
+            for lab in ("cic", "nnvsic", "nnvsic-frozen", "nnvsic-paper")]
+    text = table_markdown(sums, "c")
+    main = text.split("### Table 3")[0]
+    head = next(line for line in main.splitlines() if line.startswith("| Material"))
+    assert head.count("|") == 3 + len(COMPARABLE_KEYS) + 1
+    assert "Steady-state error" not in head and "0.11 (51.00)" not in main
+    assert "| Plastic box | Circle | Method 1 (CIC) | 1.50 (9.96) | 2.50 (146.91) |" in main
+    assert "| Plastic box | Circle | NNVSIC, WNN frozen at θ₀ | 1.50 (—) |" in main
+    assert "noise floor (0.11-0.11 N in these cases)" in main
+    ctl = text.split("### Table 3")[1]
+    chead = next(line for line in ctl.splitlines() if line.startswith("| Material"))
+    for h in ("tracked", "SSE true (N)", "SSE measured (N)", "noise floor (N)", "band entry (s)",
+              "IAE approach (N s)", "IAE hold (N s)", "RMSE hold (N)", "push 1 peak (N)",
+              "push 1 recovery (s)", "push 2 peak (N)", "push 2 recovery (s)"):
+        assert f"| {h} |" in chead, h
+    assert len(CONTROL_COLUMNS) == 11
+    assert "| Plastic box | Circle | NNVSIC, printed law | no, dropped | 0.012 | 0.114 |" in ctl
+
+
+ACCEPT_BAND_ENTRY_S = {"plastic": 2.5, "cardboard": 2.5, "sponge": 8.0, "balloon": 8.0}
+"""Acceptance: the true squeeze enters f_d +- 10 % within this time (s) of the start (the
+approach from 2 cm outside the estimate and 1 cm of gap per side included). Measured with
+the default parameter set: NNVSIC 1.6, 1.6, 3.9, 5.5 s; the WNN frozen at theta0: 3.5, 3.5,
+15.1, 22.3 s. The thresholds sit between, with a margin of about 1.5x on each side: this is
+where adaptation matters (the hold is tracked either way, see test below)."""
+
+
+def _accepted(obj: str, metrics: dict[str, object], tracked_ok: bool) -> bool:
+    entry = metrics["band_entry_s"]
+    return (tracked_ok and entry is not None
+            and float(entry) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("obj", list(OBJECTS))
+def test_adaptation_is_what_passes_the_acceptance(obj: str) -> None:
+    """NNVSIC passes; the same controller with its WNN frozen at theta0 fails, on every object.
+
+    Both track the hold (the true squeeze stays in the band from 40 s on): the frozen WNN is a
+    fixed stiffness-free impedance that integrates the force error too. What the adaptation
+    buys is the approach: it brings the squeeze into the band 2-4x sooner.
+    """
+    from modelgen.sim.ablations import ablation_params
+    from modelgen.sim.run import make_controller
+    from modelgen.sim.tracking import tracked
+
+    results = {}
+    for label in ("nnvsic", "nnvsic-frozen"):
+        ctrl = make_controller("c", "nnvsic")
+        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl,
+                       params=ablation_params(ctrl, label))
+        verdict = tracked(res.trace, res.scenario, res.metrics)
+        assert verdict.tracked, (label, verdict)  # both hold the squeeze
+        results[label] = res.metrics
+    assert _accepted(obj, results["nnvsic"], True)
+    assert not _accepted(obj, results["nnvsic-frozen"], True)
+    a, f = results["nnvsic"], results["nnvsic-frozen"]
+    assert float(f["iae_approach_Ns"]) > 1.4 * float(a["iae_approach_Ns"])
+
+
+@pytest.mark.parametrize("obj", ["plastic", "sponge"])
+def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
+    """Adapting only c and b passes the acceptance; adapting only W does not (README).
+
+    Measured band entries: c and b only 1.65 s (plastic), 4.1 s (sponge); W only 2.6 s and
+    12.1 s; all three 1.6 s and 3.9 s.
+    """
+    from modelgen.sim.run import make_controller
+    from modelgen.sim.tracking import tracked
+
+    for rates, ok in (({"nn_rate_w": 0.0}, True), ({"nn_rate_c": 0.0, "nn_rate_b": 0.0}, False)):
+        ctrl = make_controller("c", "nnvsic")
+        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl, params=rates)
+        verdict = tracked(res.trace, res.scenario, res.metrics)
+        assert _accepted(obj, res.metrics, verdict.tracked) is ok, (rates, res.metrics)
+
+
+SWEEP_CELLS = [
+    # (k_e N/m, width error m, nnvsic tracks, frozen WNN tracks): README, "The sweep"
+    (5000.0, 0.02, True, False),   # a gap to close: adaptation wins
+    (1581.13883008, 0.03, True, False),
+    (1581.13883008, -0.02, False, True),  # estimate too narrow: the frozen WNN wins
+]
+
+
+@pytest.mark.parametrize(("k_e", "w_err", "nn_ok", "frozen_ok"), SWEEP_CELLS)
+def test_where_the_sweep_says_adaptation_matters(k_e: float, w_err: float, nn_ok: bool,
+                                                 frozen_ok: bool) -> None:
+    """The sweep's verdicts of NNVSIC and the frozen WNN in three cells of the default grid."""
+    from modelgen.sim.sweep import SweepCase, make_settings, run_sweep_case
+
+    settings = make_settings(methods=["nnvsic", "nnvsic-frozen"],
+                             stiffness=f"{k_e}:{k_e}:1", width_error=f"{w_err}:{w_err}:1")
+    got = {label: run_sweep_case((settings, SweepCase(label, 0, 0, k_e, w_err)))["verdict"]
+           for label in ("nnvsic", "nnvsic-frozen")}
+    assert got["nnvsic"]["tracked"] is nn_ok, got
+    assert got["nnvsic-frozen"]["tracked"] is frozen_ok, got
