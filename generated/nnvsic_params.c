@@ -278,6 +278,9 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* vdic_gate: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vdic_tau: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_TAU) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
     /* vsic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
@@ -296,6 +299,12 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* vsic_gate: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vsic_target: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_TARGET) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* vsic_depth: 1e-06 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_DEPTH) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
     /* nn_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
@@ -319,6 +328,12 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
      NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
     /* nn_inv_mass: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_INV_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_use_e: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_USE_E) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+    /* nn_k_out: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_OUT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
     /* nn_rate_c: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_C) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
