@@ -15,6 +15,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig
+from modelgen.param_ranges import Values, check_runtime
 from modelgen.robots import ArmModel
 
 Array = npt.NDArray[np.float64]
@@ -163,12 +164,15 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("vdic_sigma", 1, "", "VDIC update rate per t_ref"),
         Field("vdic_phi_max", 1, "m/s", "VDIC bound on |Phi|"),
         Field("vdic_gate", 1, "", "1: hold Phi without contact"),
+        Field("vdic_tau", 1, "s", "time base of sigma: M/B (impedance) or t_ref (sample)"),
         Field("vsic_M", 1, "kg", "VSIC inertia"),
         Field("vsic_B", 1, "N s/m", "VSIC damping"),
         Field("vsic_lam", 1, "1/m", "VSIC update rate per t_ref"),
         Field("vsic_K_max", 1, "N/m", "VSIC bound on K"),
         Field("vsic_sign", 1, "", "-1: K falls with df (descent); +1: K grows (printed)"),
         Field("vsic_gate", 1, "", "1: hold K without contact"),
+        Field("vsic_target", 1, "", "1: K pulls e towards vsic_depth against -f (law target)"),
+        Field("vsic_depth", 1, "m", "depth of the target behind the estimated surface"),
         Field("nn_M", 1, "kg", "NNVSIC inertia"),
         Field("nn_B", 1, "N s/m", "NNVSIC damping"),
         Field("nn_beta1", 1, "1/s", "leakage gain"),
@@ -177,6 +181,9 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("nn_leak0", 1, "", "1: leak towards theta0; 0: towards 0 (as printed)"),
         Field("nn_project", 1, "", "1: project theta into its bounds; 0: not"),
         Field("nn_inv_mass", 1, "", "1: scale the Gamma e' term by 1/M"),
+        Field("nn_use_e", 1, "", "1: the Gamma term takes e instead of e' (error_term offset)"),
+        Field("nn_k_out", 1, "", "1: the WNN output is K(t), the law's term K e (output "
+              "stiffness)"),
         Field("nn_rate_c", 1, "", "adaptation rate of the centres c (multiplies their rows)"),
         Field("nn_rate_b", 1, "", "adaptation rate of the widths b"),
         Field("nn_rate_w", 1, "", "adaptation rate of the weights W"),
@@ -276,14 +283,18 @@ def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
         "vdic_M": cfg.vdic.M, "vdic_B": cfg.vdic.B, "vdic_sigma": cfg.vdic.sigma,
         "vdic_phi_max": cfg.vdic.phi_max, "vdic_gate": float(cfg.vdic.hold_without_contact),
         "vsic_M": cfg.vsic.M, "vsic_B": cfg.vsic.B, "vsic_lam": cfg.vsic.lam,
+        "vdic_tau": (cfg.vdic.M / cfg.vdic.B if cfg.vdic.time_base == "impedance"
+                     else cfg.scene.t_ref),
         "vsic_K_max": cfg.vsic.K_max, "vsic_sign": -1.0 if cfg.vsic.law == "descent" else 1.0,
         "vsic_gate": float(cfg.vsic.hold_without_contact),
+        "vsic_target": float(cfg.vsic.law == "target"), "vsic_depth": cfg.vsic.depth,
         "nn_M": nn.M, "nn_B": nn.B, "nn_beta1": nn.beta1, "nn_beta2": nn.beta2,
         "nn_sign": 1.0 if exact else -1.0, "nn_leak0": 0.0 if exact else 1.0,
         "nn_project": 0.0 if exact else 1.0, "nn_inv_mass": float(nn.inv_mass),
         "nn_rate_c": 1.0 if exact else nn.rate_c, "nn_rate_b": 1.0 if exact else nn.rate_b,
         "nn_rate_w": 1.0 if exact else nn.rate_w,
         "nn_gate": float(nn.hold_without_contact),
+        "nn_use_e": float(nn.error_term == "offset"), "nn_k_out": float(nn.output == "stiffness"),
         "nn_e_scale": nn.e_scale, "nn_f_scale": nn.f_scale, "nn_b_min": nn.b_min,
         "nn_w_max": nn.w_max, "nn_c_max": nn.c_max, "nn_k_eps": nn.k_eps,
         "nn_theta0": initial_theta(nn.n_nodes, nn.w0, nn.b0, nn.c_span),
@@ -384,3 +395,38 @@ SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin
 FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset")
 """Fields of ``nnvsic_ft_params`` (nnvsic_ft.h), in the order of the C struct; the last two
 are int32."""
+
+def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
+                 ) -> Values:
+    """The values of ``rt`` (with ``cycle`` in place of ``rt.cycle`` if given) for the checks."""
+    return Values(cycle=np.asarray(rt.cycle if cycle is None else cycle, dtype=float),
+                  offsets=lay.params.offsets,
+                  sizes={f.name: f.size for f in lay.params.fields}, x_o0=rt.x_o0,
+                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
+
+
+def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
+                 ) -> str:
+    """``nnvsic_check_params`` in Python: ``""``, or one line naming the first bad parameter.
+
+    The ranges are :data:`modelgen.param_ranges.RANGES`, the table the C checks are
+    generated from.
+    """
+    return check_runtime(range_values(lay, rt, cycle)) or check_front_end(rt)
+
+
+def check_front_end(rt: RuntimeParams) -> str:
+    """``nnvsic_ft_check`` in Python: ``""``, or one line naming the first bad setting."""
+    ft = rt.ft
+    cutoff, cycles, at_reset = float(ft["cutoff_hz"]), ft["tare_cycles"], ft["tare_at_reset"]
+    if not (math.isfinite(cutoff) and cutoff >= 0.0):
+        return f"parameter ft.cutoff_hz must be finite and >= 0, got {cutoff}"
+    if int(cycles) != cycles or not 0 <= int(cycles) <= 2**31 - 1:
+        return f"parameter ft.tare_cycles must be an int32 >= 0, got {cycles}"
+    if at_reset not in (0, 1) or (at_reset == 1 and int(cycles) < 1):
+        return (f"parameter ft.tare_at_reset must be 0, or 1 with tare_cycles >= 1, got "
+                f"{at_reset}")
+    for k, (mass, com) in enumerate(rt.payloads):
+        if not (math.isfinite(mass) and mass >= 0.0) or not np.all(np.isfinite(com)):
+            return f"parameter sensor.payload of arm {k + 1} must be finite, mass >= 0"
+    return ""

@@ -52,16 +52,18 @@ PARAM_SOURCES: dict[str, tuple[str, ...]] = {
     "cic.M": ("cic_M",),
     "cic.B": ("cic_B",),
     "cic.K": ("cic_K",),
-    "vdic.M": ("vdic_M",),
-    "vdic.B": ("vdic_B",),
+    "vdic.M": ("vdic_M", "vdic_tau"),
+    "vdic.B": ("vdic_B", "vdic_tau"),
     "vdic.sigma": ("vdic_sigma",),
     "vdic.phi_max": ("vdic_phi_max",),
     "vdic.hold_without_contact": ("vdic_gate",),
+    "vdic.time_base": ("vdic_tau",),
     "vsic.M": ("vsic_M",),
     "vsic.B": ("vsic_B",),
     "vsic.lam": ("vsic_lam",),
     "vsic.K_max": ("vsic_K_max",),
-    "vsic.law": ("vsic_sign",),
+    "vsic.law": ("vsic_sign", "vsic_target"),
+    "vsic.depth": ("vsic_depth",),
     "vsic.hold_without_contact": ("vsic_gate",),
     "nnvsic.M": ("nn_M",),
     "nnvsic.B": ("nn_B",),
@@ -73,6 +75,8 @@ PARAM_SOURCES: dict[str, tuple[str, ...]] = {
     "nnvsic.rate_b": ("nn_rate_b",),
     "nnvsic.rate_w": ("nn_rate_w",),
     "nnvsic.hold_without_contact": ("nn_gate",),
+    "nnvsic.error_term": ("nn_use_e",),
+    "nnvsic.output": ("nn_k_out",),
     "nnvsic.e_scale": ("nn_e_scale",),
     "nnvsic.f_scale": ("nn_f_scale",),
     "nnvsic.b_min": ("nn_b_min",),
@@ -92,6 +96,9 @@ PARAM_SOURCES: dict[str, tuple[str, ...]] = {
 """Each scene field that feeds the params vector, and the blocks it sets (every block has
 one; tests/test_param_names.py checks both directions against default_params)."""
 
+TRANSFORMED = {"object.grasp1_rpy", "object.grasp2_rpy"}
+"""Fields whose value the block holds transformed (roll-pitch-yaw to a rotation matrix)."""
+
 SCENARIO_SET = {"force.f_d": "--force", "object.width_estimate": "--width-estimate",
                 "object.mass_estimate": "--set mass_estimate=KG"}
 """Fields the simulator's scenario tells the controller itself: the flag that sets them."""
@@ -107,7 +114,7 @@ def _identity_blocks() -> dict[str, str]:
         tp = typing.get_type_hints(_SECTIONS[section])[key]
         if tp is float or typing.get_origin(tp) is tuple:
             sources = [n for n, b in PARAM_SOURCES.items() if blocks[0] in b]
-            if sources == [name]:
+            if sources == [name] and name not in SCENARIO_SET and name not in TRANSFORMED:
                 out[blocks[0]] = name
     return out
 
@@ -165,6 +172,10 @@ def resolve(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], name: str, raw: s
         name = new
     if name not in PARAM_SOURCES:
         lay = layout_of(cfg, arms).params
+        scenario = [n for n in source_of(name) if n in SCENARIO_SET]
+        if name in lay.offsets and scenario:
+            raise NnvsicError(f"--param {name}: the simulator's scenario tells the controller "
+                              f"this value ({scenario[0]}): use {SCENARIO_SET[scenario[0]]}")
         if name in lay.offsets:
             raise NnvsicError(f"--param {name}: that block is set by "
                               f"{' and '.join(source_of(name))}: use --param "
@@ -183,7 +194,10 @@ def resolve(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], name: str, raw: s
         return Resolved({PARAM_SOURCES[name][0]: np.array(q, dtype=float)}, note)
     sec_cls = _SECTIONS[section]
     f = {x.name: x for x in dataclasses.fields(sec_cls)}[key]
-    v = _convert(value, typing.get_type_hints(sec_cls)[key], f.metadata, where)
+    tp = typing.get_type_hints(sec_cls)[key]
+    if tp is float and isinstance(value, list) and len(value) == 1:
+        value = value[0]  # a one-value block written as a list (the old --param did)
+    v = _convert(value, tp, f.metadata, where)
     changed = dataclasses.replace(cfg, **{section: dataclasses.replace(getattr(cfg, section),
                                                                        **{key: v})})
     values = lay.unpack(default_params(changed, arms))

@@ -116,5 +116,7 @@ def test_cli_deprecation_and_error(capsys: pytest.CaptureFixture[str], tmp_path:
 def test_params_page_and_header_name_the_field() -> None:
     assert (REPO / "docs" / "params.md").read_text() == names_markdown()
     header = (REPO / "generated" / "nnvsic_model.h").read_text()
-    assert "#define NNVSIC_PARAM_NN_B 76 /**< [N s/m] NNVSIC damping (from [nnvsic] B) */" \
-        in header
+    import re
+
+    assert re.search(r"#define NNVSIC_PARAM_NN_B \d+ /\*\*< \[N s/m\] NNVSIC damping "
+                     r"\(from \[nnvsic\] B\) \*/", header)

@@ -87,6 +87,54 @@ def test_stale_sensor_watchdog(backend: str) -> None:
     assert ctrl.step(**_rest(ctrl), seq1=9, seq2=9).status >= 0
 
 
+SEQUENCES = {
+    "toggle 7, 8": [7, 8] * 8,
+    "backwards": list(range(100, 80, -1)),
+    "repeat then advance": [5] * 12 + [6, 7],
+    "wrap through 2^32": [2**32 - 3 + k for k in range(14)],
+    "half way round": [0] + [2**31] * 12,  # 2^31 ahead is not ahead (nor behind): stale
+    "half way and back": [0, 2**31, 2**31 + 1, 1] * 4,  # advances every other number
+}
+
+
+@pytest.mark.parametrize("case", sorted(SEQUENCES))
+def test_watchdog_counts_numbers_that_do_not_advance_alike(case: str) -> None:
+    """Issue 9: backwards and toggling numbers are stale, a wrap advances, in C and the twin."""
+    c, py = Controller.from_config(method="cic"), ReferenceController.from_config(method="cic")
+    got = []
+    for seq in SEQUENCES[case]:
+        rc = c.step(**_rest(c), seq1=seq % 2**32, seq2=seq % 2**32)
+        rp = py.step(**_rest(py), seq1=seq % 2**32, seq2=seq % 2**32)
+        assert rc.status_name == rp.status_name, (case, seq)
+        got.append(rc.status_name)
+    stale = "NNVSIC_E_STALE_SENSOR" in got
+    assert stale == (case in ("toggle 7, 8", "backwards", "repeat then advance",
+                              "half way round")), got
+
+
+def test_twin_watchdog_saturates() -> None:
+    """The twin's stale counter stops at INT32_MAX, as the C one (int32_t)."""
+    from modelgen.reference.controller import INT32_MAX
+
+    py = ReferenceController.from_config(method="cic")
+    py.step(**_rest(py), seq1=3, seq2=3)
+    py._stale = [INT32_MAX - 1, INT32_MAX - 1]
+    for _ in range(3):
+        assert py.step(**_rest(py), seq1=3, seq2=3).status_name == "NNVSIC_E_STALE_SENSOR"
+    assert py._stale == [INT32_MAX, INT32_MAX]
+
+
+def test_force_limit_in_tension(backend: str) -> None:
+    """Issue 9: |f_I| is limited, so pulling the object apart latches as squeezing does."""
+    ctrl = BACKENDS[backend](method="cic")
+    args = _rest(ctrl)
+    ctrl.step(**args)
+    args["w1"][2] = args["w2"][2] = -2.0 * ctrl.cfg.safety.f_internal_max
+    r = ctrl.step(**args)
+    assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
+    assert r.diag["f_I"][0] < -ctrl.cfg.safety.f_internal_max
+
+
 def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:
     ctrl = BACKENDS[backend](method="nnvsic")
     kin = ToolKinematics(ctrl.arms[0])
@@ -137,6 +185,36 @@ def test_two_controllers_do_not_interfere() -> None:
     np.testing.assert_array_equal(ra.q_cmd1, rc.q_cmd1)
     np.testing.assert_array_equal(a.state, c.state)
     assert not np.array_equal(a.state, b.state)
+
+
+def test_binding_changes_params_only_through_set_params() -> None:
+    """Issue 9: the context runs on its checked copy, changed only by nnvsic_set_params.
+
+    An edit of ``c_params`` does nothing until ``apply_params``; a refused set (NaN force
+    limit, dt = 0) raises one line and keeps the params in force, in the context and in
+    ``c_params``.
+    """
+    from modelgen.errors import NnvsicError
+
+    c = Controller.from_config(method="cic")
+    before = c.params
+    c.step(**_rest(c))
+    c.c_params.safety.f_internal_max = 20.0  # below the 30 N squeeze, not applied yet
+    assert c.step(**_rest(c)).status >= 0
+    c.apply_params()
+    assert c.step(**_rest(c)).status_name == "NNVSIC_E_FORCE_LIMIT"
+    c.reset()
+    c.c_params.safety.f_internal_max = float("nan")
+    with pytest.raises(NnvsicError, match="safety.f_internal_max must be finite") as err:
+        c.apply_params()
+    assert "\n" not in str(err.value)
+    assert c.c_params.safety.f_internal_max == 20.0  # put back to the params in force
+    bad = before.copy()
+    bad[c.layout.params.offsets["dt"]] = 0.0
+    with pytest.raises(NnvsicError, match="parameter dt must be >= 1e-05"):
+        c.params = bad
+    np.testing.assert_array_equal(c.params, before)
+    assert c.step(**_rest(c)).status_name == "NNVSIC_E_FORCE_LIMIT"  # still 20 N
 
 
 def test_params_change_takes_effect_without_regeneration() -> None:
@@ -242,6 +320,7 @@ def test_sensor_mount_and_sign_are_applied_alike() -> None:
     c.c_params.sensor[0].R_ts[:] = rot.tolist()
     c.c_params.sensor[0].p_ts[:] = list(xyz)
     c.c_params.sensor[0].sign = -1.0
+    c.apply_params()
     sensors = list(py.runtime.sensors)
     sensors[0] = (rot, np.array(xyz), -1.0)
     py.runtime = dataclasses.replace(py.runtime, sensors=(sensors[0], sensors[1]))

@@ -53,30 +53,45 @@ def _set_param(ctrl: Ctrl, name: str, index: int, value: float) -> None:
 
 
 def _set_safety(ctrl: Ctrl, name: str, value: float) -> None:
+    """A field of ``nnvsic_safety``, through the checked path of each backend."""
     if isinstance(ctrl, Controller):
         setattr(ctrl.c_params.safety, name, value)
+        ctrl.apply_params()
     else:
-        ctrl.runtime.safety[name] = value
+        rt = ctrl.runtime  # a copy
+        rt.safety[name] = value
+        ctrl.runtime = rt
 
 
 def _set_ft(ctrl: Ctrl, **values: float) -> None:
     """Front-end settings (``nnvsic_ft_params``), then a reset so that tare_at_reset acts."""
-    for name, value in values.items():
-        if isinstance(ctrl, Controller):
+    if isinstance(ctrl, Controller):
+        for name, value in values.items():
             setattr(ctrl.c_params.ft, name, value)
-        else:
-            ctrl.runtime.ft[name] = value
+        ctrl.apply_params()
+    else:
+        rt = ctrl.runtime
+        rt.ft.update(values)
+        ctrl.runtime = rt
     ctrl.reset()
 
 
-def _set_payload(ctrl: Ctrl, arm: int, mass: float, com: tuple[float, float, float]) -> None:
+def _set_sensor(ctrl: Ctrl, arm: int, mass: float, com: tuple[float, float, float],
+                sign: float = 1.0) -> None:
+    """Payload and sign of sensor ``arm`` (0 or 1)."""
     if isinstance(ctrl, Controller):
         ctrl.c_params.sensor[arm].payload_mass = mass
         ctrl.c_params.sensor[arm].payload_com[:] = list(com)
+        ctrl.c_params.sensor[arm].sign = sign
+        ctrl.apply_params()
     else:
-        loads = list(ctrl.runtime.payloads)
+        rt = ctrl.runtime
+        loads = list(rt.payloads)
         loads[arm] = (mass, np.array(com))
-        ctrl.runtime = dataclasses.replace(ctrl.runtime, payloads=(loads[0], loads[1]))
+        sensors = list(rt.sensors)
+        sensors[arm] = (sensors[arm][0], sensors[arm][1], sign)
+        ctrl.runtime = dataclasses.replace(rt, payloads=(loads[0], loads[1]),
+                                           sensors=(sensors[0], sensors[1]))
 
 
 # -- warnings ------------------------------------------------------------------------------
@@ -244,13 +259,7 @@ def test_lowpass_follows_a_step_at_its_cutoff(backend: str) -> None:
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_payload_weight_is_taken_off_at_any_orientation(backend: str, sign: float) -> None:
     ctrl = BACKENDS[backend](method="cic")
-    if isinstance(ctrl, Controller):
-        ctrl.c_params.sensor[0].sign = sign
-    else:
-        sensors = list(ctrl.runtime.sensors)
-        sensors[0] = (sensors[0][0], sensors[0][1], sign)
-        ctrl.runtime = dataclasses.replace(ctrl.runtime, sensors=(sensors[0], sensors[1]))
-    _set_payload(ctrl, 0, 1.5, (0.1, 0.0, 0.05))
+    _set_sensor(ctrl, 0, 1.5, (0.1, 0.0, 0.05), sign)
     _set_ft(ctrl, tare_at_reset=0, cutoff_hz=0.0)
     _set_safety(ctrl, "track_warn", 0.0)
     kin = ToolKinematics(ctrl.arms[0])

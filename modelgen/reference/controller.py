@@ -7,6 +7,7 @@ step, like ``runtime/src/nnvsic.c``.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,10 +20,12 @@ from modelgen.cycle_layout import (
     METHODS,
     CycleLayout,
     RuntimeParams,
+    check_params,
     layout_of,
     reset_state,
     runtime_params,
 )
+from modelgen.errors import NnvsicError
 from modelgen.reference.cycle import ReferenceCycle, ik_command
 from modelgen.reference.frontend import lowpass_gain
 from modelgen.reference.frontend import reset_state as ft_reset_state
@@ -44,6 +47,8 @@ STATUS = {name: code for code, name in STATUS_NAMES.items()}
 FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
          "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5}
 """The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
+INT32_MAX = 2**31 - 1
+"""Where the stale counters saturate (int32_t in C)."""
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
 
@@ -105,9 +110,18 @@ class ReferenceController:
     Attributes
     ----------
     params
-        The cycle's params vector (assign a modified copy to tune; read at every step).
+        The cycle's params vector (a copy; assign a whole vector to tune). Like
+        ``nnvsic_set_params``, an assignment is checked against
+        :data:`modelgen.param_ranges.RANGES` first and refused whole (NnvsicError, one line)
+        when a value is out of range: the controller never steps on an unsafe parameter.
     runtime
-        Every runtime parameter (sensors, safety), as ``nnvsic_default_params``.
+        Every runtime parameter (sensors, safety), as ``nnvsic_default_params`` (a copy;
+        assign a whole :class:`RuntimeParams` to change it, checked the same way).
+
+    Raises
+    ------
+    NnvsicError
+        When the scene's parameters are out of range (``nnvsic_init``'s NNVSIC_E_PARAMS).
     """
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
@@ -118,8 +132,12 @@ class ReferenceController:
         self.arms = arms
         self.method = method
         self.layout: CycleLayout = layout_of(cfg, arms)
-        self.runtime: RuntimeParams = runtime_params(cfg, arms)
-        self.params: Array = self.runtime.cycle.copy()
+        rt = runtime_params(cfg, arms)
+        why = check_params(self.layout, rt)
+        if why:
+            raise NnvsicError(f"nnvsic_init: {why}")
+        self._runtime: RuntimeParams = copy.deepcopy(rt)
+        self._params: Array = rt.cycle.copy()
         self._cycle = ReferenceCycle(cfg, arms, method)
         self._kin = (ToolKinematics(arms[0]), ToolKinematics(arms[1]))
         self.reset()
@@ -131,14 +149,41 @@ class ReferenceController:
         cfg = load_config(path)
         return cls(cfg, build_scene(cfg), method)
 
+    @property
+    def params(self) -> Array:
+        """The cycle's params vector (a copy)."""
+        return self._params.copy()
+
+    @params.setter
+    def params(self, value: npt.ArrayLike) -> None:
+        v = np.array(value, dtype=float).reshape(-1)
+        if v.size != self.layout.params.size:
+            raise ValueError(f"params must have {self.layout.params.size} values, got {v.size}")
+        why = check_params(self.layout, self._runtime, v)
+        if why:
+            raise NnvsicError(f"nnvsic_set_params: {why}")
+        self._params = v
+
+    @property
+    def runtime(self) -> RuntimeParams:
+        """Every runtime parameter but the params vector (a copy)."""
+        return copy.deepcopy(self._runtime)
+
+    @runtime.setter
+    def runtime(self, value: RuntimeParams) -> None:
+        why = check_params(self.layout, value, self._params)
+        if why:
+            raise NnvsicError(f"nnvsic_set_params: {why}")
+        self._runtime = copy.deepcopy(value)
+
     def reset(self) -> None:
         """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
         lay = self.layout
-        self.state = reset_state(lay, self.runtime.x_o0,
-                                 self.params[lay.params.slice("nn_theta0")],
-                                 self.runtime.vsic_k0)
-        self._last_cmd = [self.params[lay.params.slice("q_rest1")].copy(),
-                          self.params[lay.params.slice("q_rest2")].copy()]
+        self.state = reset_state(lay, self._runtime.x_o0,
+                                 self._params[lay.params.slice("nn_theta0")],
+                                 self._runtime.vsic_k0)
+        self._last_cmd = [self._params[lay.params.slice("q_rest1")].copy(),
+                          self._params[lay.params.slice("q_rest2")].copy()]
         self._diag = lay.diag.zeros()
         self._have_command = False
         self._last_seq = [0, 0]
@@ -147,7 +192,7 @@ class ReferenceController:
         self._latch: _Latch | None = None
         self._auto_seq = 0
         self.cycles = self.faults = self.warnings = 0
-        ft = self.runtime.ft
+        ft = self._runtime.ft
         self._ft = [ft_reset_state(int(ft["tare_cycles"]), bool(ft["tare_at_reset"]))
                     for _ in range(2)]
         self._track_over = [0, 0]
@@ -160,7 +205,7 @@ class ReferenceController:
         ValueError
             When ``[ft] tare_cycles`` is 0 (tare is off; C: ``NNVSIC_E_ARG``).
         """
-        n = int(self.runtime.ft["tare_cycles"])
+        n = int(self._runtime.ft["tare_cycles"])
         if n < 1:
             raise ValueError("tare is off ([ft] tare_cycles is 0)")
         for s in self._ft:
@@ -192,13 +237,13 @@ class ReferenceController:
         return self._result(status, self._last_cmd[0], self._last_cmd[1])
 
     def _sensor_to_world(self, k: int, w: Array, rot_t: Array) -> Array:
-        r_ts, p_ts, sign = self.runtime.sensors[k]
+        r_ts, p_ts, sign = self._runtime.sensors[k]
         return sensor_to_world(w, rot_t, r_ts.reshape(3, 3, order="F"), p_ts, sign)
 
     def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
         """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""
-        sf = self.runtime.safety
-        dt = float(self.params[self.layout.params.offsets["dt"]])
+        sf = self._runtime.safety
+        dt = float(self._params[self.layout.params.offsets["dt"]])
         dq_max = float(sf["qd_max"]) * dt
         d = q_cmd - q_ref
         acted = bool(np.any(np.abs(d) > dq_max))
@@ -223,12 +268,12 @@ class ReferenceController:
 
     def _retreat(self, q_meas: list[Array], jacs: list[Array]) -> StepResult:
         assert self._latch is not None
-        sf = self.runtime.safety
+        sf = self._runtime.safety
         latch = self._latch
-        dt = float(self.params[self.layout.params.offsets["dt"]])
+        dt = float(self._params[self.layout.params.offsets["dt"]])
         latch.s = min(latch.s + float(sf["retreat_speed"]) * dt, float(sf["retreat_distance"]))
         cmds = [ik_command(self._cycle, k + 1, q_meas[k], latch.p0[k] - latch.s * latch.n[k],
-                           latch.rot[k], self.params) for k in range(2)]
+                           latch.rot[k], self._params) for k in range(2)]
         cmds, _ = self._limit_both(cmds, q_meas, jacs)
         self._last_cmd = cmds
         self._have_command = True
@@ -239,16 +284,21 @@ class ReferenceController:
              seq1: int | None = None, seq2: int | None = None) -> StepResult:
         """One cycle with raw sensor wrenches (docs/runtime.md); seq None counts up by itself."""
         lay = self.layout
-        sf = self.runtime.safety
+        sf = self._runtime.safety
         self.cycles += 1
         if seq1 is None or seq2 is None:
             self._auto_seq += 1
         seqs = [self._auto_seq if seq1 is None else int(seq1),
                 self._auto_seq if seq2 is None else int(seq2)]
         for k in range(2):
-            self._stale[k] = self._stale[k] + 1 if (self._seen_seq
-                                                    and seqs[k] == self._last_seq[k]) else 0
-            self._last_seq[k] = seqs[k]
+            # serial-number order modulo 2^32: the number advances when (seq - last) mod 2^32
+            # is in [1, 2^31); else it is stale (the count saturates at INT32_MAX)
+            ahead = (seqs[k] - self._last_seq[k]) % 2**32
+            if not self._seen_seq or 0 < ahead < 2**31:
+                self._stale[k] = 0
+                self._last_seq[k] = seqs[k] % 2**32
+            else:
+                self._stale[k] = min(self._stale[k] + 1, INT32_MAX)
         self._seen_seq = True
 
         q = [np.array(q1, dtype=float).reshape(lay.n1), np.array(q2, dtype=float).reshape(lay.n2)]
@@ -276,18 +326,18 @@ class ReferenceController:
         flags = FLAGS["TARING"] if any(s.tare_left > 0 for s in self._ft) else 0
         ft_next = [s.copy() for s in self._ft]
         po = self.layout.params.offsets
-        gain = lowpass_gain(float(self.runtime.ft["cutoff_hz"]), float(self.params[po["dt"]]))
+        gain = lowpass_gain(float(self._runtime.ft["cutoff_hz"]), float(self._params[po["dt"]]))
         ft_out = []
         for k in range(2):
-            r_ts, _p_ts, sign = self.runtime.sensors[k]
-            mass, com = self.runtime.payloads[k]
+            r_ts, _p_ts, sign = self._runtime.sensors[k]
+            mass, com = self._runtime.payloads[k]
             rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
             ft_out.append(ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
-                                          gravity=float(self.params[po["gravity"]]),
+                                          gravity=float(self._params[po["gravity"]]),
                                           gain=gain))
         forces = [self._sensor_to_world(k, ft_out[k], poses[k][1]) for k in range(2)]
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
-            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self.params)
+            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self._params)
         f_i = diag[lay.diag.offsets["f_I"]]
         if not (all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next))
                 and np.isfinite(f_i)):
@@ -307,10 +357,10 @@ class ReferenceController:
         sat = []
         track = np.zeros(2)
         over = [0, 0]
-        dt = float(self.params[po["dt"]])
+        dt = float(self._params[po["dt"]])
         for k, q_cmd in enumerate((q_cmd1, q_cmd2)):
-            q_lo = self.params[self.layout.params.slice(f"q_lo{k + 1}")]
-            q_hi = self.params[self.layout.params.slice(f"q_hi{k + 1}")]
+            q_lo = self._params[self.layout.params.slice(f"q_lo{k + 1}")]
+            q_hi = self._params[self.layout.params.slice(f"q_hi{k + 1}")]
             at = np.flatnonzero((q_cmd <= q_lo) | (q_cmd >= q_hi))
             sat.append(int(at[0]) if at.size else -1)
             if at.size:

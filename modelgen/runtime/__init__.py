@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import fcntl
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -23,6 +24,8 @@ from modelgen.cycle_layout import (
     METHODS,
     SAFETY_FIELDS,
     CycleLayout,
+    RuntimeParams,
+    check_params,
     layout_of,
     runtime_params,
 )
@@ -33,7 +36,7 @@ from modelgen.robots import ArmModel, build_scene
 from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, build_library
 
 Array = npt.NDArray[np.float64]
-__all__ = ["Controller", "StepResult", "library_for"]
+__all__ = ["Controller", "StepResult", "fill_params", "library_for"]
 
 _real = ctypes.c_double
 
@@ -77,6 +80,31 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
     return Safety, Params, Input, Output
 
 
+def fill_params(c_params: ctypes.Structure, rt: RuntimeParams) -> None:
+    """Write every value of ``rt`` into an ``nnvsic_params`` mirror (no check)."""
+    q: Any = c_params
+    q.cycle[:] = np.asarray(rt.cycle, dtype=float).tolist()
+    q.x_o0[:] = np.asarray(rt.x_o0, dtype=float).tolist()
+    q.vsic_K0 = float(rt.vsic_k0)
+    for k, (rot, pos, sign) in enumerate(rt.sensors):
+        q.sensor[k].R_ts[:] = np.asarray(rot, dtype=float).tolist()
+        q.sensor[k].p_ts[:] = np.asarray(pos, dtype=float).tolist()
+        q.sensor[k].sign = float(sign)
+        q.sensor[k].payload_mass = float(rt.payloads[k][0])
+        q.sensor[k].payload_com[:] = np.asarray(rt.payloads[k][1], dtype=float).tolist()
+    for name in FT_FIELDS:
+        setting = rt.ft[name]
+        setattr(q.ft, name, float(setting) if name == "cutoff_hz" else int(setting))
+    for name in SAFETY_FIELDS:
+        value = rt.safety[name]
+        if isinstance(value, np.ndarray):
+            getattr(q.safety, name)[:] = value.tolist()
+        elif name == "stale_cycles":
+            setattr(q.safety, name, int(value))
+        else:
+            setattr(q.safety, name, float(value))
+
+
 def library_for(cfg: SceneConfig) -> Path:
     """The compiled library of ``cfg``'s scene, generating and building it when needed.
 
@@ -110,8 +138,15 @@ class Controller:
     cfg, arms, layout
         The scene, its arm models and the cycle's layouts.
     c_params
-        The ``nnvsic_params`` struct given to ``nnvsic_init`` (edit ``c_params.safety`` fields
-        to change the safety layer; changes take effect at the next step).
+        A mirror of the ``nnvsic_params`` the context runs on. The context holds its own
+        validated copy: edit ``c_params`` (``c_params.safety``, ``c_params.sensor``...), then
+        call :meth:`apply_params`, which hands it to ``nnvsic_set_params``; assigning
+        :attr:`params` does both for the params vector.
+
+    Raises
+    ------
+    NnvsicError
+        When the scene's parameters are out of range (NNVSIC_E_PARAMS of ``nnvsic_init``).
     """
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
@@ -141,24 +176,7 @@ class Controller:
         self.c_params = params_t()
         self._in = input_t()
         self._out = output_t()
-        rt = runtime_params(cfg, arms)
-        self.c_params.cycle[:] = rt.cycle.tolist()
-        self.c_params.x_o0[:] = rt.x_o0.tolist()
-        self.c_params.vsic_K0 = rt.vsic_k0
-        for k, (rot, pos, sign) in enumerate(rt.sensors):
-            self.c_params.sensor[k].R_ts[:] = rot.tolist()
-            self.c_params.sensor[k].p_ts[:] = pos.tolist()
-            self.c_params.sensor[k].sign = sign
-            self.c_params.sensor[k].payload_mass = rt.payloads[k][0]
-            self.c_params.sensor[k].payload_com[:] = rt.payloads[k][1].tolist()
-        for name in FT_FIELDS:
-            setattr(self.c_params.ft, name, rt.ft[name])
-        for name in SAFETY_FIELDS:
-            value = rt.safety[name]
-            if isinstance(value, np.ndarray):
-                getattr(self.c_params.safety, name)[:] = value.tolist()
-            else:
-                setattr(self.c_params.safety, name, value)
+        fill_params(self.c_params, runtime_params(cfg, arms))
         lib.nnvsic_init.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t), ctypes.c_int]
         lib.nnvsic_init.restype = ctypes.c_int
         lib.nnvsic_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(input_t),
@@ -175,10 +193,15 @@ class Controller:
         lib.nnvsic_ft_bias.argtypes = [ctypes.c_void_p, ctypes.c_int,
                                        ctypes.POINTER(ctypes.c_double)]
         lib.nnvsic_ft_bias.restype = ctypes.c_int
+        lib.nnvsic_set_params.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t)]
+        lib.nnvsic_set_params.restype = ctypes.c_int
+        lib.nnvsic_get_params.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_get_params.restype = ctypes.POINTER(params_t)
         self._seq = 0
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
-            raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}")
+            raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}"
+                              + self._why(self.c_params))
 
     @classmethod
     def from_config(cls, path: str | Path | None = None, method: str = "nnvsic") -> Controller:
@@ -197,6 +220,51 @@ class Controller:
         if v.size != self.layout.params.size:
             raise ValueError(f"params must have {self.layout.params.size} values, got {v.size}")
         self.c_params.cycle[:] = v.tolist()
+        self.apply_params()  # on a refusal c_params is put back to the running params
+
+    def _why(self, p: ctypes.Structure) -> str:
+        """': <the first parameter out of range>' by the Python check of the same table."""
+        why = check_params(self.layout, self.runtime_of(p))
+        return f": {why}" if why else ""
+
+    def runtime_of(self, p: ctypes.Structure) -> RuntimeParams:
+        """The values of an ``nnvsic_params`` mirror as :class:`RuntimeParams`."""
+        q: Any = p
+        sensors = [(np.array(s.R_ts[:]), np.array(s.p_ts[:]), float(s.sign)) for s in q.sensor]
+        safety: dict[str, Array | float | int] = {}
+        for name in SAFETY_FIELDS:
+            value = getattr(q.safety, name)
+            safety[name] = (int(value) if name == "stale_cycles" else
+                            float(value) if isinstance(value, float) else np.array(value[:]))
+        payloads = [(float(s.payload_mass), np.array(s.payload_com[:])) for s in q.sensor]
+        ft: dict[str, float | int] = {"cutoff_hz": float(q.ft.cutoff_hz),
+                                      "tare_cycles": int(q.ft.tare_cycles),
+                                      "tare_at_reset": int(q.ft.tare_at_reset)}
+        return RuntimeParams(cycle=np.array(q.cycle[:]), x_o0=np.array(q.x_o0[:]),
+                             vsic_k0=float(q.vsic_K0), sensors=(sensors[0], sensors[1]),
+                             safety=safety, payloads=(payloads[0], payloads[1]), ft=ft)
+
+    def apply_params(self) -> None:
+        """Hand :attr:`c_params` to ``nnvsic_set_params``: effective at the next step.
+
+        Raises
+        ------
+        NnvsicError
+            With the first parameter out of range; the context keeps its previous parameters,
+            and ``c_params`` is put back to them.
+        """
+        lib = self.model.lib
+        status = lib.nnvsic_set_params(self._ctx, ctypes.byref(self.c_params))
+        if status != 0:
+            why = self._why(self.c_params)
+            ctypes.memmove(ctypes.byref(self.c_params), lib.nnvsic_get_params(self._ctx),
+                           ctypes.sizeof(self.c_params))
+            raise NnvsicError(f"nnvsic_set_params: {self.model.status_name(status)}{why}")
+
+    @property
+    def params_address(self) -> int:
+        """Address of the ``nnvsic_params`` the context runs on (for the compiled loop)."""
+        return ctypes.addressof(self.model.lib.nnvsic_get_params(self._ctx).contents)
 
     @property
     def state(self) -> Array:

@@ -6,9 +6,10 @@ docs/simulation.md, the desired trajectory and the driver are C (``modelgen/sim/
 with the static library of the controller's scene (the one ``runtime/Makefile`` builds) and
 called once per case, in chunks for the progress callback. What it gets from Python:
 
-- the controller's own parameters: the ``nnvsic_params`` struct of the
-  :class:`modelgen.runtime.Controller`, after :func:`modelgen.sim.run.configure_controller`,
-  passed by pointer (nothing is copied or re-derived);
+- the controller's own parameters: the ``nnvsic_params`` that the context of the
+  :class:`modelgen.runtime.Controller` runs on after
+  :func:`modelgen.sim.run.configure_controller` (``Controller.params_address``), which the
+  loop's ``nnvsic_init`` checks and copies (nothing is re-derived);
 - the plant's constants as :class:`modelgen.sim.plant.Plant` derives them
   (:attr:`~modelgen.sim.plant.Plant.constants`), and the true arms' chains read from the
   mismatched Pinocchio models of :func:`modelgen.sim.plant.true_arm_model` (placements, joint
@@ -413,7 +414,7 @@ class LoopLibrary:
             raise NnvsicError(f"{self.path}: {self.trace_cols} trace columns do not fit the "
                               "scene's joints")
         loop = (ctypes.c_double * (self.loop_size // 8 + 1))()
-        status = self.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params),
+        status = self.lib.nnsim_init(loop, ctrl.params_address,
                                      METHOD_INDEX[ctrl.method], ctypes.addressof(sc))
         if status != 0:
             raise NnvsicError(f"nnsim_init failed with status {status}")

@@ -5,6 +5,7 @@
  *        Ends with the line "N passed, N failed".
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -262,15 +263,16 @@ static int test_force_limit_latches_and_retreats(void)
     nnvsic_ctx ctx;
     nnvsic_input in;
     nnvsic_output out;
-    nnvsic_real p0[3], R[9], J[6 * NNVSIC_NQ_MAX], p1[3];
+    nnvsic_real p0[3], R[9], J[6 * NNVSIC_NQ_MAX], p1[3], p20[3], p21[3];
     nnvsic_real state[NNVSIC_STATE_SIZE];
     uint32_t k;
-    double moved = 0, prev = 0;
+    double moved = 0, prev = 0, moved2 = 0, prev2 = 0;
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
     memcpy(state, nnvsic_state(&ctx), sizeof state);
     nnvsic_kin_tool_pose(1, in.q1, p0, R, J);
+    nnvsic_kin_tool_pose(2, in.q2, p20, R, J);
     /* 0.05 m at 0.02 m/s is 500 cycles of 5 ms; run 700 */
     for (k = 2; k < 700; ++k) {
         rest_input(&in, k);
@@ -295,9 +297,16 @@ static int test_force_limit_latches_and_retreats(void)
          * inward: from the next cycle on the retreat is monotonic */
         CHECK(k == 2 || moved >= prev - 1e-9);
         prev = moved;
+        /* and arm 2 along +y (its inward normal is -y) */
+        nnvsic_kin_tool_pose(2, out.q_cmd2, p21, R, J);
+        moved2 = (double)(p21[1] - p20[1]);
+        CHECK(k == 2 || moved2 >= prev2 - 1e-9);
+        prev2 = moved2;
     }
     CHECK(moved > 0.8 * (double)P.safety.retreat_distance);
     CHECK(moved < 1.2 * (double)P.safety.retreat_distance);
+    CHECK(moved2 > 0.8 * (double)P.safety.retreat_distance);
+    CHECK(moved2 < 1.2 * (double)P.safety.retreat_distance);
     CHECK(same(nnvsic_state(&ctx), state, NNVSIC_STATE_SIZE));
     CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
     rest_input(&in, 500);
@@ -461,6 +470,7 @@ static int test_joint_limit_warning(void)
     CHECK((out.flags & ~(NNVSIC_FLAG_TARING | NNVSIC_FLAG_CMD_LIMITED)) == 0);
     CHECK(out.sat_joint[0] == -1 && out.sat_joint[1] == -1);
     prm.cycle[NNVSIC_PARAM_Q_HI1 + 3] = P.cycle[NNVSIC_PARAM_Q_REST1 + 3] - NNVSIC_R(0.1);
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 2);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
     CHECK(out.status == NNVSIC_W_JOINT_LIMIT);
@@ -469,11 +479,13 @@ static int test_joint_limit_warning(void)
     CHECK(out.sat_joint[0] == 3 && out.sat_joint[1] == -1);
     /* the lower limit of arm 2 too */
     prm.cycle[NNVSIC_PARAM_Q_LO2 + 5] = P.cycle[NNVSIC_PARAM_Q_REST2 + 5] + NNVSIC_R(0.1);
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 3);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
     CHECK((out.flags & NNVSIC_FLAG_JOINT_LIMIT2) != 0 && out.sat_joint[1] == 5);
     prm = P;
     prm.safety.track_warn = 0;
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 4);
     st = nnvsic_step(&ctx, &in, &out);
     CHECK(st == NNVSIC_OK || st == NNVSIC_W_CMD_LIMITED);
@@ -511,10 +523,12 @@ static int test_tracking_warning(void)
     CHECK(fabs(sqrt(d2) - (double)out.track_err[0]) < 1e-12);
     CHECK(out.track_err[0] > P.safety.track_warn);
     prm.safety.track_warn = out.track_err[0] + NNVSIC_R(0.01);
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 3);
     in.q1[0] += NNVSIC_R(0.3);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_CMD_LIMITED);
     prm.safety.track_warn = 0;
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 4);
     in.q1[0] += NNVSIC_R(0.3);
     CHECK((nnvsic_step(&ctx, &in, &out), (out.flags & NNVSIC_FLAG_TRACKING1) == 0));
@@ -661,6 +675,7 @@ static int test_tare_on_request(void)
     CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
     CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[1] == 0);
     prm.ft.tare_cycles = 0;
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     CHECK(nnvsic_tare(&ctx) == NNVSIC_E_ARG);
     return 1;
 }
@@ -694,6 +709,7 @@ static int test_lowpass_filter(void)
     CHECK(out.ft1[2] < NNVSIC_R(10.0) && out.ft1[2] > NNVSIC_R(9.0));
     /* the diagnostics see the filtered force: tool 1's squeeze is the filter's output */
     prm.ft.cutoff_hz = 0;
+    CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 30);
     in.w1[2] = 3;
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
@@ -863,6 +879,329 @@ static int test_front_end_params_checked(void)
     return 1;
 }
 
+/* A squeeze of f on both sensors along their z (the sign of rest_input's 30 N): f > 0
+ * compresses the object, f < 0 pulls it apart. */
+static void squeeze(nnvsic_input *in, nnvsic_real f)
+{
+    in->w1[2] = f;
+    in->w2[2] = f;
+}
+
+/* Issue 9: a failed (re-)init of a working context leaves it uninitialised, whatever the
+ * reason (NULL params, unknown method, a method not built, bad params). */
+static int test_failed_reinit_leaves_ctx_uninitialised(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params bad = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    bad.safety.qd_max = NAN;
+    rest_input(&in, 1);
+    for (k = 0; k < 3; ++k) {
+        nnvsic_status st;
+        CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        st = k == 0 ? nnvsic_init(&ctx, NULL, NNVSIC_METHOD_NNVSIC)
+           : k == 1 ? nnvsic_init(&ctx, &P, 7)
+                    : nnvsic_init(&ctx, &bad, NNVSIC_METHOD_NNVSIC);
+        CHECK(st == (k == 2 ? NNVSIC_E_PARAMS : NNVSIC_E_ARG));
+        in.seq1 = in.seq2 = (uint32_t)(k + 2);
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
+        CHECK(nnvsic_reset(&ctx) == NNVSIC_E_NOT_INIT);
+    }
+    return 1;
+}
+
+/* Issue 9: every safety value is checked finite at init (NaN and +-Inf each). */
+static int test_init_rejects_nonfinite_safety(void)
+{
+    static const nnvsic_real bad_values[3] = {NAN, INFINITY, -INFINITY};
+    nnvsic_ctx ctx;
+    int b, f;
+    for (b = 0; b < 3; ++b) {
+        for (f = 0; f < 14; ++f) {
+            nnvsic_params p = P;
+            nnvsic_real v = bad_values[b];
+            switch (f) {
+            case 0: p.safety.q_lower1[0] = v; break;
+            case 1: p.safety.q_upper1[NNVSIC_NQ1 - 1] = v; break;
+            case 2: p.safety.q_lower2[1] = v; break;
+            case 3: p.safety.q_upper2[0] = v; break;
+            case 4: p.safety.q_fault_margin = v; break;
+            case 5: p.safety.force_range = v; break;
+            case 6: p.safety.torque_range = v; break;
+            case 7: p.safety.f_internal_max = v; break;
+            case 8: p.safety.retreat_speed = v; break;
+            case 9: p.safety.retreat_distance = v; break;
+            case 10: p.safety.qd_max = v; break;
+            case 11: p.safety.v_tool_max = v; break;
+            case 12: p.x_o0[2] = v; break;
+            default: p.vsic_K0 = v; break;
+            }
+            if (nnvsic_init(&ctx, &p, NNVSIC_METHOD_CIC) != NNVSIC_E_PARAMS) {
+                printf("  field %d value %g accepted\n", f, (double)v);
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+/* Issue 9: the caller's struct changed after init (NaN force limit, negative dt and qd_max)
+ * cannot switch the safety layer off: the context runs on its validated copy. */
+static int test_params_changed_behind_the_ctx_are_not_used(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params p = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    p.safety.f_internal_max = NAN;
+    p.safety.qd_max = -1;
+    p.cycle[NNVSIC_PARAM_DT] = -1;
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 2);
+    squeeze(&in, P.safety.f_internal_max * NNVSIC_R(2.7)); /* about 400 N */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
+/* Issue 9: the force limit holds in tension too (|f_I|, not f_I). */
+static int test_force_limit_in_tension(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 2);
+    squeeze(&in, -P.safety.f_internal_max * 2);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    CHECK(out.diag[NNVSIC_DIAG_F_I] < -P.safety.f_internal_max);
+    rest_input(&in, 3); /* latched: the force back to normal does not release it */
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
+/* Issue 9: a sequence number that goes backwards, or toggles 7, 8, 7, 8, is stale; one that
+ * wraps from 2^32 - 1 to 0 advances. */
+static int test_watchdog_backwards_toggle_and_wrap(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    int32_t k, n = P.safety.stale_cycles;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 0; k <= n; ++k) { /* 7, 8 fresh, then 7, 8, 7, ... never beyond 8: stale */
+        rest_input(&in, (uint32_t)(7 + k % 2));
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    rest_input(&in, (uint32_t)(7 + (n + 1) % 2));
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    for (k = 0; k < n; ++k) { /* 100, 99, 98, ...: backwards */
+        rest_input(&in, (uint32_t)(100 - k));
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    rest_input(&in, (uint32_t)(100 - n));
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+    rest_input(&in, 101); /* beyond the highest seen: fresh again */
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    for (k = 0; k < 3 * n; ++k) { /* ..., 2^32 - 2, 2^32 - 1, 0, 1, ...: advances */
+        rest_input(&in, 0xFFFFFFF0u + (uint32_t)k);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    return 1;
+}
+
+/* Issue 9: the stale counter saturates at INT32_MAX instead of overflowing (past 2^31
+ * stale cycles), and the fault stays. */
+static int test_watchdog_saturates_past_2_31(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 5);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    ctx.stale[0] = INT32_MAX - 2; /* as after 2^31 - 3 stale cycles */
+    ctx.stale[1] = INT32_MAX - 2;
+    for (k = 0; k < 5; ++k) {
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_STALE_SENSOR);
+        CHECK(ctx.stale[0] > 0 && ctx.stale[1] > 0);
+    }
+    CHECK(ctx.stale[0] == INT32_MAX && ctx.stale[1] == INT32_MAX);
+    rest_input(&in, 6);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(ctx.stale[0] == 0 && ctx.stale[1] == 0);
+    return 1;
+}
+
+/* nnvsic_set_params: the only way to change the params of a running context. A bad set is
+ * refused whole (the old params stay, bit for bit); a good one acts at the next step. */
+static int test_set_params(void)
+{
+    nnvsic_ctx ctx, fresh;
+    nnvsic_params p = P, before;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_set_params(NULL, &P) == NNVSIC_E_ARG);
+    CHECK(nnvsic_init(&fresh, &P, 99) == NNVSIC_E_ARG);
+    CHECK(nnvsic_set_params(&fresh, &P) == NNVSIC_E_NOT_INIT);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_set_params(&ctx, NULL) == NNVSIC_E_ARG);
+    CHECK(nnvsic_get_params(NULL) == NULL);
+    before = *nnvsic_get_params(&ctx);
+    p.cycle[NNVSIC_PARAM_DT] = 0;                 /* --param dt=0 */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    p = P;
+    p.cycle[NNVSIC_PARAM_NN_B] = -4600;           /* --param nn_B=-4600 */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    p = P;
+    p.safety.qd_max = 0.01;
+    p.safety.q_lower2[0] = p.safety.q_upper2[0] + 1; /* the good change comes with a bad one */
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    CHECK(memcmp(nnvsic_get_params(&ctx), &before, sizeof before) == 0);
+    p = P;
+    p.safety.f_internal_max = 20; /* below rest_input's 30 N squeeze */
+    rest_input(&in, 1);
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+    CHECK(nnvsic_get_params(&ctx)->safety.f_internal_max == 20);
+    rest_input(&in, 2);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    return 1;
+}
+
+/* nnvsic_init_abi: each of the four build facts that differs gives NNVSIC_E_ABI and leaves
+ * the context uninitialised (also one that was running). */
+static int test_init_abi_refuses_other_builds(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    const int32_t r = (int32_t)sizeof(nnvsic_real), c = (int32_t)sizeof(nnvsic_ctx),
+                  p = (int32_t)sizeof(nnvsic_params);
+    int k;
+    rest_input(&in, 1);
+    for (k = 0; k < 5; ++k) {
+        nnvsic_status st;
+        CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+        st = nnvsic_init_abi(&ctx, &P, NNVSIC_METHOD_CIC, k == 0 ? "other" : NNVSIC_MODEL_DIGEST,
+                             k == 1 ? 4 : r, k == 2 ? c + 8 : c, k == 3 ? p - 8 : p);
+        if (k == 4) {
+            CHECK(st == NNVSIC_OK);
+            CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        } else {
+            CHECK(st == NNVSIC_E_ABI);
+            CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
+        }
+    }
+    return 1;
+}
+
+/* The sensor sign: a sensor mounted with sign -1 that reads -w gives the wrench of a sign +1
+ * sensor that reads w, and so the same cycle. */
+static int test_sensor_sign(void)
+{
+    nnvsic_ctx a, b;
+    nnvsic_params neg = P;
+    nnvsic_input in;
+    nnvsic_output oa, ob;
+    int i;
+    neg.sensor[0].sign = -P.sensor[0].sign;
+    neg.sensor[1].sign = -P.sensor[1].sign;
+    CHECK(nnvsic_init(&a, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&b, &neg, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.w1[0] = 3;
+    in.w1[4] = -0.5;
+    CHECK(nnvsic_step(&a, &in, &oa) >= 0);
+    for (i = 0; i < 6; ++i) {
+        in.w1[i] = -in.w1[i];
+        in.w2[i] = -in.w2[i];
+    }
+    CHECK(nnvsic_step(&b, &in, &ob) >= 0);
+    CHECK(oa.diag[NNVSIC_DIAG_F_I] > 0);
+    CHECK(same(oa.diag, ob.diag, NNVSIC_DIAG_SIZE));
+    CHECK(same(oa.q_cmd1, ob.q_cmd1, NNVSIC_NQ1));
+    return 1;
+}
+
+/* The sensor's offset p_ts in the tool frame: a sensor at p_ts reading (f, tau) gives the
+ * wrench of a sensor at the tool point reading (f, tau + p_ts x f) (with R_ts = I). */
+static int test_sensor_lever(void)
+{
+    static const nnvsic_real off[3] = {0.02, -0.03, 0.05};
+    static const nnvsic_real I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    nnvsic_ctx a, b;
+    nnvsic_params pa = P, pb = P;
+    nnvsic_input in;
+    nnvsic_output oa, ob;
+    nnvsic_real f[3], *t;
+    int i, k;
+    for (k = 0; k < 2; ++k) {
+        memcpy(pa.sensor[k].R_ts, I3, sizeof I3);
+        memcpy(pb.sensor[k].R_ts, I3, sizeof I3);
+        memcpy(pa.sensor[k].p_ts, off, sizeof off);
+        memset(pb.sensor[k].p_ts, 0, sizeof pb.sensor[k].p_ts);
+    }
+    CHECK(nnvsic_init(&a, &pa, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&b, &pb, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.w1[0] = 3;
+    in.w1[1] = -4;
+    in.w2[0] = -2;
+    in.w2[1] = 5;
+    CHECK(nnvsic_step(&a, &in, &oa) >= 0);
+    for (k = 0; k < 2; ++k) {
+        t = k == 0 ? in.w1 : in.w2;
+        for (i = 0; i < 3; ++i) {
+            f[i] = t[i];
+        }
+        t[3] += off[1] * f[2] - off[2] * f[1];
+        t[4] += off[2] * f[0] - off[0] * f[2];
+        t[5] += off[0] * f[1] - off[1] * f[0];
+    }
+    CHECK(nnvsic_step(&b, &in, &ob) >= 0);
+    for (i = 0; i < 12; ++i) {
+        CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FI + i] - ob.diag[NNVSIC_DIAG_FI + i])) < 1e-9);
+    }
+    for (i = 0; i < 6; ++i) {
+        CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FNET + i] - ob.diag[NNVSIC_DIAG_FNET + i])) <
+              1e-9);
+    }
+    CHECK(fabs((double)(oa.diag[NNVSIC_DIAG_FNET + 3] - in.w1[3])) > 1e-3); /* a real lever */
+    return 1;
+}
+
+/* A squeeze short of f_d (30 N < 40 N): both commanded tool points go inward of their
+ * reference points on the estimated surface, arm 1 along +y, arm 2 along -y. */
+static int test_both_tools_squeeze_inward(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    uint32_t k;
+    double half = 0.5 * (double)(P.cycle[NNVSIC_PARAM_R2 + 1] - P.cycle[NNVSIC_PARAM_R1 + 1]);
+    CHECK(P.cycle[NNVSIC_PARAM_F_D] > 30);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 40; ++k) {
+        rest_input(&in, k);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    }
+    /* the object command stays upright here: p_ref_i = p_om -+ half y */
+    CHECK(fabs((double)out.diag[NNVSIC_DIAG_X_OM + 3]) < 1e-3);
+    CHECK(out.diag[NNVSIC_DIAG_P_CMD1 + 1] > out.diag[NNVSIC_DIAG_X_OM + 1] - half + 1e-4);
+    CHECK(out.diag[NNVSIC_DIAG_P_CMD2 + 1] < out.diag[NNVSIC_DIAG_X_OM + 1] + half - 1e-4);
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
@@ -875,6 +1214,7 @@ static int test_status_names(void)
 
 int main(void)
 {
+    setvbuf(stdout, NULL, _IOLBF, 0); /* each line out before a sanitizer abort */
     P = nnvsic_default_params;
     run("init_rejects_bad_args", test_init_rejects_bad_args);
     run("nonfinite_joint", test_nonfinite_joint);
@@ -903,6 +1243,18 @@ int main(void)
     run("tare_swap_does_not_step_the_filter", test_tare_swap_does_not_step_the_filter);
     run("fault_leaves_the_front_end", test_fault_leaves_the_front_end);
     run("front_end_params_checked", test_front_end_params_checked);
+    run("failed_reinit_leaves_ctx_uninitialised", test_failed_reinit_leaves_ctx_uninitialised);
+    run("init_rejects_nonfinite_safety", test_init_rejects_nonfinite_safety);
+    run("params_changed_behind_the_ctx_are_not_used",
+        test_params_changed_behind_the_ctx_are_not_used);
+    run("force_limit_in_tension", test_force_limit_in_tension);
+    run("watchdog_backwards_toggle_and_wrap", test_watchdog_backwards_toggle_and_wrap);
+    run("watchdog_saturates_past_2_31", test_watchdog_saturates_past_2_31);
+    run("set_params", test_set_params);
+    run("init_abi_refuses_other_builds", test_init_abi_refuses_other_builds);
+    run("sensor_sign", test_sensor_sign);
+    run("sensor_lever", test_sensor_lever);
+    run("both_tools_squeeze_inward", test_both_tools_squeeze_inward);
     run("status_names", test_status_names);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
