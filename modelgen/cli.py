@@ -134,7 +134,7 @@ class _Parser(argparse.ArgumentParser):
         """Print one line (no usage block) and exit with status 2."""
         cmd = self.prog.removeprefix("nnvsic").strip()
         where = f"{cmd}: " if cmd else ""
-        self.exit(2, f"nnvsic: error: {where}{message} (see `{self.prog} --help`)\n")
+        self.exit(2, f"nnvsic: error: {where}{one_line(message)} (see `{self.prog} --help`)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -250,6 +250,17 @@ def synopsis(width: int = 96) -> str:
     return "\n".join(lines) + "\n"
 
 
+def one_line(message: str) -> str:
+    """``message`` on one line: a line break or another control character is shown escaped.
+
+    The last guard of the one-line promise, for a message that quotes a user's text (a path,
+    a compiler's output) unescaped.
+    """
+    if message.isprintable():
+        return message
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in message.strip())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; a user's mistake prints one line on stderr and returns 2.
 
@@ -262,7 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         rc = int(args.func(args))
     except NnvsicError as exc:
-        print(f"nnvsic: error: {exc}", file=sys.stderr)
+        print(f"nnvsic: error: {one_line(str(exc))}", file=sys.stderr)
         return int(getattr(exc, "exit_code", 2))
     except KeyboardInterrupt:
         print("nnvsic: interrupted", file=sys.stderr)

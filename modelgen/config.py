@@ -10,6 +10,20 @@ URDF sources (``urdf = ...`` in an arm table):
 - ``"example-robot-data:ROBOT_description/urdf/FILE.urdf"``: a URDF of the PyPI package
   ``example-robot-data`` (found with ``importlib.metadata``, no loader needed);
 - anything else: a file path, relative to the config file's folder when not absolute.
+
+Names and numbers that reach the generated C, Makefile and comments are checked here, at the
+config boundary (docs/choices.md, "Hostile input"):
+
+- the scene ``name``: 1 to 64 ASCII letters, digits, spaces and ``_ . + -``, starting with a
+  letter or a digit; the file names of the config and of the URDFs: 1 to 128 ASCII letters,
+  digits, spaces and ``_ . + -``; the ``tool_frame``, the names of ``locked_joints`` and of
+  every actuated URDF joint: 1 to 128 ASCII letters, digits and ``_ . : / + -``; an object
+  ``label``: 1 to 64 ASCII letters, digits, spaces and ``_ . + - ( ) , /``. No quote,
+  backslash, ``*``, ``$``, newline or non-ASCII character can reach a C string, a comment or
+  a Makefile;
+- every real number is finite and at most 1e9 in magnitude (``MAX_MAGNITUDE``: squared, it
+  still fits a float32), unless its field states a smaller bound; an integer fits a 32-bit
+  C int.
 """
 
 from __future__ import annotations
@@ -37,6 +51,62 @@ DEFAULT_CONFIG = DATA_DIR / "configs" / "default.toml"
 
 HALF_PI = math.pi / 2.0
 
+MAX_MAGNITUDE = 1e9
+"""Largest magnitude of any number of a config or an object file (a field may bound it more).
+
+It keeps every product the cycle forms of two values finite in single precision (float32
+reaches 3.4e38), so no accepted value makes each cycle return NNVSIC_E_EVAL."""
+
+INT32_MAX = 2**31 - 1
+"""Largest integer field value: integer fields are ``int32_t`` in C."""
+
+_TEXT_RULES: dict[str, tuple[re.Pattern[str], str]] = {
+    "scene": (re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.+-]{0,63}\Z"),
+              "1 to 64 ASCII letters, digits, spaces and _ . + -, starting with a letter or a "
+              "digit"),
+    "file": (re.compile(r"[A-Za-z0-9_][A-Za-z0-9 _.+-]{0,127}\Z"),
+             "1 to 128 ASCII letters, digits, spaces and _ . + -"),
+    "name": (re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.:/+-]{0,127}\Z"),
+             "1 to 128 ASCII letters, digits and _ . : / + -"),
+    "label": (re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.+(),/-]{0,63}\Z"),
+              "1 to 64 ASCII letters, digits, spaces and _ . + - ( ) , /"),
+}
+"""The kinds of text that reach generated files: pattern and its rule in words."""
+
+
+def shown(text: str) -> str:
+    """``text`` quoted and escaped for a one-line message (newlines, quotes, non-ASCII)."""
+    return ascii(text)
+
+
+def _key(key: str) -> str:
+    """A TOML key for a message: as it is when printable ASCII, else :func:`shown`."""
+    return key if key.isascii() and key.isprintable() else shown(key)
+
+
+def check_text(text: str, kind: str, where: str) -> str:
+    """``text`` when it is a safe ``kind`` of text (see the module docstring), else an error.
+
+    Parameters
+    ----------
+    text
+        The string from a config, an object file, a URDF or a file name.
+    kind
+        ``"scene"``, ``"file"``, ``"name"`` or ``"label"`` (:data:`_TEXT_RULES`).
+    where
+        What the text is, for the message (``"x.toml [scene] name"``).
+
+    Raises
+    ------
+    ConfigError
+        One line that shows the text escaped and states the rule.
+    """
+    pattern, rule = _TEXT_RULES[kind]
+    if not pattern.match(text):
+        raise ConfigError(f"{where}: {shown(text)} is refused: it must be {rule} (it is "
+                          "written into generated C, comments or Makefiles)")
+    return text
+
 
 def _f(doc: str, unit: str = "", default: Any = dataclasses.MISSING, **meta: Any) -> Any:
     """Declare a config field with its documentation, unit and checks (``min``, ``len``...)."""
@@ -60,7 +130,9 @@ class Placement:
 class SceneSection:
     """Global settings of the scene."""
 
-    name: str = _f("name of the scene, written into the generated stamp", "", "default")
+    name: str = _f("name of the scene, written into the generated stamp and the C string "
+                   "NNVSIC_MODEL_NAME: 1 to 64 ASCII letters, digits, spaces and _ . + -", "",
+                   "default", text="scene")
     dt: float = _f("control period", "s", 0.005, min=1e-5, max=1.0)
     gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, min=0.0)
     t_ref: float = _f("sample period that the per-sample gains sigma and lambda of Table 2 "
@@ -72,7 +144,7 @@ class ArmSection:
     """One arm: its URDF, tool frame, placement in {W}, rest posture and locked joints."""
 
     urdf: str = _f("URDF source: 'package:F', 'example-robot-data:PATH' or a file path")
-    tool_frame: str = _f("frame of the URDF at which the tool point T_i sits")
+    tool_frame: str = _f("frame of the URDF at which the tool point T_i sits", text="name")
     base: Placement = _f("placement of the URDF root in {W}")
     q_rest: tuple[float, ...] = _f(
         "rest posture: one value per actuated joint, in Pinocchio's depth-first order of the "
@@ -86,8 +158,8 @@ class ArmSection:
     ft_frame: Placement = _f("placement of the F/T sensor frame S_i in the tool frame T_i", "",
                              Placement())
     ft_sign: float = _f("+1: the sensor reports the wrench the robot exerts on the object; "
-                        "-1: the wrench the object exerts on the robot", "", 1.0, min=-1.0,
-                        max=1.0)
+                        "-1: the wrench the object exerts on the robot (no other value: the C "
+                        "runtime refuses it)", "", 1.0, choices=(-1.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -294,7 +366,7 @@ class ObjectTable:
                                  min=1e-3)
     stiffness: float = _f("k_e: stiffness of each contact along its normal", "N/m", min=1e-6)
     mass: float = _f("true mass", "kg", min=1e-6)
-    label: str = _f("name in tables and figures (default: NAME)", "", "")
+    label: str = _f("name in tables and figures (default: NAME)", "", "", text="label")
     shape: str = _f("'box' (solid-box inertia, rectangular faces) or 'sphere' (thin shell, "
                     "round contact patches)", "", "box", choices=("box", "sphere"))
     damping_ratio: float = _f("zeta_n of the normal contact: damping c_n = zeta_n sqrt(2 k_e m)",
@@ -315,7 +387,7 @@ class ObjectTable:
         [[35.0, 2.0, -20.0], [53.0, 2.0, 20.0]], rows=3, row_names=("t0", "duration", "force"))
 
 
-OBJECT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+OBJECT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}\Z")
 """What the NAME of ``[objects.NAME]`` may be."""
 
 
@@ -328,7 +400,7 @@ def load_object_file(path: str | Path) -> dict[str, ObjectTable]:
         With one line naming the file, the table and the field when anything is wrong.
     """
     p = Path(path)
-    label = p.name
+    label = p.name if p.name.isprintable() else shown(p.name)
     try:
         raw = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError as exc:
@@ -339,7 +411,7 @@ def load_object_file(path: str | Path) -> dict[str, ObjectTable]:
         raise ConfigError(f"{label}: malformed TOML: {exc}") from exc
     for key in raw:
         if key != "objects":
-            raise ConfigError(f"{label}: unknown table [{key}] (an object file holds "
+            raise ConfigError(f"{label}: unknown table [{_key(key)}] (an object file holds "
                               "[objects.NAME] tables)")
     objects = raw.get("objects", {})
     if not isinstance(objects, dict) or not objects:
@@ -347,8 +419,8 @@ def load_object_file(path: str | Path) -> dict[str, ObjectTable]:
     out: dict[str, ObjectTable] = {}
     for name, table in objects.items():
         if not OBJECT_NAME.match(name):
-            raise ConfigError(f"{label} [objects.{name}]: a name starts with a letter and holds "
-                              "letters, digits, '_' and '-'")
+            raise ConfigError(f"{label} [objects.{_key(name)}]: a name starts with a letter "
+                              "and holds letters, digits, '_' and '-'")
         if not isinstance(table, dict):
             raise ConfigError(f"{label}: 'objects.{name}' must be a table [objects.{name}]")
         out[name] = _load_table(ObjectTable, table, f"{label} [objects.{name}]")
@@ -377,13 +449,20 @@ def _is_number(v: object) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool)
 
 
-def _check_range(v: float, md: typing.Mapping[str, Any], where: str) -> None:
+def _check_range(v: float, md: typing.Mapping[str, Any], where: str,
+                 magnitude: float = MAX_MAGNITUDE) -> None:
     if not math.isfinite(v):
         raise ConfigError(f"{where}: must be finite, got {v}")
+    if "choices" in md and v not in md["choices"]:
+        raise ConfigError(f"{where}: must be one of "
+                          f"{', '.join(f'{c:g}' for c in md['choices'])}, got {v:g}")
     if "min" in md and v < md["min"]:
         raise ConfigError(f"{where}: must be >= {md['min']}, got {v}")
     if "max" in md and v > md["max"]:
         raise ConfigError(f"{where}: must be <= {md['max']}, got {v}")
+    if abs(v) > magnitude:
+        raise ConfigError(f"{where}: must be at most {magnitude:g} in magnitude (every "
+                          f"number of a config is), got {v:g}")
 
 
 def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -> Any:
@@ -397,7 +476,10 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
     if tp is int:
         if not isinstance(value, int) or isinstance(value, bool):
             raise ConfigError(f"{where}: expected an integer, got {type(value).__name__}")
-        _check_range(float(value), md, where)
+        if not -INT32_MAX - 1 <= value <= INT32_MAX:
+            raise ConfigError(f"{where}: must fit a 32-bit C int (at most {INT32_MAX}), "
+                              f"got {value}")
+        _check_range(float(value), md, where, magnitude=math.inf)
         return value
     if tp is bool:
         if not isinstance(value, bool):
@@ -407,7 +489,10 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
         if not isinstance(value, str):
             raise ConfigError(f"{where}: expected a string, got {type(value).__name__}")
         if "choices" in md and value not in md["choices"]:
-            raise ConfigError(f"{where}: must be one of {', '.join(md['choices'])}, got '{value}'")
+            raise ConfigError(f"{where}: must be one of {', '.join(md['choices'])}, got "
+                              f"{shown(value)}")
+        if "text" in md and not (value == "" and md["text"] == "label"):
+            check_text(value, md["text"], where)
         return value
     if typing.get_origin(tp) in (typing.Union, types.UnionType):  # X | None: None is unset
         inner = [a for a in typing.get_args(tp) if a is not type(None)]
@@ -447,9 +532,11 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
             raise ConfigError(f"{where}: expected a table of name = number")
         res: dict[str, float] = {}
         for k, x in value.items():
+            check_text(str(k), "name", f"{where} name")
             if not _is_number(x):
                 raise ConfigError(f"{where}.{k}: expected a number, got {type(x).__name__}")
             res[str(k)] = float(x)
+            _check_range(res[str(k)], {}, f"{where}.{k}")
         return res
     raise TypeError(f"unsupported config field type {tp!r}")  # pragma: no cover - schema bug
 
@@ -461,7 +548,7 @@ def _load_table(cls: type, table: dict[str, Any], where: str) -> Any:
     for key in table:
         if key not in fields:
             known = ", ".join(fields)
-            raise ConfigError(f"{where}: unknown key '{key}' (known: {known})")
+            raise ConfigError(f"{where}: unknown key '{_key(key)}' (known: {known})")
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         sub = f"{where} {name}" if where.endswith("]") else f"{where}.{name}"
@@ -504,20 +591,22 @@ def resolve_urdf(spec: str, base_dir: Path, where: str) -> Path:
         if not path.is_absolute():
             path = base_dir / path
     if not path.is_file():
-        raise ConfigError(f"{where}: URDF file not found: {path}")
+        raise ConfigError(f"{where}: URDF file not found: {shown(str(path))}")
+    check_text(path.name, "file", f"{where}: file name")
     return path
 
 
 def parse_config(text: str, path: Path) -> SceneConfig:
     """Validate the TOML text of a scene config; ``path`` names it and anchors relative paths."""
-    label = path.name
+    label = check_text(path.name, "file", "config file name")
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{label}: malformed TOML: {exc}") from exc
     for key, value in raw.items():
         if key not in _SECTIONS:
-            raise ConfigError(f"{label}: unknown table [{key}] (known: {', '.join(_SECTIONS)})")
+            raise ConfigError(f"{label}: unknown table [{_key(key)}] (known: "
+                              f"{', '.join(_SECTIONS)})")
         if not isinstance(value, dict):
             raise ConfigError(f"{label}: '{key}' must be a table [{key}]")
     for key in _REQUIRED_SECTIONS:

@@ -17,7 +17,12 @@ names them in that order, and every command that prints a ``q`` prints these nam
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from modelgen.config import ArmSection, Placement, SceneConfig
+from modelgen.config import ArmSection, Placement, SceneConfig, check_text, shown
 from modelgen.errors import ConfigError
 
 Array = npt.NDArray[np.float64]
@@ -142,7 +147,11 @@ def _joint_info(model: pin.Model, jid: int, where: str) -> JointInfo:
     jm.calc(jdata, pin.neutral(model))
     s = np.asarray(jdata.S, dtype=float).reshape(6)
     axis = s[0:3] if kind == "prismatic" else s[3:6]
-    axis = axis / np.linalg.norm(axis)
+    norm = float(np.linalg.norm(axis))
+    if not math.isfinite(norm) or norm < 1e-9:
+        raise ConfigError(f"{where}: joint {shown(model.names[jid])} has a zero or undefined "
+                          f"axis ({' '.join(f'{x:g}' for x in axis)}); give it a unit axis")
+    axis = axis / norm
     return JointInfo(name=model.names[jid], kind=kind,
                      axis=(float(axis[0]), float(axis[1]), float(axis[2])),
                      joint_id=jid, idx_q=jm.idx_q, idx_v=jm.idx_v)
@@ -202,6 +211,50 @@ def _reduce(full: pin.Model, lock_ids: list[int], q_ref: Array) -> pin.Model:
     return reduced
 
 
+@contextlib.contextmanager
+def _captured_stderr() -> Iterator[list[str]]:
+    """Capture what C++ code writes to file descriptor 2 (urdfdom's parse errors).
+
+    Yields a list that holds the captured lines once the block ends.
+    """
+    lines: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            lines.extend(tmp.read().decode(errors="replace").splitlines())
+
+
+def _load_urdf(urdf_path: Path, where: str) -> pin.Model:
+    """Pinocchio's model of a URDF; a file it cannot parse is one line of ConfigError.
+
+    urdfdom prints its parse errors (3 to 7 lines) on stderr: they are captured, and the
+    first ``Error:`` line is put into the message. The lines of a URDF that parses are
+    passed on to stderr.
+    """
+    error: Exception | None = None
+    with _captured_stderr() as lines:
+        try:
+            model = pin.buildModelFromUrdf(str(urdf_path))
+        except (RuntimeError, ValueError) as exc:
+            error = exc
+    if error is None:
+        for line in lines:
+            print(line, file=sys.stderr)
+        return model
+    text = str(error).strip()
+    first = text.splitlines()[0] if text else type(error).__name__
+    detail = next((ln.split("Error:", 1)[1].strip() for ln in lines if "Error:" in ln), "")
+    why = f"{detail} ({first})" if detail else first
+    raise ConfigError(f"{where} urdf: cannot parse {urdf_path.name}: {why}") from error
+
+
 def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
               require_rest: bool = True) -> ArmModel:
     """Build the placed, reduced Pinocchio model of one arm of a config.
@@ -228,11 +281,7 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
         posture outside the joint limits.
     """
     where = f"{label} [{name}]"
-    try:
-        full = pin.buildModelFromUrdf(str(urdf_path))
-    except (RuntimeError, ValueError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ConfigError(f"{where} urdf: cannot parse {urdf_path.name}: {first}") from exc
+    full = _load_urdf(urdf_path, where)
 
     q_ref = pin.neutral(full)
     lock_ids = []
@@ -243,6 +292,11 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
                               f"{urdf_path.name} (joints: {known})")
         jid = full.getJointId(jname)
         jm = full.joints[jid]
+        if jm.nq == 1:
+            lo, hi = full.lowerPositionLimit[jm.idx_q], full.upperPositionLimit[jm.idx_q]
+            if not lo <= value <= hi:
+                raise ConfigError(f"{where} locked_joints: {jname} = {value:g} is outside "
+                                  f"the limits [{lo:.4g}, {hi:.4g}] of the joint")
         if jm.shortname() in CONTINUOUS:  # stored as (cos, sin) of the angle
             q_ref[jm.idx_q] = math.cos(value)
             q_ref[jm.idx_q + 1] = math.sin(value)
@@ -255,6 +309,13 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
     model = _reduce(full, lock_ids, q_ref)
 
     joints = tuple(_joint_info(model, jid, f"{where} urdf") for jid in range(1, model.njoints))
+    if not joints:
+        locked = f" once {len(lock_ids)} locked joints are removed" if lock_ids else ""
+        raise ConfigError(f"{where} urdf: {urdf_path.name} has no actuated joint{locked} "
+                          "(an arm needs at least one revolute, continuous or prismatic "
+                          "joint)")
+    for j in joints:  # their names are written into the generated header
+        check_text(j.name, "name", f"{where} urdf: joint name")
     if not model.existFrame(section.tool_frame):
         names = [f.name for f in model.frames]
         shown = ", ".join(names[-8:])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import difflib
 import importlib.metadata
 import re
+import shlex
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -88,7 +89,7 @@ def generate_command(cfg: SceneConfig, default_out: bool = False,
     chosen = normalise_methods(methods)
     if default_out and is_default_config(cfg) and chosen == METHODS:
         return MAKE_GENERATE
-    config = "" if is_default_config(cfg) else f" --config {cfg.path.name}"
+    config = "" if is_default_config(cfg) else f" --config {shlex.quote(cfg.path.name)}"
     only = "" if chosen == METHODS else f" --methods {','.join(chosen)}"
     return f"nnvsic generate{config}{only} --out {THIS_FOLDER}"
 
@@ -192,8 +193,14 @@ def _reals(values: Any) -> list[str]:
     return [repr(float(v)) for v in np.asarray(values, dtype=float).reshape(-1)]
 
 
+INT32_RANGE = (-(2**31), 2**31 - 1)
+"""Range of an ``int32_t`` field of the generated C (``stale_cycles``)."""
+
+
 def _safety_field(name: str, value: Any) -> dict[str, Any]:
     if name == "stale_cycles":
+        if not INT32_RANGE[0] <= int(value) <= INT32_RANGE[1]:
+            raise NnvsicError(f"safety.{name} = {value} does not fit the C type int32_t")
         return {"name": name, "kind": "int", "vals": [str(int(value))]}
     arr = np.asarray(value, dtype=float).reshape(-1)
     kind = "array" if name.startswith("q_") and name != "q_fault_margin" else "real"
@@ -382,7 +389,102 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
             made_by = f"template templates/{art.source}"
             body = env.get_template(art.source).render(**context)
             out[art.path] = stamp(art, cfg, made_by, command) + body
+    check_emitted(out)
     return out
+
+
+FLOAT32_MAX = 3.4028234663852886e38
+"""Largest finite float32: a larger literal of the float32 code would be +-inf."""
+
+_NONFINITE_WORDS = frozenset({"nan", "inf", "NAN", "INFINITY", "HUGE_VAL", "HUGE_VALF",
+                              "casadi_nan", "casadi_inf"})
+"""Identifiers that stand for a NaN or an infinity in C."""
+
+_C_TOKEN = re.compile(r"""
+    (?P<comment>/\*.*?(?:\*/|\Z)) | (?P<line>//[^\n]*) |
+    (?P<string>"(?:\\.|[^"\\\n])*(?:"|$)) | (?P<char>'(?:\\.|[^'\\\n])*(?:'|$)) |
+    (?P<number>(?<![\w.])(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?[fFlLuU]*(?![\w.])) |
+    (?P<word>[A-Za-z_]\w*)
+    """, re.S | re.M | re.X)
+
+
+def c_text_problem(name: str, text: str) -> str | None:
+    """What makes a generated C file's text unsafe, or None when it is sound.
+
+    The backstop behind the config's checks (:func:`modelgen.config.check_text` and the
+    number ranges): a comment that does not close, holds ``/*`` or is followed by code on its
+    line (the generator never writes code there), a ``#define`` of a string that is not one
+    plain literal, a string literal that does
+    not close or holds a character outside printable ASCII, a NaN or an infinity in the code
+    (``nan``, ``casadi_inf``, ...), a literal beyond the float32 range (every file but
+    ``nnvsic_casadi.c`` is compiled in float32 builds, and that one is the same code as
+    ``nnvsic_casadi_f32.c``).
+    """
+    for k, line_text in enumerate(text.split("\n"), start=1):
+        if line_text.startswith("#define") and '"' in line_text and \
+                not re.fullmatch(r'#define \w+ "[ !#-\[\]-~]*"', line_text):
+            return f"{name}:{k}: a macro is not one plain string literal: {line_text[:60]!r}"
+    for m in _C_TOKEN.finditer(text):
+        kind, tok = m.lastgroup, m.group(0)
+        line = text.count("\n", 0, m.start()) + 1
+        if kind == "comment":
+            if not tok.endswith("*/") or len(tok) < 4:
+                return f"{name}:{line}: a comment does not close"
+            if "/*" in tok[2:-2]:
+                return f"{name}:{line}: a comment holds '/*'"
+            end = text.find("\n", m.end())
+            if text[m.end():end if end >= 0 else len(text)].strip():
+                return f"{name}:{text.count(chr(10), 0, m.end()) + 1}: code follows a " \
+                       "comment on its line (a comment closed early?)"
+        elif kind in ("string", "char"):
+            body = tok[1:-1] if len(tok) >= 2 and tok[-1] == tok[0] else None
+            if body is None or not all(" " <= ch <= "~" for ch in body):
+                return f"{name}:{line}: a literal {tok[:40]!r} does not close or holds " \
+                       "characters outside printable ASCII"
+        elif kind == "word" and tok in _NONFINITE_WORDS:
+            return f"{name}:{line}: a NaN or infinite constant ({tok})"
+        elif kind == "number" and ("." in tok or "e" in tok.lower()):
+            value = float(tok.rstrip("fFlLuU"))
+            if abs(value) > FLOAT32_MAX:
+                return f"{name}:{line}: the literal {tok} is beyond the float32 range"
+    return None
+
+
+def mk_text_problem(name: str, text: str) -> str | None:
+    """What makes the generated Makefile fragment unsafe, or None.
+
+    Every line must be blank, a comment without a line continuation, or
+    ``NAME := word ...`` with words of letters, digits and ``_ . -`` (no ``$``: nothing
+    is expanded or run when make reads it).
+    """
+    assign = re.compile(r"[A-Z][A-Z0-9_]* := [A-Za-z0-9_.\- ]*\Z")
+    for k, line in enumerate(text.split("\n"), start=1):
+        if not line or (line.startswith("#") and not line.endswith("\\")):
+            continue
+        if not assign.match(line):
+            return f"{name}:{k}: not a plain assignment: {line[:60]!r}"
+    return None
+
+
+def check_emitted(files: dict[str, str]) -> None:
+    """Refuse a rendered tree that a C compiler or make would not read as intended.
+
+    Raises
+    ------
+    NnvsicError
+        One line naming the file, the line and the problem (see :func:`c_text_problem`,
+        :func:`mk_text_problem`); nothing has been written then.
+    """
+    for name, text in files.items():
+        if name.endswith((".c", ".h")):
+            problem = c_text_problem(name, text)
+        elif name.endswith(".mk"):
+            problem = mk_text_problem(name, text)
+        else:
+            problem = None
+        if problem:
+            raise NnvsicError(f"refusing to write the generated tree: {problem} (a value of "
+                              "the config or a URDF cannot be turned into correct C)")
 
 
 def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:

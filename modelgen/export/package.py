@@ -11,6 +11,7 @@ exports link into one program; :func:`unprefixed_names` checks the headers after
 from __future__ import annotations
 
 import re
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +28,7 @@ from modelgen.export.generate import (
     STAMP_MARK,
     THIS_FOLDER,
     _template_env,
+    check_emitted,
     check_methods,
     is_default_config,
     render_tree,
@@ -210,7 +212,7 @@ def export_command(cfg: SceneConfig, prefix: str, methods: Sequence[str] | None,
     """The ``nnvsic export`` command line that rewrites a package (for its stamps)."""
     parts = ["nnvsic export"]
     if not is_default_config(cfg):
-        parts.append(f"--config {cfg.path.name}")
+        parts.append(f"--config {shlex.quote(cfg.path.name)}")
     parts.append(f"--out {THIS_FOLDER}")
     if prefix != DEFAULT_PREFIX:
         parts.append(f"--prefix {prefix}")
@@ -339,6 +341,7 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         art = Artefact(f.path, "export", f.role)
         out.append(PackageFile(f.path, f.made_by, f.role,
                                stamp(art, cfg, f.made_by, command) + f.text))
+    check_emitted({f.path: f.text for f in out if f.path.endswith((".c", ".h"))})
     return out
 
 
