@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -20,27 +21,54 @@ def _repo_generated() -> Path | None:
     return None if root is None else root / "generated"
 
 
+def _writing(out: Path, what: str) -> contextlib.AbstractContextManager[object]:
+    """The lock of ``--out`` (:class:`modelgen.sim.output.OutputLock`) for a command's writes.
+
+    A second nnvsic run that writes into the same folder meanwhile is refused with one line;
+    an OSError while writing becomes one line too.
+    """
+    from modelgen.sim.output import OutputLock
+
+    @contextlib.contextmanager
+    def guarded() -> Iterator[object]:
+        with OutputLock(out, what) as lock:
+            try:
+                yield lock
+            except OSError as exc:
+                raise NnvsicError(f"--out {out}: cannot write: {exc.strerror or exc}") from exc
+
+    return guarded()
+
+
 def _cmd_generate(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
+    from modelgen.export.artefacts import ARTEFACTS
     from modelgen.export.generate import diff_tree, generate_command, render_tree, write_tree
     from modelgen.sim.cli import warn_rest_pose
+    from modelgen.sim.output import check_out
 
     cfg = load_config(args.config)
     repo = _repo_generated()
     out = Path(args.out) if args.out else (repo or Path("generated"))
+    if not args.check:
+        check_out(out, [a.path for a in ARTEFACTS])
     in_repo = repo is not None and out.resolve() == repo.resolve()
     files = render_tree(cfg, methods=args.methods,
                         command=generate_command(cfg, default_out=in_repo,
                                                  methods=args.methods))
     warn_rest_pose(args.config)
     if args.check:
+        if out.exists() and not out.is_dir():
+            raise NnvsicError(f"--out {out} is a file, not a folder")
         diff = diff_tree(files, out)
         if diff:
             sys.stdout.write(diff)
             raise NnvsicError(f"{out} is stale: run `make generate` and commit the result")
         print(f"{out}: up to date ({len(files)} files)")
         return 0
-    for path in write_tree(files, out):
+    with _writing(out, "generate"):
+        written = write_tree(files, out)
+    for path in written:
         print(f"wrote {path}")
     return 0
 
@@ -52,12 +80,14 @@ def _cmd_export(args: argparse.Namespace) -> int:
     methods = None
     if args.methods is not None:
         methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    from modelgen.sim.output import check_out
+
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise NnvsicError(f"--out {out} exists and is not a folder")
+    check_out(out)
     cfg = load_config(args.config)
     files = package_files(cfg, prefix=args.prefix, methods=methods, precision=args.precision)
-    written = write_package(files, out)
+    with _writing(out, "export"):
+        written = write_package(files, out)
     print(f"wrote {len(written)} files of the C package '{args.prefix}' ({args.precision}, "
           f"scene '{cfg.scene.name}') to {out}")
     print(f"build: cmake -S {out} -B {out}/build && cmake --build {out}/build "
@@ -78,7 +108,16 @@ def _cmd_poses(args: argparse.Namespace) -> int:
     arms = build_scene(cfg)
     chosen = args.lib or os.environ.get("NNVSIC_LIB")
     if chosen:
-        lib = CompiledModel.load(chosen)
+        flag = "--lib" if args.lib else "$NNVSIC_LIB"
+        path = Path(chosen)
+        if not path.is_file():
+            raise NnvsicError(f"{flag} {chosen}: no such file (build one with `make build`)")
+        try:
+            lib = CompiledModel.load(str(path.resolve()))
+        except (OSError, AttributeError) as exc:
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            raise NnvsicError(f"{flag} {chosen} is not a libnnvsic.so built by nnvsic "
+                              f"({first})") from exc
         if lib.digest != cfg.digest:
             raise NnvsicError(f"{lib.path} was generated from another scene than "
                               f"{cfg.path.name}; leave out --lib and `nnvsic poses` builds "
@@ -125,6 +164,21 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     argv = ["--rounds", str(args.rounds)] + (["--no-scaling"] if args.no_scaling else []) + (
         ["--no-peer"] if args.no_peer else [])
     return int(module.main(argv))
+
+
+def _int_in(lo: int, hi: int) -> Callable[[str], int]:
+    """An argparse type: a whole number from ``lo`` to ``hi``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"must be from {lo} to {hi}, got {value}")
+        return value
+
+    return parse
 
 
 class _Parser(argparse.ArgumentParser):
@@ -192,7 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_sim_commands(sub)  # simulate, campaign, sweep
 
     b = sub.add_parser("bench", help="benchmarks: ns per call, instructions, memory, scaling")
-    b.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
+    b.add_argument("--rounds", type=_int_in(1, 1000), default=7,
+                   help="interleaved rounds, 1 to 1000 (default 7)")
     b.add_argument("--no-scaling", action="store_true", help="skip the scaling table")
     b.add_argument("--no-peer", action="store_true",
                    help="skip the fair-peer table (Pinocchio built at -O2 and -O3 -march=native)")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata
+import os
 import re
 import shlex
 import tempfile
@@ -487,30 +488,68 @@ def check_emitted(files: dict[str, str]) -> None:
                               "the config or a URDF cannot be turned into correct C)")
 
 
+def commit_files(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write ``files`` (path inside ``out_dir`` -> text) whole, or not at all.
+
+    Each changed file is first written to a hidden temporary file next to its place; only
+    when every one is written are they renamed into place, in one pass with SIGINT held off.
+    An error or an interruption before that removes the temporary files and leaves
+    ``out_dir`` as it was; unchanged files keep their mtime.
+
+    Returns
+    -------
+    list of Path
+        The path of every file of ``files``.
+    """
+    from modelgen.sim.output import file_mode, sigint_held
+
+    mode = file_mode()
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for rel, text in files.items():
+            path = out_dir / rel
+            if path.is_file() and path.read_text() == text:
+                continue
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            staged.append((Path(tmp), path))
+            os.fchmod(fd, mode)
+            with open(fd, "w") as fh:
+                fh.write(text)
+        with sigint_held():
+            for tmp_path, path in staged:
+                os.replace(tmp_path, path)
+            staged = []
+    finally:
+        for tmp_path, _ in staged:
+            tmp_path.unlink(missing_ok=True)
+    return [out_dir / rel for rel in files]
+
+
 def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
-    """Write generated files into ``out_dir``; remove stale generated files no longer listed."""
+    """Write generated files into ``out_dir``; remove stale generated files no longer listed.
+
+    The files are written whole or not at all (:func:`commit_files`).
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
+    written = commit_files(files, out_dir)
     for old in sorted(out_dir.iterdir()):
-        if old.is_file() and old.name not in files:
+        if old.is_file() and old.name not in files and not old.name.startswith("."):
             head = old.read_text(errors="replace")[:200]
             if STAMP_MARK in head:
                 old.unlink()
-    written = []
-    for name, text in files.items():
-        path = out_dir / name
-        if not path.is_file() or path.read_text() != text:  # unchanged files keep their mtime
-            path.write_text(text)
-        written.append(path)
     return written
 
 
 def diff_tree(files: dict[str, str], gen_dir: Path) -> str:
     """Unified diff between freshly rendered ``files`` and the tree in ``gen_dir`` ('' if equal).
 
-    Files present on one side only count as differences too.
+    Files present on one side only count as differences too; hidden files (a run's lock,
+    its temporary files) do not.
     """
     chunks: list[str] = []
-    on_disk = {p.name for p in gen_dir.iterdir() if p.is_file()} if gen_dir.is_dir() else set()
+    on_disk = ({p.name for p in gen_dir.iterdir() if p.is_file() and not p.name.startswith(".")}
+               if gen_dir.is_dir() else set())
     for name in sorted(set(files) | on_disk):
         new = files.get(name)
         path = gen_dir / name

@@ -30,6 +30,7 @@ from modelgen.export.generate import (
     _template_env,
     check_emitted,
     check_methods,
+    commit_files,
     is_default_config,
     render_tree,
     split_stamp,
@@ -349,7 +350,8 @@ def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
     """Write an exported package into ``out_dir``.
 
     Files of an earlier export that the new one no longer holds are removed; any other file
-    in the folder (a build folder, the user's own files) is left alone.
+    in the folder (a build folder, the user's own files) is left alone. The files are
+    written whole or not at all (:func:`modelgen.export.generate.commit_files`).
 
     Raises
     ------
@@ -363,22 +365,16 @@ def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
         if path.exists() and (not path.is_file() or STAMP_MARK not in _head(path)):
             raise NnvsicError(f"{path} exists and was not written by nnvsic: choose an "
                               "empty --out folder or an earlier export")
-    if out_dir.is_dir():
-        for folder in ("", "include", "src", "examples", "cmake"):
-            base = out_dir / folder
-            if not base.is_dir():
-                continue
-            for old in sorted(base.iterdir()):
-                rel = old.relative_to(out_dir).as_posix()
-                if old.is_file() and rel not in wanted and STAMP_MARK in _head(old):
-                    old.unlink()
-    written = []
-    for f in files:
-        path = out_dir / f.path
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not path.is_file() or path.read_text() != f.text:
-            path.write_text(f.text)
-        written.append(path)
+    written = commit_files({f.path: f.text for f in files}, out_dir)
+    for folder in ("", "include", "src", "examples", "cmake"):
+        base = out_dir / folder
+        if not base.is_dir():
+            continue
+        for old in sorted(base.iterdir()):
+            rel = old.relative_to(out_dir).as_posix()
+            if (old.is_file() and rel not in wanted and not old.name.startswith(".")
+                    and STAMP_MARK in _head(old)):
+                old.unlink()
     return written
 
 

@@ -114,6 +114,8 @@ def rest_pose_command(args: argparse.Namespace) -> int:
     from modelgen.sim.scenarios import HARD_PUSHES
 
     _nonneg("--standoff", args.standoff)
+    if not 0 <= args.seed <= 2**63 - 1:
+        raise NnvsicError(f"--seed must be from 0 to {2**63 - 1}, got {args.seed}")
     src = Path(args.config)
     cfg = load_config(src)
     text = cfg.path.read_text(encoding="utf-8")
@@ -122,6 +124,10 @@ def rest_pose_command(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if not out.resolve().parent.is_dir():
         raise NnvsicError(f"--out: folder not found: {out.resolve().parent}")
+    if out.is_dir():
+        raise NnvsicError(f"--out {out} is a folder; name the config file to write")
+    if not os.access(out.resolve().parent, os.W_OK | os.X_OK):
+        raise NnvsicError(f"--out {out}: {out.resolve().parent} is read-only")
     pushes = scen.plant.pushes if scen is not None else HARD_PUSHES
     inset = inset_of(scen)
     poses = solve_rest_poses(cfg, arms, standoff=args.standoff, keep_yaw=args.keep_yaw,
@@ -157,9 +163,12 @@ def rest_pose_command(args: argparse.Namespace) -> int:
             if rp.path_missed:
                 print(f"nnvsic: warning: [{arm.name}] no posture found keeps every grasp pose "
                       "of the path in reach; `nnvsic check` lists where", file=sys.stderr)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(new_text, encoding="utf-8")
-    os.replace(tmp, out)
+    from modelgen.sim.output import atomic_write_text
+
+    try:  # a temporary file in the same folder, renamed: OUT is whole or untouched
+        atomic_write_text(out, new_text)
+    except OSError as exc:
+        raise NnvsicError(f"--out {out}: cannot write: {exc.strerror or exc}") from exc
     print(f"wrote {out}")
     return 0
 

@@ -7,6 +7,7 @@ SIGINT during a campaign or a sweep prints one line (how many cases are kept for
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import re
@@ -14,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from modelgen.config import MAX_MAGNITUDE, ObjectSection
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim.plants import PLANTS
@@ -51,12 +53,24 @@ def _params(items: list[str] | None) -> dict[str, Any]:
     return out
 
 
-def _positive(name: str, value: float | None, strict: bool = True) -> None:
+def _positive(name: str, value: float | None, strict: bool = True,
+              most: float = MAX_MAGNITUDE) -> None:
+    """Refuse a flag's value unless it is finite, > 0 (>= 0 unless ``strict``) and <= ``most``.
+
+    ``most`` defaults to the bound of every number of a config (MAX_MAGNITUDE, 1e9).
+    """
     if value is None:
         return
     bad = not math.isfinite(value) or (value <= 0.0 if strict else value < 0.0)
     if bad:
         raise NnvsicError(f"{name} must be {'> 0' if strict else '>= 0'}, got {value:g}")
+    if value > most:
+        raise NnvsicError(f"{name} must be <= {most:g}, got {value:g}")
+
+
+def _seed(value: int) -> None:
+    if not 0 <= value <= MAX_SEED:
+        raise NnvsicError(f"--seed must be from 0 to {MAX_SEED}, got {value}")
 
 
 def _check_config(path: str | None) -> None:
@@ -93,6 +107,16 @@ def warn_rest_pose(config: str | None) -> None:
         print(f"nnvsic: warning: {line}", file=sys.stderr)
 
 
+MAX_SEED = 2**63 - 1
+"""Largest ``--seed`` (a 64-bit signed integer, as JSON readers and numpy take it)."""
+
+MAX_WIDTH = float(next(f for f in dataclasses.fields(ObjectSection)
+                       if f.name == "width_estimate").metadata["max"])
+"""Largest ``--width`` and ``--width-estimate`` (m): the config's bound of width_estimate."""
+
+MAX_DURATION = 3600.0
+"""Largest ``--duration`` (s), as the scenario checks it."""
+
 SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "object.png",
                   "tools_3d.png", "case.gif")
 """Files that ``simulate`` writes into ``--out``."""
@@ -102,11 +126,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from modelgen.sim.output import OutputLock, Staging, check_out
     from modelgen.sim.run import check_plant, run_case, write_case
 
-    _positive("--duration", args.duration)
+    _positive("--duration", args.duration, most=MAX_DURATION)
     _positive("--stiffness", args.stiffness)
-    _positive("--width", args.width)
-    _positive("--width-estimate", args.width_estimate)
+    _positive("--width", args.width, most=MAX_WIDTH)
+    _positive("--width-estimate", args.width_estimate, most=MAX_WIDTH)
     _positive("--force", args.force, strict=False)
+    _positive("--render-every", args.render_every, most=MAX_DURATION)
+    _seed(args.seed)
     _check_config(args.config)
     check_plant(args.plant)  # before any note or warning
     objects = user_objects(args.object_file)
@@ -178,8 +204,7 @@ def _check_jobs(args: argparse.Namespace) -> None:
         raise NnvsicError(f"--jobs must be <= 256, got {args.jobs}")
     if args.scheduler is not None and not args.scheduler.strip():
         raise NnvsicError("--scheduler expects an address such as tcp://host:8786")
-    if args.seed < 0:
-        raise NnvsicError(f"--seed must be >= 0, got {args.seed}")
+    _seed(args.seed)
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
@@ -188,7 +213,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     from modelgen.sim.run import check_plant
     from modelgen.sim.scenarios import make_scenario
 
-    _positive("--duration", args.duration)
+    _positive("--duration", args.duration, most=MAX_DURATION)
     _check_config(args.config)
     _check_jobs(args)
     check_plant(args.plant)  # before any note: a missing engine is the one line
@@ -218,6 +243,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from modelgen.sim.sweep import make_settings, run_sweep, sweep_cases
 
+    _positive("--duration", args.duration, most=MAX_DURATION)
     _check_config(args.config)
     _check_jobs(args)
     methods = None

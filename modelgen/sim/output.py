@@ -33,7 +33,8 @@ import numpy.typing as npt
 
 from modelgen.errors import NnvsicError
 
-__all__ = ["LOCK_NAME", "CaseStore", "OutputLock", "Staging", "atomic_write_text", "check_out"]
+__all__ = ["LOCK_NAME", "CaseStore", "OutputLock", "Staging", "atomic_write_text", "check_out",
+           "sigint_held"]
 
 LOCK_NAME = ".nnvsic.lock"
 """The lock file inside an output folder."""
@@ -201,7 +202,7 @@ class OutputLock:
 
 
 @contextlib.contextmanager
-def _sigint_held() -> Iterator[None]:
+def sigint_held() -> Iterator[None]:
     """Hold SIGINT off (pending, delivered at the end) in the main thread."""
     import threading
 
@@ -260,7 +261,7 @@ class Staging:
         tail = [n for n in last if n in names]
         order = [n for n in names if n not in tail] + tail
         moved: list[Path] = []
-        with _sigint_held():
+        with sigint_held():
             trash = self.path / ".old"
             trash.mkdir()
             for name in order:
@@ -275,10 +276,18 @@ class Staging:
         shutil.rmtree(self.path, ignore_errors=True)
 
 
+def file_mode() -> int:
+    """The mode of a new file under this process's umask (``mkstemp`` makes 0600 files)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, file_mode())
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
         os.replace(tmp, path)

@@ -103,6 +103,10 @@ Array = npt.NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 Vec6 = tuple[float, float, float, float, float, float]
 
+MIN_SUBSTEP = 5e-6
+"""Shortest sub-step of the plant (s): at most 200 000 sub-steps per simulated second, so
+every object that a run accepts costs bounded work (a stiffer or lighter one is refused)."""
+
 SIGMA = (1.0, -1.0)
 """Grasp sides: arm i's inward normal is sigma_i y_O (arm 1 at y_O < 0)."""
 
@@ -733,6 +737,12 @@ class Plant:
                     omegas.append(math.sqrt((k_lin * lin[j] + k_rot * rot[j]) / inertia))
                     omegas.append(2.0 * (c_lin * lin[j] + c_rot * rot[j]) / inertia)
         h = min(0.2 / max(omegas), 1e-3)
+        if not h >= MIN_SUBSTEP:  # also NaN: bounded work for every accepted object
+            raise NnvsicError(
+                f"the plant would need sub-steps of {h:.3g} s for this object (stiffness "
+                f"{ob.stiffness:g} N/m, mass {ob.mass:g} kg): the shortest is {MIN_SUBSTEP:g} s "
+                f"({1 / MIN_SUBSTEP:.0f} sub-steps per simulated second); lower the stiffness "
+                "or raise the mass")
         return max(1, math.ceil(self.dt / h - 1e-9))
 
     @property

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from modelgen.config import ObjectSection, ObjectTable, load_object_file
+from modelgen.config import MAX_MAGNITUDE, ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
 from modelgen.sim.plant import ObjectParams, PlantParams, Push, SupportParams
 from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
@@ -104,6 +104,10 @@ class ObjectSpec:
     label: str = ""
     paper_object: bool = True
 
+
+MAX_SIZE = 2.0
+"""Largest extent of an object and of the width told to the controller (m): the scene's
+bound of ``[object] width_estimate``."""
 
 HARD_PUSHES = (Push(35.0, 2.0, -20.0), Push(53.0, 2.0, 20.0))
 """Pushes on the boxes (Fig. 11/14: near 35 s and 53 s): 20 N peak, 2 s, down then up."""
@@ -308,8 +312,19 @@ def _check(s: Scenario) -> None:
     checks = [
         (s.duration > 0.0, f"duration must be > 0 s, got {s.duration}"),
         (ob.stiffness > 0.0, f"stiffness must be > 0 N/m, got {ob.stiffness}"),
+        (ob.stiffness <= MAX_MAGNITUDE, f"stiffness must be <= {MAX_MAGNITUDE:g} N/m, got "
+                                        f"{ob.stiffness:g}"),
         (ob.mass > 0.0, f"object mass must be > 0 kg, got {ob.mass}"),
+        (ob.mass <= MAX_MAGNITUDE, f"object mass must be <= {MAX_MAGNITUDE:g} kg, got "
+                                   f"{ob.mass:g}"),
         (min(ob.size) > 0.0, f"object size must be > 0 m, got {ob.size}"),
+        (all(math.isfinite(x) and x <= MAX_SIZE for x in ob.size),
+         f"object size must be <= {MAX_SIZE:g} m, got {ob.size}"),
+        (s.width_estimate <= MAX_SIZE, f"width estimate must be <= {MAX_SIZE:g} m, got "
+                                       f"{s.width_estimate:g}"),
+        (math.isfinite(s.f_d) and s.f_d <= MAX_MAGNITUDE,
+         f"desired force must be <= {MAX_MAGNITUDE:g} N, got {s.f_d:g}"),
+        (s.seed >= 0, f"seed must be >= 0, got {s.seed}"),
         (ob.width_amplitude < 0.5 * ob.size[1], "width amplitude must be < half the width"),
         (s.width_estimate > 0.0, f"width estimate must be > 0 m, got {s.width_estimate}"),
         (s.f_d >= 0.0, f"desired force must be >= 0 N, got {s.f_d}"),
