@@ -115,7 +115,7 @@ def rest_pose_command(args: argparse.Namespace) -> int:
 
     _nonneg("--standoff", args.standoff)
     if not 0 <= args.seed <= 2**63 - 1:
-        raise NnvsicError(f"--seed must be from 0 to {2**63 - 1}, got {args.seed}")
+        raise NnvsicError(f"--seed must be >= 0 and <= {2**63 - 1}, got {args.seed}")
     src = Path(args.config)
     cfg = load_config(src)
     text = cfg.path.read_text(encoding="utf-8")

@@ -70,7 +70,7 @@ def _positive(name: str, value: float | None, strict: bool = True,
 
 def _seed(value: int) -> None:
     if not 0 <= value <= MAX_SEED:
-        raise NnvsicError(f"--seed must be from 0 to {MAX_SEED}, got {value}")
+        raise NnvsicError(f"--seed must be >= 0 and <= {MAX_SEED}, got {value}")
 
 
 def _check_config(path: str | None) -> None:
@@ -243,7 +243,6 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from modelgen.sim.sweep import make_settings, run_sweep, sweep_cases
 
-    _positive("--duration", args.duration, most=MAX_DURATION)
     _check_config(args.config)
     _check_jobs(args)
     methods = None

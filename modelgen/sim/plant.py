@@ -103,9 +103,10 @@ Array = npt.NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 Vec6 = tuple[float, float, float, float, float, float]
 
-MIN_SUBSTEP = 5e-6
-"""Shortest sub-step of the plant (s): at most 200 000 sub-steps per simulated second, so
-every object that a run accepts costs bounded work (a stiffer or lighter one is refused)."""
+MIN_SUBSTEP = 5e-8
+"""Shortest sub-step of the plant (s): at most 2e7 sub-steps per simulated second, so every
+plant that a run accepts costs bounded work (a stiffer or lighter one is refused with one
+line). Light elastic links (1e-5 kg m^2 on 2 kN m/rad) need about 8e-8 s."""
 
 SIGMA = (1.0, -1.0)
 """Grasp sides: arm i's inward normal is sigma_i y_O (arm 1 at y_O < 0)."""
@@ -741,8 +742,8 @@ class Plant:
             raise NnvsicError(
                 f"the plant would need sub-steps of {h:.3g} s for this object (stiffness "
                 f"{ob.stiffness:g} N/m, mass {ob.mass:g} kg): the shortest is {MIN_SUBSTEP:g} s "
-                f"({1 / MIN_SUBSTEP:.0f} sub-steps per simulated second); lower the stiffness "
-                "or raise the mass")
+                f"({1 / MIN_SUBSTEP:.0e} sub-steps per simulated second); lower the stiffness "
+                "or raise the mass or the link inertia")
         return max(1, math.ceil(self.dt / h - 1e-9))
 
     @property
