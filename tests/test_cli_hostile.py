@@ -294,6 +294,19 @@ def test_generate_writes_the_tree_whole_or_not_at_all(tmp_path: Path,
     assert (old / "nnvsic_model.h").read_text() == "earlier\n"
 
 
+def test_sigint_is_held_off_while_files_are_renamed() -> None:
+    """commit_files renames under sigint_held: a Ctrl-C then waits for the last rename."""
+    from modelgen.sim.output import sigint_held
+
+    reached = False
+    with pytest.raises(KeyboardInterrupt):
+        with sigint_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            reached = True
+    assert reached
+
+
 def test_rest_pose_leaves_no_temporary_file(tmp_path: Path,
                                             capfd: pytest.CaptureFixture[str]) -> None:
     """``--out`` names a folder: refused before the solve, and no OUT.tmp is left behind."""

@@ -203,17 +203,29 @@ class OutputLock:
 
 @contextlib.contextmanager
 def sigint_held() -> Iterator[None]:
-    """Hold SIGINT off (pending, delivered at the end) in the main thread."""
+    """Hold SIGINT off in the main thread: one that arrives meanwhile is acted on at the end.
+
+    The Python handler is swapped for one that only notes the signal. (Blocking SIGINT in
+    the main thread's signal mask is not enough: the kernel then hands it to another thread,
+    such as one of OpenBLAS's, and Python's handler still runs in the main thread.)
+    """
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    noted: list[int] = []
+
+    def note(signum: int, frame: Any) -> None:
+        noted.append(signum)
+
+    old = signal.signal(signal.SIGINT, note)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        signal.signal(signal.SIGINT, old)
+        if noted and callable(old):
+            old(signal.SIGINT, None)  # the default handler raises KeyboardInterrupt here
 
 
 class Staging:
