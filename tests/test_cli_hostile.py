@@ -161,6 +161,20 @@ BAD: dict[str, tuple[list[str], str]] = {
                                   "unknown object 'bogus'"),
     "check: missing config": (["check", "--config", "{tmp}/none.toml"],
                               "config file not found"),
+    # a scene whose name would run a command when make reads the generated fragment
+    "simulate: scene name injects make": ([*SIM_OUT, "--backend", "c", "--config",
+                                           "{tmp}/inject.toml"], "[scene] name: "),
+    "campaign: scene name injects make": ([*CAMPAIGN, "--out", "{tmp}/out", "--config",
+                                           "{tmp}/inject.toml"], "[scene] name: "),
+    "generate: scene name injects make": (["generate", "--out", "{tmp}/out", "--config",
+                                           "{tmp}/inject.toml"], "[scene] name: "),
+    "export: scene name injects make": (["export", "--out", "{tmp}/out", "--config",
+                                         "{tmp}/inject.toml"], "[scene] name: "),
+    "check: scene name injects make": (["check", "--config", "{tmp}/inject.toml"],
+                                       "[scene] name: "),
+    "simulate: object label with a newline": (
+        [*SIM_OUT[:1], "--object-file", "{tmp}/objects.toml", *SIM_OUT[3:]],
+        "label: 'Ball\\n| x' is refused"),
     "check: --trajectory bogus": (["check", "--config", str(DEFAULT_CONFIG), "--trajectory",
                                    "bogus"], "invalid choice"),
 }
@@ -200,6 +214,12 @@ def test_every_user_mistake_is_one_line_exit_2_and_writes_nothing(
     (tmp_path / "holds_h" / "nnvsic_model.h").mkdir(parents=True)
     (tmp_path / "holds_metrics" / "metrics.json").mkdir(parents=True)
     (tmp_path / "bad.toml").write_text("[scene\n")
+    marker = tmp_path / "MARKER"  # a new file: the tree comparison below would show it
+    (tmp_path / "inject.toml").write_text(DEFAULT_CONFIG.read_text().replace(
+        'name = "default"', f'name = "x\\n$(shell touch {marker})\\n"'))
+    (tmp_path / "objects.toml").write_text(
+        '[objects.ball]\nsize = [0.1, 0.2, 0.1]\nstiffness = 1000.0\nmass = 0.1\n'
+        'label = "Ball\\n| x"\n')
     monkeypatch.chdir(tmp_path)
     before = _tree(tmp_path)
     args = [a.format(tmp=tmp_path, file=tmp_path / "file", libm=libm) for a in argv]
