@@ -425,29 +425,30 @@ def c_text_problem(name: str, text: str) -> str | None:
         if line_text.startswith("#define") and '"' in line_text and \
                 not re.fullmatch(r'#define \w+ "[ !#-\[\]-~]*"', line_text):
             return f"{name}:{k}: a macro is not one plain string literal: {line_text[:60]!r}"
+    def at(pos: int) -> str:
+        return f"{name}:{text.count(chr(10), 0, pos) + 1}"
+
     for m in _C_TOKEN.finditer(text):
         kind, tok = m.lastgroup, m.group(0)
-        line = text.count("\n", 0, m.start()) + 1
         if kind == "comment":
             if not tok.endswith("*/") or len(tok) < 4:
-                return f"{name}:{line}: a comment does not close"
+                return f"{at(m.start())}: a comment does not close"
             if "/*" in tok[2:-2]:
-                return f"{name}:{line}: a comment holds '/*'"
+                return f"{at(m.start())}: a comment holds '/*'"
             end = text.find("\n", m.end())
             if text[m.end():end if end >= 0 else len(text)].strip():
-                return f"{name}:{text.count(chr(10), 0, m.end()) + 1}: code follows a " \
-                       "comment on its line (a comment closed early?)"
+                return f"{at(m.end())}: code follows a comment on its line (a comment closed " \
+                       "early?)"
         elif kind in ("string", "char"):
             body = tok[1:-1] if len(tok) >= 2 and tok[-1] == tok[0] else None
             if body is None or not all(" " <= ch <= "~" for ch in body):
-                return f"{name}:{line}: a literal {tok[:40]!r} does not close or holds " \
+                return f"{at(m.start())}: a literal {tok[:40]!r} does not close or holds " \
                        "characters outside printable ASCII"
         elif kind == "word" and tok in _NONFINITE_WORDS:
-            return f"{name}:{line}: a NaN or infinite constant ({tok})"
+            return f"{at(m.start())}: a NaN or infinite constant ({tok})"
         elif kind == "number" and ("." in tok or "e" in tok.lower()):
-            value = float(tok.rstrip("fFlLuU"))
-            if abs(value) > FLOAT32_MAX:
-                return f"{name}:{line}: the literal {tok} is beyond the float32 range"
+            if abs(float(tok.rstrip("fFlLuU"))) > FLOAT32_MAX:
+                return f"{at(m.start())}: the literal {tok} is beyond the float32 range"
     return None
 
 
