@@ -178,6 +178,19 @@ def test_backstop_refuses_nonfinite_and_float32_overflowing_constants(
         render_tree(dataclasses.replace(cfg, hic=hic), arms)
 
 
+def test_an_exported_package_is_scanned_too(default_scene: Scene,
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """The package's C files (renamed generated code and runtime copies) get the same scan."""
+    import modelgen.export.generate as gen
+    from modelgen.export.package import package_files
+
+    cfg, _ = default_scene
+    monkeypatch.setattr(gen, "check_emitted", lambda files: None)  # render_tree's own scan
+    bad = dataclasses.replace(cfg, hic=dataclasses.replace(cfg.hic, K=(float("nan"),) * 6))
+    with pytest.raises(NnvsicError, match=r"src/nnvsic_params\.c:\d+: a NaN"):
+        package_files(bad, methods=["cic"])
+
+
 def test_backstop_refuses_an_int_beyond_int32(default_scene: Scene) -> None:
     cfg, arms = default_scene
     safety = dataclasses.replace(cfg.safety, stale_cycles=2**31)
@@ -198,6 +211,8 @@ def test_scanners_accept_the_committed_tree_and_find_each_problem() -> None:
     assert "code follows a comment" in c("/* a */ int x;\n")
     assert "not one plain string" in c('#define N "a" "b"\n')
     assert "not one plain string" in c('#define N "a\\\\"\n')
+    assert "outside printable ASCII" in c('const char *s = "sz\u00fc";\n')
+    assert "does not close" in c('const char *s = "open;\nint x;\n')
     assert "NaN or infinite" in c("x = casadi_inf;\n")
     assert "float32 range" in c("x = 3.5e+38;\n")
     assert c_text_problem("a.c", "x = 3.4e+38; /* nan inf */\n") is None
