@@ -19,8 +19,6 @@
 
 #include "nnvsic.h"
 
-#define NNVSIC_RANGE_INF ((nnvsic_real)INFINITY)
-
 const nnvsic_params nnvsic_default_params = {
     .cycle = {
         /* dt [s]: control period */
@@ -196,22 +194,22 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_R(1.0)},
     /* t_ref: 1e-05 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_T_REF) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_R(1000000000.0)},
     /* gravity: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_GRAVITY) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* mass: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* hic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* hic_B: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* hic_K: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* mu_x: 0 <= x <= 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MU_X) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
@@ -220,163 +218,163 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
     /* f_ed: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_ED) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* fe_db_force: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_FORCE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* fe_db_torque: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_TORQUE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* fe_accel: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_ACCEL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* r1: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* r2: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* rot1: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* rot2: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* f_d: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_D) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* f_contact: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* e_max: 0.0001 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_E_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0001), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0001), NNVSIC_R(1000000000.0)},
     /* tan_K: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_TAN_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* cic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* cic_B: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* cic_K: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vdic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* vdic_B: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* vdic_sigma: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_SIGMA) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vdic_phi_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_PHI_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vdic_gate: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vdic_tau: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_TAU) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* vsic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* vsic_B: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vsic_lam: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_LAM) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vsic_K_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_K_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* vsic_sign: +1 or -1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vsic_gate: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vsic_target: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_TARGET) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vsic_depth: 1e-06 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_DEPTH) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_R(1000000000.0)},
     /* nn_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* nn_B: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_beta1: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_beta2: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_sign: +1 or -1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_leak0: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_LEAK0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_project: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_PROJECT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_inv_mass: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_INV_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_use_e: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_USE_E) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_k_out: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_OUT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_rate_c: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_C) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_rate_b: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_rate_w: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_W) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_gate: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_FLAG, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_e_scale: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_E_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* nn_f_scale: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_F_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* nn_b_min: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B_MIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
     /* nn_w_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_W_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_c_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_C_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* nn_k_eps: 1e-12 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_EPS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-12), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-12), NNVSIC_R(1000000000.0)},
     /* nn_theta0:c: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* nn_theta0:b: 1e-06 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 16) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_R(1000000000.0)},
     /* nn_theta0:w: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 32) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(8),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* ik_damping: 1e-06 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_DAMPING) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_R(1000000000.0)},
     /* ik_gain: 0 <= x <= 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_GAIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
@@ -385,82 +383,82 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
     /* q_rest1: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* q_lo1: finite, <= `q_hi1` */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO1) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(9),
-     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* q_hi1: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* q_rest2: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* q_lo2: finite, <= `q_hi2` */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO2) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(9),
-     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* q_hi2: finite */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* x_o0: finite */
     {(int16_t)(offsetof(nnvsic_params, x_o0)), (int16_t)(0), (int16_t)(6),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vsic_K0: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, vsic_K0)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* sensor.R_ts: finite */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, R_ts)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* sensor.R_ts: finite */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, R_ts)), (int16_t)(0), (int16_t)(9),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* sensor.p_ts: finite */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, p_ts)), (int16_t)(0), (int16_t)(3),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* sensor.p_ts: finite */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, p_ts)), (int16_t)(0), (int16_t)(3),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* sensor.sign: +1 or -1 */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, sign)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* sensor.sign: +1 or -1 */
     {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, sign)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_SIGN, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* safety.q_lower1: finite, <= `safety.q_upper1` */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_lower1)), (int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper1)), (int16_t)(NNVSIC_NQ1),
-     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* safety.q_upper1: finite */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper1)), (int16_t)(0), (int16_t)(NNVSIC_NQ1),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* safety.q_lower2: finite, <= `safety.q_upper2` */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_lower2)), (int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper2)), (int16_t)(NNVSIC_NQ2),
-     NNVSIC_RANGE_ORDER, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* safety.q_upper2: finite */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_upper2)), (int16_t)(0), (int16_t)(NNVSIC_NQ2),
-     NNVSIC_RANGE_REAL, -NNVSIC_RANGE_INF, NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* safety.q_fault_margin: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, q_fault_margin)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.force_range: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, force_range)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.torque_range: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, torque_range)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.f_internal_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, f_internal_max)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.retreat_speed: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, retreat_speed)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.retreat_distance: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, retreat_distance)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.dq_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, dq_max)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.v_tool_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, v_tool_max)), (int16_t)(0), (int16_t)(1),
-     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_RANGE_INF},
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* safety.stale_cycles: 1 <= x <= 2.14748e+09 */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, stale_cycles)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_INT, NNVSIC_R(1.0), NNVSIC_R(2147483647.0)},

@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from modelgen.errors import ConfigError
+from modelgen.param_ranges import MAX_MAGNITUDE as _MAX_MAGNITUDE
 from modelgen.param_ranges import config_bounds
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
@@ -52,7 +53,7 @@ DEFAULT_CONFIG = DATA_DIR / "configs" / "default.toml"
 
 HALF_PI = math.pi / 2.0
 
-MAX_MAGNITUDE = 1e9
+MAX_MAGNITUDE = _MAX_MAGNITUDE
 """Largest magnitude of any number of a config or an object file (a field may bound it more).
 
 It keeps every product the cycle forms of two values finite in single precision (float32

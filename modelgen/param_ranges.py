@@ -28,6 +28,14 @@ import numpy.typing as npt
 INF = math.inf
 INT32_MAX = 2**31 - 1
 
+MAX_MAGNITUDE = 1e9
+"""Largest magnitude of any real parameter (and of any number of a config, modelgen.config).
+
+Squared it stays finite in single precision (float32 reaches 3.4e38), so no accepted value makes
+each cycle return NNVSIC_E_EVAL. It is the default bound of every ``real`` and ``order`` entry:
+C, the schema, the twin and ``--param`` refuse the same values beyond it."""
+BIG = MAX_MAGNITUDE
+
 KINDS = ("real", "sign", "flag", "int", "order")
 """``real``: finite and lo <= v <= hi; ``sign``: exactly -1 or +1; ``flag``: exactly 0 or 1;
 ``int``: an int32 in [lo, hi]; ``order``: finite, and v[i] <= upper[i] element by element."""
@@ -57,8 +65,8 @@ class Range:
     """
 
     name: str
-    lo: float = -INF
-    hi: float = INF
+    lo: float = -BIG
+    hi: float = BIG
     kind: str = "real"
     upper: str = ""
     config: str = ""
@@ -79,7 +87,8 @@ class Range:
             u = np.asarray(upper, dtype=float).reshape(-1)
             if not np.all(np.isfinite(u)) or np.any(v > u):
                 return f"must be <= {self.upper} element by element"
-            return ""
+        if self.kind != "int" and np.any(np.abs(v) > BIG):
+            return f"must be at most {BIG:g} in magnitude"
         if np.any(v < self.lo):
             return f"must be >= {self.lo:g}"
         if np.any(v > self.hi):
@@ -94,13 +103,13 @@ class Range:
             return "0 or 1"
         if self.kind == "order":
             return f"finite, <= `{self.upper}`"
-        lo = "" if self.lo == -INF else f"{self.lo:g} <= "
-        hi = "" if self.hi == INF else f" <= {self.hi:g}"
+        lo = "" if self.lo == -BIG else f"{self.lo:g} <= "
+        hi = "" if self.hi == BIG else f" <= {self.hi:g}"
         what = "integer" if self.kind == "int" else "finite"
         return f"{lo}x{hi}" if lo or hi else what
 
 
-def _r(name: str, lo: float = -INF, hi: float = INF, config: str = "", why: str = "",
+def _r(name: str, lo: float = -BIG, hi: float = BIG, config: str = "", why: str = "",
        kind: str = "real") -> Range:
     return Range(name=name, lo=lo, hi=hi, kind=kind, config=config, why=why)
 
@@ -111,70 +120,70 @@ POSITIVE = 1e-9
 RANGES: tuple[Range, ...] = (
     # the params vector, in layout order
     _r("dt", 1e-5, 1.0, "scene.dt", "the control period"),
-    _r("t_ref", 1e-5, INF, "scene.t_ref", "divides the per-sample gains"),
-    _r("gravity", 0.0, INF, "scene.gravity"),
-    _r("mass", 0.0, INF, "object.mass_estimate"),
-    _r("hic_M", POSITIVE, INF, "hic.M", "divides the object-level law"),
-    _r("hic_B", 0.0, INF, "hic.B"),
-    _r("hic_K", 0.0, INF, "hic.K"),
+    _r("t_ref", 1e-5, BIG, "scene.t_ref", "divides the per-sample gains"),
+    _r("gravity", 0.0, BIG, "scene.gravity"),
+    _r("mass", 0.0, BIG, "object.mass_estimate"),
+    _r("hic_M", POSITIVE, BIG, "hic.M", "divides the object-level law"),
+    _r("hic_B", 0.0, BIG, "hic.B"),
+    _r("hic_K", 0.0, BIG, "hic.K"),
     _r("mu_x", 0.0, 1.0, "hic.mu_x"),
     _r("mu_f", 0.0, 1.0, "hic.mu_f"),
     _r("f_ed", config="hic.f_ed"),
-    _r("fe_db_force", 0.0, INF, "split.fe_deadband_force"),
-    _r("fe_db_torque", 0.0, INF, "split.fe_deadband_torque"),
+    _r("fe_db_force", 0.0, BIG, "split.fe_deadband_force"),
+    _r("fe_db_torque", 0.0, BIG, "split.fe_deadband_torque"),
     Range("fe_accel", kind="flag", config="split.fe_accel"),
     _r("r1"), _r("r2"), _r("rot1"), _r("rot2"),
-    _r("f_d", 0.0, INF, "force.f_d"),
-    _r("f_contact", 0.0, INF, "force.f_contact"),
-    _r("e_max", 1e-4, INF, "force.e_max"),
-    _r("tan_K", 0.0, INF, "force.tangential_K"),
-    _r("cic_M", POSITIVE, INF, "cic.M"), _r("cic_B", 0.0, INF, "cic.B"),
-    _r("cic_K", 0.0, INF, "cic.K"),
-    _r("vdic_M", POSITIVE, INF, "vdic.M"), _r("vdic_B", POSITIVE, INF, "vdic.B"),
-    _r("vdic_sigma", 0.0, INF, "vdic.sigma"), _r("vdic_phi_max", 0.0, INF, "vdic.phi_max"),
+    _r("f_d", 0.0, BIG, "force.f_d"),
+    _r("f_contact", 0.0, BIG, "force.f_contact"),
+    _r("e_max", 1e-4, BIG, "force.e_max"),
+    _r("tan_K", 0.0, BIG, "force.tangential_K"),
+    _r("cic_M", POSITIVE, BIG, "cic.M"), _r("cic_B", 0.0, BIG, "cic.B"),
+    _r("cic_K", 0.0, BIG, "cic.K"),
+    _r("vdic_M", POSITIVE, BIG, "vdic.M"), _r("vdic_B", POSITIVE, BIG, "vdic.B"),
+    _r("vdic_sigma", 0.0, BIG, "vdic.sigma"), _r("vdic_phi_max", 0.0, BIG, "vdic.phi_max"),
     Range("vdic_gate", kind="flag", config="vdic.hold_without_contact"),
-    _r("vdic_tau", POSITIVE, INF, "", "divides the update rate (time base M/B or t_ref)"),
-    _r("vsic_M", POSITIVE, INF, "vsic.M"), _r("vsic_B", 0.0, INF, "vsic.B"),
-    _r("vsic_lam", 0.0, INF, "vsic.lam"), _r("vsic_K_max", 0.0, INF, "vsic.K_max"),
+    _r("vdic_tau", POSITIVE, BIG, "", "divides the update rate (time base M/B or t_ref)"),
+    _r("vsic_M", POSITIVE, BIG, "vsic.M"), _r("vsic_B", 0.0, BIG, "vsic.B"),
+    _r("vsic_lam", 0.0, BIG, "vsic.lam"), _r("vsic_K_max", 0.0, BIG, "vsic.K_max"),
     Range("vsic_sign", kind="sign"), Range("vsic_gate", kind="flag",
                                            config="vsic.hold_without_contact"),
     Range("vsic_target", kind="flag"),
-    _r("vsic_depth", 1e-6, INF, "vsic.depth", "the target lies behind the surface"),
-    _r("nn_M", POSITIVE, INF, "nnvsic.M"), _r("nn_B", 0.0, INF, "nnvsic.B"),
-    _r("nn_beta1", 0.0, INF, "nnvsic.beta1"), _r("nn_beta2", 0.0, INF, "nnvsic.beta2"),
+    _r("vsic_depth", 1e-6, BIG, "vsic.depth", "the target lies behind the surface"),
+    _r("nn_M", POSITIVE, BIG, "nnvsic.M"), _r("nn_B", 0.0, BIG, "nnvsic.B"),
+    _r("nn_beta1", 0.0, BIG, "nnvsic.beta1"), _r("nn_beta2", 0.0, BIG, "nnvsic.beta2"),
     Range("nn_sign", kind="sign"), Range("nn_leak0", kind="flag"),
     Range("nn_project", kind="flag"), Range("nn_inv_mass", kind="flag",
                                             config="nnvsic.inv_mass"),
     Range("nn_use_e", kind="flag"), Range("nn_k_out", kind="flag"),
-    _r("nn_rate_c", 0.0, INF, "nnvsic.rate_c"), _r("nn_rate_b", 0.0, INF, "nnvsic.rate_b"),
-    _r("nn_rate_w", 0.0, INF, "nnvsic.rate_w"),
+    _r("nn_rate_c", 0.0, BIG, "nnvsic.rate_c"), _r("nn_rate_b", 0.0, BIG, "nnvsic.rate_b"),
+    _r("nn_rate_w", 0.0, BIG, "nnvsic.rate_w"),
     Range("nn_gate", kind="flag", config="nnvsic.hold_without_contact"),
-    _r("nn_e_scale", POSITIVE, INF, "nnvsic.e_scale", "divides e"),
-    _r("nn_f_scale", POSITIVE, INF, "nnvsic.f_scale", "divides df"),
-    _r("nn_b_min", POSITIVE, INF, "nnvsic.b_min", "divides by the widths"),
-    _r("nn_w_max", 0.0, INF, "nnvsic.w_max"), _r("nn_c_max", 0.0, INF, "nnvsic.c_max"),
-    _r("nn_k_eps", 1e-12, INF, "nnvsic.k_eps", "guards a division"),
-    _r("nn_theta0:c"), _r("nn_theta0:b", 1e-6, INF, "nnvsic.b0", "divides by the widths"),
+    _r("nn_e_scale", POSITIVE, BIG, "nnvsic.e_scale", "divides e"),
+    _r("nn_f_scale", POSITIVE, BIG, "nnvsic.f_scale", "divides df"),
+    _r("nn_b_min", POSITIVE, BIG, "nnvsic.b_min", "divides by the widths"),
+    _r("nn_w_max", 0.0, BIG, "nnvsic.w_max"), _r("nn_c_max", 0.0, BIG, "nnvsic.c_max"),
+    _r("nn_k_eps", 1e-12, BIG, "nnvsic.k_eps", "guards a division"),
+    _r("nn_theta0:c"), _r("nn_theta0:b", 1e-6, BIG, "nnvsic.b0", "divides by the widths"),
     _r("nn_theta0:w", config="nnvsic.w0"),
-    _r("ik_damping", 1e-6, INF, "ik.damping", "keeps J J^T + lambda^2 I invertible"),
+    _r("ik_damping", 1e-6, BIG, "ik.damping", "keeps J J^T + lambda^2 I invertible"),
     _r("ik_gain", 0.0, 1.0, "ik.gain"), _r("ik_k_null", 0.0, 1.0, "ik.k_null"),
     _r("q_rest1"), Range("q_lo1", kind="order", upper="q_hi1"), _r("q_hi1"),
     _r("q_rest2"), Range("q_lo2", kind="order", upper="q_hi2"), _r("q_hi2"),
     # the rest of nnvsic_params
     _r("x_o0", config="object.pose0"),
-    _r("vsic_K0", 0.0, INF, "vsic.K0"),
+    _r("vsic_K0", 0.0, BIG, "vsic.K0"),
     _r("sensor.R_ts"), _r("sensor.p_ts"),
     Range("sensor.sign", kind="sign", config="arm1.ft_sign"),
     Range("safety.q_lower1", kind="order", upper="safety.q_upper1"), _r("safety.q_upper1"),
     Range("safety.q_lower2", kind="order", upper="safety.q_upper2"), _r("safety.q_upper2"),
-    _r("safety.q_fault_margin", 0.0, INF, "safety.q_fault_margin"),
-    _r("safety.force_range", 0.0, INF, "safety.force_range"),
-    _r("safety.torque_range", 0.0, INF, "safety.torque_range"),
-    _r("safety.f_internal_max", 0.0, INF, "safety.f_internal_max"),
-    _r("safety.retreat_speed", 0.0, INF, "safety.retreat_speed"),
-    _r("safety.retreat_distance", 0.0, INF, "safety.retreat_distance"),
-    _r("safety.dq_max", 0.0, INF, "safety.dq_max"),
-    _r("safety.v_tool_max", 0.0, INF, "safety.v_tool_max"),
+    _r("safety.q_fault_margin", 0.0, BIG, "safety.q_fault_margin"),
+    _r("safety.force_range", 0.0, BIG, "safety.force_range"),
+    _r("safety.torque_range", 0.0, BIG, "safety.torque_range"),
+    _r("safety.f_internal_max", 0.0, BIG, "safety.f_internal_max"),
+    _r("safety.retreat_speed", 0.0, BIG, "safety.retreat_speed"),
+    _r("safety.retreat_distance", 0.0, BIG, "safety.retreat_distance"),
+    _r("safety.dq_max", 0.0, BIG, "safety.dq_max"),
+    _r("safety.v_tool_max", 0.0, BIG, "safety.v_tool_max"),
     _r("safety.stale_cycles", 1, INT32_MAX, "safety.stale_cycles", "an int32 count",
        kind="int"),
 )
@@ -193,9 +202,9 @@ def config_bounds(name: str) -> dict[str, Any]:
     if r.kind == "sign":
         return {"values": (-1.0, 1.0)}
     md: dict[str, Any] = {}
-    if r.lo != -INF:
+    if r.lo != -BIG:
         md["min"] = r.lo
-    if r.hi != INF:
+    if r.hi != BIG:
         md["max"] = r.hi
     return md
 

@@ -171,9 +171,15 @@ def test_backstop_refuses_a_name_that_bypassed_the_config(
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), 1e39])
 def test_backstop_refuses_nonfinite_and_float32_overflowing_constants(
-        value: float, default_scene: Scene) -> None:
+        value: float, default_scene: Scene, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the range check out of the way, the scan of what is emitted refuses the value."""
+    import modelgen.export.generate as gen
+
     cfg, arms = default_scene
     hic = dataclasses.replace(cfg.hic, K=(value,) * 6)
+    with pytest.raises(NnvsicError, match="the scene's parameter hic_K must be"):
+        render_tree(dataclasses.replace(cfg, hic=hic), arms)  # the range table, first
+    monkeypatch.setattr(gen, "check_params", lambda lay, rt: "")
     with pytest.raises(NnvsicError, match=r"nnvsic_params\.c:\d+: (a NaN|the literal)"):
         render_tree(dataclasses.replace(cfg, hic=hic), arms)
 
@@ -186,14 +192,21 @@ def test_an_exported_package_is_scanned_too(default_scene: Scene,
 
     cfg, _ = default_scene
     monkeypatch.setattr(gen, "check_emitted", lambda files: None)  # render_tree's own scan
+    monkeypatch.setattr(gen, "check_params", lambda lay, rt: "")  # and its range check
     bad = dataclasses.replace(cfg, hic=dataclasses.replace(cfg.hic, K=(float("nan"),) * 6))
     with pytest.raises(NnvsicError, match=r"src/nnvsic_params\.c:\d+: a NaN"):
         package_files(bad, methods=["cic"])
 
 
-def test_backstop_refuses_an_int_beyond_int32(default_scene: Scene) -> None:
+def test_backstop_refuses_an_int_beyond_int32(default_scene: Scene,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    import modelgen.export.generate as gen
+
     cfg, arms = default_scene
     safety = dataclasses.replace(cfg.safety, stale_cycles=2**31)
+    with pytest.raises(NnvsicError, match="stale_cycles"):
+        render_tree(dataclasses.replace(cfg, safety=safety), arms)  # the range table, first
+    monkeypatch.setattr(gen, "check_params", lambda lay, rt: "")
     with pytest.raises(NnvsicError, match="does not fit the C type int32_t"):
         render_tree(dataclasses.replace(cfg, safety=safety), arms)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata
+import math
 import os
 import re
 import shlex
@@ -222,10 +223,9 @@ _RANGE_KIND = {"real": "NNVSIC_RANGE_REAL", "sign": "NNVSIC_RANGE_SIGN",
 
 
 def _c_bound(x: float) -> str:
-    if x == float("inf"):
-        return "NNVSIC_RANGE_INF"
-    if x == -float("inf"):
-        return "-NNVSIC_RANGE_INF"
+    """A bound of the range table as a C constant (every bound is finite: MAX_MAGNITUDE)."""
+    if not math.isfinite(x):
+        raise ValueError(f"a parameter range bound must be finite, got {x}")
     return f"NNVSIC_R({float(x)!r})"
 
 

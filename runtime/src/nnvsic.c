@@ -247,7 +247,7 @@ static int range_ok(const nnvsic_params *params, const nnvsic_param_range *r)
             break;
         case NNVSIC_RANGE_ORDER: {
             const nnvsic_real *u = range_values(params, r->upper);
-            ok = isfinite(u[i]) && v[i] <= u[i];
+            ok = isfinite(u[i]) && v[i] <= u[i] && v[i] >= r->lo && v[i] <= r->hi;
             break;
         }
         default:
