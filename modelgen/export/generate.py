@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata
+import math
+import os
 import re
+import shlex
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -96,7 +99,7 @@ def generate_command(cfg: SceneConfig, default_out: bool = False,
     chosen = normalise_methods(methods)
     if default_out and is_default_config(cfg) and chosen == METHODS:
         return MAKE_GENERATE
-    config = "" if is_default_config(cfg) else f" --config {cfg.path.name}"
+    config = "" if is_default_config(cfg) else f" --config {shlex.quote(cfg.path.name)}"
     only = "" if chosen == METHODS else f" --methods {','.join(chosen)}"
     return f"nnvsic generate{config}{only} --out {THIS_FOLDER}"
 
@@ -200,8 +203,14 @@ def _reals(values: Any) -> list[str]:
     return [repr(float(v)) for v in np.asarray(values, dtype=float).reshape(-1)]
 
 
+INT32_RANGE = (-(2**31), 2**31 - 1)
+"""Range of an ``int32_t`` field of the generated C (``stale_cycles``)."""
+
+
 def _safety_field(name: str, value: Any) -> dict[str, Any]:
     if name == "stale_cycles":
+        if not INT32_RANGE[0] <= int(value) <= INT32_RANGE[1]:
+            raise NnvsicError(f"safety.{name} = {value} does not fit the C type int32_t")
         return {"name": name, "kind": "int", "vals": [str(int(value))]}
     arr = np.asarray(value, dtype=float).reshape(-1)
     kind = "array" if name.startswith("q_") and name != "q_fault_margin" else "real"
@@ -224,10 +233,9 @@ _RANGE_KIND = {"real": "NNVSIC_RANGE_REAL", "sign": "NNVSIC_RANGE_SIGN",
 
 
 def _c_bound(x: float) -> str:
-    if x == float("inf"):
-        return "NNVSIC_RANGE_INF"
-    if x == -float("inf"):
-        return "-NNVSIC_RANGE_INF"
+    """A bound of the range table as a C constant (every bound is finite: MAX_MAGNITUDE)."""
+    if not math.isfinite(x):
+        raise ValueError(f"a parameter range bound must be finite, got {x}")
     return f"NNVSIC_R({float(x)!r})"
 
 
@@ -462,33 +470,167 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
             made_by = f"template templates/{art.source}"
             body = env.get_template(art.source).render(**context)
             out[art.path] = stamp(art, cfg, made_by, command) + body
+    check_emitted(out)
     return out
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+"""Largest finite float32: a larger literal of the float32 code would be +-inf."""
+
+_NONFINITE_WORDS = frozenset({"nan", "inf", "NAN", "INFINITY", "HUGE_VAL", "HUGE_VALF",
+                              "casadi_nan", "casadi_inf"})
+"""Identifiers that stand for a NaN or an infinity in C."""
+
+_C_TOKEN = re.compile(r"""
+    (?P<comment>/\*.*?(?:\*/|\Z)) | (?P<line>//[^\n]*) |
+    (?P<string>"(?:\\.|[^"\\\n])*(?:"|$)) | (?P<char>'(?:\\.|[^'\\\n])*(?:'|$)) |
+    (?P<number>(?<![\w.])(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?[fFlLuU]*(?![\w.])) |
+    (?P<word>[A-Za-z_]\w*)
+    """, re.S | re.M | re.X)
+
+
+def c_text_problem(name: str, text: str) -> str | None:
+    """What makes a generated C file's text unsafe, or None when it is sound.
+
+    The backstop behind the config's checks (:func:`modelgen.config.check_text` and the
+    number ranges): a comment that does not close, holds ``/*`` or is followed by code on its
+    line (the generator never writes code there), a ``#define`` of a string that is not one
+    plain literal, a string literal that does
+    not close or holds a character outside printable ASCII, a NaN or an infinity in the code
+    (``nan``, ``casadi_inf``, ...), a literal beyond the float32 range (every file but
+    ``nnvsic_casadi.c`` is compiled in float32 builds, and that one is the same code as
+    ``nnvsic_casadi_f32.c``).
+    """
+    for k, line_text in enumerate(text.split("\n"), start=1):
+        if line_text.startswith("#define") and '"' in line_text and \
+                not re.fullmatch(r'#define \w+ "[ !#-\[\]-~]*"', line_text):
+            return f"{name}:{k}: a macro is not one plain string literal: {line_text[:60]!r}"
+    def at(pos: int) -> str:
+        return f"{name}:{text.count(chr(10), 0, pos) + 1}"
+
+    for m in _C_TOKEN.finditer(text):
+        kind, tok = m.lastgroup, m.group(0)
+        if kind == "comment":
+            if not tok.endswith("*/") or len(tok) < 4:
+                return f"{at(m.start())}: a comment does not close"
+            if "/*" in tok[2:-2]:
+                return f"{at(m.start())}: a comment holds '/*'"
+            end = text.find("\n", m.end())
+            if text[m.end():end if end >= 0 else len(text)].strip():
+                return f"{at(m.end())}: code follows a comment on its line (a comment closed " \
+                       "early?)"
+        elif kind in ("string", "char"):
+            body = tok[1:-1] if len(tok) >= 2 and tok[-1] == tok[0] else None
+            if body is None or not all(" " <= ch <= "~" for ch in body):
+                return f"{at(m.start())}: a literal {tok[:40]!r} does not close or holds " \
+                       "characters outside printable ASCII"
+        elif kind == "word" and tok in _NONFINITE_WORDS:
+            return f"{at(m.start())}: a NaN or infinite constant ({tok})"
+        elif kind == "number" and ("." in tok or "e" in tok.lower()):
+            if abs(float(tok.rstrip("fFlLuU"))) > FLOAT32_MAX:
+                return f"{at(m.start())}: the literal {tok} is beyond the float32 range"
+    return None
+
+
+def mk_text_problem(name: str, text: str) -> str | None:
+    """What makes the generated Makefile fragment unsafe, or None.
+
+    Every line must be blank, a comment without a line continuation, or
+    ``NAME := word ...`` with words of letters, digits and ``_ . -`` (no ``$``: nothing
+    is expanded or run when make reads it).
+    """
+    assign = re.compile(r"[A-Z][A-Z0-9_]* := [A-Za-z0-9_.\- ]*\Z")
+    for k, line in enumerate(text.split("\n"), start=1):
+        if not line or (line.startswith("#") and not line.endswith("\\")):
+            continue
+        if not assign.match(line):
+            return f"{name}:{k}: not a plain assignment: {line[:60]!r}"
+    return None
+
+
+def check_emitted(files: dict[str, str]) -> None:
+    """Refuse a rendered tree that a C compiler or make would not read as intended.
+
+    Raises
+    ------
+    NnvsicError
+        One line naming the file, the line and the problem (see :func:`c_text_problem`,
+        :func:`mk_text_problem`); nothing has been written then.
+    """
+    for name, text in files.items():
+        if name.endswith((".c", ".h")):
+            problem = c_text_problem(name, text)
+        elif name.endswith(".mk"):
+            problem = mk_text_problem(name, text)
+        else:
+            problem = None
+        if problem:
+            raise NnvsicError(f"refusing to write the generated tree: {problem} (a value of "
+                              "the config or a URDF cannot be turned into correct C)")
+
+
+def commit_files(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write ``files`` (path inside ``out_dir`` -> text) whole, or not at all.
+
+    Each changed file is first written to a hidden temporary file next to its place; only
+    when every one is written are they renamed into place, in one pass with SIGINT held off.
+    An error or an interruption before that removes the temporary files and leaves
+    ``out_dir`` as it was; unchanged files keep their mtime.
+
+    Returns
+    -------
+    list of Path
+        The path of every file of ``files``.
+    """
+    from modelgen.sim.output import file_mode, sigint_held
+
+    mode = file_mode()
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for rel, text in files.items():
+            path = out_dir / rel
+            if path.is_file() and path.read_text() == text:
+                continue
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            staged.append((Path(tmp), path))
+            os.fchmod(fd, mode)
+            with open(fd, "w") as fh:
+                fh.write(text)
+        with sigint_held():
+            for tmp_path, path in staged:
+                os.replace(tmp_path, path)
+            staged = []
+    finally:
+        for tmp_path, _ in staged:
+            tmp_path.unlink(missing_ok=True)
+    return [out_dir / rel for rel in files]
+
+
 def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
-    """Write generated files into ``out_dir``; remove stale generated files no longer listed."""
+    """Write generated files into ``out_dir``; remove stale generated files no longer listed.
+
+    The files are written whole or not at all (:func:`commit_files`).
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
+    written = commit_files(files, out_dir)
     for old in sorted(out_dir.iterdir()):
-        if old.is_file() and old.name not in files:
+        if old.is_file() and old.name not in files and not old.name.startswith("."):
             head = old.read_text(errors="replace")[:200]
             if STAMP_MARK in head:
                 old.unlink()
-    written = []
-    for name, text in files.items():
-        path = out_dir / name
-        if not path.is_file() or path.read_text() != text:  # unchanged files keep their mtime
-            path.write_text(text)
-        written.append(path)
     return written
 
 
 def diff_tree(files: dict[str, str], gen_dir: Path) -> str:
     """Unified diff between freshly rendered ``files`` and the tree in ``gen_dir`` ('' if equal).
 
-    Files present on one side only count as differences too.
+    Files present on one side only count as differences too; hidden files (a run's lock,
+    its temporary files) do not.
     """
     chunks: list[str] = []
-    on_disk = {p.name for p in gen_dir.iterdir() if p.is_file()} if gen_dir.is_dir() else set()
+    on_disk = ({p.name for p in gen_dir.iterdir() if p.is_file() and not p.name.startswith(".")}
+               if gen_dir.is_dir() else set())
     for name in sorted(set(files) | on_disk):
         new = files.get(name)
         path = gen_dir / name

@@ -11,6 +11,7 @@ exports link into one program; :func:`unprefixed_names` checks the headers after
 from __future__ import annotations
 
 import re
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +28,9 @@ from modelgen.export.generate import (
     STAMP_MARK,
     THIS_FOLDER,
     _template_env,
+    check_emitted,
     check_methods,
+    commit_files,
     is_default_config,
     render_tree,
     split_stamp,
@@ -210,7 +213,7 @@ def export_command(cfg: SceneConfig, prefix: str, methods: Sequence[str] | None,
     """The ``nnvsic export`` command line that rewrites a package (for its stamps)."""
     parts = ["nnvsic export"]
     if not is_default_config(cfg):
-        parts.append(f"--config {cfg.path.name}")
+        parts.append(f"--config {shlex.quote(cfg.path.name)}")
     parts.append(f"--out {THIS_FOLDER}")
     if prefix != DEFAULT_PREFIX:
         parts.append(f"--prefix {prefix}")
@@ -339,6 +342,7 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         art = Artefact(f.path, "export", f.role)
         out.append(PackageFile(f.path, f.made_by, f.role,
                                stamp(art, cfg, f.made_by, command) + f.text))
+    check_emitted({f.path: f.text for f in out if f.path.endswith((".c", ".h"))})
     return out
 
 
@@ -346,7 +350,8 @@ def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
     """Write an exported package into ``out_dir``.
 
     Files of an earlier export that the new one no longer holds are removed; any other file
-    in the folder (a build folder, the user's own files) is left alone.
+    in the folder (a build folder, the user's own files) is left alone. The files are
+    written whole or not at all (:func:`modelgen.export.generate.commit_files`).
 
     Raises
     ------
@@ -360,22 +365,16 @@ def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
         if path.exists() and (not path.is_file() or STAMP_MARK not in _head(path)):
             raise NnvsicError(f"{path} exists and was not written by nnvsic: choose an "
                               "empty --out folder or an earlier export")
-    if out_dir.is_dir():
-        for folder in ("", "include", "src", "examples", "cmake"):
-            base = out_dir / folder
-            if not base.is_dir():
-                continue
-            for old in sorted(base.iterdir()):
-                rel = old.relative_to(out_dir).as_posix()
-                if old.is_file() and rel not in wanted and STAMP_MARK in _head(old):
-                    old.unlink()
-    written = []
-    for f in files:
-        path = out_dir / f.path
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not path.is_file() or path.read_text() != f.text:
-            path.write_text(f.text)
-        written.append(path)
+    written = commit_files({f.path: f.text for f in files}, out_dir)
+    for folder in ("", "include", "src", "examples", "cmake"):
+        base = out_dir / folder
+        if not base.is_dir():
+            continue
+        for old in sorted(base.iterdir()):
+            rel = old.relative_to(out_dir).as_posix()
+            if (old.is_file() and rel not in wanted and not old.name.startswith(".")
+                    and STAMP_MARK in _head(old)):
+                old.unlink()
     return written
 
 
