@@ -712,7 +712,19 @@ static int test_lowpass_filter(void)
         CHECK(fabs((double)out.ft1[2] - 10.0 * (1.0 - pow(1.0 - a, (double)k))) < 1e-9);
     }
     CHECK(out.ft1[2] < NNVSIC_R(10.0) && out.ft1[2] > NNVSIC_R(9.0));
-    /* the diagnostics see the filtered force: tool 1's squeeze is the filter's output */
+    /* the cycle sees the filtered wrenches: the net force G F is R_WT1 ft1 + R_WT2 ft2 */
+    {
+        nnvsic_real p[3], R1[9], R2[9], J[6 * NNVSIC_NQ_MAX];
+        int r;
+        nnvsic_kin_tool_pose(1, in.q1, p, R1, J);
+        nnvsic_kin_tool_pose(2, in.q2, p, R2, J);
+        for (r = 0; r < 3; ++r) {
+            double f = (double)(R1[r] * out.ft1[0] + R1[3 + r] * out.ft1[1] +
+                                R1[6 + r] * out.ft1[2] + R2[r] * out.ft2[0] +
+                                R2[3 + r] * out.ft2[1] + R2[6 + r] * out.ft2[2]);
+            CHECK(fabs(f - (double)out.diag[NNVSIC_DIAG_FNET + r]) < 1e-9);
+        }
+    }
     prm.ft.cutoff_hz = 0;
     CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 30);
