@@ -193,6 +193,7 @@ const nnvsic_params nnvsic_default_params = {
         .cutoff_hz = NNVSIC_R(0.0),
         .tare_cycles = 40,
         .tare_at_reset = 1,
+        .tare_max = NNVSIC_R(5.0),
     },
 };
 

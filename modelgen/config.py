@@ -389,6 +389,9 @@ class FtSection:
                              "bias stays 0 until nnvsic_tare()", "", True)
     cutoff_hz: float = _f("cut-off of the first-order low-pass on each reading (0: off)",
                           "Hz", 0.0, min=0.0)
+    tare_max: float = _f("a tare sample whose force (after the gravity compensation) exceeds "
+                         "this is a contact: the window ends and the bias stays (0: no check)",
+                         "N", 5.0, min=0.0)
 
 
 @dataclass(frozen=True)

@@ -380,7 +380,8 @@ def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Runtime
                      for sec in cfg.arms)
     ft: dict[str, float | int] = {"cutoff_hz": float(cfg.ft.cutoff_hz),
                                   "tare_cycles": int(cfg.ft.tare_cycles),
-                                  "tare_at_reset": int(cfg.ft.tare_at_reset)}
+                                  "tare_at_reset": int(cfg.ft.tare_at_reset),
+                                  "tare_max": float(cfg.ft.tare_max)}
     return RuntimeParams(cycle=default_params(cfg, arms), x_o0=np.array(cfg.object.pose0),
                          vsic_k0=cfg.vsic.K0, sensors=(sensors[0], sensors[1]), safety=safety,
                          payloads=(payloads[0], payloads[1]), ft=ft)
@@ -392,8 +393,8 @@ SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin
                  "stale_cycles")
 """Fields of ``nnvsic_safety``, in the order of the C struct."""
 
-FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset")
-"""Fields of ``nnvsic_ft_params`` (nnvsic_ft.h), in the order of the C struct; the last two
+FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset", "tare_max")
+"""Fields of ``nnvsic_ft_params`` (nnvsic_ft.h), in the order of the C struct; the middle two
 are int32."""
 
 def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
@@ -421,6 +422,9 @@ def check_front_end(rt: RuntimeParams) -> str:
     cutoff, cycles, at_reset = float(ft["cutoff_hz"]), ft["tare_cycles"], ft["tare_at_reset"]
     if not (math.isfinite(cutoff) and cutoff >= 0.0):
         return f"parameter ft.cutoff_hz must be finite and >= 0, got {cutoff}"
+    tare_max = float(ft["tare_max"])
+    if not (math.isfinite(tare_max) and tare_max >= 0.0):
+        return f"parameter ft.tare_max must be finite and >= 0, got {tare_max}"
     if int(cycles) != cycles or not 0 <= int(cycles) <= 2**31 - 1:
         return f"parameter ft.tare_cycles must be an int32 >= 0, got {cycles}"
     if at_reset not in (0, 1) or (at_reset == 1 and int(cycles) < 1):

@@ -175,7 +175,7 @@ BIAS = np.array([1.5, -2.0, 3.0, 0.1, -0.2, 0.3])
 
 def test_tare_at_reset_takes_the_mean_bias(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
-    _set_ft(ctrl, tare_cycles=10, tare_at_reset=1, cutoff_hz=0.0)
+    _set_ft(ctrl, tare_cycles=10, tare_at_reset=1, cutoff_hz=0.0, tare_max=0.0)
     for k in range(10):
         args = _rest(ctrl)
         args["w1"] = BIAS + (0.5 if k % 2 else -0.5)
@@ -194,7 +194,7 @@ def test_tare_at_reset_takes_the_mean_bias(backend: str) -> None:
 
 def test_tare_on_request(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
-    _set_ft(ctrl, tare_cycles=4, tare_at_reset=0, cutoff_hz=0.0)
+    _set_ft(ctrl, tare_cycles=4, tare_at_reset=0, cutoff_hz=0.0, tare_max=0.0)
     r = ctrl.step(**_rest(ctrl))
     assert not r.flags & FLAGS["TARING"]
     np.testing.assert_array_equal(r.ft[0], [0, 0, 30, 0, 0, 0])
@@ -232,13 +232,27 @@ def test_tare_swap_does_not_step_the_filter(backend: str) -> None:
 def test_fault_leaves_the_front_end(backend: str) -> None:
     """The force-limit fault (after the front-end ran) commits none of its state."""
     ctrl = BACKENDS[backend](method="cic")
-    _set_ft(ctrl, tare_cycles=3, tare_at_reset=1, cutoff_hz=0.0)
+    _set_ft(ctrl, tare_cycles=3, tare_at_reset=1, cutoff_hz=0.0, tare_max=0.0)
     assert ctrl.step(**_rest(ctrl)).ft[0][2] == 30.0
     args = _rest(ctrl)
     args["w1"][2] = args["w2"][2] = 2.0 * ctrl.cfg.safety.f_internal_max
     r = ctrl.step(**args)
     assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
     assert r.ft[0][2] == 30.0 and r.flags == 0
+
+
+def test_tare_refuses_a_contact(backend: str) -> None:
+    """A sample beyond tare_max ends the window: the bias stays 0, the flag says so once."""
+    ctrl = BACKENDS[backend](method="cic")
+    _set_ft(ctrl, tare_cycles=6, tare_at_reset=1, cutoff_hz=0.0, tare_max=5.0)
+    for k in range(1, 9):
+        args = _rest(ctrl, squeeze=1.0)
+        if k >= 3:
+            args["w1"][2] = 8.0  # contact
+        r = ctrl.step(**args)
+        assert bool(r.flags & FLAGS["TARE_ABORTED"]) == (k == 3), k
+    np.testing.assert_array_equal(ctrl.ft_bias(1), np.zeros(6))
+    np.testing.assert_allclose(ctrl.ft_bias(2), [0, 0, 1, 0, 0, 0], rtol=0, atol=1e-12)
 
 
 def test_lowpass_follows_a_step_at_its_cutoff(backend: str) -> None:

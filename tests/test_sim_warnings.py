@@ -120,7 +120,13 @@ def test_payload_weight_is_compensated_in_closed_loop(tmp_path: Path) -> None:
     np.testing.assert_allclose(fe_z(told, payload), base, rtol=0, atol=1e-6)
     lift = fe_z(untold, payload) - base
     assert np.median(lift) < -10.0  # most of 2 m g = 15.7 N (less f_e's dead band)
-    tared = fe_z(None, payload) - fe_z(None, {})
+    # 2 x 0.8 kg read as 7.8 N each: above the default tare_max (5 N), a contact for the tare,
+    # which then keeps the bias 0 (the flag says so); with tare_max = 20 N it takes them
+    aborted = run_case("plastic", "circle", "cic", backend="python", duration=0.5, seed=5,
+                       overrides=payload).trace["flags"].astype(int)
+    assert np.count_nonzero(aborted & FLAGS["TARE_ABORTED"]) == 1
+    wide = _scene(tmp_path, "wide", "\n[ft]\ntare_max = 20.0\n")
+    tared = fe_z(wide, payload) - fe_z(wide, {})
     n = Controller.from_config().cfg.ft.tare_cycles
     assert np.median(tared[:n]) < -10.0  # the window keeps the old bias, 0
     # then the weight at the rest orientation is off, until the contact turns the tools

@@ -45,7 +45,7 @@ STATUS_NAMES = {
 """The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
 STATUS = {name: code for code, name in STATUS_NAMES.items()}
 FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
-         "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5}
+         "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5, "TARE_ABORTED": 1 << 6}
 """The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
 INT32_MAX = 2**31 - 1
 """Where the stale counters saturate (int32_t in C)."""
@@ -332,9 +332,13 @@ class ReferenceController:
             r_ts, _p_ts, sign = self._runtime.sensors[k]
             mass, com = self._runtime.payloads[k]
             rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
-            ft_out.append(ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
-                                          gravity=float(self._params[po["gravity"]]),
-                                          gain=gain))
+            y, aborted = ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
+                                         gravity=float(self._params[po["gravity"]]),
+                                         gain=gain,
+                                         tare_max=float(self._runtime.ft["tare_max"]))
+            ft_out.append(y)
+            if aborted:
+                flags |= FLAGS["TARE_ABORTED"]
         forces = [self._sensor_to_world(k, ft_out[k], poses[k][1]) for k in range(2)]
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
             q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self._params)

@@ -87,10 +87,19 @@ class FrontEndState:
         self.tare_left = max(0, int(tare_cycles))
 
     def step(self, raw: npt.ArrayLike, rot_ws: Array, *, mass: float, com: Array, sign: float,
-             gravity: float, gain: float) -> Array:
-        """One reading through gravity, tare and low-pass; returns the output in S_i, (6,)."""
+             gravity: float, gain: float, tare_max: float = 0.0) -> tuple[Array, bool]:
+        """One reading through gravity, tare and low-pass.
+
+        Returns the output in S_i (6,), and whether this reading ended a tare window without
+        a new bias (its force beyond ``tare_max`` > 0: a contact).
+        """
         c = np.asarray(raw, dtype=float).reshape(6) - payload_wrench(mass, com, sign, rot_ws,
                                                                        gravity)
+        aborted = False
+        if self.tare_left > 0 and tare_max > 0.0 and (
+                c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > tare_max * tare_max):
+            self.tare_left = 0
+            aborted = True
         if self.tare_left > 0:
             self.total = self.total + c
             self.tare_count += 1
@@ -102,7 +111,7 @@ class FrontEndState:
         u = c - self.bias
         self.y = self.y + gain * (u - self.y) if self.have_y else u.copy()
         self.have_y = True
-        return self.y.copy()
+        return self.y.copy(), aborted
 
 
 def reset_state(tare_cycles: int, tare_at_reset: bool) -> FrontEndState:

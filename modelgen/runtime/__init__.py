@@ -54,7 +54,7 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
 
     class Ft(ctypes.Structure):
         _fields_ = [("cutoff_hz", _real), ("tare_cycles", ctypes.c_int32),
-                    ("tare_at_reset", ctypes.c_int32)]
+                    ("tare_at_reset", ctypes.c_int32), ("tare_max", _real)]
 
     class Safety(ctypes.Structure):
         _fields_ = [("q_lower1", _arr(n1)), ("q_upper1", _arr(n1)), ("q_lower2", _arr(n2)),
@@ -94,7 +94,8 @@ def fill_params(c_params: ctypes.Structure, rt: RuntimeParams) -> None:
         q.sensor[k].payload_com[:] = np.asarray(rt.payloads[k][1], dtype=float).tolist()
     for name in FT_FIELDS:
         setting = rt.ft[name]
-        setattr(q.ft, name, float(setting) if name == "cutoff_hz" else int(setting))
+        setattr(q.ft, name, float(setting) if name in ("cutoff_hz", "tare_max")
+                else int(setting))
     for name in SAFETY_FIELDS:
         value = rt.safety[name]
         if isinstance(value, np.ndarray):
@@ -239,7 +240,8 @@ class Controller:
         payloads = [(float(s.payload_mass), np.array(s.payload_com[:])) for s in q.sensor]
         ft: dict[str, float | int] = {"cutoff_hz": float(q.ft.cutoff_hz),
                                       "tare_cycles": int(q.ft.tare_cycles),
-                                      "tare_at_reset": int(q.ft.tare_at_reset)}
+                                      "tare_at_reset": int(q.ft.tare_at_reset),
+                                      "tare_max": float(q.ft.tare_max)}
         return RuntimeParams(cycle=np.array(q.cycle[:]), x_o0=np.array(q.x_o0[:]),
                              vsic_k0=float(q.vsic_K0), sensors=(sensors[0], sensors[1]),
                              safety=safety, payloads=(payloads[0], payloads[1]), ft=ft)

@@ -73,6 +73,8 @@ typedef struct {
 #define NNVSIC_FLAG_TRACKING1 (1u << 3)    /**< NNVSIC_W_TRACKING on arm 1 */
 #define NNVSIC_FLAG_TRACKING2 (1u << 4)    /**< NNVSIC_W_TRACKING on arm 2 */
 #define NNVSIC_FLAG_TARING (1u << 5)       /**< a tare window ran this cycle (no warning) */
+#define NNVSIC_FLAG_TARE_ABORTED (1u << 6) /**< a tare window ended without a new bias: a
+                                                reading beyond ft.tare_max (a contact) */
 
 /** The parameters of the config the library was generated from (generated nnvsic_params.c). */
 extern const nnvsic_params nnvsic_default_params;

@@ -9,6 +9,8 @@
  *   1. gravity:  c = w - w_g(R_WS), w_g the payload's weight as the sensor reads it;
  *   2. tare:     u = c - b, b the bias; a tare window averages c over tare_cycles cycles
  *                and then replaces b (the filter state moves with it, so there is no step);
+ *                a sample whose force |c_f| exceeds tare_max (a contact) ends the window
+ *                without a new bias;
  *   3. low-pass: y += a (u - y), a = 1 - exp(-2 pi f_c dt) (first order, f_c = cutoff_hz;
  *                0: off, y = u); y starts at the first sample.
  *
@@ -41,6 +43,9 @@ typedef struct {
     int32_t tare_cycles;   /**< length of a tare window (cycles); 0: no tare */
     int32_t tare_at_reset; /**< 1: every reset starts a tare window (the first cycles must be
                                 out of contact); 0: the bias stays 0 until nnvsic_tare */
+    nnvsic_real tare_max;  /**< a tare sample with a force norm beyond this (after the gravity
+                                compensation) is a contact: the window ends, the bias stays
+                                (N; 0: no such check) */
 } nnvsic_ft_params;
 
 /** State of the front-end of one sensor (inside nnvsic_ctx). */
@@ -76,7 +81,8 @@ void nnvsic_ft_gravity(const nnvsic_sensor *sen, const nnvsic_real *R_ws, nnvsic
 nnvsic_real nnvsic_ft_alpha(nnvsic_real cutoff_hz, nnvsic_real dt);
 
 /**
- * @brief One cycle of the front-end of one sensor (gravity, tare, low-pass).
+ * @brief One cycle of the front-end of one sensor (gravity, tare, low-pass). Returns 1 when
+ *        this cycle ended a tare window without a new bias (a sample beyond tare_max), else 0.
  * @param s      state, updated in place.
  * @param p      settings.
  * @param sen    the sensor.
@@ -86,9 +92,9 @@ nnvsic_real nnvsic_ft_alpha(nnvsic_real cutoff_hz, nnvsic_real dt);
  * @param raw    raw reading [f; tau] in S_i, 6 (N, N m).
  * @param out    the front-end's output in S_i, 6 (may not alias raw).
  */
-void nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_sensor *sen,
-                    const nnvsic_real *R_wt, nnvsic_real g, nnvsic_real dt,
-                    const nnvsic_real *raw, nnvsic_real *out);
+int nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_sensor *sen,
+                   const nnvsic_real *R_wt, nnvsic_real g, nnvsic_real dt,
+                   const nnvsic_real *raw, nnvsic_real *out);
 
 /** @brief NNVSIC_OK if the settings and both sensors' payloads are valid, else
  *         NNVSIC_E_PARAMS (a part of nnvsic_check_params). */

@@ -519,10 +519,14 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
             flags |= NNVSIC_FLAG_TARING;
         }
     }
-    nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
-                   prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1, out->ft1);
-    nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
-                   prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2, out->ft2);
+    if (nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
+                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1,
+                       out->ft1) |
+        nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
+                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2,
+                       out->ft2)) {
+        flags |= NNVSIC_FLAG_TARE_ABORTED;
+    }
     sensor_to_world(&prm->sensor[0], ctx->R[0], out->ft1, ctx->F[0]);
     sensor_to_world(&prm->sensor[1], ctx->R[1], out->ft2, ctx->F[1]);
 

@@ -76,13 +76,13 @@ nnvsic_real nnvsic_ft_alpha(nnvsic_real cutoff_hz, nnvsic_real dt)
     return NNVSIC_R(1.0) - R_EXP(-TWO_PI * cutoff_hz * dt);
 }
 
-void nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_sensor *sen,
-                    const nnvsic_real *R_wt, nnvsic_real g, nnvsic_real dt,
-                    const nnvsic_real *raw, nnvsic_real *out)
+int nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_sensor *sen,
+                   const nnvsic_real *R_wt, nnvsic_real g, nnvsic_real dt,
+                   const nnvsic_real *raw, nnvsic_real *out)
 {
     nnvsic_real R_ws[9], w_g[6], c[6];
     const nnvsic_real a = nnvsic_ft_alpha(p->cutoff_hz, dt);
-    int r, k;
+    int r, k, aborted = 0;
     /* R_WS = R_WT R_TS (column-major) */
     for (k = 0; k < 3; ++k) {
         for (r = 0; r < 3; ++r) {
@@ -95,7 +95,13 @@ void nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_
     for (k = 0; k < 6; ++k) {
         c[k] = raw[k] - w_g[k];
     }
-    /* 2. tare: the window's mean replaces the bias at its last sample */
+    /* 2. tare: the window's mean replaces the bias at its last sample; a sample of a contact
+     * (force beyond tare_max) ends the window, the bias stays */
+    if (s->tare_left > 0 && p->tare_max > 0 &&
+        c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > p->tare_max * p->tare_max) {
+        s->tare_left = 0;
+        aborted = 1;
+    }
     if (s->tare_left > 0) {
         for (k = 0; k < 6; ++k) {
             s->sum[k] += c[k];
@@ -117,6 +123,7 @@ void nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_
         out[k] = s->y[k];
     }
     s->have_y = 1;
+    return aborted;
 }
 
 nnvsic_status nnvsic_ft_check(const nnvsic_ft_params *p, const nnvsic_sensor *sensors)
@@ -125,7 +132,8 @@ nnvsic_status nnvsic_ft_check(const nnvsic_ft_params *p, const nnvsic_sensor *se
     if (p == NULL || sensors == NULL) {
         return NNVSIC_E_ARG;
     }
-    if (!isfinite(p->cutoff_hz) || !(p->cutoff_hz >= 0) || p->tare_cycles < 0 ||
+    if (!isfinite(p->cutoff_hz) || !(p->cutoff_hz >= 0) || !isfinite(p->tare_max) ||
+        !(p->tare_max >= 0) || p->tare_cycles < 0 ||
         (p->tare_at_reset != 0 && p->tare_at_reset != 1) ||
         (p->tare_at_reset == 1 && p->tare_cycles < 1)) {
         return NNVSIC_E_PARAMS;

@@ -472,7 +472,9 @@ static int test_joint_limit_warning(void)
     rest_input(&in, 1);
     st = nnvsic_step(&ctx, &in, &out);
     CHECK(st == NNVSIC_OK || st == NNVSIC_W_CMD_LIMITED);
-    CHECK((out.flags & ~(NNVSIC_FLAG_TARING | NNVSIC_FLAG_CMD_LIMITED)) == 0);
+    /* (rest_input's 30 N squeeze ends the tare window: NNVSIC_FLAG_TARE_ABORTED) */
+    CHECK((out.flags & ~(NNVSIC_FLAG_TARING | NNVSIC_FLAG_CMD_LIMITED |
+                         NNVSIC_FLAG_TARE_ABORTED)) == 0);
     CHECK(out.sat_joint[0] == -1 && out.sat_joint[1] == -1);
     prm.cycle[NNVSIC_PARAM_Q_HI1 + 3] = P.cycle[NNVSIC_PARAM_Q_REST1 + 3] - NNVSIC_R(0.1);
     CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
@@ -612,6 +614,7 @@ static int test_tare_at_reset(void)
     int i;
     prm.ft.tare_cycles = 10;
     prm.ft.tare_at_reset = 1;
+    prm.ft.tare_max = 0; /* sensor 2 reads rest_input's 30 N: no contact check here */
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     for (k = 1; k <= 10; ++k) {
         rest_input(&in, k);
@@ -657,6 +660,7 @@ static int test_tare_on_request(void)
     prm.ft.tare_cycles = 4;
     prm.ft.tare_at_reset = 0;
     prm.ft.cutoff_hz = 0;
+    prm.ft.tare_max = 0; /* the readings hold rest_input's 30 N */
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     for (k = 1; k <= 3; ++k) {
         rest_input(&in, k);
@@ -849,6 +853,7 @@ static int test_fault_leaves_the_front_end(void)
     nnvsic_real bias[6];
     prm.ft.tare_cycles = 3;
     prm.ft.tare_at_reset = 1;
+    prm.ft.tare_max = 0;
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
@@ -859,6 +864,35 @@ static int test_fault_leaves_the_front_end(void)
     CHECK(out.ft1[2] == NNVSIC_R(30.0) && out.flags == 0);
     CHECK(ctx.ft[0].tare_left == 2); /* read here for the test only */
     CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[2] == 0);
+    return 1;
+}
+
+/* A tare sample beyond tare_max (a contact) ends the window: the bias stays, the flag says
+ * so once, and the readings pass unchanged. */
+static int test_tare_refuses_a_contact(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params prm = P;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real bias[6];
+    uint32_t k;
+    prm.ft.tare_cycles = 6;
+    prm.ft.tare_at_reset = 1;
+    prm.ft.tare_max = NNVSIC_R(5.0);
+    CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (k = 1; k <= 8; ++k) {
+        rest_input(&in, k);
+        in.w1[2] = k < 3 ? NNVSIC_R(1.0) : NNVSIC_R(8.0); /* contact from cycle 3 */
+        in.w2[2] = NNVSIC_R(1.0);
+        CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+        CHECK(((out.flags & NNVSIC_FLAG_TARE_ABORTED) != 0) == (k == 3));
+        if (k >= 3) {
+            CHECK(out.ft1[2] == in.w1[2]); /* bias 0 kept */
+        }
+    }
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[2] == 0);
+    CHECK(nnvsic_ft_bias(&ctx, 1, bias) == NNVSIC_OK && fabs((double)bias[2] - 1.0) < 1e-12);
     return 1;
 }
 
@@ -882,6 +916,9 @@ static int test_front_end_params_checked(void)
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     bad = P;
     bad.sensor[0].payload_com[1] = NAN;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.ft.tare_max = -1;
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     bad = P;
     bad.safety.track_warn = -0.01;
@@ -1259,6 +1296,7 @@ int main(void)
     run("payload_gravity", test_payload_gravity);
     run("tare_swap_does_not_step_the_filter", test_tare_swap_does_not_step_the_filter);
     run("fault_leaves_the_front_end", test_fault_leaves_the_front_end);
+    run("tare_refuses_a_contact", test_tare_refuses_a_contact);
     run("front_end_params_checked", test_front_end_params_checked);
     run("failed_reinit_leaves_ctx_uninitialised", test_failed_reinit_leaves_ctx_uninitialised);
     run("init_rejects_nonfinite_safety", test_init_rejects_nonfinite_safety);
