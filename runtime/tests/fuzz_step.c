@@ -122,7 +122,7 @@ static int params_ok(const nnvsic_params *p)
             }
             if (r->kind == NNVSIC_RANGE_ORDER) {
                 double u = (double)at((nnvsic_params *)(uintptr_t)p, r->upper)[i];
-                if (!isfinite(u) || x > u) {
+                if (!isfinite(u) || x > u || x < (double)r->lo || x > (double)r->hi) {
                     return 0;
                 }
             }

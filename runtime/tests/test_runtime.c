@@ -171,7 +171,9 @@ static int test_nonfinite_every_element(void)
 }
 
 /* WNN gains so large that theta+ overflows while the command stays finite: the check of the
- * cycle's next state gives NNVSIC_E_EVAL and the state is kept. */
+ * cycle's next state gives NNVSIC_E_EVAL and the state is kept. nnvsic_check_params refuses such
+ * gains (every value is at most 1e9 in magnitude), so they are written into the ctx's copy after
+ * init, as a corrupted memory would: the check of the next state is the last line of defence. */
 static int test_overflowing_state_is_an_eval_fault(void)
 {
     nnvsic_ctx ctx;
@@ -182,9 +184,12 @@ static int test_overflowing_state_is_an_eval_fault(void)
     int i, has_inf = 0;
     p.cycle[NNVSIC_PARAM_NN_PROJECT] = 0;
     p.cycle[NNVSIC_PARAM_NN_GATE] = 0;
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
     p.cycle[NNVSIC_PARAM_NN_RATE_W] = NNVSIC_R(1e200); /* the tests build in double */
     p.cycle[NNVSIC_PARAM_NN_BETA2] = NNVSIC_R(1e200);
-    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
+    ctx.params.cycle[NNVSIC_PARAM_NN_RATE_W] = NNVSIC_R(1e200);
+    ctx.params.cycle[NNVSIC_PARAM_NN_BETA2] = NNVSIC_R(1e200);
     memcpy(state, nnvsic_state(&ctx), sizeof state);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_EVAL);
