@@ -42,8 +42,11 @@ from pathlib import Path
 from typing import Any
 
 from modelgen.errors import ConfigError
+from modelgen.param_ranges import (
+    INT32_MAX,  # the largest integer field: int32_t in C
+    config_bounds,
+)
 from modelgen.param_ranges import MAX_MAGNITUDE as _MAX_MAGNITUDE
-from modelgen.param_ranges import config_bounds
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 """Folder of the data shipped with the package (URDFs, configs)."""
@@ -59,8 +62,6 @@ MAX_MAGNITUDE = _MAX_MAGNITUDE
 It keeps every product the cycle forms of two values finite in single precision (float32
 reaches 3.4e38), so no accepted value makes each cycle return NNVSIC_E_EVAL."""
 
-INT32_MAX = 2**31 - 1
-"""Largest integer field value: integer fields are ``int32_t`` in C."""
 
 _TEXT_RULES: dict[str, tuple[re.Pattern[str], str]] = {
     "scene": (re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.+-]{0,63}\Z"),

@@ -18,6 +18,23 @@ RANGES_BEGIN = "<!-- param-ranges:begin (make docs) -->"
 RANGES_END = "<!-- param-ranges:end -->"
 
 
+def _splice(text: str, begin: str, end: str, body: str, what: str) -> str:
+    """``text`` with what lies between the markers ``begin`` and ``end`` replaced by ``body``.
+
+    ``begin`` is kept (``body`` follows it), ``end`` and what follows are kept.
+
+    Raises
+    ------
+    ValueError
+        When the markers are missing or out of order (``what`` names the file).
+    """
+    start = text.find(begin)
+    stop = text.find(end)
+    if start < 0 or stop < start:
+        raise ValueError(f"{what} lacks the markers {begin!r} ... {end!r}")
+    return text[:start] + f"{begin}\n{body}" + text[stop:]
+
+
 def with_ranges(text: str) -> str:
     """docs/runtime.md's ``text`` with the table of :data:`modelgen.param_ranges.RANGES`.
 
@@ -28,11 +45,7 @@ def with_ranges(text: str) -> str:
     """
     from modelgen.param_ranges import docs_table
 
-    start = text.find(RANGES_BEGIN)
-    end = text.find(RANGES_END)
-    if start < 0 or end < start:
-        raise ValueError(f"docs/runtime.md lacks the markers {RANGES_BEGIN!r} ... {RANGES_END!r}")
-    return text[:start] + f"{RANGES_BEGIN}\n{docs_table()}\n" + text[end:]
+    return _splice(text, RANGES_BEGIN, RANGES_END, f"{docs_table()}\n", "docs/runtime.md")
 
 
 def readme_with_synopsis(readme: str, synopsis: str) -> str:
@@ -43,12 +56,7 @@ def readme_with_synopsis(readme: str, synopsis: str) -> str:
     ValueError
         When the markers are missing or out of order.
     """
-    start = readme.find(SYNOPSIS_BEGIN)
-    end = readme.find(SYNOPSIS_END)
-    if start < 0 or end < start:
-        raise ValueError(f"README.md lacks the markers {SYNOPSIS_BEGIN!r} ... {SYNOPSIS_END!r}")
-    block = f"{SYNOPSIS_BEGIN}\n```sh\n{synopsis}```\n"
-    return readme[:start] + block + readme[end:]
+    return _splice(readme, SYNOPSIS_BEGIN, SYNOPSIS_END, f"```sh\n{synopsis}```\n", "README.md")
 
 
 def main(root: Path | None = None) -> int:

@@ -26,6 +26,7 @@ from modelgen.cycle_layout import (
     runtime_params,
 )
 from modelgen.errors import NnvsicError
+from modelgen.param_ranges import INT32_MAX  # where the stale counters saturate (int32_t)
 from modelgen.reference.cycle import ReferenceCycle, ik_command
 from modelgen.reference.frontend import lowpass_gain
 from modelgen.reference.frontend import reset_state as ft_reset_state
@@ -47,8 +48,6 @@ STATUS = {name: code for code, name in STATUS_NAMES.items()}
 FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
          "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5, "TARE_ABORTED": 1 << 6}
 """The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
-INT32_MAX = 2**31 - 1
-"""Where the stale counters saturate (int32_t in C)."""
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
 

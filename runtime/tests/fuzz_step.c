@@ -665,6 +665,20 @@ __attribute__((constructor)) static void at_start(void)
     atexit(print_statuses);
 }
 #else
+/* One seeded input of 0 to 511 bytes into buf (a 64-bit LCG): the seeded run and the libFuzzer
+ * seed corpus draw the same inputs. Returns its length. */
+static size_t random_input(unsigned long *seed, uint8_t *buf)
+{
+    size_t len, i;
+    *seed = *seed * 6364136223846793005UL + 1442695040888963407UL;
+    len = (size_t)((*seed >> 33) % 512);
+    for (i = 0; i < len; ++i) {
+        *seed = *seed * 6364136223846793005UL + 1442695040888963407UL;
+        buf[i] = (uint8_t)(*seed >> 56);
+    }
+    return len;
+}
+
 /* fuzz_step [EXECUTIONS] [SEED]: seeded random bytes; fuzz_step --replay FILE...: saved inputs
  * (a libFuzzer corpus), for the coverage report. */
 int main(int argc, char **argv)
@@ -677,13 +691,7 @@ int main(int argc, char **argv)
         for (k = 0; k < n; ++k) {
             char name[4096];
             FILE *fh;
-            size_t len, i;
-            seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-            len = (size_t)((seed >> 33) % 512);
-            for (i = 0; i < len; ++i) {
-                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-                buf[i] = (uint8_t)(seed >> 56);
-            }
+            size_t len = random_input(&seed, buf);
             snprintf(name, sizeof name, "%s/seed-%04ld", argv[2], k);
             fh = fopen(name, "wb");
             if (fh == NULL || fwrite(buf, 1, len, fh) != len) {
@@ -711,13 +719,7 @@ int main(int argc, char **argv)
         return 0;
     }
     for (k = 0; k < n; ++k) {
-        size_t len, i;
-        seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-        len = (size_t)((seed >> 33) % 512);
-        for (i = 0; i < len; ++i) {
-            seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-            buf[i] = (uint8_t)(seed >> 56);
-        }
+        size_t len = random_input(&seed, buf);
         LLVMFuzzerTestOneInput(buf, len);
     }
     printf("fuzz: %ld executions, 0 contract violations; ", n);
