@@ -15,7 +15,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig
-from modelgen.param_ranges import Values, check_runtime
+from modelgen.param_ranges import MAX_MAGNITUDE, Values, check_runtime
 from modelgen.robots import ArmModel
 
 Array = npt.NDArray[np.float64]
@@ -420,17 +420,21 @@ def check_front_end(rt: RuntimeParams) -> str:
     """``nnvsic_ft_check`` in Python: ``""``, or one line naming the first bad setting."""
     ft = rt.ft
     cutoff, cycles, at_reset = float(ft["cutoff_hz"]), ft["tare_cycles"], ft["tare_at_reset"]
-    if not (math.isfinite(cutoff) and cutoff >= 0.0):
-        return f"parameter ft.cutoff_hz must be finite and >= 0, got {cutoff}"
+    if not (math.isfinite(cutoff) and 0.0 <= cutoff <= MAX_MAGNITUDE):
+        return (f"parameter ft.cutoff_hz must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
+                f"{cutoff}")
     tare_max = float(ft["tare_max"])
-    if not (math.isfinite(tare_max) and tare_max >= 0.0):
-        return f"parameter ft.tare_max must be finite and >= 0, got {tare_max}"
+    if not (math.isfinite(tare_max) and 0.0 <= tare_max <= MAX_MAGNITUDE):
+        return (f"parameter ft.tare_max must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
+                f"{tare_max}")
     if int(cycles) != cycles or not 0 <= int(cycles) <= 2**31 - 1:
         return f"parameter ft.tare_cycles must be an int32 >= 0, got {cycles}"
     if at_reset not in (0, 1) or (at_reset == 1 and int(cycles) < 1):
         return (f"parameter ft.tare_at_reset must be 0, or 1 with tare_cycles >= 1, got "
                 f"{at_reset}")
     for k, (mass, com) in enumerate(rt.payloads):
-        if not (math.isfinite(mass) and mass >= 0.0) or not np.all(np.isfinite(com)):
-            return f"parameter sensor.payload of arm {k + 1} must be finite, mass >= 0"
+        if (not (math.isfinite(mass) and 0.0 <= mass <= MAX_MAGNITUDE)
+                or not np.all(np.isfinite(com)) or np.any(np.abs(com) > MAX_MAGNITUDE)):
+            return (f"parameter sensor.payload of arm {k + 1} must be finite, mass >= 0, every "
+                    f"value <= {MAX_MAGNITUDE:g} in magnitude")
     return ""

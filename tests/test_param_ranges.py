@@ -24,6 +24,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -297,3 +298,48 @@ def test_the_schema_refuses_what_c_refuses(table: str, key: str, value: str) -> 
     with pytest.raises(ConfigError) as err:
         parse_config(text, DEFAULT_CONFIG)
     assert "\n" not in str(err.value) and key in str(err.value)
+
+
+@pytest.mark.parametrize("field, value, table, key, toml", [
+    ("cutoff_hz", 2e9, "ft", "cutoff_hz", "2e9"),
+    ("tare_max", 2e9, "ft", "tare_max", "2e9"),
+    ("payload_mass", 2e9, "arm1", "ft_payload_mass", "2e9"),
+    ("payload_com", -2e9, "arm1", "ft_payload_com", "[0.0, -2e9, 0.0]"),
+])
+def test_the_front_end_takes_the_same_magnitude_bound(
+        both: tuple[Controller, ReferenceController], field: str, value: float, table: str,
+        key: str, toml: str) -> None:
+    """The front-end's own check bounds its values as the range table and the config do.
+
+    nnvsic_ft_check (C) and check_front_end (Python): beyond MAX_MAGNITUDE the C library, the
+    Python check, the twin and the TOML schema all refuse; at the bound C and Python accept.
+    """
+    from modelgen.param_ranges import MAX_MAGNITUDE
+
+    header = (Path(__file__).resolve().parents[1] / "runtime" / "include" / "nnvsic_ft.h")
+    m = re.search(r"#define NNVSIC_FT_MAX_MAGNITUDE (\S+)", header.read_text())
+    assert m is not None and float(m.group(1)) == MAX_MAGNITUDE
+    c, py = both
+    lay = c.layout
+    rt0 = runtime_params(c.cfg, c.arms)
+    probe = type(c.c_params)()
+    check = c.model.lib.nnvsic_check_params
+    check.argtypes = [ctypes.c_void_p]
+    check.restype = ctypes.c_int
+
+    def with_value(v: float) -> RuntimeParams:
+        if field in ("cutoff_hz", "tare_max"):
+            return dataclasses.replace(rt0, ft={**rt0.ft, field: v})
+        mass, com = rt0.payloads[0]
+        first = (v, com) if field == "payload_mass" else (mass, np.array([0.0, v, 0.0]))
+        return dataclasses.replace(rt0, payloads=(first, rt0.payloads[1]))
+
+    for v, ok in ((value, False), (math.copysign(MAX_MAGNITUDE, value), True)):
+        rt = with_value(v)
+        fill_params(probe, rt)
+        assert (check(ctypes.addressof(probe)) == 0) == ok, (field, v)
+        assert (check_params(lay, rt) == "") == ok, (field, v)
+    assert not _accepts(lambda: setattr(py, "runtime", with_value(value)))
+    py.runtime = rt0
+    edited = _set_toml(DEFAULT_CONFIG.read_text(), table, key, toml)
+    assert not _accepts(lambda: parse_config(edited, DEFAULT_CONFIG))

@@ -15,11 +15,12 @@
 
 #define TWO_PI NNVSIC_R(6.283185307179586)
 
-static int finite_n(const nnvsic_real *v, int n)
+/* 1 if every v[i] is finite and at most NNVSIC_FT_MAX_MAGNITUDE in magnitude. */
+static int bounded_n(const nnvsic_real *v, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
+        if (!isfinite(v[i]) || !(fabs((double)v[i]) <= NNVSIC_FT_MAX_MAGNITUDE)) {
             return 0;
         }
     }
@@ -132,15 +133,15 @@ nnvsic_status nnvsic_ft_check(const nnvsic_ft_params *p, const nnvsic_sensor *se
     if (p == NULL || sensors == NULL) {
         return NNVSIC_E_ARG;
     }
-    if (!isfinite(p->cutoff_hz) || !(p->cutoff_hz >= 0) || !isfinite(p->tare_max) ||
+    if (!bounded_n(&p->cutoff_hz, 1) || !(p->cutoff_hz >= 0) || !bounded_n(&p->tare_max, 1) ||
         !(p->tare_max >= 0) || p->tare_cycles < 0 ||
         (p->tare_at_reset != 0 && p->tare_at_reset != 1) ||
         (p->tare_at_reset == 1 && p->tare_cycles < 1)) {
         return NNVSIC_E_PARAMS;
     }
     for (i = 0; i < 2; ++i) {
-        if (!isfinite(sensors[i].payload_mass) || !(sensors[i].payload_mass >= 0) ||
-            !finite_n(sensors[i].payload_com, 3)) {
+        if (!bounded_n(&sensors[i].payload_mass, 1) || !(sensors[i].payload_mass >= 0) ||
+            !bounded_n(sensors[i].payload_com, 3)) {
             return NNVSIC_E_PARAMS;
         }
     }
