@@ -317,7 +317,7 @@ def test_the_front_end_takes_the_same_magnitude_bound(
     from modelgen.param_ranges import MAX_MAGNITUDE
 
     header = (Path(__file__).resolve().parents[1] / "runtime" / "include" / "nnvsic_ft.h")
-    m = re.search(r"#define NNVSIC_FT_MAX_MAGNITUDE (\S+)", header.read_text())
+    m = re.search(r"#define NNVSIC_FT_MAX_MAGNITUDE NNVSIC_R\((\S+)\)", header.read_text())
     assert m is not None and float(m.group(1)) == MAX_MAGNITUDE
     c, py = both
     lay = c.layout

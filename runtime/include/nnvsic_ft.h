@@ -25,7 +25,7 @@
 
 /** Largest magnitude of a front-end parameter: MAX_MAGNITUDE of modelgen/param_ranges.py, the
  * bound of every other parameter (nnvsic_param_ranges) and of every number of a config. */
-#define NNVSIC_FT_MAX_MAGNITUDE 1e9
+#define NNVSIC_FT_MAX_MAGNITUDE NNVSIC_R(1e9)
 
 #ifdef __cplusplus
 extern "C" {

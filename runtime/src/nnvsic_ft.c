@@ -20,7 +20,8 @@ static int bounded_n(const nnvsic_real *v, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i]) || !(fabs((double)v[i]) <= NNVSIC_FT_MAX_MAGNITUDE)) {
+        if (!isfinite(v[i]) || !(v[i] <= NNVSIC_FT_MAX_MAGNITUDE) ||
+            !(v[i] >= -NNVSIC_FT_MAX_MAGNITUDE)) {
             return 0;
         }
     }
