@@ -318,7 +318,8 @@ def test_huge_values_are_refused_with_the_documented_bound(
 def test_values_at_the_bound_do_not_make_every_cycle_fail(edit: tuple[str, str],
                                                           tmp_path: Path) -> None:
     """At MAX_MAGNITUDE the cycle still evaluates (no NNVSIC_E_EVAL, in the Python twin)."""
-    from modelgen.reference.controller import STATUS, ReferenceController
+    from modelgen.contract import STATUS
+    from modelgen.reference.controller import ReferenceController
 
     ctrl = ReferenceController.from_config(scene(tmp_path, edit), method="nnvsic")
     q1, q2 = ctrl.arms[0].q_rest, ctrl.arms[1].q_rest

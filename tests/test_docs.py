@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from modelgen.cli import synopsis
+from modelgen.contract import STATUS_NAMES
 from modelgen.docs import SYNOPSIS_BEGIN, SYNOPSIS_END, readme_with_synopsis, with_ranges
-from modelgen.reference.controller import STATUS_NAMES
 
 REPO = Path(__file__).resolve().parents[1]
 DOCS = sorted((REPO / "docs").glob("*.md"))

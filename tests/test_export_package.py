@@ -20,13 +20,14 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.config import DATA_DIR, load_config
+from modelgen.contract import STATUS, STATUS_NAMES
 from modelgen.export.generate import STAMP_MARK, TEMPLATE_DIR
 from modelgen.export.package import (
     package_files,
     rename_prefix,
     unprefixed_names,
 )
-from modelgen.reference.controller import STATUS, STATUS_NAMES, ReferenceController
+from modelgen.reference.controller import ReferenceController
 from tests.tolerances import FLOAT32_DQ_ABS, RUNTIME_TWIN_REL
 
 REPO = Path(__file__).resolve().parents[1]

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from modelgen.reference.controller import STATUS, ReferenceController
+from modelgen.contract import STATUS
+from modelgen.reference.controller import ReferenceController
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.runtime import Controller
 from tests.tolerances import FLOAT32_DQ_ABS, FLOAT32_FI_ABS, RUNTIME_TWIN_REL

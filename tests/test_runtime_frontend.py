@@ -20,8 +20,9 @@ import numpy as np
 import pytest
 
 from modelgen.config import DEFAULT_CONFIG, load_config
+from modelgen.contract import FLAGS
 from modelgen.errors import ConfigError, NnvsicError
-from modelgen.reference.controller import FLAGS, ReferenceController
+from modelgen.reference.controller import ReferenceController
 from modelgen.reference.frontend import payload_wrench
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.runtime import Controller

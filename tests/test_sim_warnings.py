@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from modelgen.cli import main
-from modelgen.reference.controller import FLAGS
+from modelgen.contract import FLAGS
 from modelgen.runtime import Controller
 from modelgen.sim.plant import SensorParams
 from modelgen.sim.run import TRACE_COLUMNS, joint_columns, make_controller, run_case, write_case

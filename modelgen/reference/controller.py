@@ -16,6 +16,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig, load_config
+from modelgen.contract import FLAGS, STATUS, STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
     METHODS,
     CycleLayout,
@@ -36,56 +37,8 @@ from modelgen.robots import ArmModel, build_scene
 
 Array = npt.NDArray[np.float64]
 
-STATUS_NAMES = {
-    0: "NNVSIC_OK", 1: "NNVSIC_W_CMD_LIMITED", 2: "NNVSIC_W_JOINT_LIMIT", 3: "NNVSIC_W_TRACKING",
-    -1: "NNVSIC_E_ARG", -2: "NNVSIC_E_EVAL",
-    -3: "NNVSIC_E_NONFINITE", -4: "NNVSIC_E_JOINT_RANGE", -5: "NNVSIC_E_WRENCH_RANGE",
-    -6: "NNVSIC_E_STALE_SENSOR", -7: "NNVSIC_E_FORCE_LIMIT", -8: "NNVSIC_E_PARAMS",
-    -9: "NNVSIC_E_NOT_INIT", -10: "NNVSIC_E_ABI", -11: "NNVSIC_E_METHOD",
-}
-"""The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
-STATUS = {name: code for code, name in STATUS_NAMES.items()}
-FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
-         "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5, "TARE_ABORTED": 1 << 6}
-"""The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
-
-
-@dataclass
-class StepResult:
-    """Outputs of one step (both backends).
-
-    Attributes
-    ----------
-    q_cmd1, q_cmd2
-        Joint commands (rad|m): new, or the last safe command on a fault.
-    status
-        ``nnvsic_status`` (0 ok, > 0 warning, < 0 fault); ``status_name`` its name.
-    diag
-        Diagnostics by name (docs/cycle.md §9), the last good ones on a fault.
-    have_command
-        False until a command was ever computed.
-    flags
-        ``NNVSIC_FLAG_*`` bits of the cycle (:data:`FLAGS`; 0 on a fault).
-    sat_joint
-        Per arm, the first joint (0-based, q order) whose command sits at its limit; -1: none.
-    track_err
-        Per arm, distance of the measured tool point from its commanded point (2,), m.
-    ft
-        Per sensor, the front-end's output in its frame (6,), N, N m.
-    """
-
-    q_cmd1: Array
-    q_cmd2: Array
-    status: int
-    status_name: str
-    diag: dict[str, Array]
-    have_command: bool
-    flags: int = 0
-    sat_joint: tuple[int, int] = (-1, -1)
-    track_err: Array = field(default_factory=lambda: np.zeros(2))
-    ft: tuple[Array, Array] = field(default_factory=lambda: (np.zeros(6), np.zeros(6)))
 
 
 @dataclass

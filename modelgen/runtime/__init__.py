@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig, load_config
+from modelgen.contract import STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
     FT_FIELDS,
     METHODS,
@@ -30,7 +31,6 @@ from modelgen.cycle_layout import (
     runtime_params,
 )
 from modelgen.errors import NnvsicError
-from modelgen.reference.controller import STATUS_NAMES, StepResult
 from modelgen.resources import cache_dir, default_library
 from modelgen.robots import ArmModel, build_scene
 from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, build_library

@@ -32,9 +32,9 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig
+from modelgen.contract import FLAGS as FLAG_BITS
 from modelgen.cycle_layout import METHODS, CycleLayout
 from modelgen.errors import NnvsicError
-from modelgen.reference.controller import FLAGS as FLAG_BITS
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.metrics import control_metrics, force_metrics
