@@ -23,8 +23,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from modelgen.reference.sensor import SensorMount  # noqa: E402
+from modelgen.sim.loop import configure_controller, make_controller  # noqa: E402
 from modelgen.sim.plants import make_plant  # noqa: E402
-from modelgen.sim.run import configure_controller, make_controller  # noqa: E402
 from modelgen.sim.scenarios import make_scenario  # noqa: E402
 
 PERIODS = 600

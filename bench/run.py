@@ -43,11 +43,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from modelgen.binding import library_for  # noqa: E402
 from modelgen.config import DATA_DIR, SceneConfig, load_config, parse_config  # noqa: E402
 from modelgen.cycle_layout import METHODS, default_params, initial_state  # noqa: E402
 from modelgen.reference.cycle import ReferenceCycle  # noqa: E402
 from modelgen.robots import ArmModel, build_scene  # noqa: E402
-from modelgen.runtime import library_for  # noqa: E402
 from modelgen.symbolic.cycle import build_cycle_function  # noqa: E402
 
 OUT = ROOT / "build" / "bench"
@@ -280,7 +280,7 @@ def memory(default: Scene) -> dict[str, int | None]:
     """Table 3: bytes of the structs and work, heap allocations per cycle."""
     import ctypes
 
-    from modelgen.runtime.compiled import CompiledModel
+    from modelgen.binding.compiled import CompiledModel
 
     lib = CompiledModel(default.lib_dir / "libnnvsic.so").lib
     sizes = [ctypes.c_int32() for _ in range(4)]

@@ -30,8 +30,10 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from modelgen.contract import ControllerLike  # noqa: E402
 from modelgen.cycle_layout import METHODS  # noqa: E402
-from modelgen.sim.run import ControllerLike, make_controller, run_case  # noqa: E402
+from modelgen.experiments.case import run_case  # noqa: E402
+from modelgen.sim.loop import make_controller  # noqa: E402
 from modelgen.sim.scenarios import OBJECTS  # noqa: E402
 from modelgen.sim.trajectories import TRAJECTORIES  # noqa: E402
 

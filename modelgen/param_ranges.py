@@ -8,8 +8,8 @@ and the safety layer) has one :class:`Range` here. The same table
 - gives the bounds of the config fields that set a parameter (``param=`` of
   :func:`modelgen.config._f`), so the TOML schema accepts what C accepts;
 - checks the Python twin (:class:`modelgen.reference.controller.ReferenceController`), the
-  binding's params (:class:`modelgen.runtime.Controller`) and ``--param`` / ``--set``
-  (:func:`modelgen.sim.run.configure_controller`) through :func:`check_runtime`.
+  binding's params (:class:`modelgen.binding.Controller`) and ``--param`` / ``--set``
+  (:func:`modelgen.sim.loop.configure_controller`) through :func:`check_runtime`.
 
 tests/test_param_ranges.py feeds the boundary values of every entry to all of them and
 compares the verdicts. This module imports nothing of modelgen (config.py imports it).

@@ -1,6 +1,6 @@
 # Build of the nnvsic C library: the hand-written runtime (runtime/) compiled with a
 # generated tree (GEN_DIR, default generated/) into BUILD_DIR/libnnvsic.a and .so.
-# Called by the top Makefile (`make build`) and by modelgen.runtime.compiled for other scenes.
+# Called by the top Makefile (`make build`) and by modelgen.binding.compiled for other scenes.
 # FLOAT32=1 builds the single-precision library (nnvsic_real = float, the generated float
 # variant); EXTRA_CFLAGS adds flags (sanitizers, -mcpu=...), CC picks the compiler.
 

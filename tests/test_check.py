@@ -12,7 +12,7 @@ from modelgen.cli import main
 from modelgen.config import DEFAULT_CONFIG, load_config
 from modelgen.robots import build_scene
 from modelgen.scene.check import push_displacement
-from modelgen.sim.plant import Push
+from modelgen.sim.world import Push
 
 DEFAULT_TEXT = DEFAULT_CONFIG.read_text()
 ARM2_REST = "q_rest = [0.0, 0.0, 0.0, 1.1491, 0.0, 1.3468, 0.0, -0.9251, 0.0]"

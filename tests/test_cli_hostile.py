@@ -21,8 +21,8 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.config import DEFAULT_CONFIG
+from modelgen.files import LOCK_NAME, OutputLock
 from modelgen.resources import default_library
-from modelgen.sim.output import LOCK_NAME, OutputLock
 
 NNVSIC = [sys.executable, "-m", "modelgen.cli"]
 DEFAULT_LIBRARY = default_library()
@@ -318,7 +318,7 @@ def test_generate_writes_the_tree_whole_or_not_at_all(tmp_path: Path,
 
 def test_sigint_is_held_off_while_files_are_renamed() -> None:
     """commit_files renames under sigint_held: a Ctrl-C then waits for the last rename."""
-    from modelgen.sim.output import sigint_held
+    from modelgen.files import sigint_held
 
     reached = False
     with pytest.raises(KeyboardInterrupt):

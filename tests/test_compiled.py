@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from modelgen.binding.compiled import CompiledModel, build_library
 from modelgen.config import load_config
 from modelgen.errors import NnvsicError
 from modelgen.export.generate import render_tree, write_tree
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.robots import build_scene
-from modelgen.runtime.compiled import CompiledModel, build_library
 from tests.tolerances import FK_C_ABS
 
 N_SAMPLES = 300

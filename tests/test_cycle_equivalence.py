@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from modelgen.binding.compiled import CompiledModel
 from modelgen.config import SceneConfig, load_config
 from modelgen.cycle_layout import METHODS, CycleLayout, default_params, initial_state, layout_of
 from modelgen.reference.cycle import ReferenceCycle
 from modelgen.robots import ArmModel, build_scene
-from modelgen.runtime.compiled import CompiledModel
 from tests.tolerances import CYCLE_RANDOM_REL, CYCLE_ROLLOUT_REL
 
 N_RANDOM = 1000
@@ -152,9 +152,9 @@ def _mixed_scene_text() -> str:
 @pytest.mark.parametrize("method", ["cic", "nnvsic"])
 def test_arms_of_two_sizes(method: str, tmp_path: Path) -> None:
     """n1 != n2: arm 2 gets its own joint stage (nnvsic_joint_arm2); C equals the reference."""
+    from modelgen.binding.compiled import build_library
     from modelgen.config import parse_config
     from modelgen.export.generate import render_tree, write_tree
-    from modelgen.runtime.compiled import build_library
 
     path = tmp_path / "mixed.toml"
     path.write_text(_mixed_scene_text())

@@ -64,7 +64,7 @@ def test_nothing_cites_a_path_outside_the_repository() -> None:
 
 
 @pytest.mark.parametrize("path", ["README.md", "docs/paper.md", "docs/design.md",
-                                  "modelgen/sim/paper_tables.py"])
+                                  "modelgen/experiments/paper_tables.py"])
 def test_the_paper_is_cited_by_title_and_authors(path: str) -> None:
     text = _flat((REPO / path).read_text())
     assert PAPER_TITLE in text and PAPER_AUTHORS in text

@@ -30,15 +30,15 @@ from typing import Any
 import numpy as np
 import pytest
 
+from modelgen.binding import Controller, fill_params
+from modelgen.cli.args import parse_params
 from modelgen.config import DEFAULT_CONFIG, parse_config
 from modelgen.cycle_layout import RuntimeParams, check_params, runtime_params
 from modelgen.errors import NnvsicError
 from modelgen.param_names import DEPRECATED
 from modelgen.param_ranges import BY_NAME, INT32_MAX, RANGES, Range, cycle_slice, is_cycle
 from modelgen.reference.controller import ReferenceController
-from modelgen.runtime import Controller, fill_params
-from modelgen.sim.cli import _params
-from modelgen.sim.run import configure_controller
+from modelgen.sim.loop import configure_controller
 from modelgen.sim.scenarios import apply_overrides, make_scenario
 
 NAN, INF = math.nan, math.inf
@@ -180,7 +180,7 @@ def test_every_checker_gives_the_verdict_of_the_table(
                 block, value = _block_json(lay, rt.cycle, r.name)
 
                 def set_param(block: str = block, value: str = value) -> None:
-                    configure_controller(py, scen, _params([f"{block}={value}"], None))
+                    configure_controller(py, scen, parse_params([f"{block}={value}"], None))
                 if block in DEPRECATED:  # the others are named by their TOML field only
                     got["--param"] = _accepts(set_param)
             else:

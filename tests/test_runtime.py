@@ -1,6 +1,6 @@
 """The runtime's safety layer (docs/runtime.md) through the C binding and the Python twin.
 
-Each behaviour is checked on ``modelgen.runtime.Controller`` (the C library) and on
+Each behaviour is checked on ``modelgen.binding.Controller`` (the C library) and on
 ``modelgen.reference.controller.ReferenceController``; the two are also compared along a
 closed loop that visits the faults and warnings. The C-level tests of the same behaviours
 are runtime/tests/test_runtime.c (``make runtime-tests``).
@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+from modelgen.binding import Controller
 from modelgen.contract import STATUS
 from modelgen.reference.controller import ReferenceController
 from modelgen.reference.kinematics import ToolKinematics
-from modelgen.runtime import Controller
 from tests.tolerances import FLOAT32_DQ_ABS, FLOAT32_FI_ABS, RUNTIME_TWIN_REL
 
 REPO = Path(__file__).resolve().parents[1]
@@ -341,9 +341,9 @@ def test_sensor_mount_and_sign_are_applied_alike() -> None:
 @pytest.fixture(scope="module")
 def one_method_library(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The default scene built with ``--methods nnvsic`` (render_tree(cfg, methods=...))."""
+    from modelgen.binding.compiled import build_library
     from modelgen.config import load_config
     from modelgen.export.generate import render_tree, write_tree
-    from modelgen.runtime.compiled import build_library
 
     root = tmp_path_factory.mktemp("one_method")
     write_tree(render_tree(load_config(), methods="nnvsic"), root / "generated")
@@ -354,8 +354,8 @@ def test_one_method_library_refuses_the_others(one_method_library: Path) -> None
     """nnvsic_init and nnvsic_cycle_eval give NNVSIC_E_METHOD for a method not in the build."""
     import ctypes
 
+    from modelgen.binding.compiled import METHOD_INDEX, CompiledModel, _CycleIn, _CycleOut
     from modelgen.errors import NnvsicError
-    from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, _CycleIn, _CycleOut
 
     lib = CompiledModel(one_method_library)
     assert lib.methods == ("nnvsic",)

@@ -1,6 +1,6 @@
 """The runtime's warnings and F/T front-end (docs/runtime.md) through the C binding and the twin.
 
-Each behaviour is checked on ``modelgen.runtime.Controller`` (the C library) and on
+Each behaviour is checked on ``modelgen.binding.Controller`` (the C library) and on
 ``modelgen.reference.controller.ReferenceController``; a scene with every front-end stage on
 is also stepped by both along a loop and compared. The C-level tests of the same behaviours
 are in runtime/tests/test_runtime.c.
@@ -19,13 +19,13 @@ from typing import Any
 import numpy as np
 import pytest
 
+from modelgen.binding import Controller
 from modelgen.config import DEFAULT_CONFIG, load_config
 from modelgen.contract import FLAGS
 from modelgen.errors import ConfigError, NnvsicError
 from modelgen.reference.controller import ReferenceController
 from modelgen.reference.frontend import payload_wrench
 from modelgen.reference.kinematics import ToolKinematics
-from modelgen.runtime import Controller
 from tests.tolerances import RUNTIME_TWIN_REL
 
 Ctrl = Controller | ReferenceController

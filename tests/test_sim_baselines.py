@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from modelgen.config import load_config
-from modelgen.sim.ablations import ablation_params
-from modelgen.sim.run import make_controller, run_case
+from modelgen.experiments.ablations import ablation_params
+from modelgen.experiments.case import run_case
+from modelgen.experiments.tracking import tracked
+from modelgen.sim.loop import make_controller
 from modelgen.sim.scenarios import OBJECTS
-from modelgen.sim.tracking import tracked
 
 
 def _run(obj: str, label: str, method: str):  # type: ignore[no-untyped-def]

@@ -12,7 +12,7 @@ import math
 import pytest
 
 from modelgen.cycle_layout import METHODS
-from modelgen.sim.run import run_case
+from modelgen.experiments.case import run_case
 from modelgen.sim.scenarios import OBJECTS
 from tests.tolerances import BACKEND_METRICS_REL
 
@@ -41,8 +41,8 @@ def test_python_and_c_backends_give_the_same_metrics() -> None:
 
 def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
     """nnvsic-frozen and nnvsic-paper are rows of every object and trajectory."""
-    from modelgen.sim import cli
-    from modelgen.sim.campaign import ROW_LABELS, campaign_cases
+    from modelgen.cli import sim as cli
+    from modelgen.experiments.campaign import ROW_LABELS, campaign_cases
 
     assert cli.ROW_LABELS == ROW_LABELS
     cases = campaign_cases()
@@ -55,8 +55,8 @@ def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
 
 
 def test_the_frozen_ablation_freezes_every_wnn_block() -> None:
-    from modelgen.sim.ablations import ablation_params
-    from modelgen.sim.run import make_controller
+    from modelgen.experiments.ablations import ablation_params
+    from modelgen.sim.loop import make_controller
 
     ctrl = make_controller("c", "nnvsic")
     got = ablation_params(ctrl, "nnvsic-frozen")
@@ -66,7 +66,7 @@ def test_the_frozen_ablation_freezes_every_wnn_block() -> None:
 
 def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     """Tables 3-4 carry the paper's value only where ours measures the same thing."""
-    from modelgen.sim.campaign import (
+    from modelgen.experiments.campaign import (
         COMPARABLE_KEYS,
         CONTROL_COLUMNS,
         Case,
@@ -126,9 +126,9 @@ def test_adaptation_is_what_passes_the_acceptance(obj: str) -> None:
     fixed stiffness-free impedance that integrates the force error too. What the adaptation
     buys is the approach: it brings the squeeze into the band 2-4x sooner.
     """
-    from modelgen.sim.ablations import ablation_params
-    from modelgen.sim.run import make_controller
-    from modelgen.sim.tracking import tracked
+    from modelgen.experiments.ablations import ablation_params
+    from modelgen.experiments.tracking import tracked
+    from modelgen.sim.loop import make_controller
 
     results = {}
     for label in ("nnvsic", "nnvsic-frozen"):
@@ -151,8 +151,8 @@ def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
     Measured band entries: c and b only 1.65 s (plastic), 4.1 s (sponge); W only 2.6 s and
     12.1 s; all three 1.6 s and 3.9 s.
     """
-    from modelgen.sim.run import make_controller
-    from modelgen.sim.tracking import tracked
+    from modelgen.experiments.tracking import tracked
+    from modelgen.sim.loop import make_controller
 
     for rates, ok in (({"nn_rate_w": 0.0}, True), ({"nn_rate_c": 0.0, "nn_rate_b": 0.0}, False)):
         ctrl = make_controller("c", "nnvsic")
@@ -173,7 +173,7 @@ SWEEP_CELLS = [
 def test_where_the_sweep_says_adaptation_matters(k_e: float, w_err: float, nn_ok: bool,
                                                  frozen_ok: bool) -> None:
     """The sweep's verdicts of NNVSIC and the frozen WNN in three cells of the default grid."""
-    from modelgen.sim.sweep import SweepCase, make_settings, run_sweep_case
+    from modelgen.experiments.sweep import SweepCase, make_settings, run_sweep_case
 
     settings = make_settings(methods=["nnvsic", "nnvsic-frozen"],
                              stiffness=f"{k_e}:{k_e}:1", width_error=f"{w_err}:{w_err}:1")

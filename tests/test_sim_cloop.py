@@ -1,4 +1,5 @@
-"""The compiled closed loop (modelgen.sim.cloop) against the Python loop over the Python plant.
+"""The compiled closed loop (modelgen.sim.plants.compiled) against the Python loop over the Python
+plant.
 
 The C plant, trajectory and driver are a second implementation of plant.py, trajectories.py
 and run.simulate; these tests hold them together: piece by piece (SO(3) maps, the true arms'
@@ -22,27 +23,28 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from modelgen.binding import Controller
 from modelgen.config import Placement, load_config
+from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.experiments.campaign import campaign_cases, run_campaign
+from modelgen.experiments.case import run_case
 from modelgen.reference.sensor import SensorMount
 from modelgen.resources import default_library
 from modelgen.robots import build_scene
-from modelgen.runtime import Controller
-from modelgen.sim import cloop
-from modelgen.sim.campaign import campaign_cases, run_campaign
-from modelgen.sim.plant import ArmMismatch, Plant, TrueArm
-from modelgen.sim.run import (
-    TRACE_COLUMNS,
-    ControllerLike,
+from modelgen.sim.loop import (
     _python_loop,
     configure_controller,
     make_controller,
     resolve_engine,
-    run_case,
     simulate,
 )
+from modelgen.sim.plants import compiled as cloop
+from modelgen.sim.plants.analytic import Plant, TrueArm
 from modelgen.sim.scenarios import Scenario, make_scenario
+from modelgen.sim.trace import TRACE_COLUMNS
+from modelgen.sim.world import ArmMismatch
 from tests.tolerances import CLOOP_FK_ABS, CLOOP_SO3_ABS, CLOOP_TOL, CLOOP_TRAJ_ABS
 
 DEFAULT_LIBRARY = default_library()
@@ -495,8 +497,8 @@ def test_reduced_campaign_tables_are_identical(tmp_path: Path) -> None:
 def test_cli_engine(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     """--engine picks the loop; a loop that cannot run the case is one line and exit 2."""
     from modelgen.cli import main
-    from modelgen.sim import cli
-    from modelgen.sim.run import ENGINES
+    from modelgen.cli import sim as cli
+    from modelgen.sim.loop import ENGINES
 
     assert cli.ENGINES == ENGINES
     base = ["simulate", "--object", "sponge", "--trajectory", "circle", "--method", "cic",

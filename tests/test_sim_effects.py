@@ -1,4 +1,5 @@
-"""The plant-independent effects (modelgen.sim.effects): delay lines, jitter, filter, joint step."""
+"""The plant-independent effects (modelgen.sim.plants.effects): delay lines, jitter, filter, joint
+step."""
 
 from __future__ import annotations
 
@@ -7,10 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from modelgen.sim.effects import (
+from modelgen.sim.plants.effects import (
     DelayLine,
-    DelayParams,
-    FilterParams,
     Links,
     SensorFilter,
     expm,
@@ -18,6 +17,7 @@ from modelgen.sim.effects import (
     joint_transition,
     lag_factor,
 )
+from modelgen.sim.world import DelayParams, FilterParams
 
 
 def _arrival_model(sent: int, cycles: int, jit: list[int], k: int) -> int:

@@ -20,9 +20,10 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.errors import NnvsicError
+from modelgen.experiments.execute import Progress, controller_for, run_tasks
+from modelgen.experiments.store import CaseStore
+from modelgen.files import LOCK_NAME, OutputLock, Staging, check_out
 from modelgen.resources import default_library
-from modelgen.sim.execute import Progress, controller_for, run_tasks
-from modelgen.sim.output import LOCK_NAME, CaseStore, OutputLock, Staging, check_out
 
 NNVSIC = [sys.executable, "-m", "modelgen.cli"]
 DEFAULT_LIBRARY = default_library()
@@ -396,7 +397,7 @@ def test_sigint_while_simulate_writes_leaves_nothing(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str],
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
     """SIGINT after metrics.json and trace.csv are written, during the plots."""
-    from modelgen.sim import plots
+    from modelgen.experiments import plots
 
     def interrupted(*args: object, **kwargs: object) -> list[Path]:
         raise KeyboardInterrupt
@@ -423,7 +424,7 @@ def test_sigint_while_simulate_writes_leaves_nothing(tmp_path: Path,
 def test_sigint_while_the_sweep_writes_its_files_keeps_the_cases(
         tmp_path: Path, capsys: pytest.CaptureFixture[str],
         monkeypatch: pytest.MonkeyPatch) -> None:
-    from modelgen.sim import plots
+    from modelgen.experiments import plots
 
     def interrupted(*args: object, **kwargs: object) -> list[Path]:
         raise KeyboardInterrupt

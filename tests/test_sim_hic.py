@@ -22,8 +22,8 @@ import numpy.typing as npt
 import pytest
 
 from modelgen.config import load_config
-from modelgen.sim import plant as plant_mod
-from modelgen.sim.run import run_case
+from modelgen.experiments.case import run_case
+from modelgen.sim.plants import analytic as plant_mod
 
 PUSH = "[[15, 2, -20]]"
 """One push of 20 N down at 15 s for 2 s (sin^2 profile), on the cardboard box."""

@@ -1,4 +1,4 @@
-"""Metrics of modelgen.sim.metrics on synthetic signals with known answers."""
+"""Metrics of modelgen.experiments.metrics on synthetic signals with known answers."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from modelgen.sim import metrics as mt
-from modelgen.sim.paper_tables import METRIC_KEYS, PAPER_TABLES, paper_row
+from modelgen.experiments import metrics as mt
+from modelgen.experiments.paper_tables import METRIC_KEYS, PAPER_TABLES, paper_row
 
 DT = 1e-3
 

@@ -18,15 +18,18 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.config import DATA_DIR
+from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.experiments.campaign import Case, run_campaign
+from modelgen.experiments.case import run_case
 from modelgen.reference.sensor import SensorMount
-from modelgen.sim.campaign import Case, run_campaign
-from modelgen.sim.mujoco_plant import MujocoPlant, require_mujoco
-from modelgen.sim.plant import ArmMismatch, TrueArm
-from modelgen.sim.run import ControllerLike, configure_controller, make_controller, run_case
+from modelgen.sim.loop import configure_controller, make_controller
+from modelgen.sim.plants.analytic import TrueArm
+from modelgen.sim.plants.mujoco import MujocoPlant, require_mujoco
 from modelgen.sim.scenarios import OBJECTS, T_START, Scenario, make_scenario
 from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.world import ArmMismatch
 from tests import tolerances as tol
 
 IDEAL = {"plant.pushes": "[]", "plant.sensor.noise_force": "0",
@@ -244,7 +247,7 @@ def test_arms_collide_with_each_other(ctrl: ControllerLike) -> None:
     """Tools driven through each other (the object out of the way) meet in MuJoCo."""
     import pinocchio as pin
 
-    from modelgen.sim.plant import Plant
+    from modelgen.sim.plants.analytic import Plant
 
     scen = make_scenario("plastic", overrides={"plant.pose0": "[0.0, 0.0, 0.3, 0, 0, 0]"})
     pl = _plant(ctrl, scen)
@@ -363,7 +366,7 @@ def test_campaign_on_mujoco(tmp_path: Path) -> None:
 
 
 def test_plant_compare_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from modelgen.sim import plant_compare
+    from modelgen.experiments import plant_compare
 
     def doc(plant: str, settle: float | None, wall: float) -> dict[str, object]:
         m = {"settling_time_s": settle, "steady_state_error_N": 0.1, "overshoot_pct": 2.0,
@@ -387,7 +390,7 @@ def test_sensor_reading_is_the_analytic_plants(ctrl: ControllerLike) -> None:
     import dataclasses
 
     from modelgen.config import Placement
-    from modelgen.sim.plant import Plant
+    from modelgen.sim.plants.analytic import Plant
 
     cfg, arms = ctrl.cfg, ctrl.arms
     sec = dataclasses.replace(cfg.arms[0], ft_frame=Placement(xyz=(0.01, -0.02, 0.03),
@@ -477,7 +480,7 @@ def test_mujoco_delays_readings_and_commands_as_the_links_say(ctrl: ControllerLi
 
 def test_mujoco_jitter_is_the_analytic_plants(ctrl: ControllerLike) -> None:
     """With jitter, both plants draw it from the same child of the seed's Generator."""
-    from modelgen.sim.plant import Plant
+    from modelgen.sim.plants.analytic import Plant
 
     scen = make_scenario("plastic", overrides={"plant.delay.jitter": "2",
                                                 "plant.delay.sensor_jitter": "2"})
@@ -504,7 +507,7 @@ def test_mujoco_sensor_filter_runs_at_the_physics_step(ctrl: ControllerLike,
     The wrench in the sensor frame that the unfiltered plant reads: the filter does not touch
     the physics, so the two replays see the same wrenches.
     """
-    from modelgen.sim import effects
+    from modelgen.sim.plants import effects
 
     cmds = _squeeze_commands(ctrl)
     quiet = {"plant.sensor.noise_force": "0", "plant.sensor.noise_torque": "0",

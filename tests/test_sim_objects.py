@@ -12,8 +12,9 @@ import pytest
 from modelgen.cli import main
 from modelgen.config import DEFAULT_CONFIG, load_config
 from modelgen.errors import NnvsicError
-from modelgen.sim.campaign import Case, run_campaign
-from modelgen.sim.run import make_controller, run_case
+from modelgen.experiments.campaign import Case, run_campaign
+from modelgen.experiments.case import run_case
+from modelgen.sim.loop import make_controller
 from modelgen.sim.scenarios import OBJECTS, load_objects, make_scenario
 
 OBJECT_FILE = """# two boxes of my lab

@@ -15,22 +15,21 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel, build_scene
-from modelgen.sim.plant import (
+from modelgen.sim.plants.analytic import Plant, TrueArm
+from modelgen.sim.scenarios import PRESETS, make_scenario
+from modelgen.sim.world import (
     ArmMismatch,
     DelayParams,
     ElasticParams,
     FilterParams,
     ObjectParams,
-    Plant,
     PlantParams,
     Push,
     SensorParams,
     ServoParams,
     SupportParams,
-    TrueArm,
     push_force,
 )
-from modelgen.sim.scenarios import PRESETS, make_scenario
 from tests.tolerances import EFFECT_ELASTIC_REL, EFFECT_FILTER_LAG_REL
 
 DT = 0.005

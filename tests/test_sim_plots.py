@@ -8,8 +8,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from modelgen.sim import plots as pl
-from modelgen.sim.run import TRACE_COLUMNS, Trace
+from modelgen.experiments import plots as pl
+from modelgen.sim.trace import TRACE_COLUMNS, Trace
 
 KEYS = [k for k, _ in pl.RADAR_KEYS]
 

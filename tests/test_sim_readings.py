@@ -1,4 +1,5 @@
-"""The readings of Eq. 27-28 (modelgen/sim/readings.py): what docs/paper.md says of them.
+"""The readings of Eq. 27-28 (modelgen/experiments/law_readings.py): what docs/paper.md says of
+them.
 
 Six 90 s cases on the compiled loop (about 3 s), and the params each reading changes.
 """
@@ -11,8 +12,8 @@ import numpy as np
 import pytest
 
 from modelgen.errors import NnvsicError
-from modelgen.sim import readings as rd
-from modelgen.sim.run import make_controller
+from modelgen.experiments import law_readings as rd
+from modelgen.sim.loop import make_controller
 
 ROOT = Path(__file__).resolve().parents[1]
 

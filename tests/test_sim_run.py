@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 
 from modelgen.cli import main
-from modelgen.sim.campaign import Case, run_campaign, variant_params
-from modelgen.sim.metrics import force_metrics
-from modelgen.sim.run import TRACE_COLUMNS, make_controller, run_case
+from modelgen.experiments.campaign import Case, run_campaign, variant_params
+from modelgen.experiments.case import run_case
+from modelgen.experiments.metrics import force_metrics
+from modelgen.sim.loop import make_controller
+from modelgen.sim.trace import TRACE_COLUMNS
 
 DEFAULT_LIBRARY = Path(__file__).resolve().parents[1] / "build" / "libnnvsic.so"
 FIVE = ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns", "rmse_N")

@@ -16,13 +16,17 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.errors import NnvsicError
-from modelgen.resources import default_library
-from modelgen.sim.ablations import ABLATIONS, LABELS, ablation_params, check_labels, method_of
-from modelgen.sim.campaign import VARIANTS, Case, campaign_cases, run_campaign
-from modelgen.sim.execute import controller_for
-from modelgen.sim.run import TRACE_COLUMNS, Trace, make_controller, run_case
-from modelgen.sim.scenarios import make_scenario
-from modelgen.sim.sweep import (
+from modelgen.experiments.ablations import (
+    ABLATIONS,
+    LABELS,
+    ablation_params,
+    check_labels,
+    method_of,
+)
+from modelgen.experiments.campaign import VARIANTS, Case, campaign_cases, run_campaign
+from modelgen.experiments.case import run_case
+from modelgen.experiments.execute import controller_for
+from modelgen.experiments.sweep import (
     DEFAULT_STIFFNESS,
     DEFAULT_WIDTH_ERROR,
     SWEEP_OBJECT,
@@ -31,7 +35,11 @@ from modelgen.sim.sweep import (
     run_sweep,
     sweep_cases,
 )
-from modelgen.sim.tracking import HOLD_START_S, hold_start, tracked
+from modelgen.experiments.tracking import HOLD_START_S, hold_start, tracked
+from modelgen.resources import default_library
+from modelgen.sim.loop import make_controller
+from modelgen.sim.scenarios import make_scenario
+from modelgen.sim.trace import TRACE_COLUMNS, Trace
 
 DEFAULT_LIBRARY = default_library()
 needs_lib = pytest.mark.skipif(DEFAULT_LIBRARY is None or not DEFAULT_LIBRARY.exists(),

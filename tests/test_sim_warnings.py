@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from modelgen.binding import Controller
 from modelgen.cli import main
 from modelgen.contract import FLAGS
-from modelgen.runtime import Controller
-from modelgen.sim.plant import SensorParams
-from modelgen.sim.run import TRACE_COLUMNS, joint_columns, make_controller, run_case, write_case
+from modelgen.experiments.case import run_case, write_case
+from modelgen.sim.loop import make_controller
+from modelgen.sim.trace import TRACE_COLUMNS, joint_columns
+from modelgen.sim.world import SensorParams
 
 
 @pytest.mark.parametrize("backend", ["c", "python"])

@@ -89,10 +89,10 @@ FIRMWARE_F32_FI_ABS = 1e-3
 # asks for 1e-6 relative on the metrics.
 BACKEND_METRICS_REL = 1e-6
 
-# The compiled closed loop (modelgen/sim/cloop.py, C plant and trajectory) against the Python
-# loop over modelgen/sim/plant.py, on every trace column and every plant state entry, period
-# by period: |C - Python| <= CLOOP_TOL max(1, |Python|) in SI units (absolute below 1, so on
-# positions, forces and angles; relative on the reported stiffness K = F/e of ~1e3 N/m): issue
+# The compiled closed loop (modelgen/sim/plants/compiled.py, C plant and trajectory) against the
+# Python loop over modelgen/sim/plants/analytic.py, on every trace column and every plant state
+# entry, period by period: |C - Python| <= CLOOP_TOL max(1, |Python|) in SI units (absolute below 1,
+# so on positions, forces and angles; relative on the reported stiffness K = F/e of ~1e3 N/m): issue
 # 11's budget. The C plant transcribes the same operations in the same order; the two differ
 # by an ulp where numpy's BLAS (with FMA) or Pinocchio's Eigen products round a 3x3 product
 # otherwise, and the loop's stable dynamics carry that along. Measured: 1e-13 to 1e-11 over

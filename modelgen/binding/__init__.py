@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from modelgen.binding.compiled import METHOD_INDEX, CompiledModel, build_library
 from modelgen.config import SceneConfig, load_config
 from modelgen.contract import STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
@@ -33,7 +34,6 @@ from modelgen.cycle_layout import (
 from modelgen.errors import NnvsicError
 from modelgen.resources import cache_dir, default_library
 from modelgen.robots import ArmModel, build_scene
-from modelgen.runtime.compiled import METHOD_INDEX, CompiledModel, build_library
 
 Array = npt.NDArray[np.float64]
 __all__ = ["Controller", "StepResult", "fill_params", "library_for"]

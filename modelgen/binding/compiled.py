@@ -114,7 +114,7 @@ class CompiledModel:
         ------
         NnvsicError
             When none is given and the package is installed (no checkout): use
-            :func:`modelgen.runtime.library_for`, which builds a scene's library on demand.
+            :func:`modelgen.binding.library_for`, which builds a scene's library on demand.
         """
         chosen = path or os.environ.get("NNVSIC_LIB") or default_library()
         if chosen is None:

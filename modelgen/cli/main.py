@@ -22,12 +22,12 @@ def _repo_generated() -> Path | None:
 
 
 def _writing(out: Path, what: str) -> contextlib.AbstractContextManager[object]:
-    """The lock of ``--out`` (:class:`modelgen.sim.output.OutputLock`) for a command's writes.
+    """The lock of ``--out`` (:class:`modelgen.files.OutputLock`) for a command's writes.
 
     A second nnvsic run that writes into the same folder meanwhile is refused with one line;
     an OSError while writing becomes one line too.
     """
-    from modelgen.sim.output import OutputLock
+    from modelgen.files import OutputLock
 
     @contextlib.contextmanager
     def guarded() -> Iterator[object]:
@@ -41,11 +41,11 @@ def _writing(out: Path, what: str) -> contextlib.AbstractContextManager[object]:
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
+    from modelgen.cli.args import warn_rest_pose
     from modelgen.config import load_config
     from modelgen.export.artefacts import ARTEFACTS
     from modelgen.export.generate import diff_tree, generate_command, render_tree, write_tree
-    from modelgen.sim.cli import warn_rest_pose
-    from modelgen.sim.output import check_out
+    from modelgen.files import check_out
 
     cfg = load_config(args.config)
     repo = _repo_generated()
@@ -80,7 +80,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     methods = None
     if args.methods is not None:
         methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    from modelgen.sim.output import check_out
+    from modelgen.files import check_out
 
     out = Path(args.out)
     check_out(out)
@@ -98,11 +98,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_poses(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from modelgen.binding import library_for
+    from modelgen.binding.compiled import CompiledModel
     from modelgen.config import load_config
     from modelgen.reference.kinematics import ToolKinematics
     from modelgen.robots import build_scene
-    from modelgen.runtime import library_for
-    from modelgen.runtime.compiled import CompiledModel
 
     cfg = load_config(args.config)
     arms = build_scene(cfg)
@@ -139,13 +139,13 @@ def _cmd_poses(args: argparse.Namespace) -> int:
 
 
 def _cmd_rest_pose(args: argparse.Namespace) -> int:
-    from modelgen.scene.commands import rest_pose_command
+    from modelgen.cli.scene import rest_pose_command
 
     return rest_pose_command(args)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from modelgen.scene.commands import check_command
+    from modelgen.cli.scene import check_command
 
     return check_command(args)
 
@@ -230,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "scene)")
     p.set_defaults(func=_cmd_poses)
 
-    from modelgen.scene.commands import add_check_arguments, add_rest_pose_arguments
+    from modelgen.cli.scene import add_check_arguments, add_rest_pose_arguments
 
     r = sub.add_parser("rest-pose", help="solve q_rest of both arms at their approach poses")
     add_rest_pose_arguments(r)
@@ -241,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_check_arguments(c)
     c.set_defaults(func=_cmd_check)
 
-    from modelgen.sim.cli import add_sim_commands
+    from modelgen.cli.sim import add_sim_commands
 
     add_sim_commands(sub)  # simulate, campaign, sweep
 

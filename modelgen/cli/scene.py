@@ -78,7 +78,7 @@ def _scenario(args: argparse.Namespace, cfg: SceneConfig, *, scene_width: bool =
     ``scene_width`` keeps the scene's width estimate (rest-pose solves ``q_rest`` for the
     scene it writes); otherwise the estimate is what ``simulate`` would tell the controller.
     """
-    from modelgen.sim.cli import chosen_object, user_objects
+    from modelgen.cli.args import chosen_object, user_objects
     from modelgen.sim.scenarios import make_scenario
 
     objects = user_objects(args.object_file)
@@ -163,7 +163,7 @@ def rest_pose_command(args: argparse.Namespace) -> int:
             if rp.path_missed:
                 print(f"nnvsic: warning: [{arm.name}] no posture found keeps every grasp pose "
                       "of the path in reach; `nnvsic check` lists where", file=sys.stderr)
-    from modelgen.sim.output import atomic_write_text
+    from modelgen.files import atomic_write_text
 
     try:  # a temporary file in the same folder, renamed: OUT is whole or untouched
         atomic_write_text(out, new_text)

@@ -7,127 +7,45 @@ SIGINT during a campaign or a sweep prints one line (how many cases are kept for
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import math
 import re
 import sys
 from pathlib import Path
 from typing import Any
 
-from modelgen.config import MAX_MAGNITUDE, ObjectSection
+from modelgen.cli.args import (
+    MAX_DURATION,
+    MAX_WIDTH,
+    check_config_file,
+    check_positive,
+    check_seed,
+    chosen_object,
+    parse_pairs,
+    parse_params,
+    user_objects,
+    warn_rest_pose,
+)
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim.plants import PLANTS
-from modelgen.sim.scenarios import OBJECTS, ObjectSpec, load_objects, resolve_object
+from modelgen.sim.scenarios import OBJECTS, resolve_object
 from modelgen.sim.trajectories import TRAJECTORIES
 
 ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
-"""The campaign's table rows (``modelgen.sim.campaign.ROW_LABELS``; kept here so that the
+"""The campaign's table rows (``modelgen.experiments.campaign.ROW_LABELS``; kept here so that the
 parser does not import the campaign)."""
 
-__all__ = ["add_sim_commands"]
 
 ENGINES = ("auto", "c", "python")
+
+
 _ENGINE_HELP = ("the loop: c (compiled plant and driver, C backend only), python (the Python "
                 "plant, any backend) or auto (default: c when it can)")
+
 
 _SUMMARY = ("settling_time_s", "steady_state_error_N", "overshoot_pct", "iae_Ns", "rmse_N",
             "contact_time_s", "dropped", "status_min", "warn_joint_limit_cycles",
             "warn_tracking_cycles", "track_err_max_m", "wall_time_s")
 
-
-def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise NnvsicError(f"{flag} expects NAME=VALUE, got '{item}'")
-        out[key.strip()] = value.strip()
-    return out
-
-
-def _params(items: list[str] | None, config: str | None) -> dict[str, Any]:
-    """The params blocks of every ``--param section.field=VALUE`` (modelgen.param_names).
-
-    Prints one line per deprecated name used.
-    """
-    pairs = _pairs(items, "--param")
-    if not pairs:
-        return {}
-    from modelgen.config import load_config
-    from modelgen.param_names import resolve_all
-    from modelgen.robots import build_scene
-
-    cfg = load_config(config)
-    blocks, notes = resolve_all(cfg, build_scene(cfg), pairs.items())
-    for note in notes:
-        print(f"nnvsic: warning: {note}", file=sys.stderr)
-    return dict(blocks)
-
-
-def _positive(name: str, value: float | None, strict: bool = True,
-              most: float = MAX_MAGNITUDE) -> None:
-    """Refuse a flag's value unless it is finite, > 0 (>= 0 unless ``strict``) and <= ``most``.
-
-    ``most`` defaults to the bound of every number of a config (MAX_MAGNITUDE, 1e9).
-    """
-    if value is None:
-        return
-    bad = not math.isfinite(value) or (value <= 0.0 if strict else value < 0.0)
-    if bad:
-        raise NnvsicError(f"{name} must be {'> 0' if strict else '>= 0'}, got {value:g}")
-    if value > most:
-        raise NnvsicError(f"{name} must be <= {most:g}, got {value:g}")
-
-
-def _seed(value: int) -> None:
-    if not 0 <= value <= MAX_SEED:
-        raise NnvsicError(f"--seed must be >= 0 and <= {MAX_SEED}, got {value}")
-
-
-def _check_config(path: str | None) -> None:
-    if path is not None and not Path(path).is_file():
-        raise NnvsicError(f"config file not found: {path}")
-
-
-def user_objects(path: str | None) -> dict[str, ObjectSpec]:
-    """The objects of ``--object-file`` (empty without one)."""
-    return load_objects(path) if path else {}
-
-
-def chosen_object(name: str | None, objects: dict[str, ObjectSpec]) -> str:
-    """``--object``, or the one object of ``--object-file`` when ``--object`` is left out."""
-    if name is not None:
-        return name
-    if len(objects) == 1:
-        return next(iter(objects))
-    if objects:
-        raise NnvsicError(f"--object: the object file holds {len(objects)} objects "
-                          f"({', '.join(objects)}); name one")
-    raise NnvsicError(f"--object is required (one of {', '.join(OBJECTS)}, or an object of "
-                      "--object-file)")
-
-
-def warn_rest_pose(config: str | None) -> None:
-    """One line on stderr per arm whose ``q_rest`` is off its approach pose."""
-    from modelgen.config import load_config
-    from modelgen.robots import build_scene
-    from modelgen.scene.targets import rest_pose_warnings
-
-    cfg = load_config(config)
-    for line in rest_pose_warnings(cfg, build_scene(cfg)):
-        print(f"nnvsic: warning: {line}", file=sys.stderr)
-
-
-MAX_SEED = 2**63 - 1
-"""Largest ``--seed`` (a 64-bit signed integer, as JSON readers and numpy take it)."""
-
-MAX_WIDTH = float(next(f for f in dataclasses.fields(ObjectSection)
-                       if f.name == "width_estimate").metadata["max"])
-"""Largest ``--width`` and ``--width-estimate`` (m): the config's bound of width_estimate."""
-
-MAX_DURATION = 3600.0
-"""Largest ``--duration`` (s), as the scenario checks it."""
 
 SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "object.png",
                   "tools_3d.png", "case.gif")
@@ -135,23 +53,24 @@ SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "ob
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from modelgen.sim.output import OutputLock, Staging, check_out
-    from modelgen.sim.run import check_plant, run_case, warning_lines, write_case
+    from modelgen.experiments.case import run_case, warning_lines, write_case
+    from modelgen.files import OutputLock, Staging, check_out
+    from modelgen.sim.loop import check_plant
 
-    _positive("--duration", args.duration, most=MAX_DURATION)
-    _positive("--stiffness", args.stiffness)
-    _positive("--width", args.width, most=MAX_WIDTH)
-    _positive("--width-estimate", args.width_estimate, most=MAX_WIDTH)
-    _positive("--force", args.force, strict=False)
-    _positive("--render-every", args.render_every, most=MAX_DURATION)
-    _seed(args.seed)
-    _check_config(args.config)
+    check_positive("--duration", args.duration, most=MAX_DURATION)
+    check_positive("--stiffness", args.stiffness)
+    check_positive("--width", args.width, most=MAX_WIDTH)
+    check_positive("--width-estimate", args.width_estimate, most=MAX_WIDTH)
+    check_positive("--force", args.force, strict=False)
+    check_positive("--render-every", args.render_every, most=MAX_DURATION)
+    check_seed(args.seed)
+    check_config_file(args.config)
     check_plant(args.plant)  # before any note or warning
     objects = user_objects(args.object_file)
     name = chosen_object(args.object, objects)
     resolve_object(name, objects)
-    overrides = _pairs(args.set, "--set")
-    params = _params(args.param, args.config)
+    overrides = parse_pairs(args.set, "--set")
+    params = parse_params(args.param, args.config)
     out = Path(args.out)
     renderer = None
     if args.render:
@@ -163,7 +82,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         with OutputLock(out, "simulate"):
             with Staging(out) as stage:
                 if args.render:
-                    from modelgen.sim.render import CaseRenderer
+                    from modelgen.sim.plants.render import CaseRenderer
 
                     renderer = CaseRenderer(stage.path, every=args.render_every)
                 res = run_case(name, args.trajectory, args.method, backend=args.backend,
@@ -198,7 +117,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _interrupted(out: Path) -> int:
     """One line after SIGINT: what is kept, how to go on; exit status 130."""
-    from modelgen.sim.output import CaseStore
+    from modelgen.experiments.store import CaseStore
 
     folder = out / "cases"
     n = len([p for p in folder.glob("*.json") if p.name != CaseStore.RUN]) \
@@ -218,17 +137,17 @@ def _check_jobs(args: argparse.Namespace) -> None:
         raise NnvsicError(f"--jobs must be <= 256, got {args.jobs}")
     if args.scheduler is not None and not args.scheduler.strip():
         raise NnvsicError("--scheduler expects an address such as tcp://host:8786")
-    _seed(args.seed)
+    check_seed(args.seed)
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from modelgen.config import load_config
-    from modelgen.sim.campaign import campaign_cases, run_campaign
-    from modelgen.sim.run import check_plant
+    from modelgen.experiments.campaign import campaign_cases, run_campaign
+    from modelgen.sim.loop import check_plant
     from modelgen.sim.scenarios import make_scenario
 
-    _positive("--duration", args.duration, most=MAX_DURATION)
-    _check_config(args.config)
+    check_positive("--duration", args.duration, most=MAX_DURATION)
+    check_config_file(args.config)
     _check_jobs(args)
     check_plant(args.plant)  # before any note: a missing engine is the one line
     objects = user_objects(args.object_file)
@@ -245,7 +164,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     try:
         run_campaign(out, backend=args.backend, config=args.config, duration=args.duration,
                      seed=args.seed, jobs=args.jobs, cases=cases,
-                     overrides=_pairs(args.set, "--set"), progress=not args.quiet,
+                     overrides=parse_pairs(args.set, "--set"), progress=not args.quiet,
                      engine=args.engine, plant=args.plant, objects=objects,
                      scheduler=args.scheduler, resume=args.resume)
     except KeyboardInterrupt:
@@ -255,9 +174,9 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from modelgen.sim.sweep import make_settings, run_sweep, sweep_cases
+    from modelgen.experiments.sweep import make_settings, run_sweep, sweep_cases
 
-    _check_config(args.config)
+    check_config_file(args.config)
     _check_jobs(args)
     methods = None
     if args.methods is not None:
@@ -358,8 +277,8 @@ def add_sim_commands(sub: Any) -> None:
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     c.set_defaults(func=_cmd_campaign)
 
-    from modelgen.sim.ablations import LABELS
-    from modelgen.sim.sweep import DEFAULT_STIFFNESS, DEFAULT_WIDTH_ERROR
+    from modelgen.experiments.ablations import LABELS
+    from modelgen.experiments.sweep import DEFAULT_STIFFNESS, DEFAULT_WIDTH_ERROR
 
     w = sub.add_parser("sweep", help="every method and ablation over stiffness x width error")
     w._negative_number_matcher = _NEGATIVE_GRID

@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
+from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS, default_params
 from modelgen.errors import NnvsicError
-from modelgen.sim.run import ControllerLike
 
 __all__ = ["ABLATIONS", "LABELS", "Ablation", "ablation_params", "check_labels", "method_of"]
 

@@ -1,12 +1,12 @@
 """The experiment campaign: 4 methods x 4 objects x 2 trajectories, and the paper's tables.
 
 :func:`run_campaign` runs every case of :func:`campaign_cases` through
-:func:`modelgen.sim.execute.run_tasks` (in this process, or on a local or existing Dask
-cluster), keeps each finished case in ``cases/`` (:class:`modelgen.sim.output.CaseStore`,
+:func:`modelgen.experiments.execute.run_tasks` (in this process, or on a local or existing Dask
+cluster), keeps each finished case in ``cases/`` (:class:`modelgen.experiments.store.CaseStore`,
 so that ``--resume`` reruns only what is missing), then writes into the output folder, through
 a staging folder and renames:
 
-- ``results.json``: every case's metrics (:func:`modelgen.sim.run.case_metrics`), the
+- ``results.json``: every case's metrics (:func:`modelgen.experiments.case.case_metrics`), the
   paper's published row beside it, the settings and the metric definitions;
 - ``table.md``: Tables 3 (hard objects) and 4 (soft objects) in the paper's layout with the
   columns comparable with the paper's (:data:`COMPARABLE_KEYS`), each cell "ours (paper)",
@@ -24,7 +24,7 @@ User objects (``objects``, from an object file) get their own table, "Your objec
 values only, under their own labels, and ``radar_objects.png``: no paper column and no paper
 object name is ever shown for them.
 
-The ablations are those of :data:`modelgen.sim.ablations.ABLATIONS` (the registry the sweep
+The ablations are those of :data:`modelgen.experiments.ablations.ABLATIONS` (the registry the sweep
 shares): ``nnvsic-frozen`` (WNN rates 0) and ``nnvsic-paper`` (Eq. 28 as printed) are rows
 of the tables on every object and trajectory; the variants ``vsic-printed`` and
 ``vdic-nohold`` run on the circle. Each changes only the controller's params.
@@ -42,25 +42,20 @@ from typing import Any
 
 import numpy as np
 
+from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
-from modelgen.sim import metrics as metric_defs
-from modelgen.sim.ablations import ABLATIONS, ablation_params, method_of
-from modelgen.sim.execute import Executor, Progress, controller_for, worker_info
-from modelgen.sim.output import CaseStore, OutputLock, Staging, check_out
-from modelgen.sim.paper_tables import paper_row
-from modelgen.sim.run import (
-    TRACE_COLUMNS,
-    ControllerLike,
-    Trace,
-    check_plant,
-    jsonable,
-    make_controller,
-    resolve_engine,
-    run_case,
-)
+from modelgen.experiments import metrics as metric_defs
+from modelgen.experiments.ablations import ABLATIONS, ablation_params, method_of
+from modelgen.experiments.case import jsonable, run_case
+from modelgen.experiments.execute import Executor, Progress, controller_for, worker_info
+from modelgen.experiments.paper_tables import paper_row
+from modelgen.experiments.store import CaseStore
+from modelgen.experiments.tracking import tracked
+from modelgen.files import OutputLock, Staging, check_out
+from modelgen.sim.loop import check_plant, make_controller, resolve_engine
 from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, ObjectSpec, Scenario, make_scenario
-from modelgen.sim.tracking import tracked
+from modelgen.sim.trace import TRACE_COLUMNS, Trace
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = ["COMPARABLE_KEYS", "CONTROL_COLUMNS", "ROW_LABELS", "VARIANTS", "Case", "CaseSummary",
@@ -69,7 +64,7 @@ __all__ = ["COMPARABLE_KEYS", "CONTROL_COLUMNS", "ROW_LABELS", "VARIANTS", "Case
 VARIANTS: dict[str, tuple[str, str, dict[str, Any]]] = {
     name: (a.method, a.section, dict(a.changes)) for name, a in ABLATIONS.items()}
 """Variant label -> (method, config section, fields changed in that section): a view of
-:data:`modelgen.sim.ablations.ABLATIONS`."""
+:data:`modelgen.experiments.ablations.ABLATIONS`."""
 
 LIGHT_COLUMNS = ("t", "f_I", "f_d", "K", "K1", "K2", "f_true", "status", "obj_z", "des_z")
 """Columns of the light per-case traces."""
@@ -141,7 +136,7 @@ def campaign_cases(objects: Sequence[str] = tuple(OBJECTS),
 def variant_params(ctrl: ControllerLike, label: str) -> dict[str, Any]:
     """The params fields that differ between the config and its variant ``label``.
 
-    See :func:`modelgen.sim.ablations.ablation_params`.
+    See :func:`modelgen.experiments.ablations.ablation_params`.
     """
     return ablation_params(ctrl, label)
 
@@ -239,7 +234,7 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
     ("push2_peak_deviation_N", "push 2 peak (N)"),
     ("push2_recovery_time_s", "push 2 recovery (s)"),
 )
-"""The control measures (``modelgen.sim.metrics.control_metrics``): key and column head."""
+"""The control measures (``modelgen.experiments.metrics.control_metrics``): key and column head."""
 
 def not_comparable(summaries: Sequence[CaseSummary]) -> str:
     """What table.md says of the columns that it does not print beside the paper's."""
@@ -300,13 +295,13 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                "paper's published one in parentheses (— : not settled, lost in the paper's "
                "OCR, or a row the paper does not have). Only the columns that measure the same "
                "thing as the paper's stand beside it. " + not_comparable(presets) + " Metric "
-               "definitions: `docs/simulation.md` and `modelgen/sim/metrics.py`.",
+               "definitions: `docs/simulation.md` and `modelgen/experiments/metrics.py`.",
                ""]
     else:
         out = ["# Internal force tracking", "",
                f"Simulated with the `{backend}` backend on the `{plant}` plant (— : not settled). "
                "Metric definitions: "
-               "`docs/simulation.md` and `modelgen/sim/metrics.py`.", ""]
+               "`docs/simulation.md` and `modelgen/experiments/metrics.py`.", ""]
     for title, objs in (("Table 3: hard objects (f_d = 40 N)", HARD),
                         ("Table 4: soft objects (f_d = 15 N)", SOFT)):
         if not any(s.case.obj in objs for s in presets):
@@ -367,7 +362,7 @@ def _write_light(summary: CaseSummary, folder: Path) -> None:
 
 
 def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
-    from modelgen.sim import plots as pl
+    from modelgen.experiments import plots as pl
 
     by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in summaries}
     names = {s.case.obj: _name(s) for s in summaries}
@@ -453,9 +448,9 @@ def run_campaign(
         Show a progress bar on stderr.
     engine
         The loop of every case: ``auto``, ``c`` or ``python``
-        (:func:`modelgen.sim.run.resolve_engine`).
+        (:func:`modelgen.sim.loop.resolve_engine`).
     plant
-        ``analytic`` or ``mujoco`` (:data:`modelgen.sim.run.PLANTS`).
+        ``analytic`` or ``mujoco`` (:data:`modelgen.sim.loop.PLANTS`).
     objects
         User objects by name (:func:`modelgen.sim.scenarios.load_objects`) that cases may
         name.
@@ -501,7 +496,7 @@ def run_campaign(
         scen_c = scenario(c)  # every case's scenario is checked before any runs
         first = first or scen_c
     if first is not None and resolve_engine(engine, ctrl, first, plant) == "c":
-        from modelgen.sim.cloop import loop_library
+        from modelgen.sim.plants.compiled import loop_library
 
         loop_library(ctrl)  # type: ignore[arg-type]  # compile once, before the workers
     check_out(out, CAMPAIGN_FILES)

@@ -51,7 +51,7 @@ BUILDS: list[tuple[str, str, str]] = []
 def controller_for(backend: str, method: str, config: str | Path | None) -> tuple[Any, bool]:
     """The controller of this process (and thread) for ``(backend, method, config)``.
 
-    The first call builds it (:func:`modelgen.sim.run.make_controller`: loads the compiled
+    The first call builds it (:func:`modelgen.sim.loop.make_controller`: loads the compiled
     library or the reference); later calls return the same object with its ``params`` put
     back to what they were when it was built, so no case sees the params of the one before.
 
@@ -60,7 +60,7 @@ def controller_for(backend: str, method: str, config: str | Path | None) -> tupl
     (controller, reused)
         ``reused`` is False when this call built it.
     """
-    from modelgen.sim.run import make_controller
+    from modelgen.sim.loop import make_controller
 
     key = (backend, method, str(config or ""), threading.get_ident())
     hit = _CACHE.get(key)

@@ -10,7 +10,7 @@ combination that we run; :func:`run_readings` runs them on the four objects of T
 the circle (the compiled loop, the default scene, nothing else changed) and
 :func:`readings_markdown` writes the table of docs/paper.md; :func:`k_plot` draws K(t).
 
-Run ``python -m modelgen.sim.readings --out DIR`` to write ``DIR/readings.md`` and
+Run ``python -m modelgen.experiments.law_readings --out DIR`` to write ``DIR/readings.md`` and
 ``DIR/k_readings.png`` (about 40 cases of 90 s, some seconds of CPU).
 """
 
@@ -26,11 +26,14 @@ from typing import Any
 
 import numpy as np
 
+from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import default_params
 from modelgen.errors import NnvsicError
-from modelgen.sim.run import ControllerLike, Trace, make_controller, run_case
+from modelgen.experiments.case import run_case
+from modelgen.experiments.tracking import tracked
+from modelgen.sim.loop import make_controller
 from modelgen.sim.scenarios import OBJECTS
-from modelgen.sim.tracking import tracked
+from modelgen.sim.trace import Trace
 
 __all__ = ["EQ28_READING", "READINGS", "Reading", "ReadingRow", "k_plot", "main",
            "reading_params", "readings_markdown", "run_readings"]
@@ -216,8 +219,8 @@ def k_plot(rows: Sequence[ReadingRow], path: Path,
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m modelgen.sim.readings --out DIR``: write readings.md and k_readings.png."""
-    ap = argparse.ArgumentParser(prog="python -m modelgen.sim.readings",
+    """Write readings.md and k_readings.png (``python -m modelgen.experiments.law_readings``)."""
+    ap = argparse.ArgumentParser(prog="python -m modelgen.experiments.law_readings",
                                  description="run the readings of Eq. 27-28")
     ap.add_argument("--out", required=True, help="output folder (created)")
     args = ap.parse_args(argv)

@@ -1,7 +1,7 @@
 """The same campaign on two plants, side by side: one markdown table from two results.json.
 
-``python -m modelgen.sim.plant_compare A/results.json B/results.json`` prints, for every case
-both runs hold, the five metrics of the paper's tables, the RMSE of the true squeeze and
+``python -m modelgen.experiments.plant_compare A/results.json B/results.json`` prints, for every
+case both runs hold, the five metrics of the paper's tables, the RMSE of the true squeeze and
 whether the object dropped, each cell "A / B", then both runs' wall times. It is how
 ``docs/results/campaign_mujoco.md`` is written (analytic plant beside MuJoCo).
 """
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     """Print the comparison of the two ``results.json`` named on the command line."""
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 2:
-        sys.stderr.write("usage: python -m modelgen.sim.plant_compare A/results.json "
+        sys.stderr.write("usage: python -m modelgen.experiments.plant_compare A/results.json "
                          "B/results.json\n")
         return 2
     try:

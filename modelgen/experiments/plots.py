@@ -23,8 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 if TYPE_CHECKING:
-    from modelgen.sim.run import Trace
     from modelgen.sim.scenarios import Scenario
+    from modelgen.sim.trace import Trace
 
 __all__ = [
     "FAILURE_MARKS",
@@ -302,7 +302,7 @@ SWEEP_SKIP = ("wall_time_s",)
 
 FAILURE_MARKS = {"out of band": ("x", "not tracked"), "dropped": ("v", "dropped"),
                  "fault": ("*", "faulted")}
-"""Marker of each failed verdict in the heat maps (:mod:`modelgen.sim.tracking`)."""
+"""Marker of each failed verdict in the heat maps (:mod:`modelgen.experiments.tracking`)."""
 
 
 def _number(value: Any) -> float | None:
@@ -414,7 +414,7 @@ def heatmap(records: Sequence[Mapping[str, Any]], key: str, labels: Sequence[str
     x: width-estimate error (mm), y: object stiffness k_e (N/m); one colour scale for every
     panel (logarithmic when the values are positive and span more than 50x); grey: no value
     (for example not settled). Marks: x not tracked, v dropped, * faulted
-    (:mod:`modelgen.sim.tracking`).
+    (:mod:`modelgen.experiments.tracking`).
     """
     from matplotlib.colors import LogNorm, Normalize
 

@@ -2,18 +2,18 @@
 
 One object (:data:`SWEEP_OBJECT`), one controller parameter set (the scene config's), and a
 grid of cases: for each label (a method of ``METHODS`` or an ablation of
-:data:`modelgen.sim.ablations.ABLATIONS`), each true object stiffness k_e on a logarithmic
+:data:`modelgen.experiments.ablations.ABLATIONS`), each true object stiffness k_e on a logarithmic
 grid and each width-estimate error (the width told to the controller minus the true width)
-on a linear grid. Each case is :func:`modelgen.sim.run.run_case` of the object with that
-stiffness and estimate; its verdict is :func:`modelgen.sim.tracking.tracked`.
+on a linear grid. Each case is :func:`modelgen.experiments.case.run_case` of the object with that
+stiffness and estimate; its verdict is :func:`modelgen.experiments.tracking.tracked`.
 
 :func:`run_sweep` writes into the output folder:
 
 - ``sweep.csv``: one row per case (:data:`CSV_HEAD`, then every metric of
-  :func:`modelgen.sim.run.case_metrics`, ``wall_time_s`` last);
+  :func:`modelgen.experiments.case.case_metrics`, ``wall_time_s`` last);
 - ``tracked.png``: the verdict of every cell, the methods side by side;
 - ``heatmap_<metric>.png``: one map per numeric metric that varies over the grid, failed
-  cells marked (:func:`modelgen.sim.plots.heatmap`);
+  cells marked (:func:`modelgen.experiments.plots.heatmap`);
 - ``cases/<case>.json``: each case's result as it finished, ``cases/_run.json`` the settings
   (what ``--resume`` compares).
 """
@@ -32,12 +32,14 @@ from typing import Any
 import numpy as np
 
 from modelgen.errors import NnvsicError
-from modelgen.sim.ablations import LABELS, ablation_params, check_labels, method_of
-from modelgen.sim.execute import Executor, Progress, controller_for, worker_info
-from modelgen.sim.output import CaseStore, OutputLock, Staging, check_out
-from modelgen.sim.run import BACKENDS, check_plant, jsonable, make_controller, run_case
+from modelgen.experiments.ablations import LABELS, ablation_params, check_labels, method_of
+from modelgen.experiments.case import jsonable, run_case
+from modelgen.experiments.execute import Executor, Progress, controller_for, worker_info
+from modelgen.experiments.store import CaseStore
+from modelgen.experiments.tracking import tracked
+from modelgen.files import OutputLock, Staging, check_out
+from modelgen.sim.loop import BACKENDS, check_plant, make_controller
 from modelgen.sim.scenarios import make_scenario
-from modelgen.sim.tracking import tracked
 from modelgen.sim.trajectories import TRAJECTORIES
 
 __all__ = [
@@ -181,7 +183,7 @@ class SweepSettings:
     trajectory : str
         ``circle`` or ``rectangle``.
     plant : str
-        The plant model (:data:`modelgen.sim.run.PLANTS`).
+        The plant model (:data:`modelgen.sim.loop.PLANTS`).
     backend : str
         ``c`` or ``python``.
     config : str or None
@@ -292,9 +294,9 @@ def run_sweep_case(task: tuple[SweepSettings, SweepCase]) -> dict[str, Any]:
     -------
     dict
         ``case`` (label, stiffness, width error, widths), ``metrics``
-        (:func:`modelgen.sim.run.case_metrics` with ``wall_time_s``), ``verdict``
-        (:class:`modelgen.sim.tracking.Verdict`) and ``worker``
-        (:func:`modelgen.sim.execute.worker_info`).
+        (:func:`modelgen.experiments.case.case_metrics` with ``wall_time_s``), ``verdict``
+        (:class:`modelgen.experiments.tracking.Verdict`) and ``worker``
+        (:func:`modelgen.experiments.execute.worker_info`).
     """
     s, case = task
     method = method_of(case.label)
@@ -398,7 +400,7 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
         On SIGINT: ``out/cases`` keeps every finished case (state ``interrupted``), no final
         file is written.
     """
-    from modelgen.sim import plots
+    from modelgen.experiments import plots
 
     if jobs < 1:
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")

@@ -2,7 +2,8 @@
 
 A case is **tracked** when all of these hold (:func:`tracked`):
 
-- the object was not dropped (``metrics["dropped"]`` of :func:`modelgen.sim.run.case_metrics`);
+- the object was not dropped (``metrics["dropped"]`` of
+  :func:`modelgen.experiments.case.case_metrics`);
 - the controller never faulted (no sample with a negative status);
 - over the **hold window** the *true* squeeze f_true(t) (the plant's mean normal contact
   force, free of sensor noise and bias) stays within f_d (1 +- band), band = 10 %, at every
@@ -24,8 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from modelgen.sim.run import Trace
     from modelgen.sim.scenarios import Scenario
+    from modelgen.sim.trace import Trace
 
 __all__ = ["FAILURES", "HOLD_START_S", "Verdict", "hold_start", "tracked"]
 
@@ -80,11 +81,11 @@ def tracked(trace: Trace, scenario: Scenario, metrics: dict[str, Any]) -> Verdic
     Parameters
     ----------
     trace
-        The run (:class:`modelgen.sim.run.Trace`): reads ``t``, ``f_true`` and ``status``.
+        The run (:class:`modelgen.sim.trace.Trace`): reads ``t``, ``f_true`` and ``status``.
     scenario
         Its scenario: ``f_d`` (N), ``band`` (fraction of f_d) and ``duration`` (s).
     metrics
-        Its :func:`modelgen.sim.run.case_metrics`: reads ``dropped``.
+        Its :func:`modelgen.experiments.case.case_metrics`: reads ``dropped``.
 
     Returns
     -------

@@ -583,7 +583,7 @@ def commit_files(files: dict[str, str], out_dir: Path) -> list[Path]:
     list of Path
         The path of every file of ``files``.
     """
-    from modelgen.sim.output import file_mode, sigint_held
+    from modelgen.files import file_mode, sigint_held
 
     mode = file_mode()
     staged: list[tuple[Path, Path]] = []

@@ -1,6 +1,6 @@
 """The runtime's ``nnvsic_step`` (docs/runtime.md) in Python, over the reference cycle.
 
-``ReferenceController`` has the API of :class:`modelgen.runtime.Controller` (the C library),
+``ReferenceController`` has the API of :class:`modelgen.binding.Controller` (the C library),
 so the simulator runs either backend; the safety layer here follows docs/runtime.md step by
 step, like ``runtime/src/nnvsic.c``.
 """

@@ -51,9 +51,9 @@ from modelgen.scene.targets import (
     object_se3,
     rest_pose_warnings,
 )
-from modelgen.sim.plant import Push, push_force
 from modelgen.sim.scenarios import HARD_PUSHES, PERIOD, T_START, Scenario
 from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+from modelgen.sim.world import Push, push_force
 
 __all__ = ["DEFAULT_INSET", "ArmPath", "CheckReport", "CheckSettings", "PathSample",
            "check_scene", "inset_of", "object_path", "push_displacement", "track_arm"]

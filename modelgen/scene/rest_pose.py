@@ -51,9 +51,9 @@ from modelgen.scene.check import CheckSettings, inset_of, object_path, track_arm
 from modelgen.scene.ik import IkSettings, PoseSolver, joint_margins
 from modelgen.scene.targets import STANDOFF, grasp_rotation, grasp_target, object_se3
 from modelgen.scene.toml_edit import set_values, toml_array
-from modelgen.sim.plant import Push
 from modelgen.sim.scenarios import HARD_PUSHES
 from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.world import Push
 
 __all__ = ["MARGIN_CAP", "RestPose", "rest_pose_text", "score", "solve_rest_pose",
            "solve_rest_poses"]

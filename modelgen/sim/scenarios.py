@@ -54,8 +54,8 @@ from typing import Any
 
 from modelgen.config import MAX_MAGNITUDE, ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
-from modelgen.sim.plant import ObjectParams, PlantParams, Push, SupportParams
 from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+from modelgen.sim.world import ObjectParams, PlantParams, Push, SupportParams
 
 __all__ = [
     "HARD",

@@ -1,11 +1,11 @@
 """The plant interface that the closed loop drives, and the choice of plant by name.
 
-Two plants provide it: ``analytic`` (:class:`modelgen.sim.plant.Plant`, our own kinematic
+Two plants provide it: ``analytic`` (:class:`modelgen.sim.plants.analytic.Plant`, our own kinematic
 arms behind a first-order servo lag and a point contact with a Coulomb grip) and ``mujoco``
-(:class:`modelgen.sim.mujoco_plant.MujocoPlant`, the same scene in the MuJoCo physics engine:
+(:class:`modelgen.sim.plants.mujoco.MujocoPlant`, the same scene in the MuJoCo physics engine:
 arm dynamics, torque limits, contact geometry and collisions). The controller sees only what
 :meth:`PlantLike.read_joints` and :meth:`PlantLike.read_sensors` return, so one loop
-(:func:`modelgen.sim.run.simulate`) runs either.
+(:func:`modelgen.sim.loop.simulate`) runs either.
 """
 
 from __future__ import annotations
@@ -21,19 +21,19 @@ if TYPE_CHECKING:  # light at import: the command line reads PLANTS
     from modelgen.config import SceneConfig
     from modelgen.reference.sensor import SensorMount
     from modelgen.robots import ArmModel
-    from modelgen.sim.plant import PlantParams
+    from modelgen.sim.world import PlantParams
 
 __all__ = ["PLANTS", "PlantLike", "make_plant"]
 
 Array = npt.NDArray[np.float64]
 
 PLANTS = ("analytic", "mujoco")
-"""``analytic``: :class:`modelgen.sim.plant.Plant`; ``mujoco``: the MuJoCo plant (needs the
-optional dependency ``mujoco``, ``pip install 'modelgen[mujoco]'``)."""
+"""``analytic``: :class:`modelgen.sim.plants.analytic.Plant`; ``mujoco``: the MuJoCo plant (needs
+the optional dependency ``mujoco``, ``pip install 'modelgen[mujoco]'``)."""
 
 
 class PlantLike(Protocol):
-    """What :func:`modelgen.sim.run.simulate` needs from a plant.
+    """What :func:`modelgen.sim.loop.simulate` needs from a plant.
 
     Attributes
     ----------
@@ -115,11 +115,11 @@ def make_plant(kind: str, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
         Unknown plant, or ``mujoco`` without the optional dependency.
     """
     if kind == "analytic":
-        from modelgen.sim.plant import Plant
+        from modelgen.sim.plants.analytic import Plant
 
         return Plant(arms, mounts, params, dt, q0, rng)
     if kind == "mujoco":
-        from modelgen.sim.mujoco_plant import MujocoPlant
+        from modelgen.sim.plants.mujoco import MujocoPlant
 
         return MujocoPlant(cfg, arms, mounts, params, dt, q0, rng)
     raise NnvsicError(f"unknown plant '{kind}' (known: {', '.join(PLANTS)})")

@@ -1,19 +1,19 @@
 """The closed loop in compiled code: the C plant and trajectory of ``csrc/`` around ``nnvsic_step``.
 
-:func:`simulate_c` runs the same case as the Python loop of :func:`modelgen.sim.run.simulate`
+:func:`simulate_c` runs the same case as the Python loop of :func:`modelgen.sim.loop.simulate`
 (engine ``python``) without one Python call per control period: the plant of
-docs/simulation.md, the desired trajectory and the driver are C (``modelgen/sim/csrc``), linked
-with the static library of the controller's scene (the one ``runtime/Makefile`` builds) and
+docs/simulation.md, the desired trajectory and the driver are C (``modelgen/sim/plants/csrc``),
+linked with the static library of the controller's scene (the one ``runtime/Makefile`` builds) and
 called once per case, in chunks for the progress callback. What it gets from Python:
 
 - the controller's own parameters: the ``nnvsic_params`` that the context of the
-  :class:`modelgen.runtime.Controller` runs on after
-  :func:`modelgen.sim.run.configure_controller` (``Controller.params_address``), which the
+  :class:`modelgen.binding.Controller` runs on after
+  :func:`modelgen.sim.loop.configure_controller` (``Controller.params_address``), which the
   loop's ``nnvsic_init`` checks and copies (nothing is re-derived);
-- the plant's constants as :class:`modelgen.sim.plant.Plant` derives them
-  (:attr:`~modelgen.sim.plant.Plant.constants`), and the true arms' chains read from the
-  mismatched Pinocchio models of :func:`modelgen.sim.plant.true_arm_model` (placements, joint
-  kinds and axes), so the compiled FK carries the scenario's mismatch without a compile per
+- the plant's constants as :class:`modelgen.sim.plants.analytic.Plant` derives them
+  (:attr:`~modelgen.sim.plants.analytic.Plant.constants`), and the true arms' chains read from the
+  mismatched Pinocchio models of :func:`modelgen.sim.plants.analytic.true_arm_model` (placements,
+  joint kinds and axes), so the compiled FK carries the scenario's mismatch without a compile per
   case;
 - the random numbers, drawn from the scenario's seed by the same numpy Generators in the same
   order as the Python plant draws them: per period 12 standard normals of sensor noise (the
@@ -41,15 +41,15 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from modelgen.binding.compiled import METHOD_INDEX
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.resources import cache_dir, checkout_root, default_library, resource
-from modelgen.runtime.compiled import METHOD_INDEX
-from modelgen.sim.plant import Plant, TrueArm
+from modelgen.sim.plants.analytic import Plant, TrueArm
 from modelgen.sim.scenarios import Scenario
 
 if TYPE_CHECKING:
-    from modelgen.runtime import Controller
+    from modelgen.binding import Controller
 
 __all__ = ["CSRC", "LoopLibrary", "c_snapshot", "loop_library", "simulate_c", "supports",
            "unsupported"]
@@ -101,7 +101,7 @@ def _scene_dirs(lib_path: Path) -> tuple[Path, Path]:
     root = checkout_root()
     if default is not None and root is not None and lib_path == default.resolve():
         gen = root / "generated"
-    else:  # modelgen.runtime.library_for: <root>/build/libnnvsic.so, <root>/generated
+    else:  # modelgen.binding.library_for: <root>/build/libnnvsic.so, <root>/generated
         gen = lib_path.parent.parent / "generated"
     archive = lib_path.with_suffix(".a")
     if not (gen / "nnvsic_model.h").is_file() or not archive.is_file():
@@ -253,7 +253,7 @@ class LoopLibrary:
                               f"differ from the binding's {mirror}")
         lib.nnsim_trace_names.restype = ctypes.c_char_p
         self.trace_names = tuple(lib.nnsim_trace_names().decode().split(","))
-        from modelgen.sim.run import TRACE_COLUMNS
+        from modelgen.sim.trace import TRACE_COLUMNS
 
         if self.trace_names != tuple(name for name, _ in TRACE_COLUMNS):
             raise NnvsicError(f"{self.path}: trace columns differ from TRACE_COLUMNS")
@@ -396,7 +396,7 @@ class LoopLibrary:
         Returns
         -------
         trace : ndarray, shape (n, len(TRACE_COLUMNS) + 2 (n1 + n2))
-            The base columns, then the joint columns (:func:`modelgen.sim.run.joint_columns`).
+            The base columns, then the joint columns (:func:`modelgen.sim.trace.joint_columns`).
         states : list of dict, or None
             With ``states``: :func:`c_snapshot` of the plant after each period's advance.
         """
@@ -492,7 +492,7 @@ class LoopLibrary:
 
 
 def c_snapshot(state: Any, n1: int, n2: int) -> dict[str, Array]:
-    """An ``nnsim_plant_state`` under the names of :meth:`modelgen.sim.plant.Plant.snapshot`."""
+    """An ``nnsim_plant_state`` under the names of :meth:`~.analytic.Plant.snapshot`."""
 
     def arr(x: Any) -> Array:
         return np.array(np.ctypeslib.as_array(x), dtype=float)
@@ -593,7 +593,7 @@ def simulate_c(ctrl: Controller, scenario: Scenario, *,
     Returns
     -------
     ndarray, shape (n, len(TRACE_COLUMNS) + 2 (n1 + n2))
-        One row per control period, as :func:`modelgen.sim.run.simulate` writes it: the base
+        One row per control period, as :func:`modelgen.sim.loop.simulate` writes it: the base
         columns, then the joint columns.
     """
     trace, _ = loop_library(ctrl).run(ctrl, scenario, progress=progress)

@@ -1,7 +1,7 @@
 """Plant-independent effects of real hardware: link delay with jitter, the F/T sensor's own filter.
 
 These helpers sit *around* a plant's dynamics, so any plant (the analytic one of
-:mod:`modelgen.sim.plant`, a MuJoCo one) gets the same effect from one implementation:
+:mod:`modelgen.sim.plants.analytic`, a MuJoCo one) gets the same effect from one implementation:
 
 - :class:`DelayLine` delays a stream of samples (joint commands on their way to a robot, F/T
   readings on their way to the controller) by a fixed number of control periods plus a random
@@ -16,7 +16,7 @@ These helpers sit *around* a plant's dynamics, so any plant (the analytic one of
   calls it once per joint and steps the link with the matrices it returns.
 
 The parameters of the effects are the dataclasses :class:`DelayParams`, :class:`ElasticParams`
-and :class:`FilterParams` (fields of :class:`modelgen.sim.plant.PlantParams`). Everything is
+and :class:`FilterParams` (fields of :class:`modelgen.sim.world.PlantParams`). Everything is
 deterministic: the jitter is drawn by the caller from a numpy Generator and passed in as a
 uniform number in [0, 1), so a compiled plant can replay the same draws.
 """
@@ -24,100 +24,13 @@ uniform number in [0, 1), so a compiled plant can replay the same draws.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = [
-    "DelayLine",
-    "Links",
-    "DelayParams",
-    "ElasticParams",
-    "FilterParams",
-    "SensorFilter",
-    "expm",
-    "jitter_cycles",
-    "joint_transition",
-    "lag_factor",
-]
+from modelgen.sim.world import DelayParams, FilterParams
 
 Array = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class DelayParams:
-    """Communication delay of the links between the controller and the two robots and sensors.
-
-    A sample sent in control period k arrives in period ``k + cycles + j_k``, with the jitter
-    ``j_k`` drawn uniformly from {0, ..., jitter} per sample and per link; the receiver uses
-    the newest sample that has arrived (a late one never replaces a newer one). The links of
-    arm 1 and arm 2 (and of sensor 1 and sensor 2) draw their jitter independently.
-
-    Attributes
-    ----------
-    cycles : int
-        Fixed delay of every joint command (control periods), on top of the servo's own
-        ``servo.delay_cycles``.
-    jitter : int
-        Largest random extra delay of a joint command (control periods).
-    sensor_cycles : int
-        Fixed delay of every F/T reading (control periods).
-    sensor_jitter : int
-        Largest random extra delay of an F/T reading (control periods).
-    """
-
-    cycles: int = 0
-    jitter: int = 0
-    sensor_cycles: int = 0
-    sensor_jitter: int = 0
-
-
-@dataclass(frozen=True)
-class ElasticParams:
-    """Joint elasticity: a torsional spring-damper between each motor and its link.
-
-    Attributes
-    ----------
-    stiffness : tuple of float
-        k_j of each joint (N m/rad; N/m for a prismatic joint): one value for every joint or
-        one per joint; empty: rigid joints (no effect).
-    damping_ratio : float
-        zeta_j of each joint: c_j = 2 zeta_j sqrt(k_j I_j).
-    inertia : tuple of float
-        Effective link inertia I_j of each joint (kg m^2; kg for a prismatic joint), one value
-        or one per joint; empty: the diagonal of the true arm's joint-space inertia matrix at
-        its rest posture (Pinocchio's CRBA on the URDF's inertias).
-    """
-
-    stiffness: tuple[float, ...] = ()
-    damping_ratio: float = 0.05
-    inertia: tuple[float, ...] = ()
-
-    @property
-    def enabled(self) -> bool:
-        """Whether the joints are elastic."""
-        return len(self.stiffness) > 0
-
-
-@dataclass(frozen=True)
-class FilterParams:
-    """The F/T sensor's internal low-pass filter (both sensors).
-
-    Attributes
-    ----------
-    cutoff : float
-        Cut-off frequency f_c of a first-order low-pass filter on every wrench component in
-        the sensor frame (Hz); time constant 1 / (2 pi f_c), so at low frequency the reading
-        lags by that much. 0: no filter.
-    """
-
-    cutoff: float = 0.0
-
-    @property
-    def enabled(self) -> bool:
-        """Whether the sensors filter."""
-        return self.cutoff > 0.0
 
 
 def jitter_cycles(u: float, jitter: int) -> int:

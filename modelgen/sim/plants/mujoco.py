@@ -1,7 +1,7 @@
 """The plant in MuJoCo: servoed arms with the URDFs' inertias, a sprung object, real collisions.
 
-The same scene as :class:`modelgen.sim.plant.Plant`, built in code (``mujoco.MjSpec``) from the
-scene's URDFs and config and the scenario's :class:`~modelgen.sim.plant.PlantParams`, and
+The same scene as :class:`modelgen.sim.plants.analytic.Plant`, built in code (``mujoco.MjSpec``)
+from the scene's URDFs and config and the scenario's :class:`~modelgen.sim.world.PlantParams`, and
 advanced by a physics engine we did not write. The controller side does not change: it reads
 encoders and raw F/T wrenches and sends joint commands. SI units; {W} z up; {O} at the
 object's centre with y_O the squeeze axis (arm 1 at y_O < 0).
@@ -40,7 +40,7 @@ Model:
 - **Collisions.** Every URDF collision geometry collides with the other arm and with the
   object (core and plates); an arm's self-collision is off (a chain's neighbouring collision
   cylinders overlap at their joints).
-- **Effects of real hardware** (:mod:`modelgen.sim.effects`, the analytic plant's helpers):
+- **Effects of real hardware** (:mod:`modelgen.sim.plants.effects`, the analytic plant's helpers):
   link delay and jitter (``delay``), the sensors' own filter at the 1 ms physics step
   (``ft_filter``), and k_e(t) and the face variation on the plates' springs. Elastic joints
   (``elastic``) are refused with one line: they would need another arm model.
@@ -69,8 +69,9 @@ from modelgen.config import SceneConfig
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
-from modelgen.sim.effects import Links, SensorFilter
-from modelgen.sim.plant import ArmMismatch, PlantParams, payload_reading, push_force
+from modelgen.sim.plants.analytic import payload_reading
+from modelgen.sim.plants.effects import Links, SensorFilter
+from modelgen.sim.world import ArmMismatch, PlantParams, push_force
 
 __all__ = ["MujocoPlant", "MujocoSettings", "build_spec", "require_mujoco"]
 
@@ -441,7 +442,7 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
 
 
 class MujocoPlant:
-    """The scene in MuJoCo, with the interface of :class:`modelgen.sim.plant.Plant`.
+    """The scene in MuJoCo, with the interface of :class:`modelgen.sim.plants.analytic.Plant`.
 
     Parameters
     ----------
@@ -569,7 +570,7 @@ class MujocoPlant:
         cmds = (np.array(q0[0], float), np.array(q0[1], float))
         self._queue: deque[tuple[Array, Array]] = deque(
             [cmds] * (params.servo.delay_cycles + 1), maxlen=params.servo.delay_cycles + 1)
-        # the effects around the physics (modelgen.sim.effects), as in the analytic plant:
+        # the effects around the physics (modelgen.sim.plants.effects), as in the analytic plant:
         # the links' delay and jitter, the sensors' own filter at the physics step
         self._links = Links(params.delay, cmds, rng)
         self._filters: tuple[SensorFilter, SensorFilter] | None = None

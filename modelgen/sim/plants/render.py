@@ -3,7 +3,7 @@
 MuJoCo renders through EGL (Mesa's ``libegl-mesa0`` and ``libgl1-mesa-dri`` on Debian; the
 default here) or OSMesa (``libosmesa6``), chosen by the environment variable ``MUJOCO_GL``
 (``egl`` or ``osmesa``) before MuJoCo is first imported. :class:`CaseRenderer` is an observer
-of :func:`modelgen.sim.run.simulate`: every ``every`` seconds of simulated time it renders the
+of :func:`modelgen.sim.loop.simulate`: every ``every`` seconds of simulated time it renders the
 MuJoCo plant's state from the model's ``overview`` camera, stamps the time and the internal
 force on it, and writes ``frames/frame_NNNN.png``; :meth:`CaseRenderer.finish` writes
 ``case.gif`` from the frames (``speed`` times faster than real time).
@@ -61,7 +61,7 @@ class CaseRenderer:
         self._next = 0.0
 
     def _open(self, plant: Any) -> None:
-        from modelgen.sim.mujoco_plant import require_mujoco
+        from modelgen.sim.plants.mujoco import require_mujoco
 
         mj = require_mujoco()
         try:
@@ -75,7 +75,7 @@ class CaseRenderer:
         (self.out / "frames").mkdir(parents=True, exist_ok=True)
 
     def __call__(self, plant: Any, k: int) -> None:
-        """Observer of :func:`modelgen.sim.run.simulate`: render when a frame is due."""
+        """Observer of :func:`modelgen.sim.loop.simulate`: render when a frame is due."""
         if not hasattr(plant, "model"):
             raise NnvsicError("rendering needs the MuJoCo plant (--plant mujoco)")
         if self._renderer is None:

@@ -4,8 +4,8 @@
  *        desired object trajectory, and a driver that calls nnvsic_step every control period.
  *
  * Host-only simulation code (not firmware): C99, no heap, every struct caller-owned. It is a
- * second implementation of modelgen/sim/plant.py and modelgen/sim/trajectories.py, line for
- * line, and is held to them by tests/test_sim_cloop.py. Usage (modelgen/sim/cloop.py does this
+ * second implementation of modelgen/sim/plants/analytic.py and modelgen/sim/trajectories.py, line for
+ * line, and is held to them by tests/test_sim_cloop.py. Usage (modelgen/sim/plants/compiled.py does this
  * through ctypes):
  * @code
  *   static nnsim_loop loop;                         // caller-owned, about 20 kB
@@ -20,12 +20,12 @@
  *
  * Adding a plant effect: put its parameters in nnsim_plant_params and its state in
  * nnsim_plant_state, write it in nnsim_plant.c at the same place as in plant.py, mirror the
- * new fields in modelgen/sim/cloop.py (the struct sizes are checked at load) and name the
+ * new fields in modelgen/sim/plants/compiled.py (the struct sizes are checked at load) and name the
  * state in cloop.STATE_FIELDS (the agreement test compares every field, and fails on a field
  * it cannot name). Random draws come in through the per-period @c noise array, drawn in Python
  * from the plant's numpy Generators in the same order as the Python plant draws them. The
  * effects that sit around any plant (link delay and jitter, the F/T filter) are the helpers of
- * nnsim_effects.h, as modelgen/sim/effects.py holds them for the Python plants.
+ * nnsim_effects.h, as modelgen/sim/plants/effects.py holds them for the Python plants.
  */
 #ifndef NNSIM_H
 #define NNSIM_H
@@ -46,7 +46,7 @@ extern "C" {
 #define NNSIM_SAMPLE_MAX (NNVSIC_NQ_MAX > 6 ? NNVSIC_NQ_MAX : 6) /**< values per link sample */
 #define NNSIM_LINKS 4       /**< delay lines: command 1, command 2, sensor 1, sensor 2 */
 #define NNSIM_TRACE_BASE 62 /**< the scene-independent columns of a trace row
-                                 (modelgen.sim.run.TRACE_COLUMNS) */
+                                 (modelgen.sim.trace.TRACE_COLUMNS) */
 /** Columns of one trace row: the base ones, then q1, q2, q_cmd1, q_cmd2 (JOINT_COLUMNS). */
 #define NNSIM_TRACE_COLS (NNSIM_TRACE_BASE + 2 * (NNVSIC_NQ1 + NNVSIC_NQ2))
 
@@ -82,7 +82,7 @@ typedef struct {
     double tool_p[3];                      /**< tool frame in the last joint, translation (m) */
 } nnsim_arm;
 
-/** Every constant of the plant (modelgen.sim.plant.PlantParams and what Plant derives). */
+/** Every constant of the plant (modelgen.sim.world.PlantParams and what Plant derives). */
 typedef struct {
     double dt;                /**< control period (s) */
     double h;                 /**< sub-step (s) */
@@ -162,7 +162,7 @@ typedef struct {
     double f_d;               /**< desired internal force of the scenario (N), trace column */
 } nnsim_scenario;
 
-/** A delay line (modelgen.sim.effects.DelayLine): the samples sent, a ring buffer. */
+/** A delay line (modelgen.sim.plants.effects.DelayLine): the samples sent, a ring buffer. */
 typedef struct {
     int32_t len;              /**< samples held: cycles + jitter + 1 */
     int32_t head;             /**< slot of the oldest sample */
@@ -173,7 +173,7 @@ typedef struct {
     double x[NNSIM_QUEUE_MAX][NNSIM_SAMPLE_MAX]; /**< the samples */
 } nnsim_delay;
 
-/** The plant's state (the attributes of modelgen.sim.plant.Plant). */
+/** The plant's state (the attributes of modelgen.sim.plants.analytic.Plant). */
 typedef struct {
     double t;                            /**< plant time, the sum of the sub-steps (s) */
     double q[2][NNVSIC_NQ_MAX];          /**< joints of both arms (encoders) */
@@ -232,7 +232,7 @@ int nnsim_run(nnsim_loop *loop, int32_t count, const double *noise, double *trac
               nnsim_plant_state *states);
 
 /** @brief Comma-separated names of the NNSIM_TRACE_BASE base columns, in order (the joint
- *         columns that follow are named by modelgen.sim.run.joint_columns). */
+ *         columns that follow are named by modelgen.sim.trace.joint_columns). */
 const char *nnsim_trace_names(void);
 
 /** @brief NNSIM_TRACE_COLS of this build (the base columns and the joint ones). */

@@ -1,6 +1,6 @@
 /**
  * @file nnsim_effects.c
- * @brief The plant-independent effects (modelgen/sim/effects.py, function by function).
+ * @brief The plant-independent effects (modelgen/sim/plants/effects.py, function by function).
  */
 #include <math.h>
 #include <string.h>

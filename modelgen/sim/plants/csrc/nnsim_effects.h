@@ -1,6 +1,6 @@
 /**
  * @file nnsim_effects.h
- * @brief Effects that sit around any plant's dynamics (modelgen/sim/effects.py in C): a delay
+ * @brief Effects that sit around any plant's dynamics (modelgen/sim/plants/effects.py in C): a delay
  *        line with per-sample jitter for commands and readings, and the F/T sensor's own
  *        first-order low-pass filter.
  */

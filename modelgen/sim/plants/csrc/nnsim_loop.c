@@ -2,7 +2,7 @@
  * @file nnsim_loop.c
  * @brief The closed-loop driver: every control period read the plant's encoders and F/T
  *        sensors, evaluate x_od, call the public nnvsic_step, write the trace row, send the
- *        commands and advance the plant (modelgen.sim.run.simulate, period by period).
+ *        commands and advance the plant (modelgen.sim.loop.simulate, period by period).
  */
 #include <math.h>
 #include <string.h>
@@ -100,7 +100,7 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
     return NNSIM_OK;
 }
 
-/* One trace row at the control instant t (modelgen.sim.run.simulate). */
+/* One trace row at the control instant t (modelgen.sim.loop.simulate). */
 static void trace_row(const nnsim_loop *loop, double t, int status, const nnvsic_input *in,
                       const nnvsic_output *out, double *row)
 {

@@ -2,7 +2,7 @@
  * @file nnsim_math.h
  * @brief Small vector and 3x3 matrix helpers of the simulation code (row-major, double).
  *
- * Internal to modelgen/sim/csrc. Each helper evaluates in the order numpy's expression in
+ * Internal to modelgen/sim/plants/csrc. Each helper evaluates in the order numpy's expression in
  * plant.py reads (left to right), so the two plants round alike wherever numpy does not call
  * BLAS.
  */

@@ -3,7 +3,7 @@
  * @brief The analytic plant of docs/simulation.md in C: servoed true arms, a compliant object
  *        on two friction grips, the support, the pushes and the F/T sensors.
  *
- * A transcription of modelgen/sim/plant.py (class Plant), function by function and in the
+ * A transcription of modelgen/sim/plants/analytic.py (class Plant), function by function and in the
  * same order of operations; the comments name the Python method each function mirrors.
  */
 #include <math.h>

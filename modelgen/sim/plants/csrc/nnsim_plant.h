@@ -1,7 +1,7 @@
 /**
  * @file nnsim_plant.h
  * @brief Internal API of the C plant (nnsim_plant.c): one function per method of
- *        modelgen.sim.plant.Plant, with the same name and the same effect.
+ *        modelgen.sim.plants.analytic.Plant, with the same name and the same effect.
  */
 #ifndef NNSIM_PLANT_H
 #define NNSIM_PLANT_H

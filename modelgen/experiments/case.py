@@ -1,0 +1,272 @@
+"""One case of an experiment: run a scenario, measure it, write its files.
+
+:func:`run_case` builds the controller, runs :func:`modelgen.sim.loop.simulate` and
+measures the trace (:func:`case_metrics`: the force metrics of Tables 3-4, the control
+metrics, the warnings); :func:`write_case` writes ``metrics.json``, ``trace.csv`` and the
+figures of one case.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from modelgen.contract import FLAGS as FLAG_BITS
+from modelgen.contract import ControllerLike
+from modelgen.experiments.metrics import control_metrics, force_metrics
+from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
+from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
+from modelgen.sim.trace import AX, Trace
+
+Array = npt.NDArray[np.float64]
+
+
+def _first_time(t: Array, mask: npt.NDArray[np.bool_]) -> float | None:
+    idx = np.flatnonzero(mask)
+    return float(t[idx[0]]) if idx.size else None
+
+
+def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
+    """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
+
+    Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
+    tools in contact), ``release_time_s``, ``dropped`` (the object's centre ever more than
+    5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
+    ``object_error_rms_m`` (true object position against x_od, from the release on),
+    ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
+    ``n_faults``, ``first_fault_s``, and the control metrics of
+    :func:`modelgen.experiments.metrics.control_metrics` (noise floor, true-squeeze error, push
+    response, approach/hold split);
+    per runtime warning (docs/runtime.md, "Warnings") the cycles it held
+    (``warn_cmd_limited_cycles``, ``warn_joint_limit_cycles``, ``warn_tracking_cycles``), when
+    it first held (``first_joint_limit_s``, ``first_tracking_s``), ``track_err_max_m`` (the
+    largest distance of a measured tool point from its commanded point) and ``sat_joints``
+    (per arm, the joints that sat at a limit).
+    """
+    t = trace["t"]
+    fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=0.0, t_dist=scenario.first_push,
+                       band=scenario.band, steady_window=scenario.steady_window).as_dict()
+    rel = trace["released"] > 0.5
+    obj = trace.columns("obj_", AX)
+    des = trace.columns("des_", AX)
+    mid = 0.5 * (trace.columns("tool1_", AX) + trace.columns("tool2_", AX))
+    err = np.linalg.norm(obj - des, axis=1)
+    status = trace["status"]
+    both = (trace["contact1"] > 0.5) & (trace["contact2"] > 0.5)
+    f_true = trace["f_true"]
+    out: dict[str, Any] = dict(fm)
+    out.update({
+        "contact_time_s": _first_time(t, both),
+        "release_time_s": _first_time(t, rel),
+        "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),
+        "object_error_max_m": float(err[rel].max()) if np.any(rel) else None,
+        "object_error_rms_m": float(np.sqrt(np.mean(err[rel] ** 2))) if np.any(rel) else None,
+        "rmse_true_N": float(np.sqrt(np.mean((scenario.f_d - f_true) ** 2))),
+        "status_min": int(status.min()),
+        "n_warnings": int(np.count_nonzero(status > 0)),
+        "n_faults": int(np.count_nonzero(status < 0)),
+        "first_fault_s": _first_time(t, status < 0),
+        "final_f_I_N": float(trace["f_I"][-1]),
+    })
+    pushes = tuple((p.t0, p.force) for p in scenario.plant.pushes
+                   if p.t0 < scenario.duration and p.force != 0.0)
+    out.update(control_metrics(t, trace["f_I"], f_true, scenario.f_d, pushes=pushes,
+                               band=scenario.band,
+                               steady_window=scenario.steady_window).as_dict())
+    out.update(warning_summary(trace))
+    return out
+
+
+def warning_summary(trace: Trace) -> dict[str, Any]:
+    """The runtime warnings of a run, from the ``flags``, ``track_err`` and ``sat_joint`` columns.
+
+    Keys as in :func:`case_metrics`.
+    """
+    t = trace["t"]
+    flags = trace["flags"].astype(np.int64)
+    lim = (flags & (FLAG_BITS["JOINT_LIMIT1"] | FLAG_BITS["JOINT_LIMIT2"])) != 0
+    trk = (flags & (FLAG_BITS["TRACKING1"] | FLAG_BITS["TRACKING2"])) != 0
+    sat = [sorted({int(j) for j in trace[f"sat_joint{i}"] if j >= 0}) for i in (1, 2)]
+    return {
+        "warn_cmd_limited_cycles": int(np.count_nonzero(flags & FLAG_BITS["CMD_LIMITED"])),
+        "warn_joint_limit_cycles": int(np.count_nonzero(lim)),
+        "warn_tracking_cycles": int(np.count_nonzero(trk)),
+        "first_joint_limit_s": _first_time(t, lim),
+        "first_tracking_s": _first_time(t, trk),
+        "track_err_max_m": float(np.max(np.maximum(trace["track_err1"], trace["track_err2"]))),
+        "sat_joints": {"arm1": sat[0], "arm2": sat[1]},
+    }
+
+
+def warning_lines(metrics: Mapping[str, Any]) -> list[str]:
+    """One line per runtime warning that held in a run (what the CLI prints), else none."""
+    out = []
+    n = metrics.get("warn_joint_limit_cycles") or 0
+    if n:
+        joints = metrics.get("sat_joints", {})
+        which = "; ".join(f"{arm} joint{'s' if len(js) > 1 else ''} "
+                          f"{', '.join(str(j) for j in js)}"
+                          for arm, js in joints.items() if js)
+        out.append(f"NNVSIC_W_JOINT_LIMIT in {n} cycles from t = "
+                   f"{metrics['first_joint_limit_s']:.3g} s ({which} at a command limit): "
+                   "the arm cannot follow its command there")
+    n = metrics.get("warn_tracking_cycles") or 0
+    if n:
+        out.append(f"NNVSIC_W_TRACKING in {n} cycles from t = "
+                   f"{metrics['first_tracking_s']:.3g} s: a tool point was up to "
+                   f"{100 * metrics['track_err_max_m']:.3g} cm off its command")
+    return out
+
+
+@dataclass
+class CaseResult:
+    """One case: what ran, its trace and its metrics.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    method : str
+    backend : str
+    trace : Trace
+    plant : str
+        ``analytic`` or ``mujoco``.
+    metrics : dict
+        :func:`case_metrics`, with ``wall_time_s``.
+    engine : str
+        The loop that ran it, ``c`` or ``python`` (:func:`resolve_engine`).
+    """
+
+    scenario: Scenario
+    method: str
+    backend: str
+    trace: Trace
+    metrics: dict[str, Any]
+    engine: str = "python"
+    plant: str = "analytic"
+
+
+def run_case(
+    obj: str,
+    trajectory: str,
+    method: str,
+    *,
+    backend: str = "c",
+    config: str | Path | None = None,
+    duration: float | None = None,
+    seed: int = 0,
+    stiffness: float | None = None,
+    width: float | None = None,
+    width_estimate: float | None = None,
+    force: float | None = None,
+    overrides: Mapping[str, str] | None = None,
+    params: Mapping[str, float | Sequence[float]] | None = None,
+    progress: Callable[[float], None] | None = None,
+    controller: ControllerLike | None = None,
+    engine: str = "auto",
+    plant: str = "analytic",
+    observer: Callable[[Any, int], None] | None = None,
+    objects: Mapping[str, ObjectSpec] | None = None,
+) -> CaseResult:
+    """Build the controller and the scenario, simulate, and compute the metrics.
+
+    Parameters
+    ----------
+    obj, trajectory, method
+        The case (``modelgen.sim.scenarios.OBJECTS``, ``circle``/``rectangle``,
+        ``modelgen.cycle_layout.METHODS``).
+    backend
+        ``c`` or ``python``.
+    config
+        Scene config (default: the 9-DOF scene).
+    duration, seed, stiffness, width, width_estimate, force, overrides
+        See :func:`modelgen.sim.scenarios.make_scenario`.
+    params
+        Extra controller params by name (:func:`configure_controller`).
+    progress
+        Called with the fraction done.
+    controller
+        Use this controller instead of building one (its method should be ``method``).
+    engine
+        ``auto`` (default), ``c`` or ``python`` (:data:`ENGINES`, :func:`resolve_engine`).
+    plant
+        ``analytic`` or ``mujoco`` (:data:`PLANTS`).
+    observer
+        See :func:`simulate`.
+    objects
+        User objects by name (:func:`modelgen.sim.scenarios.load_objects`); ``obj`` may name
+        one. The scene's ``[object]`` estimate and ``[force] f_d`` stand unless the object or
+        a flag overrides them (``Scenario.note`` says which).
+
+    Raises
+    ------
+    NnvsicError
+        For any bad argument.
+    """
+    check_plant(plant)
+    ctrl = controller if controller is not None else make_controller(backend, method, config)
+    scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
+                         seed=seed, stiffness=stiffness, width=width,
+                         width_estimate=width_estimate, force=force, overrides=overrides,
+                         objects=objects, scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
+    used = resolve_engine(engine, ctrl, scen, plant)
+    t0 = time.perf_counter()
+    trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,
+                     observer=observer)
+    wall = time.perf_counter() - t0
+    metrics = case_metrics(trace, scen)
+    metrics["wall_time_s"] = wall
+    return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
+                      metrics=metrics, engine=used, plant=plant)
+
+
+def jsonable(x: Any) -> Any:
+    """``x`` with dataclasses, tuples, numpy scalars and non-finite floats made JSON-ready."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [jsonable(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, np.generic):
+        return jsonable(x.item())
+    return x
+
+
+def scenario_dict(scenario: Scenario) -> dict[str, Any]:
+    """The scenario as JSON-ready nested dicts."""
+    return dict(jsonable(scenario))
+
+
+def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Path]:
+    """Write ``metrics.json``, ``trace.csv`` and the plots of one case into ``out``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
+           "method": result.method, "backend": result.backend, "engine": result.engine,
+           "plant": result.plant,
+           **result.metrics,
+           "scenario": scenario_dict(result.scenario)}
+    paths = [out / "metrics.json", out / "trace.csv"]
+    paths[0].write_text(json.dumps(jsonable(doc), indent=2) + "\n")
+    result.trace.to_csv(paths[1])
+    if plots:
+        from modelgen.experiments import plots as pl
+
+        paths += pl.case_plots(result.trace, result.scenario, result.method, out)
+    return paths
