@@ -3,10 +3,10 @@
 The C plant, trajectory and driver are a second implementation of plants/analytic.py,
 trajectories.py and loop.simulate; these tests hold them together: piece by piece (SO(3) maps,
 the true arms' FK with mismatch on every robot of the zoo, the trajectories) and as whole loops,
-period by period on every field of the plant's state and on every trace column, over a 2 s run of each
-method and a run that goes through contact, grip slip and twist, the support's release, a push,
-a breathing balloon, a servo delay, a rectangle with its corners and a mismatch of both arms,
-and over each effect of hardware (link delay and jitter, elastic joints, the F/T filter,
+period by period on every field of the plant's state and on every trace column, over a 2 s run
+of each method and a run that goes through contact, grip slip and twist, the support's release,
+a push, a breathing balloon, a servo delay, a rectangle with its corners and a mismatch of both
+arms, and over each effect of hardware (link delay and jitter, elastic joints, the F/T filter,
 contact stiffness and width along the path) and the hardware preset.
 """
 
