@@ -1,5 +1,4 @@
-"""The readings of Eq. 27-28 (modelgen/experiments/law_readings.py): what docs/paper.md says of
-them.
+"""The readings of Eq. 27-28 (experiments/law_readings.py): what docs/paper.md says of them.
 
 Six 90 s cases on the compiled loop (about 3 s), and the params each reading changes.
 """
