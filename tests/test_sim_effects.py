@@ -1,4 +1,4 @@
-"""The plant-independent effects (sim/plants/effects.py): delay lines, jitter, filter, joint step."""
+"""The plant-independent effects (sim/plants/effects.py): delays, jitter, filter, joint step."""
 
 from __future__ import annotations
 
