@@ -1,4 +1,4 @@
-"""One closed-loop case: a controller (C or Python backend) driving the simulated plant.
+"""The closed loop: a controller (C or Python backend) driving a simulated plant, period by period.
 
 Each control period dt (the config's, 5 ms): the plant's encoders and F/T sensors are read,
 the desired object pose of the trajectory is evaluated, the controller steps once with the raw
@@ -9,12 +9,12 @@ plant advances: f_I(t_k) is what the controller computed from the readings at t_
 Two engines run the same loop (``engine``): ``python`` steps
 :class:`modelgen.sim.plants.analytic.Plant` from Python, one ``ctrl.step`` per period (the
 reference, any backend); ``c`` runs the whole case in compiled code
-(:mod:`modelgen.sim.plants.compiled`: the C plant around ``nnvsic_step``), for the C backend and the
-analytic plant. ``auto`` (the default) takes ``c`` when it can.
+(:mod:`modelgen.sim.plants.compiled`: the C plant around ``nnvsic_step``), for the C backend
+and the analytic plant. ``auto`` (the default) takes ``c`` when it can.
 
-Public API: :func:`make_controller`, :func:`configure_controller`, :func:`simulate`,
-:func:`run_case`, :func:`case_metrics`, :func:`write_case`, :func:`resolve_engine`,
-:class:`Trace`, :class:`CaseResult`.
+Public API: :func:`make_controller`, :func:`configure_controller`, :func:`resolve_engine`,
+:func:`simulate` (the trace is :class:`modelgen.sim.trace.Trace`; one measured case with its
+files is :mod:`modelgen.experiments.case`).
 """
 
 from __future__ import annotations
