@@ -1,4 +1,4 @@
-"""Output folders of simulate, campaign and sweep: checks, a lock, staged writes, a case store.
+"""Writing files whole, for every command: output-folder checks, a lock, staged writes.
 
 - :func:`check_out` refuses, with one line, an ``--out`` that is a file, lies below a file,
   cannot be written, or holds a folder where an output file goes.
@@ -8,9 +8,10 @@
 - :class:`Staging` writes the final files into ``DIR/.staging-<pid>/`` and moves each into
   place with ``os.replace`` (SIGINT held off meanwhile), so a file is either the old one, or
   the new one whole; an interrupted run removes its staging folder.
-- :class:`CaseStore` keeps one result per case in ``DIR/cases/<case>.json`` (plus an optional
-  ``.npy`` array), each written to a temporary file and renamed, with the run's settings in
-  ``DIR/cases/_run.json``; ``--resume`` reruns only the cases that are missing or invalid.
+- :func:`atomic_write_text`, :func:`file_mode` and :func:`sigint_held` are what ``generate``,
+  ``export``, ``rest-pose`` and the experiments write with.
+
+The experiments' resumable case store is :mod:`modelgen.experiments.store`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,8 @@
-"""The ``nnvsic`` command line: generate, export, poses, rest-pose, check, simulate, sweep."""
+"""The ``nnvsic`` command line's parser and entry point, and the model commands.
+
+``generate``, ``export``, ``poses`` and ``bench`` are here; the simulator's commands are
+:mod:`modelgen.cli.sim`, the scene tools' :mod:`modelgen.cli.scene`.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,9 @@
-"""The resumable store of an experiment's cases: one JSON record per case, written whole."""
+"""The resumable store of an experiment's cases: one JSON record per case, written whole.
+
+:class:`CaseStore` keeps one result per case in ``DIR/cases/<case>.json`` (plus an optional
+``.npy`` array), each written to a temporary file and renamed, with the run's settings in
+``DIR/cases/_run.json``; ``--resume`` reruns only the cases that are missing or invalid.
+"""
 
 from __future__ import annotations
 
