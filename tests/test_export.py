@@ -12,6 +12,7 @@ from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.export.artefacts import ARTEFACTS, CASADI_FUNCTIONS, selected_functions
 from modelgen.export.generate import (
+    MANIFEST,
     STAMP_MARK,
     TEMPLATE_DIR,
     _template_env,
@@ -42,13 +43,14 @@ def test_generation_is_reproducible(fresh: dict[str, str], tmp_path: Path) -> No
     again = render_tree(load_config())
     assert again == fresh
     write_tree(again, tmp_path)
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(a.path for a in ARTEFACTS)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [MANIFEST, *(a.path for a in ARTEFACTS)])
     assert diff_tree(fresh, tmp_path) == ""
 
 
 def test_every_file_is_listed_and_stamped(fresh: dict[str, str]) -> None:
     assert sorted(fresh) == sorted(a.path for a in ARTEFACTS)
-    assert sorted(p.name for p in GENERATED.iterdir()) == sorted(fresh)
+    assert sorted(p.name for p in GENERATED.iterdir() if p.name != MANIFEST) == sorted(fresh)
     cfg = load_config()
     for name, text in fresh.items():
         head = "\n".join(text.splitlines()[:8])

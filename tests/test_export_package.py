@@ -21,7 +21,7 @@ import pytest
 from modelgen.cli import main
 from modelgen.config import DATA_DIR, load_config
 from modelgen.contract import STATUS, STATUS_NAMES
-from modelgen.export.generate import STAMP_MARK, TEMPLATE_DIR
+from modelgen.export.generate import MANIFEST, STAMP_MARK, TEMPLATE_DIR
 from modelgen.export.package import (
     package_files,
     rename_prefix,
@@ -365,7 +365,7 @@ def test_stamps_name_the_export_command(tmp_path: Path) -> None:
            "nnvsic,cic", "--precision", "float32")
     command = ("nnvsic export --config panda.toml --out <this folder> --prefix pa "
                "--methods cic,nnvsic --precision float32")
-    files = [p for p in (tmp_path / "x").rglob("*") if p.is_file()]
+    files = [p for p in (tmp_path / "x").rglob("*") if p.is_file() and p.name != MANIFEST]
     assert len(files) >= 17
     for path in files:
         head = "\n".join(path.read_text().splitlines()[:3])
@@ -603,7 +603,8 @@ def test_generate_stamps_name_their_command(tmp_path: Path) -> None:
         out = tmp_path / str(len(args))
         assert main(["generate", *args, "--out", str(out)]) == 0
         for path in out.iterdir():
-            assert f"regenerate with `{command}`." in path.read_text()[:200], path
+            if path.name != MANIFEST:  # the list of what the run wrote (JSON)
+                assert f"regenerate with `{command}`." in path.read_text()[:200], path
     committed = (REPO / "generated" / "nnvsic_model.h").read_text()[:200]
     assert "regenerate with `make generate`." in committed
 
@@ -619,3 +620,50 @@ def test_one_precision_flag_alone_fails_at_compile_time(tmp_path: Path) -> None:
         proc = subprocess.run(base + flags, capture_output=True, text=True, check=False)
         assert (proc.returncode == 0) == ok, (flags, proc.stderr)
         assert ok or "nnvsic_real_is_casadi_real" in proc.stderr
+
+
+def test_a_reexport_keeps_the_users_copies_and_edits(tmp_path: Path) -> None:
+    """Only what the last export wrote, unchanged, is removed.
+
+    Never a copy that carries the stamp text (a firmware started from the example, tuned
+    params), never an edited file.
+    """
+    out = export(tmp_path / "pkg", "--prefix", "aa")
+    mine = out / "examples" / "my_firmware.c"
+    mine.write_text((out / "examples" / "example_main.c").read_text())
+    tuned = out / "src" / "aa_params_tuned.c"
+    tuned.write_text((out / "src" / "aa_params.c").read_text())
+    edited = out / "src" / "aa_kin.c"
+    edited.write_text(edited.read_text() + "/* my fix */\n")
+    export(out, "--prefix", "bb")
+    assert mine.is_file() and tuned.is_file() and edited.read_text().endswith("/* my fix */\n")
+    assert not (out / "include" / "aa.h").exists() and (out / "include" / "bb.h").is_file()
+    export(out, "--prefix", "bb")  # a run that removes nothing keeps them too
+    assert mine.is_file() and tuned.is_file() and edited.is_file()
+
+
+def test_generate_keeps_the_users_copies(tmp_path: Path) -> None:
+    gen = tmp_path / "gen"
+    assert main(["generate", "--out", str(gen)]) == 0
+    copy = gen / "my_main.c"
+    copy.write_text((gen / "example_main.c").read_text())
+    assert main(["generate", "--out", str(gen), "--methods", "nnvsic"]) == 0
+    assert main(["generate", "--out", str(gen)]) == 0
+    assert copy.is_file()
+
+
+def test_generate_and_export_do_not_write_into_each_others_trees(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = export(tmp_path / "pkg")
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert main(["generate", "--out", str(out)]) == 2
+    assert "holds an `nnvsic export` tree" in capsys.readouterr().err
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    (out / ".nnvsic-manifest.json").unlink()  # an export from before manifests: its markers
+    assert main(["generate", "--out", str(out)]) == 2
+    gen = tmp_path / "gen"
+    assert main(["generate", "--out", str(gen)]) == 0
+    assert main(["export", "--out", str(gen)]) == 2
+    assert "holds an `nnvsic generate` tree" in capsys.readouterr().err
+    assert sorted(p.name for p in gen.iterdir() if not p.name.startswith(".")) == sorted(
+        p.name for p in (tmp_path / "gen").iterdir() if not p.name.startswith("."))

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import difflib
+import hashlib
 import importlib.metadata
+import json
 import math
 import os
 import re
@@ -608,19 +610,103 @@ def commit_files(files: dict[str, str], out_dir: Path) -> list[Path]:
     return [out_dir / rel for rel in files]
 
 
-def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
-    """Write generated files into ``out_dir``; remove stale generated files no longer listed.
+MANIFEST = ".nnvsic-manifest.json"
+"""The hidden file in an output folder that lists what the last ``generate`` or ``export`` wrote
+there: ``{"kind": "generate"|"export", "files": {path: sha256 of its text}}``."""
 
-    The files are written whole or not at all (:func:`commit_files`).
+KINDS = ("generate", "export")
+
+_MARKERS = {"generate": ("nnvsic_generated.mk", "nnvsic_casadi.c"),
+            "export": ("CMakeLists.txt", "nnvsic.pc.in", "cmake")}
+"""Files that only a tree of that kind holds: how a folder written before manifests existed is
+recognised (with the stamp in its first lines)."""
+
+
+def _sha(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def read_manifest(out_dir: Path) -> tuple[str, dict[str, str]] | None:
+    """The kind and the files (path -> sha256) of the manifest in ``out_dir``; None if none.
+
+    A manifest that cannot be read or parsed counts as none: nothing is then removed.
+    """
+    try:
+        doc = json.loads((out_dir / MANIFEST).read_text())
+        kind, files = doc["kind"], doc["files"]
+        if kind in KINDS and isinstance(files, dict) and all(
+                isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
+            return kind, dict(files)
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    return None
+
+
+def _stamped(path: Path) -> bool:
+    try:
+        with open(path, errors="replace") as fh:
+            return STAMP_MARK in fh.read(400)
+    except OSError:
+        return False
+
+
+def tree_kind(out_dir: Path) -> str | None:
+    """``generate`` or ``export`` when ``out_dir`` holds such a tree (manifest, else markers)."""
+    found = read_manifest(out_dir)
+    if found is not None:
+        return found[0]
+    for kind, names in _MARKERS.items():
+        for name in names:
+            path = out_dir / name
+            if path.is_dir() and any(_stamped(p) for p in path.iterdir() if p.is_file()):
+                return kind
+            if path.is_file() and _stamped(path):
+                return kind
+    return None
+
+
+def commit_tree(files: dict[str, str], out_dir: Path, kind: str) -> list[Path]:
+    """Write a ``generate`` or ``export`` tree whole, then remove what only the last run wrote.
+
+    Only the files listed in the folder's manifest (:data:`MANIFEST`) as written by the last
+    run of the same kind, no longer part of this one, and still holding exactly what that run
+    wrote, are removed; any other file (a user's copy of a generated file, an edited one, a
+    build folder) is kept, whatever text it carries. The new manifest is written with the
+    files, in the same all-or-nothing commit (:func:`commit_files`).
+
+    Raises
+    ------
+    NnvsicError
+        ``out_dir`` holds a tree of the other kind (``generate`` into an export folder, or
+        the reverse); nothing is written then.
+    """
+    other = tree_kind(out_dir) if out_dir.is_dir() else None
+    if other is not None and other != kind:
+        raise NnvsicError(f"{out_dir} holds an `nnvsic {other}` tree: `nnvsic {kind}` does "
+                          "not write into it (choose another --out)")
+    old = read_manifest(out_dir) if out_dir.is_dir() else None
+    manifest = {"kind": kind, "files": {rel: _sha(text) for rel, text in sorted(files.items())}}
+    written = commit_files({**files, MANIFEST: json.dumps(manifest, indent=1) + "\n"}, out_dir)
+    for rel, digest in sorted((old[1] if old else {}).items()):
+        path = out_dir / rel
+        if rel in files or not path.is_file() or path.is_symlink():
+            continue
+        try:
+            if _sha(path.read_text()) == digest:
+                path.unlink()
+        except (OSError, UnicodeDecodeError):
+            continue
+    return [p for p in written if p.name != MANIFEST]
+
+
+def write_tree(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write generated files into ``out_dir`` (:func:`commit_tree`, kind ``generate``).
+
+    The files are written whole or not at all; generated files of the last ``generate`` into
+    the same folder that this one no longer holds are removed, nothing else.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = commit_files(files, out_dir)
-    for old in sorted(out_dir.iterdir()):
-        if old.is_file() and old.name not in files and not old.name.startswith("."):
-            head = old.read_text(errors="replace")[:200]
-            if STAMP_MARK in head:
-                old.unlink()
-    return written
+    return commit_tree(files, out_dir, "generate")
 
 
 def diff_tree(files: dict[str, str], gen_dir: Path) -> str:

@@ -30,8 +30,9 @@ from modelgen.export.generate import (
     _template_env,
     check_emitted,
     check_methods,
-    commit_files,
+    commit_tree,
     is_default_config,
+    read_manifest,
     render_tree,
     split_stamp,
     stamp,
@@ -349,33 +350,27 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
 def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
     """Write an exported package into ``out_dir``.
 
-    Files of an earlier export that the new one no longer holds are removed; any other file
-    in the folder (a build folder, the user's own files) is left alone. The files are
-    written whole or not at all (:func:`modelgen.export.generate.commit_files`).
+    Files of the last export into the folder that the new one no longer holds are removed
+    (only those, by its manifest: :func:`modelgen.export.generate.commit_tree`); any other file
+    in the folder (a build folder, the user's own files, a copy of an exported file) is left
+    alone. The files are written whole or not at all.
 
     Raises
     ------
     NnvsicError
-        When a file to be written exists and was not written by an export (its first lines
-        carry no stamp); nothing is written then.
+        When a file to be written exists and was not written by an export (it is not in the
+        folder's manifest and carries no stamp), or the folder holds a ``generate`` tree;
+        nothing is written then.
     """
-    wanted = {f.path for f in files}
+    old = read_manifest(out_dir) if out_dir.is_dir() else None
+    listed = set(old[1]) if old else set()
     for f in files:
         path = out_dir / f.path
-        if path.exists() and (not path.is_file() or STAMP_MARK not in _head(path)):
+        if path.exists() and f.path not in listed and (
+                not path.is_file() or STAMP_MARK not in _head(path)):
             raise NnvsicError(f"{path} exists and was not written by nnvsic: choose an "
                               "empty --out folder or an earlier export")
-    written = commit_files({f.path: f.text for f in files}, out_dir)
-    for folder in ("", "include", "src", "examples", "cmake"):
-        base = out_dir / folder
-        if not base.is_dir():
-            continue
-        for old in sorted(base.iterdir()):
-            rel = old.relative_to(out_dir).as_posix()
-            if (old.is_file() and rel not in wanted and not old.name.startswith(".")
-                    and STAMP_MARK in _head(old)):
-                old.unlink()
-    return written
+    return commit_tree({f.path: f.text for f in files}, out_dir, "export")
 
 
 def _head(path: Path) -> str:
