@@ -667,3 +667,27 @@ def test_generate_and_export_do_not_write_into_each_others_trees(
     assert "holds an `nnvsic generate` tree" in capsys.readouterr().err
     assert sorted(p.name for p in gen.iterdir() if not p.name.startswith(".")) == sorted(
         p.name for p in (tmp_path / "gen").iterdir() if not p.name.startswith("."))
+
+
+@pytest.mark.parametrize("prefix, other, name", [
+    ("left_ft", "left", "left_ft_step"),      # the front-end of an export `left`
+    ("left_kin", "left", "left_kin_tool_pose"),
+    ("right_tare", "right", "right_tare"),    # nnvsic_tare
+    ("a_casadi", "a", "a_casadi_real"),
+])
+def test_a_prefix_that_another_exports_names_would_hold_is_refused(
+        prefix: str, other: str, name: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "pkg"
+    assert main(["export", "--out", str(out), "--prefix", prefix]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"collides with an export of prefix '{other}'" in err
+    assert not out.exists()
+    # and the names really coincide: the other export defines what ours would
+    mine = {n for f in package_files(load_config(), other) for n in re.findall(r"\w+", f.text)}
+    assert name in mine
+
+
+def test_prefixes_that_share_a_start_but_cannot_collide_are_accepted() -> None:
+    for prefix in ("left_arm", "arm9", "robot_a", "left2"):
+        assert package_files(load_config(), prefix)

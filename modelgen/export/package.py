@@ -344,7 +344,53 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         out.append(PackageFile(f.path, f.made_by, f.role,
                                stamp(art, cfg, f.made_by, command) + f.text))
     check_emitted({f.path: f.text for f in out if f.path.endswith((".c", ".h"))})
+    check_prefix_collisions(prefix, [f.text for f in out if f.path.endswith((".c", ".h"))])
     return out
+
+
+def name_suffixes(prefix: str, texts: Sequence[str]) -> set[str]:
+    """What follows ``prefix`` (or ``PREFIX``) in the identifiers of ``texts`` that start with it.
+
+    Upper-case suffixes come back lower-cased with a trailing NUL, to keep the two apart.
+    """
+    upper = prefix.upper()
+    out: set[str] = set()
+    for text in texts:
+        for word in _IDENT.findall(text):
+            for p in (prefix, upper):
+                rest = word[len(p):]
+                if word.startswith(p) and (rest == "" or rest.startswith("_")):
+                    out.add(rest if p == prefix else rest.lower() + "\0")
+    return out
+
+
+def check_prefix_collisions(prefix: str, texts: Sequence[str]) -> None:
+    """Refuse a prefix whose names another valid prefix's export also defines.
+
+    An export's names are ``prefix + s`` for its suffixes s (``_step``, ``_ft_step``, ...).
+    ``prefix = base_tail`` collides with an export of ``base`` when some suffix s' of ours
+    makes ``_tail + s'`` one of the suffixes too: ``left_ft`` + ``_step`` is ``left`` +
+    ``_ft_step``, the front-end of an export ``left``. Such a prefix is refused with one line.
+
+    Raises
+    ------
+    NnvsicError
+        Naming the other prefix and the name both exports would define.
+    """
+    suffixes = name_suffixes(prefix, texts)
+    cuts = [k for k, ch in enumerate(prefix) if ch == "_"]
+    for k in cuts:
+        base, tail = prefix[:k], prefix[k:]
+        for s in sorted(suffixes, key=lambda x: (x != "_step", x)):  # the clearest example first
+            upper = s.endswith("\0")
+            mine = (tail.upper() + s[:-1].upper()) if upper else tail + s
+            theirs = mine.lower() + "\0" if upper else mine
+            if theirs in suffixes:
+                name = (base.upper() + mine) if upper else base + mine
+                raise NnvsicError(f"--prefix '{prefix}' collides with an export of prefix "
+                                  f"'{base}': both would define {name}; choose a prefix "
+                                  f"whose parts after an underscore are not "
+                                  f"'{tail.lstrip('_')}'")
 
 
 def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
