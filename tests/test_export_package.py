@@ -246,17 +246,15 @@ def test_pkg_config_consumer_links_both(two: dict[str, Installed], tmp_path: Pat
     env = dict(os.environ, PKG_CONFIG_PATH=os.pathsep.join(
         str(i.root / "lib" / "pkgconfig") for i in two.values()))
     outputs: list[str] = []
-    for extra in ([], ["--static"]):
-        flags = run(["pkg-config", "--cflags", "--libs", *extra, "arm9", "panda"],
-                    env=env).split()
+    # PREFIX.pc: the shared library (found at run time by the rpath here); PREFIX-static.pc: the
+    # archives, exactly as docs/firmware.md shows them, with no flag of ours added
+    for names in (["arm9", "panda"], ["arm9-static", "panda-static"]):
+        flags = run(["pkg-config", "--cflags", "--libs", *names], env=env).split()
         exe = tmp_path / f"app{len(outputs)}"
-        if extra:  # our archives, the system's shared libm
-            link = [w for f in flags for w in (
-                ["-Wl,-Bstatic", f, "-Wl,-Bdynamic"] if f in ("-larm9", "-lpanda") else [f])]
-        else:
-            link = [*flags, *(f"-Wl,-rpath,{i.root / 'lib'}" for i in two.values())]
-        run(["cc", *CONSUMER_WARNINGS, src, *link, "-o", exe])
-        outputs.append(run([exe]))
+        rpath = [] if outputs else [f"-Wl,-rpath,{i.root / 'lib'}" for i in two.values()]
+        run(["cc", *CONSUMER_WARNINGS, src, *flags, *rpath, "-o", exe])
+        outputs.append(run([exe], env={k: v for k, v in os.environ.items()
+                                       if k != "LD_LIBRARY_PATH"}))
     assert "libarm9.so" not in run(["readelf", "-d", tmp_path / "app1"])
     assert "libarm9.so.0" in run(["readelf", "-d", tmp_path / "app0"])
     assert outputs[0] == outputs[1]

@@ -256,7 +256,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
     -------
     list of PackageFile
         Sources under ``src/``, headers under ``include/``, ``examples/example_main.c``,
-        ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``
+        ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``,
+        ``PREFIX-static.pc.in``
         and ``README.md``, each opening with a stamp that names the export command.
 
     Raises
@@ -322,6 +323,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         (f"cmake/{prefix}-config.cmake.in", "config.cmake.in.j2",
          "template of the CMake package config"),
         (f"{prefix}.pc.in", "pc.in.j2", "template of the pkg-config file"),
+        (f"{prefix}-static.pc.in", "pc-static.in.j2",
+         "template of the pkg-config file of the static archive"),
         ("README.md", "README.md.j2", "what the package holds and how to build it"),
     )
     files: list[PackageFile] = []
