@@ -94,6 +94,59 @@ def test_panda_scene_builds_with_its_meshes() -> None:
         assert np.max(np.abs(pl.p_T[i] - p)) < tol.MUJOCO_FK_ABS
 
 
+def test_a_kinova_arm_with_collada_meshes_builds(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """Kinova's URDF has only .dae meshes, which MuJoCo cannot decode.
+
+    Each collision becomes its mesh's bounding box, one warning line per link names it, and
+    the tool sites still agree with the true kinematics.
+    """
+    from tests.conftest import ZOO, zoo_config_text
+
+    kinova = next(r for r in ZOO if r.name == "kinova")
+    cfg_path = tmp_path / "kinova.toml"
+    cfg_path.write_text(zoo_config_text(kinova))
+    ctrl = make_controller("python", "nnvsic", cfg_path)
+    pl = _plant(ctrl, make_scenario("plastic", pose0=tuple(ctrl.cfg.object.pose0)))
+    warned = [ln for ln in capsys.readouterr().err.splitlines() if "no MuJoCo decoder" in ln]
+    assert warned and all(ln.startswith("nnvsic: warning: MuJoCo plant: link ") for ln in warned)
+    assert all(".dae" in ln and "bounding box" in ln for ln in warned)
+    import mujoco
+
+    boxes = [g for g in range(pl.model.ngeom) if pl.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+             and pl.model.geom_size[g].max() > 0.01]
+    assert len(boxes) >= len(warned) and pl.model.nmesh == 0
+    for i, arm in enumerate(ctrl.arms):
+        p, _ = TrueArm(arm, ArmMismatch()).tool_pose(arm.q_rest)
+        assert np.max(np.abs(pl.p_T[i] - p)) < tol.MUJOCO_FK_ABS
+
+
+def test_collada_bounds_follow_the_unit_and_the_node_matrix(tmp_path: Path) -> None:
+    from modelgen.sim.plants.mujoco import _collada_box, readable_meshes
+
+    dae = tmp_path / "m.dae"
+    dae.write_text(
+        '<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema"><asset>'
+        '<unit meter="0.001"/></asset><library_geometries><geometry id="g"><mesh>'
+        '<source id="p"><float_array>0 0 0 100 200 300 -100 0 50</float_array></source>'
+        '<vertices id="v"><input semantic="POSITION" source="#p"/></vertices></mesh>'
+        '</geometry></library_geometries><library_visual_scenes><visual_scene><node>'
+        '<matrix>1 0 0 10 0 1 0 0 0 0 1 0 0 0 0 1</matrix><instance_geometry url="#g"/>'
+        '</node></visual_scene></library_visual_scenes></COLLADA>')
+    box = _collada_box(dae)
+    assert box is not None
+    assert np.allclose(box[0], [-0.09, 0.0, 0.0]) and np.allclose(box[1], [0.11, 0.2, 0.3])
+    urdf = (f'<robot name="r"><link name="a"><collision><origin xyz="1 0 0" rpy="0 0 0"/>'
+            f'<geometry><mesh filename="{dae}" scale="2 1 1"/></geometry></collision>'
+            f'<visual><geometry><mesh filename="{dae}"/></geometry></visual></link></robot>')
+    text, notes = readable_meshes(urdf)
+    assert "<visual" not in text and 'size="0.4 0.2 0.3"' in text and 'xyz="1.02 0.1 0.15"' in text
+    assert len(notes) == 1 and "link a" in notes[0]
+    bad = urdf.replace(str(dae), str(tmp_path / "missing.dae"))
+    text, notes = readable_meshes(bad)
+    assert "<collision" not in text and "dropped" in notes[0]
+
+
 def test_sensor_is_the_contact_wrench(ctrl: ControllerLike) -> None:
     """The load-compensated F/T reading equals the contact wrenches on the end effector."""
     scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)

@@ -55,6 +55,8 @@ from __future__ import annotations
 import math
 import os
 import re
+import sys
+import xml.etree.ElementTree as ET
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
@@ -197,6 +199,118 @@ def _resolve_meshes(urdf_text: str, urdf_dir: Path) -> str:
     return re.sub(r'(filename\s*=\s*)"([^"]*)"', repl, urdf_text)
 
 
+MESH_DECODERS = (".stl", ".obj", ".msh")
+"""Mesh file formats MuJoCo reads itself; any other (COLLADA ``.dae``, ...) is replaced."""
+
+
+def _collada_box(path: Path) -> tuple[Array, Array] | None:
+    """Axis-aligned bounds (lo, hi) of a COLLADA file's vertices in metres, or None.
+
+    Reads the ``POSITION`` sources of every mesh, scaled by ``<asset><unit meter>`` and moved
+    by the ``<matrix>`` of each node that instances it (nested nodes composed).
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return None
+    ns = root.tag.partition("}")[0] + "}" if root.tag.startswith("{") else ""
+    unit = root.find(f"{ns}asset/{ns}unit")
+    scale = float(unit.get("meter", "1")) if unit is not None else 1.0
+    points: dict[str, Array] = {}
+    for geom in root.iter(f"{ns}geometry"):
+        mesh = geom.find(f"{ns}mesh")
+        if mesh is None:
+            continue
+        sources = {src.get("id"): src for src in mesh.findall(f"{ns}source")}
+        for inp in mesh.iter(f"{ns}input"):
+            if inp.get("semantic") != "POSITION":
+                continue
+            src = sources.get((inp.get("source") or "").lstrip("#"))
+            arr = src.find(f"{ns}float_array") if src is not None else None
+            if arr is not None and arr.text:
+                xyz = np.array(arr.text.split(), dtype=float)
+                if xyz.size >= 3 and xyz.size % 3 == 0:
+                    points[geom.get("id") or ""] = xyz.reshape(-1, 3)
+    if not points:
+        return None
+    placed: list[Array] = []
+
+    def visit(node: ET.Element, tf: Array) -> None:
+        m = node.find(f"{ns}matrix")
+        if m is not None and m.text:
+            tf = tf @ np.array(m.text.split(), dtype=float).reshape(4, 4)
+        for inst in node.findall(f"{ns}instance_geometry"):
+            pts = points.get((inst.get("url") or "").lstrip("#"))
+            if pts is not None:
+                placed.append(pts @ tf[:3, :3].T + tf[:3, 3])
+        for child in node.findall(f"{ns}node"):
+            visit(child, tf)
+
+    for scene in root.iter(f"{ns}visual_scene"):
+        for node in scene.findall(f"{ns}node"):
+            visit(node, np.eye(4))
+    allp = np.vstack(placed or list(points.values())) * scale
+    if not np.all(np.isfinite(allp)):
+        return None
+    return allp.min(axis=0), allp.max(axis=0)
+
+
+def readable_meshes(urdf_text: str) -> tuple[str, list[str]]:
+    """The URDF with every mesh MuJoCo cannot decode replaced, and one warning per link.
+
+    A visual with such a mesh is dropped (the plant discards visuals anyway). A collision
+    with one becomes a box of the mesh's bounds (:func:`_collada_box`, the file's ``scale``
+    applied), centred where the mesh's bounds are; when the bounds cannot be read the
+    collision is dropped. Mesh file names must already be absolute (:func:`_resolve_meshes`).
+    """
+    try:
+        root = ET.fromstring(urdf_text)
+    except ET.ParseError:
+        return urdf_text, []  # MuJoCo's own parser then names the problem
+    warnings: list[str] = []
+    changed = False
+    for link in root.iter("link"):
+        boxes = dropped = 0
+        exts: set[str] = set()
+        for kind in ("visual", "collision"):
+            for el in list(link.findall(kind)):
+                mesh = el.find("geometry/mesh")
+                name = mesh.get("filename", "") if mesh is not None else ""
+                if mesh is None or Path(name).suffix.lower() in MESH_DECODERS:
+                    continue
+                changed = True
+                exts.add(Path(name).suffix.lower() or "(none)")
+                box = _collada_box(Path(name)) if kind == "collision" else None
+                if box is None:
+                    link.remove(el)
+                    dropped += kind == "collision"
+                    continue
+                scale = np.array((mesh.get("scale") or "1 1 1").split(), dtype=float)
+                lo, hi = box[0] * scale, box[1] * scale
+                lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
+                org = el.find("origin")
+                if org is None:
+                    org = ET.SubElement(el, "origin")
+                xyz = np.array((org.get("xyz") or "0 0 0").split(), dtype=float)
+                rpy = np.array((org.get("rpy") or "0 0 0").split(), dtype=float)
+                centre = xyz + pin.rpy.rpyToMatrix(*rpy) @ (0.5 * (lo + hi))
+                org.set("xyz", " ".join(f"{v:.9g}" for v in centre))
+                geometry = el.find("geometry")
+                assert geometry is not None
+                geometry.remove(mesh)
+                size = np.maximum(hi - lo, 1e-4)
+                ET.SubElement(geometry, "box", size=" ".join(f"{v:.9g}" for v in size))
+                boxes += 1
+        if boxes or dropped:
+            what = ", ".join(p for p in (f"{boxes} collision mesh(es) -> bounding box"
+                                         if boxes else "",
+                                         f"{dropped} collision mesh(es) unreadable, dropped"
+                                         if dropped else "") if p)
+            warnings.append(f"MuJoCo plant: link {link.get('name')}: no MuJoCo decoder for "
+                            f"{'/'.join(sorted(exts))} meshes: {what}")
+    return (ET.tostring(root, encoding="unicode") if changed else urdf_text), warnings
+
+
 def _tool_body(arm: ArmModel) -> tuple[str, pin.SE3]:
     """The URDF link that carries the tool point, and T_i in that link's frame."""
     model = arm.model
@@ -268,7 +382,10 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     for i, (arm, sec, path) in enumerate(zip(arms, cfg.arms, cfg.urdf_paths, strict=True)):
         prefix = f"arm{i + 1}_"
         try:
-            text = _resolve_meshes(path.read_text(), path.resolve().parent)
+            text, notes = readable_meshes(_resolve_meshes(path.read_text(),
+                                                          path.resolve().parent))
+            for note in notes:
+                print(f"nnvsic: warning: {note}", file=sys.stderr)
             child = mj.MjSpec.from_string(_with_compiler(text))
         except (ValueError, OSError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
