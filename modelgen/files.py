@@ -56,9 +56,12 @@ def check_out(out: Path, outputs: Iterable[str] = ()) -> None:
     Raises
     ------
     NnvsicError
-        When ``out`` is a file, lies below a file, cannot be written (read-only), or holds a
-        folder named like one of ``outputs``.
+        When ``out`` is a file or a dangling symbolic link, lies below a file, cannot be
+        written (read-only), or holds a folder named like one of ``outputs``.
     """
+    if out.is_symlink() and not out.exists():
+        raise NnvsicError(f"--out {out} is a symbolic link to {os.readlink(out)}, which does "
+                          "not exist")
     if out.exists() and not out.is_dir():
         raise NnvsicError(f"--out {out} is a file, not a folder")
     base = _nearest_existing(out)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -376,3 +378,25 @@ def test_sigint_stops_a_campaign_within_2_s_and_keeps_it_clearly_incomplete(
     assert sorted(p.name for p in out.iterdir()) == ["cases"]  # no table, results or plots
     run = json.loads((out / "cases" / "_run.json").read_text())
     assert run["state"] == "interrupted"
+
+
+def test_out_a_dangling_symlink_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    link = tmp_path / "pkg"
+    link.symlink_to(tmp_path / "gone")
+    for cmd in (["export", "--out", str(link)], ["generate", "--out", str(link)]):
+        assert main(cmd) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is a symbolic link to" in err and "not exist" in err
+    assert link.is_symlink() and not (tmp_path / "gone").exists()
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="needs cmake")
+def test_the_printed_build_command_runs_in_a_folder_with_spaces(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "my dir" / "pkg $(touch HACKED)"  # CMake itself takes no ";" in a path
+    assert main(["export", "--out", str(out)]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("build: "))
+    command = line[len("build: "):].replace("PREFIX", shlex.quote(str(tmp_path / "inst")))
+    subprocess.run(["bash", "-c", command], cwd=tmp_path, check=True, capture_output=True)
+    assert (tmp_path / "inst" / "include" / "nnvsic.h").is_file()
+    assert not (tmp_path / "HACKED").exists()

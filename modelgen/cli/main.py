@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import shlex
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -94,8 +95,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
         written = write_package(files, out)
     print(f"wrote {len(written)} files of the C package '{args.prefix}' ({args.precision}, "
           f"scene '{cfg.scene.name}') to {out}")
-    print(f"build: cmake -S {out} -B {out}/build && cmake --build {out}/build "
-          f"&& cmake --install {out}/build --prefix PREFIX")
+    src, build = shlex.quote(str(out)), shlex.quote(str(out / "build"))
+    print(f"build: cmake -S {src} -B {build} && cmake --build {build} "
+          f"&& cmake --install {build} --prefix PREFIX")
     return 0
 
 
