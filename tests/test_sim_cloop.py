@@ -195,6 +195,57 @@ def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None
             assert np.max(np.abs(a - b)) <= CLOOP_TRAJ_ABS, (t, a, b)
 
 
+def _path_file(tmp_path: Path, rows: list[tuple[float, ...]], name: str = "path.csv") -> Path:
+    p = tmp_path / name
+    p.write_text("t,x,y,z,roll,pitch,yaw\n"
+                 + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows))
+    return p
+
+
+USER_PATH = [(0, 0, 0, 0, 0, 0, 0), (0.7, 0.004, -0.002, 0.01, 0.01, 0, 0),
+             (1.5, 0.01, 0.004, 0.025, 0.03, -0.01, 0.02), (2.2, 0.006, 0.01, 0.03, 0.0, 0, 0)]
+"""A user's path of three segments, fast enough to move the object inside a 3.5 s loop."""
+
+
+def test_user_path_is_the_python_one(lib: cloop.LoopLibrary, tmp_path: Path) -> None:
+    scen = make_scenario("plastic", str(_path_file(tmp_path, USER_PATH)),
+                         pose0=(0.01, -0.02, 0.9, 0.1, 0.0, -0.2))
+    tr = scen.trajectory
+    knots = tr.t_start + np.array([r[0] for r in USER_PATH])
+    near = (knots[None, :] + np.array([-1e-9, 0.0, 1e-9])[:, None]).ravel()
+    for t in np.concatenate([np.linspace(0.0, 20.0, 2001), near]):
+        ref = tr(float(t))
+        got = lib.traj(scen, float(t))
+        for a, b in zip(got, ref, strict=True):
+            assert np.max(np.abs(a - b)) <= CLOOP_TRAJ_ABS, (t, a, b)
+
+
+def test_user_path_loop_agrees(tmp_path: Path) -> None:
+    """A user's path through the whole loop: state and trace period by period."""
+    ctrl = make_controller("c", "nnvsic")
+    scen = make_scenario("plastic", str(_path_file(tmp_path, USER_PATH)), seed=3,
+                         duration=3.5, overrides={"trajectory.t_start": "1.0",
+                                                  "plant.support.t_release": "1.0"})
+    assert resolve_engine("auto", ctrl, scen) == "c"
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    des_z = tr_py[:, NAMES.index("des_z")]
+    assert np.ptp(des_z) > 0.025  # the path moved the object
+    _check_agreement(tr_py, tr_c, py, c)
+
+
+def test_path_beyond_the_table_runs_on_python(tmp_path: Path) -> None:
+    ctrl = make_controller("c", "nnvsic")
+    for segments, engine in ((cloop.PATH_MAX, "c"), (cloop.PATH_MAX + 1, "python")):
+        rows = [(0.02 * k, 0, 0, 1e-6 * k, 0, 0, 0) for k in range(segments + 1)]
+        scen = make_scenario("plastic", str(_path_file(tmp_path, rows, f"p{segments}.csv")),
+                             duration=0.05)
+        assert resolve_engine("auto", ctrl, scen) == engine
+        if engine == "python":
+            assert "NNSIM_PATH_MAX" in cloop.unsupported(scen)
+            with pytest.raises(NnvsicError, match=f"{segments} segments"):
+                resolve_engine("c", ctrl, scen)
+
+
 # -- whole loops --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("method", METHODS)
@@ -458,6 +509,19 @@ def test_c_status_codes(lib: cloop.LoopLibrary) -> None:
             sc.plant.link_cycles[k], sc.plant.link_jitter[k] = cyc, jit
             assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
                                       ctypes.addressof(sc)) == -101, (k, cyc, jit)
+    for field, value in (("kind", 3), ("kind", -1), ("period", 0.0)):
+        sc = lib.scenario_struct(ctrl, scen)
+        setattr(sc.traj, field, value)
+        assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                                  ctypes.addressof(sc)) == -101, field
+    for n_seg, knots in ((0, [0.0, 1.0]), (cloop.PATH_MAX + 1, [0.0, 1.0]), (2, [0.0, 1.0, 1.0]),
+                         (1, [0.5, 1.0])):
+        sc = lib.scenario_struct(ctrl, scen)
+        sc.traj.kind, sc.traj.n_seg = 2, n_seg
+        for k, v in enumerate(knots):
+            sc.traj.knot[k] = v
+        assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
+                                  ctypes.addressof(sc)) == -101, (n_seg, knots)
     sc = lib.scenario_struct(ctrl, scen)
     sc.plant.arm[0].iq[0] = 99
     assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,

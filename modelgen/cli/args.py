@@ -102,6 +102,24 @@ def warn_rest_pose(config: str | None) -> None:
         print(f"nnvsic: warning: {line}", file=sys.stderr)
 
 
+TRAJECTORY_HELP = ("circle, rectangle, or a path file: CSV with the header "
+                   "t,x,y,z,roll,pitch,yaw (object pose relative to [object] pose0; s, m, rad; "
+                   "docs/simulation.md)")
+"""Help of every ``--trajectory``."""
+
+
+def check_trajectory(spec: str, config: str | None) -> Any:
+    """``--trajectory``: a paper kind as it is, a path file loaded and checked.
+
+    The file is checked against the scene's command limits
+    (:func:`modelgen.sim.trajectories.scene_path`); a bad one is one line.
+    """
+    from modelgen.config import load_config
+    from modelgen.sim.trajectories import scene_path
+
+    return scene_path(spec, load_config(config).safety)
+
+
 MAX_SEED = 2**63 - 1
 """Largest ``--seed`` (a 64-bit signed integer, as JSON readers and numpy take it)."""
 

@@ -14,7 +14,7 @@ from modelgen.config import SceneConfig, load_config, parse_config
 from modelgen.errors import NnvsicError
 from modelgen.robots import ArmModel, build_scene
 from modelgen.scene.targets import STANDOFF
-from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.trajectories import TRAJECTORIES, UserPath, scene_path, trajectory_label
 
 __all__ = ["add_check_arguments", "add_rest_pose_arguments", "check_command",
            "rest_pose_command"]
@@ -47,6 +47,10 @@ def add_rest_pose_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-path", action="store_true",
                    help="choose by the rest posture alone, not by the whole path")
     p.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    p.add_argument("--trajectory", metavar="T",
+                   help="choose by this path only: circle, rectangle or a path file (CSV "
+                        "with the header t,x,y,z,roll,pitch,yaw; default: circle and "
+                        "rectangle)")
     _object_arguments(p)
 
 
@@ -56,8 +60,9 @@ def add_check_arguments(p: argparse.ArgumentParser) -> None:
 
     d = CheckSettings()
     p.add_argument("--config", required=True, metavar="FILE", help="scene config (TOML)")
-    p.add_argument("--trajectory", choices=TRAJECTORIES,
-                   help="check this trajectory only (default: both)")
+    p.add_argument("--trajectory", metavar="T",
+                   help="check this path only: circle, rectangle or a path file (CSV with the "
+                        "header t,x,y,z,roll,pitch,yaw; default: circle and rectangle)")
     p.add_argument("--min-margin", type=float, default=d.min_margin, metavar="RAD",
                    help=f"smallest joint-limit margin, rad|m (default {d.min_margin:g})")
     p.add_argument("--min-sigma", type=float, default=d.min_sigma, metavar="S",
@@ -130,12 +135,14 @@ def rest_pose_command(args: argparse.Namespace) -> int:
         raise NnvsicError(f"--out {out}: {out.resolve().parent} is read-only")
     pushes = scen.plant.pushes if scen is not None else HARD_PUSHES
     inset = inset_of(scen)
+    kinds = _trajectories(args, cfg)
+    names = ", ".join(trajectory_label(k) for k in kinds)
     poses = solve_rest_poses(cfg, arms, standoff=args.standoff, keep_yaw=args.keep_yaw,
                              path=not args.no_path, pushes=pushes, inset=inset,
-                             seed=args.seed)
+                             seed=args.seed, trajectories=kinds)
     if not args.no_path:
         peak = max((abs(p.force) for p in pushes), default=0.0)
-        print(f"paths: {', '.join(TRAJECTORIES)}, pushes up to {peak:g} N, squeezed "
+        print(f"paths: {names}, pushes up to {peak:g} N, squeezed "
               f"{100 * inset:.1f} cm inside the estimated surface")
     new_text = rest_pose_text(text, cfg, poses, keep_yaw=args.keep_yaw)
     urdf_edits = _rel_urdf_edits(cfg, out)
@@ -158,7 +165,7 @@ def rest_pose_command(args: argparse.Namespace) -> int:
         if rp.path_score is not None:
             state = ("every grasp pose reached" if rp.path_missed == 0
                      else f"{rp.path_missed} grasp poses missed")
-            print(f"  along {', '.join(TRAJECTORIES)} (squeezed): smallest margin "
+            print(f"  along {names} (squeezed): smallest margin "
                   f"{rp.path_margin:.3f}, sigma_min(J) {rp.path_sigma:.3f}, {state}")
             if rp.path_missed:
                 print(f"nnvsic: warning: [{arm.name}] no posture found keeps every grasp pose "
@@ -173,7 +180,18 @@ def rest_pose_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def _with_rest(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], scen: Any
+def _trajectories(args: argparse.Namespace, cfg: SceneConfig) -> tuple[str | UserPath, ...]:
+    """``--trajectory`` (a path file loaded and checked), or both paper trajectories.
+
+    A path file is checked against the scene's command limits.
+    """
+    if args.trajectory is None:
+        return TRAJECTORIES
+    return (scene_path(args.trajectory, cfg.safety),)
+
+
+def _with_rest(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], scen: Any,
+               kinds: tuple[str | UserPath, ...] = TRAJECTORIES
                ) -> tuple[SceneConfig, tuple[ArmModel, ArmModel], bool]:
     """The scene with the rest postures of ``nnvsic rest-pose`` when the config has none."""
     if all(sec.q_rest for sec in cfg.arms):
@@ -183,7 +201,7 @@ def _with_rest(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], scen: Any
     from modelgen.sim.scenarios import HARD_PUSHES
 
     pushes = scen.plant.pushes if scen is not None else HARD_PUSHES
-    poses = solve_rest_poses(cfg, arms, pushes=pushes, inset=inset_of(scen))
+    poses = solve_rest_poses(cfg, arms, pushes=pushes, inset=inset_of(scen), trajectories=kinds)
     obj = dataclasses.replace(cfg.object, grasp1_rpy=poses[0].grasp_rpy,
                               grasp2_rpy=poses[1].grasp_rpy)
     for arm, rp in zip(arms, poses, strict=True):
@@ -204,13 +222,14 @@ def check_command(args: argparse.Namespace) -> int:
     if scen is not None and scen.width_estimate != cfg.object.width_estimate:
         cfg = dataclasses.replace(cfg, object=dataclasses.replace(
             cfg.object, width_estimate=scen.width_estimate))
-    cfg, arms, solved = _with_rest(cfg, arms, scen)
+    kinds = _trajectories(args, cfg)
+    cfg, arms, solved = _with_rest(cfg, arms, scen, kinds)
     if solved:
         print("q_rest not given: checking the rest postures that `nnvsic rest-pose` solves")
     st = CheckSettings(min_margin=args.min_margin, min_sigma=args.min_sigma,
                        min_clearance=args.min_clearance)
     rep = check_scene(cfg, arms,
-                      trajectories=(args.trajectory,) if args.trajectory else TRAJECTORIES,
+                      trajectories=kinds,
                       pushes=scen.plant.pushes if scen is not None else HARD_PUSHES,
                       inset=args.inset if args.inset is not None else inset_of(scen),
                       settings=st)

@@ -15,9 +15,11 @@ from typing import Any
 from modelgen.cli.args import (
     MAX_DURATION,
     MAX_WIDTH,
+    TRAJECTORY_HELP,
     check_config_file,
     check_positive,
     check_seed,
+    check_trajectory,
     chosen_object,
     parse_pairs,
     parse_params,
@@ -28,7 +30,7 @@ from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim.plants import PLANTS
 from modelgen.sim.scenarios import OBJECTS, resolve_object
-from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.trajectories import TRAJECTORIES, trajectory_label
 
 ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
 """The campaign's table rows (``modelgen.experiments.campaign.ROW_LABELS``; kept here so that the
@@ -66,6 +68,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     check_config_file(args.config)
     check_plant(args.plant)  # before any note or warning
+    traj = check_trajectory(args.trajectory, args.config)
     objects = user_objects(args.object_file)
     name = chosen_object(args.object, objects)
     resolve_object(name, objects)
@@ -85,7 +88,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                     from modelgen.sim.plants.render import CaseRenderer
 
                     renderer = CaseRenderer(stage.path, every=args.render_every)
-                res = run_case(name, args.trajectory, args.method, backend=args.backend,
+                res = run_case(name, traj, args.method, backend=args.backend,
                                config=args.config, duration=args.duration, seed=args.seed,
                                stiffness=args.stiffness, width=args.width,
                                width_estimate=args.width_estimate, force=args.force,
@@ -101,7 +104,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(f"nnvsic: interrupted: nothing written into {out}", file=sys.stderr)
         return 130
     m = res.metrics
-    print(f"{res.scenario.label} / {args.trajectory} / {args.method} ({args.backend} backend, "
+    print(f"{res.scenario.label} / {trajectory_label(traj)} / {args.method} "
+          f"({args.backend} backend, "
           f"{res.engine} loop, {args.plant} plant), "
           f"{res.scenario.duration:g} s simulated, f_d = {res.scenario.f_d:g} N")
     for key in _SUMMARY:
@@ -158,6 +162,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                              scene_f_d=cfg.force.f_d).note
         if note:
             print(f"nnvsic: note: {name}: {note}", file=sys.stderr)
+    for spec in args.trajectories or ():
+        check_trajectory(spec, args.config)  # a bad file is one line, before any case
     cases = campaign_cases(objects=names, trajectories=args.trajectories or TRAJECTORIES,
                            methods=args.methods or None, variants=not args.no_variants)
     out = Path(args.out)
@@ -217,14 +223,15 @@ def add_sim_commands(sub: Any) -> None:
                         "--object-file (required unless the file holds one object)")
     s.add_argument("--object-file", metavar="FILE",
                    help="TOML file of [objects.NAME] tables: your own objects")
-    s.add_argument("--trajectory", required=True, choices=TRAJECTORIES)
+    s.add_argument("--trajectory", required=True, metavar="T", help=TRAJECTORY_HELP)
     s.add_argument("--method", required=True, choices=METHODS)
     s.add_argument("--backend", default="c", choices=("c", "python"),
                    help="c: the compiled library (default); python: the reference")
     s.add_argument("--plant", default="analytic", choices=PLANTS,
                    help="analytic: our plant (default); mujoco: the MuJoCo physics engine")
     s.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
-    s.add_argument("--duration", type=float, help="simulated time in s (default 90)")
+    s.add_argument("--duration", type=float,
+                   help="simulated time in s (default 90; a path file: 10 + its last t)")
     s.add_argument("--stiffness", type=float, help="true object stiffness k_e in N/m")
     s.add_argument("--width", type=float, help="true object width along the squeeze axis, m")
     s.add_argument("--width-estimate", type=float, help="width told to the controller, m")
@@ -260,7 +267,9 @@ def add_sim_commands(sub: Any) -> None:
     c.add_argument("--object-file", metavar="FILE",
                    help="TOML file of [objects.NAME] tables: your own objects (no paper "
                         "columns in the table)")
-    c.add_argument("--trajectories", nargs="+", choices=TRAJECTORIES, help="subset")
+    c.add_argument("--trajectories", nargs="+", metavar="T",
+                   help="subset of circle, rectangle, and/or path files (default: circle "
+                        "rectangle)")
     c.add_argument("--methods", nargs="+", choices=ROW_LABELS, metavar="LABEL",
                    help="subset of the table's rows: cic, vdic, vsic, nnvsic, and the "
                         "ablations nnvsic-frozen, nnvsic-paper (default: all six)")
@@ -292,7 +301,8 @@ def add_sim_commands(sub: Any) -> None:
                    help="width estimate minus true width in m, linear (default "
                         f"{DEFAULT_WIDTH_ERROR})")
     w.add_argument("--trajectory", default="circle", metavar="T",
-                   help="circle (default) or rectangle")
+                   help="circle (default), rectangle, or a path file (CSV with the header "
+                        "t,x,y,z,roll,pitch,yaw)")
     w.add_argument("--jobs", type=int, default=2,
                    help="local Dask worker processes (default 2; 1: in this process)")
     w.add_argument("--plant", default="analytic", metavar="P",

@@ -47,7 +47,7 @@ from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.experiments import metrics as metric_defs
 from modelgen.experiments.ablations import ABLATIONS, ablation_params, method_of
-from modelgen.experiments.case import jsonable, run_case
+from modelgen.experiments.case import jsonable, run_case, trajectory_record
 from modelgen.experiments.execute import Executor, Progress, controller_for, worker_info
 from modelgen.experiments.paper_tables import paper_row
 from modelgen.experiments.store import CaseStore
@@ -56,7 +56,7 @@ from modelgen.files import OutputLock, Staging, check_out
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine
 from modelgen.sim.scenarios import HARD, OBJECTS, SOFT, ObjectSpec, Scenario, make_scenario
 from modelgen.sim.trace import TRACE_COLUMNS, Trace
-from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.trajectories import TRAJECTORIES, UserPath, is_paper, scene_path, trajectory_label
 
 __all__ = ["COMPARABLE_KEYS", "CONTROL_COLUMNS", "ROW_LABELS", "VARIANTS", "Case", "CaseSummary",
            "campaign_cases", "not_comparable", "run_campaign", "table_markdown"]
@@ -80,7 +80,7 @@ class Case:
     Attributes
     ----------
     obj, trajectory : str
-        The object and trajectory.
+        The object and trajectory (``circle``, ``rectangle`` or a path file's name).
     label : str
         A method of :data:`modelgen.cycle_layout.METHODS` or a variant of :data:`VARIANTS`.
     """
@@ -96,8 +96,8 @@ class Case:
 
     @property
     def name(self) -> str:
-        """``<object>_<trajectory>_<label>``."""
-        return f"{self.obj}_{self.trajectory}_{self.label}"
+        """``<object>_<trajectory>_<label>`` (a path file by its stem)."""
+        return f"{self.obj}_{trajectory_label(self.trajectory)}_{self.label}"
 
 
 @dataclass
@@ -155,6 +155,9 @@ class CampaignSettings:
         Case names, in order.
     objects : tuple of (str, ObjectSpec)
         The user objects the cases may name, sorted by name.
+    paths : tuple of (str, str)
+        The path files the cases follow and the SHA-256 of their content (a changed file
+        refuses a resume).
     """
 
     backend: str
@@ -167,6 +170,7 @@ class CampaignSettings:
     cases: tuple[str, ...]
     engine: str = "auto"
     objects: tuple[tuple[str, ObjectSpec], ...] = ()
+    paths: tuple[tuple[str, str], ...] = ()
 
 
 def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, Any], Any]:
@@ -204,6 +208,12 @@ _LABELS = {"cic": "Method 1 (CIC)", "vdic": "Method 2 (VDIC)", "vsic": "Method 3
            "nnvsic-paper": "NNVSIC, printed law"}
 _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "Sponge",
              "balloon": "Balloon"}
+
+
+def _traj_name(s: CaseSummary) -> str:
+    """The trajectory's name in tables: Circle, Rectangle, or the path file's name."""
+    tr = s.case.trajectory
+    return tr.capitalize() if is_paper(tr) else trajectory_label(tr)
 
 
 def _name(s: CaseSummary) -> str:
@@ -283,7 +293,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
         verdict = _fmt(v.get("tracked")) if v else "—"
         if v and not v.get("tracked") and v.get("failure"):
             verdict += f", {v['failure']}"
-        return (f"| {material} | {s.case.trajectory.capitalize()} | {_row_name(s.case.label)} "
+        return (f"| {material} | {_traj_name(s)} | {_row_name(s.case.label)} "
                 f"| {verdict} | "
                 + " | ".join(_fmt(s.metrics.get(k), 3 if k.endswith("_N") else 2)
                              for k, _ in CONTROL_COLUMNS) + " |")
@@ -327,7 +337,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
     if users:
         out += ["## Your objects (no paper values)", "", head, rule]
         for s in users:
-            out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {s.case.trajectory.capitalize()} | "
+            out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {_traj_name(s)} | "
                        f"{_row_name(s.case.label)} | "
                        + " | ".join(_fmt(s.metrics.get(k)) for k in COMPARABLE_KEYS) + " |")
         out += ["", "### Your objects: control measures", "", chead, crule]
@@ -369,22 +379,24 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     order = [o for o in OBJECTS if o in names] + [o for o in names if o not in OBJECTS]
     users = tuple(o for o in order if o not in OBJECTS)
     paths: list[Path] = []
+    kinds = list(dict.fromkeys(s.case.trajectory for s in summaries))
     for o in order:
-        for tr in TRAJECTORIES:
+        for tr in kinds:
             traces = {m: by[(o, tr, m)].trace for m in METHODS if (o, tr, m) in by}
             if not traces:
                 continue
             first = next(by[(o, tr, m)] for m in METHODS if (o, tr, m) in by)
-            paths.append(pl.force_plot(traces, first.f_d, out / f"force_{o}_{tr}.png",
-                                       title=f"{names[o]}, {tr}",
+            tl = trajectory_label(tr)
+            paths.append(pl.force_plot(traces, first.f_d, out / f"force_{o}_{tl}.png",
+                                       title=f"{names[o]}, {tl}",
                                        scenario=first.scenario))
     for name, objs in (("hard", HARD), ("soft", SOFT), ("objects", users)):
         panels = []
         for o in objs:
-            for tr in TRAJECTORIES:
+            for tr in kinds:
                 ms = {m: by[(o, tr, m)].metrics for m in METHODS if (o, tr, m) in by}
                 if ms:
-                    panels.append((f"{names[o]}, {tr}", ms))
+                    panels.append((f"{names[o]}, {trajectory_label(tr)}", ms))
         if panels:
             paths.append(pl.radar_plot(panels, out / f"radar_{name}.png"))
     stiff = {names[o]: by[(o, "circle", "nnvsic")].trace for o in order
@@ -483,10 +495,13 @@ def run_campaign(
     # fail early on a bad argument, in this process
     ctrl = make_controller(backend, todo_all[0].method if todo_all else "nnvsic", config)
     pose0 = tuple(ctrl.cfg.object.pose0)
+    # every trajectory once, a path file checked against the scene's command limits
+    paths = {c.trajectory: scene_path(c.trajectory, ctrl.cfg.safety) for c in todo_all}
+    digests = tuple(sorted((k, v.digest) for k, v in paths.items() if isinstance(v, UserPath)))
 
     def scenario(c: Case) -> Scenario:
         # as run_case builds it: the scene's object estimate stands unless the object says
-        return make_scenario(c.obj, c.trajectory, pose0=pose0, duration=duration, seed=seed,
+        return make_scenario(c.obj, paths[c.trajectory], pose0=pose0, duration=duration, seed=seed,
                              overrides=overrides, objects=objects, scene=ctrl.cfg.object,
                              scene_f_d=ctrl.cfg.force.f_d)
 
@@ -504,7 +519,8 @@ def run_campaign(
                                 duration=duration, seed=seed, plant=plant,
                                 overrides=tuple(sorted((overrides or {}).items())),
                                 cases=tuple(names), engine=engine,
-                                objects=tuple(sorted((objects or {}).items())))
+                                objects=tuple(sorted((objects or {}).items())),
+                                paths=digests)
     t0 = time.perf_counter()
     with Executor(jobs, scheduler) as executor, OutputLock(out, "campaign"):
         store = CaseStore(out, "campaign", jsonable(dataclasses.asdict(settings)))
@@ -563,7 +579,7 @@ def _write_outputs(folder: Path, summaries: Sequence[CaseSummary], *, backend: s
         "cases_resumed": len(summaries) - ran,
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
-            "object": s.case.obj, "object_label": _name(s), "trajectory": s.case.trajectory,
+            "object": s.case.obj, "object_label": _name(s), **trajectory_record(s.scenario),
             "label": s.case.label, "method": s.case.method, "metrics": s.metrics,
             "verdict": s.verdict,
             "paper": (dataclasses.asdict(p) if s.scenario.paper_object and (

@@ -26,6 +26,7 @@ from modelgen.experiments.metrics import control_metrics, force_metrics
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
 from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
 from modelgen.sim.trace import AX, Trace
+from modelgen.sim.trajectories import PathTrajectory, UserPath, scene_path
 
 Array = npt.NDArray[np.float64]
 
@@ -156,7 +157,7 @@ class CaseResult:
 
 def run_case(
     obj: str,
-    trajectory: str,
+    trajectory: str | UserPath,
     method: str,
     *,
     backend: str = "c",
@@ -181,8 +182,9 @@ def run_case(
     Parameters
     ----------
     obj, trajectory, method
-        The case (``modelgen.sim.scenarios.OBJECTS``, ``circle``/``rectangle``,
-        ``modelgen.cycle_layout.METHODS``).
+        The case (``modelgen.sim.scenarios.OBJECTS``; ``circle``/``rectangle`` or a path
+        file, checked against the scene's command limits
+        (:func:`modelgen.sim.trajectories.scene_path`); ``modelgen.cycle_layout.METHODS``).
     backend
         ``c`` or ``python``.
     config
@@ -213,7 +215,8 @@ def run_case(
     """
     check_plant(plant)
     ctrl = controller if controller is not None else make_controller(backend, method, config)
-    scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
+    traj = scene_path(trajectory, ctrl.cfg.safety)
+    scen = make_scenario(obj, traj, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
                          seed=seed, stiffness=stiffness, width=width,
                          width_estimate=width_estimate, force=force, overrides=overrides,
                          objects=objects, scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
@@ -238,6 +241,8 @@ def jsonable(x: Any) -> Any:
         return [jsonable(v) for v in x]
     if isinstance(x, float) and not math.isfinite(x):
         return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, UserPath):  # the file's name and content digest, not its samples
+        return jsonable(x.record())
     if isinstance(x, np.generic):
         return jsonable(x.item())
     return x
@@ -246,6 +251,17 @@ def jsonable(x: Any) -> Any:
 def scenario_dict(scenario: Scenario) -> dict[str, Any]:
     """The scenario as JSON-ready nested dicts."""
     return dict(jsonable(scenario))
+
+
+def trajectory_record(scenario: Scenario) -> dict[str, Any]:
+    """How a result names its trajectory: ``{"trajectory": kind}``.
+
+    For a user's path: the file's name and ``trajectory_sha256``, the digest of its content.
+    """
+    tr = scenario.trajectory
+    if isinstance(tr, PathTrajectory):
+        return {"trajectory": tr.path.name, "trajectory_sha256": tr.path.digest}
+    return {"trajectory": tr.kind}
 
 
 def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Path]:
@@ -257,7 +273,7 @@ def write_case(result: CaseResult, out: Path, *, plots: bool = True) -> list[Pat
         The files written.
     """
     out.mkdir(parents=True, exist_ok=True)
-    doc = {"object": result.scenario.name, "trajectory": result.scenario.trajectory.kind,
+    doc = {"object": result.scenario.name, **trajectory_record(result.scenario),
            "method": result.method, "backend": result.backend, "engine": result.engine,
            "plant": result.plant,
            **result.metrics,

@@ -40,7 +40,7 @@ from modelgen.experiments.tracking import tracked
 from modelgen.files import OutputLock, Staging, check_out
 from modelgen.sim.loop import BACKENDS, check_plant, make_controller
 from modelgen.sim.scenarios import make_scenario
-from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.trajectories import UserPath, scene_path
 
 __all__ = [
     "CSV_HEAD",
@@ -181,7 +181,10 @@ class SweepSettings:
     width_errors : tuple of float
         Width-estimate errors (m): estimate minus true width.
     trajectory : str
-        ``circle`` or ``rectangle``.
+        ``circle``, ``rectangle`` or a path file's name.
+    trajectory_digest : str
+        SHA-256 of the path file's content ("" for circle and rectangle; a changed file
+        refuses a resume).
     plant : str
         The plant model (:data:`modelgen.sim.loop.PLANTS`).
     backend : str
@@ -202,6 +205,7 @@ class SweepSettings:
     stiffness: tuple[float, ...]
     width_errors: tuple[float, ...]
     trajectory: str = "circle"
+    trajectory_digest: str = ""
     plant: str = "analytic"
     backend: str = "c"
     config: str | None = None
@@ -258,9 +262,6 @@ def make_settings(*, methods: Sequence[str] | None = None, stiffness: str = DEFA
     labels = check_labels(list(methods) if methods is not None else list(LABELS))
     ks = parse_grid(stiffness, "--stiffness", log=True, bounds=STIFFNESS_BOUNDS)
     ws = parse_grid(width_error, "--width-error", log=False, bounds=WIDTH_ERROR_BOUNDS)
-    if trajectory not in TRAJECTORIES:
-        raise NnvsicError(f"unknown trajectory '{trajectory}' (known: "
-                          f"{', '.join(TRAJECTORIES)})")
     check_plant(plant)
     if backend not in BACKENDS:
         raise NnvsicError(f"unknown backend '{backend}' (known: {', '.join(BACKENDS)})")
@@ -269,12 +270,15 @@ def make_settings(*, methods: Sequence[str] | None = None, stiffness: str = DEFA
     if seed < 0:
         raise NnvsicError(f"--seed must be >= 0, got {seed}")
     ctrl = make_controller(backend, method_of(labels[0]), config)
+    path = scene_path(trajectory, ctrl.cfg.safety)
     settings = SweepSettings(labels=labels, stiffness=ks, width_errors=ws,
-                             trajectory=trajectory, plant=plant, backend=backend,
+                             trajectory=trajectory,
+                             trajectory_digest=path.digest if isinstance(path, UserPath) else "",
+                             plant=plant, backend=backend,
                              config=config, config_digest=ctrl.cfg.digest, duration=duration,
                              seed=seed, obj=obj)
     for w in ws:  # every estimate a valid scenario (checked here, not in a worker)
-        make_scenario(obj.base, trajectory, duration=duration, width=obj.width,
+        make_scenario(obj.base, path, duration=duration, width=obj.width,
                       width_estimate=obj.width + w, force=obj.f_d, stiffness=ks[0],
                       overrides=obj.overrides())
     return settings

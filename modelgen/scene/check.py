@@ -1,7 +1,8 @@
 """Whole-path feasibility of a scene (``nnvsic check``): reach, margins, conditioning, clearance.
 
 Along the experiment's timeline (docs/simulation.md: 10 s of approach at ``[object] pose0``,
-then one 80 s period of the circle or of the rectangle), each tool is asked to hold its grasp
+then one 80 s period of the circle or of the rectangle, or a user's path file to its last
+sample and held there until the last push has ended), each tool is asked to hold its grasp
 pose (:mod:`modelgen.scene.targets`) on the object as the HIC moves it:
 
 - **the object's pose** is the desired x_od(t) plus the HIC's compliance to the pushes: the
@@ -52,7 +53,13 @@ from modelgen.scene.targets import (
     rest_pose_warnings,
 )
 from modelgen.sim.scenarios import HARD_PUSHES, PERIOD, T_START, Scenario
-from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+from modelgen.sim.trajectories import (
+    TRAJECTORIES,
+    PathTrajectory,
+    UserPath,
+    make_trajectory,
+    trajectory_label,
+)
 from modelgen.sim.world import Push, push_force
 
 __all__ = ["DEFAULT_INSET", "ArmPath", "CheckReport", "CheckSettings", "PathSample",
@@ -133,12 +140,18 @@ def push_displacement(times: Array, pushes: Sequence[Push], cfg: SceneConfig) ->
     return np.interp(times, np.arange(n + 1) * dt, e)
 
 
-def object_path(cfg: SceneConfig, kind: str, pushes: Sequence[Push], sample_dt: float
-                ) -> tuple[Array, list[pin.SE3], Array]:
-    """Sample times (s), object poses {O} in {W} and the push give e_z (m) of one run."""
-    traj = PaperTrajectory(kind=kind, pose0=tuple(cfg.object.pose0), t_start=T_START,
-                           period=PERIOD)
-    times = np.arange(0.0, T_START + PERIOD + 1e-9, sample_dt)
+def object_path(cfg: SceneConfig, kind: str | UserPath, pushes: Sequence[Push],
+                sample_dt: float) -> tuple[Array, list[pin.SE3], Array]:
+    """Sample times (s), object poses {O} in {W} and the push give e_z (m) of one run.
+
+    ``kind`` is ``circle``, ``rectangle`` (one period after the approach) or a user's path
+    (to its last sample, then held until the last push has ended).
+    """
+    traj = make_trajectory(kind, cfg.object.pose0, T_START, PERIOD)
+    t_end = T_START + traj.period
+    if isinstance(traj, PathTrajectory):
+        t_end = max([t_end] + [p.t0 + p.duration for p in pushes if p.force != 0.0])
+    times = np.arange(0.0, t_end + 1e-9, sample_dt)
     dz = push_displacement(times, pushes, cfg)
     poses = []
     for t, z in zip(times, dz, strict=True):
@@ -299,7 +312,7 @@ def _unit(arm: ArmModel, k: int) -> str:
 
 
 def check_scene(cfg: SceneConfig, arms: Sequence[ArmModel], *,
-                trajectories: Sequence[str] = TRAJECTORIES,
+                trajectories: Sequence[str | UserPath] = TRAJECTORIES,
                 pushes: Sequence[Push] = HARD_PUSHES, inset: float = DEFAULT_INSET,
                 settings: CheckSettings | None = None) -> CheckReport:
     """Check the whole path of both arms (module docstring).
@@ -309,7 +322,7 @@ def check_scene(cfg: SceneConfig, arms: Sequence[ArmModel], *,
     cfg, arms
         The scene and its arms (``arm.q_rest`` is the start).
     trajectories
-        ``circle`` and/or ``rectangle``.
+        ``circle``, ``rectangle`` and/or users' paths (:class:`UserPath`).
     pushes
         The pushes on the object.
     inset
@@ -322,7 +335,8 @@ def check_scene(cfg: SceneConfig, arms: Sequence[ArmModel], *,
     h_est = 0.5 * cfg.object.width_estimate
     halfwidths = (max(h_est - inset, 1e-3), h_est)
     peak = max((abs(p.force) for p in pushes), default=0.0)
-    rep.lines.append(f"scene '{cfg.scene.name}' ({cfg.path.name}): {', '.join(trajectories)}, "
+    names = [trajectory_label(k) for k in trajectories]
+    rep.lines.append(f"scene '{cfg.scene.name}' ({cfg.path.name}): {', '.join(names)}, "
                      f"pushes up to {peak:g} N, half-widths {halfwidths[0]:.3f} m (squeezed, "
                      f"{100 * inset:.1f} cm inside the estimate) and {h_est:.3f} m")
     rep.lines.append(f"thresholds: joint margin >= {st.min_margin:g} rad|m, sigma_min(J) >= "
@@ -330,8 +344,8 @@ def check_scene(cfg: SceneConfig, arms: Sequence[ArmModel], *,
     for line in rest_pose_warnings(cfg, arms):
         rep.problems.append(line)
     solvers = [PoseSolver(a) for a in arms]
-    for kind in trajectories:
-        times, poses, dz = object_path(cfg, kind, pushes, st.sample_dt)
+    for spec, kind in zip(trajectories, names, strict=True):
+        times, poses, dz = object_path(cfg, spec, pushes, st.sample_dt)
         paths = [track_arm(solvers[i], i, grasp_rotation(cfg, i), arms[i].q_rest, times,
                            poses, halfwidths, st, kind) for i in range(2)]
         rep.lines.append(f"{kind}: {len(times)} samples over {times[-1]:g} s, push give "

@@ -22,12 +22,13 @@ The search, per arm:
 3. **refinement**: gradient ascent of a smooth S (soft-min of the margins) in the null space of
    the approach task (the self-motion of a redundant arm and the free yaw), projected back
    onto the task after every step;
-4. **whole path**: every candidate is followed along the circle and the rectangle with the
-   pushes, at the squeezed and the estimated half-width, every 5 s, then the best ``n_fine``
-   (4) again every 2 s (:func:`modelgen.scene.check.track_arm`, what ``nnvsic check`` does
-   every 0.5 s). The winner misses the fewest grasp poses, then has the fewest samples below
-   the check's thresholds (joint margin 0.05, sigma_min 0.02), then the largest worst S along
-   the paths. ``path=False`` skips this step and takes the best S at rest.
+4. **whole path**: every candidate is followed along the circle and the rectangle (or the
+   user's path of ``--trajectory``) with the pushes, at the squeezed and the estimated
+   half-width, every 5 s, then the best ``n_fine`` (4) again every 2 s
+   (:func:`modelgen.scene.check.track_arm`, what ``nnvsic check`` does every 0.5 s). The
+   winner misses the fewest grasp poses, then has the fewest samples below the check's
+   thresholds (joint margin 0.05, sigma_min 0.02), then the largest worst S along the paths.
+   ``path=False`` skips this step and takes the best S at rest.
 
 "No posture": when no start reaches the approach pose inside the limits, the scene has no rest
 posture; :func:`solve_rest_poses` raises :class:`modelgen.errors.InfeasibleError` (exit 1 on the
@@ -52,7 +53,7 @@ from modelgen.scene.ik import IkSettings, PoseSolver, joint_margins
 from modelgen.scene.targets import STANDOFF, grasp_rotation, grasp_target, object_se3
 from modelgen.scene.toml_edit import set_values, toml_array
 from modelgen.sim.scenarios import HARD_PUSHES
-from modelgen.sim.trajectories import TRAJECTORIES
+from modelgen.sim.trajectories import TRAJECTORIES, UserPath
 from modelgen.sim.world import Push
 
 __all__ = ["MARGIN_CAP", "RestPose", "rest_pose_text", "score", "solve_rest_pose",
@@ -233,7 +234,7 @@ def _path_score(solver: PoseSolver, i: int, r_i: Array, candidate: tuple[float, 
 
 def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float = STANDOFF,
                     keep_yaw: bool = False, path: bool = True,
-                    trajectories: Sequence[str] = TRAJECTORIES,
+                    trajectories: Sequence[str | UserPath] = TRAJECTORIES,
                     pushes: Sequence[Push] = HARD_PUSHES, inset: float | None = None,
                     n_yaw: int = 24, n_starts: int = 4, n_fine: int = 4,
                     seed: int = 0) -> RestPose:
@@ -252,8 +253,8 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
     path
         Choose among the candidates by their whole path (step 4).
     trajectories, pushes, inset
-        The paths of step 4 (inset: default :func:`modelgen.scene.check.inset_of` without an
-        object).
+        The paths of step 4: ``circle``, ``rectangle`` and/or users' paths (inset: default
+        :func:`modelgen.scene.check.inset_of` without an object).
     n_yaw
         Yaws of the grid, each a candidate of its own (besides the free-yaw optimum).
     n_starts, seed

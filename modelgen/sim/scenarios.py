@@ -54,7 +54,7 @@ from typing import Any
 
 from modelgen.config import MAX_MAGNITUDE, ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
-from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+from modelgen.sim.trajectories import Trajectory, UserPath, make_trajectory
 from modelgen.sim.world import ObjectParams, PlantParams, Push, SupportParams
 
 __all__ = [
@@ -180,8 +180,8 @@ class Scenario:
     ----------
     name : str
         The object's name.
-    trajectory : PaperTrajectory
-        The desired object trajectory.
+    trajectory : PaperTrajectory or PathTrajectory
+        The desired object trajectory (the paper's or a user's path).
     plant : PlantParams
         The true plant.
     f_d : float
@@ -211,7 +211,7 @@ class Scenario:
     """
 
     name: str
-    trajectory: PaperTrajectory
+    trajectory: Trajectory
     plant: PlantParams
     f_d: float
     width_estimate: float
@@ -442,7 +442,7 @@ def _effect_checks(s: Scenario) -> list[tuple[bool, str]]:
 
 def make_scenario(
     name: str,
-    trajectory: str = "circle",
+    trajectory: str | UserPath = "circle",
     *,
     pose0: tuple[float, ...] = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0),
     duration: float | None = None,
@@ -463,11 +463,13 @@ def make_scenario(
     name
         A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
     trajectory
-        ``circle`` or ``rectangle``.
+        ``circle``, ``rectangle``, a loaded path (:class:`UserPath`) or a path file's name
+        (:func:`modelgen.sim.trajectories.load_path`, without the speed check).
     pose0
         Initial object pose (the controller config's ``object.pose0``), the start of the path.
     duration
-        Simulated time (s); default 90 (10 s approach + one 80 s period).
+        Simulated time (s); default 90 (10 s approach + one 80 s period), for a path
+        10 s + its last sample's t.
     seed
         Seed of the sensor noise.
     stiffness, width, width_estimate, force
@@ -487,8 +489,7 @@ def make_scenario(
         Unknown object or trajectory, or a value out of range.
     """
     spec = resolve_object(name, objects)
-    if trajectory not in TRAJECTORIES:
-        raise NnvsicError(f"unknown trajectory '{trajectory}' (known: {', '.join(TRAJECTORIES)})")
+    traj = make_trajectory(trajectory, pose0, T_START, PERIOD)
     sc = scene if scene is not None else ObjectSection()
     s_f_d = 40.0 if scene_f_d is None else float(scene_f_d)
     obj = spec.obj
@@ -510,13 +511,12 @@ def make_scenario(
                         support=SupportParams(release_force=0.5 * f_d, t_release=T_START))
     scen = Scenario(
         name=name,
-        trajectory=PaperTrajectory(kind=trajectory, pose0=tuple(pose0), t_start=T_START,
-                                   period=PERIOD),
+        trajectory=traj,
         plant=plant,
         f_d=f_d,
         width_estimate=w_est,
         mass_estimate=m_est,
-        duration=T_START + PERIOD if duration is None else float(duration),
+        duration=T_START + traj.period if duration is None else float(duration),
         seed=int(seed),
         hard=spec.hard,
         label=spec.label or name,

@@ -47,6 +47,7 @@ from modelgen.reference.sensor import SensorMount
 from modelgen.resources import cache_dir, checkout_root, default_library, resource
 from modelgen.sim.plants.analytic import Plant, TrueArm
 from modelgen.sim.scenarios import Scenario
+from modelgen.sim.trajectories import PathTrajectory
 
 if TYPE_CHECKING:
     from modelgen.binding import Controller
@@ -77,6 +78,13 @@ QUEUE_MAX = 33
 
 PUSH_MAX = 32
 """NNSIM_PUSH_MAX: pushes per scenario in the compiled plant."""
+
+PATH_MAX = 1024
+"""NNSIM_PATH_MAX: segments (samples - 1) of a user's path in the compiled trajectory; a
+longer path runs on the Python loop (:func:`unsupported`)."""
+
+TRAJ_KINDS = {"circle": 0, "rectangle": 1, "path": 2}
+"""Trajectory kind -> NNSIM_TRAJ_* of csrc/nnsim.h."""
 
 _KINDS = {
     "JointModelRX": 0, "JointModelRUBX": 0, "JointModelRY": 1, "JointModelRUBY": 1,
@@ -156,7 +164,7 @@ def build_loop_library(lib_path: Path) -> Path:
     return target
 
 
-def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
+def _structs(nq: int, qmax: int, pmax: int, path_max: int = PATH_MAX) -> dict[str, Any]:
     """The ctypes mirrors of csrc/nnsim.h for arrays of these sizes."""
     smax = max(nq, 6)
 
@@ -190,9 +198,10 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
                     ("seq", _I * qmax), ("jit", _I * qmax), ("x", (_D * smax) * qmax)]
 
     class Traj(ctypes.Structure):
-        _fields_ = [("rectangle", _I), ("pose0", _D * 6), ("t_start", _D), ("period", _D),
+        _fields_ = [("kind", _I), ("pose0", _D * 6), ("t_start", _D), ("period", _D),
                     ("amplitude", _D * 4), ("blend", _D), ("times", _D * 6),
-                    ("vel", (_D * 2) * 5)]
+                    ("vel", (_D * 2) * 5), ("n_seg", _I), ("knot", _D * (path_max + 1)),
+                    ("end", _D * 6), ("coef", ((_D * 6) * 6) * path_max)]
 
     class ScenarioC(ctypes.Structure):
         _fields_ = [("plant", PlantParams), ("traj", Traj), ("f_d", _D)]
@@ -236,13 +245,13 @@ class LoopLibrary:
         self.path = build_loop_library(lib_path)
         lib = ctypes.CDLL(str(self.path))
         self.lib = lib
-        dims = [_I() for _ in range(3)]
+        dims = [_I() for _ in range(4)]
         lib.nnsim_dims(*(ctypes.byref(x) for x in dims))
-        self.nq_max, self.queue_max, self.push_max = (int(x.value) for x in dims)
-        if (self.queue_max, self.push_max) != (QUEUE_MAX, PUSH_MAX):
-            raise NnvsicError(f"{self.path}: queue and push sizes {self.queue_max}, "
-                              f"{self.push_max} differ from the binding's")
-        self.types = _structs(self.nq_max, self.queue_max, self.push_max)
+        self.nq_max, self.queue_max, self.push_max, self.path_max = (int(x.value) for x in dims)
+        if (self.queue_max, self.push_max, self.path_max) != (QUEUE_MAX, PUSH_MAX, PATH_MAX):
+            raise NnvsicError(f"{self.path}: queue, push and path sizes {self.queue_max}, "
+                              f"{self.push_max}, {self.path_max} differ from the binding's")
+        self.types = _structs(self.nq_max, self.queue_max, self.push_max, self.path_max)
         sizes = [_I() for _ in range(4)]
         lib.nnsim_struct_sizes(*(ctypes.byref(x) for x in sizes))
         self.loop_size = int(sizes[0].value)
@@ -319,7 +328,7 @@ class LoopLibrary:
         NnvsicError
             For a scenario outside the compiled loop's sizes (:func:`supports`).
         """
-        reason = unsupported(scenario, self.queue_max, self.push_max)
+        reason = unsupported(scenario, self.queue_max, self.push_max, self.path_max)
         if reason:
             raise NnvsicError(f"the compiled loop cannot run this case: {reason}")
         cfg = ctrl.cfg
@@ -449,11 +458,29 @@ class LoopLibrary:
         return out[0], out[1], out[2]
 
     def _traj_struct(self, scenario: Scenario) -> Any:
-        """The scenario's trajectory as an ``nnsim_traj``."""
+        """The scenario's trajectory as an ``nnsim_traj``.
+
+        Raises
+        ------
+        NnvsicError
+            For a user's path of more than :data:`PATH_MAX` segments.
+        """
         tr = scenario.trajectory
         t = self.types["Traj"]()
-        t.rectangle = 1 if tr.kind == "rectangle" else 0
+        t.kind = TRAJ_KINDS[tr.kind]
         _fill(t.pose0, tr.pose0)
+        t.t_start = tr.t_start
+        if isinstance(tr, PathTrajectory):
+            path = tr.path
+            if path.segments > self.path_max:
+                raise NnvsicError(f"the compiled loop cannot run this case: "
+                                  f"{_path_reason(path.segments, self.path_max)}")
+            t.period = path.t_end
+            t.n_seg = path.segments
+            _fill(t.knot, path.times)
+            _fill(t.end, path.samples[-1])
+            _fill(t.coef, path.coef)
+            return t
         t.t_start, t.period, t.blend = tr.t_start, tr.period, tr.blend
         _fill(t.amplitude, tr.amplitude)
         # the rectangle's edges exactly as PaperTrajectory._rect_uv computes them
@@ -550,9 +577,17 @@ STATE_FIELDS: Mapping[str, Sequence[str]] = {
 tests: a new C field needs a name here and in both snapshots)."""
 
 
-def unsupported(scenario: Scenario, queue_max: int = QUEUE_MAX, push_max: int = PUSH_MAX
-                ) -> str:
+def _path_reason(segments: int, path_max: int) -> str:
+    return (f"the path has {segments} segments ({segments + 1} samples), more than the "
+            f"compiled trajectory's table of {path_max} (NNSIM_PATH_MAX)")
+
+
+def unsupported(scenario: Scenario, queue_max: int = QUEUE_MAX, push_max: int = PUSH_MAX,
+                path_max: int = PATH_MAX) -> str:
     """Why the compiled loop cannot run ``scenario`` ("" when it can)."""
+    tr = scenario.trajectory
+    if isinstance(tr, PathTrajectory) and tr.path.segments > path_max:
+        return _path_reason(tr.path.segments, path_max)
     pp = scenario.plant
     if pp.servo.delay_cycles + 1 > queue_max:
         return (f"plant.servo.delay_cycles = {pp.servo.delay_cycles} is more than "

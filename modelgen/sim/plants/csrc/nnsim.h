@@ -40,6 +40,7 @@ extern "C" {
 
 #define NNSIM_QUEUE_MAX 33  /**< servo delay_cycles + 1 at most (160 ms at 5 ms) */
 #define NNSIM_PUSH_MAX 32   /**< pushes per scenario at most */
+#define NNSIM_PATH_MAX 1024 /**< segments (samples - 1) of a user's path at most */
 #define NNSIM_NOISE_PER_PERIOD 16 /**< random numbers per control period: 12 standard normals
                                      (sensor 1, then 2), then 4 uniforms in [0, 1): the
                                      jitter of sensor 1, sensor 2, command 1, command 2 */
@@ -143,9 +144,12 @@ typedef struct {
     double payload_com[2][3]; /**< its centre of mass in the sensor frame (m) */
 } nnsim_plant_params;
 
-/** The desired object trajectory (modelgen.sim.trajectories.PaperTrajectory). */
+/**
+ * The desired object trajectory (modelgen.sim.trajectories.PaperTrajectory, or a user's
+ * path: PathTrajectory, its spline one polynomial of degree 5 per segment and coordinate).
+ */
 typedef struct {
-    int32_t rectangle;        /**< 0: circle (Eq. 62); 1: our rectangle */
+    int32_t kind;             /**< NNSIM_TRAJ_CIRCLE, NNSIM_TRAJ_RECTANGLE or NNSIM_TRAJ_PATH */
     double pose0[6];          /**< x0 [p; rpy] (m, rad) */
     double t_start;           /**< start of the path (s) */
     double period;            /**< period (s) */
@@ -153,7 +157,15 @@ typedef struct {
     double blend;             /**< corner blend of the rectangle (s) */
     double times[6];          /**< rectangle: start time of each edge, then the period (s) */
     double vel[5][2];         /**< rectangle: (du, dv)/dt along each edge (1/s) */
+    int32_t n_seg;            /**< path: segments, 1..NNSIM_PATH_MAX */
+    double knot[NNSIM_PATH_MAX + 1]; /**< path: sample times from 0, increasing (s) */
+    double end[6];            /**< path: the last sample, held after it (m, rad; from pose0) */
+    double coef[NNSIM_PATH_MAX][6][6]; /**< path: coef[k][j][p] of (tau - knot[k])^p */
 } nnsim_traj;
+
+#define NNSIM_TRAJ_CIRCLE 0    /**< the circle of Eq. 62 */
+#define NNSIM_TRAJ_RECTANGLE 1 /**< our rectangle */
+#define NNSIM_TRAJ_PATH 2      /**< a user's path (spline table) */
 
 /** One case: the plant, the trajectory and the f_d written into the trace. */
 typedef struct {
@@ -245,8 +257,11 @@ void nnsim_struct_sizes(int32_t *loop, int32_t *scenario, int32_t *plant_state,
 /** @brief The controller's context inside a loop (its state after the last period run). */
 const nnvsic_ctx *nnsim_loop_ctx(const nnsim_loop *loop);
 
-/** @brief The array sizes of this build: NNVSIC_NQ_MAX, NNSIM_QUEUE_MAX, NNSIM_PUSH_MAX. */
-void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max);
+/**
+ * @brief The array sizes of this build: NNVSIC_NQ_MAX, NNSIM_QUEUE_MAX, NNSIM_PUSH_MAX,
+ *        NNSIM_PATH_MAX.
+ */
+void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max, int32_t *path_max);
 
 /** @brief Desired pose, velocity and acceleration [p; rpy] at time t (each 6). */
 void nnsim_traj_eval(const nnsim_traj *traj, double t, double *x, double *dx, double *ddx);

@@ -44,11 +44,31 @@ const nnvsic_ctx *nnsim_loop_ctx(const nnsim_loop *loop)
     return loop == NULL ? NULL : &loop->ctx;
 }
 
-void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max)
+void nnsim_dims(int32_t *nq_max, int32_t *queue_max, int32_t *push_max, int32_t *path_max)
 {
     *nq_max = NNVSIC_NQ_MAX;
     *queue_max = NNSIM_QUEUE_MAX;
     *push_max = NNSIM_PUSH_MAX;
+    *path_max = NNSIM_PATH_MAX;
+}
+
+/* A trajectory the evaluation can run: a known kind; a path's table within its size. */
+static int traj_ok(const nnsim_traj *tr)
+{
+    int k;
+    if (tr->kind == NNSIM_TRAJ_CIRCLE || tr->kind == NNSIM_TRAJ_RECTANGLE) {
+        return tr->period > 0.0;
+    }
+    if (tr->kind != NNSIM_TRAJ_PATH || tr->n_seg < 1 || tr->n_seg > NNSIM_PATH_MAX
+        || tr->knot[0] != 0.0) {
+        return 0;
+    }
+    for (k = 0; k < tr->n_seg; ++k) {
+        if (!(tr->knot[k + 1] > tr->knot[k])) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 static int arm_ok(const nnsim_arm *arm, int n)
@@ -80,7 +100,7 @@ int nnsim_init(nnsim_loop *loop, const nnvsic_params *params, int method,
     if (p->n1 != NNVSIC_NQ1 || p->n2 != NNVSIC_NQ2 || p->delay_cycles < 0
         || p->delay_cycles >= NNSIM_QUEUE_MAX || p->n_push < 0 || p->n_push > NNSIM_PUSH_MAX
         || p->n_sub < 1 || !(p->h > 0.0) || !arm_ok(&p->arm[0], p->n1)
-        || !arm_ok(&p->arm[1], p->n2)) {
+        || !arm_ok(&p->arm[1], p->n2) || !traj_ok(&sc->traj)) {
         return NNSIM_E_RANGE;
     }
     for (k = 0; k < NNSIM_LINKS; ++k) {

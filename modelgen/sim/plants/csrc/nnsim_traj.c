@@ -1,8 +1,9 @@
 /**
  * @file nnsim_traj.c
- * @brief The desired object trajectory in C: PaperTrajectory.__call__ of
- *        modelgen/sim/trajectories.py (the circle of Eq. 62 and our rectangle), transcribed
- *        in the same order of operations.
+ * @brief The desired object trajectory in C: PaperTrajectory.__call__ and
+ *        PathTrajectory.__call__ of modelgen/sim/trajectories.py (the circle of Eq. 62, our
+ *        rectangle, a user's path from its spline table), transcribed in the same order of
+ *        operations.
  */
 #include <math.h>
 
@@ -46,6 +47,37 @@ static void rect_uv(const nnsim_traj *tr, double tau, double *uv, double *duv, d
     }
 }
 
+/* UserPath.__call__: the pose relative to pose0 at path time tau > 0, from the table. */
+static void path_eval(const nnsim_traj *tr, double tau, double *x, double *dx, double *ddx)
+{
+    int lo = 0, hi = tr->n_seg, i;
+    double s;
+    if (tau >= tr->knot[tr->n_seg]) {
+        for (i = 0; i < 6; ++i) {
+            x[i] = tr->end[i];
+            dx[i] = 0.0;
+            ddx[i] = 0.0;
+        }
+        return;
+    }
+    /* numpy.searchsorted(knot, tau, side="right") - 1: the last k with knot[k] <= tau */
+    while (hi - lo > 1) {
+        int mid = lo + (hi - lo) / 2;
+        if (tr->knot[mid] <= tau) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    s = tau - tr->knot[lo];
+    for (i = 0; i < 6; ++i) {
+        const double *c = tr->coef[lo][i];
+        x[i] = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0];
+        dx[i] = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1];
+        ddx[i] = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2];
+    }
+}
+
 void nnsim_traj_eval(const nnsim_traj *tr, double t, double *x, double *dx, double *ddx)
 {
     double tau = t - tr->t_start;
@@ -59,8 +91,24 @@ void nnsim_traj_eval(const nnsim_traj *tr, double t, double *x, double *dx, doub
         }
         return;
     }
+    if (tr->kind == NNSIM_TRAJ_PATH) {
+        double rel[6];
+        if (tau <= 0.0) {
+            for (i = 0; i < 6; ++i) {
+                rel[i] = 0.0;
+                dx[i] = 0.0;
+                ddx[i] = 0.0;
+            }
+        } else {
+            path_eval(tr, tau, rel, dx, ddx);
+        }
+        for (i = 0; i < 6; ++i) {
+            x[i] = tr->pose0[i] + rel[i];
+        }
+        return;
+    }
     tau = fmod(tau, tr->period);
-    if (tr->rectangle) {
+    if (tr->kind == NNSIM_TRAJ_RECTANGLE) {
         rect_uv(tr, tau, uv, duv, dduv);
     } else {
         double om = 2.0 * NNSIM_PI / tr->period;
