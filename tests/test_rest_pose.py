@@ -196,6 +196,9 @@ def test_no_rest_posture_is_exit_1(tmp_path: Path, capsys: pytest.CaptureFixture
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("nnvsic: error: rp.toml [arm1]: no rest "
                                                    "posture")
+    # position and angle apart, never metres added to radians
+    assert re.search(r"the closest ends \S+ m and \S+ rad away", lines[0]), lines[0]
+    assert "m + rad" not in lines[0]
     assert not out.exists()
 
 
@@ -281,3 +284,95 @@ def test_rest_pose_with_an_object_keeps_the_scene_estimate(
     for i, arm in enumerate(build_scene(cfg)):
         off = approach_offset(cfg, arm, i, arm.q_rest)
         assert abs(off.outside - 0.02) < REST_POSE_ABS
+
+
+# --- own robots: a prismatic torso, a user's path ---------------------------------------------
+
+TIAGO = "example-robot-data:tiago_description/robots/tiago_no_hand.urdf"
+
+LIFT = TESTS_DIR / "data" / "paths" / "lift_5cm.csv"
+
+
+def _tiago_scene(urdf: str = TIAGO) -> str:
+    """Two TIAGo arms with the torso lift free (prismatic, 0-0.35 m), 1.2 m apart."""
+    lines = ["[scene]", 'name = "tiago"', ""]
+    for k, sign in ((1, -1.0), (2, 1.0)):
+        lines += [f"[arm{k}]", f'urdf = "{urdf}"', 'tool_frame = "arm_tool_link"',
+                  f"base = {{ xyz = [0.3, {0.6 * sign}, 0.0], rpy = [0.0, 0.0, "
+                  f"{-sign * 1.5707963267948966}] }}",
+                  "locked_joints = { head_1_joint = 0.0, head_2_joint = 0.0, "
+                  "wheel_left_joint = 0.0, wheel_right_joint = 0.0 }", ""]
+    lines += ["[object]", "pose0 = [0.0, 0.0, 0.8, 0.0, 0.0, 0.0]", "width_estimate = 0.2", ""]
+    return "\n".join(lines)
+
+
+def _tiago_with_torso_limit(tmp_path: Path, upper: float) -> str:
+    """TIAGo's URDF with the torso lift's upper limit moved to ``upper`` (m)."""
+    from modelgen.config import resolve_urdf
+
+    text = resolve_urdf(TIAGO, DATA_DIR, "tiago").read_text()
+    old = '<limit effort="2000" lower="0" upper="0.35" velocity="0.07"/>'
+    assert text.count(old) == 1
+    path = tmp_path / "tiago_short_torso.urdf"
+    path.write_text(text.replace(old, f'<limit effort="2000" lower="0" upper="{upper}" '
+                                      'velocity="0.07"/>'))
+    return str(path)
+
+
+@pytest.mark.parametrize("upper", [0.35, 0.3])
+def test_rest_pose_with_a_prismatic_torso(tmp_path: Path, upper: float) -> None:
+    """TIAGo with its torso lift free: the pull towards the middle of the limits alone parks
+    the lift on a limit and no start reaches the approach pose; the start's own posture
+    does. With the upper limit at 0.3 m, it sits 5 cm from the solution's lift."""
+    from modelgen.config import parse_config
+    from modelgen.scene.rest_pose import solve_rest_pose
+
+    urdf = TIAGO if upper == 0.35 else _tiago_with_torso_limit(tmp_path, upper)
+    src = tmp_path / "tiago.toml"
+    src.write_text(_tiago_scene(urdf))
+    cfg = parse_config(src.read_text(), src)
+    arms = build_scene(cfg, require_rest=False)
+    for i, arm in enumerate(arms):
+        assert arm.joints[0].kind == "prismatic" and arm.upper[0] == pytest.approx(upper)
+        rp = solve_rest_pose(cfg, arm, i, path=False, n_yaw=4)
+        assert rp.margin >= cfg.ik.q_margin and rp.starts > 0
+        lift = float(rp.q[0])
+        assert cfg.ik.q_margin <= lift <= upper - cfg.ik.q_margin
+        r_new = grasp_rotation(cfg, i) @ pin.rpy.rpyToMatrix(0.0, 0.0, rp.yaw)
+        target = grasp_target(object_se3(cfg.object.pose0), r_new, i,
+                              0.5 * cfg.object.width_estimate + 0.02)
+        p, rot, _ = ToolKinematics(arm)(rp.q)
+        assert np.linalg.norm(p - target.translation) <= 1e-5
+        assert np.linalg.norm(pin.log3(target.rotation @ rot.T)) <= 1e-4
+
+
+def test_user_path_through_rest_pose_check_simulate(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """TIAGo cannot follow the paper's circle; rest-pose, check and simulate on the 5 cm
+    motion of a path file it really does: exit 0, and the result records the file's digest."""
+    import hashlib
+
+    src = tmp_path / "tiago.toml"
+    src.write_text(_tiago_scene())
+    rest = tmp_path / "tiago_rest.toml"
+    rc, stdout, err = _run(["rest-pose", "--config", str(src), "--out", str(rest),
+                            "--trajectory", str(LIFT)], capsys)
+    assert rc == 0, err
+    assert "paths: lift_5cm," in stdout and stdout.count("every grasp pose reached") == 2
+    rc, stdout, err = _run(["check", "--config", str(rest), "--trajectory", str(LIFT)], capsys)
+    assert rc == 0, err
+    assert stdout.strip().endswith("feasible") and "lift_5cm: " in stdout
+    rc, _, err = _run(["check", "--config", str(rest), "--trajectory", "circle"], capsys)
+    assert rc == 1 and "circle: the tool misses its grasp pose" in err
+    out = tmp_path / "sim"
+    rc, stdout, err = _run(["simulate", "--config", str(rest), "--object", "plastic",
+                            "--trajectory", str(LIFT), "--method", "nnvsic", "--no-plots",
+                            "--out", str(out)], capsys)
+    assert rc == 0, err
+    assert "/ lift_5cm / nnvsic" in stdout and "22 s simulated" in stdout
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["trajectory"] == "lift_5cm.csv"
+    assert m["trajectory_sha256"] == hashlib.sha256(LIFT.read_bytes()).hexdigest()
+    assert m["scenario"]["trajectory"]["path"]["sha256"] == m["trajectory_sha256"]
+    assert m["contact_time_s"] is not None and not m["dropped"] and m["status_min"] >= 0
+    assert m["track_err_max_m"] < 0.02

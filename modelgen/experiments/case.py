@@ -233,6 +233,8 @@ def run_case(
 
 def jsonable(x: Any) -> Any:
     """``x`` with dataclasses, tuples, numpy scalars and non-finite floats made JSON-ready."""
+    if isinstance(x, UserPath):  # the file's name and content digest, not its samples
+        return jsonable(x.record())
     if dataclasses.is_dataclass(x) and not isinstance(x, type):
         return {f.name: jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
     if isinstance(x, dict):
@@ -241,8 +243,6 @@ def jsonable(x: Any) -> Any:
         return [jsonable(v) for v in x]
     if isinstance(x, float) and not math.isfinite(x):
         return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(x, UserPath):  # the file's name and content digest, not its samples
-        return jsonable(x.record())
     if isinstance(x, np.generic):
         return jsonable(x.item())
     return x

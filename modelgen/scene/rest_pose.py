@@ -49,7 +49,7 @@ from modelgen.config import SceneConfig
 from modelgen.errors import InfeasibleError, NnvsicError
 from modelgen.robots import ArmModel, first_joint_origin
 from modelgen.scene.check import CheckSettings, inset_of, object_path, track_arm
-from modelgen.scene.ik import IkSettings, PoseSolver, joint_margins
+from modelgen.scene.ik import IkResult, IkSettings, PoseSolver, joint_margins
 from modelgen.scene.targets import STANDOFF, grasp_rotation, grasp_target, object_se3
 from modelgen.scene.toml_edit import set_values, toml_array
 from modelgen.sim.scenarios import HARD_PUSHES
@@ -185,23 +185,52 @@ def _yaw_of(rot_d: Array, rot: Array) -> float:
     return math.atan2(float(rel[1, 0]), float(rel[0, 0]))
 
 
+@dataclass
+class _Closest:
+    """The start that came closest to the approach pose, for the "no posture" message."""
+
+    pos_err: float = math.inf
+    rot_err: float = math.inf
+    at_limit: int = 0
+    """Starts that reached the pose with a joint closer than ``q_margin`` to its limit."""
+    limit_joint: str = ""
+
+    def add(self, res: IkResult, reached: bool, joint: str) -> None:
+        if reached:
+            self.at_limit += 1
+            self.limit_joint = joint
+        if max(res.pos_err / POS_TOL, res.rot_err / ROT_TOL) < max(self.pos_err / POS_TOL,
+                                                                    self.rot_err / ROT_TOL):
+            self.pos_err, self.rot_err = res.pos_err, res.rot_err
+
+
 def _best_at(solver: PoseSolver, target: pin.SE3, starts: Sequence[Array], free_yaw: bool,
-             mid: Array, q_margin: float) -> tuple[Array | None, float, int]:
+             mid: Array, q_margin: float, closest: _Closest | None = None
+             ) -> tuple[Array | None, int]:
     """The refined best posture reaching ``target`` from ``starts`` (None if none does).
 
-    Also returns the smallest error (m + rad) of the starts and how many reached the target.
+    Each start is solved with the null-space pull towards the middle of the limits, and when
+    that does not reach the target inside the limits, again with the pull towards the start
+    itself: the pull towards the middle can hold a joint on its limit where the task needs it
+    elsewhere (a prismatic torso lift whose middle is far from the solution: the pull and the
+    clip at the limit fight the task to a standstill). Also returns how many starts reached
+    the target; ``closest`` collects the nearest miss.
     """
+    arm = solver.arm
     found: list[tuple[float, Array]] = []
-    closest = math.inf
     for q0 in starts:
-        res = solver.solve(target, q0, posture=mid, free_yaw=free_yaw, max_iter=150)
-        closest = min(closest, res.pos_err + res.rot_err)
-        if res.converged(POS_TOL, ROT_TOL) and res.margin >= q_margin:
-            found.append((score(res.margin, res.sigma_min), res.q))
+        for posture in (mid, q0):
+            res = solver.solve(target, q0, posture=posture, free_yaw=free_yaw, max_iter=150)
+            reached = res.converged(POS_TOL, ROT_TOL)
+            if reached and res.margin >= q_margin:
+                found.append((score(res.margin, res.sigma_min), res.q))
+                break
+            if closest is not None:
+                closest.add(res, reached, arm.joints[res.worst_joint].name)
     if not found:
-        return None, closest, 0
+        return None, 0
     found.sort(key=lambda x: -x[0])
-    return _refine(solver, target, found[0][1], free_yaw, mid), closest, len(found)
+    return _refine(solver, target, found[0][1], free_yaw, mid), len(found)
 
 
 def _margin_sigma(solver: PoseSolver, q: Array) -> tuple[float, float]:
@@ -283,13 +312,13 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
     options: list[float | None] = [0.0] if keep_yaw else (
         [None] + [float(y) for y in np.linspace(-math.pi, math.pi, n_yaw, endpoint=False)])
     candidates: list[tuple[float, Array]] = []
-    closest, reached = math.inf, 0
+    closest, reached = _Closest(), 0
     for yaw in options:
         r_y = r_i if yaw is None else r_i @ pin.rpy.rpyToMatrix(0.0, 0.0, yaw)
         target = approach(r_y)
         starts = given + [mid] + [arm.random_q(rng) for _ in range(n_starts)]
-        q, err, n_ok = _best_at(solver, target, starts, yaw is None, mid, cfg.ik.q_margin)
-        closest, reached = min(closest, err), reached + n_ok
+        q, n_ok = _best_at(solver, target, starts, yaw is None, mid, cfg.ik.q_margin, closest)
+        reached += n_ok
         if q is None:
             continue
         final_yaw = _yaw_of(o_m_obj.rotation @ r_i, solver.kin(q)[1]) if yaw is None else yaw
@@ -297,12 +326,15 @@ def solve_rest_pose(cfg: SceneConfig, arm: ArmModel, i: int, *, standoff: float 
             candidates.append((0.0 if keep_yaw else final_yaw, q))
     if not candidates:
         dist = float(np.linalg.norm(approach(r_i).translation - first_joint_origin(arm)))
+        limit = (f"; {closest.at_limit} solves reach it only with a joint (last: "
+                 f"'{closest.limit_joint}') within [ik] q_margin = {cfg.ik.q_margin:g} of its "
+                 "limit") if closest.at_limit else ""
         raise InfeasibleError(
             f"{cfg.path.name} [{arm.name}]: no rest posture: no start reaches the approach "
             f"pose (tool on the grasp normal {100 * standoff:g} cm outside the estimated "
             f"surface at pose0, {dist:.3f} m from the first joint, reach bound "
             f"{arm.reach:.3f} m) inside the joint limits, at any tool yaw; the closest ends "
-            f"{closest:.3g} (m + rad) away")
+            f"{closest.pos_err:.3g} m and {closest.rot_err:.3g} rad away{limit}")
     path_info: dict[int, tuple[float, float, float, int, int]] = {}
     if path:
         inset_m = inset_of(None) if inset is None else inset
