@@ -134,6 +134,9 @@ class Placement:
     xyz: tuple[float, ...] = _f("translation", "m", (0.0, 0.0, 0.0), len=3)
     rpy: tuple[float, ...] = _f("roll, pitch, yaw; R = Rz(yaw) Ry(pitch) Rx(roll)", "rad",
                                 (0.0, 0.0, 0.0), len=3)
+    frame: str = _f("only in ft_frame: a frame of the URDF that xyz and rpy are relative to "
+                    "(it must be fixed to the tool frame's link); empty: the tool frame T_i",
+                    "", "")
 
 
 @dataclass(frozen=True)
@@ -165,8 +168,10 @@ class ArmSection:
                                 Placement())
     locked_joints: dict[str, float] = _f(
         "joints held fixed at the given value and removed from q (grippers)", "rad|m", {})
-    ft_frame: Placement = _f("placement of the F/T sensor frame S_i in the tool frame T_i", "",
-                             Placement())
+    ft_frame: Placement = _f("placement of the F/T sensor frame S_i in the tool frame T_i; or "
+                             "the name of a URDF frame (\"wrist_ft_link\"), or a table "
+                             "{ frame = \"NAME\", xyz, rpy }: that placement in the named "
+                             "frame", "", Placement())
     ft_sign: float = _f("+1: the sensor reports the wrench the robot exerts on the object; "
                         "-1: the wrench the object exerts on the robot (no other value: the C "
                         "runtime refuses it)", "", 1.0, param="sensor.sign")
@@ -588,8 +593,16 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
             rows.append(vals)
         return tuple(rows)
     if tp is Placement:
+        sensor = where.endswith("ft_frame")
+        if sensor and isinstance(value, str):  # a frame of the URDF, no offset
+            value = {"frame": value}
         if not isinstance(value, dict):
-            raise ConfigError(f"{where}: expected a table {{ xyz = [...], rpy = [...] }}")
+            more = ' or a URDF frame\'s name ("wrist_ft_link")' if sensor else ""
+            raise ConfigError(f"{where}: expected a table {{ xyz = [...], rpy = [...] }}{more}")
+        if "frame" in value and not sensor:
+            raise ConfigError(f"{where}: 'frame' is only for ft_frame")
+        if "frame" in value and (not isinstance(value["frame"], str) or not value["frame"]):
+            raise ConfigError(f"{where}.frame: expected the name of a frame of the URDF")
         return _load_table(Placement, value, where)
     origin = typing.get_origin(tp)
     if origin is tuple:

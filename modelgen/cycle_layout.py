@@ -359,9 +359,10 @@ class RuntimeParams:
 def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> RuntimeParams:
     """The runtime parameters of a scene's config (``nnvsic_default_params`` in C)."""
     sensors = []
-    for sec in cfg.arms:
-        rot = np.array(pin.rpy.rpyToMatrix(*sec.ft_frame.rpy)).reshape(-1, order="F")
-        sensors.append((rot, np.array(sec.ft_frame.xyz, dtype=float), float(sec.ft_sign)))
+    for sec, arm in zip(cfg.arms, arms, strict=True):
+        mount = arm.ft_frame  # the config's ft_frame, a named URDF frame resolved
+        rot = np.array(pin.rpy.rpyToMatrix(*mount.rpy)).reshape(-1, order="F")
+        sensors.append((rot, np.array(mount.xyz, dtype=float), float(sec.ft_sign)))
     sf = cfg.safety
 
     def lim(a: Array, sign: float) -> Array:

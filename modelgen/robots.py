@@ -85,6 +85,9 @@ class ArmModel:
     reach
         Upper bound of the distance from the first joint's origin to T_i (m): the lengths of
         the chain's segments plus the largest travel of each of its prismatic joints.
+    ft_frame
+        The F/T sensor frame S_i in T_i (``frame`` empty): the config's ``ft_frame``, with a
+        named URDF frame resolved (:func:`sensor_placement`).
     """
 
     name: str
@@ -96,6 +99,7 @@ class ArmModel:
     upper: Array
     q_rest: Array
     reach: float
+    ft_frame: Placement = Placement()
 
     @property
     def n(self) -> int:
@@ -379,7 +383,40 @@ def build_arm(section: ArmSection, urdf_path: Path, name: str, label: str, *,
         if k is not None and joints[k].kind == "prismatic":
             reach += float(max(abs(lower[k]), abs(upper[k])))
     return ArmModel(name=name, urdf_path=urdf_path, model=model, tool_frame_id=tool_fid,
-                    joints=joints, lower=lower, upper=upper, q_rest=q_rest, reach=reach)
+                    joints=joints, lower=lower, upper=upper, q_rest=q_rest, reach=reach,
+                    ft_frame=sensor_placement(model, section, parent.parentJoint,
+                                              tool_placement, where, urdf_path.name))
+
+
+def sensor_placement(model: pin.Model, section: ArmSection, tool_joint: int,
+                     tool_placement: pin.SE3, where: str, urdf_name: str) -> Placement:
+    """The F/T sensor frame S_i in the tool frame T_i, from the config's ``ft_frame``.
+
+    Without ``frame`` it is ``ft_frame``'s xyz and rpy as they are (S_i in T_i). With
+    ``frame = F`` (or ``ft_frame = "F"``), xyz and rpy place S_i in the URDF frame F:
+    T_TS = T_TF T_FS, T_TF = (tool_frame placement * tool_offset)^-1 * placement of F, both in
+    the frame of the joint that carries the tool, so F must move with the tool's link.
+
+    Raises
+    ------
+    ConfigError
+        When F is not a frame of the URDF, or another joint than the tool's carries it.
+    """
+    ft = section.ft_frame
+    if not ft.frame:
+        return Placement(xyz=tuple(ft.xyz), rpy=tuple(ft.rpy))
+    if not model.existFrame(ft.frame):
+        raise ConfigError(f"{where} ft_frame: '{ft.frame}' is not a frame of {urdf_name}")
+    fr = model.frames[frame_id(model, ft.frame)]
+    if fr.parentJoint != tool_joint:
+        raise ConfigError(f"{where} ft_frame: '{ft.frame}' does not move with the tool frame "
+                          f"'{section.tool_frame}' (joint '{model.names[fr.parentJoint]}' "
+                          f"carries it, '{model.names[tool_joint]}' the tool); name a frame "
+                          "fixed to the tool's link")
+    t_ts = tool_placement.inverse() * fr.placement * placement_se3(ft)
+    rpy = pin.rpy.matrixToRpy(t_ts.rotation)
+    return Placement(xyz=tuple(float(x) for x in t_ts.translation),
+                     rpy=tuple(float(x) for x in rpy))
 
 
 def first_joint_origin(arm: ArmModel) -> Array:

@@ -130,11 +130,18 @@ def test_check_with_an_object(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_check_bad_input_is_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x,y,z,roll,pitch,yaw\n0,0,0,0,0,0,0\n2,0,0,0,0,0,0\n1,0,0,0,0,0,0\n")
     for argv, msg in (
         (["--config", str(tmp_path / "none.toml")], "config file not found"),
         (["--config", str(DEFAULT_CONFIG), "--min-margin", "-1"], "--min-margin must be >= 0"),
         (["--config", str(DEFAULT_CONFIG), "--object", "rock"], "unknown object 'rock'"),
-        (["--config", str(DEFAULT_CONFIG), "--trajectory", "spiral"], "invalid choice"),
+        (["--config", str(DEFAULT_CONFIG), "--trajectory", "spiral"],
+         "unknown trajectory 'spiral'"),
+        (["--config", str(DEFAULT_CONFIG), "--trajectory", str(bad)],
+         "bad.csv:4: t = 1 s does not come after 2 s"),
+        (["--config", str(DEFAULT_CONFIG), "--trajectory", str(tmp_path / "gone.csv")],
+         "cannot read the path file"),
     ):
         rc, _, err = _run(["check", *argv], capsys)
         assert rc == 2 and msg in err[-1] and not any("Traceback" in ln for ln in err), err

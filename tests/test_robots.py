@@ -215,3 +215,79 @@ def test_poses_of_a_custom_config(tmp_path: Path, capsys: pytest.CaptureFixture[
     order = "shoulder_pan, shoulder_lift, elbow_flex, wrist_flex, wrist_roll"
     assert out.count(f"q in Pinocchio's depth-first order: {order}") == 2
     assert "|C - Pinocchio|" in out and "make generate build" not in out
+
+
+# --- the F/T sensor placed by a URDF frame's name ----------------------------------------------
+
+TIAGO_ARM = ("[arm{k}]\n"
+             'urdf = "example-robot-data:tiago_description/robots/tiago_no_hand.urdf"\n'
+             'tool_frame = "arm_tool_link"\n'
+             "base = {{ xyz = [0.3, {y}, 0.0], rpy = [0.0, 0.0, {yaw}] }}\n"
+             "tool_offset = {{ xyz = [0.01, 0.0, 0.05], rpy = [0.0, 0.0, 0.3] }}\n"
+             "locked_joints = {{ head_1_joint = 0.0, head_2_joint = 0.0, "
+             "wheel_left_joint = 0.0, wheel_right_joint = 0.0 }}\n"
+             "{ft}\n")
+
+
+def _tiago(tmp_path: Path, ft1: str, ft2: str = "") -> Path:
+    text = (TIAGO_ARM.format(k=1, y=-0.6, yaw=1.5707963267948966, ft=ft1)
+            + TIAGO_ARM.format(k=2, y=0.6, yaw=-1.5707963267948966, ft=ft2)
+            + "[object]\npose0 = [0.0, 0.0, 0.8, 0.0, 0.0, 0.0]\nwidth_estimate = 0.2\n")
+    path = tmp_path / "tiago.toml"
+    path.write_text(text)
+    return path
+
+
+def test_ft_frame_names_a_urdf_frame(tmp_path: Path) -> None:
+    """``ft_frame = "wrist_ft_link"`` is that frame's placement in T_i (tool offset included);
+    a table with ``frame`` places S_i by xyz and rpy in the named frame."""
+    from modelgen.cycle_layout import runtime_params
+    from modelgen.reference.sensor import SensorMount
+
+    offset = "{ frame = \"wrist_ft_link\", xyz = [0.0, 0.0, 0.02], rpy = [0.0, 0.0, 1.0] }"
+    cfg = load_config(_tiago(tmp_path, 'ft_frame = "wrist_ft_link"', f"ft_frame = {offset}"))
+    arms = build_scene(cfg, require_rest=False)
+    rng = np.random.default_rng(4)
+    for arm, extra in zip(arms, (pin.SE3.Identity(),
+                                 pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, 1.0),
+                                         np.array([0.0, 0.0, 0.02]))), strict=True):
+        data = arm.model.createData()
+        q = np.clip(arm.random_q(rng), arm.lower, arm.upper)
+        pin.framesForwardKinematics(arm.model, data, q)
+        o_t = data.oMf[arm.tool_frame_id]
+        o_f = data.oMf[arm.model.getFrameId("wrist_ft_link")]
+        want = o_t.inverse() * o_f * extra
+        ft = arm.ft_frame
+        assert ft.frame == ""
+        np.testing.assert_allclose(ft.xyz, want.translation, atol=1e-12)
+        np.testing.assert_allclose(pin.rpy.rpyToMatrix(*ft.rpy), want.rotation, atol=1e-12)
+        assert np.linalg.norm(want.translation) > 0.05  # not the identity: the offset counts
+    rp = runtime_params(cfg, arms)
+    for i, arm in enumerate(arms):
+        rot, p_ts, _ = rp.sensors[i]
+        np.testing.assert_allclose(p_ts, arm.ft_frame.xyz, atol=0.0)
+        np.testing.assert_allclose(rot.reshape(3, 3, order="F"),
+                                   pin.rpy.rpyToMatrix(*arm.ft_frame.rpy), atol=0.0)
+        mount = SensorMount(cfg.arms[i], arm.ft_frame)
+        np.testing.assert_allclose(mount.p_ts, arm.ft_frame.xyz, atol=0.0)
+    with pytest.raises(ValueError, match="resolved placement"):
+        SensorMount(cfg.arms[0])
+
+
+@pytest.mark.parametrize(("ft", "msg"), [
+    ('ft_frame = "no_such_link"', "'no_such_link' is not a frame of tiago_no_hand.urdf"),
+    ('ft_frame = "arm_3_link"', "does not move with the tool frame 'arm_tool_link'"),
+    ('ft_frame = { frame = "" }', "expected the name of a frame"),
+    ("ft_frame = 3", "or a URDF frame's name"),
+    ('tool_offset = { frame = "wrist_ft_link" }', "'frame' is only for ft_frame"),
+])
+def test_bad_ft_frame_is_one_line(tmp_path: Path, ft: str, msg: str) -> None:
+    text = _tiago(tmp_path, ft).read_text()
+    if ft.startswith("tool_offset"):  # replace the arm's own tool_offset
+        text = text.replace("tool_offset = { xyz = [0.01, 0.0, 0.05], rpy = [0.0, 0.0, 0.3] }\n",
+                            "", 1)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        build_scene(load_config(path), require_rest=False)
+    assert msg in str(err.value) and "\n" not in str(err.value), str(err.value)

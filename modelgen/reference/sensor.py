@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from modelgen.config import ArmSection
+from modelgen.config import ArmSection, Placement
 
 Array = npt.NDArray[np.float64]
 
@@ -43,11 +43,19 @@ class SensorMount:
     ----------
     section
         The arm's config table (``ft_frame``, ``ft_sign``).
+    placement
+        S_i in T_i as the arm resolved it (:attr:`modelgen.robots.ArmModel.ft_frame`);
+        required when ``ft_frame`` names a URDF frame, default: ``ft_frame`` itself.
     """
 
-    def __init__(self, section: ArmSection) -> None:
-        self.rot_ts = np.array(pin.rpy.rpyToMatrix(*section.ft_frame.rpy))
-        self.p_ts = np.array(section.ft_frame.xyz, dtype=float)
+    def __init__(self, section: ArmSection, placement: Placement | None = None) -> None:
+        if placement is None:
+            if section.ft_frame.frame:
+                raise ValueError(f"ft_frame names the URDF frame '{section.ft_frame.frame}': "
+                                 "pass the arm's resolved placement (ArmModel.ft_frame)")
+            placement = section.ft_frame
+        self.rot_ts = np.array(pin.rpy.rpyToMatrix(*placement.rpy))
+        self.p_ts = np.array(placement.xyz, dtype=float)
         self.sign = float(section.ft_sign)
 
     def to_world(self, w_sensor: npt.ArrayLike, rot_t: Array) -> Array:

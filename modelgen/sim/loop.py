@@ -219,9 +219,10 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
     """
     cfg = ctrl.cfg
     dt = float(cfg.scene.dt)
-    mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
-    rng = np.random.default_rng(scenario.seed)
     arms = ctrl.arms
+    mounts = (SensorMount(cfg.arms[0], arms[0].ft_frame),
+              SensorMount(cfg.arms[1], arms[1].ft_frame))
+    rng = np.random.default_rng(scenario.seed)
     world = make_plant(plant, cfg, arms, mounts, scenario.plant, dt,
                        (arms[0].q_rest, arms[1].q_rest), rng)
     n = max(1, int(round(scenario.duration / dt)))

@@ -334,7 +334,8 @@ class LoopLibrary:
         cfg = ctrl.cfg
         dt = float(cfg.scene.dt)
         arms = ctrl.arms
-        mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
+        mounts = (SensorMount(cfg.arms[0], arms[0].ft_frame),
+                  SensorMount(cfg.arms[1], arms[1].ft_frame))
         pp = scenario.plant
         ref = Plant(arms, mounts, pp, dt, (arms[0].q_rest, arms[1].q_rest),
                     np.random.default_rng(0))
