@@ -321,9 +321,12 @@ def _tiago_with_torso_limit(tmp_path: Path, upper: float) -> str:
 
 @pytest.mark.parametrize("upper", [0.35, 0.3])
 def test_rest_pose_with_a_prismatic_torso(tmp_path: Path, upper: float) -> None:
-    """TIAGo with its torso lift free: the pull towards the middle of the limits alone parks
-    the lift on a limit and no start reaches the approach pose; the start's own posture
-    does. With the upper limit at 0.3 m, it sits 5 cm from the solution's lift."""
+    """TIAGo with its torso lift free: rest-pose finds a posture inside the limits.
+
+    The pull towards the middle of the limits alone parks the lift on a limit and no start
+    reaches the approach pose; the start's own posture does. With the upper limit at 0.3 m,
+    it sits 5 cm from the solution's lift.
+    """
     from modelgen.config import parse_config
     from modelgen.scene.rest_pose import solve_rest_pose
 
@@ -348,8 +351,11 @@ def test_rest_pose_with_a_prismatic_torso(tmp_path: Path, upper: float) -> None:
 
 def test_user_path_through_rest_pose_check_simulate(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
-    """TIAGo cannot follow the paper's circle; rest-pose, check and simulate on the 5 cm
-    motion of a path file it really does: exit 0, and the result records the file's digest."""
+    """TIAGo cannot follow the paper's circle, but rest-pose, check and simulate a path file.
+
+    The 5 cm motion of the file it really does: exit 0, and the result records the file's
+    digest.
+    """
     import hashlib
 
     src = tmp_path / "tiago.toml"

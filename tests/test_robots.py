@@ -239,8 +239,10 @@ def _tiago(tmp_path: Path, ft1: str, ft2: str = "") -> Path:
 
 
 def test_ft_frame_names_a_urdf_frame(tmp_path: Path) -> None:
-    """``ft_frame = "wrist_ft_link"`` is that frame's placement in T_i (tool offset included);
-    a table with ``frame`` places S_i by xyz and rpy in the named frame."""
+    """``ft_frame = "wrist_ft_link"`` is that frame's placement in T_i (tool offset included).
+
+    A table with ``frame`` places S_i by xyz and rpy in the named frame.
+    """
     from modelgen.cycle_layout import runtime_params
     from modelgen.reference.sensor import SensorMount
 

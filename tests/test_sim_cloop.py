@@ -16,6 +16,7 @@ import ctypes
 import dataclasses
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,7 @@ from modelgen.sim.plants import compiled as cloop
 from modelgen.sim.plants.analytic import Plant, TrueArm
 from modelgen.sim.scenarios import Scenario, make_scenario
 from modelgen.sim.trace import TRACE_COLUMNS
+from modelgen.sim.trajectories import PaperTrajectory
 from modelgen.sim.world import ArmMismatch
 from tests.tolerances import CLOOP_FK_ABS, CLOOP_SO3_ABS, CLOOP_TOL, CLOOP_TRAJ_ABS
 
@@ -185,6 +187,7 @@ def test_true_arm_fk_with_mismatch_on_the_zoo(lib: cloop.LoopLibrary, zoo_config
 def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None:
     scen = make_scenario("plastic", kind, overrides={"trajectory.blend": "3"})
     tr = scen.trajectory
+    assert isinstance(tr, PaperTrajectory)
     corners = tr.t_start + np.cumsum(tr._durations())
     near = (corners[None, :] + np.array([-1.5001, -1.5, 0.0, 1.4999, 1.5])[:, None]).ravel()
     times = np.concatenate([np.linspace(0.0, 200.0, 4001), near, near + tr.period])
@@ -195,7 +198,8 @@ def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None
             assert np.max(np.abs(a - b)) <= CLOOP_TRAJ_ABS, (t, a, b)
 
 
-def _path_file(tmp_path: Path, rows: list[tuple[float, ...]], name: str = "path.csv") -> Path:
+def _path_file(tmp_path: Path, rows: Sequence[Sequence[float]], name: str = "path.csv"
+               ) -> Path:
     p = tmp_path / name
     p.write_text("t,x,y,z,roll,pitch,yaw\n"
                  + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows))
@@ -509,11 +513,11 @@ def test_c_status_codes(lib: cloop.LoopLibrary) -> None:
             sc.plant.link_cycles[k], sc.plant.link_jitter[k] = cyc, jit
             assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
                                       ctypes.addressof(sc)) == -101, (k, cyc, jit)
-    for field, value in (("kind", 3), ("kind", -1), ("period", 0.0)):
+    for name, bad in (("kind", 3.0), ("kind", -1.0), ("period", 0.0)):
         sc = lib.scenario_struct(ctrl, scen)
-        setattr(sc.traj, field, value)
+        setattr(sc.traj, name, int(bad) if name == "kind" else bad)
         assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
-                                  ctypes.addressof(sc)) == -101, field
+                                  ctypes.addressof(sc)) == -101, name
     for n_seg, knots in ((0, [0.0, 1.0]), (cloop.PATH_MAX + 1, [0.0, 1.0]), (2, [0.0, 1.0, 1.0]),
                          (1, [0.5, 1.0])):
         sc = lib.scenario_struct(ctrl, scen)

@@ -89,6 +89,7 @@ def test_scenarios_and_overrides() -> None:
     assert s.width_estimate == 0.21 and s.f_d == 30.0 and s.plant.obj.mu == 0.4
     assert s.plant.pushes[0].force == -5.0 and s.first_push is None  # beyond 12 s
     s2 = apply_overrides(s, {"plant.servo.delay_cycles": "2", "trajectory.blend": "2"})
+    assert isinstance(s2.trajectory, PaperTrajectory)
     assert s2.plant.servo.delay_cycles == 2 and s2.trajectory.blend == 2.0
     for bad in ({"plant.obj.nope": "1"}, {"plant.obj.mu": "abc"}, {"duration": "-1"}):
         with pytest.raises(NnvsicError):
