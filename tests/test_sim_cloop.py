@@ -518,10 +518,12 @@ def test_c_status_codes(lib: cloop.LoopLibrary) -> None:
         setattr(sc.traj, name, int(bad) if name == "kind" else bad)
         assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
                                   ctypes.addressof(sc)) == -101, name
-    for n_seg, knots in ((0, [0.0, 1.0]), (cloop.PATH_MAX + 1, [0.0, 1.0]), (2, [0.0, 1.0, 1.0]),
+    every = [float(k) for k in range(cloop.PATH_MAX + 1)]  # increasing, the whole table
+    for n_seg, knots in ((0, [0.0, 1.0]), (cloop.PATH_MAX + 1, every), (2, [0.0, 1.0, 1.0]),
                          (1, [0.5, 1.0])):
         sc = lib.scenario_struct(ctrl, scen)
         sc.traj.kind, sc.traj.n_seg = 2, n_seg
+        sc.traj.end[0] = 1e9  # what a read past the knots would see
         for k, v in enumerate(knots):
             sc.traj.knot[k] = v
         assert lib.lib.nnsim_init(loop, ctypes.addressof(ctrl.c_params), 3,
