@@ -324,3 +324,61 @@ def test_campaign_on_a_local_cluster_equals_the_serial_campaign_and_resumes(
     assert len(stored) == 3
     assert not list((tmp_path / "dask" / "cases").glob("*.npy"))
     assert math.isfinite(doc["cases"][0]["metrics"]["iae_Ns"])
+
+
+# --- a user's path in the campaign and the sweep ----------------------------------------------
+
+PATH_TEXT = "t,x,y,z,roll,pitch,yaw\n0,0,0,0,0,0,0\n1,0.005,0,0.01,0,0,0\n1.5,0.005,0,0.01,0,0,0\n"
+"""A user's path of 1.5 s: 1 cm up in 1 s, then held."""
+
+
+@needs_lib
+def test_campaign_and_sweep_on_a_path_file_record_its_digest(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import hashlib
+
+    path = tmp_path / "lift.csv"
+    path.write_text(PATH_TEXT)
+    digest = hashlib.sha256(PATH_TEXT.encode()).hexdigest()
+    out = tmp_path / "camp"
+    assert main(["campaign", "--out", str(out), "--objects", "plastic", "--trajectories",
+                 str(path), "--methods", "cic", "--duration", "2", "--jobs", "1", "--quiet",
+                 "--set", "trajectory.t_start=0.5"]) == 0
+    doc = json.loads((out / "results.json").read_text())
+    (case,) = doc["cases"]
+    assert case["trajectory"] == "lift.csv" and case["trajectory_sha256"] == digest
+    assert "| Plastic box | lift | Method 1 (CIC) |" in (out / "table.md").read_text()
+    assert (out / "traces" / "plastic_lift_cic.csv").is_file()
+    assert (out / "force_plastic_lift.png").is_file()
+    run = json.loads((out / "cases" / "_run.json").read_text())
+    assert run["settings"]["paths"] == [[str(path), digest]]
+    # a changed file is another campaign: --resume refuses it
+    path.write_text(PATH_TEXT.replace("0.01", "0.02"))
+    capsys.readouterr()
+    assert main(["campaign", "--out", str(out), "--objects", "plastic", "--trajectories",
+                 str(path), "--methods", "cic", "--duration", "2", "--jobs", "1", "--quiet",
+                 "--set", "trajectory.t_start=0.5", "--resume"]) == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "other settings (paths:" in last, last
+    path.write_text(PATH_TEXT)
+    settings = make_settings(methods=["cic"], stiffness="1000:1000:1",
+                             width_error="0:0:1", duration=1.0, trajectory=str(path))
+    assert settings.trajectory_digest == digest
+    run_sweep(tmp_path / "sw", settings, jobs=1, progress=False)
+    run = json.loads((tmp_path / "sw" / "cases" / "_run.json").read_text())
+    assert run["settings"]["trajectory"] == str(path)
+    assert run["settings"]["trajectory_digest"] == digest
+
+
+@pytest.mark.parametrize("command", ["sweep", "campaign", "simulate"])
+def test_a_bad_path_file_is_one_line_everywhere(command: str, tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x,y,z,roll,pitch,yaw\n0,0,0,0,0,0,0\n1,0,0,nan,0,0,0\n")
+    argv = {"sweep": ["sweep", "--trajectory", str(bad)],
+            "campaign": ["campaign", "--trajectories", str(bad)],
+            "simulate": ["simulate", "--object", "plastic", "--method", "cic",
+                         "--trajectory", str(bad)]}[command]
+    line = _one_line(capsys, [*argv, "--out", str(tmp_path / "o")])
+    assert "bad.csv:3: z = 'nan' is not a finite number" in line, line
+    assert not (tmp_path / "o").exists()

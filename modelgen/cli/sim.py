@@ -154,6 +154,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     check_config_file(args.config)
     _check_jobs(args)
     check_plant(args.plant)  # before any note: a missing engine is the one line
+    for spec in args.trajectories or ():
+        check_trajectory(spec, args.config)  # a bad file is one line, before any note
     objects = user_objects(args.object_file)
     names = args.objects or (tuple(objects) if objects else tuple(OBJECTS))
     cfg = load_config(args.config)
@@ -162,8 +164,6 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                              scene_f_d=cfg.force.f_d).note
         if note:
             print(f"nnvsic: note: {name}: {note}", file=sys.stderr)
-    for spec in args.trajectories or ():
-        check_trajectory(spec, args.config)  # a bad file is one line, before any case
     cases = campaign_cases(objects=names, trajectories=args.trajectories or TRAJECTORIES,
                            methods=args.methods or None, variants=not args.no_variants)
     out = Path(args.out)

@@ -312,6 +312,9 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                f"Simulated with the `{backend}` backend on the `{plant}` plant (— : not settled). "
                "Metric definitions: "
                "`docs/simulation.md` and `modelgen/experiments/metrics.py`.", ""]
+    # the paper's trajectories in their order, then the path files in the cases' order
+    ran = list(dict.fromkeys(s.case.trajectory for s in presets))
+    kinds = [t for t in TRAJECTORIES if t in ran] + [t for t in ran if not is_paper(t)]
     for title, objs in (("Table 3: hard objects (f_d = 40 N)", HARD),
                         ("Table 4: soft objects (f_d = 15 N)", SOFT)):
         if not any(s.case.obj in objs for s in presets):
@@ -320,7 +323,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
         ctl = [f"### {title.split(':')[0]}: control measures (ours; no paper values)", "",
                chead, crule]
         for o in objs:
-            for tr in TRAJECTORIES:
+            for tr in kinds:
                 for m in ROW_LABELS:
                     if (o, tr, m) not in by:
                         continue
@@ -330,7 +333,7 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                     for k in COMPARABLE_KEYS:
                         p = getattr(pap, k) if pap is not None else None
                         cells.append(f"{_fmt(s.metrics.get(k))} ({_fmt(p)})")
-                    out.append(f"| {_MATERIAL.get(o, o)} | {tr.capitalize()} | "
+                    out.append(f"| {_MATERIAL.get(o, o)} | {_traj_name(s)} | "
                                f"{_row_name(m)} | " + " | ".join(cells) + " |")
                     ctl.append(control_row(_MATERIAL.get(o, o), s))
         out += ["", *ctl, ""]
@@ -379,7 +382,8 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     order = [o for o in OBJECTS if o in names] + [o for o in names if o not in OBJECTS]
     users = tuple(o for o in order if o not in OBJECTS)
     paths: list[Path] = []
-    kinds = list(dict.fromkeys(s.case.trajectory for s in summaries))
+    ran = list(dict.fromkeys(s.case.trajectory for s in summaries))
+    kinds = [t for t in TRAJECTORIES if t in ran] + [t for t in ran if not is_paper(t)]
     for o in order:
         for tr in kinds:
             traces = {m: by[(o, tr, m)].trace for m in METHODS if (o, tr, m) in by}
