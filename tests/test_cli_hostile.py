@@ -78,7 +78,8 @@ BAD: dict[str, tuple[list[str], str]] = {
     "simulate: --object bogus": ([*SIM_OUT[:1], "--object", "bogus", *SIM_OUT[3:]],
                                  "unknown object 'bogus'"),
     "simulate: no --object": ([*SIM_OUT[:1], *SIM_OUT[3:]], "--object is required"),
-    "simulate: --trajectory bogus": ([*SIM_OUT, "--trajectory", "bogus"], "invalid choice"),
+    "simulate: --trajectory bogus": ([*SIM_OUT, "--trajectory", "bogus"],
+                                     "unknown trajectory 'bogus'"),
     "simulate: --method bogus": ([*SIM_OUT, "--method", "bogus"], "invalid choice"),
     "simulate: --stiffness 1e300": ([*SIM_OUT, "--stiffness", "1e300"],
                                     "--stiffness must be <= 1e+09"),
@@ -178,7 +179,13 @@ BAD: dict[str, tuple[list[str], str]] = {
         [*SIM_OUT[:1], "--object-file", "{tmp}/objects.toml", *SIM_OUT[3:]],
         "label: 'Ball\\n| x' is refused"),
     "check: --trajectory bogus": (["check", "--config", str(DEFAULT_CONFIG), "--trajectory",
-                                   "bogus"], "invalid choice"),
+                                   "bogus"], "unknown trajectory 'bogus'"),
+    "check: --trajectory a missing file": (["check", "--config", str(DEFAULT_CONFIG),
+                                            "--trajectory", "{tmp}/none.csv"],
+                                           "cannot read the path file"),
+    "rest-pose: --trajectory a folder": (["rest-pose", "--config", str(DEFAULT_CONFIG), "--out",
+                                          "{tmp}/o.toml", "--trajectory", "{tmp}"],
+                                         "the path is not a file"),
 }
 
 

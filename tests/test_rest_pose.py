@@ -367,7 +367,8 @@ def test_user_path_through_rest_pose_check_simulate(tmp_path: Path,
     assert "paths: lift_5cm," in stdout and stdout.count("every grasp pose reached") == 2
     rc, stdout, err = _run(["check", "--config", str(rest), "--trajectory", str(LIFT)], capsys)
     assert rc == 0, err
-    assert stdout.strip().endswith("feasible") and "lift_5cm: " in stdout
+    assert stdout.strip().endswith("feasible")
+    assert "lift_5cm: 111 samples over 55 s" in stdout  # the path's end held past the pushes
     rc, _, err = _run(["check", "--config", str(rest), "--trajectory", "circle"], capsys)
     assert rc == 1 and "circle: the tool misses its grasp pose" in err
     out = tmp_path / "sim"

@@ -363,7 +363,8 @@ def check_scene(cfg: SceneConfig, arms: Sequence[ArmModel], *,
                 f"{ws.t:g} s)")
             where = f"{cfg.path.name} [{arm.name}] {kind}"
             if fail:
-                bad = max(fail, key=lambda s: s.pos_err + s.rot_err)
+                # worst: farthest beyond its tolerance (metres and radians never added)
+                bad = max(fail, key=lambda s: max(s.pos_err / st.pos_tol, s.rot_err / st.rot_tol))
                 dist = float(np.linalg.norm(
                     grasp_target(poses[int(round(bad.t / st.sample_dt))],
                                  grasp_rotation(cfg, i), i, bad.h).translation

@@ -3,7 +3,8 @@
 - :mod:`modelgen.sim.world`: the parameters of the simulated world (servos, mismatch, object,
   support, sensors, pushes, effects of real hardware).
 - :mod:`modelgen.sim.scenarios`: the four objects of Table 1, presets, one :class:`Scenario`.
-- :mod:`modelgen.sim.trajectories`: the circle of Eq. 62 and our rectangle (Eq. 63 is lost).
+- :mod:`modelgen.sim.trajectories`: the circle of Eq. 62, our rectangle (Eq. 63 is lost) and
+  a user's path file with its C2 spline.
 - :mod:`modelgen.sim.plants`: the plants: ``analytic`` (ours, Python, the reference),
   ``mujoco``, ``compiled`` (the analytic plant and the driver in C around ``nnvsic_step``),
   ``effects`` (delay, elastic joints, sensor filter) and ``render``.
