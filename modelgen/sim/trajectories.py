@@ -321,29 +321,37 @@ def _quintic(y0: Array, v0: Array, a0: Array, y1: Array, v1: Array, a1: Array, h
     return out
 
 
-def _rpy_rate_matrix(rpy: Array) -> Array:
-    """E(rpy), with the angular velocity in {W} w = E(rpy) d(rpy)/dt (ZYX convention)."""
-    _, p, y = (float(v) for v in rpy)
-    cy, sy, cp, sp = math.cos(y), math.sin(y), math.cos(p), math.sin(p)
-    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
-
-
 def path_speeds(path: UserPath, per_segment: int = 16) -> tuple[Array, Array, Array]:
     """Times (s), linear speeds (m/s) and angular rates (rad/s) of the spline, sampled.
 
     ``per_segment`` points per segment (and the last sample); the angular rate is |w| in {W}
     of the rotation rpy(t) relative to pose0 (pose0's own rotation does not change it).
+    Vectorised over the segments, in chunks (a path of :data:`PATH_MAX_ROWS` samples takes
+    about a second).
     """
     frac = np.arange(per_segment) / per_segment
-    times = np.concatenate([(path.times[:-1, None] + np.diff(path.times)[:, None] * frac)
-                            .reshape(-1), path.times[-1:]])
-    lin = np.empty(len(times))
-    ang = np.empty(len(times))
-    for k, t in enumerate(times):
-        x, dx, _ = path(float(t))
-        lin[k] = float(np.linalg.norm(dx[:3]))
-        ang[k] = float(np.linalg.norm(_rpy_rate_matrix(x[3:]) @ dx[3:]))
-    return times, lin, ang
+    h = np.diff(path.times)
+    times, lin, ang = [], [], []
+    for lo in range(0, path.segments, 4096):
+        c = path.coef[lo:lo + 4096]                         # (m, 6, 6)
+        s = (h[lo:lo + 4096, None] * frac)[:, :, None]      # (m, per, 1)
+        cc = c[:, None, :, :]                               # (m, 1, 6, 6)
+        x = ((((cc[..., 5] * s + cc[..., 4]) * s + cc[..., 3]) * s + cc[..., 2]) * s
+             + cc[..., 1]) * s + cc[..., 0]                 # (m, per, 6)
+        dx = (((5.0 * cc[..., 5] * s + 4.0 * cc[..., 4]) * s + 3.0 * cc[..., 3]) * s
+              + 2.0 * cc[..., 2]) * s + cc[..., 1]
+        pitch, yaw = x[..., 4], x[..., 5]
+        dr, dp, dy = dx[..., 3], dx[..., 4], dx[..., 5]
+        cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+        # w = E(rpy) d(rpy)/dt, ZYX: E = [[cy cp, -sy, 0], [sy cp, cy, 0], [-sp, 0, 1]]
+        w = np.stack([cy * cp * dr - sy * dp, sy * cp * dr + cy * dp, -sp * dr + dy], axis=-1)
+        times.append((path.times[:-1][lo:lo + 4096, None] + s[..., 0]).reshape(-1))
+        lin.append(np.linalg.norm(dx[..., :3], axis=-1).reshape(-1))
+        ang.append(np.linalg.norm(w, axis=-1).reshape(-1))
+    times.append(path.times[-1:])
+    lin.append(np.zeros(1))
+    ang.append(np.zeros(1))
+    return np.concatenate(times), np.concatenate(lin), np.concatenate(ang)
 
 
 def _parse_path(text: str, name: str) -> tuple[Array, Array]:
