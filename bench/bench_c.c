@@ -73,11 +73,11 @@ int main(int argc, char **argv)
         double t0 = now_ns();
         for (k = 0; k < calls; ++k) {
             for (i = 0; i < NNVSIC_NQ1; ++i) {
-                in.q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i] +
+                in.q1[i] = params.cycle[NNVSIC_PARAM_ARM1_Q_REST + i] +
                            (nnvsic_real)(0.0001 * (double)((k + 7 * i) % 1000) - 0.05);
             }
             for (i = 0; i < NNVSIC_NQ2; ++i) {
-                in.q2[i] = params.cycle[NNVSIC_PARAM_Q_REST2 + i] +
+                in.q2[i] = params.cycle[NNVSIC_PARAM_ARM2_Q_REST + i] +
                            (nnvsic_real)(0.0001 * (double)((k + 5 * i) % 1000) - 0.05);
             }
             in.seq1 = in.seq2 = (uint32_t)(r * calls + k + 1);

@@ -45,10 +45,10 @@ __attribute__((weak)) void read_encoders(nnvsic_real q1[NNVSIC_NQ1], nnvsic_real
 {
     int i;
     for (i = 0; i < NNVSIC_NQ1; ++i) {
-        q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i];
+        q1[i] = params.cycle[NNVSIC_PARAM_ARM1_Q_REST + i];
     }
     for (i = 0; i < NNVSIC_NQ2; ++i) {
-        q2[i] = params.cycle[NNVSIC_PARAM_Q_REST2 + i];
+        q2[i] = params.cycle[NNVSIC_PARAM_ARM2_Q_REST + i];
     }
 }
 

@@ -245,48 +245,48 @@
  * NNVSIC_PARAM_<BLOCK> is the offset of a block, NNVSIC_PARAM_<BLOCK>_N its
  * length. */
 #define NNVSIC_PARAM_SIZE 195
-#define NNVSIC_PARAM_DT 0 /**< [s] control period (from [scene] dt) */
-#define NNVSIC_PARAM_DT_N 1
-#define NNVSIC_PARAM_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda (from [scene] t_ref) */
-#define NNVSIC_PARAM_T_REF_N 1
-#define NNVSIC_PARAM_GRAVITY 2 /**< [m/s^2] gravity acceleration (from [scene] gravity) */
-#define NNVSIC_PARAM_GRAVITY_N 1
-#define NNVSIC_PARAM_MASS 3 /**< [kg] estimated object mass (from [object] mass_estimate) */
-#define NNVSIC_PARAM_MASS_N 1
+#define NNVSIC_PARAM_SCENE_DT 0 /**< [s] control period (from [scene] dt) */
+#define NNVSIC_PARAM_SCENE_DT_N 1
+#define NNVSIC_PARAM_SCENE_T_REF 1 /**< [s] sample period of the per-sample gains sigma, lambda (from [scene] t_ref) */
+#define NNVSIC_PARAM_SCENE_T_REF_N 1
+#define NNVSIC_PARAM_SCENE_GRAVITY 2 /**< [m/s^2] gravity acceleration (from [scene] gravity) */
+#define NNVSIC_PARAM_SCENE_GRAVITY_N 1
+#define NNVSIC_PARAM_OBJECT_MASS_ESTIMATE 3 /**< [kg] estimated object mass (from [object] mass_estimate) */
+#define NNVSIC_PARAM_OBJECT_MASS_ESTIMATE_N 1
 #define NNVSIC_PARAM_HIC_M 4 /**< [kg|kg m^2] object-level inertia per axis (from [hic] M) */
 #define NNVSIC_PARAM_HIC_M_N 6
 #define NNVSIC_PARAM_HIC_B 10 /**< [N s/m|N m s] object-level damping per axis (from [hic] B) */
 #define NNVSIC_PARAM_HIC_B_N 6
 #define NNVSIC_PARAM_HIC_K 16 /**< [N/m|N m] object-level stiffness per axis (from [hic] K) */
 #define NNVSIC_PARAM_HIC_K_N 6
-#define NNVSIC_PARAM_MU_X 22 /**< [-] position-mode selector (from [hic] mu_x) */
-#define NNVSIC_PARAM_MU_X_N 1
-#define NNVSIC_PARAM_MU_F 23 /**< [-] force-mode selector (from [hic] mu_f) */
-#define NNVSIC_PARAM_MU_F_N 1
-#define NNVSIC_PARAM_F_ED 24 /**< [N|N m] desired external wrench (force mode) (from [hic] f_ed) */
-#define NNVSIC_PARAM_F_ED_N 6
-#define NNVSIC_PARAM_FE_DB_FORCE 30 /**< [N] dead band of the force components of f_e (from [split] fe_deadband_force) */
-#define NNVSIC_PARAM_FE_DB_FORCE_N 1
-#define NNVSIC_PARAM_FE_DB_TORQUE 31 /**< [N m] dead band of the torque components of f_e (from [split] fe_deadband_torque) */
-#define NNVSIC_PARAM_FE_DB_TORQUE_N 1
-#define NNVSIC_PARAM_FE_ACCEL 32 /**< [-] 1: add m xdd_od to f_e; 0: not (from [split] fe_accel) */
-#define NNVSIC_PARAM_FE_ACCEL_N 1
-#define NNVSIC_PARAM_R1 33 /**< [m] grasp offset of tool 1 in {O} (estimated geometry) (from [object] width_estimate) */
-#define NNVSIC_PARAM_R1_N 3
-#define NNVSIC_PARAM_R2 36 /**< [m] grasp offset of tool 2 in {O} (from [object] width_estimate) */
-#define NNVSIC_PARAM_R2_N 3
-#define NNVSIC_PARAM_ROT1 39 /**< [-] grasp orientation of tool 1 in {O}, column-major (from [object] grasp1_rpy) */
-#define NNVSIC_PARAM_ROT1_N 9
-#define NNVSIC_PARAM_ROT2 48 /**< [-] grasp orientation of tool 2 in {O}, column-major (from [object] grasp2_rpy) */
-#define NNVSIC_PARAM_ROT2_N 9
-#define NNVSIC_PARAM_F_D 57 /**< [N] desired internal force (from [force] f_d) */
-#define NNVSIC_PARAM_F_D_N 1
-#define NNVSIC_PARAM_F_CONTACT 58 /**< [N] normal force of contact (adaptation gate) (from [force] f_contact) */
-#define NNVSIC_PARAM_F_CONTACT_N 1
-#define NNVSIC_PARAM_E_MAX 59 /**< [m] bound on each component of e_i (from [force] e_max) */
-#define NNVSIC_PARAM_E_MAX_N 1
-#define NNVSIC_PARAM_TAN_K 60 /**< [N/m] stiffness of the tangential axes of every method (from [force] tangential_K) */
-#define NNVSIC_PARAM_TAN_K_N 1
+#define NNVSIC_PARAM_HIC_MU_X 22 /**< [-] position-mode selector (from [hic] mu_x) */
+#define NNVSIC_PARAM_HIC_MU_X_N 1
+#define NNVSIC_PARAM_HIC_MU_F 23 /**< [-] force-mode selector (from [hic] mu_f) */
+#define NNVSIC_PARAM_HIC_MU_F_N 1
+#define NNVSIC_PARAM_HIC_F_ED 24 /**< [N|N m] desired external wrench (force mode) (from [hic] f_ed) */
+#define NNVSIC_PARAM_HIC_F_ED_N 6
+#define NNVSIC_PARAM_SPLIT_FE_DEADBAND_FORCE 30 /**< [N] dead band of the force components of f_e (from [split] fe_deadband_force) */
+#define NNVSIC_PARAM_SPLIT_FE_DEADBAND_FORCE_N 1
+#define NNVSIC_PARAM_SPLIT_FE_DEADBAND_TORQUE 31 /**< [N m] dead band of the torque components of f_e (from [split] fe_deadband_torque) */
+#define NNVSIC_PARAM_SPLIT_FE_DEADBAND_TORQUE_N 1
+#define NNVSIC_PARAM_SPLIT_FE_ACCEL 32 /**< [-] 1: add m xdd_od to f_e; 0: not (from [split] fe_accel) */
+#define NNVSIC_PARAM_SPLIT_FE_ACCEL_N 1
+#define NNVSIC_PARAM_OBJECT_R1 33 /**< [m] grasp offset of tool 1 in {O} (estimated geometry) (from [object] width_estimate) */
+#define NNVSIC_PARAM_OBJECT_R1_N 3
+#define NNVSIC_PARAM_OBJECT_R2 36 /**< [m] grasp offset of tool 2 in {O} (from [object] width_estimate) */
+#define NNVSIC_PARAM_OBJECT_R2_N 3
+#define NNVSIC_PARAM_OBJECT_ROT1 39 /**< [-] grasp orientation of tool 1 in {O}, column-major (from [object] grasp1_rpy) */
+#define NNVSIC_PARAM_OBJECT_ROT1_N 9
+#define NNVSIC_PARAM_OBJECT_ROT2 48 /**< [-] grasp orientation of tool 2 in {O}, column-major (from [object] grasp2_rpy) */
+#define NNVSIC_PARAM_OBJECT_ROT2_N 9
+#define NNVSIC_PARAM_FORCE_F_D 57 /**< [N] desired internal force (from [force] f_d) */
+#define NNVSIC_PARAM_FORCE_F_D_N 1
+#define NNVSIC_PARAM_FORCE_F_CONTACT 58 /**< [N] normal force of contact (adaptation gate) (from [force] f_contact) */
+#define NNVSIC_PARAM_FORCE_F_CONTACT_N 1
+#define NNVSIC_PARAM_FORCE_E_MAX 59 /**< [m] bound on each component of e_i (from [force] e_max) */
+#define NNVSIC_PARAM_FORCE_E_MAX_N 1
+#define NNVSIC_PARAM_FORCE_TANGENTIAL_K 60 /**< [N/m] stiffness of the tangential axes of every method (from [force] tangential_K) */
+#define NNVSIC_PARAM_FORCE_TANGENTIAL_K_N 1
 #define NNVSIC_PARAM_CIC_M 61 /**< [kg] CIC inertia (from [cic] M) */
 #define NNVSIC_PARAM_CIC_M_N 1
 #define NNVSIC_PARAM_CIC_B 62 /**< [N s/m] CIC damping (from [cic] B) */
@@ -301,8 +301,8 @@
 #define NNVSIC_PARAM_VDIC_SIGMA_N 1
 #define NNVSIC_PARAM_VDIC_PHI_MAX 67 /**< [m/s] VDIC bound on |Phi| (from [vdic] phi_max) */
 #define NNVSIC_PARAM_VDIC_PHI_MAX_N 1
-#define NNVSIC_PARAM_VDIC_GATE 68 /**< [-] 1: hold Phi without contact (from [vdic] hold_without_contact) */
-#define NNVSIC_PARAM_VDIC_GATE_N 1
+#define NNVSIC_PARAM_VDIC_HOLD_WITHOUT_CONTACT 68 /**< [-] 1: hold Phi without contact (from [vdic] hold_without_contact) */
+#define NNVSIC_PARAM_VDIC_HOLD_WITHOUT_CONTACT_N 1
 #define NNVSIC_PARAM_VDIC_TAU 69 /**< [s] time base of sigma: M/B (impedance) or t_ref (sample) (from [vdic] M, [vdic] B, [vdic] time_base) */
 #define NNVSIC_PARAM_VDIC_TAU_N 1
 #define NNVSIC_PARAM_VSIC_M 70 /**< [kg] VSIC inertia (from [vsic] M) */
@@ -315,72 +315,72 @@
 #define NNVSIC_PARAM_VSIC_K_MAX_N 1
 #define NNVSIC_PARAM_VSIC_SIGN 74 /**< [-] -1: K falls with df (descent); +1: K grows (printed) (from [vsic] law) */
 #define NNVSIC_PARAM_VSIC_SIGN_N 1
-#define NNVSIC_PARAM_VSIC_GATE 75 /**< [-] 1: hold K without contact (from [vsic] hold_without_contact) */
-#define NNVSIC_PARAM_VSIC_GATE_N 1
+#define NNVSIC_PARAM_VSIC_HOLD_WITHOUT_CONTACT 75 /**< [-] 1: hold K without contact (from [vsic] hold_without_contact) */
+#define NNVSIC_PARAM_VSIC_HOLD_WITHOUT_CONTACT_N 1
 #define NNVSIC_PARAM_VSIC_TARGET 76 /**< [-] 1: K pulls e towards vsic_depth against -f (law target) (from [vsic] law) */
 #define NNVSIC_PARAM_VSIC_TARGET_N 1
 #define NNVSIC_PARAM_VSIC_DEPTH 77 /**< [m] depth of the target behind the estimated surface (from [vsic] depth) */
 #define NNVSIC_PARAM_VSIC_DEPTH_N 1
-#define NNVSIC_PARAM_NN_M 78 /**< [kg] NNVSIC inertia (from [nnvsic] M) */
-#define NNVSIC_PARAM_NN_M_N 1
-#define NNVSIC_PARAM_NN_B 79 /**< [N s/m] NNVSIC damping (from [nnvsic] B) */
-#define NNVSIC_PARAM_NN_B_N 1
-#define NNVSIC_PARAM_NN_BETA1 80 /**< [1/s] leakage gain (from [nnvsic] beta1) */
-#define NNVSIC_PARAM_NN_BETA1_N 1
-#define NNVSIC_PARAM_NN_BETA2 81 /**< [-] force-error gain (from [nnvsic] beta2) */
-#define NNVSIC_PARAM_NN_BETA2_N 1
-#define NNVSIC_PARAM_NN_SIGN 82 /**< [-] sign of the beta2 term: -1 descent, +1 as printed (from [nnvsic] law) */
-#define NNVSIC_PARAM_NN_SIGN_N 1
-#define NNVSIC_PARAM_NN_LEAK0 83 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) (from [nnvsic] law) */
-#define NNVSIC_PARAM_NN_LEAK0_N 1
-#define NNVSIC_PARAM_NN_PROJECT 84 /**< [-] 1: project theta into its bounds; 0: not (from [nnvsic] law) */
-#define NNVSIC_PARAM_NN_PROJECT_N 1
-#define NNVSIC_PARAM_NN_INV_MASS 85 /**< [-] 1: scale the Gamma e' term by 1/M (from [nnvsic] inv_mass) */
-#define NNVSIC_PARAM_NN_INV_MASS_N 1
-#define NNVSIC_PARAM_NN_USE_E 86 /**< [-] 1: the Gamma term takes e instead of e' (error_term offset) (from [nnvsic] error_term) */
-#define NNVSIC_PARAM_NN_USE_E_N 1
-#define NNVSIC_PARAM_NN_K_OUT 87 /**< [-] 1: the WNN output is K(t), the law's term K e (output stiffness) (from [nnvsic] output) */
-#define NNVSIC_PARAM_NN_K_OUT_N 1
-#define NNVSIC_PARAM_NN_RATE_C 88 /**< [-] adaptation rate of the centres c (multiplies their rows) (from [nnvsic] law, [nnvsic] rate_c) */
-#define NNVSIC_PARAM_NN_RATE_C_N 1
-#define NNVSIC_PARAM_NN_RATE_B 89 /**< [-] adaptation rate of the widths b (from [nnvsic] law, [nnvsic] rate_b) */
-#define NNVSIC_PARAM_NN_RATE_B_N 1
-#define NNVSIC_PARAM_NN_RATE_W 90 /**< [-] adaptation rate of the weights W (from [nnvsic] law, [nnvsic] rate_w) */
-#define NNVSIC_PARAM_NN_RATE_W_N 1
-#define NNVSIC_PARAM_NN_GATE 91 /**< [-] 1: hold theta without contact (from [nnvsic] hold_without_contact) */
-#define NNVSIC_PARAM_NN_GATE_N 1
-#define NNVSIC_PARAM_NN_E_SCALE 92 /**< [m] e_s (from [nnvsic] e_scale) */
-#define NNVSIC_PARAM_NN_E_SCALE_N 1
-#define NNVSIC_PARAM_NN_F_SCALE 93 /**< [N] f_s (from [nnvsic] f_scale) */
-#define NNVSIC_PARAM_NN_F_SCALE_N 1
-#define NNVSIC_PARAM_NN_B_MIN 94 /**< [-] projection: lower bound of b (from [nnvsic] b_min) */
-#define NNVSIC_PARAM_NN_B_MIN_N 1
-#define NNVSIC_PARAM_NN_W_MAX 95 /**< [N] projection: bound on |W| (from [nnvsic] w_max) */
-#define NNVSIC_PARAM_NN_W_MAX_N 1
-#define NNVSIC_PARAM_NN_C_MAX 96 /**< [-] projection: bound on |c| (from [nnvsic] c_max) */
-#define NNVSIC_PARAM_NN_C_MAX_N 1
-#define NNVSIC_PARAM_NN_K_EPS 97 /**< [m] guard of the reported stiffness (from [nnvsic] k_eps) */
-#define NNVSIC_PARAM_NN_K_EPS_N 1
-#define NNVSIC_PARAM_NN_THETA0 98 /**< [mixed] initial WNN parameters (and leakage target) (from [nnvsic] w0, [nnvsic] b0, [nnvsic] c_span) */
-#define NNVSIC_PARAM_NN_THETA0_N 40
+#define NNVSIC_PARAM_NNVSIC_M 78 /**< [kg] NNVSIC inertia (from [nnvsic] M) */
+#define NNVSIC_PARAM_NNVSIC_M_N 1
+#define NNVSIC_PARAM_NNVSIC_B 79 /**< [N s/m] NNVSIC damping (from [nnvsic] B) */
+#define NNVSIC_PARAM_NNVSIC_B_N 1
+#define NNVSIC_PARAM_NNVSIC_BETA1 80 /**< [1/s] leakage gain (from [nnvsic] beta1) */
+#define NNVSIC_PARAM_NNVSIC_BETA1_N 1
+#define NNVSIC_PARAM_NNVSIC_BETA2 81 /**< [-] force-error gain (from [nnvsic] beta2) */
+#define NNVSIC_PARAM_NNVSIC_BETA2_N 1
+#define NNVSIC_PARAM_NNVSIC_SIGN 82 /**< [-] sign of the beta2 term: -1 descent, +1 as printed (from [nnvsic] law) */
+#define NNVSIC_PARAM_NNVSIC_SIGN_N 1
+#define NNVSIC_PARAM_NNVSIC_LEAK0 83 /**< [-] 1: leak towards theta0; 0: towards 0 (as printed) (from [nnvsic] law) */
+#define NNVSIC_PARAM_NNVSIC_LEAK0_N 1
+#define NNVSIC_PARAM_NNVSIC_PROJECT 84 /**< [-] 1: project theta into its bounds; 0: not (from [nnvsic] law) */
+#define NNVSIC_PARAM_NNVSIC_PROJECT_N 1
+#define NNVSIC_PARAM_NNVSIC_INV_MASS 85 /**< [-] 1: scale the Gamma e' term by 1/M (from [nnvsic] inv_mass) */
+#define NNVSIC_PARAM_NNVSIC_INV_MASS_N 1
+#define NNVSIC_PARAM_NNVSIC_ERROR_TERM 86 /**< [-] 1: the Gamma term takes e instead of e' (error_term offset); 0: e' (rate) (from [nnvsic] error_term) */
+#define NNVSIC_PARAM_NNVSIC_ERROR_TERM_N 1
+#define NNVSIC_PARAM_NNVSIC_OUTPUT 87 /**< [-] 1: the WNN output is K(t), the law's term K e (output stiffness) (from [nnvsic] output) */
+#define NNVSIC_PARAM_NNVSIC_OUTPUT_N 1
+#define NNVSIC_PARAM_NNVSIC_RATE_C 88 /**< [-] adaptation rate of the centres c (multiplies their rows) (from [nnvsic] law, [nnvsic] rate_c) */
+#define NNVSIC_PARAM_NNVSIC_RATE_C_N 1
+#define NNVSIC_PARAM_NNVSIC_RATE_B 89 /**< [-] adaptation rate of the widths b (from [nnvsic] law, [nnvsic] rate_b) */
+#define NNVSIC_PARAM_NNVSIC_RATE_B_N 1
+#define NNVSIC_PARAM_NNVSIC_RATE_W 90 /**< [-] adaptation rate of the weights W (from [nnvsic] law, [nnvsic] rate_w) */
+#define NNVSIC_PARAM_NNVSIC_RATE_W_N 1
+#define NNVSIC_PARAM_NNVSIC_HOLD_WITHOUT_CONTACT 91 /**< [-] 1: hold theta without contact (from [nnvsic] hold_without_contact) */
+#define NNVSIC_PARAM_NNVSIC_HOLD_WITHOUT_CONTACT_N 1
+#define NNVSIC_PARAM_NNVSIC_E_SCALE 92 /**< [m] e_s (from [nnvsic] e_scale) */
+#define NNVSIC_PARAM_NNVSIC_E_SCALE_N 1
+#define NNVSIC_PARAM_NNVSIC_F_SCALE 93 /**< [N] f_s (from [nnvsic] f_scale) */
+#define NNVSIC_PARAM_NNVSIC_F_SCALE_N 1
+#define NNVSIC_PARAM_NNVSIC_B_MIN 94 /**< [-] projection: lower bound of b (from [nnvsic] b_min) */
+#define NNVSIC_PARAM_NNVSIC_B_MIN_N 1
+#define NNVSIC_PARAM_NNVSIC_W_MAX 95 /**< [N] projection: bound on |W| (from [nnvsic] w_max) */
+#define NNVSIC_PARAM_NNVSIC_W_MAX_N 1
+#define NNVSIC_PARAM_NNVSIC_C_MAX 96 /**< [-] projection: bound on |c| (from [nnvsic] c_max) */
+#define NNVSIC_PARAM_NNVSIC_C_MAX_N 1
+#define NNVSIC_PARAM_NNVSIC_K_EPS 97 /**< [m] guard of the reported stiffness (from [nnvsic] k_eps) */
+#define NNVSIC_PARAM_NNVSIC_K_EPS_N 1
+#define NNVSIC_PARAM_NNVSIC_THETA0 98 /**< [mixed] initial WNN parameters (and leakage target) (from [nnvsic] w0, [nnvsic] b0, [nnvsic] c_span) */
+#define NNVSIC_PARAM_NNVSIC_THETA0_N 40
 #define NNVSIC_PARAM_IK_DAMPING 138 /**< [-] DLS damping lambda (from [ik] damping) */
 #define NNVSIC_PARAM_IK_DAMPING_N 1
 #define NNVSIC_PARAM_IK_GAIN 139 /**< [-] fraction of the pose error removed per cycle (from [ik] gain) */
 #define NNVSIC_PARAM_IK_GAIN_N 1
 #define NNVSIC_PARAM_IK_K_NULL 140 /**< [-] null-space pull towards q_rest (from [ik] k_null) */
 #define NNVSIC_PARAM_IK_K_NULL_N 1
-#define NNVSIC_PARAM_Q_REST1 141 /**< [rad|m] rest posture of arm 1 (from [arm1] q_rest) */
-#define NNVSIC_PARAM_Q_REST1_N 9
-#define NNVSIC_PARAM_Q_LO1 150 /**< [rad|m] lowest command of arm 1 (limit + margin) (from [ik] q_margin) */
-#define NNVSIC_PARAM_Q_LO1_N 9
-#define NNVSIC_PARAM_Q_HI1 159 /**< [rad|m] highest command of arm 1 (limit - margin) (from [ik] q_margin) */
-#define NNVSIC_PARAM_Q_HI1_N 9
-#define NNVSIC_PARAM_Q_REST2 168 /**< [rad|m] rest posture of arm 2 (from [arm2] q_rest) */
-#define NNVSIC_PARAM_Q_REST2_N 9
-#define NNVSIC_PARAM_Q_LO2 177 /**< [rad|m] lowest command of arm 2 (from [ik] q_margin) */
-#define NNVSIC_PARAM_Q_LO2_N 9
-#define NNVSIC_PARAM_Q_HI2 186 /**< [rad|m] highest command of arm 2 (from [ik] q_margin) */
-#define NNVSIC_PARAM_Q_HI2_N 9
+#define NNVSIC_PARAM_ARM1_Q_REST 141 /**< [rad|m] rest posture of arm 1 (from [arm1] q_rest) */
+#define NNVSIC_PARAM_ARM1_Q_REST_N 9
+#define NNVSIC_PARAM_IK_Q_LO1 150 /**< [rad|m] lowest command of arm 1 (limit + margin) (from [ik] q_margin) */
+#define NNVSIC_PARAM_IK_Q_LO1_N 9
+#define NNVSIC_PARAM_IK_Q_HI1 159 /**< [rad|m] highest command of arm 1 (limit - margin) (from [ik] q_margin) */
+#define NNVSIC_PARAM_IK_Q_HI1_N 9
+#define NNVSIC_PARAM_ARM2_Q_REST 168 /**< [rad|m] rest posture of arm 2 (from [arm2] q_rest) */
+#define NNVSIC_PARAM_ARM2_Q_REST_N 9
+#define NNVSIC_PARAM_IK_Q_LO2 177 /**< [rad|m] lowest command of arm 2 (from [ik] q_margin) */
+#define NNVSIC_PARAM_IK_Q_LO2_N 9
+#define NNVSIC_PARAM_IK_Q_HI2 186 /**< [rad|m] highest command of arm 2 (from [ik] q_margin) */
+#define NNVSIC_PARAM_IK_Q_HI2_N 9
 
 /* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):
  * NNVSIC_DIAG_<BLOCK> is the offset of a block, NNVSIC_DIAG_<BLOCK>_N its

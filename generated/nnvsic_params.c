@@ -21,13 +21,13 @@
 
 const nnvsic_params nnvsic_default_params = {
     .cycle = {
-        /* dt [s]: control period */
+        /* scene_dt [s]: control period */
         NNVSIC_R(0.005),
-        /* t_ref [s]: sample period of the per-sample gains sigma, lambda */
+        /* scene_t_ref [s]: sample period of the per-sample gains sigma, lambda */
         NNVSIC_R(0.005),
-        /* gravity [m/s^2]: gravity acceleration */
+        /* scene_gravity [m/s^2]: gravity acceleration */
         NNVSIC_R(9.81),
-        /* mass [kg]: estimated object mass */
+        /* object_mass_estimate [kg]: estimated object mass */
         NNVSIC_R(0.3),
         /* hic_M [kg|kg m^2]: object-level inertia per axis */
         NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0), NNVSIC_R(300.0),
@@ -35,33 +35,33 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0), NNVSIC_R(500.0),
         /* hic_K [N/m|N m]: object-level stiffness per axis */
         NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0), NNVSIC_R(700.0),
-        /* mu_x [-]: position-mode selector */
+        /* hic_mu_x [-]: position-mode selector */
         NNVSIC_R(1.0),
-        /* mu_f [-]: force-mode selector */
+        /* hic_mu_f [-]: force-mode selector */
         NNVSIC_R(0.0),
-        /* f_ed [N|N m]: desired external wrench (force mode) */
+        /* hic_f_ed [N|N m]: desired external wrench (force mode) */
         NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0),
-        /* fe_db_force [N]: dead band of the force components of f_e */
+        /* split_fe_deadband_force [N]: dead band of the force components of f_e */
         NNVSIC_R(2.0),
-        /* fe_db_torque [N m]: dead band of the torque components of f_e */
+        /* split_fe_deadband_torque [N m]: dead band of the torque components of f_e */
         NNVSIC_R(0.2),
-        /* fe_accel [-]: 1: add m xdd_od to f_e; 0: not */
+        /* split_fe_accel [-]: 1: add m xdd_od to f_e; 0: not */
         NNVSIC_R(0.0),
-        /* r1 [m]: grasp offset of tool 1 in {O} (estimated geometry) */
+        /* object_r1 [m]: grasp offset of tool 1 in {O} (estimated geometry) */
         NNVSIC_R(0.0), NNVSIC_R(-0.11), NNVSIC_R(0.0),
-        /* r2 [m]: grasp offset of tool 2 in {O} */
+        /* object_r2 [m]: grasp offset of tool 2 in {O} */
         NNVSIC_R(0.0), NNVSIC_R(0.11), NNVSIC_R(0.0),
-        /* rot1 [-]: grasp orientation of tool 1 in {O}, column-major */
+        /* object_rot1 [-]: grasp orientation of tool 1 in {O}, column-major */
         NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(-0.0), NNVSIC_R(-0.0), NNVSIC_R(2.220446049250313e-16), NNVSIC_R(-1.0), NNVSIC_R(0.0), NNVSIC_R(1.0), NNVSIC_R(2.220446049250313e-16),
-        /* rot2 [-]: grasp orientation of tool 2 in {O}, column-major */
+        /* object_rot2 [-]: grasp orientation of tool 2 in {O}, column-major */
         NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(2.220446049250313e-16), NNVSIC_R(1.0), NNVSIC_R(0.0), NNVSIC_R(-1.0), NNVSIC_R(2.220446049250313e-16),
-        /* f_d [N]: desired internal force */
+        /* force_f_d [N]: desired internal force */
         NNVSIC_R(40.0),
-        /* f_contact [N]: normal force of contact (adaptation gate) */
+        /* force_f_contact [N]: normal force of contact (adaptation gate) */
         NNVSIC_R(1.0),
-        /* e_max [m]: bound on each component of e_i */
+        /* force_e_max [m]: bound on each component of e_i */
         NNVSIC_R(0.1),
-        /* tan_K [N/m]: stiffness of the tangential axes of every method */
+        /* force_tangential_K [N/m]: stiffness of the tangential axes of every method */
         NNVSIC_R(4000.0),
         /* cic_M [kg]: CIC inertia */
         NNVSIC_R(200.0),
@@ -77,7 +77,7 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(0.08),
         /* vdic_phi_max [m/s]: VDIC bound on |Phi| */
         NNVSIC_R(0.02),
-        /* vdic_gate [-]: 1: hold Phi without contact */
+        /* vdic_hold_without_contact [-]: 1: hold Phi without contact */
         NNVSIC_R(1.0),
         /* vdic_tau [s]: time base of sigma: M/B (impedance) or t_ref (sample) */
         NNVSIC_R(0.05714285714285714),
@@ -91,53 +91,53 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(20000.0),
         /* vsic_sign [-]: -1: K falls with df (descent); +1: K grows (printed) */
         NNVSIC_R(1.0),
-        /* vsic_gate [-]: 1: hold K without contact */
+        /* vsic_hold_without_contact [-]: 1: hold K without contact */
         NNVSIC_R(0.0),
         /* vsic_target [-]: 1: K pulls e towards vsic_depth against -f (law target) */
         NNVSIC_R(1.0),
         /* vsic_depth [m]: depth of the target behind the estimated surface */
         NNVSIC_R(0.1),
-        /* nn_M [kg]: NNVSIC inertia */
+        /* nnvsic_M [kg]: NNVSIC inertia */
         NNVSIC_R(200.0),
-        /* nn_B [N s/m]: NNVSIC damping */
+        /* nnvsic_B [N s/m]: NNVSIC damping */
         NNVSIC_R(4600.0),
-        /* nn_beta1 [1/s]: leakage gain */
+        /* nnvsic_beta1 [1/s]: leakage gain */
         NNVSIC_R(0.25),
-        /* nn_beta2 [-]: force-error gain */
+        /* nnvsic_beta2 [-]: force-error gain */
         NNVSIC_R(1.2),
-        /* nn_sign [-]: sign of the beta2 term: -1 descent, +1 as printed */
+        /* nnvsic_sign [-]: sign of the beta2 term: -1 descent, +1 as printed */
         NNVSIC_R(-1.0),
-        /* nn_leak0 [-]: 1: leak towards theta0; 0: towards 0 (as printed) */
+        /* nnvsic_leak0 [-]: 1: leak towards theta0; 0: towards 0 (as printed) */
         NNVSIC_R(1.0),
-        /* nn_project [-]: 1: project theta into its bounds; 0: not */
+        /* nnvsic_project [-]: 1: project theta into its bounds; 0: not */
         NNVSIC_R(1.0),
-        /* nn_inv_mass [-]: 1: scale the Gamma e' term by 1/M */
+        /* nnvsic_inv_mass [-]: 1: scale the Gamma e' term by 1/M */
         NNVSIC_R(0.0),
-        /* nn_use_e [-]: 1: the Gamma term takes e instead of e' (error_term offset) */
+        /* nnvsic_error_term [-]: 1: the Gamma term takes e instead of e' (error_term offset); 0: e' (rate) */
         NNVSIC_R(0.0),
-        /* nn_k_out [-]: 1: the WNN output is K(t), the law's term K e (output stiffness) */
+        /* nnvsic_output [-]: 1: the WNN output is K(t), the law's term K e (output stiffness) */
         NNVSIC_R(0.0),
-        /* nn_rate_c [-]: adaptation rate of the centres c (multiplies their rows) */
+        /* nnvsic_rate_c [-]: adaptation rate of the centres c (multiplies their rows) */
         NNVSIC_R(0.001),
-        /* nn_rate_b [-]: adaptation rate of the widths b */
+        /* nnvsic_rate_b [-]: adaptation rate of the widths b */
         NNVSIC_R(0.001),
-        /* nn_rate_w [-]: adaptation rate of the weights W */
+        /* nnvsic_rate_w [-]: adaptation rate of the weights W */
         NNVSIC_R(0.1),
-        /* nn_gate [-]: 1: hold theta without contact */
+        /* nnvsic_hold_without_contact [-]: 1: hold theta without contact */
         NNVSIC_R(0.0),
-        /* nn_e_scale [m]: e_s */
+        /* nnvsic_e_scale [m]: e_s */
         NNVSIC_R(0.05),
-        /* nn_f_scale [N]: f_s */
+        /* nnvsic_f_scale [N]: f_s */
         NNVSIC_R(40.0),
-        /* nn_b_min [-]: projection: lower bound of b */
+        /* nnvsic_b_min [-]: projection: lower bound of b */
         NNVSIC_R(0.05),
-        /* nn_w_max [N]: projection: bound on |W| */
+        /* nnvsic_w_max [N]: projection: bound on |W| */
         NNVSIC_R(1000.0),
-        /* nn_c_max [-]: projection: bound on |c| */
+        /* nnvsic_c_max [-]: projection: bound on |c| */
         NNVSIC_R(2.0),
-        /* nn_k_eps [m]: guard of the reported stiffness */
+        /* nnvsic_k_eps [m]: guard of the reported stiffness */
         NNVSIC_R(0.001),
-        /* nn_theta0 [mixed]: initial WNN parameters (and leakage target) */
+        /* nnvsic_theta0 [mixed]: initial WNN parameters (and leakage target) */
         NNVSIC_R(-1.0), NNVSIC_R(-1.0), NNVSIC_R(-1.0), NNVSIC_R(1.0), NNVSIC_R(-0.33333333333333337), NNVSIC_R(-1.0), NNVSIC_R(-0.33333333333333337), NNVSIC_R(1.0), NNVSIC_R(0.33333333333333326), NNVSIC_R(-1.0), NNVSIC_R(0.33333333333333326), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(-1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(1.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0), NNVSIC_R(10.0),
         /* ik_damping [-]: DLS damping lambda */
         NNVSIC_R(0.05),
@@ -145,17 +145,17 @@ const nnvsic_params nnvsic_default_params = {
         NNVSIC_R(1.0),
         /* ik_k_null [-]: null-space pull towards q_rest */
         NNVSIC_R(0.05),
-        /* q_rest1 [rad|m]: rest posture of arm 1 */
+        /* arm1_q_rest [rad|m]: rest posture of arm 1 */
         NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.1491), NNVSIC_R(0.0), NNVSIC_R(1.3468), NNVSIC_R(0.0), NNVSIC_R(-0.9251), NNVSIC_R(0.0),
-        /* q_lo1 [rad|m]: lowest command of arm 1 (limit + margin) */
+        /* ik_q_lo1 [rad|m]: lowest command of arm 1 (limit + margin) */
         NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.598), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-3.0343),
-        /* q_hi1 [rad|m]: highest command of arm 1 (limit - margin) */
+        /* ik_q_hi1 [rad|m]: highest command of arm 1 (limit - margin) */
         NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.598), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(3.0343),
-        /* q_rest2 [rad|m]: rest posture of arm 2 */
+        /* arm2_q_rest [rad|m]: rest posture of arm 2 */
         NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(1.1491), NNVSIC_R(0.0), NNVSIC_R(1.3468), NNVSIC_R(0.0), NNVSIC_R(-0.9251), NNVSIC_R(0.0),
-        /* q_lo2 [rad|m]: lowest command of arm 2 */
+        /* ik_q_lo2 [rad|m]: lowest command of arm 2 */
         NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.598), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-2.9471), NNVSIC_R(-2.0744), NNVSIC_R(-3.0343),
-        /* q_hi2 [rad|m]: highest command of arm 2 */
+        /* ik_q_hi2 [rad|m]: highest command of arm 2 */
         NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.598), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(2.9471), NNVSIC_R(2.0744), NNVSIC_R(3.0343),
     },
     .x_o0 = { NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.885), NNVSIC_R(0.0), NNVSIC_R(0.0), NNVSIC_R(0.0) },
@@ -201,17 +201,17 @@ const nnvsic_params nnvsic_default_params = {
 typedef char nnvsic_params_offsets_fit_int16[sizeof(nnvsic_params) <= 32767 ? 1 : -1];
 
 const nnvsic_param_range nnvsic_param_ranges[] = {
-    /* dt: 1e-05 <= x <= 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_DT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* scene_dt: 1e-05 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SCENE_DT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_R(1.0)},
-    /* t_ref: 1e-05 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_T_REF) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* scene_t_ref: 1e-05 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SCENE_T_REF) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-05), NNVSIC_R(1000000000.0)},
-    /* gravity: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_GRAVITY) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* scene_gravity: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SCENE_GRAVITY) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* mass: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* object_mass_estimate: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_OBJECT_MASS_ESTIMATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* hic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
@@ -222,47 +222,47 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* hic_K: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* mu_x: 0 <= x <= 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MU_X) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* hic_mu_x: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_MU_X) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
-    /* mu_f: 0 <= x <= 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_MU_F) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* hic_mu_f: 0 <= x <= 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_MU_F) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
-    /* f_ed: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_ED) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
+    /* hic_f_ed: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_HIC_F_ED) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(6),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* fe_db_force: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_FORCE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* split_fe_deadband_force: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SPLIT_FE_DEADBAND_FORCE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* fe_db_torque: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_DB_TORQUE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* split_fe_deadband_torque: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SPLIT_FE_DEADBAND_TORQUE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* fe_accel: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FE_ACCEL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* split_fe_accel: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_SPLIT_FE_ACCEL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* r1: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
+    /* object_r1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_OBJECT_R1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* r2: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_R2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
+    /* object_r2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_OBJECT_R2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(3),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* rot1: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* object_rot1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_OBJECT_ROT1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* rot2: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ROT2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* object_rot2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_OBJECT_ROT2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* f_d: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_D) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* force_f_d: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FORCE_F_D) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* f_contact: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_F_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* force_f_contact: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FORCE_F_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* e_max: 0.0001 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_E_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* force_e_max: 0.0001 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FORCE_E_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0001), NNVSIC_R(1000000000.0)},
-    /* tan_K: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_TAN_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* force_tangential_K: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_FORCE_TANGENTIAL_K) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
     /* cic_M: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_CIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
@@ -285,8 +285,8 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* vdic_phi_max: 0 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_PHI_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* vdic_gate: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* vdic_hold_without_contact: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_HOLD_WITHOUT_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vdic_tau: 1e-09 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VDIC_TAU) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
@@ -306,8 +306,8 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* vsic_sign: +1 or -1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* vsic_gate: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* vsic_hold_without_contact: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_HOLD_WITHOUT_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* vsic_target: 0 or 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_TARGET) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
@@ -315,74 +315,74 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* vsic_depth: 1e-06 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_VSIC_DEPTH) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_R(1000000000.0)},
-    /* nn_M: 1e-09 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_M: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_M) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
-    /* nn_B: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_B: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_beta1: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_beta1: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_BETA1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_beta2: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_BETA2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_beta2: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_BETA2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_sign: +1 or -1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_sign: +1 or -1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_SIGN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_SIGN, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_leak0: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_LEAK0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_leak0: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_LEAK0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_project: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_PROJECT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_project: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_PROJECT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_inv_mass: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_INV_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_inv_mass: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_INV_MASS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_use_e: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_USE_E) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_error_term: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_ERROR_TERM) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_k_out: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_OUT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_output: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_OUTPUT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_rate_c: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_C) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_rate_c: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_RATE_C) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_rate_b: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_rate_b: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_RATE_B) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_rate_w: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_RATE_W) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_rate_w: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_RATE_W) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_gate: 0 or 1 */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_GATE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_hold_without_contact: 0 or 1 */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_HOLD_WITHOUT_CONTACT) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_FLAG, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_e_scale: 1e-09 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_E_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_e_scale: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_E_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
-    /* nn_f_scale: 1e-09 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_F_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_f_scale: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_F_SCALE) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
-    /* nn_b_min: 1e-09 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_B_MIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_b_min: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_B_MIN) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
-    /* nn_w_max: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_W_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_w_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_W_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_c_max: 0 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_C_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_c_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_C_MAX) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
-    /* nn_k_eps: 1e-12 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_K_EPS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
+    /* nnvsic_k_eps: 1e-12 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_K_EPS) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-12), NNVSIC_R(1000000000.0)},
-    /* nn_theta0:c: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
+    /* nnvsic_theta0:c: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_THETA0) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* nn_theta0:b: 1e-06 <= x */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 16) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
+    /* nnvsic_theta0:b: 1e-06 <= x */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_THETA0 + 16) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(16),
      NNVSIC_RANGE_REAL, NNVSIC_R(1e-06), NNVSIC_R(1000000000.0)},
-    /* nn_theta0:w: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NN_THETA0 + 32) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(8),
+    /* nnvsic_theta0:w: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_NNVSIC_THETA0 + 32) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(8),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* ik_damping: 1e-06 <= x */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_DAMPING) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
@@ -393,23 +393,23 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* ik_k_null: 0 <= x <= 1 */
     {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_K_NULL) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1.0)},
-    /* q_rest1: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* arm1_q_rest: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ARM1_Q_REST) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* q_lo1: finite, <= `q_hi1` */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO1) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(9),
+    /* ik_q_lo1: finite, <= `ik_q_hi1` */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_LO1) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(9),
      NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* q_hi1: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* ik_q_hi1: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_HI1) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* q_rest2: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_REST2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* arm2_q_rest: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_ARM2_Q_REST) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* q_lo2: finite, <= `q_hi2` */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_LO2) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(9),
+    /* ik_q_lo2: finite, <= `ik_q_hi2` */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_LO2) * sizeof(nnvsic_real)), (int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(9),
      NNVSIC_RANGE_ORDER, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
-    /* q_hi2: finite */
-    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
+    /* ik_q_hi2: finite */
+    {(int16_t)(offsetof(nnvsic_params, cycle) + (NNVSIC_PARAM_IK_Q_HI2) * sizeof(nnvsic_real)), (int16_t)(0), (int16_t)(9),
      NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
     /* x_o0: finite */
     {(int16_t)(offsetof(nnvsic_params, x_o0)), (int16_t)(0), (int16_t)(6),

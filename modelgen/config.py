@@ -143,10 +143,11 @@ class SceneSection:
     name: str = _f("name of the scene, written into the generated stamp and the C string "
                    "NNVSIC_MODEL_NAME: 1 to 64 ASCII letters, digits, spaces and _ . + -", "",
                    "default", text="scene")
-    dt: float = _f("control period", "s", 0.005, param="dt")
-    gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81, param="gravity")
+    dt: float = _f("control period", "s", 0.005, param="scene_dt")
+    gravity: float = _f("gravity acceleration along -z of {W}", "m/s^2", 9.81,
+                        param="scene_gravity")
     t_ref: float = _f("sample period that the per-sample gains sigma and lambda of Table 2 "
-                      "refer to (the paper's 5 ms)", "s", 0.005, param="t_ref")
+                      "refer to (the paper's 5 ms)", "s", 0.005, param="scene_t_ref")
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,8 @@ class ObjectSection:
 
     width_estimate: float = _f("estimated width along the squeeze axis y_O", "m", 0.22,
                                min=1e-3, max=2.0)
-    mass_estimate: float = _f("estimated mass, for the gravity wrench F_G", "kg", 0.3, param="mass")
+    mass_estimate: float = _f("estimated mass, for the gravity wrench F_G", "kg", 0.3,
+                              param="object_mass_estimate")
     pose0: tuple[float, ...] = _f("initial object pose x_o(0) = [p; rpy] in {W}", "m|rad",
                                   [0.0, 0.0, 0.885, 0.0, 0.0, 0.0], len=6, param="x_o0")
     grasp1_rpy: tuple[float, ...] = _f("R_1: tool 1 orientation in {O}", "rad",
@@ -200,9 +202,9 @@ class SplitSection:
                         "paper's blockdiag(Delta, Delta) or the identity (Moore-Penrose)", "",
                         "paper", choices=("paper", "moore_penrose"))
     fe_deadband_force: float = _f("dead band on each force component of f_e", "N", 2.0,
-                                  param="fe_db_force")
+                                  param="split_fe_deadband_force")
     fe_deadband_torque: float = _f("dead band on each torque component of f_e", "N m", 0.2,
-                                   param="fe_db_torque")
+                                   param="split_fe_deadband_torque")
     fe_accel: bool = _f("add m xdd_od to f_e (the object's inertia along the desired motion)",
                         "", False)
 
@@ -217,10 +219,11 @@ class HicSection:
                               param="hic_B")
     K: tuple[float, ...] = _f("virtual stiffness per axis", "N/m|N m", [700.0] * 6, len=6,
                               param="hic_K")
-    mu_x: float = _f("position-mode selector (1 free space, 0 force mode)", "", 1.0, param="mu_x")
-    mu_f: float = _f("force-mode selector (0 free space, 1 force mode)", "", 0.0, param="mu_f")
+    mu_x: float = _f("position-mode selector (1 free space, 0 force mode)", "", 1.0,
+                     param="hic_mu_x")
+    mu_f: float = _f("force-mode selector (0 free space, 1 force mode)", "", 0.0, param="hic_mu_f")
     f_ed: tuple[float, ...] = _f("desired external wrench in force mode", "N|N m", [0.0] * 6,
-                                 len=6, param="f_ed")
+                                 len=6, param="hic_f_ed")
 
 
 @dataclass(frozen=True)
@@ -228,14 +231,16 @@ class ForceSection:
     """Desired internal (squeeze) force."""
 
     f_d: float = _f("desired internal force along the grasp normals (40 hard, 15 soft)", "N",
-                    40.0, param="f_d")
+                    40.0, param="force_f_d")
     f_contact: float = _f("normal force above which a tool counts as in contact (gates the "
-                          "adaptation of the laws that ask for it)", "N", 1.0, param="f_contact")
+                          "adaptation of the laws that ask for it)", "N", 1.0,
+                          param="force_f_contact")
     e_max: float = _f("bound on each component of the manipulator-level offset e_i", "m", 0.1,
-                      param="e_max")
+                      param="force_e_max")
     tangential_K: float = _f("stiffness of the manipulator-level impedance on the tangential "
                              "axes (x, z of {O}) for every method: it keeps the grasp from "
-                             "turning the object (docs/paper.md)", "N/m", 4000.0, param="tan_K")
+                             "turning the object (docs/paper.md)", "N/m", 4000.0,
+                             param="force_tangential_K")
 
 
 @dataclass(frozen=True)
@@ -291,12 +296,12 @@ class VsicSection:
 class NnvsicSection:
     """Manipulator-level NNVSIC with its wavelet neural network (Table 2)."""
 
-    M: float = _f("impedance inertia", "kg", 200.0, param="nn_M")
-    B: float = _f("impedance damping", "N s/m", 4600.0, param="nn_B")
-    beta1: float = _f("leakage gain beta_1 of the update law", "1/s", 0.25, param="nn_beta1")
-    beta2: float = _f("force-error gain beta_2 of the update law", "", 1.2, param="nn_beta2")
+    M: float = _f("impedance inertia", "kg", 200.0, param="nnvsic_M")
+    B: float = _f("impedance damping", "N s/m", 4600.0, param="nnvsic_B")
+    beta1: float = _f("leakage gain beta_1 of the update law", "1/s", 0.25, param="nnvsic_beta1")
+    beta2: float = _f("force-error gain beta_2 of the update law", "", 1.2, param="nnvsic_beta2")
     n_nodes: int = _f("number of wavelet nodes n", "", 8, min=1, max=64)
-    w0: float = _f("initial output weights W(0)", "N", 10.0, param="nn_theta0:w")
+    w0: float = _f("initial output weights W(0)", "N", 10.0, param="nnvsic_theta0:w")
     wavelet: str = _f("mother wavelet of the nodes", "", "mexican_hat",
                       choices=("mexican_hat", "morlet"))
     law: str = _f("'descent': theta' = G e' - beta1 (theta - theta0) - beta2 G df, projected "
@@ -306,11 +311,11 @@ class NnvsicSection:
     inv_mass: bool = _f("scale the G e' term by 1/M (the stability proof's form)", "", False)
     rate_c: float = _f("adaptation rate of the centres c: multiplies their rows of the "
                        "update (Eq. 28 is 1; law = 'paper_exact' uses 1)", "", 0.001,
-                       param="nn_rate_c")
+                       param="nnvsic_rate_c")
     rate_b: float = _f("adaptation rate of the widths b (paper_exact: 1)", "", 0.001,
-                       param="nn_rate_b")
+                       param="nnvsic_rate_b")
     rate_w: float = _f("adaptation rate of the weights W (paper_exact: 1)", "", 0.1,
-                       param="nn_rate_w")
+                       param="nnvsic_rate_w")
     hold_without_contact: bool = _f("hold theta while the tool is not in contact", "", False)
     error_term: str = _f("what the Gamma term of the update multiplies: 'rate' e' (Eq. 28 and "
                          "the proof, our default) or 'offset' e (the text after Eq. 27 prints "
@@ -319,17 +324,17 @@ class NnvsicSection:
                      "(Eq. 28, our default), or 'stiffness' K(t) itself, the term K(t) e "
                      "(Section 5: 'the output of the NN was the stiffness')", "", "force",
                      choices=("force", "stiffness"))
-    e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, param="nn_e_scale")
-    f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, param="nn_f_scale")
-    b0: float = _f("initial widths b of every node", "", 1.0, param="nn_theta0:b")
+    e_scale: float = _f("e_s: input X_1 = e / e_s", "m", 0.05, param="nnvsic_e_scale")
+    f_scale: float = _f("f_s: input X_2 = df / f_s", "N", 40.0, param="nnvsic_f_scale")
+    b0: float = _f("initial widths b of every node", "", 1.0, param="nnvsic_theta0:b")
     c_span: float = _f("initial centres on the grid [-c_span, c_span]^2 (see docs/cycle.md)",
                        "", 1.0, min=0.0)
-    b_min: float = _f("projection: lower bound of the widths b", "", 0.05, param="nn_b_min")
-    w_max: float = _f("projection: bound on |W|", "N", 1000.0, param="nn_w_max")
+    b_min: float = _f("projection: lower bound of the widths b", "", 0.05, param="nnvsic_b_min")
+    w_max: float = _f("projection: bound on |W|", "N", 1000.0, param="nnvsic_w_max")
     c_max: float = _f("projection: bound on |c| (normalised input range)", "", 2.0,
-                      param="nn_c_max")
+                      param="nnvsic_c_max")
     k_eps: float = _f("guard of the reported stiffness K = F e / (e^2 + k_eps^2)", "m", 1e-3,
-                      param="nn_k_eps")
+                      param="nnvsic_k_eps")
 
 
 @dataclass(frozen=True)
@@ -493,7 +498,7 @@ def load_object_file(path: str | Path) -> dict[str, ObjectTable]:
     return out
 
 
-_SECTIONS: dict[str, type] = {
+SECTIONS: dict[str, type] = {
     "scene": SceneSection,
     "arm1": ArmSection,
     "arm2": ArmSection,
@@ -509,6 +514,8 @@ _SECTIONS: dict[str, type] = {
     "safety": SafetySection,
     "ft": FtSection,
 }
+"""Every table of a scene config by its TOML name, with the class that reads it (public: the
+``--param`` names of :mod:`modelgen.param_names` are ``section.field`` of these)."""
 
 RETIRED_KEYS: dict[tuple[str, str], str] = {
     ("safety", "dq_max"): "was a joint increment per cycle; it is now qd_max, a speed in "
@@ -542,8 +549,14 @@ def _check_range(v: float, md: typing.Mapping[str, Any], where: str,
                           f"number of a config is), got {v:g}")
 
 
-def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -> Any:
-    """Check one TOML value against a field's annotated type and metadata, and convert it."""
+def convert_value(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -> Any:
+    """Check one TOML value against a field's annotated type and metadata, and convert it.
+
+    ``tp`` is the field's annotation (``typing.get_type_hints`` of a section class of
+    :data:`SECTIONS`), ``md`` its ``dataclasses.field`` metadata, ``where`` the name shown in
+    the one-line :class:`ConfigError` (``"[nnvsic] B"``, ``"--param nnvsic.B"``). Used by the
+    loader and by :mod:`modelgen.param_names` (``--param``), so both accept the same values.
+    """
     if tp is float:
         if not _is_number(value):
             raise ConfigError(f"{where}: expected a number, got {type(value).__name__}")
@@ -573,7 +586,7 @@ def _convert(value: object, tp: Any, md: typing.Mapping[str, Any], where: str) -
         return value
     if typing.get_origin(tp) in (typing.Union, types.UnionType):  # X | None: None is unset
         inner = [a for a in typing.get_args(tp) if a is not type(None)]
-        return _convert(value, inner[0], md, where)
+        return convert_value(value, inner[0], md, where)
     if md.get("rows") is not None:  # a list of rows of md["rows"] numbers each
         if not isinstance(value, list) or not all(isinstance(r, list) for r in value):
             raise ConfigError(f"{where}: expected a list of [{', '.join(md['row_names'])}]")
@@ -630,7 +643,7 @@ def _load_table(cls: type, table: dict[str, Any], where: str) -> Any:
     for name, f in fields.items():
         sub = f"{where} {name}" if where.endswith("]") else f"{where}.{name}"
         if name in table:
-            kwargs[name] = _convert(table[name], hints[name], f.metadata, sub)
+            kwargs[name] = convert_value(table[name], hints[name], f.metadata, sub)
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ConfigError(f"{sub}: missing (required)")
     return cls(**kwargs)
@@ -681,9 +694,9 @@ def parse_config(text: str, path: Path) -> SceneConfig:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{label}: malformed TOML: {exc}") from exc
     for key, value in raw.items():
-        if key not in _SECTIONS:
+        if key not in SECTIONS:
             raise ConfigError(f"{label}: unknown table [{_key(key)}] (known: "
-                              f"{', '.join(_SECTIONS)})")
+                              f"{', '.join(SECTIONS)})")
         if not isinstance(value, dict):
             raise ConfigError(f"{label}: '{key}' must be a table [{key}]")
     for key in _REQUIRED_SECTIONS:
@@ -693,7 +706,7 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         if key in raw.get(table, {}):
             raise ConfigError(f"{label} [{table}] {key}: {why}")
     sections = {k: _load_table(cls, raw.get(k, {}), f"{label} [{k}]")
-                for k, cls in _SECTIONS.items()}
+                for k, cls in SECTIONS.items()}
     if sections["ft"].tare_at_reset and sections["ft"].tare_cycles < 1:
         raise ConfigError(f"{label} [ft] tare_at_reset: needs tare_cycles >= 1 (or set "
                           "tare_at_reset = false)")
@@ -765,7 +778,7 @@ def reference_markdown() -> str:
            "Generated from the schema in `modelgen/config.py` by `make docs`; do not edit.", "",
            (__doc__ or "").strip().split("\n\n", 1)[1].strip(), ""]
     tables = [("placement (inline table)", Placement)] + [(f"[{k}]", c)
-                                                          for k, c in _SECTIONS.items()]
+                                                          for k, c in SECTIONS.items()]
     tables.append(("[objects.NAME] of an object file (simulator; not part of a scene)",
                    ObjectTable))
     seen: set[type] = set()

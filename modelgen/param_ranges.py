@@ -48,7 +48,7 @@ class Range:
     Attributes
     ----------
     name
-        A block of the params vector (``"nn_B"``; ``"nn_theta0:b"`` for the widths of
+        A block of the params vector (``"nnvsic_B"``; ``"nnvsic_theta0:b"`` for the widths of
         theta0), or a field of the struct: ``"x_o0"``, ``"vsic_K0"``, ``"sensor.R_ts"``,
         ``"sensor.p_ts"``, ``"sensor.sign"`` (both sensors), ``"safety.NAME"``.
     lo, hi
@@ -119,56 +119,56 @@ POSITIVE = 1e-9
 
 RANGES: tuple[Range, ...] = (
     # the params vector, in layout order
-    _r("dt", 1e-5, 1.0, "scene.dt", "the control period"),
-    _r("t_ref", 1e-5, BIG, "scene.t_ref", "divides the per-sample gains"),
-    _r("gravity", 0.0, BIG, "scene.gravity"),
-    _r("mass", 0.0, BIG, "object.mass_estimate"),
+    _r("scene_dt", 1e-5, 1.0, "scene.dt", "the control period"),
+    _r("scene_t_ref", 1e-5, BIG, "scene.t_ref", "divides the per-sample gains"),
+    _r("scene_gravity", 0.0, BIG, "scene.gravity"),
+    _r("object_mass_estimate", 0.0, BIG, "object.mass_estimate"),
     _r("hic_M", POSITIVE, BIG, "hic.M", "divides the object-level law"),
     _r("hic_B", 0.0, BIG, "hic.B"),
     _r("hic_K", 0.0, BIG, "hic.K"),
-    _r("mu_x", 0.0, 1.0, "hic.mu_x"),
-    _r("mu_f", 0.0, 1.0, "hic.mu_f"),
-    _r("f_ed", config="hic.f_ed"),
-    _r("fe_db_force", 0.0, BIG, "split.fe_deadband_force"),
-    _r("fe_db_torque", 0.0, BIG, "split.fe_deadband_torque"),
-    Range("fe_accel", kind="flag", config="split.fe_accel"),
-    _r("r1"), _r("r2"), _r("rot1"), _r("rot2"),
-    _r("f_d", 0.0, BIG, "force.f_d"),
-    _r("f_contact", 0.0, BIG, "force.f_contact"),
-    _r("e_max", 1e-4, BIG, "force.e_max"),
-    _r("tan_K", 0.0, BIG, "force.tangential_K"),
+    _r("hic_mu_x", 0.0, 1.0, "hic.mu_x"),
+    _r("hic_mu_f", 0.0, 1.0, "hic.mu_f"),
+    _r("hic_f_ed", config="hic.f_ed"),
+    _r("split_fe_deadband_force", 0.0, BIG, "split.fe_deadband_force"),
+    _r("split_fe_deadband_torque", 0.0, BIG, "split.fe_deadband_torque"),
+    Range("split_fe_accel", kind="flag", config="split.fe_accel"),
+    _r("object_r1"), _r("object_r2"), _r("object_rot1"), _r("object_rot2"),
+    _r("force_f_d", 0.0, BIG, "force.f_d"),
+    _r("force_f_contact", 0.0, BIG, "force.f_contact"),
+    _r("force_e_max", 1e-4, BIG, "force.e_max"),
+    _r("force_tangential_K", 0.0, BIG, "force.tangential_K"),
     _r("cic_M", POSITIVE, BIG, "cic.M"), _r("cic_B", 0.0, BIG, "cic.B"),
     _r("cic_K", 0.0, BIG, "cic.K"),
     _r("vdic_M", POSITIVE, BIG, "vdic.M"), _r("vdic_B", POSITIVE, BIG, "vdic.B"),
     _r("vdic_sigma", 0.0, BIG, "vdic.sigma"), _r("vdic_phi_max", 0.0, BIG, "vdic.phi_max"),
-    Range("vdic_gate", kind="flag", config="vdic.hold_without_contact"),
+    Range("vdic_hold_without_contact", kind="flag", config="vdic.hold_without_contact"),
     _r("vdic_tau", POSITIVE, BIG, "", "divides the update rate (time base M/B or t_ref)"),
     _r("vsic_M", POSITIVE, BIG, "vsic.M"), _r("vsic_B", 0.0, BIG, "vsic.B"),
     _r("vsic_lam", 0.0, BIG, "vsic.lam"), _r("vsic_K_max", 0.0, BIG, "vsic.K_max"),
-    Range("vsic_sign", kind="sign"), Range("vsic_gate", kind="flag",
+    Range("vsic_sign", kind="sign"), Range("vsic_hold_without_contact", kind="flag",
                                            config="vsic.hold_without_contact"),
     Range("vsic_target", kind="flag"),
     _r("vsic_depth", 1e-6, BIG, "vsic.depth", "the target lies behind the surface"),
-    _r("nn_M", POSITIVE, BIG, "nnvsic.M"), _r("nn_B", 0.0, BIG, "nnvsic.B"),
-    _r("nn_beta1", 0.0, BIG, "nnvsic.beta1"), _r("nn_beta2", 0.0, BIG, "nnvsic.beta2"),
-    Range("nn_sign", kind="sign"), Range("nn_leak0", kind="flag"),
-    Range("nn_project", kind="flag"), Range("nn_inv_mass", kind="flag",
+    _r("nnvsic_M", POSITIVE, BIG, "nnvsic.M"), _r("nnvsic_B", 0.0, BIG, "nnvsic.B"),
+    _r("nnvsic_beta1", 0.0, BIG, "nnvsic.beta1"), _r("nnvsic_beta2", 0.0, BIG, "nnvsic.beta2"),
+    Range("nnvsic_sign", kind="sign"), Range("nnvsic_leak0", kind="flag"),
+    Range("nnvsic_project", kind="flag"), Range("nnvsic_inv_mass", kind="flag",
                                             config="nnvsic.inv_mass"),
-    Range("nn_use_e", kind="flag"), Range("nn_k_out", kind="flag"),
-    _r("nn_rate_c", 0.0, BIG, "nnvsic.rate_c"), _r("nn_rate_b", 0.0, BIG, "nnvsic.rate_b"),
-    _r("nn_rate_w", 0.0, BIG, "nnvsic.rate_w"),
-    Range("nn_gate", kind="flag", config="nnvsic.hold_without_contact"),
-    _r("nn_e_scale", POSITIVE, BIG, "nnvsic.e_scale", "divides e"),
-    _r("nn_f_scale", POSITIVE, BIG, "nnvsic.f_scale", "divides df"),
-    _r("nn_b_min", POSITIVE, BIG, "nnvsic.b_min", "divides by the widths"),
-    _r("nn_w_max", 0.0, BIG, "nnvsic.w_max"), _r("nn_c_max", 0.0, BIG, "nnvsic.c_max"),
-    _r("nn_k_eps", 1e-12, BIG, "nnvsic.k_eps", "guards a division"),
-    _r("nn_theta0:c"), _r("nn_theta0:b", 1e-6, BIG, "nnvsic.b0", "divides by the widths"),
-    _r("nn_theta0:w", config="nnvsic.w0"),
+    Range("nnvsic_error_term", kind="flag"), Range("nnvsic_output", kind="flag"),
+    _r("nnvsic_rate_c", 0.0, BIG, "nnvsic.rate_c"), _r("nnvsic_rate_b", 0.0, BIG, "nnvsic.rate_b"),
+    _r("nnvsic_rate_w", 0.0, BIG, "nnvsic.rate_w"),
+    Range("nnvsic_hold_without_contact", kind="flag", config="nnvsic.hold_without_contact"),
+    _r("nnvsic_e_scale", POSITIVE, BIG, "nnvsic.e_scale", "divides e"),
+    _r("nnvsic_f_scale", POSITIVE, BIG, "nnvsic.f_scale", "divides df"),
+    _r("nnvsic_b_min", POSITIVE, BIG, "nnvsic.b_min", "divides by the widths"),
+    _r("nnvsic_w_max", 0.0, BIG, "nnvsic.w_max"), _r("nnvsic_c_max", 0.0, BIG, "nnvsic.c_max"),
+    _r("nnvsic_k_eps", 1e-12, BIG, "nnvsic.k_eps", "guards a division"),
+    _r("nnvsic_theta0:c"), _r("nnvsic_theta0:b", 1e-6, BIG, "nnvsic.b0", "divides by the widths"),
+    _r("nnvsic_theta0:w", config="nnvsic.w0"),
     _r("ik_damping", 1e-6, BIG, "ik.damping", "keeps J J^T + lambda^2 I invertible"),
     _r("ik_gain", 0.0, 1.0, "ik.gain"), _r("ik_k_null", 0.0, 1.0, "ik.k_null"),
-    _r("q_rest1"), Range("q_lo1", kind="order", upper="q_hi1"), _r("q_hi1"),
-    _r("q_rest2"), Range("q_lo2", kind="order", upper="q_hi2"), _r("q_hi2"),
+    _r("arm1_q_rest"), Range("ik_q_lo1", kind="order", upper="ik_q_hi1"), _r("ik_q_hi1"),
+    _r("arm2_q_rest"), Range("ik_q_lo2", kind="order", upper="ik_q_hi2"), _r("ik_q_hi2"),
     # the rest of nnvsic_params
     _r("x_o0", config="object.pose0"),
     _r("vsic_K0", 0.0, BIG, "vsic.K0"),
@@ -195,7 +195,7 @@ BY_NAME: dict[str, Range] = {r.name: r for r in RANGES}
 BY_CONFIG: dict[str, Range] = {r.config: r for r in RANGES if r.config}
 
 THETA_PARTS = ("c", "b", "w")
-"""Sub-blocks of nn_theta0 = [c (2n); b (2n); W (n)] for n nodes."""
+"""Sub-blocks of nnvsic_theta0 = [c (2n); b (2n); W (n)] for n nodes."""
 
 
 def config_bounds(name: str) -> dict[str, Any]:
@@ -212,7 +212,7 @@ def config_bounds(name: str) -> dict[str, Any]:
 
 
 def cycle_slice(name: str, offsets: Mapping[str, int], sizes: Mapping[str, int]) -> slice:
-    """Index range in the params vector of a cycle entry (``nn_theta0:b`` included)."""
+    """Index range in the params vector of a cycle entry (``nnvsic_theta0:b`` included)."""
     block, _, part = name.partition(":")
     start, size = offsets[block], sizes[block]
     if not part:

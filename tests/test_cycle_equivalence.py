@@ -17,8 +17,9 @@ from tests.tolerances import CYCLE_RANDOM_REL, CYCLE_ROLLOUT_REL
 
 N_RANDOM = 1000
 N_ROLLOUT = 2000
-FLAGS = ("vdic_gate", "vsic_gate", "nn_leak0", "nn_project", "nn_inv_mass", "nn_gate",
-         "fe_accel", "vsic_target", "nn_use_e", "nn_k_out")
+FLAGS = ("vdic_hold_without_contact", "vsic_hold_without_contact", "nnvsic_leak0",
+         "nnvsic_project", "nnvsic_inv_mass", "nnvsic_hold_without_contact", "split_fe_accel",
+         "vsic_target", "nnvsic_error_term", "nnvsic_output")
 
 Scene = tuple[SceneConfig, tuple[ArmModel, ArmModel], CycleLayout, CompiledModel]
 
@@ -38,12 +39,12 @@ def _random_case(rng: np.random.Generator, cfg: SceneConfig, arms: tuple[ArmMode
     params = lay.params.unpack(default_params(cfg, arms))
     for flag in FLAGS:
         params[flag] = np.array([float(rng.integers(0, 2))])
-    params["nn_sign"] = np.array([rng.choice([-1.0, 1.0])])
+    params["nnvsic_sign"] = np.array([rng.choice([-1.0, 1.0])])
     params["vsic_sign"] = np.array([rng.choice([-1.0, 1.0])])
     params["vdic_tau"] = np.array([rng.choice([cfg.scene.t_ref, cfg.vdic.M / cfg.vdic.B])])
-    params["mu_x"] = np.array([float(rng.integers(0, 2))])
-    params["mu_f"] = 1.0 - params["mu_x"]
-    params["f_ed"] = rng.normal(0.0, 5.0, 6)
+    params["hic_mu_x"] = np.array([float(rng.integers(0, 2))])
+    params["hic_mu_f"] = 1.0 - params["hic_mu_x"]
+    params["hic_f_ed"] = rng.normal(0.0, 5.0, 6)
     params["ik_k_null"] = np.array([rng.uniform(0.0, 0.2)])
     state = lay.state.unpack(initial_state(cfg, arms))
     state["x_om"] = state["x_om"] + rng.normal(0.0, [0.05] * 3 + [0.1] * 3)

@@ -73,10 +73,10 @@ static int nnvsic_stepper(int cycles)
     printf("nnvsic init %d %s %d\n", (int)st, NNVSIC_MODEL_NAME, (int)sizeof(nnvsic_real));
     for (k = 0; k < cycles; ++k) {
         for (i = 0; i < NNVSIC_NQ1; ++i) {
-            in.q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i];
+            in.q1[i] = params.cycle[NNVSIC_PARAM_ARM1_Q_REST + i];
         }
         for (i = 0; i < NNVSIC_NQ2; ++i) {
-            in.q2[i] = params.cycle[NNVSIC_PARAM_Q_REST2 + i];
+            in.q2[i] = params.cycle[NNVSIC_PARAM_ARM2_Q_REST + i];
         }
         for (i = 0; i < 6; ++i) {
             in.w1[i] = i == 2 ? NNVSIC_R(30.0) : NNVSIC_R(0.0);
@@ -141,8 +141,8 @@ def reference_run(config: Path | None) -> tuple[list[int], np.ndarray]:
     """The Python reference on the stepper's inputs: statuses and [q_cmd1, q_cmd2] per cycle."""
     ref = ReferenceController.from_config(config, method="nnvsic")
     lay = ref.layout
-    q1 = ref.params[lay.params.slice("q_rest1")]
-    q2 = ref.params[lay.params.slice("q_rest2")]
+    q1 = ref.params[lay.params.slice("arm1_q_rest")]
+    q2 = ref.params[lay.params.slice("arm2_q_rest")]
     w = np.array([0.0, 0.0, 30.0, 0.0, 0.0, 0.0])
     status, rows = [], []
     for k in range(CYCLES):

@@ -10,10 +10,20 @@ import numpy as np
 import pytest
 
 from modelgen.cli import main
-from modelgen.config import _SECTIONS, load_config
+from modelgen.config import SECTIONS, load_config
 from modelgen.cycle_layout import default_params, layout_of
 from modelgen.errors import NnvsicError
-from modelgen.param_names import DEPRECATED, PARAM_SOURCES, names_markdown, resolve
+from modelgen.param_names import (
+    DEPRECATED,
+    PARAM_SOURCES,
+    RENAMED,
+    TRANSFORMED,
+    block_name,
+    derived_blocks,
+    names_markdown,
+    resolve,
+    source_of,
+)
 from modelgen.robots import build_scene
 
 REPO = Path(__file__).resolve().parents[1]
@@ -29,7 +39,7 @@ def _other(name: str) -> str:
     if section.startswith("arm"):
         q = ARMS[int(section[-1]) - 1].q_rest + 0.01
         return "[" + ", ".join(repr(float(x)) for x in q) + "]"
-    cls = _SECTIONS[section]
+    cls = SECTIONS[section]
     f = {x.name: x for x in dataclasses.fields(cls)}[key]
     tp = typing.get_type_hints(cls)[key]
     v = getattr(getattr(CFG, section), key)
@@ -72,14 +82,26 @@ def test_a_name_sets_exactly_its_blocks(name: str) -> None:
 
 def test_old_names_are_deprecated_and_mean_the_same() -> None:
     assert DEPRECATED["nn_B"] == "nnvsic.B" and DEPRECATED["ik_k_null"] == "ik.k_null"
-    old = resolve(CFG, ARMS, "nn_B", "5000")
+    assert DEPRECATED["nnvsic_B"] == "nnvsic.B"  # the block's own name too
     new = resolve(CFG, ARMS, "nnvsic.B", "5000")
-    assert old.note.startswith("--param nn_B is deprecated: its name is nnvsic.B")
     assert not new.note
-    np.testing.assert_array_equal(old.blocks["nn_B"], new.blocks["nn_B"])
-    assert "nn_sign" not in DEPRECATED  # derived from nnvsic.law: refused with that name
-    with pytest.raises(NnvsicError, match="set by nnvsic.law: use --param nnvsic.law="):
-        resolve(CFG, ARMS, "nn_sign", "1")
+    for typed in ("nn_B", "nnvsic_B"):
+        old = resolve(CFG, ARMS, typed, "5000")
+        assert old.note.startswith(f"--param {typed} is deprecated: its name is nnvsic.B")
+        assert "\n" not in old.note
+        np.testing.assert_array_equal(old.blocks["nnvsic_B"], new.blocks["nnvsic_B"])
+    for typed in ("nn_sign", "nnvsic_sign"):  # derived from nnvsic.law: refused with that name
+        assert typed not in DEPRECATED
+        with pytest.raises(NnvsicError, match="set by nnvsic.law: use --param nnvsic.law="):
+            resolve(CFG, ARMS, typed, "1")
+    with pytest.raises(NnvsicError, match="scenario tells the controller this value "
+                                          r"\(force.f_d\): use --force"):
+        resolve(CFG, ARMS, "f_d", "15")  # the old name of force_f_d
+
+
+def test_every_old_name_names_a_block() -> None:
+    assert set(RENAMED.values()) <= set(LAY.offsets)
+    assert not set(RENAMED) & set(LAY.offsets)  # an old name is never a block's name today
 
 
 @pytest.mark.parametrize(("name", "raw", "expected"), [
@@ -118,5 +140,94 @@ def test_params_page_and_header_name_the_field() -> None:
     header = (REPO / "generated" / "nnvsic_model.h").read_text()
     import re
 
-    assert re.search(r"#define NNVSIC_PARAM_NN_B \d+ /\*\*< \[N s/m\] NNVSIC damping "
+    assert re.search(r"#define NNVSIC_PARAM_NNVSIC_B \d+ /\*\*< \[N s/m\] NNVSIC damping "
                      r"\(from \[nnvsic\] B\) \*/", header)
+
+
+def test_block_names_follow_the_scheme() -> None:
+    """``<section>_<field>`` for a block of one field's value, else ``<section>_<what>``."""
+    derived = derived_blocks()
+    fields = set(PARAM_SOURCES)
+    for block in LAY.offsets:
+        src = source_of(block)
+        if block not in derived:  # one field, its value as it is (a switch 1/0, a choice's code)
+            assert src == [src[0]] and src[0] not in TRANSFORMED
+            assert block == block_name(src[0]), f"block {block} of {src[0]}: name it " \
+                                                 f"{block_name(src[0])}"
+            continue
+        sections = {f.split(".")[0] for f in src}
+        assert len(sections) == 1 and block.startswith(f"{sections.pop()}_"), (block, src)
+        # a derived name never reads as the field name of another field
+        others = {block_name(f) for f in fields - set(src)}
+        assert block not in others, block
+    # the derived blocks really are: several fields, a transformed one, or one of several
+    assert all(len(src) > 1 or src[0] in TRANSFORMED for src in derived.values())
+
+
+def _value_of(text: str) -> object:
+    import json
+
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+ROUND_TRIP = sorted(set(PARAM_SOURCES) - {"force.f_d", "object.width_estimate",
+                                          "object.mass_estimate"})
+
+
+@pytest.fixture(scope="module")
+def twin_and_scenario() -> tuple[object, object]:
+    from modelgen.sim.loop import make_controller
+    from modelgen.sim.scenarios import make_scenario
+
+    ctrl = make_controller("python", "nnvsic")
+    return ctrl, make_scenario("plastic", scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
+
+
+@pytest.mark.parametrize("name", ROUND_TRIP)
+def test_every_field_round_trips_by_its_one_name(
+        name: str, twin_and_scenario: tuple[object, object]) -> None:
+    """--param, configure_controller and the C header take the same name for each field."""
+    import re
+
+    from modelgen.sim.loop import configure_controller
+
+    ctrl, scen = twin_and_scenario
+    text = _other(name)
+    by_flag = resolve(CFG, ARMS, name, text)
+    assert not by_flag.note
+    configure_controller(ctrl, scen, {name: _value_of(text)})  # type: ignore[arg-type]
+    got = LAY.unpack(ctrl.params)  # type: ignore[attr-defined]
+    configure_controller(ctrl, scen)  # type: ignore[arg-type]
+    header = (REPO / "generated" / "nnvsic_model.h").read_text()
+    section, key = name.split(".")
+    for block, value in by_flag.blocks.items():
+        np.testing.assert_array_equal(got[block], value)
+        macro = f"NNVSIC_PARAM_{block.upper()}"
+        m = re.search(rf"#define {macro} (\d+) /\*\*< .*\(from [^)]*\[{section}\] {key}\b",
+                      header)
+        assert m is not None and int(m.group(1)) == LAY.offsets[block], macro
+        if block not in derived_blocks():
+            assert macro == f"NNVSIC_PARAM_{name.replace('.', '_').upper()}"
+
+
+def test_configure_controller_reads_old_block_names_with_a_warning(
+        twin_and_scenario: tuple[object, object]) -> None:
+    from modelgen.sim.loop import configure_controller
+
+    ctrl, scen = twin_and_scenario
+    configure_controller(ctrl, scen, {"nnvsic.B": 5000.0})  # type: ignore[arg-type]
+    by_toml = ctrl.params.copy()  # type: ignore[attr-defined]
+    configure_controller(ctrl, scen, {"nnvsic_B": 5000.0})  # type: ignore[arg-type]
+    np.testing.assert_array_equal(ctrl.params, by_toml)  # type: ignore[attr-defined]
+    with pytest.warns(DeprecationWarning, match="controller parameter nn_B is deprecated: its "
+                                                "name is nnvsic_B"):
+        configure_controller(ctrl, scen, {"nn_B": 5000.0})  # type: ignore[arg-type]
+    np.testing.assert_array_equal(ctrl.params, by_toml)  # type: ignore[attr-defined]
+    with pytest.raises(NnvsicError, match="controller parameter nnvsic.B: must be >= 0.0"):
+        configure_controller(ctrl, scen, {"nnvsic.B": -1.0})  # type: ignore[arg-type]
+    with pytest.raises(NnvsicError, match="unknown controller parameter 'nn_Bee'"):
+        configure_controller(ctrl, scen, {"nn_Bee": 1.0})  # type: ignore[arg-type]
+    configure_controller(ctrl, scen)  # type: ignore[arg-type]

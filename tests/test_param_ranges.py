@@ -194,8 +194,8 @@ def test_every_checker_gives_the_verdict_of_the_table(
             got["C binding"] = _accepts(set_c)
             if r.config:
                 got["TOML"] = _config_accepts(text, r, v)
-            if r.name in ("f_d", "mass"):
-                field = {"f_d": "f_d", "mass": "mass_estimate"}[r.name]
+            if r.name in ("force_f_d", "object_mass_estimate"):
+                field = {"force_f_d": "f_d", "object_mass_estimate": "mass_estimate"}[r.name]
 
                 def set_scenario(field: str = field, v: float = v) -> None:
                     configure_controller(py, apply_overrides(scen, {field: repr(v)}))
@@ -231,10 +231,10 @@ def test_the_table_covers_every_parameter(both: tuple[Controller, ReferenceContr
     assert BY_NAME["safety.stale_cycles"].hi == INT32_MAX
     # the theta0 parts tile the block
     sizes = {f.name: f.size for f in lay.params.fields}
-    parts = [cycle_slice(f"nn_theta0:{p}", lay.params.offsets, sizes) for p in "cbw"]
-    assert parts[0].start == lay.params.offsets["nn_theta0"]
+    parts = [cycle_slice(f"nnvsic_theta0:{p}", lay.params.offsets, sizes) for p in "cbw"]
+    assert parts[0].start == lay.params.offsets["nnvsic_theta0"]
     assert parts[0].stop == parts[1].start and parts[1].stop == parts[2].start
-    assert parts[2].stop == parts[0].start + sizes["nn_theta0"]
+    assert parts[2].stop == parts[0].start + sizes["nnvsic_theta0"]
 
 
 def test_param_flag_refuses_unsafe_values_in_one_line(capsys: pytest.CaptureFixture[str],
@@ -274,10 +274,10 @@ def test_a_scene_whose_parameters_are_out_of_range_is_refused(
     out = tmp_path / "gen"
     assert main(["generate", "--config", str(cfg_path), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "q_lo1 must be <= q_hi1" in err[0], err
+    assert len(err) == 1 and "ik_q_lo1 must be <= ik_q_hi1" in err[0], err
     assert not out.exists()
     cfg = parse_config(cfg_path.read_text(), cfg_path)
-    with pytest.raises(NnvsicError, match="q_lo1 must be <= q_hi1"):
+    with pytest.raises(NnvsicError, match="ik_q_lo1 must be <= ik_q_hi1"):
         ReferenceController(cfg, build_scene(cfg))
 
 

@@ -181,7 +181,7 @@ def test_at_rest_gravity_above_dead_band_lifts_the_object(
 
 
 def test_at_rest_inside_dead_band_the_object_stays_put(cfg: SceneConfig, arms: Arms) -> None:
-    params = _params(cfg, arms, mass=0.1)  # m g = 0.98 N < 2 N dead band
+    params = _params(cfg, arms, object_mass_estimate=0.1)  # m g = 0.98 N < 2 N dead band
     _, _, s, d = _step(_cycle(cfg, arms, "nnvsic"), arms, cfg, params=params)
     np.testing.assert_array_equal(d["f_e"], ZERO6)
     np.testing.assert_array_equal(s["x_om"], cfg.object.pose0)
@@ -231,7 +231,7 @@ def test_external_wrench_and_hic_step_on_random_wrenches(cfg: SceneConfig, arms:
 
 def test_hic_tracks_the_desired_pose(cfg: SceneConfig, arms: Arms) -> None:
     """x_om = pose0, x_od 1 cm higher, f_e in the dead band: one step of K (x_od − x_om) / M."""
-    params = _params(cfg, arms, mass=0.0)
+    params = _params(cfg, arms, object_mass_estimate=0.0)
     xod = np.array(cfg.object.pose0) + np.array([0.0, 0.0, 0.01, 0.0, 0.0, 0.0])
     _, _, s, _ = _step(_cycle(cfg, arms, "cic"), arms, cfg, xod=xod, params=params)
     dz = s["x_om"][2] - cfg.object.pose0[2]
@@ -246,8 +246,8 @@ def test_hic_step_in_position_and_force_modes(
     """A moving state and reference with f_e = 0 (huge dead bands): Eq. 19–21, one step."""
     rng = np.random.default_rng(29)
     f_ed = rng.uniform(-5, 5, 6)
-    params = _params(cfg, arms, mu_x=mu_x, mu_f=mu_f, f_ed=f_ed, fe_db_force=1e6,
-                     fe_db_torque=1e6)
+    params = _params(cfg, arms, hic_mu_x=mu_x, hic_mu_f=mu_f, hic_f_ed=f_ed,
+                     split_fe_deadband_force=1e6, split_fe_deadband_torque=1e6)
     x_om = np.array(cfg.object.pose0) + rng.uniform(-0.02, 0.02, 6)
     dx_om = rng.uniform(-0.05, 0.05, 6)
     xod = np.array(cfg.object.pose0) + rng.uniform(-0.02, 0.02, 6)
@@ -276,7 +276,8 @@ def test_external_wrench_adds_the_desired_inertia_on_request(
     cfg: SceneConfig, arms: Arms, fe_accel: float
 ) -> None:
     ddxod = np.array([5.0, -10.0, 20.0, 3.0, 3.0, 3.0])
-    params = _params(cfg, arms, fe_accel=fe_accel, fe_db_force=0.0, fe_db_torque=0.0)
+    params = _params(cfg, arms, split_fe_accel=fe_accel, split_fe_deadband_force=0.0,
+                     split_fe_deadband_torque=0.0)
     _, _, _, d = _step(_cycle(cfg, arms, "cic"), arms, cfg, ddxod=ddxod, params=params)
     mass = cfg.object.mass_estimate
     expected = np.array([0.0, 0.0, mass * cfg.scene.gravity, 0.0, 0.0, 0.0])
@@ -399,7 +400,7 @@ def test_contact_comes_from_the_raw_wrench(cfg: SceneConfig, arms: Arms) -> None
     np.testing.assert_allclose(d["fI"][[0, 1, 2, 6, 7, 8]], np.zeros(6), rtol=0,
                                atol=CYCLE_REF_FORCE_ABS)
     assert d["contact1"] == 1.0 and d["contact2"] == 0.0
-    below = _params(cfg, arms, f_contact=10.0)  # strictly above f_contact counts
+    below = _params(cfg, arms, force_f_contact=10.0)  # strictly above f_contact counts
     _, _, _, d = _step(_cycle(cfg, arms, "vsic"), arms, cfg, F=(F, F), params=below)
     assert d["contact1"] == 0.0
 
@@ -410,7 +411,8 @@ def test_force_errors_live_in_the_signed_object_axes(
 ) -> None:
     """A turned object: forces given in {O} come back as df in each arm's signed {O} axes."""
     pose = np.array(cfg.object.pose0) + np.array([0.0, 0.0, 0.0, 0.3, -0.1, 0.2])
-    params = _params(cfg, arms, fe_db_force=1e6, fe_db_torque=1e6)  # freeze the object
+    params = _params(cfg, arms, split_fe_deadband_force=1e6,
+                     split_fe_deadband_torque=1e6)  # freeze the object
     state = _state(cfg, arms, x_om=pose)
     r_o = pin.rpy.rpyToMatrix(pose[3:])
     a1, a2 = np.array([3.0, 60.0, -2.0]), np.array([-1.0, -60.0, 4.0])
@@ -441,12 +443,12 @@ def test_force_errors_live_in_the_signed_object_axes(
 @pytest.mark.parametrize("method", METHODS)
 def test_tangential_stiffness_is_tan_k_for_every_method(cfg: SceneConfig, arms: Arms,
                                                         method: str) -> None:
-    """Tangential e with no force: tan_K pulls it back, the same for every method."""
+    """Tangential e with no force: force_tangential_K pulls it back, the same for every method."""
     e0 = np.array([0.01, 0.0, -0.02])
     state = _state(cfg, arms, e1=e0, e2=-e0)
     m_of = {"cic": cfg.cic.M, "vdic": cfg.vdic.M, "vsic": cfg.vsic.M, "nnvsic": cfg.nnvsic.M}
     for tan_k in (0.0, 500.0):
-        params = _params(cfg, arms, tan_K=tan_k, cic_K=123.0)  # cic_K acts on y only
+        params = _params(cfg, arms, force_tangential_K=tan_k, cic_K=123.0)  # cic_K acts on y only
         _, _, s, _ = _step(_cycle(cfg, arms, method), arms, cfg, state=state, params=params)
         for k, e in (("1", e0), ("2", -e0)):
             got = s["e" + k][[0, 2]]
@@ -506,13 +508,13 @@ def test_vdic_phi_is_held_without_contact_and_moves_otherwise(
     # sigma per impedance time constant tau = M/B: Phi moves by dt sigma df / M per cycle
     rate = cfg.scene.dt / (cfg.vdic.M / cfg.vdic.B) * cfg.vdic.sigma / cfg.vdic.B
     state = initial_state(cfg, arms)
-    held = _params(cfg, arms, vdic_gate=1.0)
+    held = _params(cfg, arms, vdic_hold_without_contact=1.0)
     for _ in range(3):
         _, _, s, d = _step(cyc, arms, cfg, state=state, params=held)
         state = _repack(cyc, s)
         assert s["phi1"] == 0.0 and s["phi2"] == 0.0
         assert d["K1"] == 0.0 and d["K2"] == 0.0
-    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, vdic_gate=0.0))
+    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, vdic_hold_without_contact=0.0))
     np.testing.assert_allclose([s["phi1"][0], s["phi2"][0]], rate * cfg.force.f_d, rtol=1e-12)
     # In contact the gate is open: df = f_d − 10.
     F = (np.concatenate([10.0 * Y, np.zeros(3)]), np.concatenate([-10.0 * Y, np.zeros(3)]))
@@ -529,13 +531,13 @@ def test_adaptive_rates_scale_with_dt_over_t_ref(
     With ``time_base = "sample"`` VDIC's τ is t_ref; the default is M/B, which does not move
     with t_ref.
     """
-    params = _params(cfg, arms, dt=dt, t_ref=t_ref, vdic_gate=0.0, vsic_gate=0.0,
-                     vdic_tau=t_ref)
+    params = _params(cfg, arms, scene_dt=dt, scene_t_ref=t_ref, vdic_hold_without_contact=0.0,
+                     vsic_hold_without_contact=0.0, vdic_tau=t_ref)
     state = _state(cfg, arms, k1=1000.0, k2=1000.0)
     _, _, s, _ = _step(_cycle(cfg, arms, "vdic"), arms, cfg, params=params)
     np.testing.assert_allclose(s["phi1"], dt / t_ref * cfg.vdic.sigma * cfg.force.f_d
                                / cfg.vdic.B, rtol=1e-12)
-    default = _params(cfg, arms, dt=dt, t_ref=t_ref, vdic_gate=0.0)
+    default = _params(cfg, arms, scene_dt=dt, scene_t_ref=t_ref, vdic_hold_without_contact=0.0)
     _, _, s, _ = _step(_cycle(cfg, arms, "vdic"), arms, cfg, params=default)
     np.testing.assert_allclose(s["phi1"], dt * cfg.vdic.sigma * cfg.force.f_d / cfg.vdic.M,
                                rtol=1e-12)
@@ -549,7 +551,7 @@ def test_vdic_phi_is_clipped_and_drives_e(cfg: SceneConfig, arms: Arms) -> None:
     cyc = _cycle(cfg, arms, "vdic")
     phi_max = cfg.vdic.phi_max
     state = _state(cfg, arms, phi1=phi_max - 1e-6, phi2=-phi_max + 1e-6)
-    params = _params(cfg, arms, vdic_gate=0.0)
+    params = _params(cfg, arms, vdic_hold_without_contact=0.0)
     _, _, s, _ = _step(cyc, arms, cfg, state=state, params=params)
     assert s["phi1"] == phi_max  # df = +f_d pushes Φ up into its bound
     # ë = (df + B Φ) / M with this cycle's Φ (not Φ⁺).
@@ -608,7 +610,7 @@ def test_vsic_target_law_holds_f_d_where_k_depth_balances_it(cfg: SceneConfig,
 
 def test_vsic_stiffness_is_held_without_contact(cfg: SceneConfig, arms: Arms) -> None:
     cyc = _cycle(cfg, arms, "vsic")
-    held = _params(cfg, arms, vsic_gate=1.0)
+    held = _params(cfg, arms, vsic_hold_without_contact=1.0)
     _, _, s, d = _step(cyc, arms, cfg, params=held)
     assert s["k1"] == cfg.vsic.K0 and s["k2"] == cfg.vsic.K0
     state = _state(cfg, arms, k1=1000.0, k2=1000.0)
@@ -642,11 +644,11 @@ def _nn_expected_theta(
 def test_nnvsic_update_law_variants(
     cfg: SceneConfig, arms: Arms, sign: float, leak0: float
 ) -> None:
-    """nn_sign and nn_leak0 select the descent law or Eq. 28 as printed (no projection)."""
+    """nnvsic_sign and nnvsic_leak0 select the descent law or Eq. 28 as printed (no projection)."""
     cyc = _cycle(cfg, arms, "nnvsic")
     theta = cyc.layout.state.unpack(initial_state(cfg, arms))["theta1"] * 1.1
     state = _state(cfg, arms, theta1=theta, e1=[0.0, 0.003, 0.0], de1=[0.0, -0.01, 0.0])
-    params = _params(cfg, arms, nn_project=0.0, nn_sign=sign, nn_leak0=leak0)
+    params = _params(cfg, arms, nnvsic_project=0.0, nnvsic_sign=sign, nnvsic_leak0=leak0)
     _, _, s, _ = _step(cyc, arms, cfg, state=state, params=params)
     _, expected = _nn_expected_theta(cfg, arms, theta, 0.003, -0.01, cfg.force.f_d,
                                      sign=sign, leak0=leak0)
@@ -662,7 +664,7 @@ def test_nnvsic_update_law_and_reported_stiffness(
     e, de = 0.004, 0.02
     state = _state(cfg, arms, e1=[0.0, e, 0.0], de1=[0.0, de, 0.0],
                    e2=[0.0, e, 0.0], de2=[0.0, de, 0.0])
-    params = _params(cfg, arms, nn_project=0.0, nn_inv_mass=float(inv_mass))
+    params = _params(cfg, arms, nnvsic_project=0.0, nnvsic_inv_mass=float(inv_mass))
     _, _, s, d = _step(cyc, arms, cfg, state=state, params=params)
     f_hat, theta_next = _nn_expected_theta(cfg, arms, theta, e, de, cfg.force.f_d, inv_mass)
     k_eps = cfg.nnvsic.k_eps
@@ -675,19 +677,19 @@ def test_nnvsic_update_law_and_reported_stiffness(
 
 
 def test_nnvsic_readings_offset_and_stiffness_output(cfg: SceneConfig, arms: Arms) -> None:
-    """nn_use_e: the Gamma term takes e; nn_k_out: the WNN output is K, the law's term K e."""
+    """nnvsic_error_term: the Gamma term takes e; nnvsic_output: the WNN output is K (term K e)."""
     cyc = _cycle(cfg, arms, "nnvsic")
     theta = cyc.layout.state.unpack(initial_state(cfg, arms))["theta1"]
     e, de = 0.004, 0.02
     state = _state(cfg, arms, e1=[0.0, e, 0.0], de1=[0.0, de, 0.0])
     # Gamma^T e: the same update with e in place of e'
     _, _, s, _ = _step(cyc, arms, cfg, state=state,
-                       params=_params(cfg, arms, nn_project=0.0, nn_use_e=1.0))
+                       params=_params(cfg, arms, nnvsic_project=0.0, nnvsic_error_term=1.0))
     _, expected = _nn_expected_theta(cfg, arms, theta, e, e, cfg.force.f_d)
     np.testing.assert_allclose(s["theta1"], expected, rtol=1e-12, atol=1e-15)
     # output stiffness: e'' = (df - B e' - F-hat e) / M and K = F-hat
     _, _, s, d = _step(cyc, arms, cfg, state=state,
-                       params=_params(cfg, arms, nn_project=0.0, nn_k_out=1.0))
+                       params=_params(cfg, arms, nnvsic_project=0.0, nnvsic_output=1.0))
     f_hat, expected = _nn_expected_theta(cfg, arms, theta, e, de, cfg.force.f_d)
     np.testing.assert_allclose(d["K1"], f_hat, rtol=1e-12)
     np.testing.assert_allclose(s["theta1"], expected, rtol=1e-12, atol=1e-15)
@@ -710,7 +712,7 @@ def test_nnvsic_projection_keeps_theta_in_bounds(cfg: SceneConfig, arms: Arms) -
     theta[2 * n_c:] = nn.w_max + 5.0
     theta[0] = nn.c_max + 0.5
     state = _state(cfg, arms, theta1=theta, theta2=theta)
-    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=_params(cfg, arms, nn_project=1.0))
+    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=_params(cfg, arms, nnvsic_project=1.0))
     _, unprojected = _nn_expected_theta(cfg, arms, theta, 0.0, 0.0, cfg.force.f_d)
     got = s["theta1"]
     assert np.all(got[n_c:2 * n_c] >= nn.b_min)
@@ -721,7 +723,7 @@ def test_nnvsic_projection_keeps_theta_in_bounds(cfg: SceneConfig, arms: Arms) -
                                 np.clip(unprojected[2 * n_c:], -nn.w_max, nn.w_max)])
     np.testing.assert_allclose(got, projected, rtol=1e-12, atol=1e-15)
     # Without the projection the same step leaves b below b_min.
-    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=_params(cfg, arms, nn_project=0.0))
+    _, _, s, _ = _step(cyc, arms, cfg, state=state, params=_params(cfg, arms, nnvsic_project=0.0))
     assert np.any(s["theta1"][n_c:2 * n_c] < nn.b_min)
     np.testing.assert_allclose(s["theta1"], unprojected, rtol=1e-12, atol=1e-15)
 
@@ -730,10 +732,10 @@ def test_nnvsic_gate_holds_theta_without_contact(cfg: SceneConfig, arms: Arms) -
     cyc = _cycle(cfg, arms, "nnvsic")
     state = initial_state(cfg, arms)
     before = cyc.layout.state.unpack(state)
-    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, nn_gate=1.0))
+    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, nnvsic_hold_without_contact=1.0))
     np.testing.assert_array_equal(s["theta1"], before["theta1"])
     np.testing.assert_array_equal(s["theta2"], before["theta2"])
-    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, nn_gate=0.0))
+    _, _, s, _ = _step(cyc, arms, cfg, params=_params(cfg, arms, nnvsic_hold_without_contact=0.0))
     assert not np.array_equal(s["theta1"], before["theta1"])
 
 
@@ -749,7 +751,7 @@ def _pose_error(kin: ToolKinematics, q: Array, p_cmd: Array, r_cmd: Array) -> tu
 def test_ik_converges_to_the_commanded_pose(cfg: SceneConfig, arms: Arms, k_null: float) -> None:
     """A fixed, reachable object pose (f_d = 0, mass 0: nothing moves it): q ← q_cmd converges."""
     pose = np.array(cfg.object.pose0) + np.array([0.03, -0.02, 0.04, 0.1, -0.05, 0.08])
-    params = _params(cfg, arms, f_d=0.0, mass=0.0, ik_k_null=k_null)
+    params = _params(cfg, arms, force_f_d=0.0, object_mass_estimate=0.0, ik_k_null=k_null)
     state = _state(cfg, arms, x_om=pose)
     cyc = _cycle(cfg, arms, "cic")
     kin = (ToolKinematics(arms[0]), ToolKinematics(arms[1]))
@@ -826,19 +828,19 @@ def test_commands_stay_within_limits(cfg: SceneConfig, arms: Arms, method: str) 
         if trial % 2:
             params = default_params(cfg, arms)
         else:
-            params = _params(cfg, arms, q_lo1=q[0] - 0.01, q_hi1=q[0] + 0.01,
-                             q_lo2=q[1] - 0.01, q_hi2=q[1] + 0.01)
+            params = _params(cfg, arms, ik_q_lo1=q[0] - 0.01, ik_q_hi1=q[0] + 0.01,
+                             ik_q_lo2=q[1] - 0.01, ik_q_hi2=q[1] + 0.01)
         q1, q2, _, _ = _step(cyc, arms, cfg, q=q, xod=xod, state=state, params=params)
         p = cyc.layout.params.unpack(params)
         for k, qc in (("1", q1), ("2", q2)):
-            assert np.all(qc >= p["q_lo" + k]) and np.all(qc <= p["q_hi" + k])
-            hit += int(np.sum((qc == p["q_lo" + k]) | (qc == p["q_hi" + k])))
+            assert np.all(qc >= p["ik_q_lo" + k]) and np.all(qc <= p["ik_q_hi" + k])
+            hit += int(np.sum((qc == p["ik_q_lo" + k]) | (qc == p["ik_q_hi" + k])))
     assert hit > 0  # the clip was exercised
 
 
 def test_params_are_read_at_every_step(cfg: SceneConfig, arms: Arms) -> None:
     """The same cycle object with another f_d and dt in params gives the matching result."""
     cyc = _cycle(cfg, arms, "cic")
-    _, _, s, d = _step(cyc, arms, cfg, params=_params(cfg, arms, f_d=15.0, dt=0.001))
+    _, _, s, d = _step(cyc, arms, cfg, params=_params(cfg, arms, force_f_d=15.0, scene_dt=0.001))
     np.testing.assert_array_equal(d["df1"], [0.0, 15.0, 0.0])
     np.testing.assert_allclose(s["e1"][1], 0.001**2 * 15.0 / cfg.cic.M, rtol=1e-12)

@@ -211,8 +211,8 @@ def test_binding_changes_params_only_through_set_params() -> None:
     assert "\n" not in str(err.value)
     assert c.c_params.safety.f_internal_max == 20.0  # put back to the params in force
     bad = before.copy()
-    bad[c.layout.params.offsets["dt"]] = 0.0
-    with pytest.raises(NnvsicError, match="parameter dt must be >= 1e-05"):
+    bad[c.layout.params.offsets["scene_dt"]] = 0.0
+    with pytest.raises(NnvsicError, match="parameter scene_dt must be >= 1e-05"):
         c.params = bad
     np.testing.assert_array_equal(c.params, before)
     assert c.step(**_rest(c)).status_name == "NNVSIC_E_FORCE_LIMIT"  # still 20 N
@@ -222,7 +222,7 @@ def test_params_change_takes_effect_without_regeneration() -> None:
     ctrl = Controller.from_config(method="cic")
     lay = ctrl.layout.params
     p = lay.unpack(ctrl.params)
-    p["f_d"] = np.array([15.0])
+    p["force_f_d"] = np.array([15.0])
     ctrl.params = lay.pack(p)  # type: ignore[arg-type]
     r = ctrl.step(**_rest(ctrl))
     assert r.diag["df1"][1] == pytest.approx(15.0 - 30.0)

@@ -103,11 +103,11 @@ def test_joint_at_its_command_limit_warns(backend: str) -> None:
     _set_safety(ctrl, "track_warn", 0.0)
     r = ctrl.step(**_rest(ctrl))
     assert r.flags & JOINT_LIMIT == 0 and r.sat_joint == (-1, -1)
-    _set_param(ctrl, "q_hi1", 3, float(ctrl.arms[0].q_rest[3]) - 0.1)
+    _set_param(ctrl, "ik_q_hi1", 3, float(ctrl.arms[0].q_rest[3]) - 0.1)
     r = ctrl.step(**_rest(ctrl))
     assert r.status_name == "NNVSIC_W_JOINT_LIMIT"
     assert r.flags & JOINT_LIMIT == FLAGS["JOINT_LIMIT1"] and r.sat_joint == (3, -1)
-    _set_param(ctrl, "q_lo2", 5, float(ctrl.arms[1].q_rest[5]) + 0.1)
+    _set_param(ctrl, "ik_q_lo2", 5, float(ctrl.arms[1].q_rest[5]) + 0.1)
     r = ctrl.step(**_rest(ctrl))
     assert r.flags & JOINT_LIMIT == JOINT_LIMIT and r.sat_joint == (3, 5)
 
@@ -148,7 +148,7 @@ def test_tracking_warning_waits_for_track_time(backend: str) -> None:
 @pytest.mark.parametrize("dt", [0.005, 0.001])
 def test_joint_speed_limit_is_per_second(backend: str, dt: float) -> None:
     ctrl = BACKENDS[backend](method="cic")
-    _set_param(ctrl, "dt", 0, dt)
+    _set_param(ctrl, "scene_dt", 0, dt)
     _set_safety(ctrl, "qd_max", 0.02)
     _set_safety(ctrl, "track_warn", 0.0)
     first = ctrl.step(**_rest(ctrl))

@@ -60,7 +60,7 @@ def test_the_frozen_ablation_freezes_every_wnn_block() -> None:
 
     ctrl = make_controller("c", "nnvsic")
     got = ablation_params(ctrl, "nnvsic-frozen")
-    assert set(got) == {"nn_rate_c", "nn_rate_b", "nn_rate_w"}
+    assert set(got) == {"nnvsic_rate_c", "nnvsic_rate_b", "nnvsic_rate_w"}
     assert all(float(v[0]) == 0.0 for v in got.values())
 
 
@@ -154,7 +154,8 @@ def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
     from modelgen.experiments.tracking import tracked
     from modelgen.sim.loop import make_controller
 
-    for rates, ok in (({"nn_rate_w": 0.0}, True), ({"nn_rate_c": 0.0, "nn_rate_b": 0.0}, False)):
+    for rates, ok in (({"nnvsic_rate_w": 0.0}, True),
+                      ({"nnvsic_rate_c": 0.0, "nnvsic_rate_b": 0.0}, False)):
         ctrl = make_controller("c", "nnvsic")
         res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl, params=rates)
         verdict = tracked(res.trace, res.scenario, res.metrics)

@@ -276,7 +276,7 @@ def test_controller_is_built_once_per_process_and_params_are_put_back() -> None:
     ctrl, reused = controller_for("python", "vsic", None)
     p0 = ctrl.params.copy()
     changed = p0.copy()
-    changed[ctrl.layout.params.offsets["f_d"]] += 1.0
+    changed[ctrl.layout.params.offsets["force_f_d"]] += 1.0
     ctrl.params = changed
     again, reused2 = controller_for("python", "vsic", None)
     assert again is ctrl and reused2 and not reused

@@ -28,7 +28,7 @@ from modelgen.sim.plants import analytic as plant_mod
 PUSH = "[[15, 2, -20]]"
 """One push of 20 N down at 15 s for 2 s (sin^2 profile), on the cardboard box."""
 
-FORCE_MODE = {"mu_x": 0.0, "mu_f": 1.0}
+FORCE_MODE = {"hic_mu_x": 0.0, "hic_mu_f": 1.0}
 
 IMPULSE_REL = 0.02
 """Relative tolerance of the force-mode displacement against impulse / B_o: the HIC is
@@ -67,7 +67,7 @@ def test_force_mode_drifts_against_a_desired_external_force() -> None:
     cfg = load_config()
     f_ed = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]
     res = run_case("cardboard", "circle", "cic", backend="c", duration=20.0,
-                   overrides={"plant.pushes": "[]"}, params={**FORCE_MODE, "f_ed": f_ed})
+                   overrides={"plant.pushes": "[]"}, params={**FORCE_MODE, "hic_f_ed": f_ed})
     tr, t = res.trace, res.trace["t"]
     assert not res.metrics["dropped"]
     sel = (t >= 12.0) & (t <= 18.0)

@@ -86,7 +86,8 @@ def test_the_scene_estimate_stands_for_a_user_object(scene_30: Path, object_file
     assert s.label == "30 cm foam box" and not s.paper_object
     assert s.plant.obj.stiffness == 3000.0
     vals = ctrl.layout.params.unpack(ctrl.params)
-    assert np.allclose(vals["r2"], [0.0, 0.15, 0.0]) and float(vals["mass"][0]) == 0.35
+    assert np.allclose(vals["object_r2"], [0.0, 0.15, 0.0])
+    assert float(vals["object_mass_estimate"][0]) == 0.35
     # An object that states its own estimate and f_d overrides the scene's, and says so.
     s2 = make_scenario("ball", objects=objs, scene=ctrl.cfg.object, scene_f_d=30.0)
     assert (s2.width_estimate, s2.mass_estimate, s2.f_d) == (0.21, 0.35, 12.0)

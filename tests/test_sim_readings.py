@@ -21,12 +21,12 @@ def test_each_reading_changes_what_it_says() -> None:
     ctrl = make_controller("c", "nnvsic")
     assert rd.reading_params(ctrl, "ours") == {}
     p = rd.reading_params(ctrl, "eq28")
-    assert float(p["nn_sign"][0]) == 1.0 and float(p["nn_project"][0]) == 0.0
-    assert float(p["nn_rate_c"][0]) == 1.0 and float(p["nn_leak0"][0]) == 0.0
-    assert float(rd.reading_params(ctrl, "eq28-descent")["nn_sign"][0]) == -1.0
-    assert float(rd.reading_params(ctrl, "offset")["nn_use_e"][0]) == 1.0
-    assert float(rd.reading_params(ctrl, "stiffness")["nn_k_out"][0]) == 1.0
-    assert set(rd.reading_params(ctrl, "printed-sign")) == {"nn_sign"}
+    assert float(p["nnvsic_sign"][0]) == 1.0 and float(p["nnvsic_project"][0]) == 0.0
+    assert float(p["nnvsic_rate_c"][0]) == 1.0 and float(p["nnvsic_leak0"][0]) == 0.0
+    assert float(rd.reading_params(ctrl, "eq28-descent")["nnvsic_sign"][0]) == -1.0
+    assert float(rd.reading_params(ctrl, "offset")["nnvsic_error_term"][0]) == 1.0
+    assert float(rd.reading_params(ctrl, "stiffness")["nnvsic_output"][0]) == 1.0
+    assert set(rd.reading_params(ctrl, "printed-sign")) == {"nnvsic_sign"}
     with pytest.raises(NnvsicError, match="unknown reading"):
         rd.reading_params(ctrl, "nope")
 
@@ -55,4 +55,4 @@ def test_readings_cli_refuses_a_file_as_out(tmp_path: Path,
     assert rd.main(["--out", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"readings: error: --out {f} is not a folder"]
-    assert np.isfinite(rd.READINGS["ours"].params.get("nn_sign", 0.0))
+    assert np.isfinite(rd.READINGS["ours"].params.get("nnvsic_sign", 0.0))

@@ -47,8 +47,8 @@ def test_backends_agree_on_a_short_run() -> None:
 def test_variant_params_change_only_the_law() -> None:
     ctrl = make_controller("python", "nnvsic")
     changed = variant_params(ctrl, "nnvsic-paper")
-    assert "nn_sign" in changed and float(changed["nn_sign"][0]) == 1.0
-    assert all(k.startswith("nn_") for k in changed)
+    assert "nnvsic_sign" in changed and float(changed["nnvsic_sign"][0]) == 1.0
+    assert all(k.startswith("nnvsic_") for k in changed)
     assert variant_params(ctrl, "nnvsic") == {}
 
 

@@ -92,7 +92,7 @@ def test_one_registry_for_campaign_and_sweep() -> None:
 def test_frozen_ablation_sets_every_wnn_rate_to_zero_and_nothing_else() -> None:
     ctrl = make_controller("python", "nnvsic")
     changed = ablation_params(ctrl, "nnvsic-frozen")
-    assert set(changed) == {"nn_rate_c", "nn_rate_b", "nn_rate_w"}
+    assert set(changed) == {"nnvsic_rate_c", "nnvsic_rate_b", "nnvsic_rate_w"}
     assert all(float(v[0]) == 0.0 for v in changed.values())
     assert ablation_params(ctrl, "nnvsic") == {}
 
@@ -105,7 +105,7 @@ def test_frozen_wnn_keeps_theta0_while_nnvsic_adapts() -> None:
         run_case("plastic", "circle", "nnvsic", duration=2.0, controller=ctrl,
                  params=ablation_params(ctrl, label))
         st = ctrl.layout.state.unpack(ctrl.state)
-        theta0 = ctrl.layout.params.unpack(ctrl.params)["nn_theta0"]
+        theta0 = ctrl.layout.params.unpack(ctrl.params)["nnvsic_theta0"]
         out[label] = max(float(np.abs(st[f"theta{k}"] - theta0).max()) for k in (1, 2))
     assert out["nnvsic-frozen"] == 0.0
     assert out["nnvsic"] > 1e-3

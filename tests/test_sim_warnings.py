@@ -49,10 +49,10 @@ def test_default_run_has_no_joint_or_tracking_warning() -> None:
 def test_a_pinned_joint_is_reported(backend: str) -> None:
     """Joint 1 of arm 1 held just past its rest value: the warning, its cycles and its joint."""
     ctrl = make_controller(backend, "nnvsic")
-    hi = ctrl.params[ctrl.layout.params.slice("q_hi1")].copy()
+    hi = ctrl.params[ctrl.layout.params.slice("ik_q_hi1")].copy()
     hi[1] = float(ctrl.arms[0].q_rest[1]) - 0.05
     res = run_case("plastic", "circle", "nnvsic", backend=backend, duration=2.0, seed=1,
-                   params={"q_hi1": hi.tolist()}, controller=ctrl)
+                   params={"ik_q_hi1": hi.tolist()}, controller=ctrl)
     m = res.metrics
     assert m["warn_joint_limit_cycles"] > 100 and m["sat_joints"]["arm1"] == [1]
     assert m["first_joint_limit_s"] == 0.0

@@ -57,7 +57,7 @@ class Reading:
     config : mapping
         The ``[nnvsic]`` fields that the reading changes.
     params : mapping
-        The ``params`` fields it sets beyond them (``nn_sign``).
+        The ``params`` fields it sets beyond them (``nnvsic_sign``).
     """
 
     sign: str
@@ -72,18 +72,18 @@ _EXACT = {"law": "paper_exact"}
 
 READINGS: dict[str, Reading] = {
     "ours": Reading("-", "e'", "force", "ours"),
-    "printed-sign": Reading("+", "e'", "force", "ours", params={"nn_sign": 1.0}),
+    "printed-sign": Reading("+", "e'", "force", "ours", params={"nnvsic_sign": 1.0}),
     "eq28": Reading("+", "e'", "force", "printed", config=_EXACT),
     "eq28-descent": Reading("-", "e'", "force", "printed", config=_EXACT,
-                            params={"nn_sign": -1.0}),
+                            params={"nnvsic_sign": -1.0}),
     "offset": Reading("-", "e", "force", "ours", config={"error_term": "offset"}),
     "offset-printed-sign": Reading("+", "e", "force", "ours", config={"error_term": "offset"},
-                                   params={"nn_sign": 1.0}),
+                                   params={"nnvsic_sign": 1.0}),
     "eq28-offset": Reading("+", "e", "force", "printed",
                            config={**_EXACT, "error_term": "offset"}),
     "stiffness": Reading("-", "e'", "stiffness", "ours", config={"output": "stiffness"}),
     "stiffness-printed-sign": Reading("+", "e'", "stiffness", "ours",
-                                      config={"output": "stiffness"}, params={"nn_sign": 1.0}),
+                                      config={"output": "stiffness"}, params={"nnvsic_sign": 1.0}),
     "eq28-stiffness": Reading("+", "e'", "stiffness", "printed",
                               config={**_EXACT, "output": "stiffness"}),
 }

@@ -132,10 +132,10 @@ class ReferenceController:
         """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
         lay = self.layout
         self.state = reset_state(lay, self._runtime.x_o0,
-                                 self._params[lay.params.slice("nn_theta0")],
+                                 self._params[lay.params.slice("nnvsic_theta0")],
                                  self._runtime.vsic_k0)
-        self._last_cmd = [self._params[lay.params.slice("q_rest1")].copy(),
-                          self._params[lay.params.slice("q_rest2")].copy()]
+        self._last_cmd = [self._params[lay.params.slice("arm1_q_rest")].copy(),
+                          self._params[lay.params.slice("arm2_q_rest")].copy()]
         self._diag = lay.diag.zeros()
         self._have_command = False
         self._last_seq = [0, 0]
@@ -195,7 +195,7 @@ class ReferenceController:
     def _limit(self, jac: Array, q_cmd: Array, q_ref: Array) -> tuple[Array, bool]:
         """Step 8 for one arm; ``jac`` is the Jacobian (6, n) of the measured q."""
         sf = self._runtime.safety
-        dt = float(self._params[self.layout.params.offsets["dt"]])
+        dt = float(self._params[self.layout.params.offsets["scene_dt"]])
         dq_max = float(sf["qd_max"]) * dt
         d = q_cmd - q_ref
         acted = bool(np.any(np.abs(d) > dq_max))
@@ -222,7 +222,7 @@ class ReferenceController:
         assert self._latch is not None
         sf = self._runtime.safety
         latch = self._latch
-        dt = float(self._params[self.layout.params.offsets["dt"]])
+        dt = float(self._params[self.layout.params.offsets["scene_dt"]])
         latch.s = min(latch.s + float(sf["retreat_speed"]) * dt, float(sf["retreat_distance"]))
         cmds = [ik_command(self._cycle, k + 1, q_meas[k], latch.p0[k] - latch.s * latch.n[k],
                            latch.rot[k], self._params) for k in range(2)]
@@ -278,14 +278,15 @@ class ReferenceController:
         flags = FLAGS["TARING"] if any(s.tare_left > 0 for s in self._ft) else 0
         ft_next = [s.copy() for s in self._ft]
         po = self.layout.params.offsets
-        gain = lowpass_gain(float(self._runtime.ft["cutoff_hz"]), float(self._params[po["dt"]]))
+        gain = lowpass_gain(float(self._runtime.ft["cutoff_hz"]),
+                            float(self._params[po["scene_dt"]]))
         ft_out = []
         for k in range(2):
             r_ts, _p_ts, sign = self._runtime.sensors[k]
             mass, com = self._runtime.payloads[k]
             rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
             y, aborted = ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
-                                         gravity=float(self._params[po["gravity"]]),
+                                         gravity=float(self._params[po["scene_gravity"]]),
                                          gain=gain,
                                          tare_max=float(self._runtime.ft["tare_max"]))
             ft_out.append(y)
@@ -313,10 +314,10 @@ class ReferenceController:
         sat = []
         track = np.zeros(2)
         over = [0, 0]
-        dt = float(self._params[po["dt"]])
+        dt = float(self._params[po["scene_dt"]])
         for k, q_cmd in enumerate((q_cmd1, q_cmd2)):
-            q_lo = self._params[self.layout.params.slice(f"q_lo{k + 1}")]
-            q_hi = self._params[self.layout.params.slice(f"q_hi{k + 1}")]
+            q_lo = self._params[self.layout.params.slice(f"ik_q_lo{k + 1}")]
+            q_hi = self._params[self.layout.params.slice(f"ik_q_hi{k + 1}")]
             at = np.flatnonzero((q_cmd <= q_lo) | (q_cmd >= q_hi))
             sat.append(int(at[0]) if at.size else -1)
             if at.size:

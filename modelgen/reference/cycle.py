@@ -42,9 +42,9 @@ SIGMA: tuple[float, float] = (1.0, -1.0)
 
 _GATE_PARAM: dict[str, str | None] = {
     "cic": None,
-    "vdic": "vdic_gate",
-    "vsic": "vsic_gate",
-    "nnvsic": "nn_gate",
+    "vdic": "vdic_hold_without_contact",
+    "vsic": "vsic_hold_without_contact",
+    "nnvsic": "nnvsic_hold_without_contact",
 }
 """Name of each method's adaptation gate param (CIC adapts nothing, so it has none)."""
 
@@ -161,9 +161,10 @@ def _decompose_forces(
     F1, F2 : ndarray, shape (6,)
         Wrenches robot i exerts on the object, {W}, at T_i (N; N·m).
     ddxod : ndarray, shape (6,)
-        Desired object acceleration (m/s²; rad/s²); only used when ``fe_accel`` = 1.
+        Desired object acceleration (m/s²; rad/s²); only used when ``split_fe_accel`` = 1.
     p : _Params
-        Reads ``mass``, ``gravity``, ``fe_accel``, ``fe_db_force``, ``fe_db_torque``.
+        Reads ``object_mass_estimate``, ``scene_gravity``, ``split_fe_accel``,
+        ``split_fe_deadband_force``, ``split_fe_deadband_torque``.
     weighting : {"paper", "moore_penrose"}
         Weighting A of G† = A Gᵀ (G A Gᵀ)⁻¹.
 
@@ -174,13 +175,13 @@ def _decompose_forces(
     """
     p_O = 0.5 * (p_T1 + p_T2)
     split = grasp_split(p_T1 - p_O, p_T2 - p_O, F1, F2, weighting)
-    mass = p.s("mass")
-    f_gravity = np.array([0.0, 0.0, -mass * p.s("gravity"), 0.0, 0.0, 0.0])
+    mass = p.s("object_mass_estimate")
+    f_gravity = np.array([0.0, 0.0, -mass * p.s("scene_gravity"), 0.0, 0.0, 0.0])
     accel = np.concatenate([ddxod[0:3], np.zeros(3)])
-    f_e0 = -split["Fnet"] - f_gravity + p.s("fe_accel") * mass * accel
+    f_e0 = -split["Fnet"] - f_gravity + p.s("split_fe_accel") * mass * accel
     f_e = np.concatenate([
-        _dead_band(f_e0[0:3], p.s("fe_db_force")),
-        _dead_band(f_e0[3:6], p.s("fe_db_torque")),
+        _dead_band(f_e0[0:3], p.s("split_fe_deadband_force")),
+        _dead_band(f_e0[3:6], p.s("split_fe_deadband_torque")),
     ])
     return _ForceSplit(fI=split["fI"], fM=split["fM"], Fnet=split["Fnet"], f_e=f_e)
 
@@ -202,15 +203,16 @@ def _hic_step(
     xod, dxod, ddxod : ndarray, shape (6,)
         Desired object pose and its first two time derivatives, component by component.
     p : _Params
-        Reads ``dt``, ``mu_x``, ``mu_f``, ``f_ed``, ``hic_M``, ``hic_B``, ``hic_K``.
+        Reads ``scene_dt``, ``hic_mu_x``, ``hic_mu_f``, ``hic_f_ed``, ``hic_M``, ``hic_B``,
+        ``hic_K``.
 
     Returns
     -------
     x_om_next, dx_om_next : ndarray, shape (6,)
         x_om⁺ and dx_om⁺.
     """
-    dt, mu_x, mu_f = p.s("dt"), p.s("mu_x"), p.s("mu_f")
-    drive = (f_e - mu_f * p.v("f_ed") + p.v("hic_B") * (mu_x * dxod - dx_om)
+    dt, mu_x, mu_f = p.s("scene_dt"), p.s("hic_mu_x"), p.s("hic_mu_f")
+    drive = (f_e - mu_f * p.v("hic_f_ed") + p.v("hic_B") * (mu_x * dxod - dx_om)
              + mu_x * p.v("hic_K") * (xod - x_om))
     xdd_om = mu_x * ddxod + drive / p.v("hic_M")
     dx_next = dx_om + dt * xdd_om
@@ -231,7 +233,8 @@ def _tool_references(
     x_om_next : ndarray, shape (6,)
         x_om⁺, the commanded object pose after this cycle's HIC step (m; rad).
     p : _Params
-        Reads the grasp offsets ``r1``, ``r2`` (m, in {O}) and ``rot1``, ``rot2`` (column-major).
+        Reads the grasp offsets ``object_r1``, ``object_r2`` (m, in {O}) and ``object_rot1``,
+        ``object_rot2`` (column-major).
 
     Returns
     -------
@@ -244,8 +247,9 @@ def _tool_references(
     """
     R_o = np.asarray(pin.rpy.rpyToMatrix(x_om_next[3:6]), dtype=np.float64)
     p_o = x_om_next[0:3]
-    p_id = (p_o + R_o @ p.v("r1"), p_o + R_o @ p.v("r2"))
-    R_id = (R_o @ p.v("rot1").reshape(3, 3, order="F"), R_o @ p.v("rot2").reshape(3, 3, order="F"))
+    p_id = (p_o + R_o @ p.v("object_r1"), p_o + R_o @ p.v("object_r2"))
+    R_id = (R_o @ p.v("object_rot1").reshape(3, 3, order="F"),
+            R_o @ p.v("object_rot2").reshape(3, 3, order="F"))
     return R_o, p_id, R_id
 
 
@@ -266,7 +270,7 @@ def _manipulator_errors(
     F1, F2 : ndarray, shape (6,)
         Raw wrenches of the arms on the object, {W} (N; N·m); only their forces are used.
     p : _Params
-        Reads ``f_d`` and ``f_contact`` (N).
+        Reads ``force_f_d`` and ``force_f_contact`` (N).
 
     Returns
     -------
@@ -277,8 +281,8 @@ def _manipulator_errors(
     contact : tuple of float
         1.0 when n_i · f_i > f_contact (n_i = R_o (0, σ_i, 0)), else 0.0.
     """
-    f_desired = np.array([0.0, p.s("f_d"), 0.0])
-    f_contact = p.s("f_contact")
+    f_desired = np.array([0.0, p.s("force_f_d"), 0.0])
+    f_contact = p.s("force_f_contact")
     f_tilde = []
     contact = []
     for i, F in enumerate((F1, F2)):
@@ -297,10 +301,11 @@ def _manipulator_errors(
 def _impedance(method: str, p: _Params) -> tuple[float, float, float]:
     """Return the method's inertia M (kg), damping B (N s/m) and tangential stiffness K_t (N/m).
 
-    K_t is ``tan_K``, the same for every method (§6).
+    K_t is ``force_tangential_K``, the same for every method (§6).
     """
-    prefix = {"cic": "cic", "vdic": "vdic", "vsic": "vsic", "nnvsic": "nn"}[method]
-    return p.s(f"{prefix}_M"), p.s(f"{prefix}_B"), p.s("tan_K")
+    if method not in ("cic", "vdic", "vsic", "nnvsic"):
+        raise KeyError(method)
+    return p.s(f"{method}_M"), p.s(f"{method}_B"), p.s("force_tangential_K")
 
 
 def _hold(method: str, contact: float, p: _Params) -> float:
@@ -374,7 +379,7 @@ def _squeeze_vdic(
     adaptive : _Adaptive
         Current adaptive state; only ``phi`` (m/s) is used and updated.
     p : _Params
-        Reads ``dt``, ``vdic_tau``, ``vdic_M``, ``vdic_B``, ``vdic_sigma``, ``vdic_phi_max``.
+        Reads ``scene_dt``, ``vdic_tau``, ``vdic_M``, ``vdic_B``, ``vdic_sigma``, ``vdic_phi_max``.
 
     Returns
     -------
@@ -384,7 +389,7 @@ def _squeeze_vdic(
     B = p.s("vdic_B")
     phi = adaptive.phi
     edd = (df - B * de + B * phi) / p.s("vdic_M")
-    rate = (p.s("dt") / p.s("vdic_tau")) * p.s("vdic_sigma")
+    rate = (p.s("scene_dt") / p.s("vdic_tau")) * p.s("vdic_sigma")
     phi_max = p.s("vdic_phi_max")
     phi_next = min(max(phi + (1.0 - hold) * rate * df / B, -phi_max), phi_max)
     return _SqueezeLaw(edd=edd, K=0.0, Fhat=0.0,
@@ -410,8 +415,8 @@ def _squeeze_vsic(
     adaptive : _Adaptive
         Current adaptive state; only ``k`` (N/m) is used and updated.
     p : _Params
-        Reads ``dt``, ``t_ref``, ``f_d``, ``vsic_M``, ``vsic_B``, ``vsic_lam``, ``vsic_sign``,
-        ``vsic_K_max``, ``vsic_target``, ``vsic_depth``.
+        Reads ``scene_dt``, ``scene_t_ref``, ``force_f_d``, ``vsic_M``, ``vsic_B``, ``vsic_lam``,
+        ``vsic_sign``, ``vsic_K_max``, ``vsic_target``, ``vsic_depth``.
 
     Returns
     -------
@@ -420,9 +425,9 @@ def _squeeze_vsic(
     """
     k = adaptive.k
     tgt = p.s("vsic_target")
-    force_term = df - tgt * p.s("f_d")  # -f, the measured force, under law target
+    force_term = df - tgt * p.s("force_f_d")  # -f, the measured force, under law target
     edd = (force_term - p.s("vsic_B") * de - k * (e - tgt * p.s("vsic_depth"))) / p.s("vsic_M")
-    rate = (p.s("dt") / p.s("t_ref")) * p.s("vsic_sign") * p.s("vsic_lam")
+    rate = (p.s("scene_dt") / p.s("scene_t_ref")) * p.s("vsic_sign") * p.s("vsic_lam")
     k_next = min(max(k + (1.0 - hold) * rate * df, 0.0), p.s("vsic_K_max"))
     return _SqueezeLaw(edd=edd, K=k, Fhat=0.0,
                        adaptive=_Adaptive(theta=adaptive.theta, phi=adaptive.phi, k=k_next))
@@ -440,8 +445,8 @@ def _squeeze_nnvsic(
 ) -> _SqueezeLaw:
     """NNVSIC on the squeeze axis: ë = (df − B ė − F̂) / M, then the WNN update (§6).
 
-    With ``nn_k_out`` = 1 the WNN's output is the stiffness: ë = (df − B ė − F̂ e) / M and
-    K = F̂; with ``nn_use_e`` = 1 the Γ term of the update takes e (m) instead of ė.
+    With ``nnvsic_output`` = 1 the WNN's output is the stiffness: ë = (df − B ė − F̂ e) / M and
+    K = F̂; with ``nnvsic_error_term`` = 1 the Γ term of the update takes e (m) instead of ė.
 
     Parameters
     ----------
@@ -452,7 +457,7 @@ def _squeeze_nnvsic(
     adaptive : _Adaptive
         Current adaptive state; only ``theta`` is used and updated.
     p : _Params
-        Reads ``nn_*`` and ``dt``.
+        Reads ``nnvsic_*`` and ``scene_dt``.
     n_nodes : int
         Number of WNN nodes n.
     wavelet : str
@@ -464,15 +469,15 @@ def _squeeze_nnvsic(
         ë, the guarded K = F̂ e / (e² + k_eps²) (N/m), F̂ (N, from this cycle's theta) and the
         state with theta⁺.
     """
-    X = np.array([e / p.s("nn_e_scale"), df / p.s("nn_f_scale")])
+    X = np.array([e / p.s("nnvsic_e_scale"), df / p.s("nnvsic_f_scale")])
     f_hat, gamma = wnn_eval(X, adaptive.theta, n_nodes, N_INPUTS, wavelet)
-    M = p.s("nn_M")
-    kout, use_e = p.s("nn_k_out"), p.s("nn_use_e")  # 0 or 1 (flags)
+    M = p.s("nnvsic_M")
+    kout, use_e = p.s("nnvsic_output"), p.s("nnvsic_error_term")  # 0 or 1 (flags)
     term = (1.0 - kout) * f_hat + kout * f_hat * e  # output stiffness: K(t) = F-hat, term K e
-    edd = (df - p.s("nn_B") * de - term) / M
+    edd = (df - p.s("nnvsic_B") * de - term) / M
     rate_or_offset = (1.0 - use_e) * de + use_e * e
     theta_next = _wnn_update(adaptive.theta, gamma, rate_or_offset, df, hold, M, p, n_nodes)
-    k_eps = p.s("nn_k_eps")
+    k_eps = p.s("nnvsic_k_eps")
     K = (1.0 - kout) * f_hat * e / (e * e + k_eps * k_eps) + kout * f_hat
     return _SqueezeLaw(edd=edd, K=K, Fhat=f_hat,
                        adaptive=_Adaptive(theta=theta_next, phi=adaptive.phi, k=adaptive.k))
@@ -490,9 +495,9 @@ def _wnn_update(
 ) -> Array:
     """One explicit Euler step of the WNN update law, then the optional projection (§6).
 
-    theta_dot = g Γ ė − β₁ (theta − leak0 theta0) + sign β₂ Γ df, g = 1/M if ``nn_inv_mass``
+    theta_dot = g Γ ė − β₁ (theta − leak0 theta0) + sign β₂ Γ df, g = 1/M if ``nnvsic_inv_mass``
     else 1; theta⁺ = theta + (1 − hold) dt Λ theta_dot, Λ the block rates
-    (``nn_rate_c``, ``nn_rate_b``, ``nn_rate_w``); then
+    (``nnvsic_rate_c``, ``nnvsic_rate_b``, ``nnvsic_rate_w``); then
     theta⁺ = project · P(theta⁺) + (1 − project) · theta⁺.
 
     Parameters
@@ -500,14 +505,16 @@ def _wnn_update(
     theta, gamma : ndarray, shape (n(2N+1),)
         This cycle's WNN parameters and Γ = ∂F̂/∂theta.
     de, df : float
-        Squeeze-axis rate (m/s; the offset e in m when ``nn_use_e`` = 1) and force error (N).
+        Squeeze-axis rate (m/s; the offset e in m when ``nnvsic_error_term`` = 1) and force
+        error (N).
     hold : float
         1 freezes theta this cycle.
     M : float
-        ``nn_M`` (kg).
+        ``nnvsic_M`` (kg).
     p : _Params
-        Reads ``dt``, ``nn_inv_mass``, ``nn_beta1``, ``nn_beta2``, ``nn_sign``, ``nn_leak0``,
-        ``nn_theta0``, ``nn_project`` and the projection bounds.
+        Reads ``scene_dt``, ``nnvsic_inv_mass``, ``nnvsic_beta1``, ``nnvsic_beta2``,
+        ``nnvsic_sign``, ``nnvsic_leak0``, ``nnvsic_theta0``, ``nnvsic_project`` and the
+        projection bounds.
     n_nodes : int
         Number of WNN nodes n.
 
@@ -516,16 +523,16 @@ def _wnn_update(
     ndarray, shape (n(2N+1),)
         theta⁺.
     """
-    inv_mass = p.s("nn_inv_mass")
+    inv_mass = p.s("nnvsic_inv_mass")
     g = 1.0 / M if inv_mass != 0.0 else 1.0
     theta_dot = (g * gamma * de
-                 - p.s("nn_beta1") * (theta - p.s("nn_leak0") * p.v("nn_theta0"))
-                 + p.s("nn_sign") * p.s("nn_beta2") * gamma * df)
+                 - p.s("nnvsic_beta1") * (theta - p.s("nnvsic_leak0") * p.v("nnvsic_theta0"))
+                 + p.s("nnvsic_sign") * p.s("nnvsic_beta2") * gamma * df)
     m = n_nodes * 2
-    rates = np.concatenate([np.full(m, p.s("nn_rate_c")), np.full(m, p.s("nn_rate_b")),
-                            np.full(n_nodes, p.s("nn_rate_w"))])
-    theta_next = theta + (1.0 - hold) * p.s("dt") * rates * theta_dot
-    project = p.s("nn_project")
+    rates = np.concatenate([np.full(m, p.s("nnvsic_rate_c")), np.full(m, p.s("nnvsic_rate_b")),
+                            np.full(n_nodes, p.s("nnvsic_rate_w"))])
+    theta_next = theta + (1.0 - hold) * p.s("scene_dt") * rates * theta_dot
+    project = p.s("nnvsic_project")
     return np.asarray(project * _project_theta(theta_next, p, n_nodes)
                       + (1.0 - project) * theta_next, dtype=np.float64)
 
@@ -540,7 +547,7 @@ def _project_theta(theta: Array, p: _Params, n_nodes: int) -> Array:
     theta : ndarray, shape (n(2N+1),)
         WNN parameters, c and b node by node.
     p : _Params
-        Reads ``nn_c_max``, ``nn_b_min``, ``nn_w_max``.
+        Reads ``nnvsic_c_max``, ``nnvsic_b_min``, ``nnvsic_w_max``.
     n_nodes : int
         Number of WNN nodes n.
 
@@ -550,7 +557,7 @@ def _project_theta(theta: Array, p: _Params, n_nodes: int) -> Array:
         The projected copy.
     """
     n_c = n_nodes * N_INPUTS
-    c_max, b_min, w_max = p.s("nn_c_max"), p.s("nn_b_min"), p.s("nn_w_max")
+    c_max, b_min, w_max = p.s("nnvsic_c_max"), p.s("nnvsic_b_min"), p.s("nnvsic_w_max")
     return np.concatenate([
         np.clip(theta[:n_c], -c_max, c_max),
         np.maximum(theta[n_c:2 * n_c], b_min),
@@ -566,7 +573,7 @@ def _integrate_offset(e: Array, de: Array, edd: Array, p: _Params) -> tuple[Arra
     e, de, edd : ndarray, shape (3,)
         Offset (m), rate (m/s) and acceleration (m/s²), signed {O} axes.
     p : _Params
-        Reads ``dt`` and ``e_max`` (m).
+        Reads ``scene_dt`` and ``force_e_max`` (m).
 
     Returns
     -------
@@ -574,7 +581,7 @@ def _integrate_offset(e: Array, de: Array, edd: Array, p: _Params) -> tuple[Arra
         e⁺ = clip(e + dt de⁺, −e_max, e_max) and de⁺ = de + dt ë, set to 0 on the axes
         where the clip is active (no wind-up of the rate at the bound).
     """
-    dt, e_max = p.s("dt"), p.s("e_max")
+    dt, e_max = p.s("scene_dt"), p.s("force_e_max")
     de_next = de + dt * edd
     e_raw = e + dt * de_next
     e_next = np.clip(e_raw, -e_max, e_max)
@@ -817,7 +824,7 @@ class ReferenceCycle:
             p_cmd = _commanded_point(p_id[i], R_o, SIGMA[i], e_next)
             _, R_T, J = fk[i]
             q_cmd.append(_ik_step(qs[i], p_T[i], R_T, J, p_cmd, R_id[i],
-                                  p.v("q_rest" + k), p.v("q_lo" + k), p.v("q_hi" + k), p))
+                                  p.v(f"arm{k}_q_rest"), p.v("ik_q_lo" + k), p.v("ik_q_hi" + k), p))
             diag.update({
                 "K" + k: law.K, "Fhat" + k: law.Fhat, "e" + k: e_next, "df" + k: df[i],
                 "contact" + k: contact[i], "p_T" + k: p_T[i], "p_cmd" + k: p_cmd,
@@ -856,5 +863,5 @@ def ik_command(cycle: ReferenceCycle, arm_index: int, q: npt.ArrayLike, p_cmd: n
     p = _Params(lay, _as_input("params", params, lay.params.size))
     p_t, r_t, jac = cycle._kin[arm_index - 1](qa)
     return _ik_step(qa, p_t, r_t, jac, _as_input("p_cmd", p_cmd, 3),
-                    np.asarray(rot_cmd, dtype=float).reshape(3, 3), p.v(f"q_rest{arm_index}"),
-                    p.v(f"q_lo{arm_index}"), p.v(f"q_hi{arm_index}"), p)
+                    np.asarray(rot_cmd, dtype=float).reshape(3, 3), p.v(f"arm{arm_index}_q_rest"),
+                    p.v(f"ik_q_lo{arm_index}"), p.v(f"ik_q_hi{arm_index}"), p)

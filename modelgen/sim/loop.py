@@ -19,7 +19,8 @@ Public API: :func:`make_controller`, :func:`configure_controller`, :func:`simula
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+import warnings
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,7 @@ import numpy.typing as npt
 from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
+from modelgen.param_names import PARAM_SOURCES, RENAMED, resolve
 from modelgen.reference.sensor import SensorMount
 from modelgen.sim.plants import PLANTS, make_plant
 from modelgen.sim.scenarios import Scenario
@@ -92,34 +94,52 @@ def make_controller(backend: str, method: str, config: str | Path | None = None
 
 
 def configure_controller(ctrl: ControllerLike, scenario: Scenario,
-                         params: Mapping[str, float | Sequence[float]] | None = None) -> None:
+                         params: Mapping[str, Any] | None = None) -> None:
     """Tell the controller the scenario's f_d, width estimate and mass, then any ``params``.
 
-    Only ``ctrl.params`` changes (no regeneration): ``f_d``, ``r1 = (0, -w/2, 0)``,
-    ``r2 = (0, w/2, 0)`` and ``mass``, then each entry of ``params`` by field name.
+    Only ``ctrl.params`` changes (no regeneration): ``force_f_d``, ``object_r1 = (0, -w/2, 0)``,
+    ``object_r2 = (0, w/2, 0)`` and ``object_mass_estimate``, then each entry of ``params`` in
+    order. An entry's name is
+
+    - a TOML name ``section.field`` (``"nnvsic.B"``, ``"nnvsic.law"``): the value is checked
+      and converted as the scene TOML's would be, and sets the blocks that field sets
+      (:func:`modelgen.param_names.resolve`, as ``--param``);
+    - a params block (``"nnvsic_B"``, ``"nnvsic_sign"``; docs/params.md): the block takes the
+      value as it is (one number fills a block of several);
+    - an old block name (``"nn_B"``, :data:`modelgen.param_names.RENAMED`): as the block it
+      names, with a one-line ``DeprecationWarning``.
 
     Raises
     ------
     NnvsicError
-        For an unknown params field or a value of the wrong size.
+        For an unknown name, a value the schema refuses or a value of the wrong size.
     """
     lay = ctrl.layout.params
     vals = lay.unpack(ctrl.params)
     half = 0.5 * scenario.width_estimate
-    vals["f_d"] = np.array([scenario.f_d])
-    vals["r1"] = np.array([0.0, -half, 0.0])
-    vals["r2"] = np.array([0.0, half, 0.0])
-    vals["mass"] = np.array([scenario.mass_estimate])
+    vals["force_f_d"] = np.array([scenario.f_d])
+    vals["object_r1"] = np.array([0.0, -half, 0.0])
+    vals["object_r2"] = np.array([0.0, half, 0.0])
+    vals["object_mass_estimate"] = np.array([scenario.mass_estimate])
     for name, value in (params or {}).items():
-        if name not in vals:
-            raise NnvsicError(f"unknown controller parameter '{name}'")
+        if name in PARAM_SOURCES:
+            vals.update(resolve(ctrl.cfg, ctrl.arms, name, value, "controller parameter").blocks)
+            continue
+        block = name
+        if name not in vals and name in RENAMED:
+            block = RENAMED[name]
+            warnings.warn(f"controller parameter {name} is deprecated: its name is {block} "
+                          f"(docs/params.md)", DeprecationWarning, stacklevel=2)
+        if block not in vals:
+            raise NnvsicError(f"unknown controller parameter '{name}' (a TOML name such as "
+                              f"nnvsic.B, or a params block of docs/params.md)")
         v = np.asarray(value, dtype=float).reshape(-1)
-        if v.size == 1 and vals[name].size > 1:
-            v = np.full(vals[name].size, float(v[0]))
-        if v.size != vals[name].size:
-            raise NnvsicError(f"controller parameter '{name}' takes {vals[name].size} values, "
+        if v.size == 1 and vals[block].size > 1:
+            v = np.full(vals[block].size, float(v[0]))
+        if v.size != vals[block].size:
+            raise NnvsicError(f"controller parameter '{name}' takes {vals[block].size} values, "
                               f"got {v.size}")
-        vals[name] = v
+        vals[block] = v
     ctrl.params = lay.pack(vals)  # type: ignore[arg-type]
 
 
@@ -161,7 +181,7 @@ def resolve_engine(engine: str, ctrl: ControllerLike, scenario: Scenario,
 
 
 def simulate(ctrl: ControllerLike, scenario: Scenario, *,
-             params: Mapping[str, float | Sequence[float]] | None = None,
+             params: Mapping[str, Any] | None = None,
              progress: Callable[[float], None] | None = None, engine: str = "auto",
              plant: str = "analytic",
              observer: Callable[[Any, int], None] | None = None) -> Trace:

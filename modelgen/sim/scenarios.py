@@ -29,8 +29,10 @@ Table 1 (above: its estimate, its true mass, its f_d), a user object that states
 **User objects** are tables ``[objects.NAME]`` of a TOML file (``--object-file``; the fields
 in docs/config.md), read by :func:`load_objects`. Their pushes default to the hard objects'.
 
-Every field of :class:`Scenario` can be overridden by a dotted name, for example
-``plant.obj.mu=0.4``, ``plant.servo.tau=0.03``, ``trajectory.blend=2``,
+Every field of an object file can be overridden by its name there (``friction=0.4``,
+``stiffness=3000``, ``pushes=[[35, 2, -30]]``; :data:`OBJECT_FIELDS`), and every field of
+:class:`Scenario` by a dotted name, for example ``plant.obj.mu=0.4``, ``plant.servo.tau=0.03``,
+``trajectory.blend=2``,
 ``plant.pushes=[[35, 2, -30]]`` or ``plant.mismatch1.link_scale=1.01``
 (:func:`apply_overrides`).
 
@@ -60,6 +62,7 @@ from modelgen.sim.world import ObjectParams, PlantParams, Push, SupportParams
 __all__ = [
     "HARD",
     "OBJECTS",
+    "OBJECT_FIELDS",
     "PRESETS",
     "SOFT",
     "ObjectSpec",
@@ -269,8 +272,10 @@ def _replace_path(obj: Any, path: list[str], raw: str, where: str) -> Any:
     names = {f.name for f in dataclasses.fields(obj)}
     head = path[0]
     if head not in names:
+        also = (f"; or an object file's field: {', '.join(OBJECT_FIELDS)}"
+                if isinstance(obj, Scenario) else "")
         raise NnvsicError(f"override {where}: unknown field '{head}' (known: "
-                          f"{', '.join(sorted(names))})")
+                          f"{', '.join(sorted(names))}{also})")
     current = getattr(obj, head)
     new = (_coerce(current, raw, where) if len(path) == 1
            else _replace_path(current, path[1:], raw, where))
@@ -280,12 +285,27 @@ def _replace_path(obj: Any, path: list[str], raw: str, where: str) -> Any:
         raise NnvsicError(f"override {where}: {exc}") from exc
 
 
-def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenario:
-    """Return the scenario with fields set by dotted name (``{"plant.obj.mu": "0.4"}``).
+OBJECT_FIELDS: dict[str, str] = {
+    "size": "plant.obj.size", "stiffness": "plant.obj.stiffness", "mass": "plant.obj.mass",
+    "label": "label", "shape": "plant.obj.shape",
+    "damping_ratio": "plant.obj.normal_damping_ratio", "friction": "plant.obj.mu",
+    "width_amplitude": "plant.obj.width_amplitude", "width_period": "plant.obj.width_period",
+    "f_d": "f_d", "width_estimate": "width_estimate", "mass_estimate": "mass_estimate",
+    "pushes": "plant.pushes",
+}
+"""Every field of an object file's ``[objects.NAME]`` table (:class:`ObjectTable`) by its
+name there, with the scenario field it sets: ``--set friction=0.4`` is ``plant.obj.mu=0.4``."""
 
-    Values are read as JSON where they parse (numbers, lists, booleans), else as text, and
-    converted to the field's type; pushes take a list of ``[t0, duration, force]``. The key
-    ``preset`` applies the named set of :data:`PRESETS` first, whatever its position.
+
+def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenario:
+    """Return the scenario with fields set by name (``{"friction": "0.4"}``).
+
+    A name is an object file's field name (:data:`OBJECT_FIELDS`: ``friction``, ``stiffness``,
+    ``pushes``...), meaning what it means in an ``[objects.NAME]`` table, or the dotted path of
+    any field of :class:`Scenario` (``plant.obj.mu``, ``plant.servo.tau``). Values are read as
+    JSON where they parse (numbers, lists, booleans), else as text, and converted to the
+    field's type; pushes take a list of ``[t0, duration, force]``. The key ``preset`` applies
+    the named set of :data:`PRESETS` first, whatever its position.
 
     Raises
     ------
@@ -302,7 +322,7 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenari
         out = dataclasses.replace(out, preset=name)
     for key, raw in overrides.items():
         if key != "preset":
-            out = _replace_path(out, key.split("."), raw, key)
+            out = _replace_path(out, OBJECT_FIELDS.get(key, key).split("."), raw, key)
     _check(out)
     return out
 

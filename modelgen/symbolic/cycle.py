@@ -131,7 +131,7 @@ def _law_vdic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p
               cfg: SceneConfig) -> _SqueezeLaw:
     phi = s[f"phi{i}"]
     edd = (df - p["vdic_B"] * de + p["vdic_B"] * phi) / p["vdic_M"]
-    rate = (p["dt"] / p["vdic_tau"]) * p["vdic_sigma"] * df / p["vdic_B"]
+    rate = (p["scene_dt"] / p["vdic_tau"]) * p["vdic_sigma"] * df / p["vdic_B"]
     phi_next = _clip(phi + (1 - hold) * rate, -p["vdic_phi_max"], p["vdic_phi_max"])
     return _SqueezeLaw(edd=edd, report_k=ca.SX(0.0), f_hat=ca.SX(0.0),
                        updates={f"phi{i}": phi_next})
@@ -142,8 +142,9 @@ def _law_vsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p
     k = s[f"k{i}"]
     # law target (vsic_target = 1): M e'' + B e' + k (e - depth) = df - f_d = -f
     tgt = p["vsic_target"]
-    edd = (df - tgt * p["f_d"] - p["vsic_B"] * de - k * (e - tgt * p["vsic_depth"])) / p["vsic_M"]
-    rate = (p["dt"] / p["t_ref"]) * p["vsic_sign"] * p["vsic_lam"] * df
+    edd = ((df - tgt * p["force_f_d"] - p["vsic_B"] * de - k * (e - tgt * p["vsic_depth"]))
+           / p["vsic_M"])
+    rate = (p["scene_dt"] / p["scene_t_ref"]) * p["vsic_sign"] * p["vsic_lam"] * df
     k_next = _clip(k + (1 - hold) * rate, 0.0, p["vsic_K_max"])
     return _SqueezeLaw(edd=edd, report_k=k, f_hat=ca.SX(0.0), updates={f"k{i}": k_next})
 
@@ -152,32 +153,32 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
                 cfg: SceneConfig) -> _SqueezeLaw:
     n = cfg.nnvsic.n_nodes
     theta = s[f"theta{i}"]
-    x_in = ca.vertcat(e / p["nn_e_scale"], df / p["nn_f_scale"])
+    x_in = ca.vertcat(e / p["nnvsic_e_scale"], df / p["nnvsic_f_scale"])
     f_hat = wnn_expr(x_in, theta, n, N_INPUTS, cfg.nnvsic.wavelet)
     gamma = ca.gradient(f_hat, theta)
     # the law's term: F-hat itself (output force), or F-hat e (output stiffness)
-    kout = p["nn_k_out"]
+    kout = p["nnvsic_output"]
     term = f_hat * ((1 - kout) + kout * e)
-    edd = (df - p["nn_B"] * de - term) / p["nn_M"]
-    g = p["nn_inv_mass"] / p["nn_M"] + (1 - p["nn_inv_mass"])
+    edd = (df - p["nnvsic_B"] * de - term) / p["nnvsic_M"]
+    g = p["nnvsic_inv_mass"] / p["nnvsic_M"] + (1 - p["nnvsic_inv_mass"])
     # theta_dot = g Gamma de - beta1 (theta - leak0 theta0) + sign beta2 Gamma df (de replaced
-    # by e when nn_use_e = 1), with the scalar factors gathered first so that each of the
+    # by e when nnvsic_error_term = 1), with the scalar factors gathered first so that each of the
     # n(2N+1) entries costs few operations
-    use_e = p["nn_use_e"]
-    grad_coef = g * ((1 - use_e) * de + use_e * e) + p["nn_sign"] * p["nn_beta2"] * df
-    leak_target = p["nn_leak0"] * p["nn_theta0"]
-    theta_dot = grad_coef * gamma - p["nn_beta1"] * (theta - leak_target)
+    use_e = p["nnvsic_error_term"]
+    grad_coef = g * ((1 - use_e) * de + use_e * e) + p["nnvsic_sign"] * p["nnvsic_beta2"] * df
+    leak_target = p["nnvsic_leak0"] * p["nnvsic_theta0"]
+    theta_dot = grad_coef * gamma - p["nnvsic_beta1"] * (theta - leak_target)
     m = n * N_INPUTS
-    step = (1 - hold) * p["dt"]
-    rates = ca.vertcat(ca.repmat(step * p["nn_rate_c"], m, 1),
-                       ca.repmat(step * p["nn_rate_b"], m, 1),
-                       ca.repmat(step * p["nn_rate_w"], n, 1))
+    step = (1 - hold) * p["scene_dt"]
+    rates = ca.vertcat(ca.repmat(step * p["nnvsic_rate_c"], m, 1),
+                       ca.repmat(step * p["nnvsic_rate_b"], m, 1),
+                       ca.repmat(step * p["nnvsic_rate_w"], n, 1))
     raw = theta + rates * theta_dot
-    projected = ca.vertcat(_clip(raw[:m], -p["nn_c_max"], p["nn_c_max"]),
-                           ca.fmax(raw[m:2 * m], p["nn_b_min"]),
-                           _clip(raw[2 * m:], -p["nn_w_max"], p["nn_w_max"]))
-    theta_next = ca.if_else(p["nn_project"] != 0, projected, raw)
-    report_k = ((1 - kout) * f_hat * e / (e * e + p["nn_k_eps"] * p["nn_k_eps"])
+    projected = ca.vertcat(_clip(raw[:m], -p["nnvsic_c_max"], p["nnvsic_c_max"]),
+                           ca.fmax(raw[m:2 * m], p["nnvsic_b_min"]),
+                           _clip(raw[2 * m:], -p["nnvsic_w_max"], p["nnvsic_w_max"]))
+    theta_next = ca.if_else(p["nnvsic_project"] != 0, projected, raw)
+    report_k = ((1 - kout) * f_hat * e / (e * e + p["nnvsic_k_eps"] * p["nnvsic_k_eps"])
                 + kout * f_hat)
     return _SqueezeLaw(edd=edd, report_k=report_k, f_hat=f_hat,
                        updates={f"theta{i}": theta_next})
@@ -186,9 +187,10 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
 SQUEEZE_LAWS: dict[str, SqueezeBuilder] = {
     "cic": _law_cic, "vdic": _law_vdic, "vsic": _law_vsic, "nnvsic": _law_nnvsic,
 }
-GATE_PARAM = {"cic": None, "vdic": "vdic_gate", "vsic": "vsic_gate", "nnvsic": "nn_gate"}
+GATE_PARAM = {"cic": None, "vdic": "vdic_hold_without_contact",
+              "vsic": "vsic_hold_without_contact", "nnvsic": "nnvsic_hold_without_contact"}
 MB_PARAMS = {"cic": ("cic_M", "cic_B"), "vdic": ("vdic_M", "vdic_B"),
-             "vsic": ("vsic_M", "vsic_B"), "nnvsic": ("nn_M", "nn_B")}
+             "vsic": ("vsic_M", "vsic_B"), "nnvsic": ("nnvsic_M", "nnvsic_B")}
 
 
 def _gram(jac: ca.SX, damping2: ca.SX) -> ca.SX:
@@ -306,19 +308,19 @@ def object_stage_exprs(cfg: SceneConfig, lay: CycleLayout,
     p_o_est = 0.5 * (p_t[0] + p_t[1])
     split = grasp_exprs(p_t[0] - p_o_est, p_t[1] - p_o_est, forces[0], forces[1],
                         cfg.split.weighting)
-    f_g = ca.vertcat(0, 0, -p["mass"] * p["gravity"], 0, 0, 0)
+    f_g = ca.vertcat(0, 0, -p["object_mass_estimate"] * p["scene_gravity"], 0, 0, 0)
     accel = ca.vertcat(ddxod[0:3], ca.SX.zeros(3, 1))
-    f_e0 = -split["Fnet"] - f_g + p["fe_accel"] * p["mass"] * accel
-    f_e = ca.vertcat(_deadband(f_e0[0:3], p["fe_db_force"]),
-                     _deadband(f_e0[3:6], p["fe_db_torque"]))
+    f_e0 = -split["Fnet"] - f_g + p["split_fe_accel"] * p["object_mass_estimate"] * accel
+    f_e = ca.vertcat(_deadband(f_e0[0:3], p["split_fe_deadband_force"]),
+                     _deadband(f_e0[3:6], p["split_fe_deadband_torque"]))
 
     # 3. object-level HIC
     x_om, dx_om = ins["x_om"], ins["dx_om"]
-    mu_x, mu_f = p["mu_x"], p["mu_f"]
-    xdd_om = mu_x * ddxod + (f_e - mu_f * p["f_ed"] + p["hic_B"] * (mu_x * dxod - dx_om)
+    mu_x, mu_f = p["hic_mu_x"], p["hic_mu_f"]
+    xdd_om = mu_x * ddxod + (f_e - mu_f * p["hic_f_ed"] + p["hic_B"] * (mu_x * dxod - dx_om)
                              + mu_x * p["hic_K"] * (xod - x_om)) / p["hic_M"]
-    dx_next = dx_om + p["dt"] * xdd_om
-    x_next = x_om + p["dt"] * dx_next
+    dx_next = dx_om + p["scene_dt"] * xdd_om
+    x_next = x_om + p["scene_dt"] * dx_next
 
     # 4. tool references
     r_o = rpy_matrix(x_next[3:6])
@@ -332,16 +334,16 @@ def object_stage_exprs(cfg: SceneConfig, lay: CycleLayout,
         i = idx + 1
         sign = SIDES[idx]
         flip = ca.diag(ca.vertcat(1.0, sign, 1.0))
-        out[f"p_ref{i}"] = p_o + r_o @ p[f"r{i}"]
-        out[f"R_ref{i}"] = r_o @ p.mat3(f"rot{i}")
+        out[f"p_ref{i}"] = p_o + r_o @ p[f"object_r{i}"]
+        out[f"R_ref{i}"] = r_o @ p.mat3(f"object_rot{i}")
 
         # 5. errors in signed object axes
         f_int = split["fI"][6 * idx: 6 * idx + 3]
         f_tilde = flip @ (r_o.T @ f_int)
-        out[f"df{i}"] = ca.vertcat(0.0, p["f_d"], 0.0) - f_tilde
+        out[f"df{i}"] = ca.vertcat(0.0, p["force_f_d"], 0.0) - f_tilde
         f_track = f_track + 0.5 * f_tilde[1]
         normal = r_o @ ca.vertcat(0.0, sign, 0.0)
-        out[f"contact{i}"] = ca.dot(normal, forces[idx][0:3]) > p["f_contact"]
+        out[f"contact{i}"] = ca.dot(normal, forces[idx][0:3]) > p["force_f_contact"]
     out["f_I"] = f_track
     return out
 
@@ -366,14 +368,14 @@ def law_stage_exprs(cfg: SceneConfig, lay: CycleLayout, method: str,
     hold = ca.SX(0.0) if gate_name is None else p[gate_name] * (1 - ins["contact"])
 
     # 6. manipulator-level laws: the tangential axes, then the method's squeeze axis
-    k_t = p["tan_K"]
+    k_t = p["force_tangential_K"]
     edd_t = (df - p[b_name] * de - k_t * e) / p[m_name]
     law = SQUEEZE_LAWS[method](1, e[1], de[1], df[1], hold, s, p, cfg)
     edd = ca.vertcat(edd_t[0], law.edd, edd_t[2])
-    de_free = de + p["dt"] * edd
-    e_raw = e + p["dt"] * de_free
-    e_next = _clip(e_raw, -p["e_max"], p["e_max"])
-    de_next = ca.if_else(ca.fabs(e_raw) > p["e_max"], 0.0, de_free)
+    de_free = de + p["scene_dt"] * edd
+    e_raw = e + p["scene_dt"] * de_free
+    e_next = _clip(e_raw, -p["force_e_max"], p["force_e_max"])
+    de_next = ca.if_else(ca.fabs(e_raw) > p["force_e_max"], 0.0, de_free)
     unknown = set(law.updates) - {"theta1", "phi1", "k1"}
     if unknown:
         raise ValueError(f"law {method} updates unknown state blocks {sorted(unknown)}")
@@ -462,7 +464,7 @@ def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
             "q": qs[idx], "p_T": p_t, "R_T": ca.vec(r_t), "J": ca.vec(jac),
             "p_ref": obj[f"p_ref{i}"], "R_ref": ca.vec(obj[f"R_ref{i}"]),
             "R_o": ca.vec(obj["R_o"]), "e": law["e_next"], "sigma": ca.SX(SIDES[idx]),
-            "q_rest": p[f"q_rest{i}"], "q_lo": p[f"q_lo{i}"], "q_hi": p[f"q_hi{i}"],
+            "q_rest": p[f"arm{i}_q_rest"], "q_lo": p[f"ik_q_lo{i}"], "q_hi": p[f"ik_q_hi{i}"],
             "params": params})
         q_cmd.append(joint["q_cmd"])
         updates.update({f"e{i}": law["e_next"], f"de{i}": law["de_next"],

@@ -131,7 +131,7 @@ static int limit_command(const nnvsic_ctx *ctx, const nnvsic_real *J, nnvsic_rea
                          const nnvsic_real *q_ref, int n)
 {
     const nnvsic_safety *s = &ctx->params.safety;
-    const nnvsic_real dt = ctx->params.cycle[NNVSIC_PARAM_DT];
+    const nnvsic_real dt = ctx->params.cycle[NNVSIC_PARAM_SCENE_DT];
     const nnvsic_real dq_max = s->qd_max * dt;
     const nnvsic_real lim = s->v_tool_max * dt;
     nnvsic_real dp0 = 0, dp1 = 0, dp2 = 0, norm2;
@@ -220,7 +220,7 @@ static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_out
     const nnvsic_safety *s = &ctx->params.safety;
     nnvsic_real target[3];
     int arm, i;
-    ctx->retreat_s += s->retreat_speed * ctx->params.cycle[NNVSIC_PARAM_DT];
+    ctx->retreat_s += s->retreat_speed * ctx->params.cycle[NNVSIC_PARAM_SCENE_DT];
     if (ctx->retreat_s > s->retreat_distance) {
         ctx->retreat_s = s->retreat_distance;
     }
@@ -396,12 +396,12 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
         ctx->state[i] = 0;
     }
     copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params.x_o0, 6);
-    copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
-    copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
+    copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NNVSIC_THETA0, NNVSIC_WNN_NTHETA);
+    copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NNVSIC_THETA0, NNVSIC_WNN_NTHETA);
     ctx->state[NNVSIC_STATE_K1] = ctx->params.vsic_K0;
     ctx->state[NNVSIC_STATE_K2] = ctx->params.vsic_K0;
-    copy(ctx->last_cmd1, c + NNVSIC_PARAM_Q_REST1, NQ1);
-    copy(ctx->last_cmd2, c + NNVSIC_PARAM_Q_REST2, NQ2);
+    copy(ctx->last_cmd1, c + NNVSIC_PARAM_ARM1_Q_REST, NQ1);
+    copy(ctx->last_cmd2, c + NNVSIC_PARAM_ARM2_Q_REST, NQ2);
     for (i = 0; i < NNVSIC_DIAG_SIZE; ++i) {
         ctx->diag[i] = 0;
     }
@@ -520,10 +520,10 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         }
     }
     if (nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
-                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1,
+                       prm->cycle[NNVSIC_PARAM_SCENE_GRAVITY], prm->cycle[NNVSIC_PARAM_SCENE_DT], in->w1,
                        out->ft1) |
         nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
-                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2,
+                       prm->cycle[NNVSIC_PARAM_SCENE_GRAVITY], prm->cycle[NNVSIC_PARAM_SCENE_DT], in->w2,
                        out->ft2)) {
         flags |= NNVSIC_FLAG_TARE_ABORTED;
     }
@@ -564,10 +564,10 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
 
     /* 8. warnings of the joint stage's command: a joint at its command limit, a tool point
      * off its commanded point */
-    out->sat_joint[0] = saturated_joint(ctx->q_cmd1, prm->cycle + NNVSIC_PARAM_Q_LO1,
-                                        prm->cycle + NNVSIC_PARAM_Q_HI1, NQ1);
-    out->sat_joint[1] = saturated_joint(ctx->q_cmd2, prm->cycle + NNVSIC_PARAM_Q_LO2,
-                                        prm->cycle + NNVSIC_PARAM_Q_HI2, NQ2);
+    out->sat_joint[0] = saturated_joint(ctx->q_cmd1, prm->cycle + NNVSIC_PARAM_IK_Q_LO1,
+                                        prm->cycle + NNVSIC_PARAM_IK_Q_HI1, NQ1);
+    out->sat_joint[1] = saturated_joint(ctx->q_cmd2, prm->cycle + NNVSIC_PARAM_IK_Q_LO2,
+                                        prm->cycle + NNVSIC_PARAM_IK_Q_HI2, NQ2);
     out->track_err[0] = dist3(ctx->p[0], out->diag + NNVSIC_DIAG_P_CMD1);
     out->track_err[1] = dist3(ctx->p[1], out->diag + NNVSIC_DIAG_P_CMD2);
     for (arm = 0; arm < 2; ++arm) {
@@ -579,7 +579,7 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
                         ? ctx->track_over[arm] + 1
                         : 0;
         if (over[arm] > 0 &&
-            (nnvsic_real)over[arm] * prm->cycle[NNVSIC_PARAM_DT] >= s->track_time) {
+            (nnvsic_real)over[arm] * prm->cycle[NNVSIC_PARAM_SCENE_DT] >= s->track_time) {
             flags |= arm == 0 ? NNVSIC_FLAG_TRACKING1 : NNVSIC_FLAG_TRACKING2;
         }
     }

@@ -30,9 +30,9 @@ static const int DIAG_E[2] = {NNVSIC_DIAG_E1, NNVSIC_DIAG_E2};
 static const int DIAG_K[2] = {NNVSIC_DIAG_K1, NNVSIC_DIAG_K2};
 static const int DIAG_FHAT[2] = {NNVSIC_DIAG_FHAT1, NNVSIC_DIAG_FHAT2};
 static const int DIAG_P_CMD[2] = {NNVSIC_DIAG_P_CMD1, NNVSIC_DIAG_P_CMD2};
-static const int PARAM_Q_REST[2] = {NNVSIC_PARAM_Q_REST1, NNVSIC_PARAM_Q_REST2};
-static const int PARAM_Q_LO[2] = {NNVSIC_PARAM_Q_LO1, NNVSIC_PARAM_Q_LO2};
-static const int PARAM_Q_HI[2] = {NNVSIC_PARAM_Q_HI1, NNVSIC_PARAM_Q_HI2};
+static const int PARAM_Q_REST[2] = {NNVSIC_PARAM_ARM1_Q_REST, NNVSIC_PARAM_ARM2_Q_REST};
+static const int PARAM_Q_LO[2] = {NNVSIC_PARAM_IK_Q_LO1, NNVSIC_PARAM_IK_Q_LO2};
+static const int PARAM_Q_HI[2] = {NNVSIC_PARAM_IK_Q_HI1, NNVSIC_PARAM_IK_Q_HI2};
 
 nnvsic_generated_fn nnvsic_law_function(int method)
 {

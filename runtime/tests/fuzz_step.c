@@ -275,7 +275,7 @@ static void check_command(const model *m, const nnvsic_real *q, const nnvsic_rea
                           int lo_at, int hi_at)
 {
     const nnvsic_real *c = m->params.cycle;
-    double dq_max = (double)m->params.safety.qd_max * (double)c[NNVSIC_PARAM_DT],
+    double dq_max = (double)m->params.safety.qd_max * (double)c[NNVSIC_PARAM_SCENE_DT],
            tol = dq_max * 1e-9 + 1e-12;
     int i;
     if (!finite_all(q, n)) {
@@ -324,9 +324,9 @@ static void do_step(model *m, const nnvsic_input *in)
     }
     if (st >= 0 || st == NNVSIC_E_FORCE_LIMIT) { /* a new command (the retreat's too) */
         check_command(m, out.q_cmd1, m->have_cmd ? m->last_cmd1 : in->q1, NNVSIC_NQ1,
-                      NNVSIC_PARAM_Q_LO1, NNVSIC_PARAM_Q_HI1);
+                      NNVSIC_PARAM_IK_Q_LO1, NNVSIC_PARAM_IK_Q_HI1);
         check_command(m, out.q_cmd2, m->have_cmd ? m->last_cmd2 : in->q2, NNVSIC_NQ2,
-                      NNVSIC_PARAM_Q_LO2, NNVSIC_PARAM_Q_HI2);
+                      NNVSIC_PARAM_IK_Q_LO2, NNVSIC_PARAM_IK_Q_HI2);
     }
     if (st >= 0) {
         if (!finite_all(nnvsic_state(&m->ctx), NNVSIC_STATE_SIZE)) {
@@ -366,18 +366,18 @@ static void make_input(model *m, reader *r, nnvsic_input *in, uint32_t *seq)
     int i;
     for (i = 0; i < NNVSIC_NQ1; ++i) {
         in->q1[i] = (m->have_cmd && servo < 200) ? m->last_cmd1[i]
-                                                 : p->cycle[NNVSIC_PARAM_Q_REST1 + i];
+                                                 : p->cycle[NNVSIC_PARAM_ARM1_Q_REST + i];
     }
     for (i = 0; i < NNVSIC_NQ2; ++i) {
         in->q2[i] = (m->have_cmd && servo < 200) ? m->last_cmd2[i]
-                                                 : p->cycle[NNVSIC_PARAM_Q_REST2 + i];
+                                                 : p->cycle[NNVSIC_PARAM_ARM2_Q_REST + i];
     }
     if (servo >= 240) { /* a small offset of one joint */
         in->q1[servo % NNVSIC_NQ1] += (nnvsic_real)(int8_t)take(r) * NNVSIC_R(1e-4);
     }
     switch (force % 12) {
     case 1: f = 0; break;
-    case 2: f = p->cycle[NNVSIC_PARAM_F_D]; break;
+    case 2: f = p->cycle[NNVSIC_PARAM_FORCE_F_D]; break;
     case 3: f = p->safety.f_internal_max * NNVSIC_R(1.5); break;  /* compression: latch */
     case 4: f = -p->safety.f_internal_max * NNVSIC_R(1.5); break; /* tension: latch */
     case 5: f = p->safety.f_internal_max * NNVSIC_R(0.9); break;

@@ -92,13 +92,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "init failed\n");
         return 2;
     }
-    dt = (double)params.cycle[NNVSIC_PARAM_DT];
+    dt = (double)params.cycle[NNVSIC_PARAM_SCENE_DT];
     alpha = 1.0 - exp(-dt / 0.02);
     for (i = 0; i < NNVSIC_NQ1; ++i) {
-        in.q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i];
+        in.q1[i] = params.cycle[NNVSIC_PARAM_ARM1_Q_REST + i];
     }
     for (i = 0; i < NNVSIC_NQ2; ++i) {
-        in.q2[i] = params.cycle[NNVSIC_PARAM_Q_REST2 + i];
+        in.q2[i] = params.cycle[NNVSIC_PARAM_ARM2_Q_REST + i];
     }
     for (k = 0; k < cycles; ++k) {
         double t = (double)k * dt, tt = fmod(t, 80.0);

@@ -41,10 +41,10 @@ static void rest_input(nnvsic_input *in, uint32_t seq)
     int i;
     memset(in, 0, sizeof *in);
     for (i = 0; i < NNVSIC_NQ1; ++i) {
-        in->q1[i] = P.cycle[NNVSIC_PARAM_Q_REST1 + i];
+        in->q1[i] = P.cycle[NNVSIC_PARAM_ARM1_Q_REST + i];
     }
     for (i = 0; i < NNVSIC_NQ2; ++i) {
-        in->q2[i] = P.cycle[NNVSIC_PARAM_Q_REST2 + i];
+        in->q2[i] = P.cycle[NNVSIC_PARAM_ARM2_Q_REST + i];
     }
     for (i = 0; i < 6; ++i) {
         in->xod[i] = P.x_o0[i];
@@ -69,12 +69,12 @@ static int test_init_rejects_bad_args(void)
     CHECK(nnvsic_init(NULL, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_E_ARG);
     CHECK(nnvsic_init(&ctx, NULL, NNVSIC_METHOD_NNVSIC) == NNVSIC_E_ARG);
     CHECK(nnvsic_init(&ctx, &P, 7) == NNVSIC_E_ARG);
-    bad.cycle[NNVSIC_PARAM_DT] = 0;
+    bad.cycle[NNVSIC_PARAM_SCENE_DT] = 0;
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NOT_INIT);
     bad = P;
-    bad.cycle[NNVSIC_PARAM_NN_B] = NAN;
+    bad.cycle[NNVSIC_PARAM_NNVSIC_B] = NAN;
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
     bad = P;
     bad.sensor[1].sign = 0.5;
@@ -184,14 +184,14 @@ static int test_overflowing_state_is_an_eval_fault(void)
     nnvsic_output out;
     nnvsic_real state[NNVSIC_STATE_SIZE];
     int i, has_inf = 0;
-    p.cycle[NNVSIC_PARAM_NN_PROJECT] = 0;
-    p.cycle[NNVSIC_PARAM_NN_GATE] = 0;
+    p.cycle[NNVSIC_PARAM_NNVSIC_PROJECT] = 0;
+    p.cycle[NNVSIC_PARAM_NNVSIC_HOLD_WITHOUT_CONTACT] = 0;
     CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
-    p.cycle[NNVSIC_PARAM_NN_RATE_W] = NNVSIC_R(1e200); /* the tests build in double */
-    p.cycle[NNVSIC_PARAM_NN_BETA2] = NNVSIC_R(1e200);
+    p.cycle[NNVSIC_PARAM_NNVSIC_RATE_W] = NNVSIC_R(1e200); /* the tests build in double */
+    p.cycle[NNVSIC_PARAM_NNVSIC_BETA2] = NNVSIC_R(1e200);
     CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
-    ctx.params.cycle[NNVSIC_PARAM_NN_RATE_W] = NNVSIC_R(1e200);
-    ctx.params.cycle[NNVSIC_PARAM_NN_BETA2] = NNVSIC_R(1e200);
+    ctx.params.cycle[NNVSIC_PARAM_NNVSIC_RATE_W] = NNVSIC_R(1e200);
+    ctx.params.cycle[NNVSIC_PARAM_NNVSIC_BETA2] = NNVSIC_R(1e200);
     memcpy(state, nnvsic_state(&ctx), sizeof state);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_EVAL);
@@ -238,7 +238,7 @@ static int test_fault_before_any_command_holds_q_rest(void)
     in.q1[0] = NAN;
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_NONFINITE);
     CHECK(out.have_command == 0);
-    CHECK(same(out.q_cmd1, P.cycle + NNVSIC_PARAM_Q_REST1, NNVSIC_NQ1));
+    CHECK(same(out.q_cmd1, P.cycle + NNVSIC_PARAM_ARM1_Q_REST, NNVSIC_NQ1));
     return 1;
 }
 
@@ -327,7 +327,7 @@ static int test_command_step_is_limited(void)
     nnvsic_output out, prev;
     int i;
     /* 1e-4 rad per cycle; the far target is also a tracking warning: off here */
-    tight.safety.qd_max = NNVSIC_R(1e-4) / P.cycle[NNVSIC_PARAM_DT];
+    tight.safety.qd_max = NNVSIC_R(1e-4) / P.cycle[NNVSIC_PARAM_SCENE_DT];
     tight.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
@@ -399,7 +399,7 @@ static int test_reset_restores_initial_state(void)
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_VSIC) == NNVSIC_OK);
     memcpy(s0, nnvsic_state(&ctx), sizeof s0);
     CHECK(same(s0 + NNVSIC_STATE_X_OM, P.x_o0, 6));
-    CHECK(same(s0 + NNVSIC_STATE_THETA2, P.cycle + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA));
+    CHECK(same(s0 + NNVSIC_STATE_THETA2, P.cycle + NNVSIC_PARAM_NNVSIC_THETA0, NNVSIC_WNN_NTHETA));
     for (k = 1; k < 20; ++k) {
         rest_input(&in, k);
         nnvsic_step(&ctx, &in, &out);
@@ -476,7 +476,7 @@ static int test_joint_limit_warning(void)
     CHECK((out.flags & ~(NNVSIC_FLAG_TARING | NNVSIC_FLAG_CMD_LIMITED |
                          NNVSIC_FLAG_TARE_ABORTED)) == 0);
     CHECK(out.sat_joint[0] == -1 && out.sat_joint[1] == -1);
-    prm.cycle[NNVSIC_PARAM_Q_HI1 + 3] = P.cycle[NNVSIC_PARAM_Q_REST1 + 3] - NNVSIC_R(0.1);
+    prm.cycle[NNVSIC_PARAM_IK_Q_HI1 + 3] = P.cycle[NNVSIC_PARAM_ARM1_Q_REST + 3] - NNVSIC_R(0.1);
     CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 2);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
@@ -485,7 +485,7 @@ static int test_joint_limit_warning(void)
     CHECK((out.flags & NNVSIC_FLAG_JOINT_LIMIT2) == 0);
     CHECK(out.sat_joint[0] == 3 && out.sat_joint[1] == -1);
     /* the lower limit of arm 2 too */
-    prm.cycle[NNVSIC_PARAM_Q_LO2 + 5] = P.cycle[NNVSIC_PARAM_Q_REST2 + 5] + NNVSIC_R(0.1);
+    prm.cycle[NNVSIC_PARAM_IK_Q_LO2 + 5] = P.cycle[NNVSIC_PARAM_ARM2_Q_REST + 5] + NNVSIC_R(0.1);
     CHECK(nnvsic_set_params(&ctx, &prm) == NNVSIC_OK);
     rest_input(&in, 3);
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_W_JOINT_LIMIT);
@@ -551,7 +551,7 @@ static int test_tracking_warning_waits_for_track_time(void)
     nnvsic_input in;
     nnvsic_output out;
     uint32_t k;
-    prm.safety.track_time = NNVSIC_R(2.5) * P.cycle[NNVSIC_PARAM_DT];
+    prm.safety.track_time = NNVSIC_R(2.5) * P.cycle[NNVSIC_PARAM_SCENE_DT];
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     for (k = 1; k <= 8; ++k) {
         rest_input(&in, k);
@@ -579,7 +579,7 @@ static int test_joint_speed_limit_is_per_second(void)
         nnvsic_input in;
         nnvsic_output out, prev;
         double biggest = 0;
-        prm.cycle[NNVSIC_PARAM_DT] = dts[k];
+        prm.cycle[NNVSIC_PARAM_SCENE_DT] = dts[k];
         prm.safety.qd_max = NNVSIC_R(0.02);
         prm.safety.track_warn = 0;
         CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
@@ -697,13 +697,13 @@ static int test_lowpass_filter(void)
     nnvsic_params prm = P;
     nnvsic_input in;
     nnvsic_output out;
-    const double fc = 5.0, dt = (double)P.cycle[NNVSIC_PARAM_DT];
+    const double fc = 5.0, dt = (double)P.cycle[NNVSIC_PARAM_SCENE_DT];
     const double a = 1.0 - exp(-2.0 * 3.141592653589793 * fc * dt);
     uint32_t k;
     prm.ft.tare_at_reset = 0;
     prm.ft.cutoff_hz = (nnvsic_real)fc;
-    CHECK(fabs((double)nnvsic_ft_alpha(prm.ft.cutoff_hz, P.cycle[NNVSIC_PARAM_DT]) - a) < 1e-12);
-    CHECK(nnvsic_ft_alpha(0, P.cycle[NNVSIC_PARAM_DT]) == NNVSIC_R(1.0));
+    CHECK(fabs((double)nnvsic_ft_alpha(prm.ft.cutoff_hz, P.cycle[NNVSIC_PARAM_SCENE_DT]) - a) < 1e-12);
+    CHECK(nnvsic_ft_alpha(0, P.cycle[NNVSIC_PARAM_SCENE_DT]) == NNVSIC_R(1.0));
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     rest_input(&in, 1);
     in.w1[2] = 0;
@@ -794,7 +794,7 @@ static int test_payload_gravity(void)
                                  R[6 + r] * prm.sensor[0].R_ts[3 * c + 2];
             }
         }
-        nnvsic_ft_gravity(&prm.sensor[0], Rws, prm.cycle[NNVSIC_PARAM_GRAVITY], w);
+        nnvsic_ft_gravity(&prm.sensor[0], Rws, prm.cycle[NNVSIC_PARAM_SCENE_GRAVITY], w);
         for (i = 0; i < 6; ++i) {
             in.w1[i] = w[i];
         }
@@ -1018,7 +1018,7 @@ static int test_params_changed_behind_the_ctx_are_not_used(void)
     CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
     p.safety.f_internal_max = NAN;
     p.safety.qd_max = -1;
-    p.cycle[NNVSIC_PARAM_DT] = -1;
+    p.cycle[NNVSIC_PARAM_SCENE_DT] = -1;
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
     rest_input(&in, 2);
@@ -1116,10 +1116,10 @@ static int test_set_params(void)
     CHECK(nnvsic_set_params(&ctx, NULL) == NNVSIC_E_ARG);
     CHECK(nnvsic_get_params(NULL) == NULL);
     before = *nnvsic_get_params(&ctx);
-    p.cycle[NNVSIC_PARAM_DT] = 0;                 /* --param dt=0 */
+    p.cycle[NNVSIC_PARAM_SCENE_DT] = 0;                 /* --param dt=0 */
     CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
     p = P;
-    p.cycle[NNVSIC_PARAM_NN_B] = -4600;           /* --param nn_B=-4600 */
+    p.cycle[NNVSIC_PARAM_NNVSIC_B] = -4600;           /* --param nn_B=-4600 */
     CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
     p = P;
     p.safety.qd_max = 0.01;
@@ -1247,8 +1247,8 @@ static int test_both_tools_squeeze_inward(void)
     nnvsic_input in;
     nnvsic_output out;
     uint32_t k;
-    double half = 0.5 * (double)(P.cycle[NNVSIC_PARAM_R2 + 1] - P.cycle[NNVSIC_PARAM_R1 + 1]);
-    CHECK(P.cycle[NNVSIC_PARAM_F_D] > 30);
+    double half = 0.5 * (double)(P.cycle[NNVSIC_PARAM_OBJECT_R2 + 1] - P.cycle[NNVSIC_PARAM_OBJECT_R1 + 1]);
+    CHECK(P.cycle[NNVSIC_PARAM_FORCE_F_D] > 30);
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     for (k = 1; k <= 40; ++k) {
         rest_input(&in, k);
