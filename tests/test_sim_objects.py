@@ -220,3 +220,52 @@ def test_a_user_object_never_takes_a_paper_row(object_file: Path, tmp_path: Path
     assert "| 30 cm foam box (f_d = 40 N) | Circle | Method 1 (CIC) |" in table
     doc = json.loads((tmp_path / "results.json").read_text())
     assert doc["cases"][0]["paper"] is None
+
+
+BASE_OBJECT = {"size": "[0.3, 0.25, 0.2]", "stiffness": "3000.0", "mass": "0.4"}
+
+
+def _object_file(path: Path, **fields: str) -> Path:
+    """An object file of one object ``lab``: BASE_OBJECT with ``fields`` (TOML text) over it."""
+    table = {**BASE_OBJECT, **fields}
+    path.write_text("[objects.lab]\n" + "".join(f"{k} = {v}\n" for k, v in table.items()))
+    return path
+
+# an object file's field: (its value in the TOML, the same value as --set text)
+OBJECT_VALUES = {
+    "size": ("[0.3, 0.26, 0.2]", "[0.3, 0.26, 0.2]"), "stiffness": ("3100.0", "3100"),
+    "mass": ("0.45", "0.45"), "label": ('"my box"', "my box"),
+    "shape": ('"sphere"', "sphere"), "damping_ratio": ("0.3", "0.3"),
+    "friction": ("0.35", "0.35"), "width_amplitude": ("0.004", "0.004"),
+    "width_period": ("7.0", "7"), "f_d": ("22.0", "22"), "width_estimate": ("0.27", "0.27"),
+    "mass_estimate": ("0.41", "0.41"), "pushes": ("[[20.0, 1.0, -5.0]]", "[[20, 1, -5]]"),
+}
+
+
+def test_set_takes_the_object_files_names(tmp_path: Path) -> None:
+    """``--set friction=0.35`` means what ``friction = 0.35`` in the object file means."""
+    import dataclasses
+    import typing
+
+    from modelgen.config import ObjectTable
+    from modelgen.sim.scenarios import OBJECT_FIELDS, apply_overrides
+
+    assert set(OBJECT_FIELDS) == set(typing.get_type_hints(ObjectTable))
+    assert set(OBJECT_VALUES) == set(OBJECT_FIELDS)
+    base_path = _object_file(tmp_path / "base.toml")
+    base = make_scenario("lab", objects=load_objects(base_path), duration=30.0)
+    for name, (toml, text) in OBJECT_VALUES.items():
+        path = _object_file(tmp_path / f"{name}.toml", **{name: toml})
+        by_file = make_scenario("lab", objects=load_objects(path), duration=30.0)
+        by_set = apply_overrides(base, {name: text})
+        assert by_set != base, name
+        if name == "f_d":  # the object's f_d also sets the support's release force at the
+            # start (0.5 f_d, as --force does); --set f_d, the scenario's field, leaves it
+            assert by_file.plant.support.release_force == 0.5 * by_file.f_d
+            by_file = dataclasses.replace(by_file, plant=by_set.plant)
+        assert dataclasses.replace(by_set, note="") == dataclasses.replace(by_file, note=""), name
+        path_set = apply_overrides(base, {OBJECT_FIELDS[name]: text})  # the dataclass path too
+        assert path_set == by_set, name
+    with pytest.raises(NnvsicError, match="unknown field 'frction'.*object file's field: size, "
+                                          "stiffness, mass"):
+        apply_overrides(base, {"frction": "0.3"})

@@ -231,7 +231,8 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--force", type=float, help="desired internal force f_d in N")
     s.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     s.add_argument("--set", action="append", metavar="FIELD=VALUE",
-                   help="any scenario field by dotted name, e.g. plant.obj.mu=0.4 (repeatable)")
+                   help="an object file's field (friction=0.4) or any scenario field by dotted "
+                        "name (plant.servo.tau=0.03); repeatable (docs/simulation.md)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a controller parameter by its scene TOML name, e.g. nnvsic.B=5000 "
                         "(repeatable; docs/params.md)")
@@ -268,7 +269,8 @@ def add_sim_commands(sub: Any) -> None:
                    help="skip the printed-law variants of the baselines (vsic-printed, "
                         "vdic-nohold)")
     c.add_argument("--set", action="append", metavar="FIELD=VALUE",
-                   help="a scenario field for every case (repeatable)")
+                   help="an object file's field or a scenario field by dotted name, for every "
+                        "case (repeatable)")
     c.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     c.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on an existing Dask cluster (e.g. tcp://host:8786)")
