@@ -480,6 +480,30 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* safety.stale_cycles: 1 <= x <= 2.14748e+09 */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, stale_cycles)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_INT, NNVSIC_R(1.0), NNVSIC_R(2147483647.0)},
+    /* ft.cutoff_hz: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, cutoff_hz)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
+    /* ft.tare_max: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, tare_max)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
+    /* ft.tare_cycles: 0 <= x <= 2.14748e+09 */
+    {(int16_t)(offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, tare_cycles)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_INT, NNVSIC_R(0.0), NNVSIC_R(2147483647.0)},
+    /* ft.tare_at_reset: 0 <= x <= 1, <= `ft.tare_cycles` */
+    {(int16_t)(offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, tare_at_reset)), (int16_t)(offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, tare_cycles)), (int16_t)(1),
+     NNVSIC_RANGE_INT_ORDER, NNVSIC_R(0.0), NNVSIC_R(1.0)},
+    /* sensor.payload_com: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, payload_com)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
+    /* sensor.payload_com: finite */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, payload_com)), (int16_t)(0), (int16_t)(3),
+     NNVSIC_RANGE_REAL, NNVSIC_R(-1000000000.0), NNVSIC_R(1000000000.0)},
+    /* sensor.payload_mass: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 0 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, payload_mass)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
+    /* sensor.payload_mass: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, sensor) + 1 * sizeof(nnvsic_sensor) + offsetof(nnvsic_sensor, payload_mass)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
 };
 
 const int32_t nnvsic_n_param_ranges =

@@ -173,9 +173,10 @@ class ArmSection:
                         "runtime refuses it)", "", 1.0, param="sensor.sign")
     ft_payload_mass: float = _f("mass of the tool or payload beyond the F/T sensor, whose "
                                 "weight the front-end takes off every reading ([ft])", "kg",
-                                0.0, min=0.0)
+                                0.0, param="sensor.payload_mass")
     ft_payload_com: tuple[float, ...] = _f("centre of mass of that payload in the sensor frame "
-                                           "S_i", "m", [0.0, 0.0, 0.0], len=3)
+                                           "S_i", "m", [0.0, 0.0, 0.0], len=3,
+                                           param="sensor.payload_com")
 
 
 @dataclass(frozen=True)
@@ -389,15 +390,16 @@ class FtSection:
     """
 
     tare_cycles: int = _f("length of a tare window: the bias is the mean of this many "
-                          "gravity-compensated readings (0: no tare)", "cycles", 40, min=0)
+                          "gravity-compensated readings (0: no tare)", "cycles", 40,
+                          param="ft.tare_cycles")
     tare_at_reset: bool = _f("every reset starts a tare window, so the first tare_cycles "
                              "cycles must be out of contact (the rest pose is); false: the "
                              "bias stays 0 until nnvsic_tare()", "", True)
     cutoff_hz: float = _f("cut-off of the first-order low-pass on each reading (0: off)",
-                          "Hz", 0.0, min=0.0)
+                          "Hz", 0.0, param="ft.cutoff_hz")
     tare_max: float = _f("a tare sample whose force (after the gravity compensation) exceeds "
                          "this is a contact: the window ends and the bias stays (0: no check)",
-                         "N", 5.0, min=0.0)
+                         "N", 5.0, param="ft.tare_max")
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig
-from modelgen.param_ranges import MAX_MAGNITUDE, Values, check_runtime
+from modelgen.param_ranges import Values, check_runtime
 from modelgen.robots import ArmModel
 
 Array = npt.NDArray[np.float64]
@@ -409,7 +409,8 @@ def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     return Values(cycle=np.asarray(rt.cycle if cycle is None else cycle, dtype=float),
                   offsets=lay.params.offsets,
                   sizes={f.name: f.size for f in lay.params.fields}, x_o0=rt.x_o0,
-                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
+                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety,
+                  payloads=rt.payloads, ft=rt.ft)
 
 
 def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
@@ -417,30 +418,6 @@ def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     """``nnvsic_check_params`` in Python: ``""``, or one line naming the first bad parameter.
 
     The ranges are :data:`modelgen.param_ranges.RANGES`, the table the C checks are
-    generated from.
+    generated from (the F/T front-end's settings and the payloads included).
     """
-    return check_runtime(range_values(lay, rt, cycle)) or check_front_end(rt)
-
-
-def check_front_end(rt: RuntimeParams) -> str:
-    """``nnvsic_ft_check`` in Python: ``""``, or one line naming the first bad setting."""
-    ft = rt.ft
-    cutoff, cycles, at_reset = float(ft["cutoff_hz"]), ft["tare_cycles"], ft["tare_at_reset"]
-    if not (math.isfinite(cutoff) and 0.0 <= cutoff <= MAX_MAGNITUDE):
-        return (f"parameter ft.cutoff_hz must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
-                f"{cutoff}")
-    tare_max = float(ft["tare_max"])
-    if not (math.isfinite(tare_max) and 0.0 <= tare_max <= MAX_MAGNITUDE):
-        return (f"parameter ft.tare_max must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
-                f"{tare_max}")
-    if int(cycles) != cycles or not 0 <= int(cycles) <= 2**31 - 1:
-        return f"parameter ft.tare_cycles must be an int32 >= 0, got {cycles}"
-    if at_reset not in (0, 1) or (at_reset == 1 and int(cycles) < 1):
-        return (f"parameter ft.tare_at_reset must be 0, or 1 with tare_cycles >= 1, got "
-                f"{at_reset}")
-    for k, (mass, com) in enumerate(rt.payloads):
-        if (not (math.isfinite(mass) and 0.0 <= mass <= MAX_MAGNITUDE)
-                or not np.all(np.isfinite(com)) or np.any(np.abs(com) > MAX_MAGNITUDE)):
-            return (f"parameter sensor.payload of arm {k + 1} must be finite, mass >= 0, every "
-                    f"value <= {MAX_MAGNITUDE:g} in magnitude")
-    return ""
+    return check_runtime(range_values(lay, rt, cycle))

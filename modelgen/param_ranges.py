@@ -1,7 +1,8 @@
 """The one table of what every runtime parameter may be: the C checks, the schema and the twin.
 
 Every value of ``nnvsic_params`` (the cycle's params vector, ``x_o0``, ``vsic_K0``, the sensors
-and the safety layer) has one :class:`Range` here. The same table
+and their payloads, the safety layer and the F/T front-end's settings) has one :class:`Range`
+here. The same table
 
 - is rendered into the generated ``nnvsic_params.c`` (``nnvsic_param_ranges``), which
   ``nnvsic_check_params`` in runtime/src/nnvsic.c walks (``nnvsic_init``, ``nnvsic_set_params``);
@@ -36,9 +37,10 @@ each cycle return NNVSIC_E_EVAL. It is the default bound of every ``real`` and `
 C, the schema, the twin and ``--param`` refuse the same values beyond it."""
 BIG = MAX_MAGNITUDE
 
-KINDS = ("real", "sign", "flag", "int", "order")
+KINDS = ("real", "sign", "flag", "int", "order", "int_order")
 """``real``: finite and lo <= v <= hi; ``sign``: exactly -1 or +1; ``flag``: exactly 0 or 1;
-``int``: an int32 in [lo, hi]; ``order``: finite, and v[i] <= upper[i] element by element."""
+``int``: an int32 in [lo, hi]; ``order``: finite, and v[i] <= upper[i] element by element;
+``int_order``: an int32 in [lo, hi] and <= the int32 ``upper``."""
 
 
 @dataclass(frozen=True)
@@ -50,13 +52,15 @@ class Range:
     name
         A block of the params vector (``"nnvsic_B"``; ``"nnvsic_theta0:b"`` for the widths of
         theta0), or a field of the struct: ``"x_o0"``, ``"vsic_K0"``, ``"sensor.R_ts"``,
-        ``"sensor.p_ts"``, ``"sensor.sign"`` (both sensors), ``"safety.NAME"``.
+        ``"sensor.p_ts"``, ``"sensor.sign"``, ``"sensor.payload_mass"``,
+        ``"sensor.payload_com"`` (both sensors), ``"safety.NAME"``, ``"ft.NAME"``.
     lo, hi
         Inclusive bounds (``real`` and ``int``); -inf / inf: none beyond finiteness.
     kind
         One of :data:`KINDS`.
     upper
-        For ``order``: the block that bounds this one from above (same size).
+        For ``order`` and ``int_order``: the entry that bounds this one from above (same
+        size).
     config
         The TOML field (``"section.field"``) whose value becomes this parameter one to one
         (a scalar field fills every element), or ``""`` when none does.
@@ -81,13 +85,17 @@ class Range:
             return "" if np.all((v == 1.0) | (v == -1.0)) else "must be +1 or -1"
         if self.kind == "flag":
             return "" if np.all((v == 0.0) | (v == 1.0)) else "must be 0 or 1"
-        if self.kind == "int" and not np.all(v == np.round(v)):
+        if self.kind in ("int", "int_order") and not np.all(v == np.round(v)):
             return "must be an integer"
+        if self.kind == "int_order":
+            u = np.asarray(upper, dtype=float).reshape(-1)
+            if np.any(v > u):
+                return f"must be <= {self.upper}"
         if self.kind == "order":
             u = np.asarray(upper, dtype=float).reshape(-1)
             if not np.all(np.isfinite(u)) or np.any(v > u):
                 return f"must be <= {self.upper} element by element"
-        if self.kind != "int" and np.any(np.abs(v) > BIG):
+        if self.kind not in ("int", "int_order") and np.any(np.abs(v) > BIG):
             return f"must be at most {BIG:g} in magnitude"
         if np.any(v < self.lo):
             return f"must be >= {self.lo:g}"
@@ -105,8 +113,9 @@ class Range:
             return f"finite, <= `{self.upper}`"
         lo = "" if self.lo == -BIG else f"{self.lo:g} <= "
         hi = "" if self.hi == BIG else f" <= {self.hi:g}"
-        what = "integer" if self.kind == "int" else "finite"
-        return f"{lo}x{hi}" if lo or hi else what
+        what = "integer" if self.kind in ("int", "int_order") else "finite"
+        text = f"{lo}x{hi}" if lo or hi else what
+        return f"{text}, <= `{self.upper}`" if self.kind == "int_order" else text
 
 
 def _r(name: str, lo: float = -BIG, hi: float = BIG, config: str = "", why: str = "",
@@ -188,6 +197,15 @@ RANGES: tuple[Range, ...] = (
     _r("safety.track_time", 0.0, BIG, "safety.track_time", "a duration"),
     _r("safety.stale_cycles", 1, INT32_MAX, "safety.stale_cycles", "an int32 count",
        kind="int"),
+    # the F/T front-end (nnvsic_ft_params) and the payloads beyond the sensors
+    _r("ft.cutoff_hz", 0.0, BIG, "ft.cutoff_hz", "a frequency; 0: no filter"),
+    _r("ft.tare_max", 0.0, BIG, "ft.tare_max", "a force; 0: no contact check"),
+    _r("ft.tare_cycles", 0, INT32_MAX, "ft.tare_cycles", "an int32 count; 0: no tare",
+       kind="int"),
+    Range("ft.tare_at_reset", 0.0, 1.0, kind="int_order", upper="ft.tare_cycles",
+          config="ft.tare_at_reset", why="1 (tare at reset) needs tare_cycles >= 1"),
+    _r("sensor.payload_com", config="arm1.ft_payload_com"),
+    _r("sensor.payload_mass", 0.0, BIG, "arm1.ft_payload_mass", "a mass"),
 )
 """Every parameter's range, cycle blocks first (in layout order), then the struct's fields."""
 
@@ -242,6 +260,10 @@ class Values:
         Per arm (R_ts (9,), p_ts (3,), sign).
     safety
         The ``nnvsic_safety`` fields by name.
+    payloads
+        Per arm (payload mass (kg), centre of mass (3,) in the sensor frame (m)).
+    ft
+        The ``nnvsic_ft_params`` fields by name.
     """
 
     cycle: np.ndarray
@@ -251,12 +273,19 @@ class Values:
     vsic_K0: float
     sensors: Sequence[tuple[Any, Any, float]]
     safety: Mapping[str, Any]
+    payloads: Sequence[tuple[float, Any]]
+    ft: Mapping[str, Any]
 
     def block(self, name: str) -> list[np.ndarray]:
         """The values of entry ``name`` (one array; two for the sensors' fields)."""
+        if name.startswith("sensor.payload_"):
+            k = ("payload_mass", "payload_com").index(name.split(".", 1)[1])
+            return [np.asarray(p[k], dtype=float).reshape(-1) for p in self.payloads]
         if name.startswith("sensor."):
             k = ("R_ts", "p_ts", "sign").index(name.split(".", 1)[1])
             return [np.asarray(s[k], dtype=float).reshape(-1) for s in self.sensors]
+        if name.startswith("ft."):
+            return [np.asarray([self.ft[name.split(".", 1)[1]]], dtype=float)]
         if name.startswith("safety."):
             return [np.asarray(self.safety[name.split(".", 1)[1]], dtype=float).reshape(-1)]
         if name == "x_o0":
@@ -273,7 +302,7 @@ def check_runtime(values: Values) -> str:
     The same walk as ``nnvsic_check_params`` over the generated table, in the same order.
     """
     for r in RANGES:
-        uppers = values.block(r.upper) if r.kind == "order" else None
+        uppers = values.block(r.upper) if r.kind in ("order", "int_order") else None
         for k, v in enumerate(values.block(r.name)):
             why = r.verdict(v, uppers[k] if uppers is not None else None)
             if why:

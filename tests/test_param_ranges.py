@@ -24,7 +24,6 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -58,6 +57,9 @@ def _candidates(r: Range, current: np.ndarray, upper: np.ndarray | None) -> list
         return [0.0, 1.0, 0.5, -1.0, 2.0, NAN]
     if r.kind == "int":
         return [r.lo, r.lo - 1, r.hi, 7.0, -5.0]  # hi + 1 does not fit the C int32
+    if r.kind == "int_order":  # an int32 switch at most its bound (ft.tare_at_reset)
+        assert upper is not None and float(np.min(upper)) >= r.hi
+        return [r.lo, r.hi, r.lo - 1, r.hi + 1]
     if r.kind == "order":
         assert upper is not None
         u = float(np.min(upper))
@@ -84,6 +86,15 @@ def _with(rt: RuntimeParams, lay: Any, name: str, value: float) -> RuntimeParams
     if name == "vsic_K0":
         return dataclasses.replace(rt, vsic_k0=value)
     struct, field = name.split(".", 1)
+    if struct == "ft":
+        ft = dict(rt.ft)
+        ft[field] = int(value) if isinstance(ft[field], int) else value
+        return dataclasses.replace(rt, ft=ft)
+    if name.startswith("sensor.payload_"):
+        mass, com = rt.payloads[0]
+        first = ((value, com) if field == "payload_mass"
+                 else (mass, np.full(np.size(com), value)))
+        return dataclasses.replace(rt, payloads=(first, rt.payloads[1]))
     if struct == "sensor":
         k = ("R_ts", "p_ts", "sign").index(field)
         s0: list[Any] = list(rt.sensors[0])
@@ -105,8 +116,10 @@ def _accepts(fn: Callable[[], object]) -> bool:
 
 
 def _toml_value(r: Range, v: float) -> str:
-    if r.kind == "flag" and v in (0.0, 1.0):
+    if r.kind in ("flag", "int_order") and v in (0.0, 1.0):
         return "true" if v == 1.0 else "false"
+    if r.kind == "int_order":
+        return str(int(v))
     if r.kind == "int":
         return str(int(v))
     return repr(float(v))
@@ -163,7 +176,7 @@ def test_every_checker_gives_the_verdict_of_the_table(
     n_checked = n_refused = 0
     for r in RANGES:
         upper = (np.concatenate([np.ravel(x) for x in _values(rt0, lay, r.upper)])
-                 if r.kind == "order" else None)
+                 if r.kind in ("order", "int_order") else None)
         current = np.concatenate([np.ravel(x) for x in _values(rt0, lay, r.name)])
         verdicts = []
         for v in _candidates(r, current, upper):
@@ -221,13 +234,15 @@ def _values(rt: RuntimeParams, lay: Any, name: str) -> list[np.ndarray]:
 
 def test_the_table_covers_every_parameter(both: tuple[Controller, ReferenceController]) -> None:
     """Each block of the params vector and each field of the struct has an entry."""
-    from modelgen.cycle_layout import SAFETY_FIELDS
+    from modelgen.cycle_layout import FT_FIELDS, SAFETY_FIELDS
 
     lay = both[0].layout
     names = {r.name.partition(":")[0] for r in RANGES}
     assert {f.name for f in lay.params.fields} <= names
     assert {f"safety.{n}" for n in SAFETY_FIELDS} <= names
-    assert {"x_o0", "vsic_K0", "sensor.R_ts", "sensor.p_ts", "sensor.sign"} <= names
+    assert {f"ft.{n}" for n in FT_FIELDS} <= names  # the front-end: no check of its own
+    assert {"x_o0", "vsic_K0", "sensor.R_ts", "sensor.p_ts", "sensor.sign",
+            "sensor.payload_mass", "sensor.payload_com"} <= names
     assert BY_NAME["safety.stale_cycles"].hi == INT32_MAX
     # the theta0 parts tile the block
     sizes = {f.name: f.size for f in lay.params.fields}
@@ -309,16 +324,15 @@ def test_the_schema_refuses_what_c_refuses(table: str, key: str, value: str) -> 
 def test_the_front_end_takes_the_same_magnitude_bound(
         both: tuple[Controller, ReferenceController], field: str, value: float, table: str,
         key: str, toml: str) -> None:
-    """The front-end's own check bounds its values as the range table and the config do.
+    """The front-end's settings and payloads take the bound of every other parameter.
 
-    nnvsic_ft_check (C) and check_front_end (Python): beyond MAX_MAGNITUDE the C library, the
-    Python check, the twin and the TOML schema all refuse; at the bound C and Python accept.
+    They are entries of the range table: beyond MAX_MAGNITUDE the C library, the Python
+    check, the twin and the TOML schema all refuse; at the bound C and Python accept.
     """
     from modelgen.param_ranges import MAX_MAGNITUDE
 
-    header = (Path(__file__).resolve().parents[1] / "runtime" / "include" / "nnvsic_ft.h")
-    m = re.search(r"#define NNVSIC_FT_MAX_MAGNITUDE NNVSIC_R\((\S+)\)", header.read_text())
-    assert m is not None and float(m.group(1)) == MAX_MAGNITUDE
+    for name in ("ft.cutoff_hz", "ft.tare_max", "sensor.payload_mass", "sensor.payload_com"):
+        assert BY_NAME[name].hi == MAX_MAGNITUDE or BY_NAME[name].kind == "real"
     c, py = both
     lay = c.layout
     rt0 = runtime_params(c.cfg, c.arms)
@@ -343,3 +357,30 @@ def test_the_front_end_takes_the_same_magnitude_bound(
     py.runtime = rt0
     edited = _set_toml(DEFAULT_CONFIG.read_text(), table, key, toml)
     assert not _accepts(lambda: parse_config(edited, DEFAULT_CONFIG))
+
+
+def test_tare_at_reset_needs_a_window_everywhere(
+        both: tuple[Controller, ReferenceController]) -> None:
+    """``ft.tare_at_reset = 1`` with ``tare_cycles = 0`` is refused everywhere in one line.
+
+    An ``int_order`` entry: C, the Python check and the twin refuse it; 0 cycles without it
+    pass.
+    """
+    c, py = both
+    rt0 = runtime_params(c.cfg, c.arms)
+    probe = type(c.c_params)()
+    check = c.model.lib.nnvsic_check_params
+    check.argtypes = [ctypes.c_void_p]
+    check.restype = ctypes.c_int
+    for at_reset, ok in ((1, False), (0, True)):
+        rt = dataclasses.replace(rt0, ft={**rt0.ft, "tare_cycles": 0, "tare_at_reset": at_reset})
+        fill_params(probe, rt)
+        assert (check(ctypes.addressof(probe)) == 0) == ok
+        msg = check_params(c.layout, rt)
+        assert (msg == "") == ok
+        if not ok:
+            assert msg == ("parameter ft.tare_at_reset must be <= ft.tare_cycles (1 (tare at "
+                           "reset) needs tare_cycles >= 1), got 1.0")
+            with pytest.raises(NnvsicError, match="ft.tare_at_reset must be <= ft.tare_cycles"):
+                py.runtime = rt
+    py.runtime = rt0

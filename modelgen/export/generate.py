@@ -229,7 +229,7 @@ def _toml_source(layout: Layout, name: str) -> str:
 
 _RANGE_KIND = {"real": "NNVSIC_RANGE_REAL", "sign": "NNVSIC_RANGE_SIGN",
                "flag": "NNVSIC_RANGE_FLAG", "int": "NNVSIC_RANGE_INT",
-               "order": "NNVSIC_RANGE_ORDER"}
+               "order": "NNVSIC_RANGE_ORDER", "int_order": "NNVSIC_RANGE_INT_ORDER"}
 
 
 def _c_bound(x: float) -> str:
@@ -254,8 +254,11 @@ def _range_places(r: Range, params: Layout) -> list[tuple[str, str]]:
     if r.name == "vsic_K0":
         return [("offsetof(nnvsic_params, vsic_K0)", "1")]
     struct, field = r.name.split(".", 1)
+    if struct == "ft":
+        return [(f"offsetof(nnvsic_params, ft) + offsetof(nnvsic_ft_params, {field})", "1")]
     if struct == "sensor":
-        n = {"R_ts": "9", "p_ts": "3", "sign": "1"}[field]
+        n = {"R_ts": "9", "p_ts": "3", "sign": "1", "payload_mass": "1",
+             "payload_com": "3"}[field]
         return [(f"offsetof(nnvsic_params, sensor) + {k} * sizeof(nnvsic_sensor) + "
                  f"offsetof(nnvsic_sensor, {field})", n) for k in range(2)]
     size = {"1": "NNVSIC_NQ1", "2": "NNVSIC_NQ2"}[field[-1]] if field.startswith(
@@ -268,7 +271,7 @@ def _range_rows(params: Layout) -> list[dict[str, str]]:
     rows = []
     for r in RANGES:
         places = _range_places(r, params)
-        uppers = (_range_places(BY_NAME[r.upper], params) if r.kind == "order"
+        uppers = (_range_places(BY_NAME[r.upper], params) if r.kind in ("order", "int_order")
                   else [("0", "")] * len(places))
         for (offset, size), (upper, _) in zip(places, uppers, strict=True):
             rows.append({"name": r.name, "bounds": r.bounds_text(), "offset": offset,

@@ -85,14 +85,16 @@ typedef enum {
     NNVSIC_RANGE_SIGN = 1,  /**< exactly -1 or +1 */
     NNVSIC_RANGE_FLAG = 2,  /**< exactly 0 or 1 */
     NNVSIC_RANGE_INT = 3,   /**< one int32_t in [lo, hi] */
-    NNVSIC_RANGE_ORDER = 4  /**< finite and v[i] <= the value at offset upper, i < size */
+    NNVSIC_RANGE_ORDER = 4, /**< finite and v[i] <= the value at offset upper, i < size */
+    NNVSIC_RANGE_INT_ORDER = 5 /**< one int32_t in [lo, hi] and <= the int32_t at offset upper */
 } nnvsic_range_kind;
 
 /** One entry of the table of parameter ranges (modelgen/param_ranges.py, the one source of
  *  the C checks, the config schema and the Python twin). */
 typedef struct {
     int16_t offset;  /**< byte offset of the first value in nnvsic_params */
-    int16_t upper;   /**< NNVSIC_RANGE_ORDER: byte offset of the bounding values; else 0 */
+    int16_t upper;   /**< NNVSIC_RANGE_ORDER, _INT_ORDER: byte offset of the bounding values;
+                          else 0 */
     int16_t size;    /**< number of values */
     int16_t kind;    /**< nnvsic_range_kind */
     nnvsic_real lo;  /**< least allowed value (REAL, INT) */

@@ -23,10 +23,6 @@
 
 #include "nnvsic_types.h"
 
-/** Largest magnitude of a front-end parameter: MAX_MAGNITUDE of modelgen/param_ranges.py, the
- * bound of every other parameter (nnvsic_param_ranges) and of every number of a config. */
-#define NNVSIC_FT_MAX_MAGNITUDE NNVSIC_R(1e9)
-
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -41,7 +37,9 @@ typedef struct {
     nnvsic_real payload_com[3]; /**< its centre of mass in S_i (m) */
 } nnvsic_sensor;
 
-/** Settings of the front-end, shared by both sensors (scene table [ft]). */
+/** Settings of the front-end, shared by both sensors (scene table [ft]). Their ranges, and
+ *  those of the payloads, are entries of nnvsic_param_ranges (modelgen/param_ranges.py),
+ *  checked with the rest of nnvsic_params by nnvsic_check_params. */
 typedef struct {
     nnvsic_real cutoff_hz; /**< cut-off of the first-order low-pass (Hz); 0: no filter */
     int32_t tare_cycles;   /**< length of a tare window (cycles); 0: no tare */
@@ -99,10 +97,6 @@ nnvsic_real nnvsic_ft_alpha(nnvsic_real cutoff_hz, nnvsic_real dt);
 int nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_sensor *sen,
                    const nnvsic_real *R_wt, nnvsic_real g, nnvsic_real dt,
                    const nnvsic_real *raw, nnvsic_real *out);
-
-/** @brief NNVSIC_OK if the settings and both sensors' payloads are valid, else
- *         NNVSIC_E_PARAMS (a part of nnvsic_check_params). */
-nnvsic_status nnvsic_ft_check(const nnvsic_ft_params *p, const nnvsic_sensor *sensors);
 
 #ifdef __cplusplus
 }

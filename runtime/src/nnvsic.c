@@ -257,9 +257,16 @@ static int range_ok(const nnvsic_params *params, const nnvsic_param_range *r)
 {
     const nnvsic_real *v = range_values(params, r->offset);
     int i;
-    if (r->kind == NNVSIC_RANGE_INT) {
+    if (r->kind == NNVSIC_RANGE_INT || r->kind == NNVSIC_RANGE_INT_ORDER) {
         int32_t n;
         memcpy(&n, (const char *)params + r->offset, sizeof n);
+        if (r->kind == NNVSIC_RANGE_INT_ORDER) {
+            int32_t u;
+            memcpy(&u, (const char *)params + r->upper, sizeof u);
+            if (n > u) {
+                return 0;
+            }
+        }
         return (nnvsic_real)n >= r->lo && (nnvsic_real)n <= r->hi;
     }
     if (!finite_all(v, r->size)) {
@@ -300,12 +307,6 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params)
         if (!range_ok(params, &nnvsic_param_ranges[k])) {
             return NNVSIC_E_PARAMS;
         }
-    }
-    /* the F/T front-end and the warnings (docs/runtime.md, "F/T front-end", "Warnings"):
-     * the front-end's settings and payloads (nnvsic_ft_check); qd_max, track_warn and
-     * track_time are in the table */
-    if (nnvsic_ft_check(&params->ft, params->sensor) != NNVSIC_OK) {
-        return NNVSIC_E_PARAMS;
     }
     return NNVSIC_OK;
 }

@@ -15,19 +15,6 @@
 
 #define TWO_PI NNVSIC_R(6.283185307179586)
 
-/* 1 if every v[i] is finite and at most NNVSIC_FT_MAX_MAGNITUDE in magnitude. */
-static int bounded_n(const nnvsic_real *v, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i]) || !(v[i] <= NNVSIC_FT_MAX_MAGNITUDE) ||
-            !(v[i] >= -NNVSIC_FT_MAX_MAGNITUDE)) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
 void nnvsic_ft_start_tare(nnvsic_ft_state *s, const nnvsic_ft_params *p)
 {
     int k;
@@ -126,25 +113,4 @@ int nnvsic_ft_step(nnvsic_ft_state *s, const nnvsic_ft_params *p, const nnvsic_s
     }
     s->have_y = 1;
     return aborted;
-}
-
-nnvsic_status nnvsic_ft_check(const nnvsic_ft_params *p, const nnvsic_sensor *sensors)
-{
-    int i;
-    if (p == NULL || sensors == NULL) {
-        return NNVSIC_E_ARG;
-    }
-    if (!bounded_n(&p->cutoff_hz, 1) || !(p->cutoff_hz >= 0) || !bounded_n(&p->tare_max, 1) ||
-        !(p->tare_max >= 0) || p->tare_cycles < 0 ||
-        (p->tare_at_reset != 0 && p->tare_at_reset != 1) ||
-        (p->tare_at_reset == 1 && p->tare_cycles < 1)) {
-        return NNVSIC_E_PARAMS;
-    }
-    for (i = 0; i < 2; ++i) {
-        if (!bounded_n(&sensors[i].payload_mass, 1) || !(sensors[i].payload_mass >= 0) ||
-            !bounded_n(sensors[i].payload_com, 3)) {
-            return NNVSIC_E_PARAMS;
-        }
-    }
-    return NNVSIC_OK;
 }

@@ -98,10 +98,13 @@ static int params_ok(const nnvsic_params *p)
     for (k = 0; k < nnvsic_n_param_ranges; ++k) {
         const nnvsic_param_range *r = &nnvsic_param_ranges[k];
         const nnvsic_real *v = at((nnvsic_params *)(uintptr_t)p, r->offset);
-        if (r->kind == NNVSIC_RANGE_INT) {
-            int32_t n;
+        if (r->kind == NNVSIC_RANGE_INT || r->kind == NNVSIC_RANGE_INT_ORDER) {
+            int32_t n, u = INT32_MAX;
             memcpy(&n, v, sizeof n);
-            if ((double)n < (double)r->lo || (double)n > (double)r->hi) {
+            if (r->kind == NNVSIC_RANGE_INT_ORDER) {
+                memcpy(&u, at((nnvsic_params *)(uintptr_t)p, r->upper), sizeof u);
+            }
+            if ((double)n < (double)r->lo || (double)n > (double)r->hi || n > u) {
                 return 0;
             }
             continue;
@@ -138,14 +141,16 @@ static void mutate(nnvsic_params *p, reader *r)
         &nnvsic_param_ranges[(take(r) | take(r) << 8) % nnvsic_n_param_ranges];
     int i = take(r) % e->size, all = take(r) & 1, j;
     uint8_t how = take(r);
-    nnvsic_real *v = at(p, e->offset), x = v[i];
-    double lo = (double)e->lo, hi = (double)e->hi, cur = (double)x, y;
-    if (e->kind == NNVSIC_RANGE_INT) {
+    nnvsic_real *v = at(p, e->offset), x;
+    double lo = (double)e->lo, hi = (double)e->hi, cur, y;
+    if (e->kind == NNVSIC_RANGE_INT || e->kind == NNVSIC_RANGE_INT_ORDER) {
         static const int32_t ints[8] = {1, 2, 3, 10, 25, 0, -1, INT32_MAX};
         int32_t n = ints[how % 8];
         memcpy(v, &n, sizeof n);
         return;
     }
+    x = v[i];
+    cur = (double)x;
     switch (how % 14) {
     case 0: y = isfinite(lo) ? lo : -1.0; break;
     case 1: y = isfinite(hi) ? hi : 1e3; break;

@@ -923,7 +923,7 @@ static int test_front_end_params_checked(void)
     bad = P; /* finite but beyond the bound of every parameter */
     bad.sensor[0].payload_com[2] = NNVSIC_R(2e9);
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
-    bad.sensor[0].payload_com[2] = NNVSIC_FT_MAX_MAGNITUDE;
+    bad.sensor[0].payload_com[2] = NNVSIC_R(1e9); /* MAX_MAGNITUDE of the range table */
     CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_OK);
     bad = P;
     bad.safety.track_warn = -0.01;
