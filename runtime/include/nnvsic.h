@@ -268,7 +268,7 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params);
  * @brief Replace the parameters of an initialised context: the only way to change them.
  *
  * The new values take effect at the next nnvsic_step; the state, the last command, the
- * watchdog and the latch are kept (x_o0, vsic_K0 and nn_theta0 are used at the next
+ * watchdog and the latch are kept (x_o0, vsic_K0 and nnvsic_theta0 are used at the next
  * nnvsic_reset).
  * @return NNVSIC_OK; NNVSIC_E_ARG (NULL); NNVSIC_E_NOT_INIT; NNVSIC_E_PARAMS (a value out of
  *         range: nothing changes, the context keeps its previous, valid parameters).

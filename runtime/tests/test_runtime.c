@@ -1116,10 +1116,10 @@ static int test_set_params(void)
     CHECK(nnvsic_set_params(&ctx, NULL) == NNVSIC_E_ARG);
     CHECK(nnvsic_get_params(NULL) == NULL);
     before = *nnvsic_get_params(&ctx);
-    p.cycle[NNVSIC_PARAM_SCENE_DT] = 0;                 /* --param dt=0 */
+    p.cycle[NNVSIC_PARAM_SCENE_DT] = 0;           /* --param scene.dt=0 */
     CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
     p = P;
-    p.cycle[NNVSIC_PARAM_NNVSIC_B] = -4600;           /* --param nn_B=-4600 */
+    p.cycle[NNVSIC_PARAM_NNVSIC_B] = -4600;       /* --param nnvsic.B=-4600 */
     CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_E_PARAMS);
     p = P;
     p.safety.qd_max = 0.01;
