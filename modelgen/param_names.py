@@ -297,7 +297,9 @@ def names_markdown() -> str:
              "{\"section.field\": value})` (the same schema checks it, and the runtime gets "
              "what `generate` would compute from it). It sets the blocks of the runtime's "
              "params vector below, `nnvsic_params.cycle[NNVSIC_PARAM_<BLOCK>]` in C (the "
-             "generated `nnvsic_model.h` names the fields of each macro).", "",
+             "generated `nnvsic_model.h` names the fields of each macro). "
+             "`configure_controller` also takes a block's own name (`nnvsic_sign`) and sets "
+             "that block as it is: the way to set one switch of a law.", "",
              "## The scheme", "",
              "- A block that holds one field's value — a number or a vector as it is, a "
              "switch (`true`/`false`) as 1/0, a choice as 1 for the option the block's doc "
