@@ -303,7 +303,7 @@
 #define NNVSIC_PARAM_VDIC_PHI_MAX_N 1
 #define NNVSIC_PARAM_VDIC_HOLD_WITHOUT_CONTACT 68 /**< [-] 1: hold Phi without contact (from [vdic] hold_without_contact) */
 #define NNVSIC_PARAM_VDIC_HOLD_WITHOUT_CONTACT_N 1
-#define NNVSIC_PARAM_VDIC_TAU 69 /**< [s] time base of sigma: M/B (impedance) or t_ref (sample) (from [vdic] M, [vdic] B, [vdic] time_base) */
+#define NNVSIC_PARAM_VDIC_TAU 69 /**< [s] time base of sigma: M/B (impedance) or t_ref (sample) (from [scene] t_ref, [vdic] M, [vdic] B, [vdic] time_base) */
 #define NNVSIC_PARAM_VDIC_TAU_N 1
 #define NNVSIC_PARAM_VSIC_M 70 /**< [kg] VSIC inertia (from [vsic] M) */
 #define NNVSIC_PARAM_VSIC_M_N 1

@@ -33,7 +33,7 @@ Array = npt.NDArray[np.float64]
 
 PARAM_SOURCES: dict[str, tuple[str, ...]] = {
     "scene.dt": ("scene_dt",),
-    "scene.t_ref": ("scene_t_ref",),
+    "scene.t_ref": ("scene_t_ref", "vdic_tau"),  # vdic_tau is t_ref with time_base "sample"
     "scene.gravity": ("scene_gravity",),
     "object.mass_estimate": ("object_mass_estimate",),
     "object.width_estimate": ("object_r1", "object_r2"),
@@ -138,7 +138,7 @@ def block_name(field: str) -> str:
     The naming scheme (docs/params.md): a block that holds one field's value (a number or
     vector as it is, a switch as 1/0, a choice as 1 for the option its doc names) is called
     ``<section>_<field>``; any other block (several fields, or a transformed value) is called
-    ``<section>_<what>``, the section of the fields that feed it.
+    ``<section>_<what>``, after the section of (one of) the fields that feed it.
     """
     return field.replace(".", "_")
 
@@ -157,18 +157,20 @@ def _identity_blocks() -> dict[str, str]:
     """Block names (today's and the old ones) that ``--param`` still reads as their field.
 
     Those of blocks set by exactly one field with the field's value unchanged (a number or a
-    vector): the block's value is what the field's would be.
+    vector): the block's value is what the field's would be, and the name reads as the field
+    (which sets its other blocks too: ``vdic_M`` as ``vdic.M`` also sets ``vdic_tau``).
     """
     out = {}
-    for name, blocks in PARAM_SOURCES.items():
+    for name in PARAM_SOURCES:
         section, key = name.split(".")
-        if len(blocks) != 1 or section.startswith("arm"):
+        block = block_name(name)
+        if section.startswith("arm") or block not in PARAM_SOURCES[name]:
             continue
         tp = typing.get_type_hints(SECTIONS[section])[key]
         if tp is float or typing.get_origin(tp) is tuple:
-            sources = [n for n, b in PARAM_SOURCES.items() if blocks[0] in b]
+            sources = [n for n, blocks in PARAM_SOURCES.items() if block in blocks]
             if sources == [name] and name not in SCENARIO_SET and name not in TRANSFORMED:
-                out[blocks[0]] = name
+                out[block] = name
     out.update({old: out[new] for old, new in RENAMED.items() if new in out})
     return out
 
@@ -308,8 +310,9 @@ def names_markdown() -> str:
              "`split_fe_deadband_force`.",
              "- Any other block — computed from several fields, or a transformed value (a "
              "rotation matrix from roll-pitch-yaw, grasp offsets from a width, joint limits "
-             "with a margin, a law's switches) — is called `<section>_<what>`, the section of "
-             "the fields that feed it; the second table lists them with their fields.",
+             "with a margin, a law's switches) — is called `<section>_<what>`, after the "
+             "section of the fields that feed it (of the law's, `vdic_tau`, when a scene "
+             "field feeds it too); the second table lists them with their fields.",
              "- The macro is `NNVSIC_PARAM_` and the block's name in upper case "
              "(`NNVSIC_PARAM_<BLOCK>_N` its length); names that differ only in case are "
              "refused when the layout is built.", "",

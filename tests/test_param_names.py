@@ -64,10 +64,27 @@ def test_every_params_block_has_a_scene_name() -> None:
                                                                "object.mass_estimate"}))
 def test_a_name_sets_exactly_its_blocks(name: str) -> None:
     """A changed value changes the listed blocks, and only them, as generate would."""
-    r = resolve(CFG, ARMS, name, _other(name))
+    cfg, base = CFG, BASE
+    if name == "scene.t_ref":  # feeds vdic_tau only when VDIC's time base is the sample
+        cfg = dataclasses.replace(CFG, vdic=dataclasses.replace(CFG.vdic, time_base="sample"))
+        base = LAY.unpack(default_params(cfg, ARMS))
+    r = resolve(cfg, ARMS, name, _other(name))
     assert set(r.blocks) == set(PARAM_SOURCES[name])
     for block, value in r.blocks.items():
-        assert not np.array_equal(value, BASE[block]), block
+        assert not np.array_equal(value, base[block]), block
+    # and no block outside the listed ones moves (generate's whole params vector)
+    section, key = name.split(".")
+    if not section.startswith("arm"):
+        v = _value_of(_other(name))
+        sec = getattr(cfg, section)
+        tp = typing.get_type_hints(type(sec))[key]
+        if tp is float and isinstance(v, list):
+            v = v[0]
+        changed = dataclasses.replace(cfg, **{section: dataclasses.replace(
+            sec, **{key: tuple(v) if isinstance(v, list) else v})})
+        moved = {b for b, x in LAY.unpack(default_params(changed, ARMS)).items()
+                 if not np.array_equal(x, base[b])}
+        assert moved <= set(PARAM_SOURCES[name]), moved
     # the default value gives back the default blocks (the same conversion as generate)
     section, key = name.split(".")
     if not section.startswith("arm"):
@@ -156,7 +173,7 @@ def test_block_names_follow_the_scheme() -> None:
                                                  f"{block_name(src[0])}"
             continue
         sections = {f.split(".")[0] for f in src}
-        assert len(sections) == 1 and block.startswith(f"{sections.pop()}_"), (block, src)
+        assert any(block.startswith(f"{s}_") for s in sections), (block, src)
         # a derived name never reads as the field name of another field
         others = {block_name(f) for f in fields - set(src)}
         assert block not in others, block
@@ -231,3 +248,33 @@ def test_configure_controller_reads_old_block_names_with_a_warning(
     with pytest.raises(NnvsicError, match="unknown controller parameter 'nn_Bee'"):
         configure_controller(ctrl, scen, {"nn_Bee": 1.0})  # type: ignore[arg-type]
     configure_controller(ctrl, scen)  # type: ignore[arg-type]
+
+
+OLD_FLAG_NAMES = (
+    "cic_B", "cic_K", "cic_M", "dt", "e_max", "f_contact", "f_ed", "fe_db_force",
+    "fe_db_torque", "gravity", "hic_B", "hic_K", "hic_M", "ik_damping", "ik_gain", "ik_k_null",
+    "mu_f", "mu_x", "nn_B", "nn_M", "nn_b_min", "nn_beta1", "nn_beta2", "nn_c_max",
+    "nn_e_scale", "nn_f_scale", "nn_k_eps", "nn_w_max", "t_ref", "tan_K", "vdic_phi_max",
+    "vdic_sigma", "vsic_B", "vsic_K_max", "vsic_M", "vsic_depth", "vsic_lam")
+"""The block names ``--param`` read (with a deprecation) before the blocks took the TOML
+names: each still reads, as the same field."""
+
+
+@pytest.mark.parametrize("old", OLD_FLAG_NAMES)
+def test_the_old_flag_names_still_read(old: str) -> None:
+    field = DEPRECATED[old]
+    text = _other(field)
+    r = resolve(CFG, ARMS, old, text)
+    assert r.note == (f"--param {old} is deprecated: its name is {field} (as in the scene "
+                      f"TOML)")
+    assert r.blocks.keys() == resolve(CFG, ARMS, field, text).blocks.keys()
+
+
+@pytest.mark.parametrize("old", sorted(set(RENAMED) - set(OLD_FLAG_NAMES)))
+def test_the_other_old_names_say_what_to_use(old: str) -> None:
+    """An old block name that never read as a field is refused naming the field to use."""
+    with pytest.raises(NnvsicError) as err:
+        resolve(CFG, ARMS, old, "1")
+    msg = str(err.value)
+    assert "unknown name" not in msg and "\n" not in msg
+    assert any(f in msg for f in source_of(RENAMED[old])), msg
