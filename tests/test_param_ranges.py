@@ -34,7 +34,7 @@ from modelgen.cli.args import parse_params
 from modelgen.config import DEFAULT_CONFIG, parse_config
 from modelgen.cycle_layout import RuntimeParams, check_params, runtime_params
 from modelgen.errors import NnvsicError
-from modelgen.param_names import DEPRECATED
+from modelgen.param_names import DEPRECATED, PARAM_SOURCES
 from modelgen.param_ranges import BY_NAME, INT32_MAX, RANGES, Range, cycle_slice, is_cycle
 from modelgen.reference.controller import ReferenceController
 from modelgen.sim.loop import configure_controller
@@ -194,7 +194,10 @@ def test_every_checker_gives_the_verdict_of_the_table(
 
                 def set_param(block: str = block, value: str = value) -> None:
                     configure_controller(py, scen, parse_params([f"{block}={value}"], None))
-                if block in DEPRECATED:  # the others are named by their TOML field only
+                # a block name reads as its TOML field (the others are named by the field
+                # only); where the field sets other blocks too (vdic.M: vdic_tau = M/B) the
+                # verdict is the field's, not the block's alone
+                if block in DEPRECATED and PARAM_SOURCES[DEPRECATED[block]] == (block,):
                     got["--param"] = _accepts(set_param)
             else:
                 def set_twin(rt: RuntimeParams = rt) -> None:
