@@ -15,7 +15,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig
-from modelgen.param_ranges import MAX_MAGNITUDE, Values, check_runtime
+from modelgen.param_ranges import Values, check_runtime
 from modelgen.robots import ArmModel
 
 Array = npt.NDArray[np.float64]
@@ -135,27 +135,27 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("k2", 1, "N/m", "adaptive stiffness of arm 2 (VSIC)"),
     ])
     params = Layout("params", [
-        Field("dt", 1, "s", "control period"),
-        Field("t_ref", 1, "s", "sample period of the per-sample gains sigma, lambda"),
-        Field("gravity", 1, "m/s^2", "gravity acceleration"),
-        Field("mass", 1, "kg", "estimated object mass"),
+        Field("scene_dt", 1, "s", "control period"),
+        Field("scene_t_ref", 1, "s", "sample period of the per-sample gains sigma, lambda"),
+        Field("scene_gravity", 1, "m/s^2", "gravity acceleration"),
+        Field("object_mass_estimate", 1, "kg", "estimated object mass"),
         Field("hic_M", 6, "kg|kg m^2", "object-level inertia per axis"),
         Field("hic_B", 6, "N s/m|N m s", "object-level damping per axis"),
         Field("hic_K", 6, "N/m|N m", "object-level stiffness per axis"),
-        Field("mu_x", 1, "", "position-mode selector"),
-        Field("mu_f", 1, "", "force-mode selector"),
-        Field("f_ed", 6, "N|N m", "desired external wrench (force mode)"),
-        Field("fe_db_force", 1, "N", "dead band of the force components of f_e"),
-        Field("fe_db_torque", 1, "N m", "dead band of the torque components of f_e"),
-        Field("fe_accel", 1, "", "1: add m xdd_od to f_e; 0: not"),
-        Field("r1", 3, "m", "grasp offset of tool 1 in {O} (estimated geometry)"),
-        Field("r2", 3, "m", "grasp offset of tool 2 in {O}"),
-        Field("rot1", 9, "", "grasp orientation of tool 1 in {O}, column-major"),
-        Field("rot2", 9, "", "grasp orientation of tool 2 in {O}, column-major"),
-        Field("f_d", 1, "N", "desired internal force"),
-        Field("f_contact", 1, "N", "normal force of contact (adaptation gate)"),
-        Field("e_max", 1, "m", "bound on each component of e_i"),
-        Field("tan_K", 1, "N/m", "stiffness of the tangential axes of every method"),
+        Field("hic_mu_x", 1, "", "position-mode selector"),
+        Field("hic_mu_f", 1, "", "force-mode selector"),
+        Field("hic_f_ed", 6, "N|N m", "desired external wrench (force mode)"),
+        Field("split_fe_deadband_force", 1, "N", "dead band of the force components of f_e"),
+        Field("split_fe_deadband_torque", 1, "N m", "dead band of the torque components of f_e"),
+        Field("split_fe_accel", 1, "", "1: add m xdd_od to f_e; 0: not"),
+        Field("object_r1", 3, "m", "grasp offset of tool 1 in {O} (estimated geometry)"),
+        Field("object_r2", 3, "m", "grasp offset of tool 2 in {O}"),
+        Field("object_rot1", 9, "", "grasp orientation of tool 1 in {O}, column-major"),
+        Field("object_rot2", 9, "", "grasp orientation of tool 2 in {O}, column-major"),
+        Field("force_f_d", 1, "N", "desired internal force"),
+        Field("force_f_contact", 1, "N", "normal force of contact (adaptation gate)"),
+        Field("force_e_max", 1, "m", "bound on each component of e_i"),
+        Field("force_tangential_K", 1, "N/m", "stiffness of the tangential axes of every method"),
         Field("cic_M", 1, "kg", "CIC inertia"),
         Field("cic_B", 1, "N s/m", "CIC damping"),
         Field("cic_K", 1, "N/m", "CIC stiffness"),
@@ -163,47 +163,48 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("vdic_B", 1, "N s/m", "VDIC damping"),
         Field("vdic_sigma", 1, "", "VDIC update rate per t_ref"),
         Field("vdic_phi_max", 1, "m/s", "VDIC bound on |Phi|"),
-        Field("vdic_gate", 1, "", "1: hold Phi without contact"),
+        Field("vdic_hold_without_contact", 1, "", "1: hold Phi without contact"),
         Field("vdic_tau", 1, "s", "time base of sigma: M/B (impedance) or t_ref (sample)"),
         Field("vsic_M", 1, "kg", "VSIC inertia"),
         Field("vsic_B", 1, "N s/m", "VSIC damping"),
         Field("vsic_lam", 1, "1/m", "VSIC update rate per t_ref"),
         Field("vsic_K_max", 1, "N/m", "VSIC bound on K"),
         Field("vsic_sign", 1, "", "-1: K falls with df (descent); +1: K grows (printed)"),
-        Field("vsic_gate", 1, "", "1: hold K without contact"),
+        Field("vsic_hold_without_contact", 1, "", "1: hold K without contact"),
         Field("vsic_target", 1, "", "1: K pulls e towards vsic_depth against -f (law target)"),
         Field("vsic_depth", 1, "m", "depth of the target behind the estimated surface"),
-        Field("nn_M", 1, "kg", "NNVSIC inertia"),
-        Field("nn_B", 1, "N s/m", "NNVSIC damping"),
-        Field("nn_beta1", 1, "1/s", "leakage gain"),
-        Field("nn_beta2", 1, "", "force-error gain"),
-        Field("nn_sign", 1, "", "sign of the beta2 term: -1 descent, +1 as printed"),
-        Field("nn_leak0", 1, "", "1: leak towards theta0; 0: towards 0 (as printed)"),
-        Field("nn_project", 1, "", "1: project theta into its bounds; 0: not"),
-        Field("nn_inv_mass", 1, "", "1: scale the Gamma e' term by 1/M"),
-        Field("nn_use_e", 1, "", "1: the Gamma term takes e instead of e' (error_term offset)"),
-        Field("nn_k_out", 1, "", "1: the WNN output is K(t), the law's term K e (output "
+        Field("nnvsic_M", 1, "kg", "NNVSIC inertia"),
+        Field("nnvsic_B", 1, "N s/m", "NNVSIC damping"),
+        Field("nnvsic_beta1", 1, "1/s", "leakage gain"),
+        Field("nnvsic_beta2", 1, "", "force-error gain"),
+        Field("nnvsic_sign", 1, "", "sign of the beta2 term: -1 descent, +1 as printed"),
+        Field("nnvsic_leak0", 1, "", "1: leak towards theta0; 0: towards 0 (as printed)"),
+        Field("nnvsic_project", 1, "", "1: project theta into its bounds; 0: not"),
+        Field("nnvsic_inv_mass", 1, "", "1: scale the Gamma e' term by 1/M"),
+        Field("nnvsic_error_term", 1, "", "1: the Gamma term takes e instead of e' (error_term "
+              "offset); 0: e' (rate)"),
+        Field("nnvsic_output", 1, "", "1: the WNN output is K(t), the law's term K e (output "
               "stiffness)"),
-        Field("nn_rate_c", 1, "", "adaptation rate of the centres c (multiplies their rows)"),
-        Field("nn_rate_b", 1, "", "adaptation rate of the widths b"),
-        Field("nn_rate_w", 1, "", "adaptation rate of the weights W"),
-        Field("nn_gate", 1, "", "1: hold theta without contact"),
-        Field("nn_e_scale", 1, "m", "e_s"),
-        Field("nn_f_scale", 1, "N", "f_s"),
-        Field("nn_b_min", 1, "", "projection: lower bound of b"),
-        Field("nn_w_max", 1, "N", "projection: bound on |W|"),
-        Field("nn_c_max", 1, "", "projection: bound on |c|"),
-        Field("nn_k_eps", 1, "m", "guard of the reported stiffness"),
-        Field("nn_theta0", p, "mixed", "initial WNN parameters (and leakage target)"),
+        Field("nnvsic_rate_c", 1, "", "adaptation rate of the centres c (multiplies their rows)"),
+        Field("nnvsic_rate_b", 1, "", "adaptation rate of the widths b"),
+        Field("nnvsic_rate_w", 1, "", "adaptation rate of the weights W"),
+        Field("nnvsic_hold_without_contact", 1, "", "1: hold theta without contact"),
+        Field("nnvsic_e_scale", 1, "m", "e_s"),
+        Field("nnvsic_f_scale", 1, "N", "f_s"),
+        Field("nnvsic_b_min", 1, "", "projection: lower bound of b"),
+        Field("nnvsic_w_max", 1, "N", "projection: bound on |W|"),
+        Field("nnvsic_c_max", 1, "", "projection: bound on |c|"),
+        Field("nnvsic_k_eps", 1, "m", "guard of the reported stiffness"),
+        Field("nnvsic_theta0", p, "mixed", "initial WNN parameters (and leakage target)"),
         Field("ik_damping", 1, "", "DLS damping lambda"),
         Field("ik_gain", 1, "", "fraction of the pose error removed per cycle"),
         Field("ik_k_null", 1, "", "null-space pull towards q_rest"),
-        Field("q_rest1", n1, "rad|m", "rest posture of arm 1"),
-        Field("q_lo1", n1, "rad|m", "lowest command of arm 1 (limit + margin)"),
-        Field("q_hi1", n1, "rad|m", "highest command of arm 1 (limit - margin)"),
-        Field("q_rest2", n2, "rad|m", "rest posture of arm 2"),
-        Field("q_lo2", n2, "rad|m", "lowest command of arm 2"),
-        Field("q_hi2", n2, "rad|m", "highest command of arm 2"),
+        Field("arm1_q_rest", n1, "rad|m", "rest posture of arm 1"),
+        Field("ik_q_lo1", n1, "rad|m", "lowest command of arm 1 (limit + margin)"),
+        Field("ik_q_hi1", n1, "rad|m", "highest command of arm 1 (limit - margin)"),
+        Field("arm2_q_rest", n2, "rad|m", "rest posture of arm 2"),
+        Field("ik_q_lo2", n2, "rad|m", "lowest command of arm 2"),
+        Field("ik_q_hi2", n2, "rad|m", "highest command of arm 2"),
     ])
     diag = Layout("diag", [
         Field("f_I", 1, "N", "tracked internal force 1/2 sum_i n_i . f_Ii (compression > 0)"),
@@ -268,39 +269,44 @@ def default_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Array:
     lo1, hi1 = limits(arms[0])
     lo2, hi2 = limits(arms[1])
     values: dict[str, npt.ArrayLike] = {
-        "dt": cfg.scene.dt, "t_ref": cfg.scene.t_ref, "gravity": cfg.scene.gravity,
-        "mass": cfg.object.mass_estimate,
+        "scene_dt": cfg.scene.dt, "scene_t_ref": cfg.scene.t_ref,
+        "scene_gravity": cfg.scene.gravity,
+        "object_mass_estimate": cfg.object.mass_estimate,
         "hic_M": cfg.hic.M, "hic_B": cfg.hic.B, "hic_K": cfg.hic.K,
-        "mu_x": cfg.hic.mu_x, "mu_f": cfg.hic.mu_f, "f_ed": cfg.hic.f_ed,
-        "fe_db_force": cfg.split.fe_deadband_force, "fe_db_torque": cfg.split.fe_deadband_torque,
-        "fe_accel": float(cfg.split.fe_accel),
-        "r1": [0.0, -half, 0.0], "r2": [0.0, half, 0.0],
-        "rot1": pin.rpy.rpyToMatrix(*cfg.object.grasp1_rpy).reshape(-1, order="F"),
-        "rot2": pin.rpy.rpyToMatrix(*cfg.object.grasp2_rpy).reshape(-1, order="F"),
-        "f_d": cfg.force.f_d, "f_contact": cfg.force.f_contact, "e_max": cfg.force.e_max,
-        "tan_K": cfg.force.tangential_K,
+        "hic_mu_x": cfg.hic.mu_x, "hic_mu_f": cfg.hic.mu_f, "hic_f_ed": cfg.hic.f_ed,
+        "split_fe_deadband_force": cfg.split.fe_deadband_force,
+        "split_fe_deadband_torque": cfg.split.fe_deadband_torque,
+        "split_fe_accel": float(cfg.split.fe_accel),
+        "object_r1": [0.0, -half, 0.0], "object_r2": [0.0, half, 0.0],
+        "object_rot1": pin.rpy.rpyToMatrix(*cfg.object.grasp1_rpy).reshape(-1, order="F"),
+        "object_rot2": pin.rpy.rpyToMatrix(*cfg.object.grasp2_rpy).reshape(-1, order="F"),
+        "force_f_d": cfg.force.f_d, "force_f_contact": cfg.force.f_contact,
+        "force_e_max": cfg.force.e_max,
+        "force_tangential_K": cfg.force.tangential_K,
         "cic_M": cfg.cic.M, "cic_B": cfg.cic.B, "cic_K": cfg.cic.K,
         "vdic_M": cfg.vdic.M, "vdic_B": cfg.vdic.B, "vdic_sigma": cfg.vdic.sigma,
-        "vdic_phi_max": cfg.vdic.phi_max, "vdic_gate": float(cfg.vdic.hold_without_contact),
+        "vdic_phi_max": cfg.vdic.phi_max,
+        "vdic_hold_without_contact": float(cfg.vdic.hold_without_contact),
         "vsic_M": cfg.vsic.M, "vsic_B": cfg.vsic.B, "vsic_lam": cfg.vsic.lam,
         "vdic_tau": (cfg.vdic.M / cfg.vdic.B if cfg.vdic.time_base == "impedance"
                      else cfg.scene.t_ref),
         "vsic_K_max": cfg.vsic.K_max, "vsic_sign": -1.0 if cfg.vsic.law == "descent" else 1.0,
-        "vsic_gate": float(cfg.vsic.hold_without_contact),
+        "vsic_hold_without_contact": float(cfg.vsic.hold_without_contact),
         "vsic_target": float(cfg.vsic.law == "target"), "vsic_depth": cfg.vsic.depth,
-        "nn_M": nn.M, "nn_B": nn.B, "nn_beta1": nn.beta1, "nn_beta2": nn.beta2,
-        "nn_sign": 1.0 if exact else -1.0, "nn_leak0": 0.0 if exact else 1.0,
-        "nn_project": 0.0 if exact else 1.0, "nn_inv_mass": float(nn.inv_mass),
-        "nn_rate_c": 1.0 if exact else nn.rate_c, "nn_rate_b": 1.0 if exact else nn.rate_b,
-        "nn_rate_w": 1.0 if exact else nn.rate_w,
-        "nn_gate": float(nn.hold_without_contact),
-        "nn_use_e": float(nn.error_term == "offset"), "nn_k_out": float(nn.output == "stiffness"),
-        "nn_e_scale": nn.e_scale, "nn_f_scale": nn.f_scale, "nn_b_min": nn.b_min,
-        "nn_w_max": nn.w_max, "nn_c_max": nn.c_max, "nn_k_eps": nn.k_eps,
-        "nn_theta0": initial_theta(nn.n_nodes, nn.w0, nn.b0, nn.c_span),
+        "nnvsic_M": nn.M, "nnvsic_B": nn.B, "nnvsic_beta1": nn.beta1, "nnvsic_beta2": nn.beta2,
+        "nnvsic_sign": 1.0 if exact else -1.0, "nnvsic_leak0": 0.0 if exact else 1.0,
+        "nnvsic_project": 0.0 if exact else 1.0, "nnvsic_inv_mass": float(nn.inv_mass),
+        "nnvsic_rate_c": 1.0 if exact else nn.rate_c, "nnvsic_rate_b": 1.0 if exact else nn.rate_b,
+        "nnvsic_rate_w": 1.0 if exact else nn.rate_w,
+        "nnvsic_hold_without_contact": float(nn.hold_without_contact),
+        "nnvsic_error_term": float(nn.error_term == "offset"),
+        "nnvsic_output": float(nn.output == "stiffness"),
+        "nnvsic_e_scale": nn.e_scale, "nnvsic_f_scale": nn.f_scale, "nnvsic_b_min": nn.b_min,
+        "nnvsic_w_max": nn.w_max, "nnvsic_c_max": nn.c_max, "nnvsic_k_eps": nn.k_eps,
+        "nnvsic_theta0": initial_theta(nn.n_nodes, nn.w0, nn.b0, nn.c_span),
         "ik_damping": ik.damping, "ik_gain": ik.gain, "ik_k_null": ik.k_null,
-        "q_rest1": arms[0].q_rest, "q_lo1": lo1, "q_hi1": hi1,
-        "q_rest2": arms[1].q_rest, "q_lo2": lo2, "q_hi2": hi2,
+        "arm1_q_rest": arms[0].q_rest, "ik_q_lo1": lo1, "ik_q_hi1": hi1,
+        "arm2_q_rest": arms[1].q_rest, "ik_q_lo2": lo2, "ik_q_hi2": hi2,
     }
     return lay.params.pack(values)
 
@@ -404,7 +410,8 @@ def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     return Values(cycle=np.asarray(rt.cycle if cycle is None else cycle, dtype=float),
                   offsets=lay.params.offsets,
                   sizes={f.name: f.size for f in lay.params.fields}, x_o0=rt.x_o0,
-                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
+                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety,
+                  payloads=rt.payloads, ft=rt.ft)
 
 
 def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None
@@ -412,30 +419,6 @@ def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     """``nnvsic_check_params`` in Python: ``""``, or one line naming the first bad parameter.
 
     The ranges are :data:`modelgen.param_ranges.RANGES`, the table the C checks are
-    generated from.
+    generated from (the F/T front-end's settings and the payloads included).
     """
-    return check_runtime(range_values(lay, rt, cycle)) or check_front_end(rt)
-
-
-def check_front_end(rt: RuntimeParams) -> str:
-    """``nnvsic_ft_check`` in Python: ``""``, or one line naming the first bad setting."""
-    ft = rt.ft
-    cutoff, cycles, at_reset = float(ft["cutoff_hz"]), ft["tare_cycles"], ft["tare_at_reset"]
-    if not (math.isfinite(cutoff) and 0.0 <= cutoff <= MAX_MAGNITUDE):
-        return (f"parameter ft.cutoff_hz must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
-                f"{cutoff}")
-    tare_max = float(ft["tare_max"])
-    if not (math.isfinite(tare_max) and 0.0 <= tare_max <= MAX_MAGNITUDE):
-        return (f"parameter ft.tare_max must be finite, >= 0 and <= {MAX_MAGNITUDE:g}, got "
-                f"{tare_max}")
-    if int(cycles) != cycles or not 0 <= int(cycles) <= 2**31 - 1:
-        return f"parameter ft.tare_cycles must be an int32 >= 0, got {cycles}"
-    if at_reset not in (0, 1) or (at_reset == 1 and int(cycles) < 1):
-        return (f"parameter ft.tare_at_reset must be 0, or 1 with tare_cycles >= 1, got "
-                f"{at_reset}")
-    for k, (mass, com) in enumerate(rt.payloads):
-        if (not (math.isfinite(mass) and 0.0 <= mass <= MAX_MAGNITUDE)
-                or not np.all(np.isfinite(com)) or np.any(np.abs(com) > MAX_MAGNITUDE)):
-            return (f"parameter sensor.payload of arm {k + 1} must be finite, mass >= 0, every "
-                    f"value <= {MAX_MAGNITUDE:g} in magnitude")
-    return ""
+    return check_runtime(range_values(lay, rt, cycle))

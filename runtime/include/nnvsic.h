@@ -85,14 +85,16 @@ typedef enum {
     NNVSIC_RANGE_SIGN = 1,  /**< exactly -1 or +1 */
     NNVSIC_RANGE_FLAG = 2,  /**< exactly 0 or 1 */
     NNVSIC_RANGE_INT = 3,   /**< one int32_t in [lo, hi] */
-    NNVSIC_RANGE_ORDER = 4  /**< finite and v[i] <= the value at offset upper, i < size */
+    NNVSIC_RANGE_ORDER = 4, /**< finite and v[i] <= the value at offset upper, i < size */
+    NNVSIC_RANGE_INT_ORDER = 5 /**< one int32_t in [lo, hi] and <= the int32_t at offset upper */
 } nnvsic_range_kind;
 
 /** One entry of the table of parameter ranges (modelgen/param_ranges.py, the one source of
  *  the C checks, the config schema and the Python twin). */
 typedef struct {
     int16_t offset;  /**< byte offset of the first value in nnvsic_params */
-    int16_t upper;   /**< NNVSIC_RANGE_ORDER: byte offset of the bounding values; else 0 */
+    int16_t upper;   /**< NNVSIC_RANGE_ORDER, _INT_ORDER: byte offset of the bounding values;
+                          else 0 */
     int16_t size;    /**< number of values */
     int16_t kind;    /**< nnvsic_range_kind */
     nnvsic_real lo;  /**< least allowed value (REAL, INT) */
@@ -266,7 +268,7 @@ nnvsic_status nnvsic_check_params(const nnvsic_params *params);
  * @brief Replace the parameters of an initialised context: the only way to change them.
  *
  * The new values take effect at the next nnvsic_step; the state, the last command, the
- * watchdog and the latch are kept (x_o0, vsic_K0 and nn_theta0 are used at the next
+ * watchdog and the latch are kept (x_o0, vsic_K0 and nnvsic_theta0 are used at the next
  * nnvsic_reset).
  * @return NNVSIC_OK; NNVSIC_E_ARG (NULL); NNVSIC_E_NOT_INIT; NNVSIC_E_PARAMS (a value out of
  *         range: nothing changes, the context keeps its previous, valid parameters).
