@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.binding.compiled import METHOD_INDEX, CompiledModel, build_library
+from modelgen.binding.mirror import check_mirror
 from modelgen.config import SceneConfig, load_config
 from modelgen.contract import STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
@@ -32,21 +33,24 @@ from modelgen.cycle_layout import (
     runtime_params,
 )
 from modelgen.errors import NnvsicError
-from modelgen.resources import cache_dir, default_library
+from modelgen.resources import cache_dir, default_library, resource
 from modelgen.robots import ArmModel, build_scene
 
 Array = npt.NDArray[np.float64]
-__all__ = ["Controller", "StepResult", "fill_params", "library_for"]
+__all__ = ["Controller", "StepResult", "check_mirrors", "fill_params", "library_for"]
 
-_real = ctypes.c_double
+def _structs(n1: int, n2: int, n_params: int, n_diag: int, real: Any = ctypes.c_double
+             ) -> tuple[type, type, type, type]:
+    """The ctypes mirrors of nnvsic_safety, nnvsic_params, input and output.
 
+    ``real`` is ``nnvsic_real`` (``c_float`` mirrors a float32 build, for :func:`check_mirrors`;
+    the binding itself loads double builds). Held to the headers field by field by
+    :func:`check_mirrors`.
+    """
+    _real = real
 
-def _arr(n: int) -> type[ctypes.Array[ctypes.c_double]]:
-    return _real * n
-
-
-def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, type, type]:
-    """The ctypes mirrors of nnvsic_safety, nnvsic_params, input and output."""
+    def _arr(n: int) -> type[ctypes.Array[Any]]:
+        return real * n
 
     class Sensor(ctypes.Structure):
         _fields_ = [("R_ts", _arr(9)), ("p_ts", _arr(3)), ("sign", _real),
@@ -78,6 +82,33 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
                     ("track_err", _arr(2)), ("ft1", _arr(6)), ("ft2", _arr(6))]
 
     return Safety, Params, Input, Output
+
+
+def check_mirrors(gen_dir: Path, lib_path: Path, precision: str = "double",
+                  include: Path | None = None) -> None:
+    """Hold :func:`_structs` to the headers of ``gen_dir`` and the runtime, field by field.
+
+    The mirrors take their sizes from the library at ``lib_path`` (joints, params, diag);
+    ``precision`` is ``double`` or ``float32`` (the build's ``nnvsic_real``); ``include`` is
+    the runtime's header folder (default: the package's ``runtime/include``). See
+    :mod:`modelgen.binding.mirror`.
+
+    Raises
+    ------
+    NnvsicError
+        One line naming the struct and the field that differ.
+    """
+    model = CompiledModel(lib_path)
+    f32 = precision == "float32"
+    _, params_t, input_t, output_t = _structs(
+        *model.nq, model.params_size, model.diag_size,
+        ctypes.c_float if f32 else ctypes.c_double)
+    include = include or resource("runtime", "include")
+    check_mirror({"nnvsic_params": params_t, "nnvsic_input": input_t,
+                  "nnvsic_output": output_t},
+                 sorted(include.glob("*.h")), include_dirs=(include, gen_dir),
+                 includes=("nnvsic.h",),
+                 defines=("-DNNVSIC_FLOAT32", "-Dcasadi_real=float") if f32 else ())
 
 
 def fill_params(c_params: ctypes.Structure, rt: RuntimeParams) -> None:
@@ -128,7 +159,9 @@ def library_for(cfg: SceneConfig) -> Path:
         # Rendered every time (about a second): a cached tree from an older generator is
         # rewritten, and make rebuilds what changed.
         write_tree(render_tree(cfg, command=generate_command(cfg)), root / "generated")
-        return build_library(root / "generated", root / "build")
+        lib = build_library(root / "generated", root / "build")
+        check_mirrors(root / "generated", lib)  # a hash once it passed
+        return lib
 
 
 class Controller:

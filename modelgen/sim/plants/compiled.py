@@ -42,6 +42,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.binding.compiled import METHOD_INDEX
+from modelgen.binding.mirror import check_mirror
 from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.resources import cache_dir, checkout_root, default_library, resource
@@ -214,6 +215,25 @@ def _structs(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
             "State": State, "Delay": Delay}
 
 
+def check_loop_mirrors(gen: Path, nq_max: int, csrc: Path = CSRC,
+                       include: Path | None = None) -> None:
+    """Hold :func:`_structs` to ``csrc/nnsim.h`` field by field (:mod:`modelgen.binding.mirror`).
+
+    ``gen`` is the scene's generated tree (``nnvsic_model.h``), ``nq_max`` its
+    ``NNVSIC_NQ_MAX``; ``csrc`` and ``include`` (the runtime's headers) default to the
+    package's.
+
+    Raises
+    ------
+    NnvsicError
+        One line naming the struct and the field that differ.
+    """
+    types = _structs(nq_max, QUEUE_MAX, PUSH_MAX)
+    include = include or resource("runtime", "include")
+    check_mirror({"nnsim_scenario": types["Scenario"], "nnsim_plant_state": types["State"]},
+                 [csrc / "nnsim.h"], include_dirs=(include, gen, csrc), includes=("nnsim.h",))
+
+
 def _fill(dst: Any, values: npt.ArrayLike) -> None:
     """Copy a numpy array into a (nested) ctypes array of the same total size, row-major."""
     flat = np.asarray(values, dtype=float).reshape(-1)
@@ -243,6 +263,7 @@ class LoopLibrary:
             raise NnvsicError(f"{self.path}: queue and push sizes {self.queue_max}, "
                               f"{self.push_max} differ from the binding's")
         self.types = _structs(self.nq_max, self.queue_max, self.push_max)
+        check_loop_mirrors(_scene_dirs(lib_path)[0], self.nq_max)  # a hash once it passed
         sizes = [_I() for _ in range(4)]
         lib.nnsim_struct_sizes(*(ctypes.byref(x) for x in sizes))
         self.loop_size = int(sizes[0].value)

@@ -20,7 +20,8 @@
  *
  * Adding a plant effect: put its parameters in nnsim_plant_params and its state in
  * nnsim_plant_state, write it in nnsim_plant.c at the same place as in plant.py, mirror the
- * new fields in modelgen/sim/plants/compiled.py (the struct sizes are checked at load) and name the
+ * new fields in _structs of modelgen/sim/plants/compiled.py (held to this header field by
+ * field, offset by offset, when the loop loads: modelgen/binding/mirror.py) and name the
  * state in cloop.STATE_FIELDS (the agreement test compares every field, and fails on a field
  * it cannot name). Random draws come in through the per-period @c noise array, drawn in Python
  * from the plant's numpy Generators in the same order as the Python plant draws them. The
