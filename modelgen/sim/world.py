@@ -273,6 +273,28 @@ class SupportParams:
     t_release: float = 10.0
     floor_z: float = 0.0
 
+    def release_due(self, normal: tuple[float, float] | list[float], t: float,
+                    squeezed_since: float) -> tuple[bool, float]:
+        """The release rule (docs/simulation.md, "Support") at plant time ``t`` (s).
+
+        ``normal`` holds the two normal contact forces (N); ``squeezed_since`` is when both
+        last rose to ``release_force`` or above, without a break since (s; nan: not now).
+        Every plant calls this once per sub-step before the release.
+
+        Returns
+        -------
+        (due, squeezed_since)
+            ``due``: release now (held long enough, or ``t >= t_release``); the updated
+            ``squeezed_since``.
+        """
+        squeezed = min(normal) >= self.release_force
+        if squeezed and math.isnan(squeezed_since):
+            squeezed_since = t
+        elif not squeezed:
+            squeezed_since = math.nan
+        held = not math.isnan(squeezed_since) and t - squeezed_since >= self.release_hold
+        return held or t >= self.t_release, squeezed_since
+
 
 @dataclass(frozen=True)
 class SensorParams:

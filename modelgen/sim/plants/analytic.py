@@ -640,15 +640,9 @@ class Plant:
         return net
 
     def _check_release(self) -> None:
-        sup = self.params.support
-        squeezed = min(self.normal) >= sup.release_force
-        if squeezed and math.isnan(self._squeezed_since):
-            self._squeezed_since = self.t
-        elif not squeezed:
-            self._squeezed_since = math.nan
-        held = (not math.isnan(self._squeezed_since)
-                and self.t - self._squeezed_since >= sup.release_hold)
-        if held or self.t >= sup.t_release:
+        due, self._squeezed_since = self.params.support.release_due(self.normal, self.t,
+                                                                    self._squeezed_since)
+        if due:
             self.released = True
             self.t_released = self.t
 
