@@ -48,9 +48,9 @@ from modelgen.errors import NnvsicError
 from modelgen.experiments import metrics as metric_defs
 from modelgen.experiments.ablations import ABLATIONS, ablation_params, method_of
 from modelgen.experiments.case import jsonable, run_case
-from modelgen.experiments.execute import Executor, Progress, controller_for, worker_info
+from modelgen.experiments.execute import Executor, controller_for, worker_info
 from modelgen.experiments.paper_tables import paper_row
-from modelgen.experiments.store import CaseStore
+from modelgen.experiments.store import CaseStore, run_stored
 from modelgen.experiments.tracking import tracked
 from modelgen.files import OutputLock, Staging, check_out
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine
@@ -508,31 +508,12 @@ def run_campaign(
     t0 = time.perf_counter()
     with Executor(jobs, scheduler) as executor, OutputLock(out, "campaign"):
         store = CaseStore(out, "campaign", jsonable(dataclasses.asdict(settings)))
-        store.open(resume)
-        todo = [c for c in todo_all if store.get(c.name) is None]
-        bar = Progress(len(todo_all), len(todo_all) - len(todo), enabled=progress)
-
-        def keep(task: tuple[CampaignSettings, Case], result: tuple[dict[str, Any], Any]
-                 ) -> None:
-            record, array = result
-            store.put(task[1].name, record, array)
-
-        bar.start()
-        try:
-            executor.run([(settings, c) for c in todo], run_campaign_case, on_result=keep,
-                         progress=bar)
-        except BaseException:
-            bar.close()
-            store.set_state("interrupted")
-            raise
-        bar.close()
+        results, ran = run_stored(executor, store, settings, todo_all, run_campaign_case,
+                                  resume=resume, progress=progress, with_array=True)
         summaries = []
-        for c in todo_all:
-            got = store.get(c.name)
-            array = got[1] if got is not None else None
-            if got is None or array is None:  # pragma: no cover - every case was just stored
+        for c, (record, array) in zip(todo_all, results, strict=True):
+            if array is None:  # pragma: no cover - every case was just stored with its trace
                 raise NnvsicError(f"case {c.name} has no valid result in {store.folder}")
-            record = got[0]
             if array.ndim != 2 or array.shape[1] != len(TRACE_COLUMNS):
                 raise NnvsicError(f"{store.folder}/{c.name}.npy is not a trace")
             scen = scenario(c)
@@ -542,7 +523,7 @@ def run_campaign(
         with Staging(out) as stage:
             _write_outputs(stage.path, summaries, backend=backend, config=config,
                            duration=duration, seed=seed, jobs=jobs, wall=wall,
-                           ran=len(todo), plant=plant, engine=engine)
+                           ran=ran, plant=plant, engine=engine)
             stage.commit(last=("results.json",))
         store.set_state("complete")
         store.drop_arrays()

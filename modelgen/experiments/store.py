@@ -1,4 +1,9 @@
-"""The resumable store of an experiment's cases: one JSON record per case, written whole."""
+"""The resumable store of an experiment's cases: one JSON record per case, written whole.
+
+:class:`CaseStore` keeps the cases; :func:`run_stored` is the loop a campaign and a sweep
+share: run what the store lacks on an :class:`~modelgen.experiments.execute.Executor`, store
+each result as it arrives, mark an interrupted run, and read every case back in order.
+"""
 
 from __future__ import annotations
 
@@ -7,14 +12,15 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from modelgen.errors import NnvsicError
+from modelgen.experiments.execute import Executor, Progress
 from modelgen.files import atomic_write_text
 
 STORE_FORMAT = 1
@@ -145,3 +151,59 @@ class CaseStore:
         """
         for p in self.folder.glob("*.npy"):
             p.unlink()
+
+
+class _Named(Protocol):
+    @property
+    def name(self) -> str: ...
+
+
+Stored = tuple[dict[str, Any], npt.NDArray[np.float64] | None]
+"""A case's stored result: its JSON record and its array (None: the case has none)."""
+
+
+def run_stored(executor: Executor, store: CaseStore, settings: Any, cases: Sequence[_Named],
+               fn: Callable[[Any], Any], *, resume: bool, progress: bool,
+               with_array: bool = False) -> tuple[list[Stored], int]:
+    """Run ``fn((settings, case))`` for every case ``store`` lacks; return all cases' results.
+
+    Opens ``store`` (a fresh run or, with ``resume``, the run found in its folder), runs the
+    missing cases on ``executor`` with a progress bar on stderr (``progress``), and stores each
+    result under ``case.name`` as it arrives; ``fn`` returns a record, or with ``with_array``
+    a ``(record, array)`` pair.
+
+    Returns
+    -------
+    (results, ran)
+        Every case's stored result, in the order of ``cases``; how many ran now.
+
+    Raises
+    ------
+    NnvsicError
+        From :meth:`CaseStore.open` (a resume with other settings, an unfinished run).
+    KeyboardInterrupt
+        On SIGINT, after the store's state is set to ``interrupted`` (the finished cases stay).
+    """
+    store.open(resume)
+    todo = [c for c in cases if store.get(c.name) is None]
+    bar = Progress(len(cases), len(cases) - len(todo), enabled=progress)
+
+    def keep(task: tuple[Any, _Named], result: Any) -> None:
+        record, array = result if with_array else (result, None)
+        store.put(task[1].name, record, array)
+
+    bar.start()
+    try:
+        executor.run([(settings, c) for c in todo], fn, on_result=keep, progress=bar)
+    except BaseException:
+        bar.close()
+        store.set_state("interrupted")
+        raise
+    bar.close()
+    results = []
+    for c in cases:
+        got = store.get(c.name)
+        if got is None:  # pragma: no cover - every case was just stored
+            raise NnvsicError(f"case {c.name} has no valid result in {store.folder}")
+        results.append(got)
+    return results, len(todo)

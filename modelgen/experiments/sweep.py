@@ -34,8 +34,8 @@ import numpy as np
 from modelgen.errors import NnvsicError
 from modelgen.experiments.ablations import LABELS, ablation_params, check_labels, method_of
 from modelgen.experiments.case import jsonable, run_case
-from modelgen.experiments.execute import Executor, Progress, controller_for, worker_info
-from modelgen.experiments.store import CaseStore
+from modelgen.experiments.execute import Executor, controller_for, worker_info
+from modelgen.experiments.store import CaseStore, run_stored
 from modelgen.experiments.tracking import tracked
 from modelgen.files import OutputLock, Staging, check_out
 from modelgen.sim.loop import BACKENDS, check_plant, make_controller
@@ -408,28 +408,9 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
     cases = sweep_cases(settings)
     with Executor(jobs, scheduler) as executor, OutputLock(out, "sweep"):
         store = CaseStore(out, "sweep", settings.as_dict())
-        store.open(resume)
-        todo = [c for c in cases if store.get(c.name) is None]
-        bar = Progress(len(cases), len(cases) - len(todo), enabled=progress)
-
-        def keep(task: tuple[SweepSettings, SweepCase], record: dict[str, Any]) -> None:
-            store.put(task[1].name, record)
-
-        bar.start()
-        try:
-            executor.run([(settings, c) for c in todo], run_sweep_case, on_result=keep,
-                         progress=bar)
-        except BaseException:
-            bar.close()
-            store.set_state("interrupted")
-            raise
-        bar.close()
-        records = []
-        for c in cases:
-            got = store.get(c.name)
-            if got is None:  # pragma: no cover - every case was just stored
-                raise NnvsicError(f"case {c.name} has no valid result in {store.folder}")
-            records.append(got[0])
+        results, _ = run_stored(executor, store, settings, cases, run_sweep_case,
+                                resume=resume, progress=progress)
+        records = [record for record, _ in results]
         with Staging(out) as stage:
             (stage.path / "sweep.csv").write_text(csv_text(records))
             plots.sweep_maps(records, settings.labels, settings.stiffness,
