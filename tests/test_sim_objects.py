@@ -219,3 +219,30 @@ def test_a_user_object_never_takes_a_paper_row(object_file: Path, tmp_path: Path
     assert "| 30 cm foam box (f_d = 40 N) | Circle | Method 1 (CIC) |" in table
     doc = json.loads((tmp_path / "results.json").read_text())
     assert doc["cases"][0]["paper"] is None
+
+
+def test_every_scenario_choice_is_a_simulate_flag() -> None:
+    """ScenarioChoice is the one list: `nnvsic simulate` fills each field from its flag."""
+    import dataclasses
+
+    from modelgen.cli.main import build_parser
+    from modelgen.sim.scenarios import ScenarioChoice
+
+    args = build_parser().parse_args(
+        ["simulate", "--method", "nnvsic", "--out", "x", "--duration", "2", "--seed", "7",
+         "--stiffness", "900",
+         "--width", "0.3", "--width-estimate", "0.31", "--force", "12",
+         "--trajectory", "rectangle"])
+    given = {"name": "sponge", "overrides": {"plant.obj.mu": "0.4"}, "objects": None}
+    choice = ScenarioChoice.from_flags(args, **given)
+    for f in dataclasses.fields(ScenarioChoice):
+        assert f.name in given or hasattr(args, f.name), f"no simulate flag for {f.name}"
+    assert choice == ScenarioChoice("sponge", "rectangle", duration=2.0, seed=7,
+                                    stiffness=900.0, width=0.3, width_estimate=0.31,
+                                    force=12.0, overrides={"plant.obj.mu": "0.4"})
+    whole = make_scenario(choice)
+    assert whole == make_scenario("sponge", "rectangle", **choice.keywords())
+    assert (whole.duration, whole.seed, whole.f_d, whole.width_estimate) == (2.0, 7, 12.0, 0.31)
+    assert whole.plant.obj.mu == 0.4
+    with pytest.raises(TypeError, match="a whole ScenarioChoice and keywords"):
+        make_scenario(choice, seed=1)

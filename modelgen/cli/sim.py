@@ -27,7 +27,7 @@ from modelgen.cli.args import (
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.sim.plants import PLANTS
-from modelgen.sim.scenarios import OBJECTS, resolve_object
+from modelgen.sim.scenarios import OBJECTS, ScenarioChoice, resolve_object
 from modelgen.sim.trajectories import TRAJECTORIES
 
 ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
@@ -85,12 +85,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                     from modelgen.sim.plants.render import CaseRenderer
 
                     renderer = CaseRenderer(stage.path, every=args.render_every)
-                res = run_case(name, args.trajectory, args.method, backend=args.backend,
-                               config=args.config, duration=args.duration, seed=args.seed,
-                               stiffness=args.stiffness, width=args.width,
-                               width_estimate=args.width_estimate, force=args.force,
-                               overrides=overrides, params=params, engine=args.engine,
-                               plant=args.plant, observer=renderer, objects=objects)
+                choice = ScenarioChoice.from_flags(args, name=name, overrides=overrides,
+                                                   objects=objects)
+                res = run_case(choice.name, choice.trajectory, args.method, backend=args.backend,
+                               config=args.config, params=params, engine=args.engine,
+                               plant=args.plant, observer=renderer, **choice.keywords())
                 if res.scenario.note:
                     print(f"nnvsic: note: {res.scenario.note}", file=sys.stderr)
                 write_case(res, stage.path, plots=not args.no_plots)

@@ -24,7 +24,7 @@ from modelgen.contract import FLAGS as FLAG_BITS
 from modelgen.contract import ControllerLike
 from modelgen.experiments.metrics import control_metrics, force_metrics
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
-from modelgen.sim.scenarios import ObjectSpec, Scenario, make_scenario
+from modelgen.sim.scenarios import Scenario, make_scenario
 from modelgen.sim.trace import AX, Trace
 
 Array = npt.NDArray[np.float64]
@@ -161,34 +161,32 @@ def run_case(
     *,
     backend: str = "c",
     config: str | Path | None = None,
-    duration: float | None = None,
-    seed: int = 0,
-    stiffness: float | None = None,
-    width: float | None = None,
-    width_estimate: float | None = None,
-    force: float | None = None,
-    overrides: Mapping[str, str] | None = None,
     params: Mapping[str, float | Sequence[float]] | None = None,
     progress: Callable[[float], None] | None = None,
     controller: ControllerLike | None = None,
     engine: str = "auto",
     plant: str = "analytic",
     observer: Callable[[Any, int], None] | None = None,
-    objects: Mapping[str, ObjectSpec] | None = None,
+    **choices: Any,
 ) -> CaseResult:
     """Build the controller and the scenario, simulate, and compute the metrics.
 
     Parameters
     ----------
     obj, trajectory, method
-        The case (``modelgen.sim.scenarios.OBJECTS``, ``circle``/``rectangle``,
-        ``modelgen.cycle_layout.METHODS``).
+        The case (``modelgen.sim.scenarios.OBJECTS`` or a user object, ``circle``/
+        ``rectangle``, ``modelgen.cycle_layout.METHODS``).
     backend
         ``c`` or ``python``.
     config
         Scene config (default: the 9-DOF scene).
-    duration, seed, stiffness, width, width_estimate, force, overrides
-        See :func:`modelgen.sim.scenarios.make_scenario`.
+    **choices
+        The scenario's other choices, by the field names of
+        :class:`modelgen.sim.scenarios.ScenarioChoice` (``duration``, ``seed``, ``stiffness``,
+        ``overrides``, ``objects``...), passed to :func:`make_scenario`. With ``objects``
+        (user objects by name), ``obj`` may name one; the scene's ``[object]`` estimate and
+        ``[force] f_d`` stand unless the object or a flag overrides them
+        (``Scenario.note`` says which).
     params
         Extra controller params by name (:func:`configure_controller`).
     progress
@@ -201,10 +199,6 @@ def run_case(
         ``analytic`` or ``mujoco`` (:data:`PLANTS`).
     observer
         See :func:`simulate`.
-    objects
-        User objects by name (:func:`modelgen.sim.scenarios.load_objects`); ``obj`` may name
-        one. The scene's ``[object]`` estimate and ``[force] f_d`` stand unless the object or
-        a flag overrides them (``Scenario.note`` says which).
 
     Raises
     ------
@@ -213,10 +207,8 @@ def run_case(
     """
     check_plant(plant)
     ctrl = controller if controller is not None else make_controller(backend, method, config)
-    scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0), duration=duration,
-                         seed=seed, stiffness=stiffness, width=width,
-                         width_estimate=width_estimate, force=force, overrides=overrides,
-                         objects=objects, scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d)
+    scen = make_scenario(obj, trajectory, pose0=tuple(ctrl.cfg.object.pose0),
+                         scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d, **choices)
     used = resolve_engine(engine, ctrl, scen, plant)
     t0 = time.perf_counter()
     trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,

@@ -64,6 +64,7 @@ __all__ = [
     "SOFT",
     "ObjectSpec",
     "Scenario",
+    "ScenarioChoice",
     "apply_overrides",
     "load_objects",
     "make_scenario",
@@ -440,43 +441,83 @@ def _effect_checks(s: Scenario) -> list[tuple[bool, str]]:
     ]
 
 
+@dataclass(frozen=True)
+class ScenarioChoice:
+    """What a user chooses of one scenario: the one list of these choices.
+
+    :func:`make_scenario` takes them (one by one as keywords, or whole),
+    :func:`modelgen.experiments.case.run_case` passes them through, and ``nnvsic simulate``
+    fills them from its flags (:meth:`from_flags`, by field name).
+
+    Attributes
+    ----------
+    name : str
+        A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
+    trajectory : str
+        ``circle`` or ``rectangle``.
+    duration : float or None
+        Simulated time (s); default 90 (10 s approach + one 80 s period).
+    seed : int
+        Seed of the sensor noise.
+    stiffness, width, width_estimate, force : float or None
+        Overrides of k_e (N/m), the true width (m; a sphere's diameter), the estimate given
+        to the controller (m) and f_d (N).
+    overrides : Mapping or None
+        Any other field by dotted name (:func:`apply_overrides`).
+    objects : Mapping or None
+        User objects by name (:func:`load_objects`).
+    """
+
+    name: str
+    trajectory: str = "circle"
+    duration: float | None = None
+    seed: int = 0
+    stiffness: float | None = None
+    width: float | None = None
+    width_estimate: float | None = None
+    force: float | None = None
+    overrides: Mapping[str, str] | None = None
+    objects: Mapping[str, ObjectSpec] | None = None
+
+    @classmethod
+    def from_flags(cls, args: Any, **given: Any) -> ScenarioChoice:
+        """The choices of a command line (``args``: an :class:`argparse.Namespace`).
+
+        Each field is taken from ``given``, else from ``args.<field>``, else its default.
+        """
+        values = {}
+        for f in dataclasses.fields(cls):
+            if f.name in given:
+                values[f.name] = given[f.name]
+            elif hasattr(args, f.name):
+                values[f.name] = getattr(args, f.name)
+        return cls(**values)
+
+    def keywords(self) -> dict[str, Any]:
+        """Every choice but ``name`` and ``trajectory``, as keywords of :func:`make_scenario`."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name not in ("name", "trajectory")}
+
+
 def make_scenario(
-    name: str,
+    name: str | ScenarioChoice,
     trajectory: str = "circle",
     *,
     pose0: tuple[float, ...] = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0),
-    duration: float | None = None,
-    seed: int = 0,
-    stiffness: float | None = None,
-    width: float | None = None,
-    width_estimate: float | None = None,
-    force: float | None = None,
-    overrides: Mapping[str, str] | None = None,
-    objects: Mapping[str, ObjectSpec] | None = None,
     scene: ObjectSection | None = None,
     scene_f_d: float | None = None,
+    **choices: Any,
 ) -> Scenario:
     """The scenario of one object and trajectory, with the command line's overrides.
 
     Parameters
     ----------
-    name
-        A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
-    trajectory
-        ``circle`` or ``rectangle``.
+    name, trajectory, **choices
+        The :class:`ScenarioChoice` (``name`` may be one whole; then nothing else of it is
+        given): the object, the path, and by keyword any other of its fields (``duration``,
+        ``seed``, ``stiffness``, ...).
     pose0
         Initial object pose (the controller config's ``object.pose0``), the start of the path.
-    duration
-        Simulated time (s); default 90 (10 s approach + one 80 s period).
-    seed
-        Seed of the sensor noise.
-    stiffness, width, width_estimate, force
-        Overrides of k_e (N/m), the true width (m; a sphere's diameter), the estimate given
-        to the controller (m) and f_d (N).
-    overrides
-        Any other field by dotted name (:func:`apply_overrides`).
-    objects
-        User objects by name (:func:`load_objects`).
     scene, scene_f_d
         The scene's ``[object]`` estimate and ``[force] f_d``, which stand unless the object
         or a flag overrides them (default: the schema's defaults).
@@ -485,7 +526,22 @@ def make_scenario(
     ------
     NnvsicError
         Unknown object or trajectory, or a value out of range.
+    TypeError
+        A keyword that is no field of :class:`ScenarioChoice`.
     """
+    if isinstance(name, ScenarioChoice):
+        if choices:
+            raise TypeError("make_scenario: a whole ScenarioChoice and keywords of it")
+        choice = name
+    else:
+        choice = ScenarioChoice(name, trajectory, **choices)
+    return _scenario(choice, pose0, scene, scene_f_d)
+
+
+def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSection | None,
+              scene_f_d: float | None) -> Scenario:
+    name, trajectory, objects = choice.name, choice.trajectory, choice.objects
+    stiffness, width, force = choice.stiffness, choice.width, choice.force
     spec = resolve_object(name, objects)
     if trajectory not in TRAJECTORIES:
         raise NnvsicError(f"unknown trajectory '{trajectory}' (known: {', '.join(TRAJECTORIES)})")
@@ -498,7 +554,7 @@ def make_scenario(
         w = float(width)
         size = (w, w, w) if obj.shape == "sphere" else (obj.size[0], w, obj.size[2])
         obj = dataclasses.replace(obj, size=size)
-    w_est, n1 = _told(name, spec, width_estimate, "--width-estimate", spec.width_estimate,
+    w_est, n1 = _told(name, spec, choice.width_estimate, "--width-estimate", spec.width_estimate,
                       sc.width_estimate, "m", "width_estimate")
     m_est, n2 = _told(name, spec, None, "", spec.mass_estimate, sc.mass_estimate, "kg",
                       "mass_estimate")
@@ -516,11 +572,11 @@ def make_scenario(
         f_d=f_d,
         width_estimate=w_est,
         mass_estimate=m_est,
-        duration=T_START + PERIOD if duration is None else float(duration),
-        seed=int(seed),
+        duration=T_START + PERIOD if choice.duration is None else float(choice.duration),
+        seed=int(choice.seed),
         hard=spec.hard,
         label=spec.label or name,
         paper_object=spec.paper_object,
         note=note,
     )
-    return apply_overrides(scen, overrides or {})
+    return apply_overrides(scen, choice.overrides or {})
