@@ -416,6 +416,26 @@ def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     return check_runtime(range_values(lay, rt, cycle)) or check_front_end(rt)
 
 
+def controller_start(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str
+                     ) -> tuple[CycleLayout, RuntimeParams, str]:
+    """What every controller's constructor starts from: the C binding's and the twin's.
+
+    Returns the scene's layouts, its runtime parameters (``nnvsic_default_params``) and
+    :func:`check_params` of them: ``""``, or one line naming the first parameter out of range
+    (``nnvsic_init``'s NNVSIC_E_PARAMS).
+
+    Raises
+    ------
+    ValueError
+        When ``method`` is none of :data:`METHODS`.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+    layout = layout_of(cfg, arms)
+    rt = runtime_params(cfg, arms)
+    return layout, rt, check_params(layout, rt)
+
+
 def check_front_end(rt: RuntimeParams) -> str:
     """``nnvsic_ft_check`` in Python: ``""``, or one line naming the first bad setting."""
     ft = rt.ft

@@ -394,3 +394,28 @@ def test_one_method_library_steps_as_the_full_one(one_method_library: Path) -> N
         np.testing.assert_array_equal(ra.q_cmd1, rb.q_cmd1)
         np.testing.assert_array_equal(ra.q_cmd2, rb.q_cmd2)
         np.testing.assert_array_equal(full.state, one.state)
+
+
+def test_both_controllers_refuse_a_bad_start_alike() -> None:
+    """One constructor check (cycle_layout.controller_start) behind the binding and the twin."""
+    import dataclasses
+
+    from modelgen.config import load_config
+    from modelgen.errors import NnvsicError
+    from modelgen.robots import build_scene
+
+    cfg = load_config()
+    arms = build_scene(cfg)
+    for cls in (Controller, ReferenceController):
+        with pytest.raises(ValueError, match=r"^method must be one of cic, vdic, vsic, nnvsic, "
+                                             r"got 'pid'$"):
+            cls(cfg, arms, "pid")
+    bad = dataclasses.replace(cfg, safety=dataclasses.replace(cfg.safety, qd_max=-1.0))
+    whys = []
+    for cls, prefix in ((Controller, "nnvsic_init failed: NNVSIC_E_PARAMS: "),
+                        (ReferenceController, "nnvsic_init: ")):
+        with pytest.raises(NnvsicError) as exc:
+            cls(bad, arms)
+        assert str(exc.value).startswith(prefix), str(exc.value)
+        whys.append(str(exc.value)[len(prefix):])
+    assert whys[0] == whys[1] and "qd_max" in whys[0], whys

@@ -24,13 +24,11 @@ from modelgen.config import SceneConfig, load_config
 from modelgen.contract import STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
     FT_FIELDS,
-    METHODS,
     SAFETY_FIELDS,
     CycleLayout,
     RuntimeParams,
     check_params,
-    layout_of,
-    runtime_params,
+    controller_start,
 )
 from modelgen.errors import NnvsicError
 from modelgen.resources import cache_dir, default_library, resource
@@ -185,12 +183,11 @@ class Controller:
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
                  method: str = "nnvsic", lib_path: Path | None = None) -> None:
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+        self.layout: CycleLayout
+        self.layout, rt, why = controller_start(cfg, arms, method)
         self.cfg = cfg
         self.arms = arms
         self.method = method
-        self.layout: CycleLayout = layout_of(cfg, arms)
         self.model = CompiledModel(lib_path or library_for(cfg))
         self.model.check_digest(cfg)
         self.model.require_method(method)
@@ -210,7 +207,7 @@ class Controller:
         self.c_params = params_t()
         self._in = input_t()
         self._out = output_t()
-        fill_params(self.c_params, runtime_params(cfg, arms))
+        fill_params(self.c_params, rt)
         lib.nnvsic_init.argtypes = [ctypes.c_void_p, ctypes.POINTER(params_t), ctypes.c_int]
         lib.nnvsic_init.restype = ctypes.c_int
         lib.nnvsic_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(input_t),
@@ -235,7 +232,7 @@ class Controller:
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
             raise NnvsicError(f"nnvsic_init failed: {self.model.status_name(status)}"
-                              + self._why(self.c_params))
+                              + (f": {why}" if why else ""))
 
     @classmethod
     def from_config(cls, path: str | Path | None = None, method: str = "nnvsic") -> Controller:

@@ -18,13 +18,11 @@ import pinocchio as pin
 from modelgen.config import SceneConfig, load_config
 from modelgen.contract import FLAGS, STATUS, STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
-    METHODS,
     CycleLayout,
     RuntimeParams,
     check_params,
-    layout_of,
+    controller_start,
     reset_state,
-    runtime_params,
 )
 from modelgen.errors import NnvsicError
 from modelgen.param_ranges import INT32_MAX  # where the stale counters saturate (int32_t)
@@ -78,14 +76,11 @@ class ReferenceController:
 
     def __init__(self, cfg: SceneConfig, arms: tuple[ArmModel, ArmModel],
                  method: str = "nnvsic") -> None:
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {', '.join(METHODS)}, got '{method}'")
+        self.layout: CycleLayout
+        self.layout, rt, why = controller_start(cfg, arms, method)
         self.cfg = cfg
         self.arms = arms
         self.method = method
-        self.layout: CycleLayout = layout_of(cfg, arms)
-        rt = runtime_params(cfg, arms)
-        why = check_params(self.layout, rt)
         if why:
             raise NnvsicError(f"nnvsic_init: {why}")
         self._runtime: RuntimeParams = copy.deepcopy(rt)
