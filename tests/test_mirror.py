@@ -165,3 +165,33 @@ def test_the_parser_refuses_what_it_cannot_read(tmp_path: Path) -> None:
     assert [(f.name, f.base, f.pointer, f.dims) for f in fields] == [
         ("p", "double", True, 0), ("q", "double", False, 2), ("n1", "int32_t", False, 0),
         ("n2", "int32_t", False, 0)]
+
+
+def test_library_for_checks_the_mirror_of_what_it_built(monkeypatch: pytest.MonkeyPatch,
+                                                        tmp_path: Path) -> None:
+    """A scene's library built on demand is held to its headers before the binding uses it.
+
+    The build is stood in for (the default scene's tree and library under another digest),
+    so that only the check runs; the mirror has two fields swapped.
+    """
+    import dataclasses
+
+    import modelgen.export.generate as generate
+    from modelgen.config import load_config
+
+    monkeypatch.setenv("NNVSIC_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(generate, "render_tree", lambda cfg, command=None: {})
+    monkeypatch.setattr(generate, "write_tree",
+                        lambda tree, out: shutil.copytree(GEN, out, dirs_exist_ok=True))
+    monkeypatch.setattr(binding, "build_library", lambda gen, build: LIB)
+    real = binding._structs
+
+    def stale(*args: Any) -> tuple[Any, ...]:
+        safety, params, inp, out = real(*args)
+        return safety, params, inp, _swapped(out, "ft1", "ft2")
+
+    cfg = dataclasses.replace(load_config(), digest="0" * 64)
+    assert binding.library_for(cfg) == LIB  # the mirror as it is passes
+    monkeypatch.setattr(binding, "_structs", stale)
+    with pytest.raises(NnvsicError, match=r"^nnvsic_output\.ft1: field \d+ of "):
+        binding.library_for(cfg)
