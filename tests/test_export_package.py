@@ -21,7 +21,7 @@ import pytest
 from modelgen.cli import main
 from modelgen.config import DATA_DIR, load_config
 from modelgen.contract import STATUS, STATUS_NAMES
-from modelgen.export.generate import STAMP_MARK, TEMPLATE_DIR
+from modelgen.export.generate import MANIFEST, STAMP_MARK, TEMPLATE_DIR
 from modelgen.export.package import (
     package_files,
     rename_prefix,
@@ -246,17 +246,15 @@ def test_pkg_config_consumer_links_both(two: dict[str, Installed], tmp_path: Pat
     env = dict(os.environ, PKG_CONFIG_PATH=os.pathsep.join(
         str(i.root / "lib" / "pkgconfig") for i in two.values()))
     outputs: list[str] = []
-    for extra in ([], ["--static"]):
-        flags = run(["pkg-config", "--cflags", "--libs", *extra, "arm9", "panda"],
-                    env=env).split()
+    # PREFIX.pc: the shared library (found at run time by the rpath here); PREFIX-static.pc: the
+    # archives, exactly as docs/firmware.md shows them, with no flag of ours added
+    for names in (["arm9", "panda"], ["arm9-static", "panda-static"]):
+        flags = run(["pkg-config", "--cflags", "--libs", *names], env=env).split()
         exe = tmp_path / f"app{len(outputs)}"
-        if extra:  # our archives, the system's shared libm
-            link = [w for f in flags for w in (
-                ["-Wl,-Bstatic", f, "-Wl,-Bdynamic"] if f in ("-larm9", "-lpanda") else [f])]
-        else:
-            link = [*flags, *(f"-Wl,-rpath,{i.root / 'lib'}" for i in two.values())]
-        run(["cc", *CONSUMER_WARNINGS, src, *link, "-o", exe])
-        outputs.append(run([exe]))
+        rpath = [] if outputs else [f"-Wl,-rpath,{i.root / 'lib'}" for i in two.values()]
+        run(["cc", *CONSUMER_WARNINGS, src, *flags, *rpath, "-o", exe])
+        outputs.append(run([exe], env={k: v for k, v in os.environ.items()
+                                       if k != "LD_LIBRARY_PATH"}))
     assert "libarm9.so" not in run(["readelf", "-d", tmp_path / "app1"])
     assert "libarm9.so.0" in run(["readelf", "-d", tmp_path / "app0"])
     assert outputs[0] == outputs[1]
@@ -365,7 +363,7 @@ def test_stamps_name_the_export_command(tmp_path: Path) -> None:
            "nnvsic,cic", "--precision", "float32")
     command = ("nnvsic export --config panda.toml --out <this folder> --prefix pa "
                "--methods cic,nnvsic --precision float32")
-    files = [p for p in (tmp_path / "x").rglob("*") if p.is_file()]
+    files = [p for p in (tmp_path / "x").rglob("*") if p.is_file() and p.name != MANIFEST]
     assert len(files) >= 17
     for path in files:
         head = "\n".join(path.read_text().splitlines()[:3])
@@ -603,7 +601,8 @@ def test_generate_stamps_name_their_command(tmp_path: Path) -> None:
         out = tmp_path / str(len(args))
         assert main(["generate", *args, "--out", str(out)]) == 0
         for path in out.iterdir():
-            assert f"regenerate with `{command}`." in path.read_text()[:200], path
+            if path.name != MANIFEST:  # the list of what the run wrote (JSON)
+                assert f"regenerate with `{command}`." in path.read_text()[:200], path
     committed = (REPO / "generated" / "nnvsic_model.h").read_text()[:200]
     assert "regenerate with `make generate`." in committed
 
@@ -619,3 +618,74 @@ def test_one_precision_flag_alone_fails_at_compile_time(tmp_path: Path) -> None:
         proc = subprocess.run(base + flags, capture_output=True, text=True, check=False)
         assert (proc.returncode == 0) == ok, (flags, proc.stderr)
         assert ok or "nnvsic_real_is_casadi_real" in proc.stderr
+
+
+def test_a_reexport_keeps_the_users_copies_and_edits(tmp_path: Path) -> None:
+    """Only what the last export wrote, unchanged, is removed.
+
+    Never a copy that carries the stamp text (a firmware started from the example, tuned
+    params), never an edited file.
+    """
+    out = export(tmp_path / "pkg", "--prefix", "aa")
+    mine = out / "examples" / "my_firmware.c"
+    mine.write_text((out / "examples" / "example_main.c").read_text())
+    tuned = out / "src" / "aa_params_tuned.c"
+    tuned.write_text((out / "src" / "aa_params.c").read_text())
+    edited = out / "src" / "aa_kin.c"
+    edited.write_text(edited.read_text() + "/* my fix */\n")
+    export(out, "--prefix", "bb")
+    assert mine.is_file() and tuned.is_file() and edited.read_text().endswith("/* my fix */\n")
+    assert not (out / "include" / "aa.h").exists() and (out / "include" / "bb.h").is_file()
+    export(out, "--prefix", "bb")  # a run that removes nothing keeps them too
+    assert mine.is_file() and tuned.is_file() and edited.is_file()
+
+
+def test_generate_keeps_the_users_copies(tmp_path: Path) -> None:
+    gen = tmp_path / "gen"
+    assert main(["generate", "--out", str(gen)]) == 0
+    copy = gen / "my_main.c"
+    copy.write_text((gen / "example_main.c").read_text())
+    assert main(["generate", "--out", str(gen), "--methods", "nnvsic"]) == 0
+    assert main(["generate", "--out", str(gen)]) == 0
+    assert copy.is_file()
+
+
+def test_generate_and_export_do_not_write_into_each_others_trees(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = export(tmp_path / "pkg")
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert main(["generate", "--out", str(out)]) == 2
+    assert "holds an `nnvsic export` tree" in capsys.readouterr().err
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    (out / ".nnvsic-manifest.json").unlink()  # an export from before manifests: its markers
+    assert main(["generate", "--out", str(out)]) == 2
+    gen = tmp_path / "gen"
+    assert main(["generate", "--out", str(gen)]) == 0
+    assert main(["export", "--out", str(gen)]) == 2
+    assert "holds an `nnvsic generate` tree" in capsys.readouterr().err
+    assert sorted(p.name for p in gen.iterdir() if not p.name.startswith(".")) == sorted(
+        p.name for p in (tmp_path / "gen").iterdir() if not p.name.startswith("."))
+
+
+@pytest.mark.parametrize("prefix, other, name", [
+    ("left_ft", "left", "left_ft_step"),      # the front-end of an export `left`
+    ("left_kin", "left", "left_kin_tool_pose"),
+    ("right_tare", "right", "right_tare"),    # nnvsic_tare
+    ("a_casadi", "a", "a_casadi_real"),
+])
+def test_a_prefix_that_another_exports_names_would_hold_is_refused(
+        prefix: str, other: str, name: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "pkg"
+    assert main(["export", "--out", str(out), "--prefix", prefix]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"collides with an export of prefix '{other}'" in err
+    assert not out.exists()
+    # and the names really coincide: the other export defines what ours would
+    mine = {n for f in package_files(load_config(), other) for n in re.findall(r"\w+", f.text)}
+    assert name in mine
+
+
+def test_prefixes_that_share_a_start_but_cannot_collide_are_accepted() -> None:
+    for prefix in ("left_arm", "arm9", "robot_a", "left2"):
+        assert package_files(load_config(), prefix)

@@ -1,8 +1,11 @@
 """The resumable store of an experiment's cases: one JSON record per case, written whole.
 
-:class:`CaseStore` keeps the cases; :func:`run_stored` is the loop a campaign and a sweep
-share: run what the store lacks on an :class:`~modelgen.experiments.execute.Executor`, store
-each result as it arrives, mark an interrupted run, and read every case back in order.
+:class:`CaseStore` keeps one result per case in ``DIR/cases/<case>.json`` (plus an optional
+``.npy`` array), each written to a temporary file and renamed, with the run's settings in
+``DIR/cases/_run.json``; ``--resume`` reruns only the cases that are missing or invalid.
+:func:`run_stored` is the loop a campaign and a sweep share: run what the store lacks on an
+:class:`~modelgen.experiments.execute.Executor`, store each result as it arrives, mark an
+interrupted run, and read every case back in order.
 """
 
 from __future__ import annotations

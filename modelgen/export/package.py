@@ -30,8 +30,9 @@ from modelgen.export.generate import (
     _template_env,
     check_emitted,
     check_methods,
-    commit_files,
+    commit_tree,
     is_default_config,
+    read_manifest,
     render_tree,
     split_stamp,
     stamp,
@@ -255,7 +256,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
     -------
     list of PackageFile
         Sources under ``src/``, headers under ``include/``, ``examples/example_main.c``,
-        ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``
+        ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``,
+        ``PREFIX-static.pc.in``
         and ``README.md``, each opening with a stamp that names the export command.
 
     Raises
@@ -321,6 +323,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         (f"cmake/{prefix}-config.cmake.in", "config.cmake.in.j2",
          "template of the CMake package config"),
         (f"{prefix}.pc.in", "pc.in.j2", "template of the pkg-config file"),
+        (f"{prefix}-static.pc.in", "pc-static.in.j2",
+         "template of the pkg-config file of the static archive"),
         ("README.md", "README.md.j2", "what the package holds and how to build it"),
     )
     files: list[PackageFile] = []
@@ -343,39 +347,79 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         out.append(PackageFile(f.path, f.made_by, f.role,
                                stamp(art, cfg, f.made_by, command) + f.text))
     check_emitted({f.path: f.text for f in out if f.path.endswith((".c", ".h"))})
+    check_prefix_collisions(prefix, [f.text for f in out if f.path.endswith((".c", ".h"))])
     return out
+
+
+def name_suffixes(prefix: str, texts: Sequence[str]) -> set[str]:
+    """What follows ``prefix`` (or ``PREFIX``) in the identifiers of ``texts`` that start with it.
+
+    Upper-case suffixes come back lower-cased with a trailing NUL, to keep the two apart.
+    """
+    upper = prefix.upper()
+    out: set[str] = set()
+    for text in texts:
+        for word in _IDENT.findall(text):
+            for p in (prefix, upper):
+                rest = word[len(p):]
+                if word.startswith(p) and (rest == "" or rest.startswith("_")):
+                    out.add(rest if p == prefix else rest.lower() + "\0")
+    return out
+
+
+def check_prefix_collisions(prefix: str, texts: Sequence[str]) -> None:
+    """Refuse a prefix whose names another valid prefix's export also defines.
+
+    An export's names are ``prefix + s`` for its suffixes s (``_step``, ``_ft_step``, ...).
+    ``prefix = base_tail`` collides with an export of ``base`` when some suffix s' of ours
+    makes ``_tail + s'`` one of the suffixes too: ``left_ft`` + ``_step`` is ``left`` +
+    ``_ft_step``, the front-end of an export ``left``. Such a prefix is refused with one line.
+
+    Raises
+    ------
+    NnvsicError
+        Naming the other prefix and the name both exports would define.
+    """
+    suffixes = name_suffixes(prefix, texts)
+    cuts = [k for k, ch in enumerate(prefix) if ch == "_"]
+    for k in cuts:
+        base, tail = prefix[:k], prefix[k:]
+        for s in sorted(suffixes, key=lambda x: (x != "_step", x)):  # the clearest example first
+            upper = s.endswith("\0")
+            mine = (tail.upper() + s[:-1].upper()) if upper else tail + s
+            theirs = mine.lower() + "\0" if upper else mine
+            if theirs in suffixes:
+                name = (base.upper() + mine) if upper else base + mine
+                raise NnvsicError(f"--prefix '{prefix}' collides with an export of prefix "
+                                  f"'{base}': both would define {name}; choose a prefix "
+                                  f"whose parts after an underscore are not "
+                                  f"'{tail.lstrip('_')}'")
 
 
 def write_package(files: Sequence[PackageFile], out_dir: Path) -> list[Path]:
     """Write an exported package into ``out_dir``.
 
-    Files of an earlier export that the new one no longer holds are removed; any other file
-    in the folder (a build folder, the user's own files) is left alone. The files are
-    written whole or not at all (:func:`modelgen.export.generate.commit_files`).
+    Files of the last export into the folder that the new one no longer holds are removed
+    (only those, by its manifest: :func:`modelgen.export.generate.commit_tree`); any other file
+    in the folder (a build folder, the user's own files, a copy of an exported file) is left
+    alone. The files are written whole or not at all.
 
     Raises
     ------
     NnvsicError
-        When a file to be written exists and was not written by an export (its first lines
-        carry no stamp); nothing is written then.
+        When a file to be written exists and was not written by an export (it is not in the
+        folder's manifest and carries no stamp), or the folder holds a ``generate`` tree;
+        nothing is written then.
     """
-    wanted = {f.path for f in files}
+    old = read_manifest(out_dir) if out_dir.is_dir() else None
+    listed = set(old[1]) if old else set()
     for f in files:
         path = out_dir / f.path
-        if path.exists() and (not path.is_file() or STAMP_MARK not in _head(path)):
+        if path.exists() and f.path not in listed and (
+                not path.is_file() or STAMP_MARK not in _head(path)):
             raise NnvsicError(f"{path} exists and was not written by nnvsic: choose an "
                               "empty --out folder or an earlier export")
-    written = commit_files({f.path: f.text for f in files}, out_dir)
-    for folder in ("", "include", "src", "examples", "cmake"):
-        base = out_dir / folder
-        if not base.is_dir():
-            continue
-        for old in sorted(base.iterdir()):
-            rel = old.relative_to(out_dir).as_posix()
-            if (old.is_file() and rel not in wanted and not old.name.startswith(".")
-                    and STAMP_MARK in _head(old)):
-                old.unlink()
-    return written
+    return commit_tree({f.path: f.text for f in files}, out_dir, "export")
 
 
 def _head(path: Path) -> str:
