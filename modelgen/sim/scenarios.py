@@ -54,7 +54,7 @@ from typing import Any
 
 from modelgen.config import MAX_MAGNITUDE, ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
-from modelgen.sim.trajectories import TRAJECTORIES, PaperTrajectory
+from modelgen.sim.trajectories import Trajectory, UserPath, make_trajectory
 from modelgen.sim.world import ObjectParams, PlantParams, Push, SupportParams
 
 __all__ = [
@@ -181,8 +181,8 @@ class Scenario:
     ----------
     name : str
         The object's name.
-    trajectory : PaperTrajectory
-        The desired object trajectory.
+    trajectory : PaperTrajectory or PathTrajectory
+        The desired object trajectory (the paper's or a user's path).
     plant : PlantParams
         The true plant.
     f_d : float
@@ -212,7 +212,7 @@ class Scenario:
     """
 
     name: str
-    trajectory: PaperTrajectory
+    trajectory: Trajectory
     plant: PlantParams
     f_d: float
     width_estimate: float
@@ -453,10 +453,12 @@ class ScenarioChoice:
     ----------
     name : str
         A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
-    trajectory : str
-        ``circle`` or ``rectangle``.
+    trajectory : str or UserPath
+        ``circle``, ``rectangle``, a loaded path (:class:`UserPath`) or a path file's name
+        (:func:`modelgen.sim.trajectories.load_path`, without the speed check).
     duration : float or None
-        Simulated time (s); default 90 (10 s approach + one 80 s period).
+        Simulated time (s); default 90 (10 s approach + one 80 s period), for a path
+        10 s + its last sample's t.
     seed : int
         Seed of the sensor noise.
     stiffness, width, width_estimate, force : float or None
@@ -469,7 +471,7 @@ class ScenarioChoice:
     """
 
     name: str
-    trajectory: str = "circle"
+    trajectory: str | UserPath = "circle"
     duration: float | None = None
     seed: int = 0
     stiffness: float | None = None
@@ -501,7 +503,7 @@ class ScenarioChoice:
 
 def make_scenario(
     name: str | ScenarioChoice,
-    trajectory: str = "circle",
+    trajectory: str | UserPath = "circle",
     *,
     pose0: tuple[float, ...] = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0),
     scene: ObjectSection | None = None,
@@ -543,8 +545,7 @@ def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSec
     name, trajectory, objects = choice.name, choice.trajectory, choice.objects
     stiffness, width, force = choice.stiffness, choice.width, choice.force
     spec = resolve_object(name, objects)
-    if trajectory not in TRAJECTORIES:
-        raise NnvsicError(f"unknown trajectory '{trajectory}' (known: {', '.join(TRAJECTORIES)})")
+    traj = make_trajectory(trajectory, pose0, T_START, PERIOD)
     sc = scene if scene is not None else ObjectSection()
     s_f_d = 40.0 if scene_f_d is None else float(scene_f_d)
     obj = spec.obj
@@ -566,13 +567,12 @@ def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSec
                         support=SupportParams(release_force=0.5 * f_d, t_release=T_START))
     scen = Scenario(
         name=name,
-        trajectory=PaperTrajectory(kind=trajectory, pose0=tuple(pose0), t_start=T_START,
-                                   period=PERIOD),
+        trajectory=traj,
         plant=plant,
         f_d=f_d,
         width_estimate=w_est,
         mass_estimate=m_est,
-        duration=T_START + PERIOD if choice.duration is None else float(choice.duration),
+        duration=T_START + traj.period if choice.duration is None else float(choice.duration),
         seed=int(choice.seed),
         hard=spec.hard,
         label=spec.label or name,
