@@ -144,8 +144,8 @@ def test_the_loop_refuses_to_load_with_a_stale_mirror(monkeypatch: pytest.Monkey
     """LoopLibrary runs the check at load: a mirror out of step with nnsim.h never runs."""
     real = compiled._structs
 
-    def stale(nq: int, qmax: int, pmax: int) -> dict[str, Any]:
-        types = real(nq, qmax, pmax)
+    def stale(*sizes: int) -> dict[str, Any]:
+        types = real(*sizes)
         state = _swapped(types["State"], "slips", "twists")
         return {**types, "State": state}
 
