@@ -67,6 +67,7 @@ __all__ = [
     "SOFT",
     "ObjectSpec",
     "Scenario",
+    "ScenarioChoice",
     "apply_overrides",
     "load_objects",
     "make_scenario",
@@ -460,45 +461,85 @@ def _effect_checks(s: Scenario) -> list[tuple[bool, str]]:
     ]
 
 
+@dataclass(frozen=True)
+class ScenarioChoice:
+    """What a user chooses of one scenario: the one list of these choices.
+
+    :func:`make_scenario` takes them (one by one as keywords, or whole),
+    :func:`modelgen.experiments.case.run_case` passes them through, and ``nnvsic simulate``
+    fills them from its flags (:meth:`from_flags`, by field name).
+
+    Attributes
+    ----------
+    name : str
+        A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
+    trajectory : str or UserPath
+        ``circle``, ``rectangle``, a loaded path (:class:`UserPath`) or a path file's name
+        (:func:`modelgen.sim.trajectories.load_path`, without the speed check).
+    duration : float or None
+        Simulated time (s); default 90 (10 s approach + one 80 s period), for a path
+        10 s + its last sample's t.
+    seed : int
+        Seed of the sensor noise.
+    stiffness, width, width_estimate, force : float or None
+        Overrides of k_e (N/m), the true width (m; a sphere's diameter), the estimate given
+        to the controller (m) and f_d (N).
+    overrides : Mapping or None
+        Any other field by dotted name (:func:`apply_overrides`).
+    objects : Mapping or None
+        User objects by name (:func:`load_objects`).
+    """
+
+    name: str
+    trajectory: str | UserPath = "circle"
+    duration: float | None = None
+    seed: int = 0
+    stiffness: float | None = None
+    width: float | None = None
+    width_estimate: float | None = None
+    force: float | None = None
+    overrides: Mapping[str, str] | None = None
+    objects: Mapping[str, ObjectSpec] | None = None
+
+    @classmethod
+    def from_flags(cls, args: Any, **given: Any) -> ScenarioChoice:
+        """The choices of a command line (``args``: an :class:`argparse.Namespace`).
+
+        Each field is taken from ``given``, else from ``args.<field>``, else its default.
+        """
+        values = {}
+        for f in dataclasses.fields(cls):
+            if f.name in given:
+                values[f.name] = given[f.name]
+            elif hasattr(args, f.name):
+                values[f.name] = getattr(args, f.name)
+        return cls(**values)
+
+    def keywords(self) -> dict[str, Any]:
+        """Every choice but ``name`` and ``trajectory``, as keywords of :func:`make_scenario`."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name not in ("name", "trajectory")}
+
+
 def make_scenario(
-    name: str,
+    name: str | ScenarioChoice,
     trajectory: str | UserPath = "circle",
     *,
     pose0: tuple[float, ...] = (0.0, 0.0, 0.885, 0.0, 0.0, 0.0),
-    duration: float | None = None,
-    seed: int = 0,
-    stiffness: float | None = None,
-    width: float | None = None,
-    width_estimate: float | None = None,
-    force: float | None = None,
-    overrides: Mapping[str, str] | None = None,
-    objects: Mapping[str, ObjectSpec] | None = None,
     scene: ObjectSection | None = None,
     scene_f_d: float | None = None,
+    **choices: Any,
 ) -> Scenario:
     """The scenario of one object and trajectory, with the command line's overrides.
 
     Parameters
     ----------
-    name
-        A user object of ``objects``, or ``balloon``, ``sponge``, ``cardboard``, ``plastic``.
-    trajectory
-        ``circle``, ``rectangle``, a loaded path (:class:`UserPath`) or a path file's name
-        (:func:`modelgen.sim.trajectories.load_path`, without the speed check).
+    name, trajectory, **choices
+        The :class:`ScenarioChoice` (``name`` may be one whole; then nothing else of it is
+        given): the object, the path, and by keyword any other of its fields (``duration``,
+        ``seed``, ``stiffness``, ...).
     pose0
         Initial object pose (the controller config's ``object.pose0``), the start of the path.
-    duration
-        Simulated time (s); default 90 (10 s approach + one 80 s period), for a path
-        10 s + its last sample's t.
-    seed
-        Seed of the sensor noise.
-    stiffness, width, width_estimate, force
-        Overrides of k_e (N/m), the true width (m; a sphere's diameter), the estimate given
-        to the controller (m) and f_d (N).
-    overrides
-        Any other field by dotted name (:func:`apply_overrides`).
-    objects
-        User objects by name (:func:`load_objects`).
     scene, scene_f_d
         The scene's ``[object]`` estimate and ``[force] f_d``, which stand unless the object
         or a flag overrides them (default: the schema's defaults).
@@ -507,7 +548,22 @@ def make_scenario(
     ------
     NnvsicError
         Unknown object or trajectory, or a value out of range.
+    TypeError
+        A keyword that is no field of :class:`ScenarioChoice`.
     """
+    if isinstance(name, ScenarioChoice):
+        if choices:
+            raise TypeError("make_scenario: a whole ScenarioChoice and keywords of it")
+        choice = name
+    else:
+        choice = ScenarioChoice(name, trajectory, **choices)
+    return _scenario(choice, pose0, scene, scene_f_d)
+
+
+def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSection | None,
+              scene_f_d: float | None) -> Scenario:
+    name, trajectory, objects = choice.name, choice.trajectory, choice.objects
+    stiffness, width, force = choice.stiffness, choice.width, choice.force
     spec = resolve_object(name, objects)
     traj = make_trajectory(trajectory, pose0, T_START, PERIOD)
     sc = scene if scene is not None else ObjectSection()
@@ -519,7 +575,7 @@ def make_scenario(
         w = float(width)
         size = (w, w, w) if obj.shape == "sphere" else (obj.size[0], w, obj.size[2])
         obj = dataclasses.replace(obj, size=size)
-    w_est, n1 = _told(name, spec, width_estimate, "--width-estimate", spec.width_estimate,
+    w_est, n1 = _told(name, spec, choice.width_estimate, "--width-estimate", spec.width_estimate,
                       sc.width_estimate, "m", "width_estimate")
     m_est, n2 = _told(name, spec, None, "", spec.mass_estimate, sc.mass_estimate, "kg",
                       "mass_estimate")
@@ -536,11 +592,11 @@ def make_scenario(
         f_d=f_d,
         width_estimate=w_est,
         mass_estimate=m_est,
-        duration=T_START + traj.period if duration is None else float(duration),
-        seed=int(seed),
+        duration=T_START + traj.period if choice.duration is None else float(choice.duration),
+        seed=int(choice.seed),
         hard=spec.hard,
         label=spec.label or name,
         paper_object=spec.paper_object,
         note=note,
     )
-    return apply_overrides(scen, overrides or {})
+    return apply_overrides(scen, choice.overrides or {})
