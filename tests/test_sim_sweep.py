@@ -293,6 +293,14 @@ def test_sweep_command_line_with_a_negative_grid(capsys: pytest.CaptureFixture[s
     rows = _csv(out / "sweep.csv")
     assert [float(r["width_error_m"]) for r in rows] == [-0.02, 0.02]
     assert not (out / ".nnvsic.lock").exists() and not list(out.glob(".staging-*"))
+    assert (out / "tracked.png").is_file() and list(out.glob("heatmap_*.png"))
+    figures = sorted(p.name for p in out.glob("*.png"))
+    # --no-figures: the same CSV, and no figure of the earlier run left beside it
+    rc = main(["sweep", "--out", str(out), "--methods", "vsic", "--stiffness", "1000:1000:1",
+               "--width-error", "-0.02:0.02:2", "--duration", "1", "--jobs", "1", "--quiet",
+               "--resume", "--no-figures"])
+    assert rc == 0 and "heat maps" not in capsys.readouterr().out
+    assert _csv(out / "sweep.csv") == rows and figures and not list(out.glob("*.png"))
 
 
 # --- the campaign on the executor ---------------------------------------------------------

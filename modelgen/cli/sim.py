@@ -195,13 +195,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     out = Path(args.out)
     try:
         records = run_sweep(out, settings, jobs=args.jobs, scheduler=args.scheduler,
-                            resume=args.resume, progress=not args.quiet)
+                            resume=args.resume, progress=not args.quiet,
+                            figures=not args.no_figures)
     except KeyboardInterrupt:
         return _interrupted(out)
     n = len(sweep_cases(settings))
     print(f"{n} cases ({len(settings.labels)} methods x {len(settings.stiffness)} stiffnesses "
-          f"x {len(settings.width_errors)} width errors): wrote {out / 'sweep.csv'} and the "
-          "heat maps")
+          f"x {len(settings.width_errors)} width errors): wrote {out / 'sweep.csv'}"
+          + ("" if args.no_figures else " and the heat maps"))
     for label in settings.labels:
         mine = [r for r in records if r["case"]["method"] == label]
         ok = sum(1 for r in mine if r["verdict"]["tracked"])
@@ -316,6 +317,8 @@ def add_sim_commands(sub: Any) -> None:
     w.add_argument("--config", help="scene config (TOML); default: the 9-DOF scene")
     w.add_argument("--duration", type=float, help="simulated time per case in s (default 90)")
     w.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    w.add_argument("--no-figures", action="store_true",
+                   help="write sweep.csv only (the figures are most of a small sweep's time)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.set_defaults(func=_cmd_sweep)
 

@@ -372,8 +372,8 @@ OUTPUT_FILES = ("sweep.csv", "tracked.png")
 
 
 def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
-              scheduler: str | None = None, resume: bool = False, progress: bool = True
-              ) -> list[dict[str, Any]]:
+              scheduler: str | None = None, resume: bool = False, progress: bool = True,
+              figures: bool = True) -> list[dict[str, Any]]:
     """Run the sweep and write its files (see the module docstring).
 
     Parameters
@@ -390,6 +390,9 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
         Keep the valid results of an earlier run with the same settings in ``out/cases``.
     progress
         Progress bar on stderr.
+    figures
+        Draw ``tracked.png`` and the heat maps (most of a small sweep's time); False writes
+        ``sweep.csv`` only and removes the figures of an earlier sweep in ``out``.
 
     Returns
     -------
@@ -417,8 +420,12 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
         records = [record for record, _ in results]
         with Staging(out) as stage:
             (stage.path / "sweep.csv").write_text(csv_text(records))
-            plots.sweep_maps(records, settings.labels, settings.stiffness,
-                             settings.width_errors, stage.path)
+            if figures:
+                plots.sweep_maps(records, settings.labels, settings.stiffness,
+                                 settings.width_errors, stage.path)
+            else:  # no figure of an earlier sweep stays beside a CSV it does not show
+                for old in [out / "tracked.png", *out.glob("heatmap_*.png")]:
+                    old.unlink(missing_ok=True)
             stage.commit(last=("sweep.csv",))
         store.set_state("complete")
     return records
