@@ -195,6 +195,11 @@ const nnvsic_params nnvsic_default_params = {
         .tare_at_reset = 1,
         .tare_max = NNVSIC_R(5.0),
     },
+    .lifecycle = {
+        .standoff = NNVSIC_R(0.02),
+        .approach_speed = NNVSIC_R(0.05),
+        .ramp_time = NNVSIC_R(0.5),
+    },
 };
 
 /* The byte offsets of the table are int16_t: a params struct beyond 32767 B fails here. */
@@ -480,6 +485,15 @@ const nnvsic_param_range nnvsic_param_ranges[] = {
     /* safety.stale_cycles: 1 <= x <= 2.14748e+09 */
     {(int16_t)(offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, stale_cycles)), (int16_t)(0), (int16_t)(1),
      NNVSIC_RANGE_INT, NNVSIC_R(1.0), NNVSIC_R(2147483647.0)},
+    /* lifecycle.standoff: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, lifecycle) + offsetof(nnvsic_lifecycle, standoff)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
+    /* lifecycle.approach_speed: 1e-09 <= x */
+    {(int16_t)(offsetof(nnvsic_params, lifecycle) + offsetof(nnvsic_lifecycle, approach_speed)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(1e-09), NNVSIC_R(1000000000.0)},
+    /* lifecycle.ramp_time: 0 <= x */
+    {(int16_t)(offsetof(nnvsic_params, lifecycle) + offsetof(nnvsic_lifecycle, ramp_time)), (int16_t)(0), (int16_t)(1),
+     NNVSIC_RANGE_REAL, NNVSIC_R(0.0), NNVSIC_R(1000000000.0)},
 };
 
 const int32_t nnvsic_n_param_ranges =

@@ -396,6 +396,20 @@ class FtSection:
 
 
 @dataclass(frozen=True)
+class LifecycleSection:
+    """The task lifecycle of the runtime (docs/runtime.md, "Lifecycle"): approach, ramps."""
+
+    standoff: float = _f("distance of the tools outside the estimated surface, along the grasp "
+                         "normals, where the approach starts and the release ends (the rest "
+                         "pose's stand-off, nnvsic rest-pose --standoff)", "m", 0.02,
+                         param="lifecycle.standoff")
+    approach_speed: float = _f("speed at which the approach closes, and the release opens, "
+                               "the stand-off", "m/s", 0.05, param="lifecycle.approach_speed")
+    ramp_time: float = _f("time of the f_d ramp up after the approach and down at the "
+                          "release (0: a step)", "s", 0.5, param="lifecycle.ramp_time")
+
+
+@dataclass(frozen=True)
 class SceneConfig:
     """A whole, validated scene. ``arms`` holds arm 1 (y < 0) then arm 2 (y > 0)."""
 
@@ -414,6 +428,7 @@ class SceneConfig:
     ik: IkSection
     safety: SafetySection
     ft: FtSection
+    lifecycle: LifecycleSection
     digest: str
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
@@ -508,6 +523,7 @@ _SECTIONS: dict[str, type] = {
     "ik": IkSection,
     "safety": SafetySection,
     "ft": FtSection,
+    "lifecycle": LifecycleSection,
 }
 
 RETIRED_KEYS: dict[tuple[str, str], str] = {
@@ -719,6 +735,7 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         ik=sections["ik"],
         safety=sections["safety"],
         ft=sections["ft"],
+        lifecycle=sections["lifecycle"],
         digest=h.hexdigest(),
     )
 

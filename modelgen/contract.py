@@ -26,12 +26,20 @@ STATUS_NAMES = {
     -3: "NNVSIC_E_NONFINITE", -4: "NNVSIC_E_JOINT_RANGE", -5: "NNVSIC_E_WRENCH_RANGE",
     -6: "NNVSIC_E_STALE_SENSOR", -7: "NNVSIC_E_FORCE_LIMIT", -8: "NNVSIC_E_PARAMS",
     -9: "NNVSIC_E_NOT_INIT", -10: "NNVSIC_E_ABI", -11: "NNVSIC_E_METHOD",
+    -12: "NNVSIC_E_PHASE",
 }
 """The ``nnvsic_status`` codes of runtime/include/nnvsic_types.h."""
 STATUS = {name: code for code, name in STATUS_NAMES.items()}
 FLAGS = {"CMD_LIMITED": 1 << 0, "JOINT_LIMIT1": 1 << 1, "JOINT_LIMIT2": 1 << 2,
          "TRACKING1": 1 << 3, "TRACKING2": 1 << 4, "TARING": 1 << 5, "TARE_ABORTED": 1 << 6}
 """The ``NNVSIC_FLAG_*`` bits of ``nnvsic_output.flags`` (runtime/include/nnvsic.h)."""
+PHASES = ("IDLE", "TARE", "APPROACH", "SQUEEZE", "HOLD", "RELEASE", "RETREAT", "FAULT")
+"""The lifecycle's phases in the order of their ``NNVSIC_PHASE_*`` values (0 ..)."""
+PHASE = {name: k for k, name in enumerate(PHASES)}
+PHASE_NAMES = {k: f"NNVSIC_PHASE_{name}" for k, name in enumerate(PHASES)}
+"""``nnvsic_phase_name`` of each phase value."""
+COMMANDS = {"grasp": 1, "release": 2, "tare": 3, "clear": 4}
+"""The ``NNVSIC_CMD_*`` values of ``nnvsic_command`` (runtime/include/nnvsic_types.h)."""
 
 
 @dataclass
@@ -56,6 +64,8 @@ class StepResult:
         Per arm, distance of the measured tool point from its commanded point (2,), m.
     ft
         Per sensor, the front-end's output in its frame (6,), N, N m.
+    phase, phase_name
+        The ``NNVSIC_PHASE_*`` of this cycle's command and its name.
     """
 
     q_cmd1: Array
@@ -68,6 +78,8 @@ class StepResult:
     sat_joint: tuple[int, int] = (-1, -1)
     track_err: Array = field(default_factory=lambda: np.zeros(2))
     ft: tuple[Array, Array] = field(default_factory=lambda: (np.zeros(6), np.zeros(6)))
+    phase: int = 0
+    phase_name: str = "NNVSIC_PHASE_IDLE"
 
 
 class StepResultLike(Protocol):
@@ -95,4 +107,8 @@ class ControllerLike(Protocol):
 
     def reset(self) -> None:
         """Back to the initial state."""
+        ...
+
+    def command(self, cmd: str | int) -> int:
+        """A lifecycle command (``nnvsic_command``); returns the status."""
         ...

@@ -345,6 +345,8 @@ class RuntimeParams:
         Per arm: payload mass (kg) and centre of mass (3, m, sensor frame) beyond the sensor.
     ft
         The fields of ``nnvsic_ft_params`` by name (``FT_FIELDS``).
+    lifecycle
+        The fields of ``nnvsic_lifecycle`` by name (``LIFECYCLE_FIELDS``).
     """
 
     cycle: Array
@@ -354,6 +356,7 @@ class RuntimeParams:
     safety: dict[str, Array | float | int]
     payloads: tuple[tuple[float, Array], tuple[float, Array]]
     ft: dict[str, float | int]
+    lifecycle: dict[str, float]
 
 
 def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> RuntimeParams:
@@ -382,9 +385,10 @@ def runtime_params(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel]) -> Runtime
                                   "tare_cycles": int(cfg.ft.tare_cycles),
                                   "tare_at_reset": int(cfg.ft.tare_at_reset),
                                   "tare_max": float(cfg.ft.tare_max)}
+    lifecycle = {name: float(getattr(cfg.lifecycle, name)) for name in LIFECYCLE_FIELDS}
     return RuntimeParams(cycle=default_params(cfg, arms), x_o0=np.array(cfg.object.pose0),
                          vsic_k0=cfg.vsic.K0, sensors=(sensors[0], sensors[1]), safety=safety,
-                         payloads=(payloads[0], payloads[1]), ft=ft)
+                         payloads=(payloads[0], payloads[1]), ft=ft, lifecycle=lifecycle)
 
 
 SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin",
@@ -392,6 +396,9 @@ SAFETY_FIELDS = ("q_lower1", "q_upper1", "q_lower2", "q_upper2", "q_fault_margin
                  "retreat_distance", "qd_max", "v_tool_max", "track_warn", "track_time",
                  "stale_cycles")
 """Fields of ``nnvsic_safety``, in the order of the C struct."""
+
+LIFECYCLE_FIELDS = ("standoff", "approach_speed", "ramp_time")
+"""Fields of ``nnvsic_lifecycle`` (all real), in the order of the C struct."""
 
 FT_FIELDS = ("cutoff_hz", "tare_cycles", "tare_at_reset", "tare_max")
 """Fields of ``nnvsic_ft_params`` (nnvsic_ft.h), in the order of the C struct; the middle two
@@ -403,7 +410,8 @@ def range_values(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | Non
     return Values(cycle=np.asarray(rt.cycle if cycle is None else cycle, dtype=float),
                   offsets=lay.params.offsets,
                   sizes={f.name: f.size for f in lay.params.fields}, x_o0=rt.x_o0,
-                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety)
+                  vsic_K0=rt.vsic_k0, sensors=rt.sensors, safety=rt.safety,
+                  lifecycle=rt.lifecycle)
 
 
 def check_params(lay: CycleLayout, rt: RuntimeParams, cycle: npt.ArrayLike | None = None

@@ -17,6 +17,7 @@ compares the verdicts. This module imports nothing of modelgen (config.py import
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -188,6 +189,10 @@ RANGES: tuple[Range, ...] = (
     _r("safety.track_time", 0.0, BIG, "safety.track_time", "a duration"),
     _r("safety.stale_cycles", 1, INT32_MAX, "safety.stale_cycles", "an int32 count",
        kind="int"),
+    _r("lifecycle.standoff", 0.0, BIG, "lifecycle.standoff", "a distance"),
+    _r("lifecycle.approach_speed", POSITIVE, BIG, "lifecycle.approach_speed",
+       "a speed; 0 would never arrive"),
+    _r("lifecycle.ramp_time", 0.0, BIG, "lifecycle.ramp_time", "a duration; 0: a step"),
 )
 """Every parameter's range, cycle blocks first (in layout order), then the struct's fields."""
 
@@ -251,6 +256,7 @@ class Values:
     vsic_K0: float
     sensors: Sequence[tuple[Any, Any, float]]
     safety: Mapping[str, Any]
+    lifecycle: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     def block(self, name: str) -> list[np.ndarray]:
         """The values of entry ``name`` (one array; two for the sensors' fields)."""
@@ -259,6 +265,8 @@ class Values:
             return [np.asarray(s[k], dtype=float).reshape(-1) for s in self.sensors]
         if name.startswith("safety."):
             return [np.asarray(self.safety[name.split(".", 1)[1]], dtype=float).reshape(-1)]
+        if name.startswith("lifecycle."):
+            return [np.asarray(self.lifecycle[name.split(".", 1)[1]], dtype=float).reshape(-1)]
         if name == "x_o0":
             return [np.asarray(self.x_o0, dtype=float).reshape(-1)]
         if name == "vsic_K0":

@@ -89,6 +89,8 @@ def _with(rt: RuntimeParams, lay: Any, name: str, value: float) -> RuntimeParams
         s0: list[Any] = list(rt.sensors[0])
         s0[k] = value if field == "sign" else np.full(np.size(s0[k]), value)
         return dataclasses.replace(rt, sensors=(tuple(s0), rt.sensors[1]))
+    if struct == "lifecycle":
+        return dataclasses.replace(rt, lifecycle={**rt.lifecycle, field: value})
     safety = dict(rt.safety)
     old = safety[field]
     safety[field] = (np.full(np.size(old), value) if isinstance(old, np.ndarray)
@@ -221,12 +223,13 @@ def _values(rt: RuntimeParams, lay: Any, name: str) -> list[np.ndarray]:
 
 def test_the_table_covers_every_parameter(both: tuple[Controller, ReferenceController]) -> None:
     """Each block of the params vector and each field of the struct has an entry."""
-    from modelgen.cycle_layout import SAFETY_FIELDS
+    from modelgen.cycle_layout import LIFECYCLE_FIELDS, SAFETY_FIELDS
 
     lay = both[0].layout
     names = {r.name.partition(":")[0] for r in RANGES}
     assert {f.name for f in lay.params.fields} <= names
     assert {f"safety.{n}" for n in SAFETY_FIELDS} <= names
+    assert {f"lifecycle.{n}" for n in LIFECYCLE_FIELDS} <= names
     assert {"x_o0", "vsic_K0", "sensor.R_ts", "sensor.p_ts", "sensor.sign"} <= names
     assert BY_NAME["safety.stale_cycles"].hi == INT32_MAX
     # the theta0 parts tile the block

@@ -21,6 +21,7 @@ from modelgen.contract import STATUS
 from modelgen.reference.controller import ReferenceController
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.runtime import Controller
+from tests.lifecycle import to_hold
 from tests.tolerances import FLOAT32_DQ_ABS, FLOAT32_FI_ABS, RUNTIME_TWIN_REL
 
 REPO = Path(__file__).resolve().parents[1]
@@ -160,6 +161,7 @@ def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:
 
 def test_command_step_is_limited(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
+    to_hold(ctrl, lambda: _rest(ctrl))  # the trajectory inputs are followed in HOLD
     first = ctrl.step(**_rest(ctrl))
     args = _rest(ctrl)
     args["xod"][2] += 0.2
@@ -176,6 +178,8 @@ def test_two_controllers_do_not_interfere() -> None:
     a = Controller.from_config(method="nnvsic")
     b = Controller.from_config(method="nnvsic")
     c = Controller.from_config(method="nnvsic")
+    for ctrl in (a, b, c):
+        to_hold(ctrl, lambda ctrl=ctrl: _rest(ctrl))  # type: ignore[misc]
     for _ in range(30):
         ra = a.step(**_rest(a))
         args = _rest(b)
@@ -220,6 +224,7 @@ def test_binding_changes_params_only_through_set_params() -> None:
 
 def test_params_change_takes_effect_without_regeneration() -> None:
     ctrl = Controller.from_config(method="cic")
+    to_hold(ctrl, lambda: _rest(ctrl))  # full f_d
     lay = ctrl.layout.params
     p = lay.unpack(ctrl.params)
     p["f_d"] = np.array([15.0])
@@ -229,25 +234,35 @@ def test_params_change_takes_effect_without_regeneration() -> None:
 
 
 def test_c_and_python_twins_agree_along_a_loop_with_faults() -> None:
-    """500 cycles of a lagged servo on a spring box, with a NaN, a stale sensor and a push."""
+    """800 cycles of a lagged servo on a spring box, with a NaN, a stale sensor and a push.
+
+    The lifecycle runs along: GRASP at 0 (tare, approach, squeeze, hold), RELEASE at 600
+    (ramp down, back off, idle); the phases agree cycle by cycle.
+    """
     c = Controller.from_config(method="nnvsic")
     py = ReferenceController.from_config(method="nnvsic")
     args = _rest(c)
     centre = np.array(c.cfg.object.pose0[:3])
     kin = (ToolKinematics(c.arms[0]), ToolKinematics(c.arms[1]))
     seen = set()
+    phases: list[str] = []
     worst = 0.0
     seq = 0
-    for k in range(500):
+    assert c.command("grasp") == py.command("grasp") == 0
+    for k in range(800):
         seq += 0 if 200 <= k < 215 else 1  # a stale stretch
         step = dict(args)
         if k == 100:
             step["q1"] = args["q1"].copy()
             step["q1"][0] = np.nan
+        if k == 600:
+            assert c.command("release") == py.command("release") == 0
         rc = c.step(**step, seq1=seq, seq2=seq)
         rp = py.step(**step, seq1=seq, seq2=seq)
         assert rc.status == rp.status, (k, rc.status_name, rp.status_name)
+        assert rc.phase == rp.phase, (k, rc.phase_name, rp.phase_name)
         seen.add(rc.status_name)
+        phases.append(rc.phase_name[13:])
         for x, y in ((rc.q_cmd1, rp.q_cmd1), (rc.q_cmd2, rp.q_cmd2), (c.state, py.state)):
             worst = max(worst, float(np.max(np.abs(x - y) / (1.0 + np.abs(y)))))
         alpha = 0.22
@@ -256,10 +271,11 @@ def test_c_and_python_twins_agree_along_a_loop_with_faults() -> None:
         for i, sign in ((0, 1.0), (1, -1.0)):
             p_t, r_t, _ = kin[i](args[f"q{i + 1}"])
             pen = max(0.0, sign * (p_t[1] - centre[1]) + 0.10)
-            f_w = np.array([0.0, sign * 4500.0 * pen, 5.0 if 300 <= k < 320 else 0.0])
+            f_w = np.array([0.0, sign * 4500.0 * pen, 5.0 if 500 <= k < 520 else 0.0])
             args[f"w{i + 1}"] = np.concatenate([r_t.T @ f_w, np.zeros(3)])
-    assert {"NNVSIC_OK", "NNVSIC_W_CMD_LIMITED", "NNVSIC_E_NONFINITE",
-            "NNVSIC_E_STALE_SENSOR"} <= seen
+    assert {"NNVSIC_OK", "NNVSIC_E_NONFINITE", "NNVSIC_E_STALE_SENSOR"} <= seen
+    runs = [p for i, p in enumerate(phases) if i == 0 or phases[i - 1] != p]
+    assert runs == ["TARE", "APPROACH", "SQUEEZE", "HOLD", "RELEASE", "IDLE"], runs
     assert worst <= RUNTIME_TWIN_REL
 
 

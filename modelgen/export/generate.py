@@ -21,6 +21,7 @@ import numpy as np
 import modelgen
 from modelgen.config import DEFAULT_CONFIG, SceneConfig
 from modelgen.cycle_layout import (
+    LIFECYCLE_FIELDS,
     METHODS,
     SAFETY_FIELDS,
     Layout,
@@ -260,6 +261,9 @@ def _range_places(r: Range, params: Layout) -> list[tuple[str, str]]:
                  f"offsetof(nnvsic_sensor, {field})", n) for k in range(2)]
     size = {"1": "NNVSIC_NQ1", "2": "NNVSIC_NQ2"}[field[-1]] if field.startswith(
         ("q_lower", "q_upper")) else "1"
+    if struct == "lifecycle":
+        return [(f"offsetof(nnvsic_params, lifecycle) + offsetof(nnvsic_lifecycle, {field})",
+                 "1")]
     return [(f"offsetof(nnvsic_params, safety) + offsetof(nnvsic_safety, {field})", size)]
 
 
@@ -424,6 +428,8 @@ def render_tree(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel] | None = None,
                "tare_at_reset": str(int(rt.ft["tare_at_reset"])),
                "tare_max": repr(float(rt.ft["tare_max"]))},
         "safety": [_safety_field(name, rt.safety[name]) for name in SAFETY_FIELDS],
+        "lifecycle": [{"name": name, "vals": _reals([rt.lifecycle[name]])}
+                      for name in LIFECYCLE_FIELDS],
         "param_ranges": _range_rows(lay.params),
         "layouts": [_layout_context(lay.state), _layout_context(lay.params),
                     _layout_context(lay.diag)],

@@ -10,13 +10,22 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.contract import FLAGS, STATUS, STATUS_NAMES, StepResult
+from modelgen.contract import (
+    COMMANDS,
+    FLAGS,
+    PHASE,
+    PHASE_NAMES,
+    STATUS,
+    STATUS_NAMES,
+    StepResult,
+)
 from modelgen.cycle_layout import (
     METHODS,
     CycleLayout,
@@ -36,6 +45,19 @@ from modelgen.reference.sensor import sensor_to_world
 from modelgen.robots import ArmModel, build_scene
 
 Array = npt.NDArray[np.float64]
+
+STEPS_MAX = 2**30
+"""``NNVSIC_LIFECYCLE_STEPS_MAX``: the most cycles of the f_d ramp or of the approach."""
+
+
+def whole_cycles(x: float) -> int:
+    """``round(x)``, at least 1 and at most :data:`STEPS_MAX` (``whole_cycles`` in C)."""
+    if not x >= 1.5:
+        return 1
+    if x >= STEPS_MAX:
+        return STEPS_MAX
+    return int(x + 0.5)
+
 
 SIDES = (1.0, -1.0)
 """sigma_i: the inward grasp normal of arm i is sigma_i y_O."""
@@ -128,12 +150,21 @@ class ReferenceController:
             raise NnvsicError(f"nnvsic_set_params: {why}")
         self._runtime = copy.deepcopy(value)
 
-    def reset(self) -> None:
-        """Back to the initial state (docs/runtime.md, ``nnvsic_reset``)."""
+    def _lifecycle_rest(self) -> None:
+        """The state of a fresh grasp (``lifecycle_rest`` of runtime/src/nnvsic.c)."""
         lay = self.layout
         self.state = reset_state(lay, self._runtime.x_o0,
                                  self._params[lay.params.slice("nn_theta0")],
                                  self._runtime.vsic_k0)
+        self._x_frozen = np.array(self._runtime.x_o0, dtype=float).copy()
+        self._ramp_k = 0
+        self._gap_k = STEPS_MAX  # clamped to the stand-off's cycles
+        self._track_over = [0, 0]
+
+    def reset(self) -> None:
+        """Back to the initial state (docs/runtime.md, ``nnvsic_reset``): phase IDLE."""
+        lay = self.layout
+        self._lifecycle_rest()
         self._last_cmd = [self._params[lay.params.slice("q_rest1")].copy(),
                           self._params[lay.params.slice("q_rest2")].copy()]
         self._diag = lay.diag.zeros()
@@ -145,23 +176,91 @@ class ReferenceController:
         self._auto_seq = 0
         self.cycles = self.faults = self.warnings = 0
         ft = self._runtime.ft
-        self._ft = [ft_reset_state(int(ft["tare_cycles"]), bool(ft["tare_at_reset"]))
-                    for _ in range(2)]
-        self._track_over = [0, 0]
+        self._ft = [ft_reset_state(int(ft["tare_cycles"]), False) for _ in range(2)]
+        # the reset's window waits for the arms to be still
+        self._tare_wait = bool(ft["tare_at_reset"]) and int(ft["tare_cycles"]) >= 1
+        self._tare_next = PHASE["IDLE"]
+        self._phase = PHASE["IDLE"]
 
-    def tare(self) -> None:
-        """``nnvsic_tare``: the next ``tare_cycles`` steps take both sensors' bias.
+    @property
+    def phase(self) -> int:
+        """``nnvsic_phase``: the phase the next step runs in (``NNVSIC_PHASE_*``)."""
+        return self._phase
+
+    @property
+    def phase_name(self) -> str:
+        """The name of :attr:`phase`."""
+        return PHASE_NAMES[self._phase]
+
+    def _tare_pending(self) -> bool:
+        return self._tare_wait or any(s.tare_left > 0 for s in self._ft)
+
+    def _enter_tare(self, nxt: int) -> None:
+        if not self._tare_pending():
+            self._tare_wait = True
+        self._tare_next = nxt
+        self._phase = PHASE["TARE"]
+
+    def command(self, cmd: str | int) -> int:
+        """``nnvsic_command``: ``"grasp"``, ``"release"``, ``"tare"`` or ``"clear"``.
+
+        ``cmd`` may also be the ``NNVSIC_CMD_*`` value. Returns 0, or ``NNVSIC_E_PHASE`` when
+        the phase does not allow the command (nothing changed); docs/runtime.md, "Lifecycle".
 
         Raises
         ------
-        ValueError
-            When ``[ft] tare_cycles`` is 0 (tare is off; C: ``NNVSIC_E_ARG``).
+        NnvsicError
+            For an unknown command, or ``"tare"`` with tare off (C: ``NNVSIC_E_ARG``).
         """
-        n = int(self._runtime.ft["tare_cycles"])
-        if n < 1:
-            raise ValueError("tare is off ([ft] tare_cycles is 0)")
-        for s in self._ft:
-            s.start_tare(n)
+        code = COMMANDS.get(cmd, -1) if isinstance(cmd, str) else int(cmd)
+        if code not in COMMANDS.values():
+            raise NnvsicError(f"nnvsic_command({cmd}): NNVSIC_E_ARG")
+        ph = self._phase
+        refused = STATUS["NNVSIC_E_PHASE"]
+        if code == COMMANDS["grasp"]:
+            if ph != PHASE["IDLE"]:
+                return refused
+            if int(self._runtime.ft["tare_cycles"]) >= 1:
+                self._enter_tare(PHASE["APPROACH"])
+            else:
+                self._phase = PHASE["APPROACH"]
+        elif code == COMMANDS["release"]:
+            if ph == PHASE["TARE"]:
+                self._tare_wait = False
+                for s in self._ft:
+                    s.tare_left = 0
+                self._phase = PHASE["IDLE"]
+            elif ph in (PHASE["APPROACH"], PHASE["SQUEEZE"], PHASE["HOLD"]):
+                self._phase = PHASE["RELEASE"]
+            else:
+                return refused
+        elif code == COMMANDS["tare"]:
+            if int(self._runtime.ft["tare_cycles"]) < 1:
+                raise NnvsicError("nnvsic_tare: NNVSIC_E_ARG (tare is off: [ft] tare_cycles "
+                                  "is 0)")
+            if ph != PHASE["IDLE"]:
+                return refused
+            self._enter_tare(PHASE["IDLE"])
+        else:  # clear
+            if ph != PHASE["FAULT"]:
+                return refused
+            self._latch = None
+            self._lifecycle_rest()
+            self._phase = PHASE["IDLE"]
+        return STATUS["NNVSIC_OK"]
+
+    def tare(self) -> None:
+        """``nnvsic_tare``: in IDLE, a tare window at rest (phase TARE, then IDLE).
+
+        Raises
+        ------
+        NnvsicError
+            When tare is off (``[ft] tare_cycles`` 0) or the phase is not IDLE.
+        """
+        if int(self._runtime.ft["tare_cycles"]) < 1:
+            raise NnvsicError("nnvsic_tare: NNVSIC_E_ARG (tare is off: [ft] tare_cycles is 0)")
+        if self.command("tare") != 0:
+            raise NnvsicError("nnvsic_tare: NNVSIC_E_PHASE (it runs in IDLE only)")
 
     def ft_bias(self, arm: int) -> Array:
         """``nnvsic_ft_bias``: the bias of sensor ``arm`` (1 or 2) in its frame, (6,)."""
@@ -173,7 +272,9 @@ class ReferenceController:
 
     def _result(self, status: int, q1: Array, q2: Array, flags: int = 0,
                 sat: tuple[int, int] = (-1, -1), track: Array | None = None,
-                ft: tuple[Array, Array] | None = None) -> StepResult:
+                ft: tuple[Array, Array] | None = None,
+                phase: int | None = None) -> StepResult:
+        ph = self._phase if phase is None else phase
         if status < 0:
             self.faults += 1
         elif status > 0:
@@ -183,7 +284,8 @@ class ReferenceController:
                           diag=self.layout.diag.unpack(self._diag),
                           have_command=self._have_command, flags=flags, sat_joint=sat,
                           track_err=np.zeros(2) if track is None else track,
-                          ft=(self._ft[0].y.copy(), self._ft[1].y.copy()) if ft is None else ft)
+                          ft=(self._ft[0].y.copy(), self._ft[1].y.copy()) if ft is None else ft,
+                          phase=ph, phase_name=PHASE_NAMES[ph])
 
     def _fault(self, status: int) -> StepResult:
         return self._result(status, self._last_cmd[0], self._last_cmd[1])
@@ -229,7 +331,116 @@ class ReferenceController:
         cmds, _ = self._limit_both(cmds, q_meas, jacs)
         self._last_cmd = cmds
         self._have_command = True
-        return self._fault(STATUS["NNVSIC_E_FORCE_LIMIT"])
+        res = self._fault(STATUS["NNVSIC_E_FORCE_LIMIT"])
+        if latch.s >= float(sf["retreat_distance"]):
+            self._phase = PHASE["FAULT"]  # the retreat has ended (reported from the next)
+        return res
+
+    def _front_end(self, w: list[Array], poses: list[Any],
+                   ft_next: list[Any]) -> tuple[list[Array], list[Array], bool]:
+        """Step 5: both sensors through the front-end (``ft_next``), then the wrenches."""
+        po = self.layout.params.offsets
+        gain = lowpass_gain(float(self._runtime.ft["cutoff_hz"]), float(self._params[po["dt"]]))
+        ft_out = []
+        aborted = False
+        for k in range(2):
+            r_ts, _p_ts, sign = self._runtime.sensors[k]
+            mass, com = self._runtime.payloads[k]
+            rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
+            y, ab = ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
+                                    gravity=float(self._params[po["gravity"]]),
+                                    gain=gain, tare_max=float(self._runtime.ft["tare_max"]))
+            ft_out.append(y)
+            aborted = aborted or ab
+        forces = [self._sensor_to_world(k, ft_out[k], poses[k][1]) for k in range(2)]
+        return ft_out, forces, aborted
+
+    def _lifecycle_cycles(self) -> tuple[int, int]:
+        """Cycles of the f_d ramp and of the approach (``whole_cycles`` in C)."""
+        lc = self._runtime.lifecycle
+        dt = float(self._params[self.layout.params.offsets["dt"]])
+        return (whole_cycles(float(lc["ramp_time"]) / dt),
+                whole_cycles(float(lc["standoff"]) / (float(lc["approach_speed"]) * dt)))
+
+    def _phase_inputs(self, traj: list[Array]) -> tuple[int, int, Array, list[Array]]:
+        """The phase's inputs of the stages (``phase_inputs`` of runtime/src/nnvsic.c).
+
+        Returns the ramp's and the stand-off's steps, the params the stages see and the
+        object command (pose, rate, acceleration).
+        """
+        po = self.layout.params.offsets
+        n_ramp, n_gap = self._lifecycle_cycles()
+        r, g = min(self._ramp_k, n_ramp), min(self._gap_k, n_gap)
+        ph = self._phase
+        if ph in (PHASE["IDLE"], PHASE["TARE"]):
+            r, g = 0, n_gap
+        elif ph == PHASE["APPROACH"]:
+            r, g = 0, max(g - 1, 0)
+        elif ph == PHASE["SQUEEZE"]:
+            g, r = 0, min(r + 1, n_ramp)
+        elif ph == PHASE["HOLD"]:
+            g, r = 0, n_ramp
+        elif ph == PHASE["RELEASE"]:
+            if r > 0:
+                r -= 1
+            else:
+                g = min(g + 1, n_gap)
+        q = float(r) / float(n_ramp)
+        d = float(self._runtime.lifecycle["standoff"]) * (float(g) / float(n_gap))
+        cyc = self._params.copy()
+        cyc[po["f_d"]] = self._params[po["f_d"]] * q
+        cyc[po["r1"] + 1] = self._params[po["r1"] + 1] - d
+        cyc[po["r2"] + 1] = self._params[po["r2"] + 1] + d
+        if ph == PHASE["HOLD"]:
+            obj = traj
+        else:
+            obj = [self._x_frozen.copy(), np.zeros(6), np.zeros(6)]
+        return r, g, cyc, obj
+
+    def _rest_command(self, q_meas: list[Array], jacs: list[Array]
+                      ) -> tuple[list[Array], bool, bool]:
+        """IDLE, TARE: q_rest through the limits; (command, a limit acted, it moved)."""
+        lay = self.layout
+        rest = [np.minimum(np.maximum(self._params[lay.params.slice(f"q_rest{k}")],
+                                      self._params[lay.params.slice(f"q_lo{k}")]),
+                           self._params[lay.params.slice(f"q_hi{k}")]) for k in (1, 2)]
+        refs = self._last_cmd if self._have_command else q_meas
+        cmds, limited = self._limit_both(rest, q_meas, jacs)
+        moved = any(bool(np.any(cmds[k] != refs[k])) for k in range(2))
+        return cmds, limited != STATUS["NNVSIC_OK"], moved
+
+    def _retreat_step(self, q: list[Array], w: list[Array], traj: list[Array],
+                      poses: list[Any], jacs: list[Array]) -> StepResult:
+        """RETREAT, FAULT: the front-end live and committed, the stages for the diagnostics."""
+        ft_next = [s.copy() for s in self._ft]
+        _ft_out, forces, _ = self._front_end(w, poses, ft_next)
+        self._ft = ft_next
+        _q, _d, cyc, obj = self._phase_inputs(traj)
+        q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
+            q[0], q[1], forces[0], forces[1], obj[0], obj[1], obj[2], self.state, cyc)
+        f_i = diag[self.layout.diag.offsets["f_I"]]
+        if (all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next))
+                and np.isfinite(f_i)):
+            self._diag = diag
+        return self._retreat(q, jacs)
+
+    def _phase_end(self, phase: int, d: dict[str, Array]) -> None:
+        """The end of a committed step (``phase_end`` of runtime/src/nnvsic.c)."""
+        n_ramp, n_gap = self._lifecycle_cycles()
+        if phase == PHASE["TARE"]:
+            if not self._tare_wait and all(s.tare_left == 0 for s in self._ft):
+                self._phase = self._tare_next
+        elif phase == PHASE["APPROACH"]:
+            if self._gap_k == 0:
+                self._phase = PHASE["SQUEEZE"]
+        elif phase == PHASE["SQUEEZE"]:
+            if (self._ramp_k >= n_ramp and float(d["contact1"][0]) > 0.5
+                    and float(d["contact2"][0]) > 0.5):
+                self._phase = PHASE["HOLD"]
+        elif phase == PHASE["RELEASE"]:
+            if self._ramp_k == 0 and self._gap_k >= n_gap:
+                self._lifecycle_rest()
+                self._phase = PHASE["IDLE"]
 
     def step(self, q1: npt.ArrayLike, q2: npt.ArrayLike, w1: npt.ArrayLike, w2: npt.ArrayLike,
              xod: npt.ArrayLike, dxod: npt.ArrayLike, ddxod: npt.ArrayLike,
@@ -272,28 +483,31 @@ class ReferenceController:
         poses = [self._kin[k](q[k]) for k in range(2)]
         jacs = [poses[k][2] for k in range(2)]
         if self._latch is not None:
-            return self._retreat(q, jacs)
+            return self._retreat_step(q, w, traj, poses, jacs)
+        phase = self._phase
+        rest = phase in (PHASE["IDLE"], PHASE["TARE"])
 
-        # 5. the F/T front-end (committed with the state), then the wrenches on the object
-        flags = FLAGS["TARING"] if any(s.tare_left > 0 for s in self._ft) else 0
+        # 5. the F/T front-end (committed with the state), then the wrenches on the object;
+        # in IDLE and TARE a window asked for starts at the first cycle whose command stands
         ft_next = [s.copy() for s in self._ft]
-        po = self.layout.params.offsets
-        gain = lowpass_gain(float(self._runtime.ft["cutoff_hz"]), float(self._params[po["dt"]]))
-        ft_out = []
-        for k in range(2):
-            r_ts, _p_ts, sign = self._runtime.sensors[k]
-            mass, com = self._runtime.payloads[k]
-            rot_ws = poses[k][1] @ r_ts.reshape(3, 3, order="F")
-            y, aborted = ft_next[k].step(w[k], rot_ws, mass=mass, com=com, sign=sign,
-                                         gravity=float(self._params[po["gravity"]]),
-                                         gain=gain,
-                                         tare_max=float(self._runtime.ft["tare_max"]))
-            ft_out.append(y)
-            if aborted:
-                flags |= FLAGS["TARE_ABORTED"]
-        forces = [self._sensor_to_world(k, ft_out[k], poses[k][1]) for k in range(2)]
+        wait = self._tare_wait
+        if rest:
+            _c, _l, moved = self._rest_command(q, jacs)
+            if moved and any(s.tare_left > 0 for s in ft_next):
+                for s in ft_next:  # the window starts again once the command stands
+                    s.tare_left = 0
+                wait = True
+            elif not moved and wait:
+                for s in ft_next:
+                    s.start_tare(int(self._runtime.ft["tare_cycles"]))
+                wait = False
+        flags = FLAGS["TARING"] if any(s.tare_left > 0 for s in ft_next) else 0
+        ft_out, forces, aborted = self._front_end(w, poses, ft_next)
+        if aborted:
+            flags |= FLAGS["TARE_ABORTED"]
+        rk, gk, cyc, obj = self._phase_inputs(traj)
         q_cmd1, q_cmd2, state_next, diag = self._cycle.step(
-            q[0], q[1], forces[0], forces[1], traj[0], traj[1], traj[2], self.state, self._params)
+            q[0], q[1], forces[0], forces[1], obj[0], obj[1], obj[2], self.state, cyc)
         f_i = diag[lay.diag.offsets["f_I"]]
         if not (all(np.all(np.isfinite(v)) for v in (q_cmd1, q_cmd2, state_next))
                 and np.isfinite(f_i)):
@@ -307,8 +521,55 @@ class ReferenceController:
                 s=0.0, p0=[poses[k][0].copy() for k in range(2)],
                 n=[SIDES[k] * r_o[:, 1] for k in range(2)],
                 rot=[poses[k][1].copy() for k in range(2)])
+            self._tare_wait = False
+            for s in self._ft:
+                s.tare_left = 0
+            self._phase = PHASE["RETREAT"]
             return self._retreat(q, jacs)
 
+        if rest:
+            # IDLE, TARE: q_rest; no joint-limit or tracking warning
+            sat = [-1, -1]
+            track = np.zeros(2)
+            over = [0, 0]
+            cmds, acted, _moved = self._rest_command(q, jacs)
+            if acted:
+                flags |= FLAGS["CMD_LIMITED"]
+        else:
+            sat, track, over, flags = self._warnings(q_cmd1, q_cmd2, poses, d, flags)
+            # 9. command limits
+            cmds, limited = self._limit_both([q_cmd1, q_cmd2], q, jacs)
+            if limited != STATUS["NNVSIC_OK"]:
+                flags |= FLAGS["CMD_LIMITED"]
+        status = STATUS["NNVSIC_OK"]
+        for name, bits in (("NNVSIC_W_TRACKING", FLAGS["TRACKING1"] | FLAGS["TRACKING2"]),
+                           ("NNVSIC_W_JOINT_LIMIT", FLAGS["JOINT_LIMIT1"] | FLAGS["JOINT_LIMIT2"]),
+                           ("NNVSIC_W_CMD_LIMITED", FLAGS["CMD_LIMITED"])):
+            if flags & bits:
+                status = STATUS[name]
+                break
+        # 10. commit (IDLE and TARE keep the state of a fresh grasp), then the phase's end
+        self._track_over = over
+        self._ft = ft_next
+        self._tare_wait = wait
+        if not rest:
+            self.state = state_next
+        if phase == PHASE["HOLD"]:
+            self._x_frozen = traj[0].copy()
+        self._ramp_k, self._gap_k = rk, gk
+        self._last_cmd = cmds
+        self._diag = diag
+        self._have_command = True
+        res = self._result(status, cmds[0], cmds[1], flags, (sat[0], sat[1]), track,
+                           (ft_out[0], ft_out[1]), phase=phase)
+        self._phase_end(phase, d)
+        return res
+
+    def _warnings(self, q_cmd1: Array, q_cmd2: Array, poses: list[Any], d: dict[str, Array],
+                  flags: int) -> tuple[list[int], Array, list[int], int]:
+        """Step 8: a joint at its command limit, a tool point off its commanded point."""
+        sf = self._runtime.safety
+        po = self.layout.params.offsets
         # 8. warnings of the joint stage's command
         sat = []
         track = np.zeros(2)
@@ -326,23 +587,4 @@ class ReferenceController:
             over[k] = self._track_over[k] + 1 if (warn > 0.0 and track[k] > warn) else 0
             if over[k] > 0 and over[k] * dt >= float(sf["track_time"]):
                 flags |= FLAGS[f"TRACKING{k + 1}"]
-        # 9. command limits
-        cmds, limited = self._limit_both([q_cmd1, q_cmd2], q, jacs)
-        if limited != STATUS["NNVSIC_OK"]:
-            flags |= FLAGS["CMD_LIMITED"]
-        status = STATUS["NNVSIC_OK"]
-        for name, bits in (("NNVSIC_W_TRACKING", FLAGS["TRACKING1"] | FLAGS["TRACKING2"]),
-                           ("NNVSIC_W_JOINT_LIMIT", FLAGS["JOINT_LIMIT1"] | FLAGS["JOINT_LIMIT2"]),
-                           ("NNVSIC_W_CMD_LIMITED", FLAGS["CMD_LIMITED"])):
-            if flags & bits:
-                status = STATUS[name]
-                break
-        # 10. commit
-        self._track_over = over
-        self._ft = ft_next
-        self.state = state_next
-        self._last_cmd = cmds
-        self._diag = diag
-        self._have_command = True
-        return self._result(status, cmds[0], cmds[1], flags, (sat[0], sat[1]), track,
-                            (ft_out[0], ft_out[1]))
+        return sat, track, over, flags

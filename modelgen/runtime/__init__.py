@@ -19,9 +19,10 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.config import SceneConfig, load_config
-from modelgen.contract import STATUS_NAMES, StepResult
+from modelgen.contract import COMMANDS, PHASE_NAMES, STATUS, STATUS_NAMES, StepResult
 from modelgen.cycle_layout import (
     FT_FIELDS,
+    LIFECYCLE_FIELDS,
     METHODS,
     SAFETY_FIELDS,
     CycleLayout,
@@ -62,9 +63,13 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
                     *((name, _real) for name in SAFETY_FIELDS[4:-1]),
                     ("stale_cycles", ctypes.c_int32)]
 
+    class Lifecycle(ctypes.Structure):
+        _fields_ = [(name, _real) for name in LIFECYCLE_FIELDS]
+
     class Params(ctypes.Structure):
         _fields_ = [("cycle", _arr(n_params)), ("x_o0", _arr(6)), ("vsic_K0", _real),
-                    ("sensor", Sensor * 2), ("safety", Safety), ("ft", Ft)]
+                    ("sensor", Sensor * 2), ("safety", Safety), ("ft", Ft),
+                    ("lifecycle", Lifecycle)]
 
     class Input(ctypes.Structure):
         _fields_ = [("q1", _arr(n1)), ("q2", _arr(n2)), ("w1", _arr(6)), ("w2", _arr(6)),
@@ -75,7 +80,8 @@ def _structs(n1: int, n2: int, n_params: int, n_diag: int) -> tuple[type, type, 
         _fields_ = [("q_cmd1", _arr(n1)), ("q_cmd2", _arr(n2)), ("diag", _arr(n_diag)),
                     ("have_command", ctypes.c_int32), ("status", ctypes.c_int32),
                     ("flags", ctypes.c_uint32), ("sat_joint", ctypes.c_int32 * 2),
-                    ("track_err", _arr(2)), ("ft1", _arr(6)), ("ft2", _arr(6))]
+                    ("track_err", _arr(2)), ("ft1", _arr(6)), ("ft2", _arr(6)),
+                    ("phase", ctypes.c_int32)]
 
     return Safety, Params, Input, Output
 
@@ -96,6 +102,8 @@ def fill_params(c_params: ctypes.Structure, rt: RuntimeParams) -> None:
         setting = rt.ft[name]
         setattr(q.ft, name, float(setting) if name in ("cutoff_hz", "tare_max")
                 else int(setting))
+    for name in LIFECYCLE_FIELDS:
+        setattr(q.lifecycle, name, float(rt.lifecycle[name]))
     for name in SAFETY_FIELDS:
         value = rt.safety[name]
         if isinstance(value, np.ndarray):
@@ -198,6 +206,10 @@ class Controller:
         lib.nnvsic_set_params.restype = ctypes.c_int
         lib.nnvsic_get_params.argtypes = [ctypes.c_void_p]
         lib.nnvsic_get_params.restype = ctypes.POINTER(params_t)
+        lib.nnvsic_command.argtypes = [ctypes.c_void_p, ctypes.c_int]
+        lib.nnvsic_command.restype = ctypes.c_int
+        lib.nnvsic_phase.argtypes = [ctypes.c_void_p]
+        lib.nnvsic_phase.restype = ctypes.c_int
         self._seq = 0
         status = lib.nnvsic_init(self._ctx, ctypes.byref(self.c_params), METHOD_INDEX[method])
         if status != 0:
@@ -242,9 +254,11 @@ class Controller:
                                       "tare_cycles": int(q.ft.tare_cycles),
                                       "tare_at_reset": int(q.ft.tare_at_reset),
                                       "tare_max": float(q.ft.tare_max)}
+        lifecycle = {name: float(getattr(q.lifecycle, name)) for name in LIFECYCLE_FIELDS}
         return RuntimeParams(cycle=np.array(q.cycle[:]), x_o0=np.array(q.x_o0[:]),
                              vsic_k0=float(q.vsic_K0), sensors=(sensors[0], sensors[1]),
-                             safety=safety, payloads=(payloads[0], payloads[1]), ft=ft)
+                             safety=safety, payloads=(payloads[0], payloads[1]), ft=ft,
+                             lifecycle=lifecycle)
 
     def apply_params(self) -> None:
         """Hand :attr:`c_params` to ``nnvsic_set_params``: effective at the next step.
@@ -290,11 +304,44 @@ class Controller:
             raise NnvsicError(f"nnvsic_reset: {STATUS_NAMES.get(status, status)}")
 
     def tare(self) -> None:
-        """``nnvsic_tare``: the next ``ft.tare_cycles`` steps take both sensors' bias."""
+        """``nnvsic_tare``: in IDLE, a tare window at rest (phase TARE, then IDLE).
+
+        Raises
+        ------
+        NnvsicError
+            When tare is off (``[ft] tare_cycles`` 0) or the phase is not IDLE.
+        """
         status = self.model.lib.nnvsic_tare(self._ctx)
         if status != 0:
             raise NnvsicError(f"nnvsic_tare: {STATUS_NAMES.get(status, status)} (tare is off "
-                              "when [ft] tare_cycles is 0)")
+                              "when [ft] tare_cycles is 0; it runs in IDLE only)")
+
+    def command(self, cmd: str | int) -> int:
+        """``nnvsic_command``: ``"grasp"``, ``"release"``, ``"tare"`` or ``"clear"``.
+
+        ``cmd`` may also be the ``NNVSIC_CMD_*`` value. Returns the status: 0, or
+        ``NNVSIC_E_PHASE`` (-12: the phase does not allow it, nothing changed).
+
+        Raises
+        ------
+        NnvsicError
+            For an unknown command (NNVSIC_E_ARG), or ``"tare"`` with tare off.
+        """
+        code = COMMANDS[cmd] if isinstance(cmd, str) else int(cmd)
+        status = int(self.model.lib.nnvsic_command(self._ctx, code))
+        if status not in (0, STATUS["NNVSIC_E_PHASE"]):
+            raise NnvsicError(f"nnvsic_command({cmd}): {STATUS_NAMES.get(status, status)}")
+        return status
+
+    @property
+    def phase(self) -> int:
+        """``nnvsic_phase``: the phase the next step runs in (``NNVSIC_PHASE_*``)."""
+        return int(self.model.lib.nnvsic_phase(self._ctx))
+
+    @property
+    def phase_name(self) -> str:
+        """The name of :attr:`phase` (``"NNVSIC_PHASE_IDLE"``, ...)."""
+        return PHASE_NAMES[self.phase]
 
     def ft_bias(self, arm: int) -> Array:
         """``nnvsic_ft_bias``: the bias of sensor ``arm`` (1 or 2) in its frame, (6,) N, N m."""
@@ -337,4 +384,5 @@ class Controller:
             have_command=bool(out.have_command), flags=int(out.flags),
             sat_joint=(int(out.sat_joint[0]), int(out.sat_joint[1])),
             track_err=np.array(out.track_err[:], dtype=float),
-            ft=(np.array(out.ft1[:], dtype=float), np.array(out.ft2[:], dtype=float)))
+            ft=(np.array(out.ft1[:], dtype=float), np.array(out.ft2[:], dtype=float)),
+            phase=int(out.phase), phase_name=PHASE_NAMES.get(int(out.phase), "?"))

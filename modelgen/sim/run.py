@@ -176,6 +176,10 @@ class ControllerLike(Protocol):
         """Back to the initial state."""
         ...
 
+    def command(self, cmd: str | int) -> int:
+        """A lifecycle command (``nnvsic_command``); returns the status."""
+        ...
+
 
 def make_controller(backend: str, method: str, config: str | Path | None = None
                     ) -> ControllerLike:
@@ -410,6 +414,8 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
         q1, q2 = world.read_joints()
         w1, w2 = world.read_sensors()
         xod, dxod, ddxod = traj(t)
+        if k == 0:
+            ctrl.command("grasp")  # the paper's timeline: grasp at t = 0 (docs/runtime.md)
         r = ctrl.step(q1, q2, w1, w2, xod, dxod, ddxod, seq1=k + 1, seq2=k + 1)
         d = r.diag
         k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")

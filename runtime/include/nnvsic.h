@@ -56,6 +56,21 @@ typedef struct {
     int32_t stale_cycles;         /**< cycles without a new sensor sequence number: fault */
 } nnvsic_safety;
 
+/** The task lifecycle (docs/runtime.md, "Lifecycle"; config [lifecycle]). */
+typedef struct {
+    nnvsic_real standoff;       /**< distance of the tools outside the estimated surface,
+                                     along the grasp normals, where the approach starts and
+                                     the release ends (m; the rest pose's stand-off) */
+    nnvsic_real approach_speed; /**< speed at which the approach closes, and the release
+                                     opens, the stand-off (m/s) */
+    nnvsic_real ramp_time;      /**< time of the f_d ramp up (SQUEEZE) and down (RELEASE)
+                                     (s; 0: a step) */
+} nnvsic_lifecycle;
+
+/** The most cycles of the f_d ramp or of the approach (their counts are rounded to whole
+ *  cycles, at least 1, at most this). */
+#define NNVSIC_LIFECYCLE_STEPS_MAX 1073741824
+
 /** Every parameter of the controller; nnvsic_default_params holds the config's values. */
 typedef struct {
     nnvsic_real cycle[NNVSIC_PARAM_SIZE]; /**< gains of the cycle, NNVSIC_PARAM_* offsets */
@@ -64,6 +79,7 @@ typedef struct {
     nnvsic_sensor sensor[2];              /**< F/T sensors of arm 1 and arm 2 */
     nnvsic_safety safety;                 /**< safety layer */
     nnvsic_ft_params ft;                  /**< F/T front-end (nnvsic_ft.h) */
+    nnvsic_lifecycle lifecycle;           /**< the task lifecycle */
 } nnvsic_params;
 
 /** Bits of nnvsic_output.flags: the warnings of the cycle, and the tare in progress. */
@@ -133,6 +149,7 @@ typedef struct {
                                              to its commanded point, {W} (m), this cycle */
     nnvsic_real ft1[6];                 /**< front-end output of sensor 1, S_1 (N, N m) */
     nnvsic_real ft2[6];                 /**< front-end output of sensor 2, S_2 (N, N m) */
+    int32_t phase;                      /**< the NNVSIC_PHASE_* this cycle ran in */
 } nnvsic_output;
 
 /** The controller's context. Caller-owned; read it through the API, never write it. */
@@ -175,6 +192,22 @@ typedef struct {
                                                      command by more than track_warn */
     nnvsic_ft_state ft[2];                      /**< F/T front-end of sensor 1 and 2 */
     nnvsic_ft_state ft_next[2];                 /**< the cycle's front-end, before commit */
+    int32_t phase;                              /**< NNVSIC_PHASE_* of the next cycle */
+    int32_t tare_next;                          /**< TARE: the phase after the window
+                                                     (NNVSIC_PHASE_APPROACH or _IDLE) */
+    int32_t tare_wait;                          /**< 1: a tare window is asked for and starts
+                                                     at the first cycle whose command does not
+                                                     move */
+    int32_t ramp_k;                             /**< the f_d ramp's step: the cycle sees f_d
+                                                     ramp_k / round(ramp_time / dt) */
+    int32_t gap_k;                              /**< the stand-off's step: the tool references
+                                                     lie standoff gap_k / round(standoff /
+                                                     (approach_speed dt)) outside the
+                                                     estimated surface */
+    nnvsic_real x_frozen[6];                    /**< the object command outside HOLD: x_o0,
+                                                     then the last xod of HOLD (m, rad) */
+    nnvsic_real cycle_in[NNVSIC_PARAM_SIZE];    /**< the params the stages see: f_d scaled,
+                                                     r1, r2 moved out by the offset */
 } nnvsic_ctx;
 
 /* The real type of the generated code and of this API must be the same (a build with only
@@ -224,8 +257,9 @@ nnvsic_status nnvsic_init_abi(nnvsic_ctx *ctx, const nnvsic_params *params, int 
 nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int method);
 
 /**
- * @brief Back to the initial state: object command at x_o0, offsets zero, WNN at theta0,
- *        VSIC stiffness K0, no command yet, counters and the latched fault cleared.
+ * @brief Back to the initial state: phase IDLE, object command at x_o0, offsets zero, WNN at
+ *        theta0, VSIC stiffness K0, no command yet, counters and the latched fault cleared
+ *        (with ft.tare_at_reset a tare window waits for the arms to be still).
  * @return NNVSIC_OK, NNVSIC_E_ARG or NNVSIC_E_NOT_INIT.
  */
 nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
@@ -242,12 +276,30 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx);
 nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out);
 
 /**
- * @brief Start a tare of both F/T sensors: the next params->ft.tare_cycles calls average the
- *        gravity-compensated readings, which then become the bias (nnvsic_ft.h). Call it
- *        only while neither tool touches anything. Output bit NNVSIC_FLAG_TARING is set
- *        while the window runs.
- * @return NNVSIC_OK; NNVSIC_E_ARG (NULL, or ft.tare_cycles is 0: tare is off);
+ * @brief Drive the task lifecycle (docs/runtime.md, "Lifecycle", has the table of phase x
+ *        command): NNVSIC_CMD_GRASP, _RELEASE, _TARE or _CLEAR. The new phase acts from the
+ *        next nnvsic_step.
+ * @return NNVSIC_OK; NNVSIC_E_PHASE (the phase does not allow the command: nothing changed);
+ *         NNVSIC_E_ARG (NULL, an unknown command, NNVSIC_CMD_TARE with ft.tare_cycles 0);
  *         NNVSIC_E_NOT_INIT.
+ */
+nnvsic_status nnvsic_command(nnvsic_ctx *ctx, int cmd);
+
+/** @brief The phase the next nnvsic_step runs in (NNVSIC_PHASE_*); -1 if ctx is NULL or not
+ *         initialised. */
+int nnvsic_phase(const nnvsic_ctx *ctx);
+
+/** @brief Name of a phase ("NNVSIC_PHASE_IDLE", ...; "NNVSIC_PHASE_UNKNOWN" otherwise). */
+const char *nnvsic_phase_name(int phase);
+
+/**
+ * @brief nnvsic_command(ctx, NNVSIC_CMD_TARE): a tare of both F/T sensors at rest, in IDLE.
+ *        The window (params->ft.tare_cycles calls) starts at the first cycle whose command
+ *        does not move and averages the gravity-compensated readings, which then become the
+ *        bias (nnvsic_ft.h); the phase is TARE meanwhile, then IDLE. Output bit
+ *        NNVSIC_FLAG_TARING is set while the window runs.
+ * @return NNVSIC_OK; NNVSIC_E_PHASE (not IDLE); NNVSIC_E_ARG (NULL, or ft.tare_cycles is 0:
+ *         tare is off); NNVSIC_E_NOT_INIT.
  */
 nnvsic_status nnvsic_tare(nnvsic_ctx *ctx);
 

@@ -51,9 +51,42 @@ typedef enum {
                                       of another build (scene, precision or struct layout
                                       differ from the library's); the context stays
                                       uninitialised, so nnvsic_step never runs */
-    NNVSIC_E_METHOD = -11        /**< a known method (NNVSIC_METHOD_*) that this build does
+    NNVSIC_E_METHOD = -11,       /**< a known method (NNVSIC_METHOD_*) that this build does
                                       not hold: generate with --methods naming it */
+    NNVSIC_E_PHASE = -12         /**< nnvsic_command (nnvsic_tare): a command that the current
+                                      phase does not allow; nothing changed (docs/runtime.md,
+                                      "Lifecycle") */
 } nnvsic_status;
+
+/**
+ * Phases of the task lifecycle (nnvsic_output.phase, nnvsic_phase). After nnvsic_init and
+ * nnvsic_reset the context is IDLE; nnvsic_command moves it on (docs/runtime.md, "Lifecycle").
+ */
+typedef enum {
+    NNVSIC_PHASE_IDLE = 0,     /**< holds q_rest, no squeeze; the object command stays at x_o0 */
+    NNVSIC_PHASE_TARE = 1,     /**< as IDLE while a tare window runs with the arms still */
+    NNVSIC_PHASE_APPROACH = 2, /**< the tools close the stand-off at approach_speed, f_d = 0 */
+    NNVSIC_PHASE_SQUEEZE = 3,  /**< f_d ramps up over ramp_time; HOLD once done and both tools
+                                    in contact */
+    NNVSIC_PHASE_HOLD = 4,     /**< full f_d; the trajectory inputs are followed */
+    NNVSIC_PHASE_RELEASE = 5,  /**< f_d ramps down over ramp_time, then the tools back off to
+                                    the stand-off; then IDLE */
+    NNVSIC_PHASE_RETREAT = 6,  /**< NNVSIC_E_FORCE_LIMIT latched: the retreat runs */
+    NNVSIC_PHASE_FAULT = 7     /**< the retreat ended; NNVSIC_CMD_CLEAR (or nnvsic_reset) goes
+                                    back to IDLE */
+} nnvsic_phase_id;
+
+/** Number of phases (NNVSIC_PHASE_* are 0 .. NNVSIC_N_PHASES - 1). */
+#define NNVSIC_N_PHASES 8
+
+/** Commands of nnvsic_command (0 is none: an unset int is refused). */
+typedef enum {
+    NNVSIC_CMD_GRASP = 1,   /**< IDLE: tare at rest (when tare is on), approach, squeeze, hold */
+    NNVSIC_CMD_RELEASE = 2, /**< APPROACH, SQUEEZE, HOLD: release, back off, IDLE; TARE: cancel
+                                 the window (the old bias stays), IDLE */
+    NNVSIC_CMD_TARE = 3,    /**< IDLE: a tare window at rest, then IDLE (as nnvsic_tare) */
+    NNVSIC_CMD_CLEAR = 4    /**< FAULT: clear the latched force fault, IDLE */
+} nnvsic_command_id;
 
 #ifdef __cplusplus
 }

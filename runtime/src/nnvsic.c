@@ -180,6 +180,7 @@ static void hold_outputs(const nnvsic_ctx *ctx, nnvsic_output *out, nnvsic_statu
     out->track_err[0] = out->track_err[1] = 0;
     copy(out->ft1, ctx->ft[0].y, 6);
     copy(out->ft2, ctx->ft[1].y, 6);
+    out->phase = ctx->phase;
 }
 
 /* The first joint of an arm whose command (the joint stage's, before step 8) sits at its
@@ -243,7 +244,338 @@ static nnvsic_status retreat(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_out
     copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
     copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
     ctx->have_command = 1;
-    return fault(ctx, out, NNVSIC_E_FORCE_LIMIT);
+    (void)fault(ctx, out, NNVSIC_E_FORCE_LIMIT);
+    if (ctx->retreat_s >= s->retreat_distance) {
+        ctx->phase = NNVSIC_PHASE_FAULT; /* the retreat has ended (reported from the next) */
+    }
+    return NNVSIC_E_FORCE_LIMIT;
+}
+
+/* ---- the task lifecycle (docs/runtime.md, "Lifecycle") -------------------------------- */
+
+/* The controller state of a fresh grasp: x_om = x_o0, offsets and rates zero, WNN at theta0,
+ * VSIC stiffness K0; the object command x_o0; no squeeze, the tools at the stand-off. */
+static void lifecycle_rest(nnvsic_ctx *ctx)
+{
+    const nnvsic_real *c = ctx->params.cycle;
+    int i;
+    for (i = 0; i < NNVSIC_STATE_SIZE; ++i) {
+        ctx->state[i] = 0;
+    }
+    copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params.x_o0, 6);
+    copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
+    copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
+    ctx->state[NNVSIC_STATE_K1] = ctx->params.vsic_K0;
+    ctx->state[NNVSIC_STATE_K2] = ctx->params.vsic_K0;
+    copy(ctx->x_frozen, ctx->params.x_o0, 6);
+    ctx->ramp_k = 0;
+    ctx->gap_k = NNVSIC_LIFECYCLE_STEPS_MAX; /* clamped to the stand-off's cycles */
+    ctx->track_over[0] = ctx->track_over[1] = 0;
+}
+
+/* 1 while a tare window runs or waits to start. */
+static int tare_pending(const nnvsic_ctx *ctx)
+{
+    return ctx->tare_wait || ctx->ft[0].tare_left > 0 || ctx->ft[1].tare_left > 0;
+}
+
+/* TARE with the phase that follows the window (a window already asked for is kept). */
+static void enter_tare(nnvsic_ctx *ctx, int32_t next)
+{
+    if (!tare_pending(ctx)) {
+        ctx->tare_wait = 1;
+    }
+    ctx->tare_next = next;
+    ctx->phase = NNVSIC_PHASE_TARE;
+}
+
+nnvsic_status nnvsic_command(nnvsic_ctx *ctx, int cmd)
+{
+    int32_t ph;
+    if (ctx == NULL) {
+        return NNVSIC_E_ARG;
+    }
+    if (ctx->initialised != 1) {
+        return NNVSIC_E_NOT_INIT;
+    }
+    if (cmd < NNVSIC_CMD_GRASP || cmd > NNVSIC_CMD_CLEAR) {
+        return NNVSIC_E_ARG;
+    }
+    ph = ctx->phase;
+    switch (cmd) {
+    case NNVSIC_CMD_GRASP:
+        if (ph != NNVSIC_PHASE_IDLE) {
+            return NNVSIC_E_PHASE;
+        }
+        if (ctx->params.ft.tare_cycles >= 1) {
+            enter_tare(ctx, NNVSIC_PHASE_APPROACH);
+        } else {
+            ctx->phase = NNVSIC_PHASE_APPROACH;
+        }
+        return NNVSIC_OK;
+    case NNVSIC_CMD_RELEASE:
+        if (ph == NNVSIC_PHASE_TARE) {
+            /* cancel the window: the old bias stays */
+            ctx->tare_wait = 0;
+            ctx->ft[0].tare_left = ctx->ft[1].tare_left = 0;
+            ctx->phase = NNVSIC_PHASE_IDLE;
+            return NNVSIC_OK;
+        }
+        if (ph != NNVSIC_PHASE_APPROACH && ph != NNVSIC_PHASE_SQUEEZE &&
+            ph != NNVSIC_PHASE_HOLD) {
+            return NNVSIC_E_PHASE;
+        }
+        ctx->phase = NNVSIC_PHASE_RELEASE;
+        return NNVSIC_OK;
+    case NNVSIC_CMD_TARE:
+        if (ctx->params.ft.tare_cycles < 1) {
+            return NNVSIC_E_ARG;
+        }
+        if (ph != NNVSIC_PHASE_IDLE) {
+            return NNVSIC_E_PHASE;
+        }
+        enter_tare(ctx, NNVSIC_PHASE_IDLE);
+        return NNVSIC_OK;
+    default: /* NNVSIC_CMD_CLEAR */
+        if (ph != NNVSIC_PHASE_FAULT) {
+            return NNVSIC_E_PHASE;
+        }
+        ctx->latched = 0;
+        ctx->retreat_s = 0;
+        lifecycle_rest(ctx);
+        ctx->phase = NNVSIC_PHASE_IDLE;
+        return NNVSIC_OK;
+    }
+}
+
+int nnvsic_phase(const nnvsic_ctx *ctx)
+{
+    return (ctx == NULL || ctx->initialised != 1) ? -1 : (int)ctx->phase;
+}
+
+const char *nnvsic_phase_name(int phase)
+{
+    switch (phase) {
+    case NNVSIC_PHASE_IDLE:
+        return "NNVSIC_PHASE_IDLE";
+    case NNVSIC_PHASE_TARE:
+        return "NNVSIC_PHASE_TARE";
+    case NNVSIC_PHASE_APPROACH:
+        return "NNVSIC_PHASE_APPROACH";
+    case NNVSIC_PHASE_SQUEEZE:
+        return "NNVSIC_PHASE_SQUEEZE";
+    case NNVSIC_PHASE_HOLD:
+        return "NNVSIC_PHASE_HOLD";
+    case NNVSIC_PHASE_RELEASE:
+        return "NNVSIC_PHASE_RELEASE";
+    case NNVSIC_PHASE_RETREAT:
+        return "NNVSIC_PHASE_RETREAT";
+    case NNVSIC_PHASE_FAULT:
+        return "NNVSIC_PHASE_FAULT";
+    default:
+        return "NNVSIC_PHASE_UNKNOWN";
+    }
+}
+
+static const nnvsic_real ZERO6[6] = {0, 0, 0, 0, 0, 0};
+
+/* round(x), at least 1 and at most NNVSIC_LIFECYCLE_STEPS_MAX: the ramp and the approach
+ * run in whole cycles, so a float32 and a double build change phase at the same cycle. */
+static int32_t whole_cycles(nnvsic_real x)
+{
+    if (!(x >= NNVSIC_R(1.5))) {
+        return 1;
+    }
+    if (x >= (nnvsic_real)NNVSIC_LIFECYCLE_STEPS_MAX) {
+        return NNVSIC_LIFECYCLE_STEPS_MAX;
+    }
+    return (int32_t)(x + NNVSIC_R(0.5));
+}
+
+/* The inputs the stages see in this cycle's phase (docs/runtime.md, "Lifecycle"): the ramp
+ * step *rk of n_ramp (f_d times rk / n_ramp) and the stand-off step *gk of n_gap (the
+ * stand-off times gk / n_gap), the values this cycle commits, go into ctx->cycle_in; *xod..
+ * the object command (the trajectory inputs in HOLD only). */
+static void phase_inputs(nnvsic_ctx *ctx, const nnvsic_input *in, int32_t *rk, int32_t *gk,
+                         const nnvsic_real **xod, const nnvsic_real **dxod,
+                         const nnvsic_real **ddxod)
+{
+    const nnvsic_params *prm = &ctx->params;
+    const nnvsic_lifecycle *lc = &prm->lifecycle;
+    const nnvsic_real dt = prm->cycle[NNVSIC_PARAM_DT];
+    const int32_t n_ramp = whole_cycles(lc->ramp_time / dt);
+    const int32_t n_gap = whole_cycles(lc->standoff / (lc->approach_speed * dt));
+    int32_t r = ctx->ramp_k < n_ramp ? ctx->ramp_k : n_ramp;
+    int32_t g = ctx->gap_k < n_gap ? ctx->gap_k : n_gap;
+    nnvsic_real q, d;
+    switch (ctx->phase) {
+    case NNVSIC_PHASE_IDLE:
+    case NNVSIC_PHASE_TARE:
+        r = 0;
+        g = n_gap;
+        break;
+    case NNVSIC_PHASE_APPROACH:
+        r = 0;
+        g = g > 0 ? g - 1 : 0;
+        break;
+    case NNVSIC_PHASE_SQUEEZE:
+        g = 0;
+        r = r < n_ramp ? r + 1 : n_ramp;
+        break;
+    case NNVSIC_PHASE_HOLD:
+        g = 0;
+        r = n_ramp;
+        break;
+    case NNVSIC_PHASE_RELEASE:
+        if (r > 0) {
+            r = r - 1;
+        } else {
+            g = g < n_gap ? g + 1 : n_gap;
+        }
+        break;
+    default: /* RETREAT, FAULT: as at the latch (the stages run for the diagnostics only) */
+        break;
+    }
+    *rk = r;
+    *gk = g;
+    q = (nnvsic_real)r / (nnvsic_real)n_ramp;
+    d = lc->standoff * ((nnvsic_real)g / (nnvsic_real)n_gap);
+    copy(ctx->cycle_in, prm->cycle, NNVSIC_PARAM_SIZE);
+    ctx->cycle_in[NNVSIC_PARAM_F_D] = prm->cycle[NNVSIC_PARAM_F_D] * q;
+    /* r_i moves out along the grasp normal sigma_i y_O: arm 1 towards -y_O, arm 2 +y_O */
+    ctx->cycle_in[NNVSIC_PARAM_R1 + 1] = prm->cycle[NNVSIC_PARAM_R1 + 1] - d;
+    ctx->cycle_in[NNVSIC_PARAM_R2 + 1] = prm->cycle[NNVSIC_PARAM_R2 + 1] + d;
+    if (ctx->phase == NNVSIC_PHASE_HOLD) {
+        *xod = in->xod;
+        *dxod = in->dxod;
+        *ddxod = in->ddxod;
+    } else {
+        *xod = ctx->x_frozen;
+        *dxod = ZERO6;
+        *ddxod = ZERO6;
+    }
+}
+
+/* IDLE and TARE: the command is q_rest (clamped into [q_lo, q_hi]) through the command limits, into ctx->q_cmd1/2.
+ * Returns 1 if a limit acted; *moved is 1 if the command differs from its reference. */
+static int rest_command(nnvsic_ctx *ctx, const nnvsic_input *in, int *moved)
+{
+    const nnvsic_real *c = ctx->params.cycle;
+    const nnvsic_real *ref1 = ctx->have_command ? ctx->last_cmd1 : in->q1;
+    const nnvsic_real *ref2 = ctx->have_command ? ctx->last_cmd2 : in->q2;
+    int i, acted;
+    /* q_rest inside the command range [q_lo, q_hi], as the joint stage clamps */
+    for (i = 0; i < NQ1; ++i) {
+        nnvsic_real v = c[NNVSIC_PARAM_Q_REST1 + i];
+        v = v < c[NNVSIC_PARAM_Q_LO1 + i] ? c[NNVSIC_PARAM_Q_LO1 + i] : v;
+        ctx->q_cmd1[i] = v > c[NNVSIC_PARAM_Q_HI1 + i] ? c[NNVSIC_PARAM_Q_HI1 + i] : v;
+    }
+    for (i = 0; i < NQ2; ++i) {
+        nnvsic_real v = c[NNVSIC_PARAM_Q_REST2 + i];
+        v = v < c[NNVSIC_PARAM_Q_LO2 + i] ? c[NNVSIC_PARAM_Q_LO2 + i] : v;
+        ctx->q_cmd2[i] = v > c[NNVSIC_PARAM_Q_HI2 + i] ? c[NNVSIC_PARAM_Q_HI2 + i] : v;
+    }
+    acted = limit_commands(ctx, in) != NNVSIC_OK;
+    *moved = 0;
+    for (i = 0; i < NQ1; ++i) {
+        *moved |= ctx->q_cmd1[i] != ref1[i];
+    }
+    for (i = 0; i < NQ2; ++i) {
+        *moved |= ctx->q_cmd2[i] != ref2[i];
+    }
+    return acted;
+}
+
+/* Step 5's front-end of both sensors into ctx->ft_next and out->ft1/2, then the wrenches on
+ * the object into ctx->F. Returns 1 if a tare window refused a contact. */
+static int front_end(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
+{
+    const nnvsic_params *prm = &ctx->params;
+    int aborted =
+        nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
+                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1,
+                       out->ft1) |
+        nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
+                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2,
+                       out->ft2);
+    sensor_to_world(&prm->sensor[0], ctx->R[0], out->ft1, ctx->F[0]);
+    sensor_to_world(&prm->sensor[1], ctx->R[1], out->ft2, ctx->F[1]);
+    return aborted;
+}
+
+/* Step 6: the generated stages on ctx->cycle_in, into ctx->q_cmd1/2, ctx->state_next and
+ * out->diag. NNVSIC_E_EVAL when one fails or gives a NaN or Inf (command, state, f_I). */
+static nnvsic_status run_stages(nnvsic_ctx *ctx, const nnvsic_real *xod,
+                                const nnvsic_real *dxod, const nnvsic_real *ddxod,
+                                nnvsic_output *out)
+{
+    nnvsic_cycle_out cout;
+    cout.q_cmd1 = ctx->q_cmd1;
+    cout.q_cmd2 = ctx->q_cmd2;
+    cout.state_next = ctx->state_next;
+    cout.diag = out->diag;
+    if (nnvsic_cycle_stages(ctx->method, &ctx->kin, ctx->F[0], ctx->F[1], xod, dxod, ddxod,
+                            ctx->state, ctx->cycle_in, &cout, &ctx->work) != NNVSIC_OK ||
+        !(nonfinite(ctx->q_cmd1, NQ1) + nonfinite(ctx->q_cmd2, NQ2) +
+              nonfinite(ctx->state_next, NNVSIC_STATE_SIZE) ==
+          0) ||
+        !isfinite(out->diag[NNVSIC_DIAG_F_I])) {
+        return NNVSIC_E_EVAL;
+    }
+    return NNVSIC_OK;
+}
+
+/* A step of RETREAT or FAULT: the front-end runs and is committed, the stages run on the
+ * state as it was (not committed) for the diagnostics, then the retreat command. */
+static nnvsic_status retreat_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output *out)
+{
+    const nnvsic_real *xod, *dxod, *ddxod;
+    int32_t rk, gk;
+    ctx->ft_next[0] = ctx->ft[0];
+    ctx->ft_next[1] = ctx->ft[1];
+    (void)front_end(ctx, in, out);
+    ctx->ft[0] = ctx->ft_next[0];
+    ctx->ft[1] = ctx->ft_next[1];
+    phase_inputs(ctx, in, &rk, &gk, &xod, &dxod, &ddxod);
+    if (run_stages(ctx, xod, dxod, ddxod, out) == NNVSIC_OK) {
+        copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
+    }
+    return retreat(ctx, in, out);
+}
+
+/* The end of a committed step of phase `phase` (docs/runtime.md, "Lifecycle"). */
+static void phase_end(nnvsic_ctx *ctx, int32_t phase, const nnvsic_real *diag)
+{
+    const nnvsic_lifecycle *lc = &ctx->params.lifecycle;
+    const nnvsic_real dt = ctx->params.cycle[NNVSIC_PARAM_DT];
+    switch (phase) {
+    case NNVSIC_PHASE_TARE:
+        if (!ctx->tare_wait && ctx->ft[0].tare_left == 0 && ctx->ft[1].tare_left == 0) {
+            ctx->phase = ctx->tare_next;
+        }
+        break;
+    case NNVSIC_PHASE_APPROACH:
+        if (ctx->gap_k == 0) {
+            ctx->phase = NNVSIC_PHASE_SQUEEZE;
+        }
+        break;
+    case NNVSIC_PHASE_SQUEEZE:
+        if (ctx->ramp_k >= whole_cycles(lc->ramp_time / dt) &&
+            diag[NNVSIC_DIAG_CONTACT1] > NNVSIC_R(0.5) &&
+            diag[NNVSIC_DIAG_CONTACT2] > NNVSIC_R(0.5)) {
+            ctx->phase = NNVSIC_PHASE_HOLD;
+        }
+        break;
+    case NNVSIC_PHASE_RELEASE:
+        if (ctx->ramp_k == 0 &&
+            ctx->gap_k >= whole_cycles(lc->standoff / (lc->approach_speed * dt))) {
+            lifecycle_rest(ctx);
+            ctx->phase = NNVSIC_PHASE_IDLE;
+        }
+        break;
+    default: /* IDLE, HOLD: until a command */
+        break;
+    }
 }
 
 /* The values of one entry of nnvsic_param_ranges, at its byte offset in params. */
@@ -384,6 +716,7 @@ nnvsic_status (nnvsic_init)(nnvsic_ctx *ctx, const nnvsic_params *params, int me
 nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
 {
     const nnvsic_real *c;
+    nnvsic_ft_params ft;
     int i;
     if (ctx == NULL) {
         return NNVSIC_E_ARG;
@@ -392,14 +725,7 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
         return NNVSIC_E_NOT_INIT;
     }
     c = ctx->params.cycle;
-    for (i = 0; i < NNVSIC_STATE_SIZE; ++i) {
-        ctx->state[i] = 0;
-    }
-    copy(ctx->state + NNVSIC_STATE_X_OM, ctx->params.x_o0, 6);
-    copy(ctx->state + NNVSIC_STATE_THETA1, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
-    copy(ctx->state + NNVSIC_STATE_THETA2, c + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA);
-    ctx->state[NNVSIC_STATE_K1] = ctx->params.vsic_K0;
-    ctx->state[NNVSIC_STATE_K2] = ctx->params.vsic_K0;
+    lifecycle_rest(ctx);
     copy(ctx->last_cmd1, c + NNVSIC_PARAM_Q_REST1, NQ1);
     copy(ctx->last_cmd2, c + NNVSIC_PARAM_Q_REST2, NQ2);
     for (i = 0; i < NNVSIC_DIAG_SIZE; ++i) {
@@ -412,26 +738,19 @@ nnvsic_status nnvsic_reset(nnvsic_ctx *ctx)
     ctx->latched = 0;
     ctx->retreat_s = 0;
     ctx->cycles = ctx->faults = ctx->warnings = 0;
-    ctx->track_over[0] = ctx->track_over[1] = 0;
-    nnvsic_ft_reset(&ctx->ft[0], &ctx->params.ft);
-    nnvsic_ft_reset(&ctx->ft[1], &ctx->params.ft);
+    ft = ctx->params.ft;
+    ft.tare_at_reset = 0; /* the reset's window waits for the arms to be still: tare_wait */
+    nnvsic_ft_reset(&ctx->ft[0], &ft);
+    nnvsic_ft_reset(&ctx->ft[1], &ft);
+    ctx->tare_wait = ctx->params.ft.tare_at_reset && ctx->params.ft.tare_cycles >= 1;
+    ctx->tare_next = NNVSIC_PHASE_IDLE;
+    ctx->phase = NNVSIC_PHASE_IDLE;
     return NNVSIC_OK;
 }
 
 nnvsic_status nnvsic_tare(nnvsic_ctx *ctx)
 {
-    if (ctx == NULL) {
-        return NNVSIC_E_ARG;
-    }
-    if (ctx->initialised != 1) {
-        return NNVSIC_E_NOT_INIT;
-    }
-    if (ctx->params.ft.tare_cycles < 1) {
-        return NNVSIC_E_ARG;
-    }
-    nnvsic_ft_start_tare(&ctx->ft[0], &ctx->params.ft);
-    nnvsic_ft_start_tare(&ctx->ft[1], &ctx->params.ft);
-    return NNVSIC_OK;
+    return nnvsic_command(ctx, NNVSIC_CMD_TARE);
 }
 
 nnvsic_status nnvsic_ft_bias(const nnvsic_ctx *ctx, int arm, nnvsic_real *bias)
@@ -451,11 +770,12 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     const nnvsic_params *prm;
     const nnvsic_safety *s;
     nnvsic_status st;
-    nnvsic_cycle_out cout;
+    const nnvsic_real *xod, *dxod, *ddxod;
+    int32_t rk, gk;
     uint32_t seq[2];
     uint32_t flags = 0;
-    int32_t over[2];
-    int arm, i;
+    int32_t over[2], phase, wait;
+    int arm, i, rest;
 
     if (ctx == NULL || in == NULL || out == NULL) {
         return NNVSIC_E_ARG;
@@ -506,42 +826,44 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         return fault(ctx, out, NNVSIC_E_EVAL);
     }
 
-    /* 4. latched force fault */
+    /* 4. latched force fault: the retreat, with the front-end and the diagnostics live */
     if (ctx->latched) {
-        return retreat(ctx, in, out);
+        return retreat_step(ctx, in, out);
     }
+    phase = ctx->phase;
+    rest = phase == NNVSIC_PHASE_IDLE || phase == NNVSIC_PHASE_TARE;
 
     /* 5. F/T front-end (gravity, tare, low-pass; committed in step 10), then the wrenches
-     * on the object */
-    for (arm = 0; arm < 2; ++arm) {
-        ctx->ft_next[arm] = ctx->ft[arm];
-        if (ctx->ft[arm].tare_left > 0) {
-            flags |= NNVSIC_FLAG_TARING;
+     * on the object. In IDLE and TARE a tare window that was asked for starts at the first
+     * cycle whose command (q_rest) does not move, and starts again if it moves. */
+    ctx->ft_next[0] = ctx->ft[0];
+    ctx->ft_next[1] = ctx->ft[1];
+    wait = ctx->tare_wait;
+    if (rest) {
+        int moved;
+        (void)rest_command(ctx, in, &moved);
+        if (moved && (ctx->ft_next[0].tare_left > 0 || ctx->ft_next[1].tare_left > 0)) {
+            /* the command moves (new params): the window starts again once it stands */
+            ctx->ft_next[0].tare_left = ctx->ft_next[1].tare_left = 0;
+            wait = 1;
+        } else if (!moved && wait) {
+            nnvsic_ft_start_tare(&ctx->ft_next[0], &prm->ft);
+            nnvsic_ft_start_tare(&ctx->ft_next[1], &prm->ft);
+            wait = 0;
         }
     }
-    if (nnvsic_ft_step(&ctx->ft_next[0], &prm->ft, &prm->sensor[0], ctx->R[0],
-                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w1,
-                       out->ft1) |
-        nnvsic_ft_step(&ctx->ft_next[1], &prm->ft, &prm->sensor[1], ctx->R[1],
-                       prm->cycle[NNVSIC_PARAM_GRAVITY], prm->cycle[NNVSIC_PARAM_DT], in->w2,
-                       out->ft2)) {
+    if (ctx->ft_next[0].tare_left > 0 || ctx->ft_next[1].tare_left > 0) {
+        flags |= NNVSIC_FLAG_TARING;
+    }
+    if (front_end(ctx, in, out)) {
         flags |= NNVSIC_FLAG_TARE_ABORTED;
     }
-    sensor_to_world(&prm->sensor[0], ctx->R[0], out->ft1, ctx->F[0]);
-    sensor_to_world(&prm->sensor[1], ctx->R[1], out->ft2, ctx->F[1]);
 
-    /* 6. the generated stages, on the kinematics of step 5 */
-    cout.q_cmd1 = ctx->q_cmd1;
-    cout.q_cmd2 = ctx->q_cmd2;
-    cout.state_next = ctx->state_next;
-    cout.diag = out->diag;
-    if (nnvsic_cycle_stages(ctx->method, &ctx->kin, ctx->F[0], ctx->F[1], in->xod, in->dxod,
-                            in->ddxod, ctx->state, prm->cycle, &cout, &ctx->work) != NNVSIC_OK ||
-        !(nonfinite(ctx->q_cmd1, NQ1) + nonfinite(ctx->q_cmd2, NQ2) +
-              nonfinite(ctx->state_next, NNVSIC_STATE_SIZE) ==
-          0) ||
-        !isfinite(out->diag[NNVSIC_DIAG_F_I])) {
-        return fault(ctx, out, NNVSIC_E_EVAL);
+    /* 6. the generated stages, on the kinematics of step 5, with the phase's inputs */
+    phase_inputs(ctx, in, &rk, &gk, &xod, &dxod, &ddxod);
+    st = run_stages(ctx, xod, dxod, ddxod, out);
+    if (st != NNVSIC_OK) {
+        return fault(ctx, out, st);
     }
 
     /* 7. force limit: latch and retreat */
@@ -549,6 +871,8 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
         copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
         ctx->latched = 1;
         ctx->retreat_s = 0;
+        ctx->tare_wait = 0;
+        ctx->ft[0].tare_left = ctx->ft[1].tare_left = 0;
         for (arm = 0; arm < 2; ++arm) {
             /* n_i = R(x_om+) (0, sigma_i, 0): sigma_i times the second column of R_o, which
              * the object stage left in the work */
@@ -559,46 +883,66 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
             copy(ctx->retreat_p0[arm], ctx->p[arm], 3);
             copy(ctx->retreat_R[arm], ctx->R[arm], 9);
         }
+        ctx->phase = NNVSIC_PHASE_RETREAT;
         return retreat(ctx, in, out);
     }
 
-    /* 8. warnings of the joint stage's command: a joint at its command limit, a tool point
-     * off its commanded point */
-    out->sat_joint[0] = saturated_joint(ctx->q_cmd1, prm->cycle + NNVSIC_PARAM_Q_LO1,
-                                        prm->cycle + NNVSIC_PARAM_Q_HI1, NQ1);
-    out->sat_joint[1] = saturated_joint(ctx->q_cmd2, prm->cycle + NNVSIC_PARAM_Q_LO2,
-                                        prm->cycle + NNVSIC_PARAM_Q_HI2, NQ2);
-    out->track_err[0] = dist3(ctx->p[0], out->diag + NNVSIC_DIAG_P_CMD1);
-    out->track_err[1] = dist3(ctx->p[1], out->diag + NNVSIC_DIAG_P_CMD2);
-    for (arm = 0; arm < 2; ++arm) {
-        if (out->sat_joint[arm] >= 0) {
-            flags |= arm == 0 ? NNVSIC_FLAG_JOINT_LIMIT1 : NNVSIC_FLAG_JOINT_LIMIT2;
+    if (rest) {
+        /* IDLE, TARE: q_rest; no joint-limit or tracking warning (the command is no pose) */
+        int moved;
+        out->sat_joint[0] = out->sat_joint[1] = -1;
+        out->track_err[0] = out->track_err[1] = 0;
+        over[0] = over[1] = 0;
+        if (rest_command(ctx, in, &moved)) {
+            flags |= NNVSIC_FLAG_CMD_LIMITED;
         }
-        /* off by more than track_warn for track_time without a break (committed in 10) */
-        over[arm] = (s->track_warn > 0 && out->track_err[arm] > s->track_warn)
-                        ? ctx->track_over[arm] + 1
-                        : 0;
-        if (over[arm] > 0 &&
-            (nnvsic_real)over[arm] * prm->cycle[NNVSIC_PARAM_DT] >= s->track_time) {
-            flags |= arm == 0 ? NNVSIC_FLAG_TRACKING1 : NNVSIC_FLAG_TRACKING2;
+    } else {
+        /* 8. warnings of the joint stage's command: a joint at its command limit, a tool
+         * point off its commanded point */
+        out->sat_joint[0] = saturated_joint(ctx->q_cmd1, prm->cycle + NNVSIC_PARAM_Q_LO1,
+                                            prm->cycle + NNVSIC_PARAM_Q_HI1, NQ1);
+        out->sat_joint[1] = saturated_joint(ctx->q_cmd2, prm->cycle + NNVSIC_PARAM_Q_LO2,
+                                            prm->cycle + NNVSIC_PARAM_Q_HI2, NQ2);
+        out->track_err[0] = dist3(ctx->p[0], out->diag + NNVSIC_DIAG_P_CMD1);
+        out->track_err[1] = dist3(ctx->p[1], out->diag + NNVSIC_DIAG_P_CMD2);
+        for (arm = 0; arm < 2; ++arm) {
+            if (out->sat_joint[arm] >= 0) {
+                flags |= arm == 0 ? NNVSIC_FLAG_JOINT_LIMIT1 : NNVSIC_FLAG_JOINT_LIMIT2;
+            }
+            /* off by more than track_warn for track_time without a break (committed in 10) */
+            over[arm] = (s->track_warn > 0 && out->track_err[arm] > s->track_warn)
+                            ? ctx->track_over[arm] + 1
+                            : 0;
+            if (over[arm] > 0 &&
+                (nnvsic_real)over[arm] * prm->cycle[NNVSIC_PARAM_DT] >= s->track_time) {
+                flags |= arm == 0 ? NNVSIC_FLAG_TRACKING1 : NNVSIC_FLAG_TRACKING2;
+            }
         }
-    }
 
-    /* 9. command limits */
-    if (limit_commands(ctx, in) != NNVSIC_OK) {
-        flags |= NNVSIC_FLAG_CMD_LIMITED;
+        /* 9. command limits */
+        if (limit_commands(ctx, in) != NNVSIC_OK) {
+            flags |= NNVSIC_FLAG_CMD_LIMITED;
+        }
     }
     st = (flags & (NNVSIC_FLAG_TRACKING1 | NNVSIC_FLAG_TRACKING2)) != 0      ? NNVSIC_W_TRACKING
          : (flags & (NNVSIC_FLAG_JOINT_LIMIT1 | NNVSIC_FLAG_JOINT_LIMIT2)) != 0 ? NNVSIC_W_JOINT_LIMIT
          : (flags & NNVSIC_FLAG_CMD_LIMITED) != 0                          ? NNVSIC_W_CMD_LIMITED
                                                                            : NNVSIC_OK;
 
-    /* 10. commit */
+    /* 10. commit (IDLE and TARE keep the state of a fresh grasp), then the phase's end */
     ctx->track_over[0] = over[0];
     ctx->track_over[1] = over[1];
     ctx->ft[0] = ctx->ft_next[0];
     ctx->ft[1] = ctx->ft_next[1];
-    copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);
+    ctx->tare_wait = wait;
+    if (!rest) {
+        copy(ctx->state, ctx->state_next, NNVSIC_STATE_SIZE);
+    }
+    if (phase == NNVSIC_PHASE_HOLD) {
+        copy(ctx->x_frozen, in->xod, 6);
+    }
+    ctx->ramp_k = rk;
+    ctx->gap_k = gk;
     copy(ctx->last_cmd1, ctx->q_cmd1, NQ1);
     copy(ctx->last_cmd2, ctx->q_cmd2, NQ2);
     copy(ctx->diag, out->diag, NNVSIC_DIAG_SIZE);
@@ -612,9 +956,11 @@ nnvsic_status nnvsic_step(nnvsic_ctx *ctx, const nnvsic_input *in, nnvsic_output
     out->have_command = 1;
     out->status = (int32_t)st;
     out->flags = flags;
+    out->phase = phase;
     if (st != NNVSIC_OK) {
         ctx->warnings++;
     }
+    phase_end(ctx, phase, out->diag);
     return st;
 }
 
@@ -688,6 +1034,8 @@ const char *nnvsic_status_name(int status)
         return "NNVSIC_E_ABI";
     case NNVSIC_E_METHOD:
         return "NNVSIC_E_METHOD";
+    case NNVSIC_E_PHASE:
+        return "NNVSIC_E_PHASE";
     default:
         return "NNVSIC_UNKNOWN";
     }

@@ -37,8 +37,12 @@
 #include "nnvsic.h"
 
 #define N_STATUS 16
-/* Statuses returned by any call (index status + 11), to show which paths were reached. */
+#define LOWEST_STATUS NNVSIC_E_PHASE
+/* Statuses returned by any call (index status - LOWEST_STATUS), to show which paths were
+ * reached. */
 static long status_count[N_STATUS];
+/* Phases that steps ran in (out.phase), to show that the lifecycle was driven through. */
+static long phase_count[NNVSIC_N_PHASES];
 
 typedef struct {
     const uint8_t *data;
@@ -66,10 +70,10 @@ static void fail(const char *what)
 
 static nnvsic_status seen(nnvsic_status st)
 {
-    if (st < NNVSIC_E_METHOD || st > NNVSIC_W_TRACKING) {
+    if (st < LOWEST_STATUS || st > NNVSIC_W_TRACKING) {
         fail("status outside nnvsic_status");
     }
-    status_count[st + 11]++;
+    status_count[st - LOWEST_STATUS]++;
     return st;
 }
 
@@ -174,7 +178,7 @@ static void mutate(nnvsic_params *p, reader *r)
 typedef struct {
     nnvsic_ctx ctx;
     nnvsic_params params;  /* what the context should be running on */
-    int initialised, latched, have_cmd, seen_seq;
+    int initialised, latched, have_cmd, seen_seq, phase;
     uint32_t last_seq[2];
     int64_t stale[2];
     nnvsic_real last_cmd1[NNVSIC_NQ1], last_cmd2[NNVSIC_NQ2];
@@ -183,6 +187,7 @@ typedef struct {
 
 static void model_reset(model *m)
 {
+    m->phase = NNVSIC_PHASE_IDLE;
     m->latched = 0;
     m->have_cmd = 0;
     m->seen_seq = 0;
@@ -293,6 +298,128 @@ static void check_command(const model *m, const nnvsic_real *q, const nnvsic_rea
     }
 }
 
+/* A command of the lifecycle: its status is the one of the table of docs/runtime.md
+ * ("Lifecycle"), written here apart from the library; a refused one changes nothing. */
+static void do_command(model *m, reader *r)
+{
+    static nnvsic_ctx before;
+    int cmd = take(r) % 6; /* 0 and 5: no command */
+    int ph = m->phase, next = -1;
+    nnvsic_status st, want;
+    before = m->ctx;
+    st = seen(nnvsic_command(&m->ctx, cmd));
+    if (seen(nnvsic_command(NULL, NNVSIC_CMD_GRASP)) != NNVSIC_E_ARG) {
+        fail("command with NULL");
+    }
+    if (!m->initialised) {
+        if (st != NNVSIC_E_NOT_INIT || nnvsic_phase(&m->ctx) != -1) {
+            fail("command on an uninitialised context");
+        }
+        return;
+    }
+    if (nnvsic_phase(&before) != ph) {
+        fail("the phase of the model");
+    }
+    want = NNVSIC_E_PHASE;
+    if (cmd < NNVSIC_CMD_GRASP || cmd > NNVSIC_CMD_CLEAR) {
+        want = NNVSIC_E_ARG;
+    } else if (cmd == NNVSIC_CMD_TARE && m->params.ft.tare_cycles < 1) {
+        want = NNVSIC_E_ARG;
+    } else if (cmd == NNVSIC_CMD_GRASP && ph == NNVSIC_PHASE_IDLE) {
+        next = m->params.ft.tare_cycles >= 1 ? NNVSIC_PHASE_TARE : NNVSIC_PHASE_APPROACH;
+    } else if (cmd == NNVSIC_CMD_RELEASE && ph == NNVSIC_PHASE_TARE) {
+        next = NNVSIC_PHASE_IDLE;
+    } else if (cmd == NNVSIC_CMD_RELEASE &&
+               (ph == NNVSIC_PHASE_APPROACH || ph == NNVSIC_PHASE_SQUEEZE ||
+                ph == NNVSIC_PHASE_HOLD)) {
+        next = NNVSIC_PHASE_RELEASE;
+    } else if (cmd == NNVSIC_CMD_TARE && ph == NNVSIC_PHASE_IDLE) {
+        next = NNVSIC_PHASE_TARE;
+    } else if (cmd == NNVSIC_CMD_CLEAR && ph == NNVSIC_PHASE_FAULT) {
+        next = NNVSIC_PHASE_IDLE;
+    }
+    if (next >= 0) {
+        want = NNVSIC_OK;
+    }
+    if (st != want) {
+        fail("command status");
+    }
+    if (st != NNVSIC_OK) {
+        if (memcmp(&before, &m->ctx, sizeof before) != 0) {
+            fail("a refused command changed the context");
+        }
+        return;
+    }
+    if (nnvsic_phase(&m->ctx) != next) {
+        fail("the phase after a command");
+    }
+    if (cmd == NNVSIC_CMD_CLEAR) {
+        m->latched = 0;
+    }
+    m->phase = next;
+}
+
+/* After a step: it ran in the model's phase (RETREAT when it latched), the phase it moves
+ * to is one the lifecycle allows, IDLE and TARE keep the state, and a tare window never
+ * runs in a cycle whose command moved. */
+static void check_phase_step(model *m, const nnvsic_input *in, const nnvsic_output *out,
+                             nnvsic_status st, const nnvsic_real *before)
+{
+    int ran = out->phase, next = nnvsic_phase(&m->ctx), ok, i, moved = 0;
+    if (ran < 0 || ran >= NNVSIC_N_PHASES) {
+        fail("out.phase outside the phases");
+    }
+    phase_count[ran]++;
+    if (ran != m->phase && !(ran == NNVSIC_PHASE_RETREAT && st == NNVSIC_E_FORCE_LIMIT)) {
+        fail("out.phase is not the phase the step ran in");
+    }
+    switch (ran) {
+    case NNVSIC_PHASE_TARE:
+        ok = next == ran || next == NNVSIC_PHASE_IDLE || next == NNVSIC_PHASE_APPROACH;
+        break;
+    case NNVSIC_PHASE_APPROACH:
+        ok = next == ran || next == NNVSIC_PHASE_SQUEEZE;
+        break;
+    case NNVSIC_PHASE_SQUEEZE:
+        ok = next == ran || next == NNVSIC_PHASE_HOLD;
+        break;
+    case NNVSIC_PHASE_RELEASE:
+        ok = next == ran || next == NNVSIC_PHASE_IDLE;
+        break;
+    case NNVSIC_PHASE_RETREAT:
+        ok = next == ran || next == NNVSIC_PHASE_FAULT;
+        break;
+    default: /* IDLE, HOLD, FAULT: until a command */
+        ok = next == ran;
+        break;
+    }
+    if (!ok && !(st == NNVSIC_E_FORCE_LIMIT && next == NNVSIC_PHASE_RETREAT)) {
+        fail("a phase transition the lifecycle does not have");
+    }
+    if ((next == NNVSIC_PHASE_RETREAT || next == NNVSIC_PHASE_FAULT) !=
+        (st == NNVSIC_E_FORCE_LIMIT || m->latched)) {
+        fail("RETREAT or FAULT without the latch");
+    }
+    if (st >= 0 && (ran == NNVSIC_PHASE_IDLE || ran == NNVSIC_PHASE_TARE) &&
+        memcmp(before, nnvsic_state(&m->ctx), sizeof(nnvsic_real) * NNVSIC_STATE_SIZE) != 0) {
+        fail("IDLE or TARE changed the controller state");
+    }
+    if ((out->flags & NNVSIC_FLAG_TARING) != 0) {
+        const nnvsic_real *r1 = m->have_cmd ? m->last_cmd1 : in->q1;
+        const nnvsic_real *r2 = m->have_cmd ? m->last_cmd2 : in->q2;
+        for (i = 0; i < NNVSIC_NQ1; ++i) {
+            moved |= out->q_cmd1[i] != r1[i];
+        }
+        for (i = 0; i < NNVSIC_NQ2; ++i) {
+            moved |= out->q_cmd2[i] != r2[i];
+        }
+        if (moved || (ran != NNVSIC_PHASE_IDLE && ran != NNVSIC_PHASE_TARE)) {
+            fail("a tare window while the command moved");
+        }
+    }
+    m->phase = next;
+}
+
 static void do_step(model *m, const nnvsic_input *in)
 {
     static nnvsic_real before[NNVSIC_STATE_SIZE];
@@ -311,6 +438,7 @@ static void do_step(model *m, const nnvsic_input *in)
     if (out.status != (int32_t)st) {
         fail("out.status");
     }
+    check_phase_step(m, in, &out, st, before);
     model_watchdog(m, in);
     pre = input_verdict(m, in);
     if (pre != NNVSIC_OK) {
@@ -561,7 +689,7 @@ static void do_misc(model *m, reader *r)
         break;
     case 4: {
         int code = (int)(int8_t)take(r) % 14;
-        if (nnvsic_status_name(code) == NULL) {
+        if (nnvsic_status_name(code) == NULL || nnvsic_phase_name(code) == NULL) {
             fail("status name");
         }
         break;
@@ -569,10 +697,15 @@ static void do_misc(model *m, reader *r)
     case 6: { /* the F/T front-end's calls (nnvsic_ft.h) */
         nnvsic_real bias[6];
         int arm = take(r) % 3; /* 2 is no sensor */
-        nnvsic_status want = !m->initialised ? NNVSIC_E_NOT_INIT
-                             : m->params.ft.tare_cycles < 1 ? NNVSIC_E_ARG : NNVSIC_OK;
+        nnvsic_status want = !m->initialised                 ? NNVSIC_E_NOT_INIT
+                             : m->params.ft.tare_cycles < 1     ? NNVSIC_E_ARG
+                             : m->phase != NNVSIC_PHASE_IDLE    ? NNVSIC_E_PHASE
+                                                                : NNVSIC_OK;
         if (seen(nnvsic_tare(&m->ctx)) != want || seen(nnvsic_tare(NULL)) != NNVSIC_E_ARG) {
             fail("tare status");
+        }
+        if (want == NNVSIC_OK) {
+            m->phase = NNVSIC_PHASE_TARE;
         }
         want = arm == 2 ? NNVSIC_E_ARG : !m->initialised ? NNVSIC_E_NOT_INIT : NNVSIC_OK;
         if (seen(nnvsic_ft_bias(&m->ctx, arm, bias)) != want ||
@@ -638,6 +771,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             do_set_params(&m, &r);
         } else if (op < 222) {
             do_reinit(&m, &r, method);
+        } else if (op < 236) {
+            do_command(&m, &r);
         } else {
             do_misc(&m, &r);
         }
@@ -651,11 +786,15 @@ static void print_statuses(void)
     printf("statuses:");
     for (k = 0; k < N_STATUS; ++k) {
         if (status_count[k] > 0) {
-            printf(" %s=%ld", nnvsic_status_name(k - 11), status_count[k]);
+            printf(" %s=%ld", nnvsic_status_name(k + LOWEST_STATUS), status_count[k]);
             reached++;
         }
     }
-    printf(" (%d of %d)\n", reached, NNVSIC_W_TRACKING - NNVSIC_E_METHOD + 1);
+    printf(" (%d of %d); phases:", reached, NNVSIC_W_TRACKING - LOWEST_STATUS + 1);
+    for (k = 0; k < NNVSIC_N_PHASES; ++k) {
+        printf(" %s=%ld", nnvsic_phase_name(k) + 13, phase_count[k]);
+    }
+    printf("\n");
 }
 
 #ifdef NNVSIC_LIBFUZZER

@@ -115,6 +115,9 @@ int main(int argc, char **argv)
         contact(xo, 2, in.q2, in.w2, push);
         in.seq1 = (uint32_t)k;
         in.seq2 = (uint32_t)k;
+        if (k == 0) {
+            (void)nnvsic_command(&ctx, NNVSIC_CMD_GRASP); /* grasp at t = 0 */
+        }
         nnvsic_step(&ctx, &in, &out);
         for (i = 0; i < NNVSIC_NQ1; ++i) {
             in.q1[i] = (nnvsic_real)((double)in.q1[i] +

@@ -55,6 +55,16 @@ static void rest_input(nnvsic_input *in, uint32_t seq)
     in->seq2 = seq;
 }
 
+/* Straight into HOLD (full f_d, no stand-off, the trajectory inputs followed): the cycle of
+ * the tests of the safety layer, which ran from cycle 0 before the lifecycle. Written into
+ * the context for these tests only; test_lifecycle_* go there by commands. */
+static void hold_now(nnvsic_ctx *c)
+{
+    c->phase = NNVSIC_PHASE_HOLD;
+    c->ramp_k = NNVSIC_LIFECYCLE_STEPS_MAX; /* clamped to the ramp's cycles: full f_d */
+    c->gap_k = 0;
+}
+
 static int same(const nnvsic_real *a, const nnvsic_real *b, int n)
 {
     return memcmp(a, b, (size_t)n * sizeof(nnvsic_real)) == 0;
@@ -330,6 +340,7 @@ static int test_command_step_is_limited(void)
     tight.safety.qd_max = NNVSIC_R(1e-4) / P.cycle[NNVSIC_PARAM_DT];
     tight.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
     in.xod[2] += NNVSIC_R(0.1); /* a far target: a big IK step */
@@ -342,6 +353,7 @@ static int test_command_step_is_limited(void)
     tight.safety.v_tool_max = NNVSIC_R(1e-3); /* 5 um per cycle */
     tight.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &tight, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
     in.xod[2] += NNVSIC_R(0.1);
@@ -367,7 +379,9 @@ static int test_two_contexts_do_not_interfere(void)
     nnvsic_output oa, ob, oc;
     uint32_t k;
     CHECK(nnvsic_init(&a, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    hold_now(&a);
     CHECK(nnvsic_init(&b, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    hold_now(&b);
     for (k = 1; k < 50; ++k) {
         rest_input(&in, k);
         nnvsic_step(&a, &in, &oa);
@@ -378,6 +392,7 @@ static int test_two_contexts_do_not_interfere(void)
     {
         nnvsic_ctx c;
         CHECK(nnvsic_init(&c, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+        hold_now(&c);
         for (k = 1; k < 50; ++k) {
             rest_input(&in, k);
             nnvsic_step(&c, &in, &oc);
@@ -397,6 +412,7 @@ static int test_reset_restores_initial_state(void)
     nnvsic_real s0[NNVSIC_STATE_SIZE];
     uint32_t k, cycles, faults, warnings;
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_VSIC) == NNVSIC_OK);
+    hold_now(&ctx);
     memcpy(s0, nnvsic_state(&ctx), sizeof s0);
     CHECK(same(s0 + NNVSIC_STATE_X_OM, P.x_o0, 6));
     CHECK(same(s0 + NNVSIC_STATE_THETA2, P.cycle + NNVSIC_PARAM_NN_THETA0, NNVSIC_WNN_NTHETA));
@@ -408,6 +424,7 @@ static int test_reset_restores_initial_state(void)
     nnvsic_counters(&ctx, &cycles, &faults, &warnings);
     CHECK(cycles == 19);
     CHECK(nnvsic_reset(&ctx) == NNVSIC_OK);
+    hold_now(&ctx);
     CHECK(same(nnvsic_state(&ctx), s0, NNVSIC_STATE_SIZE));
     nnvsic_counters(&ctx, &cycles, &faults, &warnings);
     CHECK(cycles == 0 && faults == 0 && warnings == 0);
@@ -468,6 +485,7 @@ static int test_joint_limit_warning(void)
     nnvsic_output out;
     prm.safety.track_warn = 0;
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     /* at rest the 2 cm stand-off is closed at v_tool_max: only NNVSIC_W_CMD_LIMITED */
     rest_input(&in, 1);
     st = nnvsic_step(&ctx, &in, &out);
@@ -513,6 +531,7 @@ static int test_tracking_warning(void)
     int i;
     prm.safety.track_time = 0; /* at once; the persistence has its own test */
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     rest_input(&in, 1);
     CHECK(nnvsic_step(&ctx, &in, &out) <= NNVSIC_W_CMD_LIMITED);
     CHECK((out.flags & (NNVSIC_FLAG_TRACKING1 | NNVSIC_FLAG_TRACKING2)) == 0);
@@ -553,6 +572,7 @@ static int test_tracking_warning_waits_for_track_time(void)
     uint32_t k;
     prm.safety.track_time = NNVSIC_R(2.5) * P.cycle[NNVSIC_PARAM_DT];
     CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     for (k = 1; k <= 8; ++k) {
         rest_input(&in, k);
         if (k != 4) {
@@ -562,6 +582,7 @@ static int test_tracking_warning_waits_for_track_time(void)
         CHECK(((out.flags & NNVSIC_FLAG_TRACKING1) != 0) == (k == 3 || k >= 7));
     }
     CHECK(nnvsic_reset(&ctx) == NNVSIC_OK); /* a reset restarts the count */
+    hold_now(&ctx);
     rest_input(&in, 1);
     in.q1[0] += NNVSIC_R(0.3);
     CHECK(nnvsic_step(&ctx, &in, &out) >= 0 && (out.flags & NNVSIC_FLAG_TRACKING1) == 0);
@@ -583,6 +604,7 @@ static int test_joint_speed_limit_is_per_second(void)
         prm.safety.qd_max = NNVSIC_R(0.02);
         prm.safety.track_warn = 0;
         CHECK(nnvsic_init(&ctx, &prm, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+        hold_now(&ctx);
         rest_input(&in, 1);
         CHECK(nnvsic_step(&ctx, &in, &prev) >= 0);
         in.xod[2] += NNVSIC_R(0.1);
@@ -862,7 +884,8 @@ static int test_fault_leaves_the_front_end(void)
     in.w1[2] = in.w2[2] = 2 * P.safety.f_internal_max; /* within the sensor's range */
     CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
     CHECK(out.ft1[2] == NNVSIC_R(30.0) && out.flags == 0);
-    CHECK(ctx.ft[0].tare_left == 2); /* read here for the test only */
+    /* the latch ends the window (read here for the test only): no tare during a retreat */
+    CHECK(ctx.ft[0].tare_left == 0 && ctx.tare_wait == 0);
     CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[2] == 0);
     return 1;
 }
@@ -1250,6 +1273,7 @@ static int test_both_tools_squeeze_inward(void)
     double half = 0.5 * (double)(P.cycle[NNVSIC_PARAM_R2 + 1] - P.cycle[NNVSIC_PARAM_R1 + 1]);
     CHECK(P.cycle[NNVSIC_PARAM_F_D] > 30);
     CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    hold_now(&ctx);
     for (k = 1; k <= 40; ++k) {
         rest_input(&in, k);
         CHECK(nnvsic_step(&ctx, &in, &out) >= 0);

@@ -198,6 +198,9 @@ int nnsim_run(nnsim_loop *loop, int32_t count, const double *noise, double *trac
         nnsim_traj_eval(&loop->sc->traj, t, in.xod, in.dxod, in.ddxod);
         in.seq1 = (uint32_t)(k + 1);
         in.seq2 = (uint32_t)(k + 1);
+        if (k == 0) {
+            (void)nnvsic_command(&loop->ctx, NNVSIC_CMD_GRASP); /* grasp at t = 0 */
+        }
         status = (int)nnvsic_step(&loop->ctx, &in, &out);
         trace_row(loop, t, status, &in, &out, trace + (size_t)m * NNSIM_TRACE_COLS);
         nnsim_plant_command(&loop->plant, p, out.q_cmd1, out.q_cmd2,
