@@ -17,7 +17,9 @@ The loop (kept simple, every number below):
   spring of ``BOX_STIFFNESS`` on each tool point that penetrates it; the wrench the robot
   exerts on the box is converted into the raw reading of its F/T sensor (inverse of step 5
   of docs/runtime.md, with the sensor mounting of the config);
-- the desired object pose oscillates in z (``LIFT_AMPLITUDE``, ``LIFT_HZ``);
+- ``NNVSIC_CMD_GRASP`` at cycle 0 (firmware/test_main.c issues it after ``nnvsic_init``):
+  tare at rest, approach, squeeze, hold;
+- the desired object pose oscillates in z (``LIFT_AMPLITUDE``, ``LIFT_HZ``), followed in HOLD;
 - two events exercise the safety layer: a NaN in sensor 1 at ``NAN_CYCLE``
   (``NNVSIC_E_NONFINITE``), and the box stiffening ``STIFFEN_FACTOR`` times from
   ``STIFFEN_CYCLE`` on, which trips the internal-force limit (``NNVSIC_E_FORCE_LIMIT``, latched,
@@ -45,17 +47,18 @@ Array = npt.NDArray[np.float64]
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = REPO_ROOT / "build" / "fw"
 METHOD = "nnvsic"
-N_CYCLES = 200
+N_CYCLES = 400
 SERVO_TAU = 0.02
 """Time constant of the joints' first-order lag (s)."""
 BOX_WIDTH = 0.22
-"""True width of the box along {W} y (m): equal to the config's estimate, contact at ~cycle 20."""
+"""True width of the box along {W} y (m): equal to the config's estimate, contact at the end of
+the approach (GRASP at cycle 0: the tare at rest, 40 cycles, then 80 of approach)."""
 BOX_STIFFNESS = 4500.0
 """Contact stiffness of each face (N/m)."""
 LIFT_AMPLITUDE = 0.01
 LIFT_HZ = 1.0
-NAN_CYCLE = 100
-STIFFEN_CYCLE = 160
+NAN_CYCLE = 250
+STIFFEN_CYCLE = 330
 STIFFEN_FACTOR = 10.0
 
 
@@ -93,6 +96,7 @@ def make_vectors(n_cycles: int = N_CYCLES) -> Vectors:
     q = [arms[0].q_rest.astype(float).copy(), arms[1].q_rest.astype(float).copy()]
     vec = Vectors(digest=cfg.digest, method=METHOD, nq1=arms[0].n, nq2=arms[1].n)
     omega = 2.0 * math.pi * LIFT_HZ
+    assert ctl.command("grasp") == 0  # as firmware/test_main.c does after nnvsic_init
     for i in range(n_cycles):
         stiffness = BOX_STIFFNESS * (STIFFEN_FACTOR if i >= STIFFEN_CYCLE else 1.0)
         poses = [kin[k](q[k]) for k in range(2)]

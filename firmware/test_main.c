@@ -57,6 +57,12 @@ int main(void)
         printf("nnvsic-fw-test error: nnvsic_init returned %s\n", nnvsic_status_name(st));
         return 3;
     }
+    /* the grasp of the vectors (firmware/make_vectors.py): from cycle 0 */
+    st = nnvsic_command(&ctx, NNVSIC_CMD_GRASP);
+    if (st != NNVSIC_OK) {
+        printf("nnvsic-fw-test error: nnvsic_command returned %s\n", nnvsic_status_name(st));
+        return 3;
+    }
 
     /* paint the stack below the current frame (no interrupts run here) */
     __asm__ volatile("mov %0, sp" : "=r"(sp));

@@ -26,6 +26,7 @@ from modelgen.reference.controller import ReferenceController
 from modelgen.reference.frontend import payload_wrench
 from modelgen.reference.kinematics import ToolKinematics
 from modelgen.runtime import Controller
+from tests.lifecycle import to_hold
 from tests.tolerances import RUNTIME_TWIN_REL
 
 Ctrl = Controller | ReferenceController
@@ -101,6 +102,7 @@ def _set_sensor(ctrl: Ctrl, arm: int, mass: float, com: tuple[float, float, floa
 def test_joint_at_its_command_limit_warns(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
     _set_safety(ctrl, "track_warn", 0.0)
+    to_hold(ctrl, lambda: _rest(ctrl))  # the warnings of the joint stage's command
     r = ctrl.step(**_rest(ctrl))
     assert r.flags & JOINT_LIMIT == 0 and r.sat_joint == (-1, -1)
     _set_param(ctrl, "q_hi1", 3, float(ctrl.arms[0].q_rest[3]) - 0.1)
@@ -115,6 +117,7 @@ def test_joint_at_its_command_limit_warns(backend: str) -> None:
 def test_tool_off_its_command_warns(backend: str) -> None:
     ctrl = BACKENDS[backend](method="cic")
     _set_safety(ctrl, "track_time", 0.0)  # at once
+    to_hold(ctrl, lambda: _rest(ctrl))
     r = ctrl.step(**_rest(ctrl))
     assert r.flags & TRACKING == 0
     assert 0.015 < r.track_err[0] < ctrl.cfg.safety.track_warn  # the rest pose's stand-off
@@ -135,6 +138,7 @@ def test_tracking_warning_waits_for_track_time(backend: str) -> None:
     """Off by ~0.2 m: the warning comes once track_time has passed without a break."""
     ctrl = BACKENDS[backend](method="cic")
     _set_safety(ctrl, "track_time", 2.5 * ctrl.cfg.scene.dt)
+    to_hold(ctrl, lambda: _rest(ctrl))
     seen = []
     for k in range(1, 9):
         args = _rest(ctrl)
@@ -151,6 +155,7 @@ def test_joint_speed_limit_is_per_second(backend: str, dt: float) -> None:
     _set_param(ctrl, "dt", 0, dt)
     _set_safety(ctrl, "qd_max", 0.02)
     _set_safety(ctrl, "track_warn", 0.0)
+    to_hold(ctrl, lambda: _rest(ctrl))  # the trajectory inputs are followed in HOLD
     first = ctrl.step(**_rest(ctrl))
     args = _rest(ctrl)
     args["xod"][2] += 0.1
@@ -200,20 +205,24 @@ def test_tare_on_request(backend: str) -> None:
     assert not r.flags & FLAGS["TARING"]
     np.testing.assert_array_equal(r.ft[0], [0, 0, 30, 0, 0, 0])
     ctrl.tare()
+    assert ctrl.phase_name == "NNVSIC_PHASE_TARE"
     for k in range(4):
         args = _rest(ctrl)
         args["w1"][1] = 4.0 + k  # mean 5.5
         args["w1"][2] = 28.5 + k  # mean 30
-        assert ctrl.step(**args).flags & FLAGS["TARING"]
+        r = ctrl.step(**args)
+        assert r.flags & FLAGS["TARING"] and r.phase_name == "NNVSIC_PHASE_TARE"
+    assert ctrl.phase_name == "NNVSIC_PHASE_IDLE"  # the window's end: back to IDLE
     np.testing.assert_allclose(ctrl.ft_bias(1), [0, 5.5, 30, 0, 0, 0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(ctrl.ft_bias(2), [0, 0, 30, 0, 0, 0], rtol=0, atol=1e-12)
     args = _rest(ctrl)
     args["w1"][1] = 5.5
     r = ctrl.step(**args)
     np.testing.assert_allclose(r.ft[0], 0.0, rtol=0, atol=1e-12)
-    # the controller sees the tared wrenches: no squeeze left, the force error is all of f_d
+    # the controller sees the tared wrenches: no squeeze left, and IDLE commands none (the
+    # force error of the cycle is 0, not f_d)
     assert r.diag["f_I"][0] == pytest.approx(0.0, abs=1e-12)
-    assert r.diag["df1"][1] == pytest.approx(ctrl.cfg.force.f_d, abs=1e-12)
+    assert r.diag["df1"][1] == pytest.approx(0.0, abs=1e-12)
     _set_ft(ctrl, tare_cycles=0, tare_at_reset=0)
     with pytest.raises((ValueError, NnvsicError), match="tare"):
         ctrl.tare()
@@ -313,7 +322,10 @@ def frontend_scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_twins_agree_with_every_front_end_stage(frontend_scene: Path) -> None:
-    """300 cycles of a lagged servo on a spring box, with sensor bias and the payload's weight."""
+    """500 cycles of a lagged servo on a spring box, with sensor bias and the payload's weight.
+
+    GRASP at 0: the tare at rest, then approach, squeeze and hold.
+    """
     c = Controller.from_config(frontend_scene, method="nnvsic")
     py = ReferenceController.from_config(frontend_scene, method="nnvsic")
     assert c.cfg.ft.cutoff_hz == 20.0 and c.cfg.arms[0].ft_payload_mass == 0.8
@@ -333,11 +345,13 @@ def test_twins_agree_with_every_front_end_stage(frontend_scene: Path) -> None:
             contact = np.concatenate([r_t.T @ f_w, np.zeros(3)])
             args[f"w{i + 1}"] = contact + payload_wrench(0.8, com, 1.0, r_t, 9.81) + BIAS
 
-    for k in range(300):
+    assert c.command("grasp") == py.command("grasp") == 0
+    for k in range(500):
         sense()
         rc = c.step(**args)
         rp = py.step(**args)
-        assert (rc.status, rc.flags, rc.sat_joint) == (rp.status, rp.flags, rp.sat_joint), k
+        assert ((rc.status, rc.flags, rc.sat_joint, rc.phase)
+                == (rp.status, rp.flags, rp.sat_joint, rp.phase)), k
         seen.add(rc.flags & FLAGS["TARING"])
         squeeze = max(squeeze, float(rc.diag["f_I"][0]))
         for x, y in ((rc.q_cmd1, rp.q_cmd1), (rc.q_cmd2, rp.q_cmd2), (c.state, py.state),
