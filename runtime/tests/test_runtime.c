@@ -1285,6 +1285,442 @@ static int test_both_tools_squeeze_inward(void)
     return 1;
 }
 
+/* ---- the task lifecycle (docs/runtime.md, "Lifecycle") ---------------------------------- */
+
+/* Short lifecycle settings: a 2-cycle tare, a 3-cycle approach, a 4-cycle ramp, a retreat of
+ * a few cycles; no contact check in the tare window. */
+static nnvsic_params lc_params(void)
+{
+    nnvsic_params p = P;
+    nnvsic_real dt = p.cycle[NNVSIC_PARAM_DT];
+    p.ft.tare_cycles = 2;
+    p.ft.tare_at_reset = 0;
+    p.ft.tare_max = 0;
+    p.lifecycle.approach_speed = NNVSIC_R(0.05);
+    p.lifecycle.standoff = 3 * NNVSIC_R(0.05) * dt; /* 3 cycles */
+    p.lifecycle.ramp_time = 4 * dt;                 /* 4 cycles */
+    p.safety.retreat_distance = NNVSIC_R(0.004);
+    p.safety.retreat_speed = NNVSIC_R(0.004) / (NNVSIC_R(3.5) * dt); /* in 4 cycles */
+    return p;
+}
+
+/* rest_input without any force: no contact, and the force error is the f_d the cycle sees. */
+static void free_input(nnvsic_input *in, uint32_t seq)
+{
+    rest_input(in, seq);
+    in->w1[2] = in->w2[2] = 0;
+}
+
+/* One step; its status >= 0 and out.phase `ran`. */
+static int step_in(nnvsic_ctx *ctx, nnvsic_input *in, nnvsic_output *out, int ran)
+{
+    nnvsic_status st = nnvsic_step(ctx, in, out);
+    CHECK(st >= 0);
+    CHECK(out->phase == ran);
+    return 1;
+}
+
+static uint32_t lc_seq;
+
+/* A fresh context on lc_params driven into `phase` by commands and steps (free inputs, then
+ * contact for the hold, a force beyond the limit for the retreat). */
+static int drive_to(nnvsic_ctx *ctx, int phase)
+{
+    nnvsic_params p = lc_params();
+    nnvsic_input in;
+    nnvsic_output out;
+    int k;
+    CHECK(nnvsic_init(ctx, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    if (phase == NNVSIC_PHASE_IDLE) {
+        return nnvsic_phase(ctx) == NNVSIC_PHASE_IDLE;
+    }
+    CHECK(nnvsic_command(ctx, NNVSIC_CMD_GRASP) == NNVSIC_OK);
+    for (k = 0; k < 40 && nnvsic_phase(ctx) != phase; ++k) {
+        if (nnvsic_phase(ctx) == NNVSIC_PHASE_HOLD) {
+            if (phase == NNVSIC_PHASE_RELEASE) {
+                CHECK(nnvsic_command(ctx, NNVSIC_CMD_RELEASE) == NNVSIC_OK);
+                continue;
+            }
+            rest_input(&in, ++lc_seq);
+            in.w1[2] = in.w2[2] = 2 * p.safety.f_internal_max;
+            CHECK(nnvsic_step(ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+            continue;
+        }
+        if (nnvsic_phase(ctx) == NNVSIC_PHASE_SQUEEZE || nnvsic_phase(ctx) == NNVSIC_PHASE_RETREAT) {
+            rest_input(&in, ++lc_seq); /* contact: 30 N on each */
+        } else {
+            free_input(&in, ++lc_seq);
+        }
+        (void)nnvsic_step(ctx, &in, &out);
+    }
+    CHECK(nnvsic_phase(ctx) == phase);
+    return 1;
+}
+
+/* After init: IDLE, holding q_rest, no squeeze (the force error is 0, not f_d), the state of a
+ * fresh grasp kept; the phase names. */
+static int test_lifecycle_idle_after_init(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real s0[NNVSIC_STATE_SIZE];
+    uint32_t k;
+    CHECK(nnvsic_phase(NULL) == -1);
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_NNVSIC) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    memcpy(s0, nnvsic_state(&ctx), sizeof s0);
+    for (k = 1; k <= 60; ++k) {
+        free_input(&in, k);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+        CHECK(same(out.q_cmd1, P.cycle + NNVSIC_PARAM_Q_REST1, NNVSIC_NQ1));
+        CHECK(same(out.q_cmd2, P.cycle + NNVSIC_PARAM_Q_REST2, NNVSIC_NQ2));
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0 && out.diag[NNVSIC_DIAG_DF2 + 1] == 0);
+        CHECK(same(nnvsic_state(&ctx), s0, NNVSIC_STATE_SIZE));
+    }
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_IDLE), "NNVSIC_PHASE_IDLE") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_TARE), "NNVSIC_PHASE_TARE") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_APPROACH), "NNVSIC_PHASE_APPROACH") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_SQUEEZE), "NNVSIC_PHASE_SQUEEZE") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_HOLD), "NNVSIC_PHASE_HOLD") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_RELEASE), "NNVSIC_PHASE_RELEASE") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_RETREAT), "NNVSIC_PHASE_RETREAT") == 0);
+    CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_FAULT), "NNVSIC_PHASE_FAULT") == 0);
+    CHECK(strcmp(nnvsic_phase_name(8), "NNVSIC_PHASE_UNKNOWN") == 0);
+    CHECK(strcmp(nnvsic_status_name(NNVSIC_E_PHASE), "NNVSIC_E_PHASE") == 0);
+    return 1;
+}
+
+/* GRASP: TARE (2 cycles) -> APPROACH (3, no squeeze, the tools close the stand-off) ->
+ * SQUEEZE (f_d ramped over 4 cycles; it waits for both contacts) -> HOLD. The trajectory
+ * inputs are followed from HOLD on only. */
+static int test_lifecycle_grasp_to_hold(void)
+{
+    static nnvsic_ctx ctx, moved;
+    nnvsic_params p = lc_params();
+    nnvsic_input in, in_b;
+    nnvsic_output out, out_b;
+    const nnvsic_real f_d = p.cycle[NNVSIC_PARAM_F_D];
+    nnvsic_real y_prev;
+    uint32_t k = 0;
+    int j;
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_init(&moved, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_GRASP) == NNVSIC_OK);
+    CHECK(nnvsic_command(&moved, NNVSIC_CMD_GRASP) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_TARE);
+#define BOTH(ran)                                                                          \
+    do {                                                                                   \
+        in_b = in;                                                                         \
+        in_b.xod[2] += NNVSIC_R(0.05); /* another path: ignored before HOLD */              \
+        CHECK(step_in(&ctx, &in, &out, (ran)));                                            \
+        CHECK(step_in(&moved, &in_b, &out_b, (ran)));                                      \
+    } while (0)
+    for (j = 0; j < 2; ++j) {
+        free_input(&in, ++k);
+        BOTH(NNVSIC_PHASE_TARE);
+        CHECK((out.flags & NNVSIC_FLAG_TARING) != 0);
+        CHECK(same(out.q_cmd1, P.cycle + NNVSIC_PARAM_Q_REST1, NNVSIC_NQ1));
+    }
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_APPROACH);
+    y_prev = out.diag[NNVSIC_DIAG_P_CMD1 + 1]; /* arm 1 closes along +y */
+    for (j = 0; j < 3; ++j) {
+        free_input(&in, ++k);
+        BOTH(NNVSIC_PHASE_APPROACH);
+        CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0); /* no squeeze yet */
+        CHECK(j == 0 || out.diag[NNVSIC_DIAG_P_CMD1 + 1] > y_prev);
+        y_prev = out.diag[NNVSIC_DIAG_P_CMD1 + 1];
+        CHECK(nnvsic_phase(&ctx) == (j < 2 ? NNVSIC_PHASE_APPROACH : NNVSIC_PHASE_SQUEEZE));
+    }
+    for (j = 1; j <= 6; ++j) { /* no contact: the ramp ends, the phase waits */
+        free_input(&in, ++k);
+        BOTH(NNVSIC_PHASE_SQUEEZE);
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == f_d * ((nnvsic_real)(j < 4 ? j : 4) / 4));
+        CHECK(same(out.q_cmd1, out_b.q_cmd1, NNVSIC_NQ1));
+        CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_SQUEEZE);
+    }
+    rest_input(&in, ++k); /* arm 1 only in contact: still SQUEEZE */
+    in.w2[2] = 0;
+    BOTH(NNVSIC_PHASE_SQUEEZE);
+    CHECK(out.diag[NNVSIC_DIAG_CONTACT1] == 1 && out.diag[NNVSIC_DIAG_CONTACT2] == 0);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_SQUEEZE);
+    rest_input(&in, ++k); /* arm 2 only */
+    in.w1[2] = 0;
+    BOTH(NNVSIC_PHASE_SQUEEZE);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_SQUEEZE);
+    rest_input(&in, ++k); /* both: HOLD */
+    BOTH(NNVSIC_PHASE_SQUEEZE);
+    CHECK(same(out.q_cmd1, out_b.q_cmd1, NNVSIC_NQ1) && same(out.diag, out_b.diag, NNVSIC_DIAG_SIZE));
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_HOLD);
+    free_input(&in, ++k);
+    BOTH(NNVSIC_PHASE_HOLD);
+    CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == f_d); /* the full f_d */
+    CHECK(!same(out.diag, out_b.diag, NNVSIC_DIAG_SIZE)); /* the path is followed now */
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_HOLD);
+#undef BOTH
+    return 1;
+}
+
+/* RELEASE from HOLD: f_d ramps down over 4 cycles, the tools back off the stand-off in 3,
+ * then IDLE with the state of a fresh grasp, and the command goes back to q_rest. */
+static int test_lifecycle_release_to_idle(void)
+{
+    static nnvsic_ctx ctx, fresh;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_params p = lc_params();
+    const nnvsic_real f_d = p.cycle[NNVSIC_PARAM_F_D];
+    nnvsic_real y_prev = 0;
+    int j;
+    CHECK(drive_to(&ctx, NNVSIC_PHASE_HOLD));
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_RELEASE) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_RELEASE);
+    for (j = 3; j >= 0; --j) {
+        free_input(&in, ++lc_seq);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_RELEASE));
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == f_d * ((nnvsic_real)j / 4));
+        y_prev = out.diag[NNVSIC_DIAG_P_CMD1 + 1];
+    }
+    for (j = 0; j < 3; ++j) {
+        free_input(&in, ++lc_seq);
+        CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_RELEASE);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_RELEASE));
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0);
+        CHECK(out.diag[NNVSIC_DIAG_P_CMD1 + 1] < y_prev); /* arm 1 backs off along -y */
+        y_prev = out.diag[NNVSIC_DIAG_P_CMD1 + 1];
+    }
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    CHECK(nnvsic_init(&fresh, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(same(nnvsic_state(&ctx), nnvsic_state(&fresh), NNVSIC_STATE_SIZE));
+    free_input(&in, ++lc_seq);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+    CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_RELEASE) == NNVSIC_E_PHASE);
+    return 1;
+}
+
+/* RELEASE in TARE cancels the window (the bias stays, IDLE at once); in APPROACH it backs the
+ * tools off (there is no squeeze to ramp down) and ends in IDLE. */
+static int test_lifecycle_release_from_tare_and_approach(void)
+{
+    static nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real bias[6];
+    int j;
+    CHECK(drive_to(&ctx, NNVSIC_PHASE_TARE));
+    free_input(&in, ++lc_seq);
+    in.w1[0] = NNVSIC_R(2.0);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE)); /* half of the window */
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_RELEASE) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    for (j = 0; j < 3; ++j) {
+        free_input(&in, ++lc_seq);
+        in.w1[0] = NNVSIC_R(2.0);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+        CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+    }
+    CHECK(nnvsic_ft_bias(&ctx, 0, bias) == NNVSIC_OK && bias[0] == 0);
+
+    CHECK(drive_to(&ctx, NNVSIC_PHASE_APPROACH));
+    free_input(&in, ++lc_seq);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_APPROACH));
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_RELEASE) == NNVSIC_OK);
+    for (j = 0; j < 1; ++j) { /* one cycle of the stand-off was closed: one to open it */
+        free_input(&in, ++lc_seq);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_RELEASE));
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0);
+    }
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    return 1;
+}
+
+/* The force fault: RETREAT with the front-end and the diagnostics live, FAULT once the
+ * retreat has run its distance; CLEAR (refused before) goes back to IDLE, which squeezes
+ * nothing; nnvsic_reset from FAULT too. */
+static int test_lifecycle_fault_retreat_clear(void)
+{
+    static nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_params p = lc_params();
+    nnvsic_real f_prev = 0;
+    int j;
+    CHECK(drive_to(&ctx, NNVSIC_PHASE_HOLD));
+    rest_input(&in, ++lc_seq);
+    in.w1[2] = in.w2[2] = 2 * p.safety.f_internal_max;
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    CHECK(out.phase == NNVSIC_PHASE_RETREAT && nnvsic_phase(&ctx) == NNVSIC_PHASE_RETREAT);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_CLEAR) == NNVSIC_E_PHASE);
+    for (j = 1; nnvsic_phase(&ctx) == NNVSIC_PHASE_RETREAT; ++j) {
+        CHECK(j < 10);
+        rest_input(&in, ++lc_seq);
+        in.w1[2] = in.w2[2] = NNVSIC_R(10.0) * (nnvsic_real)j; /* what the sensors read now */
+        CHECK(ctx.retreat_s < p.safety.retreat_distance); /* read for the test only */
+        CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+        CHECK(out.phase == NNVSIC_PHASE_RETREAT);
+        CHECK(out.ft1[2] == NNVSIC_R(10.0) * (nnvsic_real)j); /* live, not frozen */
+        CHECK(out.diag[NNVSIC_DIAG_F_I] != f_prev && out.diag[NNVSIC_DIAG_F_I] > 0);
+        f_prev = out.diag[NNVSIC_DIAG_F_I];
+    }
+    CHECK(j == 4); /* 0.004 m at 1/3.5 of it a cycle: the latch's cycle and 3 more */
+    CHECK(ctx.retreat_s == p.safety.retreat_distance);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_FAULT);
+    free_input(&in, ++lc_seq);
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_FORCE_LIMIT);
+    CHECK(out.phase == NNVSIC_PHASE_FAULT && out.diag[NNVSIC_DIAG_F_I] == 0);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_GRASP) == NNVSIC_E_PHASE);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_CLEAR) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    for (j = 0; j < 3; ++j) {
+        rest_input(&in, ++lc_seq);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE)); /* no fault, no squeeze */
+        CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] <= 0); /* f_d seen 0: only the reading */
+    }
+    CHECK(drive_to(&ctx, NNVSIC_PHASE_FAULT));
+    CHECK(nnvsic_reset(&ctx) == NNVSIC_OK && nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    free_input(&in, 1);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+    CHECK(out.diag[NNVSIC_DIAG_DF1 + 1] == 0);
+    return 1;
+}
+
+/* The tare waits for the command to stand: from a posture away from q_rest the command
+ * moves (qd_max) and no window runs; it runs once the command stands, and starts again if
+ * the command moves (q_rest changed by nnvsic_set_params). CMD_TARE: TARE, then IDLE. */
+static int test_lifecycle_tare_waits_for_a_still_command(void)
+{
+    static nnvsic_ctx ctx;
+    nnvsic_params p = lc_params();
+    nnvsic_input in;
+    nnvsic_output out;
+    nnvsic_real last[NNVSIC_NQ1];
+    int j, moving = 0, taring = 0;
+    p.ft.tare_at_reset = 1;
+    p.ft.tare_cycles = 5;
+    p.safety.qd_max = NNVSIC_R(1.0); /* 5 mrad a cycle */
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    for (j = 0; j < 30; ++j) {
+        free_input(&in, (uint32_t)j + 1);
+        in.q1[0] = p.cycle[NNVSIC_PARAM_Q_REST1] + NNVSIC_R(0.04); /* held there: 8 cycles */
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+        if (j == 0 ? out.q_cmd1[0] != in.q1[0] : !same(out.q_cmd1, last, NNVSIC_NQ1)) {
+            moving++;
+            CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+        } else if ((out.flags & NNVSIC_FLAG_TARING) != 0) {
+            taring++;
+        }
+        memcpy(last, out.q_cmd1, sizeof last);
+    }
+    CHECK(moving == 8 && taring == 5);
+    /* a window that runs while the command starts to move again starts over */
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_TARE) == NNVSIC_OK);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_TARE);
+    free_input(&in, 100);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+    CHECK((out.flags & NNVSIC_FLAG_TARING) != 0);
+    p.cycle[NNVSIC_PARAM_Q_REST1] += NNVSIC_R(0.002);
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+    free_input(&in, 101);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+    CHECK((out.flags & NNVSIC_FLAG_TARING) == 0);
+    for (j = 0; j < 5; ++j) {
+        free_input(&in, 102 + (uint32_t)j);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+        CHECK((out.flags & NNVSIC_FLAG_TARING) != 0);
+    }
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_IDLE);
+    p.ft.tare_cycles = 0;
+    p.ft.tare_at_reset = 0;
+    CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_TARE) == NNVSIC_E_ARG);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_GRASP) == NNVSIC_OK); /* no tare: APPROACH */
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_APPROACH);
+    return 1;
+}
+
+/* Every command that a phase does not allow returns NNVSIC_E_PHASE and changes nothing; an
+ * unknown command NNVSIC_E_ARG; the allowed ones go where docs/runtime.md's table says. */
+static int test_lifecycle_refused_commands_change_nothing(void)
+{
+    static nnvsic_ctx ctx, before;
+    /* allowed[phase][cmd - 1]: the next phase, or -1 for NNVSIC_E_PHASE */
+    static const int next[NNVSIC_N_PHASES][4] = {
+        {NNVSIC_PHASE_TARE, -1, NNVSIC_PHASE_TARE, -1},      /* IDLE */
+        {-1, NNVSIC_PHASE_IDLE, -1, -1},                     /* TARE */
+        {-1, NNVSIC_PHASE_RELEASE, -1, -1},                  /* APPROACH */
+        {-1, NNVSIC_PHASE_RELEASE, -1, -1},                  /* SQUEEZE */
+        {-1, NNVSIC_PHASE_RELEASE, -1, -1},                  /* HOLD */
+        {-1, -1, -1, -1},                                    /* RELEASE */
+        {-1, -1, -1, -1},                                    /* RETREAT */
+        {-1, -1, -1, NNVSIC_PHASE_IDLE},                     /* FAULT */
+    };
+    nnvsic_ctx *none = NULL;
+    int ph, cmd;
+    for (ph = 0; ph < NNVSIC_N_PHASES; ++ph) {
+        for (cmd = NNVSIC_CMD_GRASP; cmd <= NNVSIC_CMD_CLEAR; ++cmd) {
+            CHECK(drive_to(&ctx, ph));
+            before = ctx;
+            if (next[ph][cmd - 1] < 0) {
+                CHECK(nnvsic_command(&ctx, cmd) == NNVSIC_E_PHASE);
+                CHECK(memcmp(&before, &ctx, sizeof ctx) == 0);
+            } else {
+                CHECK(nnvsic_command(&ctx, cmd) == NNVSIC_OK);
+                CHECK(nnvsic_phase(&ctx) == next[ph][cmd - 1]);
+            }
+        }
+        CHECK(drive_to(&ctx, ph));
+        before = ctx;
+        CHECK(nnvsic_command(&ctx, 0) == NNVSIC_E_ARG && nnvsic_command(&ctx, 5) == NNVSIC_E_ARG);
+        CHECK(nnvsic_command(&ctx, -1) == NNVSIC_E_ARG);
+        CHECK(memcmp(&before, &ctx, sizeof ctx) == 0);
+    }
+    CHECK(nnvsic_command(none, NNVSIC_CMD_GRASP) == NNVSIC_E_ARG);
+    ctx.initialised = 0;
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_GRASP) == NNVSIC_E_NOT_INIT);
+    CHECK(nnvsic_tare(&ctx) == NNVSIC_E_NOT_INIT && nnvsic_phase(&ctx) == -1);
+    return 1;
+}
+
+/* A measured joint inside its fault margin is no fault; beyond it is (both sides). */
+static int test_joint_inside_its_margin_is_no_fault(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_output out;
+    CHECK(nnvsic_init(&ctx, &P, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    rest_input(&in, 1);
+    in.q1[1] = P.safety.q_lower1[1] - P.safety.q_fault_margin / 2;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 2);
+    in.q2[1] = P.safety.q_upper2[1] + P.safety.q_fault_margin / 2;
+    CHECK(nnvsic_step(&ctx, &in, &out) >= 0);
+    rest_input(&in, 3);
+    in.q1[1] = P.safety.q_lower1[1] - 2 * P.safety.q_fault_margin;
+    CHECK(nnvsic_step(&ctx, &in, &out) == NNVSIC_E_JOINT_RANGE);
+    return 1;
+}
+
+/* The lower limits (an order entry of the range table) are bounded by 1e9 in magnitude. */
+static int test_order_entries_are_bounded(void)
+{
+    nnvsic_ctx ctx;
+    nnvsic_params bad = P;
+    bad.safety.q_lower1[0] = NNVSIC_R(-2e9);
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.lifecycle.approach_speed = 0;
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.lifecycle.ramp_time = NNVSIC_R(-1.0);
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    bad = P;
+    bad.lifecycle.standoff = NNVSIC_R(2e9);
+    CHECK(nnvsic_init(&ctx, &bad, NNVSIC_METHOD_CIC) == NNVSIC_E_PARAMS);
+    return 1;
+}
+
 static int test_status_names(void)
 {
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_FORCE_LIMIT), "NNVSIC_E_FORCE_LIMIT") == 0);
@@ -1340,6 +1776,15 @@ int main(void)
     run("sensor_lever", test_sensor_lever);
     run("both_tools_squeeze_inward", test_both_tools_squeeze_inward);
     run("status_names", test_status_names);
+    run("lifecycle_idle_after_init", test_lifecycle_idle_after_init);
+    run("lifecycle_grasp_to_hold", test_lifecycle_grasp_to_hold);
+    run("lifecycle_release_to_idle", test_lifecycle_release_to_idle);
+    run("lifecycle_release_from_tare_and_approach", test_lifecycle_release_from_tare_and_approach);
+    run("lifecycle_fault_retreat_clear", test_lifecycle_fault_retreat_clear);
+    run("lifecycle_tare_waits_for_a_still_command", test_lifecycle_tare_waits_for_a_still_command);
+    run("lifecycle_refused_commands_change_nothing", test_lifecycle_refused_commands_change_nothing);
+    run("joint_inside_its_margin_is_no_fault", test_joint_inside_its_margin_is_no_fault);
+    run("order_entries_are_bounded", test_order_entries_are_bounded);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
 }
