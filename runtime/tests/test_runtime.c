@@ -1297,8 +1297,8 @@ static nnvsic_params lc_params(void)
     p.ft.tare_at_reset = 0;
     p.ft.tare_max = 0;
     p.lifecycle.approach_speed = NNVSIC_R(0.05);
-    p.lifecycle.standoff = 3 * NNVSIC_R(0.05) * dt; /* 3 cycles */
-    p.lifecycle.ramp_time = 4 * dt;                 /* 4 cycles */
+    p.lifecycle.standoff = NNVSIC_R(2.6) * NNVSIC_R(0.05) * dt; /* 3 cycles (rounded) */
+    p.lifecycle.ramp_time = NNVSIC_R(3.6) * dt;                 /* 4 cycles (rounded) */
     p.safety.retreat_distance = NNVSIC_R(0.004);
     p.safety.retreat_speed = NNVSIC_R(0.004) / (NNVSIC_R(3.5) * dt); /* in 4 cycles */
     return p;
@@ -1388,6 +1388,21 @@ static int test_lifecycle_idle_after_init(void)
     CHECK(strcmp(nnvsic_phase_name(NNVSIC_PHASE_FAULT), "NNVSIC_PHASE_FAULT") == 0);
     CHECK(strcmp(nnvsic_phase_name(8), "NNVSIC_PHASE_UNKNOWN") == 0);
     CHECK(strcmp(nnvsic_status_name(NNVSIC_E_PHASE), "NNVSIC_E_PHASE") == 0);
+    /* q_rest beyond the command range (q_hi below it): IDLE commands the range's end */
+    {
+        nnvsic_params p = P;
+        p.cycle[NNVSIC_PARAM_Q_HI1] = p.cycle[NNVSIC_PARAM_Q_REST1] - NNVSIC_R(0.001);
+        CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+        free_input(&in, 100);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+        CHECK(out.q_cmd1[0] == p.cycle[NNVSIC_PARAM_Q_HI1]);
+        p = P; /* and q_lo above it */
+        p.cycle[NNVSIC_PARAM_Q_LO1] = p.cycle[NNVSIC_PARAM_Q_REST1] + NNVSIC_R(0.001);
+        CHECK(nnvsic_set_params(&ctx, &p) == NNVSIC_OK);
+        free_input(&in, 101);
+        CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_IDLE));
+        CHECK(out.q_cmd1[0] == p.cycle[NNVSIC_PARAM_Q_LO1]);
+    }
     return 1;
 }
 
@@ -1459,6 +1474,32 @@ static int test_lifecycle_grasp_to_hold(void)
     CHECK(!same(out.diag, out_b.diag, NNVSIC_DIAG_SIZE)); /* the path is followed now */
     CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_HOLD);
 #undef BOTH
+    return 1;
+}
+
+/* A tare window refused by a contact on sensor 1 ends TARE only when sensor 2's window has
+ * ended too. */
+static int test_lifecycle_tare_ends_with_both_sensors(void)
+{
+    static nnvsic_ctx ctx;
+    nnvsic_params p = lc_params();
+    nnvsic_input in;
+    nnvsic_output out;
+    p.ft.tare_cycles = 3;
+    p.ft.tare_max = NNVSIC_R(5.0);
+    CHECK(nnvsic_init(&ctx, &p, NNVSIC_METHOD_CIC) == NNVSIC_OK);
+    CHECK(nnvsic_command(&ctx, NNVSIC_CMD_GRASP) == NNVSIC_OK);
+    free_input(&in, 1);
+    in.w1[2] = NNVSIC_R(8.0); /* a contact on sensor 1: its window ends */
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+    CHECK((out.flags & NNVSIC_FLAG_TARE_ABORTED) != 0);
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_TARE);
+    free_input(&in, 2);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_TARE);
+    free_input(&in, 3);
+    CHECK(step_in(&ctx, &in, &out, NNVSIC_PHASE_TARE));
+    CHECK(nnvsic_phase(&ctx) == NNVSIC_PHASE_APPROACH);
     return 1;
 }
 
@@ -1778,6 +1819,7 @@ int main(void)
     run("status_names", test_status_names);
     run("lifecycle_idle_after_init", test_lifecycle_idle_after_init);
     run("lifecycle_grasp_to_hold", test_lifecycle_grasp_to_hold);
+    run("lifecycle_tare_ends_with_both_sensors", test_lifecycle_tare_ends_with_both_sensors);
     run("lifecycle_release_to_idle", test_lifecycle_release_to_idle);
     run("lifecycle_release_from_tare_and_approach", test_lifecycle_release_from_tare_and_approach);
     run("lifecycle_fault_retreat_clear", test_lifecycle_fault_retreat_clear);
