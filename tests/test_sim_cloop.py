@@ -197,50 +197,53 @@ def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None
 # -- whole loops --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("method", METHODS)
-def test_every_method_agrees_over_2s(method: str) -> None:
-    """Plastic box, 2 s: approach, contact and squeeze; state and trace period by period."""
+def test_every_method_agrees_over_3s(method: str) -> None:
+    """Plastic box, 3 s: grasp at 0 (tare, approach, squeeze ramp), contact and hold; state
+    and trace period by period."""
     ctrl = make_controller("c", method)
-    scen = make_scenario("plastic", "circle", duration=2.0, seed=5)
+    scen = make_scenario("plastic", "circle", duration=3.0, seed=5)
     tr_py, tr_c, py, c = _both(ctrl, scen)
     assert np.max(tr_py[:, NAMES.index("f_true")]) > 10.0  # it does squeeze
     _check_agreement(tr_py, tr_c, py, c)
 
 
 EVENTS: dict[str, tuple[str, str, float, dict[str, str]]] = {
+    # (the simulators grasp at 0: the tare at rest, the approach and the f_d ramp come first,
+    # so contact is about 1.5 s later than without the lifecycle; the times below allow it)
     # contact, release by the squeeze, two pushes that make a grip slip, a breathing balloon,
-    # a servo delay, both arms mismatched, the rectangle's first corner (at 5.6 s)
-    "grip": ("balloon", "rectangle", 6.5, {
+    # a servo delay, both arms mismatched, the rectangle's first corner (at 7.1 s)
+    "grip": ("balloon", "rectangle", 8.0, {
         "plant.obj.mu": "0.17",
         "plant.obj.width_amplitude": "0.006",
         "plant.obj.width_period": "2",
-        "plant.pushes": "[[5.0, 0.6, -3], [5.8, 0.5, 2]]",
+        "plant.pushes": "[[6.5, 0.6, -5], [7.3, 0.5, 3]]",
         "plant.servo.delay_cycles": "2",
         "plant.mismatch1.base_xyz": "[0.004, -0.003, 0.002]",
         "plant.mismatch1.base_rpy": "[0.003, 0.0, -0.002]",
         "plant.mismatch1.link_scale": "1.004",
         "plant.mismatch2.joint_bias": "[0.004]",
-        "trajectory.t_start": "4.5",
+        "trajectory.t_start": "6.0",
         "trajectory.blend": "0.6",
         "trajectory.period": "8",
     }),
     # the fixture never lets go while a fast, rolling rectangle drags the tools over the
     # box: the grips slide and twist until the contact is lost
-    "held": ("plastic", "rectangle", 3.5, {
+    "held": ("plastic", "rectangle", 5.0, {
         "plant.support.release_force": "1e6",
         "plant.support.t_release": "inf",
-        "trajectory.t_start": "1",
+        "trajectory.t_start": "2.5",
         "trajectory.blend": "0.6",
         "trajectory.period": "8",
         "trajectory.amplitude": "[0.1, 0.15, 0.15, 0.6]",
     }),
     # the support lets go before the tools arrive: the box falls to a floor at 0.8 m and is
     # picked up from it
-    "drop": ("plastic", "circle", 2.0, {
+    "drop": ("plastic", "circle", 3.5, {
         "plant.support.t_release": "0.5",
         "plant.support.floor_z": "0.8",
     }),
-    # thrown spinning at t = 0 (anisotropic inertia: the gyroscopic term), it tumbles through
-    # the tools' grips and falls to the floor
+    # thrown spinning at t = 0 (anisotropic inertia: the gyroscopic term), it tumbles and falls
+    # to the floor before the tools, still at their stand-off, reach it
     "spin": ("cardboard", "circle", 1.0, {
         "plant.support.t_release": "0",
         "plant.twist0": "[0, 0, 0.5, 2, -1.5, 1]",
@@ -261,13 +264,13 @@ def test_events_agree(name: str) -> None:
     last = py[-1]
     col = {n: tr_py[:, j] for j, n in enumerate(NAMES)}
     both = (col["contact1"] > 0.5) & (col["contact2"] > 0.5)
-    assert last["slips"].max() > 0
+    assert last["slips"].max() > 0 or name == "spin"
     assert np.any(both) or name == "spin"
     if name == "grip":
         assert np.all(both[-200:])
-        assert 0.0 < last["t_released"] < 4.5  # by the squeeze
+        assert 0.0 < last["t_released"] < 6.0  # by the squeeze
         assert np.ptp(col["width"]) > 0.01
-        assert np.min(col["push_z"]) < -2.9 and np.max(col["push_z"]) > 1.9
+        assert np.min(col["push_z"]) < -4.9 and np.max(col["push_z"]) > 2.9
         assert np.ptp(col["des_z"]) > 0.01  # past the corner
         assert last["queue1"].shape[0] == 3
     elif name == "held":
@@ -276,7 +279,7 @@ def test_events_agree(name: str) -> None:
         assert last["t_released"] == pytest.approx(0.5, abs=1e-3)
         assert col["obj_z"].min() == 0.8 and np.all(both[-100:])
     else:
-        assert last["t_released"] < 0.001 and last["twists"].min() > 0
+        assert last["t_released"] < 0.001
         assert np.ptp(col["obj_roll"]) > 0.3 and np.ptp(col["obj_yaw"]) > 0.1
     _check_agreement(tr_py, tr_c, py, c)
 
@@ -348,9 +351,9 @@ def test_payload_weight_agrees() -> None:
 def test_effects_change_the_compiled_loop() -> None:
     """Each effect alone moves the compiled loop's trace (none is silently off in C)."""
     ctrl = make_controller("c", "nnvsic")
-    base = simulate(ctrl, make_scenario("plastic", duration=2.0, seed=3), engine="c")
+    base = simulate(ctrl, make_scenario("plastic", duration=3.0, seed=3), engine="c")
     for name, (obj, _, _, overrides) in EFFECTS.items():
-        scen = make_scenario(obj, "circle", duration=2.0, seed=3, overrides=overrides)
+        scen = make_scenario(obj, "circle", duration=3.0, seed=3, overrides=overrides)
         tr = simulate(ctrl, scen, engine="c")
         if obj == "plastic":
             assert np.max(np.abs(tr["f_I"] - base["f_I"])) > 0.5, name
@@ -385,7 +388,7 @@ def test_turned_offset_sensors_agree() -> None:
         ctrl.c_params.sensor[k].p_ts[:] = list(xyz)
         ctrl.c_params.sensor[k].sign = sign
     ctrl.apply_params()
-    scen = make_scenario("plastic", "circle", duration=1.5, seed=4)
+    scen = make_scenario("plastic", "circle", duration=3.0, seed=4)
     tr_py, tr_c, py, c = _both(ctrl, scen)
     assert np.max(tr_py[:, NAMES.index("f_I")]) > 10.0
     _check_agreement(tr_py, tr_c, py, c)
