@@ -198,8 +198,7 @@ def test_trajectory_is_the_python_one(lib: cloop.LoopLibrary, kind: str) -> None
 
 @pytest.mark.parametrize("method", METHODS)
 def test_every_method_agrees_over_3s(method: str) -> None:
-    """Plastic box, 3 s: grasp at 0 (tare, approach, squeeze ramp), contact and hold; state
-    and trace period by period."""
+    """Plastic box, 3 s: grasp at 0, contact and hold; state and trace period by period."""
     ctrl = make_controller("c", method)
     scen = make_scenario("plastic", "circle", duration=3.0, seed=5)
     tr_py, tr_c, py, c = _both(ctrl, scen)
