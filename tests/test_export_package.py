@@ -20,7 +20,7 @@ import pytest
 
 from modelgen.cli import main
 from modelgen.config import DATA_DIR, load_config
-from modelgen.contract import STATUS, STATUS_NAMES
+from modelgen.contract import COMMANDS, PHASE_NAMES, STATUS, STATUS_NAMES
 from modelgen.export.generate import STAMP_MARK, TEMPLATE_DIR
 from modelgen.export.package import (
     package_files,
@@ -71,6 +71,9 @@ static int nnvsic_stepper(int cycles)
     params = nnvsic_default_params;
     st = nnvsic_init(&ctx, &params, NNVSIC_METHOD_NNVSIC);
     printf("nnvsic init %d %s %d\n", (int)st, NNVSIC_MODEL_NAME, (int)sizeof(nnvsic_real));
+    if (nnvsic_command(&ctx, NNVSIC_CMD_GRASP) != NNVSIC_OK) { /* tare at rest, approach */
+        return -1;
+    }
     for (k = 0; k < cycles; ++k) {
         for (i = 0; i < NNVSIC_NQ1; ++i) {
             in.q1[i] = params.cycle[NNVSIC_PARAM_Q_REST1 + i];
@@ -100,7 +103,7 @@ static int nnvsic_stepper(int cycles)
 }
 """
 """Steps a model ``cycles`` times at its rest posture with a 30 N squeeze along each sensor z,
-printing ``PREFIX k status q_cmd1... q_cmd2...``; instantiated per prefix by rename_prefix."""
+after NNVSIC_CMD_GRASP (the tare, which the 30 N refuse, then the approach), printing ``PREFIX k status q_cmd1... q_cmd2...``; instantiated per prefix by rename_prefix."""
 
 
 def stepper_program(prefixes: Sequence[str]) -> str:
@@ -145,6 +148,7 @@ def reference_run(config: Path | None) -> tuple[list[int], np.ndarray]:
     q2 = ref.params[lay.params.slice("q_rest2")]
     w = np.array([0.0, 0.0, 30.0, 0.0, 0.0, 0.0])
     status, rows = [], []
+    assert ref.command("grasp") == 0
     for k in range(CYCLES):
         r = ref.step(q1, q2, w, w, ref.runtime.x_o0, np.zeros(6), np.zeros(6),
                      seq1=k + 1, seq2=k + 1)
@@ -348,8 +352,16 @@ def test_rename_prefix_works_on_tokens() -> None:
 
 def test_status_table_of_python_equals_the_c_enum() -> None:
     text = (REPO / "runtime" / "include" / "nnvsic_types.h").read_text()
-    enum = {int(v): n for n, v in re.findall(r"^\s*(NNVSIC_[A-Z_0-9]+) = (-?\d+)", text, re.M)}
-    assert enum == STATUS_NAMES
+
+    def enum_of(name: str) -> dict[int, str]:
+        body = text[:text.index(f"}} {name};")].rsplit("typedef enum {", 1)[1]
+        return {int(v): n for n, v in re.findall(r"^\s*(NNVSIC_[A-Z_0-9]+) = (-?\d+)", body,
+                                                 re.M)}
+
+    assert enum_of("nnvsic_status") == STATUS_NAMES
+    assert enum_of("nnvsic_phase_id") == PHASE_NAMES
+    assert enum_of("nnvsic_command_id") == {v: f"NNVSIC_CMD_{k.upper()}"
+                                            for k, v in COMMANDS.items()}
     assert STATUS["NNVSIC_E_ABI"] == -10
 
 
