@@ -385,9 +385,10 @@ class FtSection:
 
     tare_cycles: int = _f("length of a tare window: the bias is the mean of this many "
                           "gravity-compensated readings (0: no tare)", "cycles", 40, min=0)
-    tare_at_reset: bool = _f("every reset starts a tare window, so the first tare_cycles "
-                             "cycles must be out of contact (the rest pose is); false: the "
-                             "bias stays 0 until nnvsic_tare()", "", True)
+    tare_at_reset: bool = _f("every reset asks for a tare window at rest, in IDLE (it starts "
+                             "once the command stands; the rest pose is out of contact); "
+                             "false: the bias stays 0 until a GRASP or nnvsic_tare() takes "
+                             "it", "", True)
     cutoff_hz: float = _f("cut-off of the first-order low-pass on each reading (0: off)",
                           "Hz", 0.0, min=0.0)
     tare_max: float = _f("a tare sample whose force (after the gravity compensation) exceeds "

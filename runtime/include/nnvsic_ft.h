@@ -45,8 +45,9 @@ typedef struct {
 typedef struct {
     nnvsic_real cutoff_hz; /**< cut-off of the first-order low-pass (Hz); 0: no filter */
     int32_t tare_cycles;   /**< length of a tare window (cycles); 0: no tare */
-    int32_t tare_at_reset; /**< 1: every reset starts a tare window (the first cycles must be
-                                out of contact); 0: the bias stays 0 until nnvsic_tare */
+    int32_t tare_at_reset; /**< 1: every reset asks for a tare window, which starts in IDLE
+                                once the command stands (nnvsic.h, "Lifecycle"); 0: the bias
+                                stays 0 until a GRASP or nnvsic_tare takes it */
     nnvsic_real tare_max;  /**< a tare sample with a force norm beyond this (after the gravity
                                 compensation) is a contact: the window ends, the bias stays
                                 (N; 0: no such check) */
