@@ -40,7 +40,9 @@ def test_default_run_has_no_joint_or_tracking_warning() -> None:
     m = res.metrics
     assert m["warn_joint_limit_cycles"] == 0 and m["warn_tracking_cycles"] == 0
     assert m["first_joint_limit_s"] is None and m["sat_joints"] == {"arm1": [], "arm2": []}
-    assert 0.015 < m["track_err_max_m"] < 0.03  # the stand-off, closed in well under 0.5 s
+    # the lifecycle's approach closes the stand-off at 0.05 m/s: the tools follow their
+    # commands within a few mm (IDLE and TARE command a posture, and do not count)
+    assert 0.0 < m["track_err_max_m"] < 0.005
 
 
 @pytest.mark.parametrize("backend", ["c", "python"])
@@ -53,7 +55,9 @@ def test_a_pinned_joint_is_reported(backend: str) -> None:
                    params={"q_hi1": hi.tolist()}, controller=ctrl)
     m = res.metrics
     assert m["warn_joint_limit_cycles"] > 100 and m["sat_joints"]["arm1"] == [1]
-    assert m["first_joint_limit_s"] == 0.0
+    # from the approach on (GRASP at 0: the tare first); IDLE and TARE command q_rest clamped
+    # into the command range, without the warning
+    assert 0.2 <= m["first_joint_limit_s"] <= 0.3
     flags = res.trace["flags"].astype(int)
     assert np.all(flags[res.trace["sat_joint1"] >= 0] & FLAGS["JOINT_LIMIT1"])
     assert np.any(res.trace["status"] == 2)
@@ -61,10 +65,10 @@ def test_a_pinned_joint_is_reported(backend: str) -> None:
 
 def test_simulate_prints_one_line_per_warning(tmp_path: Path,
                                               capsys: pytest.CaptureFixture[str]) -> None:
-    """A tracking threshold under the stand-off: simulate says so in one line on stderr."""
+    """A tracking threshold of 0.1 mm (the approach lags more): one line on stderr."""
     text = Path(Controller.from_config().cfg.path).read_text()
     cfg = tmp_path / "tight.toml"
-    cfg.write_text(text + "\n[safety]\ntrack_warn = 0.01\ntrack_time = 0.0\n")
+    cfg.write_text(text + "\n[safety]\ntrack_warn = 0.0001\ntrack_time = 0.0\n")
     rc = main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "cic",
                "--duration", "1", "--no-plots", "--config", str(cfg), "--out",
                str(tmp_path / "out")])
