@@ -103,7 +103,8 @@ static int nnvsic_stepper(int cycles)
 }
 """
 """Steps a model ``cycles`` times at its rest posture with a 30 N squeeze along each sensor z,
-after NNVSIC_CMD_GRASP (the tare, which the 30 N refuse, then the approach), printing ``PREFIX k status q_cmd1... q_cmd2...``; instantiated per prefix by rename_prefix."""
+after NNVSIC_CMD_GRASP (the tare, which the 30 N refuse, then the approach), printing
+``PREFIX k status q_cmd1... q_cmd2...``; instantiated per prefix by rename_prefix."""
 
 
 def stepper_program(prefixes: Sequence[str]) -> str:
