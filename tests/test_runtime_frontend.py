@@ -228,6 +228,31 @@ def test_tare_on_request(backend: str) -> None:
         ctrl.tare()
 
 
+def test_tare_waits_for_a_still_command(backend: str) -> None:
+    """From a posture away from q_rest the command moves for 8 cycles: no tare window then;
+    it runs (5 cycles) once the command stands, and TARE ends in APPROACH after GRASP."""
+    ctrl = BACKENDS[backend](method="cic")
+    _set_safety(ctrl, "qd_max", 1.0)  # 5 mrad a cycle: 0.04 rad in 8 cycles
+    _set_ft(ctrl, tare_cycles=5, tare_at_reset=1, cutoff_hz=0.0, tare_max=0.0)
+    assert ctrl.command("grasp") == 0 and ctrl.phase_name == "NNVSIC_PHASE_TARE"
+    moved, taring, phases = 0, 0, []
+    last = None
+    for _ in range(30):
+        args = _rest(ctrl, squeeze=0.0)
+        args["q1"][0] += 0.04  # the servo holds the arm there
+        r = ctrl.step(**args)
+        ref = args["q1"] if last is None else last
+        if not np.array_equal(r.q_cmd1, ref):
+            moved += r.phase_name == "NNVSIC_PHASE_TARE"
+            assert not r.flags & FLAGS["TARING"]
+        elif r.flags & FLAGS["TARING"]:
+            taring += 1
+        last = r.q_cmd1
+        phases.append(r.phase_name[13:])
+    assert moved == 8 and taring == 5
+    assert phases[:moved + 5] == ["TARE"] * (moved + 5) and phases[moved + 5] == "APPROACH"
+
+
 def test_tare_swap_does_not_step_the_filter(backend: str) -> None:
     """With the filter on, a reading equal to the bias is 0 right at the end of the window."""
     ctrl = BACKENDS[backend](method="cic")
