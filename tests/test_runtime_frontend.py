@@ -229,8 +229,10 @@ def test_tare_on_request(backend: str) -> None:
 
 
 def test_tare_waits_for_a_still_command(backend: str) -> None:
-    """From a posture away from q_rest the command moves for 8 cycles: no tare window then;
-    it runs (5 cycles) once the command stands, and TARE ends in APPROACH after GRASP."""
+    """No tare window while the command moves (8 cycles from a posture off q_rest).
+
+    The window (5 cycles) runs once the command stands; TARE then ends in APPROACH.
+    """
     ctrl = BACKENDS[backend](method="cic")
     _set_safety(ctrl, "qd_max", 1.0)  # 5 mrad a cycle: 0.04 rad in 8 cycles
     _set_ft(ctrl, tare_cycles=5, tare_at_reset=1, cutoff_hz=0.0, tare_max=0.0)
