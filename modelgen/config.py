@@ -397,14 +397,29 @@ class FtSection:
     tare_cycles: int = _f("length of a tare window: the bias is the mean of this many "
                           "gravity-compensated readings (0: no tare)", "cycles", 40,
                           param="ft.tare_cycles")
-    tare_at_reset: bool = _f("every reset starts a tare window, so the first tare_cycles "
-                             "cycles must be out of contact (the rest pose is); false: the "
-                             "bias stays 0 until nnvsic_tare()", "", True)
+    tare_at_reset: bool = _f("every reset asks for a tare window at rest, in IDLE (it starts "
+                             "once the command stands; the rest pose is out of contact); "
+                             "false: the bias stays 0 until a GRASP or nnvsic_tare() takes "
+                             "it", "", True)
     cutoff_hz: float = _f("cut-off of the first-order low-pass on each reading (0: off)",
                           "Hz", 0.0, param="ft.cutoff_hz")
     tare_max: float = _f("a tare sample whose force (after the gravity compensation) exceeds "
                          "this is a contact: the window ends and the bias stays (0: no check)",
                          "N", 5.0, param="ft.tare_max")
+
+
+@dataclass(frozen=True)
+class LifecycleSection:
+    """The task lifecycle of the runtime (docs/runtime.md, "Lifecycle"): approach, ramps."""
+
+    standoff: float = _f("distance of the tools outside the estimated surface, along the grasp "
+                         "normals, where the approach starts and the release ends (the rest "
+                         "pose's stand-off, nnvsic rest-pose --standoff)", "m", 0.02,
+                         param="lifecycle.standoff")
+    approach_speed: float = _f("speed at which the approach closes, and the release opens, "
+                               "the stand-off", "m/s", 0.05, param="lifecycle.approach_speed")
+    ramp_time: float = _f("time of the f_d ramp up after the approach and down at the "
+                          "release (0: a step)", "s", 0.5, param="lifecycle.ramp_time")
 
 
 @dataclass(frozen=True)
@@ -426,6 +441,7 @@ class SceneConfig:
     ik: IkSection
     safety: SafetySection
     ft: FtSection
+    lifecycle: LifecycleSection
     digest: str
     """sha256 of the config file bytes and of both URDFs' bytes (hex)."""
 
@@ -520,6 +536,7 @@ SECTIONS: dict[str, type] = {
     "ik": IkSection,
     "safety": SafetySection,
     "ft": FtSection,
+    "lifecycle": LifecycleSection,
 }
 """Every table of a scene config by its TOML name, with the class that reads it (public: the
 ``--param`` names of :mod:`modelgen.param_names` are ``section.field`` of these)."""
@@ -747,6 +764,7 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         ik=sections["ik"],
         safety=sections["safety"],
         ft=sections["ft"],
+        lifecycle=sections["lifecycle"],
         digest=h.hexdigest(),
     )
 

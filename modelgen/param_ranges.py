@@ -18,6 +18,7 @@ compares the verdicts. This module imports nothing of modelgen (config.py import
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -206,6 +207,10 @@ RANGES: tuple[Range, ...] = (
           config="ft.tare_at_reset", why="1 (tare at reset) needs tare_cycles >= 1"),
     _r("sensor.payload_com", config="arm1.ft_payload_com"),
     _r("sensor.payload_mass", 0.0, BIG, "arm1.ft_payload_mass", "a mass"),
+    _r("lifecycle.standoff", 0.0, BIG, "lifecycle.standoff", "a distance"),
+    _r("lifecycle.approach_speed", POSITIVE, BIG, "lifecycle.approach_speed",
+       "a speed; 0 would never arrive"),
+    _r("lifecycle.ramp_time", 0.0, BIG, "lifecycle.ramp_time", "a duration; 0: a step"),
 )
 """Every parameter's range, cycle blocks first (in layout order), then the struct's fields."""
 
@@ -275,6 +280,7 @@ class Values:
     safety: Mapping[str, Any]
     payloads: Sequence[tuple[float, Any]]
     ft: Mapping[str, Any]
+    lifecycle: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     def block(self, name: str) -> list[np.ndarray]:
         """The values of entry ``name`` (one array; two for the sensors' fields)."""
@@ -288,6 +294,8 @@ class Values:
             return [np.asarray([self.ft[name.split(".", 1)[1]]], dtype=float)]
         if name.startswith("safety."):
             return [np.asarray(self.safety[name.split(".", 1)[1]], dtype=float).reshape(-1)]
+        if name.startswith("lifecycle."):
+            return [np.asarray(self.lifecycle[name.split(".", 1)[1]], dtype=float).reshape(-1)]
         if name == "x_o0":
             return [np.asarray(self.x_o0, dtype=float).reshape(-1)]
         if name == "vsic_K0":
