@@ -96,7 +96,7 @@ def test_example_firmware_runs_the_lifecycle_like_the_twin(harness_log: list[lis
 
 @pytest.mark.parametrize("engine", ["python", "c"])
 def test_tare_never_overlaps_a_commanded_motion(engine: str) -> None:
-    """On the simulator's trace (GRASP at 0): TARING only in cycles whose command stood."""
+    """On the simulator's trace (GRASP after an idle cycle): TARING only where the command stood."""
     ctrl = make_controller("c", "nnvsic")
     tr = simulate(ctrl, make_scenario("sponge", "circle", duration=1.5, seed=2), engine=engine)
     assert tr.joints is not None

@@ -67,5 +67,9 @@ def test_vdic_with_sigma_per_impedance_time_constant_tracks(obj: str) -> None:
 def test_vdic_per_sample_reading_limit_cycles() -> None:
     """Sigma per 5 ms sample: sigma M / (B t_ref) = 0.91, and the servo lag makes it cycle."""
     res, verdict = _run("plastic", "vdic-sample", "vdic")
-    assert not verdict.tracked and verdict.failure == "out of band"
+    # since the grasp lifecycle the cycling squeeze lets the box slip out by 40 s: dropped
+    assert not verdict.tracked and verdict.failure in ("out of band", "dropped")
+    t, f = res.trace["t"], res.trace["f_true"]
+    swing = f[(t > 5.0) & (t < 20.0)]
+    assert np.ptp(swing) > 0.5 * res.scenario.f_d  # it cycles, while held
     assert res.metrics["steady_state_error_true_N"] > 0.2 * res.scenario.f_d

@@ -105,17 +105,20 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
 
 
 ACCEPT_BAND_ENTRY_S = {"plastic": 2.5, "cardboard": 2.5, "sponge": 8.0, "balloon": 8.0}
-"""Acceptance: the true squeeze enters f_d +- 10 % within this time (s) of the start (the
-approach from 2 cm outside the estimate and 1 cm of gap per side included). Measured with
-the default parameter set: NNVSIC 1.6, 1.6, 3.9, 5.5 s; the WNN frozen at theta0: 3.5, 3.5,
-15.1, 22.3 s. The thresholds sit between, with a margin of about 1.5x on each side: this is
-where adaptation matters (the hold is tracked either way, see test below)."""
+"""Acceptance: the true squeeze enters f_d +- 10 % within this time (s) of the start of the
+squeeze (the lifecycle's SQUEEZE phase, 0.6 s after the grasp: the tare at rest and the
+closing of the 2 cm stand-off, the same for every method, come before; 1 cm of gap per side
+and the f_d ramp are included). Measured with the default parameter set since the lifecycle:
+NNVSIC 1.9, 1.8, 4.2, 5.8 s; the WNN frozen at theta0: 3.8, 3.8, 15.4, 22.3 s (before it,
+from the start: 1.6, 1.6, 3.9, 5.5 and 3.5, 3.5, 15.1, 22.3 s). The thresholds, kept from
+then, sit between: this is where adaptation matters (the hold is tracked either way, see
+test below)."""
 
 
 def _accepted(obj: str, metrics: dict[str, object], tracked_ok: bool) -> bool:
-    entry = metrics["band_entry_s"]
-    return (tracked_ok and entry is not None
-            and float(entry) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
+    entry, start = metrics["band_entry_s"], metrics["squeeze_start_s"]
+    return (tracked_ok and entry is not None and start is not None
+            and float(entry) - float(start) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("obj", list(OBJECTS))

@@ -40,6 +40,11 @@ IDEAL = {"plant.pushes": "[]", "plant.sensor.noise_force": "0",
 CROSS_DURATION = 20.0
 
 
+SQUEEZED_BY = 2.6
+"""s: a GRASP at t = 0 has tared (0.2 s), closed the 2 cm stand-off (0.4 s) and ramped f_d
+(0.5 s) well before this, on the plastic box (docs/runtime.md, "Lifecycle")."""
+
+
 def _plant(ctrl: ControllerLike, scen: Scenario) -> MujocoPlant:
     cfg = ctrl.cfg
     mounts = (SensorMount(cfg.arms[0]), SensorMount(cfg.arms[1]))
@@ -149,12 +154,13 @@ def test_collada_bounds_follow_the_unit_and_the_node_matrix(tmp_path: Path) -> N
 
 def test_sensor_is_the_contact_wrench(ctrl: ControllerLike) -> None:
     """The load-compensated F/T reading equals the contact wrenches on the end effector."""
-    scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)
+    scen = make_scenario("plastic", duration=SQUEEZED_BY, overrides=IDEAL)
     ctrl.reset()
     configure_controller(ctrl, scen)
+    ctrl.command("grasp")  # tare at rest, approach, ramp: squeezing well before SQUEEZED_BY
     pl = _plant(ctrl, scen)
     peak = 0.0
-    for k in range(int(round(1.6 / 0.005))):
+    for k in range(int(round(SQUEEZED_BY / 0.005))):
         q1, q2 = pl.read_joints()
         w1, w2 = pl.read_sensors()
         r = ctrl.step(q1, q2, w1, w2, *scen.trajectory(k * 0.005), seq1=k + 1, seq2=k + 1)
@@ -340,11 +346,11 @@ def test_every_object_and_method_runs(trajectory: str) -> None:
 
 def test_pushes_move_the_object() -> None:
     """A push is an applied force on the object: it sinks more than without."""
-    base = {**IDEAL, "plant.support.t_release": "1.5"}
-    runs = [run_case("plastic", "circle", "nnvsic", duration=3.0, plant="mujoco",
+    base = {**IDEAL, "plant.support.t_release": "2.7"}  # squeezed by then (the grasp's timeline)
+    runs = [run_case("plastic", "circle", "nnvsic", duration=4.2, plant="mujoco",
                      overrides={**base, "plant.pushes": p})
-            for p in ("[]", "[[2.0, 0.6, -40.0]]")]
-    dz = [float(np.min(r.trace["obj_z"][r.trace["t"] > 2.0])) for r in runs]
+            for p in ("[]", "[[3.2, 0.6, -40.0]]")]
+    dz = [float(np.min(r.trace["obj_z"][r.trace["t"] > 3.2])) for r in runs]
     assert dz[1] < dz[0] - 5e-4
 
 
@@ -494,16 +500,18 @@ _SQUEEZE: list[tuple[np.ndarray, np.ndarray]] = []
 
 
 def _squeeze_commands(ctrl: ControllerLike) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The controller's commands of the first 1.6 s of a plastic-box case on MuJoCo.
+    """The controller's commands of the first SQUEEZED_BY s of a plastic-box case on MuJoCo.
 
-    The approach and the squeeze, recorded once, to replay open loop.
+    The grasp (tare at rest, approach, ramp) and the squeeze, recorded once, to replay open
+    loop.
     """
     if not _SQUEEZE:
-        scen = make_scenario("plastic", duration=1.6, overrides=IDEAL)
+        scen = make_scenario("plastic", duration=SQUEEZED_BY, overrides=IDEAL)
         ctrl.reset()
         configure_controller(ctrl, scen)
+        ctrl.command("grasp")
         pl = _plant(ctrl, scen)
-        for k in range(int(round(1.6 / 0.005))):
+        for k in range(int(round(SQUEEZED_BY / 0.005))):
             q1, q2 = pl.read_joints()
             w1, w2 = pl.read_sensors()
             r = ctrl.step(q1, q2, w1, w2, *scen.trajectory(k * 0.005), seq1=k + 1, seq2=k + 1)

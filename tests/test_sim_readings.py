@@ -39,7 +39,9 @@ def test_the_sign_of_beta2_decides_and_k_is_not_fig_24() -> None:
         assert not eq28.tracked and eq28.failure == "dropped"
         assert eq28.k_min < -30000.0 and eq28.k_end < -4000.0  # not Fig. 24's 13,500 -> 0
         printed = by[("printed-sign", obj)]
-        assert not printed.tracked and printed.k_at_1s > 9000.0  # Fig. 24's start, dropped
+        # K climbs to Fig. 24's start (13,500 N/m) within the first 10 s, and drops the box
+        # (since the lifecycle's f_d ramp it gets there later than 1 s into the squeeze)
+        assert not printed.tracked and printed.k_max_10s > 9000.0
         descent = by[("eq28-descent", obj)]
         assert descent.tracked and abs(descent.k_end) < 10.0
     text = rd.readings_markdown(rows)

@@ -121,3 +121,50 @@ def test_campaign_small(tmp_path: Path) -> None:
     assert (tmp_path / "radar_hard.png").exists()
     assert (tmp_path / "stiffness_nnvsic.png").exists()
     assert (tmp_path / "traces" / "plastic_circle_cic.csv").exists()
+
+
+@pytest.mark.parametrize("engine", ["c", "python"])
+def test_release_at_ends_the_grasp_and_the_phases_run_the_lifecycle(
+        engine: str, tmp_path: Path) -> None:
+    """`simulate --release-at S` runs the whole lifecycle, as trace.csv's phase column says.
+
+    idle -> tare -> approach -> squeeze -> hold -> release -> idle; the true squeeze tracks
+    f_d in hold and is 0 once the tools backed off.
+    """
+    out = tmp_path / engine
+    backend = "c" if engine == "c" else "python"
+    assert main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method",
+                 "nnvsic", "--duration", "13", "--release-at", "11", "--engine", engine,
+                 "--backend", backend, "--no-plots", "--out", str(out)]) == 0
+    with (out / "trace.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    runs = [rows[0]["phase"]]
+    for r in rows[1:]:
+        if r["phase"] != runs[-1]:
+            runs.append(r["phase"])
+    assert runs == ["idle", "tare", "approach", "squeeze", "hold", "release", "idle"]
+    t = np.array([float(r["t"]) for r in rows])
+    f = np.array([float(r["f_true"]) for r in rows])
+    phase = np.array([r["phase"] for r in rows])
+    first_release = t[phase == "release"][0]
+    assert abs(first_release - 11.0) < 1e-9
+    held = (t > 5.0) & (t < 11.0)
+    assert np.all(np.abs(f[held] - 40.0) < 4.0)  # within 10 % of f_d while it holds
+    assert np.all(f[(phase == "idle") & (t > 11.0)] == 0.0)  # backed off: no contact at all
+    assert np.all(phase[t > 11.0] != "hold")
+
+
+def test_release_at_is_checked_and_recorded(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    for bad in ("-1", "nan", "inf"):
+        assert main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method",
+                     "nnvsic", "--duration", "1", "--release-at", bad, "--no-plots", "--out",
+                     str(tmp_path / "x")]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--release-at" in err
+    assert not (tmp_path / "x").exists()
+    assert main(["simulate", "--object", "plastic", "--trajectory", "circle", "--method",
+                 "nnvsic", "--duration", "1", "--release-at", "0.5", "--no-plots", "--out",
+                 str(tmp_path / "y")]) == 0
+    doc = json.loads((tmp_path / "y" / "metrics.json").read_text())
+    assert doc["scenario"]["release_at"] == 0.5

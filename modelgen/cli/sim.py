@@ -65,6 +65,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     check_positive("--width-estimate", args.width_estimate, most=MAX_WIDTH)
     check_positive("--force", args.force, strict=False)
     check_positive("--render-every", args.render_every, most=MAX_DURATION)
+    check_positive("--release-at", args.release_at, strict=False, most=MAX_DURATION)
     check_seed(args.seed)
     check_config_file(args.config)
     check_plant(args.plant)  # before any note or warning
@@ -237,6 +238,9 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--width-estimate", type=float, help="width told to the controller, m")
     s.add_argument("--force", type=float, help="desired internal force f_d in N")
     s.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    s.add_argument("--release-at", type=float, metavar="S",
+                   help="command RELEASE at S s (the squeeze ramps down, the tools back off, "
+                        "the controller returns to idle); default: hold to the end")
     s.add_argument("--set", action="append", metavar="FIELD=VALUE",
                    help="an object file's field (friction=0.4) or any scenario field by dotted "
                         "name (plant.servo.tau=0.03); repeatable (docs/simulation.md)")

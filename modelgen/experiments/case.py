@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from modelgen.contract import FLAGS as FLAG_BITS
-from modelgen.contract import ControllerLike
+from modelgen.contract import PHASE, ControllerLike
 from modelgen.experiments.metrics import control_metrics, force_metrics
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
 from modelgen.sim.scenarios import Scenario, make_scenario
@@ -40,7 +40,9 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
 
     Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
-    tools in contact), ``release_time_s``, ``dropped`` (the object's centre ever more than
+    tools in contact), ``squeeze_start_s`` and ``hold_start_s`` (first instant of the
+    lifecycle's SQUEEZE and HOLD phases: the tare at rest and the approach come before),
+    ``release_time_s`` (the support's), ``dropped`` (the object's centre ever more than
     5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
     ``object_error_rms_m`` (true object position against x_od, from the release on),
     ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
@@ -67,6 +69,8 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     out: dict[str, Any] = dict(fm)
     out.update({
         "contact_time_s": _first_time(t, both),
+        "squeeze_start_s": _first_time(t, trace["phase"] == PHASE["SQUEEZE"]),
+        "hold_start_s": _first_time(t, trace["phase"] == PHASE["HOLD"]),
         "release_time_s": _first_time(t, rel),
         "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),
         "object_error_max_m": float(err[rel].max()) if np.any(rel) else None,

@@ -116,7 +116,11 @@ def reading_params(ctrl: ControllerLike, name: str) -> dict[str, Any]:
 
 @dataclass
 class ReadingRow:
-    """One reading on one object: the verdict and what K(t) did (N/m)."""
+    """One reading on one object: the verdict and what K(t) did (N/m).
+
+    ``k_at_1s`` is K 1 s into the squeeze (the lifecycle's SQUEEZE phase, where Fig. 24's
+    curve starts), ``k_max_10s`` the largest K of the first 10 s of the run.
+    """
 
     reading: str
     obj: str
@@ -144,10 +148,11 @@ def run_readings(names: Sequence[str] = tuple(READINGS),
                            params=params)
             v = tracked(res.trace, res.scenario, res.metrics)
             t, k = res.trace["t"], res.trace["K"]
+            squeeze = res.metrics["squeeze_start_s"] or 0.0  # Fig. 24's t = 0: the squeeze
             rows.append(ReadingRow(
                 reading=name, obj=obj, tracked=v.tracked, failure=v.failure,
                 band_entry_s=res.metrics["band_entry_s"],
-                k_at_1s=float(k[int(np.searchsorted(t, 1.0))]),
+                k_at_1s=float(k[min(len(t) - 1, int(np.searchsorted(t, squeeze + 1.0)))]),
                 k_max_10s=float(np.max(k[t <= 10.0])), k_min=float(np.min(k)),
                 k_end=float(np.mean(k[t >= t[-1] - 10.0])), trace=res.trace))
     return rows

@@ -33,7 +33,7 @@ from modelgen.errors import NnvsicError
 from modelgen.param_names import PARAM_SOURCES, RENAMED, resolve
 from modelgen.reference.sensor import SensorMount
 from modelgen.sim.plants import PLANTS, make_plant
-from modelgen.sim.scenarios import Scenario
+from modelgen.sim.scenarios import Scenario, release_period
 from modelgen.sim.trace import TRACE_COLUMNS, Trace
 from modelgen.sim.world import push_force
 
@@ -49,6 +49,11 @@ ENGINES = ("auto", "c", "python")
 """``python``: the Python loop over :class:`modelgen.sim.plants.analytic.Plant` (the reference);
 ``c``: the compiled loop of :mod:`modelgen.sim.plants.compiled`; ``auto``: ``c`` for the C backend
 on the analytic plant when the case fits the compiled loop, else ``python``."""
+
+
+GRASP_PERIOD = 1
+"""The control period before whose step the loop commands GRASP: the controller runs its
+first cycle in IDLE (the trace starts ``idle``), then grasps; the C loop does the same."""
 
 
 def check_plant(plant: str) -> None:
@@ -251,13 +256,16 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
     traj = scenario.trajectory
     f_d = scenario.f_d
     every = max(1, n // 100)
+    release_k = release_period(scenario, dt)
     for k in range(n):
         t = k * dt
         q1, q2 = world.read_joints()
         w1, w2 = world.read_sensors()
         xod, dxod, ddxod = traj(t)
-        if k == 0:
-            ctrl.command("grasp")  # the paper's timeline: grasp at t = 0 (docs/runtime.md)
+        if k == GRASP_PERIOD:  # one cycle in IDLE first, as a firmware starts
+            ctrl.command("grasp")  # the paper's timeline: grasp at once (docs/runtime.md)
+        if k == release_k:
+            ctrl.command("release")  # --release-at: refused (E_PHASE) unless it may release
         r = ctrl.step(q1, q2, w1, w2, xod, dxod, ddxod, seq1=k + 1, seq2=k + 1)
         d = r.diag
         k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")
@@ -273,7 +281,7 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
         row += list(np.asarray(d["f_e"])) + list(world.p_T[0]) + list(world.p_T[1])
         row += list(np.asarray(d["p_cmd1"])) + list(np.asarray(d["p_cmd2"]))
         row += [float(r.flags), float(r.track_err[0]), float(r.track_err[1]),
-                float(r.sat_joint[0]), float(r.sat_joint[1])]
+                float(r.sat_joint[0]), float(r.sat_joint[1]), float(r.phase)]
         data[k] = row
         joints[k] = np.concatenate([q1, q2, r.q_cmd1, r.q_cmd2])
         world.command(r.q_cmd1, r.q_cmd2)

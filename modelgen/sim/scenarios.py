@@ -212,6 +212,9 @@ class Scenario:
         One line naming what replaced the scene's estimate or f_d ("" when nothing did).
     preset : str
         The preset of effects applied (:data:`PRESETS`; "" or ``none``: none).
+    release_at : float
+        When the loop commands RELEASE (s; the first control instant at or after it; inf:
+        never). The runtime refuses it (``NNVSIC_E_PHASE``) in a phase that cannot release.
     """
 
     name: str
@@ -229,6 +232,7 @@ class Scenario:
     paper_object: bool = True
     note: str = ""
     preset: str = ""
+    release_at: float = math.inf
 
     @property
     def first_push(self) -> float | None:
@@ -355,6 +359,7 @@ def _check(s: Scenario) -> None:
         (s.plant.servo.delay_cycles >= 0, "servo delay must be >= 0 cycles"),
         (ob.shape in ("box", "sphere"), f"object shape must be box or sphere, got {ob.shape}"),
         (math.isfinite(s.duration) and s.duration <= 3600.0, "duration must be <= 3600 s"),
+        (s.release_at >= 0.0, f"release time must be >= 0 s (inf: none), got {s.release_at}"),
         (len(s.plant.twist0) == 6 and all(math.isfinite(x) for x in s.plant.twist0),
          f"plant.twist0 takes 6 finite values [v; omega], got {list(s.plant.twist0)}"),
         *_effect_checks(s),
@@ -488,6 +493,8 @@ class ScenarioChoice:
         Any other field by dotted name (:func:`apply_overrides`).
     objects : Mapping or None
         User objects by name (:func:`load_objects`).
+    release_at : float or None
+        When the loop commands RELEASE (s; None: never; :attr:`Scenario.release_at`).
     """
 
     name: str
@@ -500,6 +507,7 @@ class ScenarioChoice:
     force: float | None = None
     overrides: Mapping[str, str] | None = None
     objects: Mapping[str, ObjectSpec] | None = None
+    release_at: float | None = None
 
     @classmethod
     def from_flags(cls, args: Any, **given: Any) -> ScenarioChoice:
@@ -598,5 +606,16 @@ def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSec
         label=spec.label or name,
         paper_object=spec.paper_object,
         note=note,
+        release_at=math.inf if choice.release_at is None else float(choice.release_at),
     )
     return apply_overrides(scen, choice.overrides or {})
+
+
+def release_period(scenario: Scenario, dt: float) -> int | None:
+    """The control period k whose instant k dt is the first at or after ``release_at``.
+
+    None when there is no release inside the run (``release_at`` inf or past the end).
+    """
+    if not math.isfinite(scenario.release_at) or scenario.release_at >= scenario.duration:
+        return None
+    return max(0, math.ceil(scenario.release_at / dt - 1e-9))

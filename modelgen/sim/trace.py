@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from modelgen.contract import PHASES
+
 Array = npt.NDArray[np.float64]
 
 
@@ -57,6 +59,8 @@ TRACE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("sat_joint1", "first joint of arm 1 (0-based, q order) whose command sits at its limit, "
                    "-1 none"),
     ("sat_joint2", "the same for arm 2"),
+    ("phase", "the lifecycle's NNVSIC_PHASE_* of the cycle (0 idle, 1 tare, 2 approach, "
+              "3 squeeze, 4 hold, 5 release, 6 retreat, 7 fault); trace.csv holds its name"),
 )
 """The scene-independent columns of ``trace.csv``: name and "unit: meaning". The joint
 columns of :func:`joint_columns` follow them."""
@@ -137,5 +141,8 @@ class Trace:
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow([name for name, _ in TRACE_COLUMNS] + list(self.joint_names()))
+            ph = _COL["phase"]
             for row in rows:
-                w.writerow([f"{x:.9g}" for x in row])
+                cells = [f"{x:.9g}" for x in row]
+                cells[ph] = PHASES[int(row[ph])].lower()
+                w.writerow(cells)

@@ -47,7 +47,7 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.resources import cache_dir, checkout_root, default_library, resource
 from modelgen.sim.plants.analytic import Plant, TrueArm
-from modelgen.sim.scenarios import Scenario
+from modelgen.sim.scenarios import Scenario, release_period
 from modelgen.sim.trajectories import PathTrajectory
 
 if TYPE_CHECKING:
@@ -205,7 +205,7 @@ def _structs(nq: int, qmax: int, pmax: int, path_max: int = PATH_MAX) -> dict[st
                     ("end", _D * 6), ("coef", ((_D * 6) * 6) * path_max)]
 
     class ScenarioC(ctypes.Structure):
-        _fields_ = [("plant", PlantParams), ("traj", Traj), ("f_d", _D)]
+        _fields_ = [("plant", PlantParams), ("traj", Traj), ("f_d", _D), ("release_k", _I)]
 
     class State(ctypes.Structure):
         _fields_ = [
@@ -342,7 +342,7 @@ class LoopLibrary:
         return arm
 
     def scenario_struct(self, ctrl: Controller, scenario: Scenario) -> Any:
-        """The case as an ``nnsim_scenario``: plant constants, true arms, trajectory, f_d.
+        """The case as an ``nnsim_scenario``: plant constants, true arms, trajectory, f_d, release.
 
         Raises
         ------
@@ -416,6 +416,8 @@ class LoopLibrary:
         p.face_amplitude, p.face_period = ob.face_amplitude, ob.face_period
         sc.traj = self._traj_struct(scenario)
         sc.f_d = scenario.f_d
+        release_k = release_period(scenario, dt)
+        sc.release_k = -1 if release_k is None else release_k
         return sc
 
     # -- running ----------------------------------------------------------------------------

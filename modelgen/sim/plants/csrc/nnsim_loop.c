@@ -19,7 +19,7 @@ static const char TRACE_NAMES[] =
     "des_roll,des_pitch,des_yaw,cmd_x,cmd_y,cmd_z,cmd_roll,cmd_pitch,cmd_yaw,fe_fx,fe_fy,"
     "fe_fz,fe_tx,fe_ty,fe_tz,tool1_x,tool1_y,tool1_z,tool2_x,tool2_y,tool2_z,cmdtool1_x,"
     "cmdtool1_y,cmdtool1_z,cmdtool2_x,cmdtool2_y,cmdtool2_z,flags,track_err1,track_err2,"
-    "sat_joint1,sat_joint2";
+    "sat_joint1,sat_joint2,phase";
 
 const char *nnsim_trace_names(void)
 {
@@ -178,6 +178,7 @@ static void trace_row(const nnsim_loop *loop, double t, int status, const nnvsic
     row[c++] = out->track_err[1];
     row[c++] = (double)out->sat_joint[0];
     row[c++] = (double)out->sat_joint[1];
+    row[c++] = (double)out->phase;
     for (i = 0; i < NNVSIC_NQ1; ++i) {
         row[c++] = in->q1[i];
     }
@@ -218,8 +219,11 @@ int nnsim_run(nnsim_loop *loop, int32_t count, const double *noise, double *trac
         nnsim_traj_eval(&loop->sc->traj, t, in.xod, in.dxod, in.ddxod);
         in.seq1 = (uint32_t)(k + 1);
         in.seq2 = (uint32_t)(k + 1);
-        if (k == 0) {
-            (void)nnvsic_command(&loop->ctx, NNVSIC_CMD_GRASP); /* grasp at t = 0 */
+        if (k == 1) { /* one cycle in IDLE, then GRASP (modelgen.sim.loop.GRASP_PERIOD) */
+            (void)nnvsic_command(&loop->ctx, NNVSIC_CMD_GRASP);
+        }
+        if (k == loop->sc->release_k) { /* --release-at; E_PHASE unless it may release */
+            (void)nnvsic_command(&loop->ctx, NNVSIC_CMD_RELEASE);
         }
         status = (int)nnvsic_step(&loop->ctx, &in, &out);
         trace_row(loop, t, status, &in, &out, trace + (size_t)m * NNSIM_TRACE_COLS);
