@@ -116,7 +116,7 @@ test below)."""
 
 
 def _accepted(obj: str, metrics: dict[str, object], tracked_ok: bool) -> bool:
-    entry, start = metrics["band_entry_s"], metrics["squeeze_start_s"]
+    entry, start = metrics["band_entry_s"], metrics["squeeze_phase_s"]
     return (tracked_ok and entry is not None and start is not None
             and float(entry) - float(start) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
 

@@ -390,3 +390,22 @@ def test_a_bad_path_file_is_one_line_everywhere(command: str, tmp_path: Path,
     line = _one_line(capsys, [*argv, "--out", str(tmp_path / "o")])
     assert "bad.csv:3: z = 'nan' is not a finite number" in line, line
     assert not (tmp_path / "o").exists()
+
+
+def test_the_narrow_estimate_cell_tracks_with_the_default_tare(tmp_path: Path) -> None:
+    """500 N/m with the width told 10 mm too narrow: CIC and NNVSIC track it.
+
+    Before the tare ran at rest, the tools touched the box during the tare window, the
+    contact became bias, and every method failed this cell with the default tare_max (5 N).
+    """
+    from modelgen.config import load_config
+
+    out = tmp_path / "cell"
+    assert main(["sweep", "--out", str(out), "--methods", "cic,nnvsic", "--stiffness",
+                 "500:500:1", "--width-error", "-0.01:-0.01:1", "--jobs", "1", "--quiet",
+                 "--no-figures"]) == 0
+    rows = _csv(out / "sweep.csv")
+    assert {r["method"]: r["tracked"] for r in rows} == {"cic": "true", "nnvsic": "true"}
+    cfg = load_config()
+    tare_end = (1 + cfg.ft.tare_cycles) * cfg.scene.dt  # one idle cycle, then the window
+    assert all(float(r["contact_time_s"]) > tare_end for r in rows)  # no contact while taring

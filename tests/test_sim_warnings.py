@@ -130,7 +130,8 @@ def test_payload_weight_is_compensated_in_closed_loop(tmp_path: Path) -> None:
     # which then keeps the bias 0 (the flag says so); with tare_max = 20 N it takes them
     aborted = run_case("plastic", "circle", "cic", backend="python", duration=0.5, seed=5,
                        overrides=payload).trace["flags"].astype(int)
-    assert np.count_nonzero(aborted & FLAGS["TARE_ABORTED"]) == 1
+    # two windows end so: the reset's (in the idle cycle) and the grasp's (the next)
+    assert np.count_nonzero(aborted & FLAGS["TARE_ABORTED"]) == 2
     wide = _scene(tmp_path, "wide", "\n[ft]\ntare_max = 20.0\n")
     tared = fe_z(wide, payload) - fe_z(wide, {})
     n = Controller.from_config().cfg.ft.tare_cycles

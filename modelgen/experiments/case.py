@@ -40,7 +40,7 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
 
     Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
-    tools in contact), ``squeeze_start_s`` and ``hold_start_s`` (first instant of the
+    tools in contact), ``squeeze_phase_s`` and ``hold_phase_s`` (first instant of the
     lifecycle's SQUEEZE and HOLD phases: the tare at rest and the approach come before),
     ``release_time_s`` (the support's), ``dropped`` (the object's centre ever more than
     5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
@@ -69,8 +69,8 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     out: dict[str, Any] = dict(fm)
     out.update({
         "contact_time_s": _first_time(t, both),
-        "squeeze_start_s": _first_time(t, trace["phase"] == PHASE["SQUEEZE"]),
-        "hold_start_s": _first_time(t, trace["phase"] == PHASE["HOLD"]),
+        "squeeze_phase_s": _first_time(t, trace["phase"] == PHASE["SQUEEZE"]),
+        "hold_phase_s": _first_time(t, trace["phase"] == PHASE["HOLD"]),
         "release_time_s": _first_time(t, rel),
         "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),
         "object_error_max_m": float(err[rel].max()) if np.any(rel) else None,

@@ -148,7 +148,7 @@ def run_readings(names: Sequence[str] = tuple(READINGS),
                            params=params)
             v = tracked(res.trace, res.scenario, res.metrics)
             t, k = res.trace["t"], res.trace["K"]
-            squeeze = res.metrics["squeeze_start_s"] or 0.0  # Fig. 24's t = 0: the squeeze
+            squeeze = res.metrics["squeeze_phase_s"] or 0.0  # Fig. 24's t = 0: the squeeze
             rows.append(ReadingRow(
                 reading=name, obj=obj, tracked=v.tracked, failure=v.failure,
                 band_entry_s=res.metrics["band_entry_s"],
