@@ -39,6 +39,9 @@ def _first_time(t: Array, mask: npt.NDArray[np.bool_]) -> float | None:
 def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
 
+    The force metrics of Tables 3-4 are taken from the start of the squeeze (the lifecycle's
+    SQUEEZE phase: the paper's t = 0); the tare at rest and the approach come before it.
+
     Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
     tools in contact), ``squeeze_phase_s`` and ``hold_phase_s`` (first instant of the
     lifecycle's SQUEEZE and HOLD phases: the tare at rest and the approach come before),
@@ -56,7 +59,11 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     (per arm, the joints that sat at a limit).
     """
     t = trace["t"]
-    fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=0.0, t_dist=scenario.first_push,
+    squeeze = _first_time(t, trace["phase"] == PHASE["SQUEEZE"])
+    # the metrics of Tables 3-4 start with the squeeze (the paper's t = 0, its force command);
+    # the tare at rest and the approach before it are the same for every method
+    fm = force_metrics(t, trace["f_I"], scenario.f_d, t0=squeeze or 0.0,
+                       t_dist=scenario.first_push,
                        band=scenario.band, steady_window=scenario.steady_window).as_dict()
     rel = trace["released"] > 0.5
     obj = trace.columns("obj_", AX)
@@ -69,7 +76,7 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     out: dict[str, Any] = dict(fm)
     out.update({
         "contact_time_s": _first_time(t, both),
-        "squeeze_phase_s": _first_time(t, trace["phase"] == PHASE["SQUEEZE"]),
+        "squeeze_phase_s": squeeze,
         "hold_phase_s": _first_time(t, trace["phase"] == PHASE["HOLD"]),
         "release_time_s": _first_time(t, rel),
         "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),

@@ -118,8 +118,9 @@ def reading_params(ctrl: ControllerLike, name: str) -> dict[str, Any]:
 class ReadingRow:
     """One reading on one object: the verdict and what K(t) did (N/m).
 
-    ``k_at_1s`` is K 1 s into the squeeze (the lifecycle's SQUEEZE phase, where Fig. 24's
-    curve starts), ``k_max_10s`` the largest K of the first 10 s of the run.
+    ``band_entry_s`` counts from the start of the squeeze (the lifecycle's SQUEEZE phase, where
+    Fig. 24's curve starts), ``k_at_1s`` is K 1 s into it, ``k_max_10s`` the largest K of the
+    first 10 s of the run.
     """
 
     reading: str
@@ -151,7 +152,8 @@ def run_readings(names: Sequence[str] = tuple(READINGS),
             squeeze = res.metrics["squeeze_phase_s"] or 0.0  # Fig. 24's t = 0: the squeeze
             rows.append(ReadingRow(
                 reading=name, obj=obj, tracked=v.tracked, failure=v.failure,
-                band_entry_s=res.metrics["band_entry_s"],
+                band_entry_s=(None if res.metrics["band_entry_s"] is None
+                              else res.metrics["band_entry_s"] - squeeze),
                 k_at_1s=float(k[min(len(t) - 1, int(np.searchsorted(t, squeeze + 1.0)))]),
                 k_max_10s=float(np.max(k[t <= 10.0])), k_min=float(np.min(k)),
                 k_end=float(np.mean(k[t >= t[-1] - 10.0])), trace=res.trace))
@@ -165,7 +167,8 @@ def _k(x: float) -> str:
 def readings_markdown(rows: Sequence[ReadingRow]) -> str:
     """The table: one row per reading, the verdicts over the objects and K(t) of each."""
     head = ("| reading | β₂ term | Γ term | WNN output | rest of the law | tracked | "
-            "band entry (s) | K at 1 s (N/m) | largest K in 0-10 s | smallest K | K, last 10 s |")
+            "band entry (s from the squeeze) | K 1 s into the squeeze (N/m) | "
+            "largest K in 0-10 s | smallest K | K, last 10 s |")
     out = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     names = list(dict.fromkeys(r.reading for r in rows))
     for name in names:
