@@ -32,8 +32,11 @@ def test_closed_loop_reaches_contact_python() -> None:
     assert tr["f_I"][-1] > 20.0
     # f_I is the controller's view of the true squeeze
     assert abs(tr["f_I"][-1] - tr["f_true"][-1]) < 2.0
-    again = force_metrics(tr["t"], tr["f_I"], 40.0, t_dist=None)
+    # the metrics start with the squeeze (after the tare at rest and the approach)
+    assert m["squeeze_phase_s"] == pytest.approx(0.6)
+    again = force_metrics(tr["t"], tr["f_I"], 40.0, t0=m["squeeze_phase_s"], t_dist=None)
     assert again.iae_Ns == pytest.approx(m["iae_Ns"])
+    assert force_metrics(tr["t"], tr["f_I"], 40.0, t_dist=None).iae_Ns > again.iae_Ns + 20.0
 
 
 @pytest.mark.skipif(not DEFAULT_LIBRARY.exists(), reason="needs make build")
