@@ -336,8 +336,10 @@ def names_markdown() -> str:
               "the block's own name (`--param nnvsic_B=5000`), for every block that holds one "
               "number or vector field unchanged; `configure_controller(params={\"nn_B\": "
               "5000})` sets the block `nnvsic_B` with a `DeprecationWarning`. Other old names "
-              "are refused with one line naming the field to use. In C the old macros are "
-              "gone: `NNVSIC_PARAM_NN_B` is `NNVSIC_PARAM_NNVSIC_B` and so on.", "",
+              "are refused with one line naming the field to use. In C the generated header "
+              "keeps each old macro (and its `_N`) as an alias of the new one, so a firmware "
+              "written against `NNVSIC_PARAM_Q_REST1` or `NNVSIC_PARAM_NN_B` still builds: "
+              "they are `NNVSIC_PARAM_ARM1_Q_REST` and `NNVSIC_PARAM_NNVSIC_B`.", "",
               "`force.f_d`, `object.width_estimate` and `object.mass_estimate` are what "
               "the simulator's scenario tells the controller: `simulate` sets them with "
               "`--force`, `--width-estimate` and `--set mass_estimate=KG`.", ""]

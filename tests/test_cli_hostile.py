@@ -407,3 +407,12 @@ def test_the_printed_build_command_runs_in_a_folder_with_spaces(
     subprocess.run(["bash", "-c", command], cwd=tmp_path, check=True, capture_output=True)
     assert (tmp_path / "inst" / "include" / "nnvsic.h").is_file()
     assert not (tmp_path / "HACKED").exists()
+
+
+def test_version_prints_the_package_version(capsys: pytest.CaptureFixture[str]) -> None:
+    import modelgen
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"nnvsic {modelgen.__version__}"

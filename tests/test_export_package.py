@@ -251,17 +251,21 @@ def test_pkg_config_consumer_links_both(two: dict[str, Installed], tmp_path: Pat
     env = dict(os.environ, PKG_CONFIG_PATH=os.pathsep.join(
         str(i.root / "lib" / "pkgconfig") for i in two.values()))
     outputs: list[str] = []
-    # PREFIX.pc: the shared library (found at run time by the rpath here); PREFIX-static.pc: the
-    # archives, exactly as docs/firmware.md shows them, with no flag of ours added
-    for names in (["arm9", "panda"], ["arm9-static", "panda-static"]):
-        flags = run(["pkg-config", "--cflags", "--libs", *names], env=env).split()
+    # PREFIX-shared.pc: the shared library (found at run time by the rpath here); PREFIX.pc,
+    # with or without --static: the archives, exactly as docs/firmware.md shows them, with no
+    # flag of ours added
+    for extra, names in (([], ["arm9-shared", "panda-shared"]), ([], ["arm9", "panda"]),
+                         (["--static"], ["arm9", "panda"])):
+        flags = run(["pkg-config", "--cflags", "--libs", *extra, *names], env=env).split()
         exe = tmp_path / f"app{len(outputs)}"
         rpath = [] if outputs else [f"-Wl,-rpath,{i.root / 'lib'}" for i in two.values()]
         run(["cc", *CONSUMER_WARNINGS, src, *flags, *rpath, "-o", exe])
         outputs.append(run([exe], env={k: v for k, v in os.environ.items()
                                        if k != "LD_LIBRARY_PATH"}))
-    assert "libarm9.so" not in run(["readelf", "-d", tmp_path / "app1"])
     assert "libarm9.so.0" in run(["readelf", "-d", tmp_path / "app0"])
+    for static in ("app1", "app2"):
+        assert "libarm9.so" not in run(["readelf", "-d", tmp_path / static])
+    assert outputs[0] == outputs[2]
     assert outputs[0] == outputs[1]
     runs = parse_runs(outputs[0])
     check_against_reference(runs["arm9"], None, None)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import shutil
+import subprocess
 import typing
 from pathlib import Path
 
@@ -278,3 +280,26 @@ def test_the_other_old_names_say_what_to_use(old: str) -> None:
     msg = str(err.value)
     assert "unknown name" not in msg and "\n" not in msg
     assert any(f in msg for f in source_of(RENAMED[old])), msg
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
+def test_the_old_macro_names_still_build_and_mean_the_new_blocks(tmp_path: Path) -> None:
+    """A firmware written against NNVSIC_PARAM_Q_REST1 (the design's contract) still builds.
+
+    The generated header keeps every renamed block's old macro (and its _N) as an alias of
+    the new one; a C program asserts each at compile time, with -Werror.
+    """
+    from modelgen.param_names import RENAMED
+
+    repo = Path(__file__).resolve().parents[1]
+    lines = ['#include "nnvsic.h"']
+    for k, (old, new) in enumerate(sorted(RENAMED.items())):
+        for suffix in ("", "_N"):
+            a, b = f"NNVSIC_PARAM_{old.upper()}{suffix}", f"NNVSIC_PARAM_{new.upper()}{suffix}"
+            lines.append(f"typedef char alias_{k}{suffix}[({a}) == ({b}) ? 1 : -1];")
+    assert "NNVSIC_PARAM_Q_REST1" in "\n".join(lines)
+    src = tmp_path / "old_names.c"
+    src.write_text("\n".join(lines) + "\nint main(void) { return 0; }\n")
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-local-typedefs",
+                    f"-I{repo / 'runtime' / 'include'}", f"-I{repo / 'generated'}",
+                    "-fsyntax-only", str(src)], check=True, capture_output=True, text=True)

@@ -199,7 +199,10 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every ``nnvsic`` subcommand."""
+    import modelgen
+
     ap = _Parser(prog="nnvsic", description=__doc__)
+    ap.add_argument("--version", action="version", version=f"nnvsic {modelgen.__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="emit the generated C tree (default: generated/)")

@@ -40,6 +40,7 @@ from modelgen.export.artefacts import (
     Artefact,
     selected_functions,
 )
+from modelgen.param_names import RENAMED
 from modelgen.param_ranges import BY_NAME, RANGES, Range, cycle_slice, is_cycle
 from modelgen.resources import resource
 from modelgen.robots import ArmModel, build_scene
@@ -298,6 +299,9 @@ def _layout_context(layout: Layout) -> dict[str, Any]:
                     "size": f.size, "unit": f.unit or "-",
                     "doc": f.doc + _toml_source(layout, f.name)}
                    for f in layout.fields],
+        "aliases": ([{"macro": f"NNVSIC_PARAM_{old.upper()}", "to": f"NNVSIC_PARAM_{new.upper()}"}
+                     for old, new in sorted(RENAMED.items()) if new in layout.offsets]
+                    if layout.name == "params" else []),
     }
 
 

@@ -257,7 +257,7 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
     list of PackageFile
         Sources under ``src/``, headers under ``include/``, ``examples/example_main.c``,
         ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``,
-        ``PREFIX-static.pc.in``
+        ``PREFIX-shared.pc.in``
         and ``README.md``, each opening with a stamp that names the export command.
 
     Raises
@@ -323,8 +323,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
         (f"cmake/{prefix}-config.cmake.in", "config.cmake.in.j2",
          "template of the CMake package config"),
         (f"{prefix}.pc.in", "pc.in.j2", "template of the pkg-config file"),
-        (f"{prefix}-static.pc.in", "pc-static.in.j2",
-         "template of the pkg-config file of the static archive"),
+        (f"{prefix}-shared.pc.in", "pc-shared.in.j2",
+         "template of the pkg-config file of the shared library"),
         ("README.md", "README.md.j2", "what the package holds and how to build it"),
     )
     files: list[PackageFile] = []
