@@ -443,12 +443,20 @@ def test_sigint_while_the_sweep_writes_its_files_keeps_the_cases(
 
 
 @needs_lib
-def test_stdout_closed_early_is_not_a_traceback() -> None:
-    """``nnvsic poses | head -0``: the reader is gone before the first line."""
+@pytest.mark.parametrize("unbuffered", [False, True])
+def test_stdout_closed_early_is_not_a_traceback(unbuffered: bool) -> None:
+    """``nnvsic poses | head -0``: the reader is gone before the first line.
+
+    Buffered (a user's default: Python block-buffers a pipe) the broken pipe shows only when
+    the output is flushed, at the end; unbuffered (PYTHONUNBUFFERED) at the first write.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
     proc = subprocess.Popen([*NNVSIC, "poses"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            cwd=Path(__file__).parents[1])
+                            cwd=Path(__file__).parents[1], env=env)
     assert proc.stdout is not None and proc.stderr is not None
     proc.stdout.close()
     err = proc.stderr.read().decode()
-    assert proc.wait(timeout=120) == 0
+    assert proc.wait(timeout=120) == 0, err
     assert "Traceback" not in err and "BrokenPipe" not in err

@@ -336,6 +336,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         rc = int(args.func(args))
+        # a reader that went away shows at the flush of a buffered pipe: here, inside the
+        # handler below, and not in the interpreter's exit (exit status 120)
+        sys.stdout.flush()
     except NnvsicError as exc:
         print(f"nnvsic: error: {one_line(str(exc))}", file=sys.stderr)
         return int(getattr(exc, "exit_code", 2))
