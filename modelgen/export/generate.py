@@ -663,11 +663,8 @@ def _stamped(path: Path) -> bool:
         return False
 
 
-def tree_kind(out_dir: Path) -> str | None:
-    """``generate`` or ``export`` when ``out_dir`` holds such a tree (manifest, else markers)."""
-    found = read_manifest(out_dir)
-    if found is not None:
-        return found[0]
+def _marked_kind(out_dir: Path) -> str | None:
+    """``generate`` or ``export`` when ``out_dir`` holds the stamped markers of such a tree."""
     for kind, names in _MARKERS.items():
         for name in names:
             path = out_dir / name
@@ -693,11 +690,11 @@ def commit_tree(files: dict[str, str], out_dir: Path, kind: str) -> list[Path]:
         ``out_dir`` holds a tree of the other kind (``generate`` into an export folder, or
         the reverse); nothing is written then.
     """
-    other = tree_kind(out_dir) if out_dir.is_dir() else None
+    old = read_manifest(out_dir) if out_dir.is_dir() else None
+    other = old[0] if old is not None else (_marked_kind(out_dir) if out_dir.is_dir() else None)
     if other is not None and other != kind:
         raise NnvsicError(f"{out_dir} holds an `nnvsic {other}` tree: `nnvsic {kind}` does "
                           "not write into it (choose another --out)")
-    old = read_manifest(out_dir) if out_dir.is_dir() else None
     manifest = {"kind": kind, "files": {rel: _sha(text) for rel, text in sorted(files.items())}}
     written = commit_files({**files, MANIFEST: json.dumps(manifest, indent=1) + "\n"}, out_dir)
     for rel, digest in sorted((old[1] if old else {}).items()):
