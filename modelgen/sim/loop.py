@@ -32,6 +32,7 @@ from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.param_names import PARAM_SOURCES, RENAMED, resolve
 from modelgen.reference.sensor import SensorMount
+from modelgen.sim.draws import drawn
 from modelgen.sim.plants import PLANTS, make_plant
 from modelgen.sim.scenarios import Scenario, release_period
 from modelgen.sim.trace import TRACE_COLUMNS, Trace
@@ -224,6 +225,7 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     use = resolve_engine(engine, ctrl, scenario, plant)
     if use == "c" and observer is not None:
         raise NnvsicError("engine 'c' cannot call an observer: use engine 'python'")
+    scenario = drawn(scenario, (ctrl.arms[0].n, ctrl.arms[1].n))
     ctrl.reset()
     configure_controller(ctrl, scenario, params)
     if use == "c":

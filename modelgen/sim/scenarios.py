@@ -215,6 +215,9 @@ class Scenario:
     release_at : float
         When the loop commands RELEASE (s; the first control instant at or after it; inf:
         never). The runtime refuses it (``NNVSIC_E_PHASE``) in a phase that cannot release.
+    draws : bool
+        Draw each F/T bias and each arm's calibration from the seed before the run
+        (:mod:`modelgen.sim.draws`); False once drawn, and by default.
     """
 
     name: str
@@ -233,6 +236,7 @@ class Scenario:
     note: str = ""
     preset: str = ""
     release_at: float = math.inf
+    draws: bool = False
 
     @property
     def first_push(self) -> float | None:
@@ -495,6 +499,8 @@ class ScenarioChoice:
         User objects by name (:func:`load_objects`).
     release_at : float or None
         When the loop commands RELEASE (s; None: never; :attr:`Scenario.release_at`).
+    draws : bool
+        Draw the F/T biases and the arms' calibration from the seed (:attr:`Scenario.draws`).
     """
 
     name: str
@@ -508,6 +514,7 @@ class ScenarioChoice:
     overrides: Mapping[str, str] | None = None
     objects: Mapping[str, ObjectSpec] | None = None
     release_at: float | None = None
+    draws: bool = False
 
     @classmethod
     def from_flags(cls, args: Any, **given: Any) -> ScenarioChoice:
@@ -607,6 +614,7 @@ def _scenario(choice: ScenarioChoice, pose0: tuple[float, ...], scene: ObjectSec
         paper_object=spec.paper_object,
         note=note,
         release_at=math.inf if choice.release_at is None else float(choice.release_at),
+        draws=bool(choice.draws),
     )
     return apply_overrides(scen, choice.overrides or {})
 
