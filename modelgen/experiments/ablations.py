@@ -11,6 +11,16 @@ fields of its config section changed, and nothing else. Its name says what it is
 | ``vdic-nohold`` | vdic | Phi adapts without contact: ``[vdic] hold_without_contact = false`` |
 | ``vdic-sample`` | vdic | sigma per 5 ms sample: ``[vdic] time_base = "sample"`` |
 | ``vsic-descent`` | vsic | K on e, falling with the force error: ``[vsic] law = "descent"`` |
+| ``cic-matched`` | cic | CIC with NNVSIC's own M and B (``[cic] M, B = [nnvsic] M, B``) |
+| ``nnvsic-trained`` | nnvsic | WNN trained on another object, then frozen (below) |
+
+``cic-matched`` asks whether the WNN beats a plain damper when the damping is the same: CIC's
+own B (3000 N s/m by default) is not NNVSIC's (4600). ``nnvsic-trained`` asks whether
+adaptation beats a *good* frozen network, not only θ₀: the case first runs NNVSIC on the
+object of :data:`TRAINED_ON` (same trajectory, seed and plant), takes the θ both arms reached
+at its end (their mean: ``nnvsic_theta0`` is one vector for both arms), and then runs the case
+with every WNN rate 0 and θ₀ = that θ (:func:`trained_theta`). The training run happens inside
+the case (it costs one more run), so the case stays one task.
 
 A *label* is a method or an ablation name. The changes reach the controller only through its
 ``params`` vector (:func:`ablation_params`): nothing is regenerated or rebuilt.
@@ -29,7 +39,8 @@ from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS, default_params
 from modelgen.errors import NnvsicError
 
-__all__ = ["ABLATIONS", "LABELS", "Ablation", "ablation_params", "check_labels", "method_of"]
+__all__ = ["ABLATIONS", "LABELS", "TRAINED_ON", "Ablation", "ablation_params", "check_labels",
+           "method_of", "trained_on", "trained_theta"]
 
 
 @dataclass(frozen=True)
@@ -46,12 +57,18 @@ class Ablation:
         Field name -> new value in that section.
     what : str
         One line: what the ablation is.
+    copy : mapping of str to str
+        Field name -> ``section.field`` of the same config whose value it takes.
+    trained : bool
+        θ₀ is the θ of a training run on another object (:func:`trained_theta`).
     """
 
     method: str
     section: str
     changes: Mapping[str, Any] = field(default_factory=dict)
     what: str = ""
+    copy: Mapping[str, str] = field(default_factory=dict)
+    trained: bool = False
 
 
 ABLATIONS: dict[str, Ablation] = {
@@ -67,6 +84,11 @@ ABLATIONS: dict[str, Ablation] = {
                             "VDIC with sigma per t_ref sample (time_base = sample)"),
     "vsic-descent": Ablation("vsic", "vsic", {"law": "descent"},
                              "VSIC with K on e and falling with the force error (law = descent)"),
+    "cic-matched": Ablation("cic", "cic", {}, "CIC with NNVSIC's own M and B",
+                            copy={"M": "nnvsic.M", "B": "nnvsic.B"}),
+    "nnvsic-trained": Ablation("nnvsic", "nnvsic", {"rate_c": 0.0, "rate_b": 0.0, "rate_w": 0.0},
+                               "NNVSIC with the WNN trained on another object, then frozen",
+                               trained=True),
 }
 """Ablation name -> :class:`Ablation`; the one registry of the campaign and the sweep."""
 
@@ -125,9 +147,32 @@ def ablation_params(ctrl: ControllerLike, label: str) -> dict[str, Any]:
         return {}
     abl = ABLATIONS[label]
     cfg = ctrl.cfg
-    new_sec = dataclasses.replace(getattr(cfg, abl.section), **abl.changes)
+    copied = {k: getattr(getattr(cfg, src.split(".")[0]), src.split(".")[1])
+              for k, src in abl.copy.items()}
+    new_sec = dataclasses.replace(getattr(cfg, abl.section), **abl.changes, **copied)
     cfg2 = dataclasses.replace(cfg, **{abl.section: new_sec})
     lay = ctrl.layout.params
     base = lay.unpack(default_params(cfg, ctrl.arms))
     var = lay.unpack(default_params(cfg2, ctrl.arms))
     return {k: var[k] for k in base if not np.array_equal(base[k], var[k])}
+
+
+TRAINED_ON: dict[str, str] = {"plastic": "cardboard", "cardboard": "plastic",
+                              "sponge": "balloon", "balloon": "sponge"}
+"""Object of Table 1 -> the object that ``nnvsic-trained`` trains on: the other one of its
+class (hard or soft), the closest that is not the object itself."""
+
+
+def trained_on(obj: str, hard: bool) -> str:
+    """The training object of ``obj`` (:data:`TRAINED_ON`).
+
+    A user's object trains on the first preset of its class: plastic for a hard one, sponge
+    for a soft one.
+    """
+    return TRAINED_ON.get(obj, "plastic" if hard else "sponge")
+
+
+def trained_theta(ctrl: ControllerLike) -> Any:
+    """The θ the controller's state holds (after a run): the mean of both arms' θ (1-D)."""
+    st = ctrl.layout.state.unpack(ctrl.state)  # type: ignore[attr-defined]
+    return 0.5 * (np.asarray(st["theta1"], dtype=float) + np.asarray(st["theta2"], dtype=float))

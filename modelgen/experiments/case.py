@@ -23,8 +23,9 @@ import numpy.typing as npt
 from modelgen.contract import FLAGS as FLAG_BITS
 from modelgen.contract import PHASE, ControllerLike
 from modelgen.experiments.metrics import control_metrics, force_metrics
+from modelgen.sim.draws import drawn
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
-from modelgen.sim.scenarios import Scenario, make_scenario
+from modelgen.sim.scenarios import T_START, Scenario, make_scenario
 from modelgen.sim.trace import AX, Trace
 from modelgen.sim.trajectories import PathTrajectory, UserPath, scene_path
 
@@ -94,7 +95,52 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     out.update(control_metrics(t, trace["f_I"], f_true, scenario.f_d, pushes=pushes,
                                band=scenario.band,
                                steady_window=scenario.steady_window).as_dict())
+    out.update(true_metrics(trace, scenario, t0=squeeze or 0.0))
     out.update(warning_summary(trace))
+    return out
+
+
+def true_metrics(trace: Trace, scenario: Scenario, *, t0: float) -> dict[str, Any]:
+    """The metrics of Tables 3-4 on the true squeeze, the floors of the measured ones, the motion.
+
+    - ``settling_time_true_s``, ``overshoot_true_pct``, ``iae_true_Ns``: the definitions of
+      :func:`modelgen.experiments.metrics.force_metrics` (same windows, from ``t0``, the
+      squeeze) on the plant's true squeeze f_true instead of the measured f_I.
+    - The **noise floor** of each measured metric (``settling_time_floor_s``,
+      ``overshoot_floor_pct``, ``iae_floor_Ns``, ``rmse_floor_N``): what a perfect controller,
+      whose true squeeze is f_d at every sample from ``t0`` on, would show on the measured
+      force f_d + (f_I - f_true) of this run's sensor. A measured value at its floor says
+      nothing of the controller.
+    - The **motion phase** (``motion_start_s``: the path starts at ``T_START`` = 10 s; to the
+      first push or the end): ``rmse_motion_true_N`` and ``rmse_motion_N`` (RMSE of f_d -
+      f_true and of f_d - f_I) and ``peak_motion_true_N`` (max |f_true - f_d|); None when the
+      window is empty.
+    """
+    t, f_i, f_true = trace["t"], trace["f_I"], trace["f_true"]
+    f_d = scenario.f_d
+    kw: dict[str, Any] = {"t0": t0, "t_dist": scenario.first_push, "band": scenario.band,
+                          "steady_window": scenario.steady_window}
+    tm = force_metrics(t, f_true, f_d, **kw)
+    fl = force_metrics(t, f_d + (f_i - f_true), f_d, **kw)
+    end = scenario.first_push if scenario.first_push is not None else math.inf
+    mot = (t >= T_START) & (t < end)
+    out: dict[str, Any] = {
+        "settling_time_true_s": tm.settling_time_s,
+        "overshoot_true_pct": tm.overshoot_pct,
+        "iae_true_Ns": tm.iae_Ns,
+        "settling_time_floor_s": fl.settling_time_s,
+        "overshoot_floor_pct": fl.overshoot_pct,
+        "iae_floor_Ns": fl.iae_Ns,
+        "rmse_floor_N": fl.rmse_N,
+        "motion_start_s": T_START,
+        "rmse_motion_true_N": None,
+        "rmse_motion_N": None,
+        "peak_motion_true_N": None,
+    }
+    if np.any(mot):
+        out["rmse_motion_true_N"] = float(np.sqrt(np.mean((f_d - f_true[mot]) ** 2)))
+        out["rmse_motion_N"] = float(np.sqrt(np.mean((f_d - f_i[mot]) ** 2)))
+        out["peak_motion_true_N"] = float(np.max(np.abs(f_true[mot] - f_d)))
     return out
 
 
@@ -223,6 +269,7 @@ def run_case(
     traj = scene_path(trajectory, ctrl.cfg.safety)
     scen = make_scenario(obj, traj, pose0=tuple(ctrl.cfg.object.pose0),
                          scene=ctrl.cfg.object, scene_f_d=ctrl.cfg.force.f_d, **choices)
+    scen = drawn(scen, (ctrl.arms[0].n, ctrl.arms[1].n))
     used = resolve_engine(engine, ctrl, scen, plant)
     t0 = time.perf_counter()
     trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,
