@@ -40,7 +40,7 @@ def test_python_and_c_backends_give_the_same_metrics() -> None:
 
 
 def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
-    """nnvsic-frozen and nnvsic-paper are rows of every object and trajectory."""
+    """The ablations and the fair comparators are rows of every object and trajectory."""
     from modelgen.cli import sim as cli
     from modelgen.experiments.campaign import ROW_LABELS, campaign_cases
 
@@ -49,8 +49,9 @@ def test_campaign_rows_include_the_ablations_on_every_trajectory() -> None:
     for obj in OBJECTS:
         for tr in ("circle", "rectangle"):
             labels = {c.label for c in cases if c.obj == obj and c.trajectory == tr}
-            assert {"nnvsic-frozen", "nnvsic-paper", *METHODS} <= labels, (obj, tr)
-    assert len(cases) == 4 * 2 * 6 + 4 * 4  # and the four baseline variants on the circle
+            assert {"nnvsic-frozen", "nnvsic-trained", "cic-matched", "nnvsic-paper",
+                    *METHODS} <= labels, (obj, tr)
+    assert len(cases) == 4 * 2 * 8 + 4 * 4  # and the four baseline variants on the circle
     assert not any(c.label == "vsic-printed" for c in campaign_cases(variants=False))
 
 
@@ -82,7 +83,8 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
                "iae_hold_Ns": 3.0, "rmse_hold_N": 0.2, "push1_peak_deviation_N": 0.05,
                "push1_recovery_time_s": 0.0, "push2_peak_deviation_N": 0.06,
                "push2_recovery_time_s": None}
-    sums = [CaseSummary(Case("plastic", "circle", lab), dict(metrics), None,  # type: ignore[arg-type]
+    sums = [CaseSummary(Case("plastic", "circle", lab),
+                        dict(metrics, dropped=lab == "nnvsic-paper"), None,  # type: ignore[arg-type]
                         scen, {"tracked": lab != "nnvsic-paper",
                                "failure": "" if lab != "nnvsic-paper" else "dropped"})
             for lab in ("cic", "nnvsic", "nnvsic-frozen", "nnvsic-paper")]
@@ -96,12 +98,16 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     assert "noise floor (0.11-0.11 N in these cases)" in main
     ctl = text.split("### Table 3")[1]
     chead = next(line for line in ctl.splitlines() if line.startswith("| Material"))
-    for h in ("tracked", "SSE true (N)", "SSE measured (N)", "noise floor (N)", "band entry (s)",
-              "IAE approach (N s)", "IAE hold (N s)", "RMSE hold (N)", "push 1 peak (N)",
-              "push 1 recovery (s)", "push 2 peak (N)", "push 2 recovery (s)"):
+    for h in ("tracked", "settling, true (s)", "overshoot, true (%)", "overshoot floor (%)",
+              "IAE, true (N s)", "IAE floor (N s)", "SSE, true (N)", "SSE floor (N)",
+              "band entry (s)", "RMSE in motion, true (N)", "push peak, true (N)",
+              "push recovery (s)"):
         assert f"| {h} |" in chead, h
     assert len(CONTROL_COLUMNS) == 11
-    assert "| Plastic box | Circle | NNVSIC, printed law | no, dropped | 0.012 | 0.114 |" in ctl
+    # a dropped object is a failure: the cell says so and no metric of the run is shown
+    assert ("| Plastic box | Circle | NNVSIC, printed law | no, dropped | failed: dropped | — |"
+            in ctl)
+    assert "| Plastic box | Circle | NNVSIC, printed law | failed: dropped (" in main
 
 
 ACCEPT_BAND_ENTRY_S = {"plastic": 2.5, "cardboard": 2.5, "sponge": 8.0, "balloon": 8.0}

@@ -80,7 +80,8 @@ def test_one_registry_for_campaign_and_sweep() -> None:
     assert set(VARIANTS) == set(ABLATIONS)
     assert LABELS[:4] == ("cic", "vdic", "vsic", "nnvsic")
     assert set(LABELS[4:]) == {"nnvsic-frozen", "nnvsic-paper", "vsic-printed", "vdic-nohold",
-                               "vdic-sample", "vsic-descent"}
+                               "vdic-sample", "vsic-descent", "cic-matched",
+                               "nnvsic-trained"}
     assert {c.label for c in campaign_cases(objects=("plastic",))} >= set(ABLATIONS)
     assert method_of("nnvsic-frozen") == "nnvsic" and method_of("vsic") == "vsic"
     with pytest.raises(NnvsicError, match="unknown method 'nnvsic-x'"):

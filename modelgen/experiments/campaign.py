@@ -46,7 +46,13 @@ from modelgen.contract import ControllerLike
 from modelgen.cycle_layout import METHODS
 from modelgen.errors import NnvsicError
 from modelgen.experiments import metrics as metric_defs
-from modelgen.experiments.ablations import ABLATIONS, ablation_params, method_of
+from modelgen.experiments.ablations import (
+    ABLATIONS,
+    ablation_params,
+    method_of,
+    trained_on,
+    trained_theta,
+)
 from modelgen.experiments.case import jsonable, run_case, trajectory_record
 from modelgen.experiments.execute import Executor, controller_for, worker_info
 from modelgen.experiments.paper_tables import paper_row
@@ -83,11 +89,15 @@ class Case:
         The object and trajectory (``circle``, ``rectangle`` or a path file's name).
     label : str
         A method of :data:`modelgen.cycle_layout.METHODS` or a variant of :data:`VARIANTS`.
+    seed : int or None
+        The case's own seed, with the per-seed draws of :mod:`modelgen.sim.draws` (F/T bias,
+        calibration); None: the campaign's ``seed``, without draws.
     """
 
     obj: str
     trajectory: str
     label: str
+    seed: int | None = None
 
     @property
     def method(self) -> str:
@@ -96,8 +106,14 @@ class Case:
 
     @property
     def name(self) -> str:
-        """``<object>_<trajectory>_<label>`` (a path file by its stem)."""
-        return f"{self.obj}_{trajectory_label(self.trajectory)}_{self.label}"
+        """``<object>_<trajectory>_<label>`` (a path file by its stem), ``_s<seed>`` if seeded."""
+        base = f"{self.obj}_{trajectory_label(self.trajectory)}_{self.label}"
+        return base if self.seed is None else f"{base}_s{self.seed}"
+
+    @property
+    def key(self) -> tuple[str, str, str]:
+        """(object, trajectory, label): what the seeds of one table cell share."""
+        return (self.obj, self.trajectory, self.label)
 
 
 @dataclass
@@ -118,19 +134,23 @@ class CaseSummary:
 
 def campaign_cases(objects: Sequence[str] = tuple(OBJECTS),
                    trajectories: Sequence[str] = TRAJECTORIES,
-                   methods: Sequence[str] | None = None, variants: bool = True) -> list[Case]:
+                   methods: Sequence[str] | None = None, variants: bool = True,
+                   seeds: Sequence[int] | None = None) -> list[Case]:
     """The cases: every object x trajectory x row label, then the other variants on the circle.
 
     ``methods`` are the row labels (default :data:`ROW_LABELS`: the four methods and the
-    ablations ``nnvsic-frozen`` and ``nnvsic-paper``); with ``variants``, every ablation not
-    among them runs on the circle too.
+    ablations ``nnvsic-frozen``, ``nnvsic-paper``, ``cic-matched`` and ``nnvsic-trained``); with
+    ``variants``, every ablation not among them runs on the circle too. With ``seeds``, each
+    case once per seed (:attr:`Case.seed`), the seeds of a case next to each other.
     """
     rows = tuple(ROW_LABELS if methods is None else methods)
-    cases = [Case(o, tr, m) for o in objects for tr in trajectories for m in rows]
+    cells = [(o, tr, m) for o in objects for tr in trajectories for m in rows]
     if variants:
-        cases += [Case(o, "circle", v) for o in objects for v in VARIANTS
+        cells += [(o, "circle", v) for o in objects for v in VARIANTS
                   if "circle" in trajectories and v not in rows]
-    return cases
+    if seeds is None:
+        return [Case(*c) for c in cells]
+    return [Case(*c, seed=int(k)) for c in cells for k in seeds]
 
 
 def variant_params(ctrl: ControllerLike, label: str) -> dict[str, Any]:
@@ -173,6 +193,27 @@ class CampaignSettings:
     paths: tuple[tuple[str, str], ...] = ()
 
 
+def case_params(ctrl: ControllerLike, case: Case, s: CampaignSettings) -> dict[str, Any]:
+    """The params fields the case's label changes (:func:`ablation_params`).
+
+    For ``nnvsic-trained`` this runs the training case first (NNVSIC on the object of
+    :func:`modelgen.experiments.ablations.trained_on`, same trajectory, seed, draws and plant)
+    and freezes the WNN at the θ it reached (``nnvsic_theta0``).
+    """
+    params = ablation_params(ctrl, case.label)
+    if case.label in ABLATIONS and ABLATIONS[case.label].trained:
+        objects = dict(s.objects) or None
+        spec = OBJECTS.get(case.obj) or (objects or {}).get(case.obj)
+        hard = bool(getattr(spec, "hard", True))
+        seed = s.seed if case.seed is None else case.seed
+        run_case(trained_on(case.obj, hard), case.trajectory, "nnvsic", backend=s.backend,
+                 config=s.config, duration=s.duration, seed=seed, overrides=dict(s.overrides),
+                 controller=ctrl, plant=s.plant, engine=s.engine, objects=objects,
+                 draws=case.seed is not None)
+        params["nnvsic_theta0"] = trained_theta(ctrl)
+    return params
+
+
 def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, Any], Any]:
     """Run one case (in a worker process or here): its record and its decimated trace.
 
@@ -185,10 +226,12 @@ def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, An
     s, case = task
     ctrl, reused = controller_for(s.backend, case.method, s.config)
     cpu0 = time.process_time()
+    seed = s.seed if case.seed is None else case.seed
     res = run_case(case.obj, case.trajectory, case.method, backend=s.backend, config=s.config,
-                   duration=s.duration, seed=s.seed, overrides=dict(s.overrides),
-                   params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant,
-                   engine=s.engine, objects=dict(s.objects) or None)
+                   duration=s.duration, seed=seed, overrides=dict(s.overrides),
+                   params=case_params(ctrl, case, s), controller=ctrl, plant=s.plant,
+                   engine=s.engine, objects=dict(s.objects) or None,
+                   draws=case.seed is not None)
     record = jsonable({"case": case.name, "metrics": res.metrics,
                        "verdict": tracked(res.trace, res.scenario, res.metrics).as_dict(),
                        "worker": worker_info(reused, time.process_time() - cpu0)})
@@ -205,7 +248,9 @@ def _fmt(x: Any, digits: int = 2) -> str:
 
 _LABELS = {"cic": "Method 1 (CIC)", "vdic": "Method 2 (VDIC)", "vsic": "Method 3 (VSIC)",
            "nnvsic": "NNVSIC", "nnvsic-frozen": "NNVSIC, WNN frozen at θ₀",
-           "nnvsic-paper": "NNVSIC, printed law"}
+           "nnvsic-paper": "NNVSIC, printed law",
+           "nnvsic-trained": "NNVSIC, WNN trained on another object, frozen",
+           "cic-matched": "CIC with NNVSIC's M and B"}
 _MATERIAL = {"plastic": "Plastic box", "cardboard": "Cardboard box", "sponge": "Sponge",
              "balloon": "Balloon"}
 
@@ -223,26 +268,29 @@ def _name(s: CaseSummary) -> str:
     return s.scenario.label or s.case.obj
 
 
-ROW_LABELS: tuple[str, ...] = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
-"""The rows of Tables 3-4 on every object and trajectory: the four methods, then the two
-ablations that say what the WNN's adaptation and our reading of Eq. 28 buy."""
+ROW_LABELS: tuple[str, ...] = (*METHODS, "nnvsic-frozen", "nnvsic-trained", "cic-matched",
+                               "nnvsic-paper")
+"""The rows of Tables 3-4 on every object and trajectory: the four methods, then the
+ablations that say what the WNN's adaptation buys against a network frozen at θ₀ and one
+trained on another object, against CIC with NNVSIC's own damping, and what our reading of
+Eq. 28 buys."""
 
 COMPARABLE_KEYS = ("settling_time_s", "overshoot_pct", "iae_Ns", "rmse_N")
 """The columns printed beside the paper's numbers: same signal (the measured f_I), same
 window and same definition as the paper's Tables 3-4 (Eq. 64-65)."""
 
 CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("steady_state_error_true_N", "SSE true (N)"),
-    ("steady_state_error_N", "SSE measured (N)"),
-    ("noise_floor_N", "noise floor (N)"),
+    ("settling_time_true_s", "settling, true (s)"),
+    ("overshoot_true_pct", "overshoot, true (%)"),
+    ("overshoot_floor_pct", "overshoot floor (%)"),
+    ("iae_true_Ns", "IAE, true (N s)"),
+    ("iae_floor_Ns", "IAE floor (N s)"),
+    ("steady_state_error_true_N", "SSE, true (N)"),
+    ("noise_floor_N", "SSE floor (N)"),
     ("band_entry_s", "band entry (s)"),
-    ("iae_approach_Ns", "IAE approach (N s)"),
-    ("iae_hold_Ns", "IAE hold (N s)"),
-    ("rmse_hold_N", "RMSE hold (N)"),
-    ("push1_peak_deviation_N", "push 1 peak (N)"),
-    ("push1_recovery_time_s", "push 1 recovery (s)"),
-    ("push2_peak_deviation_N", "push 2 peak (N)"),
-    ("push2_recovery_time_s", "push 2 recovery (s)"),
+    ("rmse_motion_true_N", "RMSE in motion, true (N)"),
+    ("push_peak_deviation_max_N", "push peak, true (N)"),
+    ("push_recovery_time_max_s", "push recovery (s)"),
 )
 """The control measures (``modelgen.experiments.metrics.control_metrics``): key and column head."""
 
@@ -255,15 +303,67 @@ def not_comparable(summaries: Sequence[CaseSummary]) -> str:
             "below the sensor's noise floor" + span + ", which every method that tracks "
             "reaches, while the true squeeze is often closer to f_d by ten times; the paper's "
             "0.2-51 N come from its hardware. It is in the control table below, on the true "
-            "squeeze and on the measured force, beside the noise floor. The IAE and RMSE "
-            "beside the paper are whole-run values, as the paper's are: they mostly measure "
-            "the approach (see IAE approach / hold below).")
+            "squeeze, beside that floor. The IAE and RMSE beside the paper are whole-run "
+            "values, as the paper's are: they mostly measure the approach (the RMSE in motion "
+            "below is the part after the path starts).")
 
 
 
 
 def _row_name(label: str) -> str:
     return _LABELS.get(label, label)
+
+
+def _groups(summaries: Sequence[CaseSummary]) -> dict[tuple[str, str, str], list[CaseSummary]]:
+    """The summaries by table cell (object, trajectory, label): the seeds of one case."""
+    out: dict[tuple[str, str, str], list[CaseSummary]] = {}
+    for s in summaries:
+        out.setdefault(s.case.key, []).append(s)
+    return out
+
+
+def failed(group: Sequence[CaseSummary]) -> str:
+    """Why a cell's runs failed ("" when none did): the object dropped or the runtime faulted.
+
+    A failed run's metrics are not results: the cell shows only this.
+    """
+    n = len(group)
+    drops = sum(bool(s.metrics.get("dropped")) for s in group)
+    faults = sum(int(s.metrics.get("n_faults") or 0) > 0 for s in group)
+    parts = []
+    if drops:
+        parts.append("dropped" + (f" {drops}/{n}" if n > 1 else ""))
+    if faults:
+        parts.append("faulted" + (f" {faults}/{n}" if n > 1 else ""))
+    return "failed: " + ", ".join(parts) if parts else ""
+
+
+def stat_cell(group: Sequence[CaseSummary], key: str, digits: int = 2) -> str:
+    """A cell over the seeds of one case: the value (one seed) or "mean ± sd" (sample sd).
+
+    Seeds whose value is None (not settled, no push) are left out and counted: "(k/n)".
+    """
+    values = [s.metrics.get(key) for s in group]
+    if len(group) == 1:
+        return _fmt(values[0], digits)
+    nums = [float(v) for v in values if v is not None and not isinstance(v, bool)]
+    if not nums:
+        return "—"
+    mean = float(np.mean(nums))
+    sd = float(np.std(nums, ddof=1)) if len(nums) > 1 else 0.0
+    cell = f"{mean:.{digits}f} ± {sd:.{digits}f}"
+    return cell + (f" ({len(nums)}/{len(group)})" if len(nums) < len(group) else "")
+
+
+def _seeds_note(groups: Mapping[tuple[str, str, str], Sequence[CaseSummary]]) -> str:
+    counts = sorted({len(g) for g in groups.values()})
+    if counts == [1]:
+        return "One seed per case. "
+    seeds = sorted({s.case.seed for g in groups.values() for s in g if s.case.seed is not None})
+    span = f"{seeds[0]}-{seeds[-1]}" if seeds else ""
+    return (f"Each cell is the mean ± the sample standard deviation over {counts[-1]} seeds "
+            f"({span}): each seed draws its own sensor noise, F/T biases and arm calibration "
+            "(`modelgen/sim/draws.py`); (k/n): only k of the n seeds have a value. ")
 
 
 def table_markdown(summaries: Sequence[CaseSummary], backend: str,
@@ -273,12 +373,14 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
     The paper's Tables 3-4 keep only :data:`COMPARABLE_KEYS`, each cell "ours (paper)", with
     a row for each label of :data:`ROW_LABELS` that ran (the ablations have no paper value);
     the control table gives :data:`CONTROL_COLUMNS` and the tracking verdict, ours only. User
-    objects get tables of their own with our values only.
+    objects get tables of their own with our values only. Several seeds of a case make one
+    row of "mean ± sd" cells (:func:`stat_cell`); a row whose runs dropped the object or
+    faulted shows that instead of metrics (:func:`failed`).
     """
     rows = [s for s in summaries if s.case.label in ROW_LABELS]
     presets = [s for s in rows if s.scenario.paper_object]
     users = [s for s in rows if not s.scenario.paper_object]
-    by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in presets}
+    by = _groups(presets)
     heads = {"settling_time_s": "Settling time (s)", "overshoot_pct": "Overshoot (%)",
              "iae_Ns": "IAE (N s)", "rmse_N": "RMSE (N)"}
     head = ("| Material | Trajectory | Method | "
@@ -288,29 +390,54 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
              + " | ".join(h for _, h in CONTROL_COLUMNS) + " |")
     crule = "| --- | --- | --- | --- |" + " --- |" * len(CONTROL_COLUMNS)
 
-    def control_row(material: str, s: CaseSummary) -> str:
-        v = s.verdict or {}
-        verdict = _fmt(v.get("tracked")) if v else "—"
-        if v and not v.get("tracked") and v.get("failure"):
-            verdict += f", {v['failure']}"
-        return (f"| {material} | {_traj_name(s)} | {_row_name(s.case.label)} "
-                f"| {verdict} | "
-                + " | ".join(_fmt(s.metrics.get(k), 3 if k.endswith("_N") else 2)
-                             for k, _ in CONTROL_COLUMNS) + " |")
+    def verdict_cell(group: Sequence[CaseSummary]) -> str:
+        vs = [s.verdict or {} for s in group]
+        if not any(vs):
+            return "—"
+        ok = sum(bool(v.get("tracked")) for v in vs)
+        why = sorted({str(v["failure"]) for v in vs if not v.get("tracked") and v.get("failure")})
+        cell = _fmt(ok == len(vs)) if len(vs) == 1 else f"{ok}/{len(vs)}"
+        return cell + (f", {', '.join(why)}" if why else "")
 
+    def control_row(material: str, group: Sequence[CaseSummary]) -> str:
+        s = group[0]
+        lead = (f"| {material} | {_traj_name(s)} | {_row_name(s.case.label)} | "
+                f"{verdict_cell(group)} | ")
+        bad = failed(group)
+        if bad:
+            return lead + " | ".join([bad] + ["—"] * (len(CONTROL_COLUMNS) - 1)) + " |"
+        return lead + " | ".join(stat_cell(group, k, 3 if k.endswith("_N") else 2)
+                                 for k, _ in CONTROL_COLUMNS) + " |"
+
+    def paper_cells(group: Sequence[CaseSummary], pap: Any) -> list[str]:
+        bad = failed(group)
+        cells = []
+        for n, k in enumerate(COMPARABLE_KEYS):
+            p = getattr(pap, k) if pap is not None else None
+            ours = (bad if n == 0 else "—") if bad else stat_cell(group, k)
+            cells.append(f"{ours} ({_fmt(p)})")
+        return cells
+
+    groups_all = _groups(rows)
     if presets:
         out = ["# Internal force tracking: ours (paper)", "",
                f"Simulated with the `{backend}` backend on the `{plant}` plant. Each cell is our "
                "value, then the "
                "paper's published one in parentheses (— : not settled, lost in the paper's "
-               "OCR, or a row the paper does not have). Only the columns that measure the same "
-               "thing as the paper's stand beside it. " + not_comparable(presets) + " Metric "
+               "OCR, or a row the paper does not have). " + _seeds_note(groups_all)
+               + "Only the columns that measure the same "
+               "thing as the paper's stand beside it; they are on the measured force f_I, as "
+               "the paper's, and the control measures below give each on the true squeeze "
+               "beside the floor that the sensor alone puts under the measured one (what a "
+               "perfect controller would show). " + not_comparable(presets) + " A run that "
+               "dropped the object or faulted is a failure: its cell says so and none of its "
+               "metrics is shown. Metric "
                "definitions: `docs/simulation.md` and `modelgen/experiments/metrics.py`.",
                ""]
     else:
         out = ["# Internal force tracking", "",
                f"Simulated with the `{backend}` backend on the `{plant}` plant (— : not settled). "
-               "Metric definitions: "
+               + _seeds_note(groups_all) + "Metric definitions: "
                "`docs/simulation.md` and `modelgen/experiments/metrics.py`.", ""]
     # the paper's trajectories in their order, then the path files in the cases' order
     ran = list(dict.fromkeys(s.case.trajectory for s in presets))
@@ -327,25 +454,27 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                 for m in ROW_LABELS:
                     if (o, tr, m) not in by:
                         continue
-                    s = by[(o, tr, m)]
-                    pap = paper_row(o, tr, m)
-                    cells = []
-                    for k in COMPARABLE_KEYS:
-                        p = getattr(pap, k) if pap is not None else None
-                        cells.append(f"{_fmt(s.metrics.get(k))} ({_fmt(p)})")
+                    group = by[(o, tr, m)]
+                    s = group[0]
+                    cells = paper_cells(group, paper_row(o, tr, m))
                     out.append(f"| {_MATERIAL.get(o, o)} | {_traj_name(s)} | "
                                f"{_row_name(m)} | " + " | ".join(cells) + " |")
-                    ctl.append(control_row(_MATERIAL.get(o, o), s))
+                    ctl.append(control_row(_MATERIAL.get(o, o), group))
         out += ["", *ctl, ""]
     if users:
+        ub = _groups(users)
         out += ["## Your objects (no paper values)", "", head, rule]
-        for s in users:
+        for group in ub.values():
+            s = group[0]
+            bad = failed(group)
+            cells = ([bad] + ["—"] * (len(COMPARABLE_KEYS) - 1) if bad
+                     else [stat_cell(group, k) for k in COMPARABLE_KEYS])
             out.append(f"| {_name(s)} (f_d = {s.f_d:g} N) | {_traj_name(s)} | "
-                       f"{_row_name(s.case.label)} | "
-                       + " | ".join(_fmt(s.metrics.get(k)) for k in COMPARABLE_KEYS) + " |")
+                       f"{_row_name(s.case.label)} | " + " | ".join(cells) + " |")
         out += ["", "### Your objects: control measures", "", chead, crule]
-        for s in users:
-            out.append(control_row(f"{_name(s)} (f_d = {s.f_d:g} N)", s))
+        for group in ub.values():
+            s = group[0]
+            out.append(control_row(f"{_name(s)} (f_d = {s.f_d:g} N)", group))
         out.append("")
     var = [s for s in summaries if s.case.label in VARIANTS and s.case.label not in ROW_LABELS]
     if var:
@@ -353,13 +482,14 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                 "| Material | Variant | tracked | SSE true (N) | Settling time (s) | "
                 "Overshoot (%) | IAE (N s) | RMSE (N) | contact at (s) | dropped |",
                 "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-        for s in var:
-            vm = s.metrics
-            tr_ok = _fmt((s.verdict or {}).get("tracked")) if s.verdict else "—"
-            out.append(f"| {_name(s)} | {s.case.label} | {tr_ok} | "
-                       f"{_fmt(vm.get('steady_state_error_true_N'), 3)} | "
-                       + " | ".join(_fmt(vm.get(k)) for k in COMPARABLE_KEYS)
-                       + f" | {_fmt(vm.get('contact_time_s'))} | {_fmt(vm.get('dropped'))} |")
+        for group in _groups(var).values():
+            s = group[0]
+            drops = sum(bool(x.metrics.get("dropped")) for x in group)
+            drop = _fmt(bool(drops)) if len(group) == 1 else f"{drops}/{len(group)}"
+            out.append(f"| {_name(s)} | {s.case.label} | {verdict_cell(group)} | "
+                       f"{stat_cell(group, 'steady_state_error_true_N', 3)} | "
+                       + " | ".join(stat_cell(group, k) for k in COMPARABLE_KEYS)
+                       + f" | {stat_cell(group, 'contact_time_s')} | {drop} |")
         out.append("")
     return "\n".join(out)
 
@@ -377,7 +507,9 @@ def _write_light(summary: CaseSummary, folder: Path) -> None:
 def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
     from modelgen.experiments import plots as pl
 
-    by = {(s.case.obj, s.case.trajectory, s.case.label): s for s in summaries}
+    by: dict[tuple[str, str, str], CaseSummary] = {}
+    for s in summaries:  # the first seed of each case
+        by.setdefault(s.case.key, s)
     names = {s.case.obj: _name(s) for s in summaries}
     order = [o for o in OBJECTS if o in names] + [o for o in names if o not in OBJECTS]
     users = tuple(o for o in order if o not in OBJECTS)
@@ -409,15 +541,18 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
         paths.append(pl.stiffness_plot(stiff, out / "stiffness_nnvsic.png",
                                        title="NNVSIC stiffness K(t), circle"))
     for o in order:
-        s = by.get((o, "circle", "nnvsic"))
-        if s is None:
+        one = by.get((o, "circle", "nnvsic"))
+        if one is None:
             continue
-        paths.append(pl.object_plot(s.trace, out / f"object_{o}.png", scenario=s.scenario,
+        paths.append(pl.object_plot(one.trace, out / f"object_{o}.png", scenario=one.scenario,
                                     title=f"{names[o]}: object under pushes (NNVSIC)"))
         paths.append(pl.tools_plot(s.trace, out / f"tools_3d_{o}.png",
                                    title=f"{names[o]}: both tools (NNVSIC, circle)"))
     return paths
 
+
+MAX_SEEDS = 100
+"""Largest ``--seeds``."""
 
 CAMPAIGN_FILES = ("table.md", "results.json")
 """Files of the campaign whose names are known before it runs (the figures follow)."""
@@ -439,6 +574,7 @@ def run_campaign(
     objects: Mapping[str, ObjectSpec] | None = None,
     scheduler: str | None = None,
     resume: bool = False,
+    seeds: int | None = None,
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -474,6 +610,10 @@ def run_campaign(
         Address of an existing Dask scheduler (then ``jobs`` is not used).
     resume
         Keep the valid results of an interrupted run with the same settings in ``out/cases``.
+    seeds
+        Run each case with the seeds ``seed`` ... ``seed + seeds - 1``, each with its own
+        draws of F/T bias and calibration (:mod:`modelgen.sim.draws`); the tables give mean
+        ± sd. None (default): one run per case with ``seed`` and the plant's fixed bias.
 
     Returns
     -------
@@ -491,7 +631,13 @@ def run_campaign(
     """
     if jobs < 1:
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
+    if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
+        raise NnvsicError(f"--seeds must be in [1, {MAX_SEEDS}], got {seeds}")
     todo_all = list(cases) if cases is not None else campaign_cases()
+    if seeds is not None:
+        todo_all = [dataclasses.replace(c, seed=seed + k) for c in todo_all
+                    if c.seed is None for k in range(seeds)] + [c for c in todo_all
+                                                                if c.seed is not None]
     names = [c.name for c in todo_all]
     if len(set(names)) != len(names):
         raise NnvsicError("the campaign lists a case twice")
@@ -505,7 +651,8 @@ def run_campaign(
 
     def scenario(c: Case) -> Scenario:
         # as run_case builds it: the scene's object estimate stands unless the object says
-        return make_scenario(c.obj, paths[c.trajectory], pose0=pose0, duration=duration, seed=seed,
+        return make_scenario(c.obj, paths[c.trajectory], pose0=pose0, duration=duration,
+                             seed=seed if c.seed is None else c.seed, draws=c.seed is not None,
                              overrides=overrides, objects=objects, scene=ctrl.cfg.object,
                              scene_f_d=ctrl.cfg.force.f_d)
 
@@ -565,7 +712,8 @@ def _write_outputs(folder: Path, summaries: Sequence[CaseSummary], *, backend: s
         "metric_definitions": (metric_defs.__doc__ or "").strip(),
         "cases": [{
             "object": s.case.obj, "object_label": _name(s), **trajectory_record(s.scenario),
-            "label": s.case.label, "method": s.case.method, "metrics": s.metrics,
+            "label": s.case.label, "method": s.case.method, "seed": s.case.seed,
+            "metrics": s.metrics,
             "verdict": s.verdict,
             "paper": (dataclasses.asdict(p) if s.scenario.paper_object and (
                 p := paper_row(s.case.obj, s.case.trajectory, s.case.label)) else None),

@@ -32,7 +32,13 @@ from typing import Any
 import numpy as np
 
 from modelgen.errors import NnvsicError
-from modelgen.experiments.ablations import LABELS, ablation_params, check_labels, method_of
+from modelgen.experiments.ablations import (
+    ABLATIONS,
+    LABELS,
+    ablation_params,
+    check_labels,
+    method_of,
+)
 from modelgen.experiments.case import jsonable, run_case
 from modelgen.experiments.execute import Executor, controller_for, worker_info
 from modelgen.experiments.store import CaseStore, run_stored
@@ -97,6 +103,11 @@ class SweepObject:
                             + "]",
         }
 
+
+SWEEP_LABELS: tuple[str, ...] = tuple(x for x in LABELS
+                                     if x not in ABLATIONS or not ABLATIONS[x].trained)
+"""The labels the sweep runs (default: all of them): every method and ablation but those that
+train on another object first (``nnvsic-trained``, a campaign row)."""
 
 SWEEP_OBJECT = SweepObject()
 """A 0.2 m box of 0.1 kg squeezed at f_d = 2.5 N (see docs/simulation.md, "The sweep").
@@ -259,7 +270,11 @@ def make_settings(*, methods: Sequence[str] | None = None, stiffness: str = DEFA
     NnvsicError
         For any bad value; nothing is run or written.
     """
-    labels = check_labels(list(methods) if methods is not None else list(LABELS))
+    labels = check_labels(list(methods) if methods is not None else list(SWEEP_LABELS))
+    for label in labels:
+        if label not in SWEEP_LABELS:
+            raise NnvsicError(f"--methods: '{label}' trains on another object first, which "
+                              "the sweep does not do (run it in the campaign)")
     ks = parse_grid(stiffness, "--stiffness", log=True, bounds=STIFFNESS_BOUNDS)
     ws = parse_grid(width_error, "--width-error", log=False, bounds=WIDTH_ERROR_BOUNDS)
     check_plant(plant)
