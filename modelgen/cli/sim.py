@@ -32,7 +32,7 @@ from modelgen.sim.plants import PLANTS
 from modelgen.sim.scenarios import OBJECTS, ScenarioChoice, resolve_object
 from modelgen.sim.trajectories import TRAJECTORIES, trajectory_label
 
-ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-paper")
+ROW_LABELS = (*METHODS, "nnvsic-frozen", "nnvsic-trained", "cic-matched", "nnvsic-paper")
 """The campaign's table rows (``modelgen.experiments.campaign.ROW_LABELS``; kept here so that the
 parser does not import the campaign)."""
 
@@ -172,7 +172,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                      seed=args.seed, jobs=args.jobs, cases=cases,
                      overrides=parse_pairs(args.set, "--set"), progress=not args.quiet,
                      engine=args.engine, plant=args.plant, objects=objects,
-                     scheduler=args.scheduler, resume=args.resume)
+                     scheduler=args.scheduler, resume=args.resume, seeds=args.seeds)
     except KeyboardInterrupt:
         return _interrupted(out)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
@@ -238,6 +238,9 @@ def add_sim_commands(sub: Any) -> None:
     s.add_argument("--width-estimate", type=float, help="width told to the controller, m")
     s.add_argument("--force", type=float, help="desired internal force f_d in N")
     s.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    s.add_argument("--draws", action="store_true",
+                   help="also draw the F/T biases and the arms' calibration errors from "
+                        "--seed (what the campaign's seeds vary; docs/simulation.md)")
     s.add_argument("--release-at", type=float, metavar="S",
                    help="command RELEASE at S s (the squeeze ramps down, the tools back off, "
                         "the controller returns to idle); default: hold to the end")
@@ -266,6 +269,10 @@ def add_sim_commands(sub: Any) -> None:
     c.add_argument("--jobs", type=int, default=2,
                    help="local Dask worker processes (default 2; 1: in this process)")
     c.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    c.add_argument("--seeds", type=int, default=None, metavar="N",
+                   help="run each case with the seeds SEED .. SEED+N-1, each drawing its own "
+                        "sensor noise, F/T biases and arm calibration; the tables give mean "
+                        "± sd (default: one run per case, the plant's fixed biases)")
     c.add_argument("--objects", nargs="+", metavar="NAME",
                    help=f"subset of objects: presets ({', '.join(OBJECTS)}) or objects of "
                         "--object-file (default: the file's objects, else the presets)")
@@ -277,7 +284,8 @@ def add_sim_commands(sub: Any) -> None:
                         "rectangle)")
     c.add_argument("--methods", nargs="+", choices=ROW_LABELS, metavar="LABEL",
                    help="subset of the table's rows: cic, vdic, vsic, nnvsic, and the "
-                        "ablations nnvsic-frozen, nnvsic-paper (default: all six)")
+                        "ablations nnvsic-frozen, nnvsic-trained, cic-matched, nnvsic-paper "
+                        "(default: all eight)")
     c.add_argument("--no-variants", action="store_true",
                    help="skip the printed-law variants of the baselines (vsic-printed, "
                         "vdic-nohold)")
