@@ -585,3 +585,24 @@ def test_cli_engine(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert rc == 2 and err == ["nnvsic: error: engine 'c' cannot run this case: it needs the C "
                                "backend"]
     assert not (tmp_path / "x").exists()
+
+
+def test_a_lost_grasp_exits_1_with_one_line_and_keeps_the_metrics(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A box squeezed with 2 N at friction 0.1 slides out of the tools after the support's
+    release (friction 2 x 0.1 x 2 N = 0.4 N against 4.9 N of weight): simulate says when, exits
+    1, and still writes metrics.json; the same case squeezed with 40 N is kept and exits 0."""
+    from modelgen.cli.main import main
+
+    base = ["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "nnvsic",
+            "--duration", "9", "--no-plots", "--set", "plant.obj.mu=0.1"]
+    rc = main([*base, "--force", "2", "--out", str(tmp_path / "lost")])
+    err = [ln for ln in capsys.readouterr().err.splitlines() if "error" in ln]
+    doc = json.loads((tmp_path / "lost" / "metrics.json").read_text())
+    assert rc == 1 and doc["dropped"] and doc["release_time_s"] < doc["dropped_at_s"] < 9.0
+    assert err == [f"nnvsic: error: the grasp was lost at t = {doc['dropped_at_s']:.3f} s (the "
+                   "object more than 5 cm from the tools' midpoint while held): its metrics, in "
+                   f"{tmp_path / 'lost' / 'metrics.json'}, are not results"]
+    assert main([*base, "--force", "40", "--out", str(tmp_path / "kept")]) == 0
+    kept = json.loads((tmp_path / "kept" / "metrics.json").read_text())
+    assert not kept["dropped"] and kept["dropped_at_s"] is None

@@ -55,7 +55,7 @@ SIMULATE_FILES = ("metrics.json", "trace.csv", "force.png", "stiffness.png", "ob
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from modelgen.experiments.case import run_case, warning_lines, write_case
+    from modelgen.experiments.case import DROP_DISTANCE_M, run_case, warning_lines, write_case
     from modelgen.files import OutputLock, Staging, check_out
     from modelgen.sim.loop import check_plant
 
@@ -116,6 +116,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     for line in warning_lines(m):
         print(f"nnvsic: warning: {line}", file=sys.stderr)
     print(f"wrote {len(paths)} files into {out}")
+    if m.get("dropped"):
+        print(f"nnvsic: error: the grasp was lost at t = {m['dropped_at_s']:.3f} s (the object "
+              f"more than {DROP_DISTANCE_M * 100:g} cm from the tools' midpoint while held): "
+              f"its metrics, in {out / 'metrics.json'}, are not results", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -37,6 +37,13 @@ def _first_time(t: Array, mask: npt.NDArray[np.bool_]) -> float | None:
     return float(t[idx[0]]) if idx.size else None
 
 
+DROP_DISTANCE_M = 0.05
+"""How far the object's centre may move from the midpoint of the two tools (m) before the
+grasp counts as lost (``dropped``): the stated slip distance, a quarter of the narrowest
+preset object (the cardboard box, 0.1 m by 0.21 m by 0.15 m) and far beyond the millimetres a
+held object moves against the tools."""
+
+
 def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
 
@@ -46,8 +53,10 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     Keys beyond the force metrics: ``contact_time_s`` (first instant the controller sees both
     tools in contact), ``squeeze_phase_s`` and ``hold_phase_s`` (first instant of the
     lifecycle's SQUEEZE and HOLD phases: the tare at rest and the approach come before),
-    ``release_time_s`` (the support's), ``dropped`` (the object's centre ever more than
-    5 cm from the midpoint of the two tools after the release), ``object_error_max_m`` and
+    ``release_time_s`` (the support's), ``dropped`` (the grasp lost: the object's centre
+    more than :data:`DROP_DISTANCE_M` = 5 cm from the midpoint of the two tools while the
+    controller holds it, after the support's release and before a commanded RELEASE),
+    ``dropped_at_s`` (the first such instant, None when kept), ``object_error_max_m`` and
     ``object_error_rms_m`` (true object position against x_od, from the release on),
     ``rmse_true_N`` (RMSE of the true squeeze), ``status_min``, ``n_warnings``,
     ``n_faults``, ``first_fault_s``, and the control metrics of
@@ -67,6 +76,7 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
                        t_dist=scenario.first_push,
                        band=scenario.band, steady_window=scenario.steady_window).as_dict()
     rel = trace["released"] > 0.5
+    held = rel & np.isin(trace["phase"], (PHASE["SQUEEZE"], PHASE["HOLD"]))
     obj = trace.columns("obj_", AX)
     des = trace.columns("des_", AX)
     mid = 0.5 * (trace.columns("tool1_", AX) + trace.columns("tool2_", AX))
@@ -74,13 +84,15 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     status = trace["status"]
     both = (trace["contact1"] > 0.5) & (trace["contact2"] > 0.5)
     f_true = trace["f_true"]
+    lost = held & (np.linalg.norm(obj - mid, axis=1) > DROP_DISTANCE_M)
     out: dict[str, Any] = dict(fm)
     out.update({
         "contact_time_s": _first_time(t, both),
         "squeeze_phase_s": squeeze,
         "hold_phase_s": _first_time(t, trace["phase"] == PHASE["HOLD"]),
         "release_time_s": _first_time(t, rel),
-        "dropped": bool(np.any(np.linalg.norm(obj - mid, axis=1)[rel] > 0.05)),
+        "dropped": bool(np.any(lost)),
+        "dropped_at_s": _first_time(t, lost),
         "object_error_max_m": float(err[rel].max()) if np.any(rel) else None,
         "object_error_rms_m": float(np.sqrt(np.mean(err[rel] ** 2))) if np.any(rel) else None,
         "rmse_true_N": float(np.sqrt(np.mean((scenario.f_d - f_true) ** 2))),
