@@ -606,3 +606,26 @@ def test_a_lost_grasp_exits_1_with_one_line_and_keeps_the_metrics(
     assert main([*base, "--force", "40", "--out", str(tmp_path / "kept")]) == 0
     kept = json.loads((tmp_path / "kept" / "metrics.json").read_text())
     assert not kept["dropped"] and kept["dropped_at_s"] is None
+
+
+def test_both_loops_start_from_the_params_they_were_given() -> None:
+    """A run with a changed nnvsic_theta0 (the trained comparator's) starts the WNN there on
+    both loops: the Python loop resets the controller after its params are set, as the compiled
+    loop's nnsim_init does (it reset before, and ran from the old theta0: the MuJoCo campaign's
+    trained row equalled the frozen one)."""
+    from modelgen.experiments.ablations import ablation_params
+    from modelgen.sim.loop import make_controller
+
+    traces = {}
+    for engine in ("c", "python"):
+        ctrl = make_controller("c", "nnvsic")
+        params = ablation_params(ctrl, "nnvsic-frozen")
+        theta0 = np.asarray(ctrl.layout.params.unpack(ctrl.params)["nnvsic_theta0"])
+        params["nnvsic_theta0"] = 1.3 * theta0
+        res = run_case("plastic", "circle", "nnvsic", backend="c", duration=9.0,
+                       controller=ctrl, params=params, engine=engine)
+        traces[engine] = res.trace["f_I"]
+    base = run_case("plastic", "circle", "nnvsic", backend="c", duration=9.0, engine="python",
+                    params=ablation_params(make_controller("c", "nnvsic"), "nnvsic-frozen"))
+    np.testing.assert_allclose(traces["python"], traces["c"], rtol=0, atol=1e-9)
+    assert np.max(np.abs(traces["python"] - base.trace["f_I"])) > 0.1

@@ -226,8 +226,10 @@ def simulate(ctrl: ControllerLike, scenario: Scenario, *,
     if use == "c" and observer is not None:
         raise NnvsicError("engine 'c' cannot call an observer: use engine 'python'")
     scenario = drawn(scenario, (ctrl.arms[0].n, ctrl.arms[1].n))
-    ctrl.reset()
     configure_controller(ctrl, scenario, params)
+    # reset after the params: the reset state takes theta0, x_o0, K0 from them (the compiled
+    # loop's nnsim_init does the same), so a changed nnvsic_theta0 starts the run
+    ctrl.reset()
     if use == "c":
         from modelgen.sim.plants.compiled import simulate_c
 
