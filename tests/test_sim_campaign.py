@@ -8,6 +8,7 @@ and one 20 s case on both backends.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -101,74 +102,72 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
     for h in ("tracked", "settling, true (s)", "overshoot, true (%)", "overshoot floor (%)",
               "IAE, true (N s)", "IAE floor (N s)", "SSE, true (N)", "SSE floor (N)",
               "band entry (s)", "RMSE in motion, true (N)", "push peak, true (N)",
-              "push recovery (s)"):
+              "push floor, true (N)", "push peak, measured (N)", "push floor, measured (N)",
+              "K change at push (N/m)", "K change floor (N/m)", "push recovery (s)"):
         assert f"| {h} |" in chead, h
-    assert len(CONTROL_COLUMNS) == 11
+    assert len(CONTROL_COLUMNS) == 16
     # a dropped object is a failure: the cell says so and no metric of the run is shown
     assert ("| Plastic box | Circle | NNVSIC, printed law | no, dropped | failed: dropped | — |"
             in ctl)
     assert "| Plastic box | Circle | NNVSIC, printed law | failed: dropped (" in main
 
 
-ACCEPT_BAND_ENTRY_S = {"plastic": 2.5, "cardboard": 2.5, "sponge": 8.0, "balloon": 8.0}
-"""Acceptance: the true squeeze enters f_d +- 10 % within this time (s) of the start of the
-squeeze (the lifecycle's SQUEEZE phase, 0.6 s after the grasp: the tare at rest and the
-closing of the 2 cm stand-off, the same for every method, come before; 1 cm of gap per side
-and the f_d ramp are included). Measured with the default parameter set since the lifecycle:
-NNVSIC 1.9, 1.8, 4.2, 5.8 s; the WNN frozen at theta0: 3.8, 3.8, 15.4, 22.3 s (before it,
-from the start: 1.6, 1.6, 3.9, 5.5 and 3.5, 3.5, 15.1, 22.3 s). The thresholds, kept from
-then, sit between: this is where adaptation matters (the hold is tracked either way, see
-test below)."""
+ACCEPT_SEEDS = (0, 1, 2)
+"""Seeds of the acceptance runs, each with its own draws (sensor noise, F/T biases, arm
+calibration: ``modelgen.sim.draws``)."""
 
 
-def _accepted(obj: str, metrics: dict[str, object], tracked_ok: bool) -> bool:
-    entry, start = metrics["band_entry_s"], metrics["squeeze_phase_s"]
-    return (tracked_ok and entry is not None and start is not None
-            and float(entry) - float(start) <= ACCEPT_BAND_ENTRY_S[obj])  # type: ignore[arg-type]
-
-
-@pytest.mark.parametrize("obj", list(OBJECTS))
-def test_adaptation_is_what_passes_the_acceptance(obj: str) -> None:
-    """NNVSIC passes; the same controller with its WNN frozen at theta0 fails, on every object.
-
-    Both track the hold (the true squeeze stays in the band from 40 s on): the frozen WNN is a
-    fixed stiffness-free impedance that integrates the force error too. What the adaptation
-    buys is the approach: it brings the squeeze into the band 2-4x sooner.
-    """
-    from modelgen.experiments.ablations import ablation_params
+def _seeded(obj: str, label: str, params: dict[str, float] | None = None) -> list[Any]:
+    """The runs of ``label`` on ``obj`` (circle) over :data:`ACCEPT_SEEDS`, as summaries
+    (``params``: fields changed beyond the label's own)."""
+    from modelgen.experiments.ablations import ablation_params, method_of
+    from modelgen.experiments.campaign import Case, CaseSummary
     from modelgen.experiments.tracking import tracked
     from modelgen.sim.loop import make_controller
 
-    results = {}
-    for label in ("nnvsic", "nnvsic-frozen"):
-        ctrl = make_controller("c", "nnvsic")
-        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl,
-                       params=ablation_params(ctrl, label))
+    out = []
+    for seed in ACCEPT_SEEDS:
+        ctrl = make_controller("c", method_of(label))
+        res = run_case(obj, "circle", method_of(label), backend="c", controller=ctrl,
+                       params={**ablation_params(ctrl, label), **(params or {})}, seed=seed,
+                       draws=True)
         verdict = tracked(res.trace, res.scenario, res.metrics)
-        assert verdict.tracked, (label, verdict)  # both hold the squeeze
-        results[label] = res.metrics
-    assert _accepted(obj, results["nnvsic"], True)
-    assert not _accepted(obj, results["nnvsic-frozen"], True)
-    a, f = results["nnvsic"], results["nnvsic-frozen"]
-    assert float(f["iae_approach_Ns"]) > 1.4 * float(a["iae_approach_Ns"])
+        out.append(CaseSummary(Case(obj, "circle", label, seed=seed), res.metrics, res.trace,
+                               res.scenario, {"tracked": verdict.tracked,
+                                              "failure": verdict.failure}))
+    return out
+
+
+@pytest.mark.parametrize("obj", list(OBJECTS))
+def test_adaptation_beats_freezing_and_a_matched_damper_beyond_the_spread(obj: str) -> None:
+    """NNVSIC enters the band and settles sooner than the WNN frozen at theta0 and than CIC
+    with NNVSIC's own M and B, on every object, by more than the seeds' spread (compare():
+    mean + sd below the other's mean - sd; no threshold fitted between two numbers).
+
+    All three hold the squeeze (tracked on every seed): what the adaptation buys is the
+    approach, and not merely because the frozen WNN starts at a bad theta0 (the matched CIC,
+    a plain damper with the same M and B, loses too).
+    """
+    from modelgen.experiments.campaign import compare
+
+    mine = _seeded(obj, "nnvsic")
+    assert all(s.verdict["tracked"] for s in mine)
+    for other in ("nnvsic-frozen", "cic-matched"):
+        theirs = _seeded(obj, other)
+        assert all(s.verdict["tracked"] for s in theirs), other
+        for key in ("band_entry_s", "settling_time_true_s", "iae_true_Ns"):
+            assert compare(mine, theirs, key) == "beats", (other, key)
 
 
 @pytest.mark.parametrize("obj", ["plastic", "sponge"])
 def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
-    """Adapting only c and b passes the acceptance; adapting only W does not (README).
+    """Adapting only c and b enters the band sooner than adapting only W, beyond the seeds'
+    spread (README)."""
+    from modelgen.experiments.campaign import compare
 
-    Measured band entries: c and b only 1.65 s (plastic), 4.1 s (sponge); W only 2.6 s and
-    12.1 s; all three 1.6 s and 3.9 s.
-    """
-    from modelgen.experiments.tracking import tracked
-    from modelgen.sim.loop import make_controller
-
-    for rates, ok in (({"nnvsic_rate_w": 0.0}, True),
-                      ({"nnvsic_rate_c": 0.0, "nnvsic_rate_b": 0.0}, False)):
-        ctrl = make_controller("c", "nnvsic")
-        res = run_case(obj, "circle", "nnvsic", backend="c", controller=ctrl, params=rates)
-        verdict = tracked(res.trace, res.scenario, res.metrics)
-        assert _accepted(obj, res.metrics, verdict.tracked) is ok, (rates, res.metrics)
+    cb = _seeded(obj, "nnvsic", {"nnvsic_rate_w": 0.0})
+    w = _seeded(obj, "nnvsic", {"nnvsic_rate_c": 0.0, "nnvsic_rate_b": 0.0})
+    assert compare(cb, w, "band_entry_s") == "beats"
 
 
 SWEEP_CELLS = [

@@ -152,3 +152,28 @@ def test_push_response_peak_and_recovery() -> None:
     assert d["push_peak_deviation_max_N"] == pytest.approx(5.0)
     calm = mt.push_response(t, np.full_like(t, f_d), f_d, 5.0, None)
     assert calm.recovery_time_s == 0.0 and calm.peak_deviation_N == 0.0
+
+
+def test_push_window_metrics_compare_equal_windows_after_and_before() -> None:
+    """A 2 N bump on f_true after the push shows as its peak; the 5 s before is the floor."""
+    from modelgen.experiments.case import PUSH_WINDOW_S, push_window_metrics
+
+    t = np.arange(0.0, 60.0, 0.01)
+    rng = np.random.default_rng(3)
+    f_true = 40.0 + 0.05 * np.sin(t)
+    bump = (t >= 35.0) & (t < 36.0)
+    f_true[bump] += 2.0 * np.sin(np.pi * (t[bump] - 35.0)) ** 2
+    f_i = f_true + rng.normal(0.0, 0.1, t.size)
+    k = np.where(t >= 35.5, 1200.0, 1000.0)
+    m = push_window_metrics(t, f_i, f_true, k, 40.0, [35.0])
+    assert m["push_peak_true_N"] == pytest.approx(2.0 + 0.05 * np.sin(35.5), abs=0.01)
+    assert m["push_floor_true_N"] == pytest.approx(
+        np.max(np.abs(0.05 * np.sin(t[(t >= 30.0) & (t < 35.0)]))))
+    assert m["push_floor_measured_N"] > m["push_floor_true_N"]  # the sensor's noise
+    assert m["push_k_change_Npm"] == 200.0 and m["push_k_floor_Npm"] == 0.0
+    assert PUSH_WINDOW_S == 5.0
+    none = push_window_metrics(t, f_i, f_true, k, 40.0, [])
+    assert set(none.values()) == {None}
+    # a push too close to the path's start has no floor window of its own
+    early = push_window_metrics(t, f_i, f_true, k, 40.0, [12.0])
+    assert early["push_floor_true_N"] is None and early["push_peak_true_N"] is not None

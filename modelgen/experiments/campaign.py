@@ -289,7 +289,12 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
     ("noise_floor_N", "SSE floor (N)"),
     ("band_entry_s", "band entry (s)"),
     ("rmse_motion_true_N", "RMSE in motion, true (N)"),
-    ("push_peak_deviation_max_N", "push peak, true (N)"),
+    ("push_peak_true_N", "push peak, true (N)"),
+    ("push_floor_true_N", "push floor, true (N)"),
+    ("push_peak_measured_N", "push peak, measured (N)"),
+    ("push_floor_measured_N", "push floor, measured (N)"),
+    ("push_k_change_Npm", "K change at push (N/m)"),
+    ("push_k_floor_Npm", "K change floor (N/m)"),
     ("push_recovery_time_max_s", "push recovery (s)"),
 )
 """The control measures (``modelgen.experiments.metrics.control_metrics``): key and column head."""
@@ -491,7 +496,65 @@ def table_markdown(summaries: Sequence[CaseSummary], backend: str,
                        + " | ".join(stat_cell(group, k) for k in COMPARABLE_KEYS)
                        + f" | {stat_cell(group, 'contact_time_s')} | {drop} |")
         out.append("")
+    out += comparisons_markdown(groups_all)
     return "\n".join(out)
+
+
+COMPARED = (("band_entry_s", "band entry (s)"), ("settling_time_true_s", "settling, true (s)"),
+            ("iae_true_Ns", "IAE, true (N s)"), ("rmse_motion_true_N", "RMSE in motion, true (N)"))
+"""The metrics of :func:`comparisons_markdown` (lower is better for each): key and name."""
+
+
+def compare(a: Sequence[CaseSummary], b: Sequence[CaseSummary], key: str) -> str:
+    """Whether the seeds of ``a`` beat those of ``b`` on ``key`` (lower is better).
+
+    "beats" when mean(a) + sd(a) < mean(b) - sd(b), "loses" for the reverse, "within the spread"
+    when the two means differ by less than the two sample sds together; "failed" when a group
+    failed (:func:`failed`) and "—" when a seed has no value (not settled) or a group has
+    fewer than 2 seeds (no spread to compare with).
+    """
+    if failed(a) or failed(b):
+        return "failed"
+    va = [s.metrics.get(key) for s in a]
+    vb = [s.metrics.get(key) for s in b]
+    if len(va) < 2 or len(vb) < 2 or any(v is None for v in (*va, *vb)):
+        return "—"
+    ma, sa = float(np.mean(va)), float(np.std(va, ddof=1))
+    mb, sb = float(np.mean(vb)), float(np.std(vb, ddof=1))
+    if ma + sa < mb - sb:
+        return "beats"
+    if mb + sb < ma - sa:
+        return "loses"
+    return "within the spread"
+
+
+def comparisons_markdown(groups: Mapping[tuple[str, str, str], Sequence[CaseSummary]]) -> list[str]:
+    """NNVSIC against every other row, per object and trajectory, on :data:`COMPARED`.
+
+    Empty when NNVSIC did not run or a case has one seed (no spread to compare with).
+    """
+    cases = sorted({(o, tr) for (o, tr, m) in groups if m == "nnvsic"},
+                   key=lambda c: (list(OBJECTS).index(c[0]) if c[0] in OBJECTS else 99, c[1]))
+    if not cases or min(len(g) for g in groups.values()) < 2:
+        return []
+    out = ["## NNVSIC against each other row, over the seeds", "",
+           "Each cell says whether NNVSIC's value is lower than the other row's (better, on each of "
+           "these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
+           "deviation stays below the other's mean minus its own, \"loses\" for the reverse, "
+           "\"within the spread\" otherwise (no claim either way); \"failed\": one of the two "
+           "rows dropped the object or faulted; —: a seed without a value (not settled).", "",
+           "| Material | Trajectory | against | " + " | ".join(n for _, n in COMPARED) + " |",
+           "| --- | --- | --- |" + " --- |" * len(COMPARED)]
+    for o, tr in cases:
+        mine = groups[(o, tr, "nnvsic")]
+        for m in ROW_LABELS:
+            if m == "nnvsic" or (o, tr, m) not in groups:
+                continue
+            other = groups[(o, tr, m)]
+            s = mine[0]
+            out.append(f"| {_MATERIAL.get(o, _name(s))} | {_traj_name(s)} | {_row_name(m)} | "
+                       + " | ".join(compare(mine, other, k) for k, _ in COMPARED) + " |")
+    return [*out, ""]
 
 
 def _write_light(summary: CaseSummary, folder: Path) -> None:
@@ -546,7 +609,7 @@ def _plots(summaries: Sequence[CaseSummary], out: Path) -> list[Path]:
             continue
         paths.append(pl.object_plot(one.trace, out / f"object_{o}.png", scenario=one.scenario,
                                     title=f"{names[o]}: object under pushes (NNVSIC)"))
-        paths.append(pl.tools_plot(s.trace, out / f"tools_3d_{o}.png",
+        paths.append(pl.tools_plot(one.trace, out / f"tools_3d_{o}.png",
                                    title=f"{names[o]}: both tools (NNVSIC, circle)"))
     return paths
 

@@ -127,6 +127,14 @@ def true_metrics(trace: Trace, scenario: Scenario, *, t0: float) -> dict[str, An
       first push or the end): ``rmse_motion_true_N`` and ``rmse_motion_N`` (RMSE of f_d -
       f_true and of f_d - f_I) and ``peak_motion_true_N`` (max |f_true - f_d|); None when the
       window is empty.
+    - The **push response** on equal windows of :data:`PUSH_WINDOW_S` = 5 s: from each push's
+      onset, the worst over the pushes of the largest |f_true - f_d|
+      (``push_peak_true_N``), of the largest |f_I - f_d| (``push_peak_measured_N``) and of the
+      largest change of the reported stiffness K(t) (mean of both arms) from its value at the
+      onset (``push_k_change_Npm``); each beside its **floor**, the same statistic over the
+      :data:`PUSH_WINDOW_S` just before the first push (``push_floor_true_N``,
+      ``push_floor_measured_N``, ``push_k_floor_Npm``): what the path and the sensor give
+      without a push. None without a push inside the run.
     """
     t, f_i, f_true = trace["t"], trace["f_I"], trace["f_true"]
     f_d = scenario.f_d
@@ -153,6 +161,45 @@ def true_metrics(trace: Trace, scenario: Scenario, *, t0: float) -> dict[str, An
         out["rmse_motion_true_N"] = float(np.sqrt(np.mean((f_d - f_true[mot]) ** 2)))
         out["rmse_motion_N"] = float(np.sqrt(np.mean((f_d - f_i[mot]) ** 2)))
         out["peak_motion_true_N"] = float(np.max(np.abs(f_true[mot] - f_d)))
+    out.update(push_window_metrics(t, f_i, f_true, trace["K"], f_d,
+                                   [p.t0 for p in scenario.plant.pushes
+                                    if p.force != 0.0 and p.t0 < t[-1]]))
+    return out
+
+
+PUSH_WINDOW_S = 5.0
+"""Length of the windows after each push, and before the first, of the push metrics (s)."""
+
+
+def push_window_metrics(t: Array, f_i: Array, f_true: Array, k: Array, f_d: float,
+                        onsets: list[float]) -> dict[str, float | None]:
+    """The push response and its floors (keys of :func:`true_metrics`).
+
+    ``t`` (s), ``f_i`` and ``f_true`` (N), ``k`` (N/m) are the trace's columns, ``onsets`` the
+    pushes' start times (s).
+    """
+    keys = ("push_peak_true_N", "push_peak_measured_N", "push_k_change_Npm",
+            "push_floor_true_N", "push_floor_measured_N", "push_k_floor_Npm")
+    out: dict[str, float | None] = dict.fromkeys(keys)
+    if not onsets:
+        return out
+
+    def stats(a: float, b: float) -> tuple[float, float, float] | None:
+        sel = np.flatnonzero((t >= a) & (t < b))
+        if sel.size == 0:
+            return None
+        return (float(np.max(np.abs(f_true[sel] - f_d))), float(np.max(np.abs(f_i[sel] - f_d))),
+                float(np.max(np.abs(k[sel] - k[sel[0]]))))
+
+    after = [s for s in (stats(t0, t0 + PUSH_WINDOW_S) for t0 in onsets) if s is not None]
+    if after:
+        for j, key in enumerate(keys[:3]):
+            out[key] = max(s[j] for s in after)
+    first = min(onsets)
+    before = stats(first - PUSH_WINDOW_S, first)
+    if before is not None and first - PUSH_WINDOW_S >= T_START:
+        for j, key in enumerate(keys[3:]):
+            out[key] = before[j]
     return out
 
 

@@ -1,9 +1,17 @@
 """The same campaign on two plants, side by side: one markdown table from two results.json.
 
 ``python -m modelgen.experiments.plant_compare A/results.json B/results.json`` prints, for every
-case both runs hold, the five metrics of the paper's tables, the RMSE of the true squeeze and
-whether the object dropped, each cell "A / B", then both runs' wall times. It is how
-``docs/results/campaign_mujoco.md`` is written (analytic plant beside MuJoCo).
+case both runs hold, the five metrics of the paper's tables, the RMSE of the true squeeze, the
+push response (the true squeeze's peak deviation in the 5 s after a push beside its floor, the
+same 5 s before the first push; the change of K(t)) and whether the object dropped, each cell
+"A / B", then both runs' wall times.
+
+``python -m modelgen.experiments.plant_compare --run OUT`` runs the circle campaign (the C
+backend, ``--no-variants``: the four methods and the comparator rows of
+:data:`modelgen.experiments.campaign.ROW_LABELS`) on the analytic plant
+into ``OUT/analytic`` and on MuJoCo into ``OUT/mujoco``, then writes ``OUT/campaign_mujoco.md``
+(:func:`page_markdown`): how ``make results`` writes ``docs/results/campaign_mujoco.md`` and
+``docs/results/campaign_table_mujoco.md`` (``OUT/mujoco/table.md``).
 """
 
 from __future__ import annotations
@@ -19,7 +27,10 @@ __all__ = ["compare_markdown", "main"]
 
 _KEYS = (("settling_time_s", "settling (s)", 2), ("steady_state_error_N", "steady error (N)", 2),
          ("overshoot_pct", "overshoot (%)", 1), ("iae_Ns", "IAE (N s)", 0),
-         ("rmse_N", "RMSE (N)", 2), ("rmse_true_N", "RMSE true squeeze (N)", 2))
+         ("rmse_N", "RMSE (N)", 2), ("rmse_true_N", "RMSE true squeeze (N)", 2),
+         ("push_peak_true_N", "push peak, true (N)", 3),
+         ("push_floor_true_N", "push floor, true (N)", 3),
+         ("push_k_change_Npm", "K change at push (N/m)", 0))
 
 
 def _load(path: Path) -> dict[str, Any]:
@@ -60,12 +71,49 @@ def compare_markdown(a: dict[str, Any], b: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+PAGE_HEAD = """# The circle campaign on both plants: ours (analytic) beside MuJoCo
+
+`nnvsic campaign --trajectories circle --no-variants --jobs 2 --plant analytic|mujoco`
+(the C backend, the campaign's settings: sensor noise and bias, the pushes of each object,
+90 s per case; one seed, 0, without the per-seed draws of the analytic campaign: MuJoCo is
+about ten times slower). The MuJoCo run's own table, with the paper's values, is
+[campaign_table_mujoco.md](campaign_table_mujoco.md); the analytic one (both trajectories,
+over seeds) is [campaign_table.md](campaign_table.md). Written by `make results`
+(`python -m modelgen.experiments.plant_compare --run OUT`).
+"""
+
+
+def page_markdown(a: dict[str, Any], b: dict[str, Any]) -> str:
+    """The page of ``docs/results/campaign_mujoco.md``: :data:`PAGE_HEAD`, then the table."""
+    return PAGE_HEAD + "\n" + compare_markdown(a, b) + "\n"
+
+
+def run_both(out: Path, jobs: int = 2) -> Path:
+    """Run the circle campaign on both plants into ``out`` and write the page; its path."""
+    from modelgen.experiments.campaign import campaign_cases, run_campaign
+
+    cases = campaign_cases(trajectories=("circle",), variants=False)
+    for plant in ("analytic", "mujoco"):
+        run_campaign(out / plant, jobs=jobs, cases=cases, plant=plant, progress=False)
+    page = out / "campaign_mujoco.md"
+    page.write_text(page_markdown(_load(out / "analytic" / "results.json"),
+                                  _load(out / "mujoco" / "results.json")))
+    return page
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print the comparison of the two ``results.json`` named on the command line."""
+    """Print the comparison of the two ``results.json`` named, or ``--run OUT`` (docstring)."""
     args = sys.argv[1:] if argv is None else argv
+    if len(args) == 2 and args[0] == "--run":
+        try:
+            print(f"wrote {run_both(Path(args[1]))}")
+        except NnvsicError as exc:
+            sys.stderr.write(f"nnvsic: error: {exc}\n")
+            return 2
+        return 0
     if len(args) != 2:
         sys.stderr.write("usage: python -m modelgen.experiments.plant_compare A/results.json "
-                         "B/results.json\n")
+                         "B/results.json | --run OUT\n")
         return 2
     try:
         print(compare_markdown(_load(Path(args[0])), _load(Path(args[1]))))
