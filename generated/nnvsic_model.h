@@ -2,7 +2,7 @@
  * nnvsic generated file: DO NOT EDIT, regenerate with `make generate`.
  * file:      nnvsic_model.h (dimensions, work-vector sizes, stage arguments, methods of the build, model name and digest, as macros)
  * made by:   template templates/nnvsic_model.h.j2
- * generator: modelgen 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
+ * generator: nnvsic 0.1.0 (CasADi 3.8.2, Pinocchio 4.1.0, Jinja2 3.1.6)
  * model:     scene 'default' from default.toml
  * digest:    sha256(config, URDFs) = 52503e6bde6a5dd75d3957c9726b6a5f0a710aad46a6a2a6784238915ccd759e
  */

@@ -23,8 +23,9 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 BUNDLE_DIR = PACKAGE_DIR / "_bundled"
 """Copies of the top-level resource folders, present only in an installed wheel."""
 
-BUNDLED = ("templates", "runtime")
-"""Top-level folders of the repository that the wheel carries (setup.py copies these)."""
+BUNDLED = ("templates", "runtime", "docs")
+"""Top-level folders of the repository that the wheel carries (setup.py copies these; of
+``docs/`` only the guide's pages, ``docs/*.md``, not the figures or the results)."""
 
 _CHECKOUT_MARKERS = ("pyproject.toml", "runtime/include/nnvsic.h", "templates")
 

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import pytest
 
+import modelgen
+
 from tests.test_export_package import (
     CONSUMER_WARNINGS,
     TOOLS,
@@ -36,6 +38,10 @@ REPO = Path(__file__).resolve().parents[1]
 SKIPPED = shutil.ignore_patterns(".git", ".venv", "build", "dist", "demo_out", "*.egg-info",
                                  "__pycache__", ".pytest_cache", ".mypy_cache", ".ruff_cache",
                                  "*.so", "*.o", "*.a")
+
+
+NUMPY_LOWER = "2.3.5"
+"""The numpy the wheel's flow runs on: the lower bound of pyproject.toml's range (>= 2.3)."""
 
 
 def _venv_python(venv: Path) -> Path:
@@ -56,8 +62,8 @@ def _wheel_flow(tmp_path: Path, venv: Path) -> None:
     src, dist, work, cache = (tmp_path / n for n in ("src", "dist", "work", "cache"))
     shutil.copytree(REPO, src, ignore=SKIPPED)
     run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", dist, src])
-    wheels = sorted(dist.glob("modelgen-*.whl"))
-    assert len(wheels) == 1
+    wheels = sorted(dist.glob("nnvsic-*.whl"))  # the distribution is nnvsic, the package modelgen
+    assert len(wheels) == 1 and not [p for p in dist.iterdir() if p not in wheels]
     names = set(zipfile.ZipFile(wheels[0]).namelist())
     bundle = "modelgen/_bundled/"
     templates = {p.relative_to(REPO).as_posix() for p in (REPO / "templates").rglob("*.j2")}
@@ -67,8 +73,15 @@ def _wheel_flow(tmp_path: Path, venv: Path) -> None:
     assert {"modelgen/data/configs/default.toml", "modelgen/data/configs/panda.toml",
             "modelgen/data/urdf/nnvsic_arm9.urdf"} <= names
     assert not [n for n in names if "/tests/" in n or n.endswith((".so", ".o", ".a"))]
+    # the guide's pages as package data, not its figures or results
+    pages = {f"{bundle}docs/{p.name}" for p in (REPO / "docs").glob("*.md")}
+    assert pages <= names and not [n for n in names if n.startswith(f"{bundle}docs/")
+                                    and n not in pages]
 
+    # beside another numpy minor version: the venv holds numpy 2.3.5 (the range's tested lower
+    # bound) before the wheel comes, and keeps it; everything below runs on it
     run([sys.executable, "-m", "venv", venv])
+    run([_venv_python(venv), "-m", "pip", "install", "--quiet", f"numpy=={NUMPY_LOWER}"])
     run([_venv_python(venv), "-m", "pip", "install", "--quiet", wheels[0]])
     work.mkdir()
     env = {k: v for k, v in os.environ.items()
@@ -80,6 +93,8 @@ def _wheel_flow(tmp_path: Path, venv: Path) -> None:
     def sh(*cmd: str | Path, cwd: Path = work) -> str:
         return run(cmd, cwd=cwd, env=env)
 
+    assert sh(py, "-c", "import numpy; print(numpy.__version__)").strip() == NUMPY_LOWER
+    assert sh(nnvsic, "--version").strip() == f"nnvsic {modelgen.__version__}"
     where = sh(py, "-c", "import modelgen; print(modelgen.__file__)")
     site = Path(where.strip()).parent
     assert site.is_relative_to(venv)
@@ -94,6 +109,8 @@ def _wheel_flow(tmp_path: Path, venv: Path) -> None:
 
     # export, CMake build and install, a find_package consumer and a pkg-config one
     sh(nnvsic, "export", "--out", "pkg")
+    assert sorted(p.name for p in (work / "pkg" / "docs").iterdir()) == sorted(
+        ["cycle.md", "firmware.md", "params.md", "runtime.md"])  # the guide, from the wheel
     prefix = work / "prefix"
     sh("cmake", "-S", "pkg", "-B", "pkg-build", "-DNNVSIC_WERROR=ON")
     sh("cmake", "--build", "pkg-build", "-j", "1")

@@ -82,7 +82,7 @@ class FunctionInfo:
 
 def _versions() -> str:
     v = importlib.metadata.version
-    return (f"modelgen {modelgen.__version__} (CasADi {v('casadi')}, Pinocchio {v('pin')}, "
+    return (f"nnvsic {modelgen.__version__} (CasADi {v('casadi')}, Pinocchio {v('pin')}, "
             f"Jinja2 {v('jinja2')})")
 
 

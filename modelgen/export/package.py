@@ -235,6 +235,10 @@ def _with_config_include(body: str, prefix: str) -> str:
     return line + body
 
 
+GUIDE_PAGES = ("firmware.md", "runtime.md", "cycle.md", "params.md")
+"""The pages of the guide that the exported package carries under ``docs/``."""
+
+
 def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
                   methods: Sequence[str] | None = None,
                   precision: str = "double") -> list[PackageFile]:
@@ -257,8 +261,8 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
     list of PackageFile
         Sources under ``src/``, headers under ``include/``, ``examples/example_main.c``,
         ``CMakeLists.txt``, ``Makefile``, ``cmake/PREFIX-config.cmake.in``, ``PREFIX.pc.in``,
-        ``PREFIX-shared.pc.in``
-        and ``README.md``, each opening with a stamp that names the export command.
+        ``PREFIX-shared.pc.in``, ``README.md`` and the guide's pages under ``docs/``
+        (:data:`GUIDE_PAGES`), each opening with a stamp that names the export command.
 
     Raises
     ------
@@ -334,6 +338,10 @@ def package_files(cfg: SceneConfig, prefix: str = DEFAULT_PREFIX,
     for dest, template, role in templated:
         body = env.get_template(f"package/{template}").render(**context)
         files.append(PackageFile(dest, f"template templates/package/{template}", role, body))
+    for page in GUIDE_PAGES:  # verbatim: the guide names the default prefix, nnvsic
+        files.append(PackageFile(f"docs/{page}", f"copy of docs/{page}",
+                                 "the guide (written for the prefix nnvsic)",
+                                 resource("docs", page).read_text()))
 
     for f in files:
         if f.path.startswith("include/"):
