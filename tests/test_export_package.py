@@ -706,3 +706,24 @@ def test_a_prefix_that_another_exports_names_would_hold_is_refused(
 def test_prefixes_that_share_a_start_but_cannot_collide_are_accepted() -> None:
     for prefix in ("left_arm", "arm9", "robot_a", "left2"):
         assert package_files(load_config(), prefix)
+
+
+@pytest.mark.parametrize("flags", [[], ["-DNNVSIC_FLOAT32"]])
+def test_nnvsic_r_takes_any_constant_expression(tmp_path: Path, flags: list[str]) -> None:
+    """NNVSIC_R(DT) and NNVSIC_R(1.0 / 3.0) compile in both precisions.
+
+    In a static initialiser too (it pasted an f onto its argument: NNVSIC_R(DT) became DTf).
+    """
+    from modelgen.resources import resource
+
+    src = tmp_path / "r.c"
+    src.write_text('#include "nnvsic_types.h"\n#define DT 0.005\n'
+                   "static const nnvsic_real dt = NNVSIC_R(DT);\n"
+                   "static const nnvsic_real third = NNVSIC_R(1.0 / 3.0);\n"
+                   "int main(void) { return !(dt > NNVSIC_R(0.0049) && dt < NNVSIC_R(0.0051)\n"
+                   "    && third * NNVSIC_R(3.0) > NNVSIC_R(0.999)\n"
+                   "    && sizeof dt == sizeof(nnvsic_real)); }\n")
+    exe = tmp_path / "r"
+    run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", *flags,
+         "-I", resource("runtime", "include"), src, "-o", exe])
+    run([exe])

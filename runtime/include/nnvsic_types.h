@@ -12,11 +12,13 @@ extern "C" {
 #ifdef NNVSIC_FLOAT32
 /** Floating-point type of every nnvsic interface (the generated code's casadi_real). */
 typedef float nnvsic_real;
-/** A real literal of nnvsic_real's precision: NNVSIC_R(0.5) is 0.5f in float32 builds. */
-#define NNVSIC_R(x) x##f
+/** A real constant of nnvsic_real's precision: NNVSIC_R(0.5) is (float)(0.5) in float32
+ *  builds. Any constant expression works (NNVSIC_R(DT), NNVSIC_R(1.0 / 3.0)): a cast, not
+ *  token pasting, and still a constant expression for static initialisers. */
+#define NNVSIC_R(x) ((nnvsic_real)(x))
 #else
 typedef double nnvsic_real;
-#define NNVSIC_R(x) x
+#define NNVSIC_R(x) ((nnvsic_real)(x))
 #endif
 
 /**
