@@ -110,3 +110,17 @@ def test_runtime_md_lists_the_parameter_ranges_of_the_code() -> None:
     """docs/runtime.md's table of ranges is the one of modelgen/param_ranges.py."""
     text = (REPO / "docs" / "runtime.md").read_text()
     assert with_ranges(text) == text, "run `make docs`"
+
+
+def test_firmware_guide_states_the_code_s_joint_order_and_arm_index() -> None:
+    """docs/firmware.md says what nnvsic_model.h and the API do.
+
+    q in Pinocchio's depth-first order (not the URDF file's), and C arm indices 0 and 1 (it
+    said "the URDF's joint order").
+    """
+    guide = (REPO / "docs" / "firmware.md").read_text()
+    header = (REPO / "generated" / "nnvsic_model.h").read_text()
+    assert "depth-first" in header and "depth-first" in guide
+    assert "URDF's joint order" not in guide
+    api = (REPO / "runtime" / "include" / "nnvsic.h").read_text()
+    assert "sensor `arm` (0 or 1)" in api and "0 for arm 1's sensor, 1 for arm 2's" in guide
