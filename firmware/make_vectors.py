@@ -122,7 +122,7 @@ def make_vectors(n_cycles: int = N_CYCLES) -> Vectors:
         })
         vec.expected.append({
             "q_cmd1": res.q_cmd1.tolist(), "q_cmd2": res.q_cmd2.tolist(),
-            "f_I": [float(res.diag["f_I"][0])], "status": [float(res.status)],
+            "f_I": [float(res.diag["f_I"])], "status": [float(res.status)],
         })
         q = [q[0] + alpha * (res.q_cmd1 - q[0]), q[1] + alpha * (res.q_cmd2 - q[1])]
     return vec

@@ -53,7 +53,8 @@ class StepResult:
     status
         ``nnvsic_status`` (0 ok, > 0 warning, < 0 fault); ``status_name`` its name.
     diag
-        Diagnostics by name (docs/cycle.md §9), the last good ones on a fault.
+        Diagnostics by name (docs/cycle.md §9), the last good ones on a fault: a Python float
+        for a one-element block (``f_I``, ``K1``, ``contact1``), else an array.
     have_command
         False until a command was ever computed.
     flags
@@ -72,7 +73,7 @@ class StepResult:
     q_cmd2: Array
     status: int
     status_name: str
-    diag: dict[str, Array]
+    diag: dict[str, Any]
     have_command: bool
     flags: int = 0
     sat_joint: tuple[int, int] = (-1, -1)
@@ -88,7 +89,7 @@ class StepResultLike(Protocol):
     q_cmd1: Array
     q_cmd2: Array
     status: int
-    diag: dict[str, Array]
+    diag: dict[str, Any]
 
 
 class ControllerLike(Protocol):

@@ -99,6 +99,16 @@ class Layout:
             raise ValueError(f"{self.name}: expected {self.size} values, got {v.size}")
         return {f.name: v[self.slice(f.name)].copy() for f in self.fields}
 
+    def unpack_scalars(self, vec: npt.ArrayLike) -> dict[str, Array | float]:
+        """Like :meth:`unpack`, with every one-element block a Python float.
+
+        ``diag["f_I"]``, ``diag["K1"]``: what a step result gives.
+        """
+        out: dict[str, Array | float] = {}
+        for name, block in self.unpack(vec).items():
+            out[name] = float(block[0]) if block.size == 1 else block
+        return out
+
 
 @dataclass(frozen=True)
 class CycleLayout:

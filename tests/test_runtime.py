@@ -134,7 +134,7 @@ def test_force_limit_in_tension(backend: str) -> None:
     args["w1"][2] = args["w2"][2] = -2.0 * ctrl.cfg.safety.f_internal_max
     r = ctrl.step(**args)
     assert r.status_name == "NNVSIC_E_FORCE_LIMIT"
-    assert r.diag["f_I"][0] < -ctrl.cfg.safety.f_internal_max
+    assert r.diag["f_I"] < -ctrl.cfg.safety.f_internal_max
 
 
 def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:

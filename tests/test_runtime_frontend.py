@@ -221,7 +221,7 @@ def test_tare_on_request(backend: str) -> None:
     np.testing.assert_allclose(r.ft[0], 0.0, rtol=0, atol=1e-12)
     # the controller sees the tared wrenches: no squeeze left, and IDLE commands none (the
     # force error of the cycle is 0, not f_d)
-    assert r.diag["f_I"][0] == pytest.approx(0.0, abs=1e-12)
+    assert r.diag["f_I"] == pytest.approx(0.0, abs=1e-12)
     assert r.diag["df1"][1] == pytest.approx(0.0, abs=1e-12)
     _set_ft(ctrl, tare_cycles=0, tare_at_reset=0)
     with pytest.raises((ValueError, NnvsicError), match="tare"):
@@ -380,7 +380,7 @@ def test_twins_agree_with_every_front_end_stage(frontend_scene: Path) -> None:
         assert ((rc.status, rc.flags, rc.sat_joint, rc.phase)
                 == (rp.status, rp.flags, rp.sat_joint, rp.phase)), k
         seen.add(rc.flags & FLAGS["TARING"])
-        squeeze = max(squeeze, float(rc.diag["f_I"][0]))
+        squeeze = max(squeeze, float(rc.diag["f_I"]))
         for x, y in ((rc.q_cmd1, rp.q_cmd1), (rc.q_cmd2, rp.q_cmd2), (c.state, py.state),
                      (rc.ft[0], rp.ft[0]), (rc.ft[1], rp.ft[1]), (rc.track_err, rp.track_err)):
             worst = max(worst, float(np.max(np.abs(x - y) / (1.0 + np.abs(y)))))

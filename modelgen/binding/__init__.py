@@ -410,7 +410,7 @@ class Controller:
             q_cmd1=np.array(out.q_cmd1[:], dtype=float),
             q_cmd2=np.array(out.q_cmd2[:], dtype=float), status=status,
             status_name=STATUS_NAMES.get(status) or self.model.status_name(status),
-            diag=lay.diag.unpack(np.array(out.diag[:], dtype=float)),
+            diag=lay.diag.unpack_scalars(np.array(out.diag[:], dtype=float)),
             have_command=bool(out.have_command), flags=int(out.flags),
             sat_joint=(int(out.sat_joint[0]), int(out.sat_joint[1])),
             track_err=np.array(out.track_err[:], dtype=float),

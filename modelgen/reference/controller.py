@@ -276,7 +276,7 @@ class ReferenceController:
             self.warnings += 1
         return StepResult(q_cmd1=q1.copy(), q_cmd2=q2.copy(), status=status,
                           status_name=STATUS_NAMES[status],
-                          diag=self.layout.diag.unpack(self._diag),
+                          diag=self.layout.diag.unpack_scalars(self._diag),
                           have_command=self._have_command, flags=flags, sat_joint=sat,
                           track_err=np.zeros(2) if track is None else track,
                           ft=(self._ft[0].y.copy(), self._ft[1].y.copy()) if ft is None else ft,
