@@ -137,6 +137,19 @@ def test_force_limit_in_tension(backend: str) -> None:
     assert r.diag["f_I"] < -ctrl.cfg.safety.f_internal_max
 
 
+def test_one_element_diagnostics_are_floats(backend: str) -> None:
+    """diag["f_I"], K1, K2, contact1 are Python floats; blocks of several stay arrays."""
+    ctrl = BACKENDS[backend](method="nnvsic")
+    r = ctrl.step(**_rest(ctrl))
+    sizes = {f.name: f.size for f in ctrl.layout.diag.fields}
+    for name, value in r.diag.items():
+        if sizes[name] == 1:
+            assert type(value) is float, name
+        else:
+            assert isinstance(value, np.ndarray) and value.shape == (sizes[name],), name
+    assert {"f_I", "K1", "K2", "contact1"} <= {n for n, k in sizes.items() if k == 1}
+
+
 def test_force_limit_latches_and_retreats_until_reset(backend: str) -> None:
     ctrl = BACKENDS[backend](method="nnvsic")
     kin = ToolKinematics(ctrl.arms[0])
