@@ -519,8 +519,10 @@ def compare(a: Sequence[CaseSummary], b: Sequence[CaseSummary], key: str) -> str
     vb = [s.metrics.get(key) for s in b]
     if len(va) < 2 or len(vb) < 2 or any(v is None for v in (*va, *vb)):
         return "—"
-    ma, sa = float(np.mean(va)), float(np.std(va, ddof=1))
-    mb, sb = float(np.mean(vb)), float(np.std(vb, ddof=1))
+    xa = np.array([float(v) for v in va if v is not None])
+    xb = np.array([float(v) for v in vb if v is not None])
+    ma, sa = float(np.mean(xa)), float(np.std(xa, ddof=1))
+    mb, sb = float(np.mean(xb)), float(np.std(xb, ddof=1))
     if ma + sa < mb - sb:
         return "beats"
     if mb + sb < ma - sa:
@@ -533,12 +535,14 @@ def comparisons_markdown(groups: Mapping[tuple[str, str, str], Sequence[CaseSumm
 
     Empty when NNVSIC did not run or a case has one seed (no spread to compare with).
     """
+    order = [*HARD, *SOFT]  # the tables' order
     cases = sorted({(o, tr) for (o, tr, m) in groups if m == "nnvsic"},
-                   key=lambda c: (list(OBJECTS).index(c[0]) if c[0] in OBJECTS else 99, c[1]))
+                   key=lambda c: (order.index(c[0]) if c[0] in order else len(order), c[1]))
     if not cases or min(len(g) for g in groups.values()) < 2:
         return []
     out = ["## NNVSIC against each other row, over the seeds", "",
-           "Each cell says whether NNVSIC's value is lower than the other row's (better, on each of "
+           "Each cell says whether NNVSIC's value is lower than the other row's (better, on each "
+           "of "
            "these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
            "deviation stays below the other's mean minus its own, \"loses\" for the reverse, "
            "\"within the spread\" otherwise (no claim either way); \"failed\": one of the two "
@@ -696,6 +700,9 @@ def run_campaign(
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
     if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
         raise NnvsicError(f"--seeds must be in [1, {MAX_SEEDS}], got {seeds}")
+    if seeds is not None and seed + seeds - 1 > 2**63 - 1:
+        raise NnvsicError(f"--seed {seed} with --seeds {seeds} reaches seed {seed + seeds - 1}, "
+                          "beyond the largest seed, 2**63 - 1")
     todo_all = list(cases) if cases is not None else campaign_cases()
     if seeds is not None:
         todo_all = [dataclasses.replace(c, seed=seed + k) for c in todo_all
