@@ -22,9 +22,12 @@ def _requirements() -> list[str]:
 
 
 def test_every_dependency_is_a_range_and_the_lock_pins_it() -> None:
-    """No == in pyproject.toml (a pin would refuse a neighbour's numpy); each requirement has
-    a lower and an upper bound; requirements.lock pins each to a version inside its range,
-    and the venv runs the lock's versions (make venv installs with -c requirements.lock)."""
+    """Ranges in pyproject.toml, pins in requirements.lock.
+
+    No == in pyproject.toml (a pin would refuse a neighbour's numpy); each requirement has a
+    lower and an upper bound; requirements.lock pins each to a version inside its range, and
+    the venv runs the lock's versions (make venv installs with -c requirements.lock).
+    """
     lock = {}
     for line in (REPO / "requirements.lock").read_text().splitlines():
         if line and not line.startswith("#"):

@@ -24,7 +24,6 @@ from pathlib import Path
 import pytest
 
 import modelgen
-
 from tests.test_export_package import (
     CONSUMER_WARNINGS,
     TOOLS,
