@@ -14,7 +14,8 @@ DEMO_DIR ?= demo_out
 ENSURE := tools/ensure-system-packages
 
 .PHONY: all venv generate generate-check build runtime-tests fuzz mutants test test-steps demo \
-	bench lint docs clean system-packages system-packages-test system-packages-bench
+	bench lint docs clean system-packages system-packages-test system-packages-bench \
+	results results-check lock
 
 all: build
 
@@ -30,13 +31,20 @@ system-packages-test:
 system-packages-bench:
 	@$(ENSURE) base bench
 
-$(INSTALLED): pyproject.toml setup.py | system-packages
+$(INSTALLED): pyproject.toml setup.py requirements.lock | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
-	$(VENV)/bin/pip install --quiet -e '.[dev,mujoco]'
+	$(VENV)/bin/pip install --quiet -c requirements.lock -e '.[dev,mujoco]'
 	touch $@
 
 venv: $(INSTALLED)
+
+## lock: rewrite requirements.lock from the venv (after changing a dependency's range)
+lock: $(INSTALLED)
+	{ echo "# Every package of the project's venv at the versions make test runs with: make venv and CI"; \
+	  echo "# install with -c requirements.lock. Rewrite with \`make lock\` (pip freeze of .venv)."; \
+	  $(VENV)/bin/pip freeze --exclude-editable | grep -v '^#\|^-e'; } > requirements.lock.tmp
+	mv requirements.lock.tmp requirements.lock
 
 ## generate: rewrite generated/ from the default config (byte for byte reproducible)
 generate: $(INSTALLED)
@@ -74,8 +82,19 @@ mutants: generate-check
 test: system-packages-test
 	@$(MAKE) --no-print-directory test-steps
 
-test-steps: generate-check build runtime-tests fuzz mutants firmware-check
+test-steps: results-check generate-check build runtime-tests fuzz mutants firmware-check
 	$(PY) -m pytest -q
+
+## results: regenerate every committed result (docs/results/, docs/figures/, the readings table
+## of docs/paper.md) and its digest in docs/results/digests.json; ONLY="campaign sweep" for some
+## (python -m modelgen.experiments.results --list names them)
+results: build
+	$(PY) -m modelgen.experiments.results $(if $(ONLY),--only $(ONLY))
+
+## results-check: fail, without running anything, when a committed result is stale (what
+## makes it changed since make results wrote it), edited by hand or missing
+results-check: $(INSTALLED)
+	$(PY) -m modelgen.experiments.results --check
 
 ## demo: generate, build, print the tool poses, then the campaign on the circle (4 objects x
 ## 4 methods and the 2 NNVSIC ablations, C backend, 24 cases of 90 s simulated): table.md,
