@@ -62,6 +62,10 @@ MAX_MAGNITUDE = _MAX_MAGNITUDE
 It keeps every product the cycle forms of two values finite in single precision (float32
 reaches 3.4e38), so no accepted value makes each cycle return NNVSIC_E_EVAL."""
 
+PUSH_KINDS = ("z", "squeeze", "twist")
+"""The kinds of push an object file's row may name (``modelgen.sim.world.PUSH_KINDS``, the same
+tuple: a test holds them equal; the config sits below the simulator and cannot import it)."""
+
 
 _TEXT_RULES: dict[str, tuple[re.Pattern[str], str]] = {
     "scene": (re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.+-]{0,63}\Z"),
@@ -475,10 +479,13 @@ class ObjectTable:
                                       "[object] width_estimate)", "m", None, min=1e-3)
     mass_estimate: float | None = _f("mass told to the controller (default: the scene's "
                                      "[object] mass_estimate)", "kg", None, min=0.0)
-    pushes: tuple[tuple[float, ...], ...] = _f(
-        "pushes on the object along Z of {W}: [t0 (s), duration (s), peak force (N)] each, "
-        "profile F sin^2; default: the hard objects' of the campaign, [] for none", "s, s, N",
-        [[35.0, 2.0, -20.0], [53.0, 2.0, 20.0]], rows=3, row_names=("t0", "duration", "force"))
+    pushes: tuple[tuple[float | str, ...], ...] = _f(
+        "pushes on the object: [t0 (s), duration (s), peak (N)] each, profile F sin^2, a force "
+        "along Z of {W}; an optional fourth entry, the kind, \"z\" (that), \"squeeze\" (a force "
+        "along +y_O, the squeeze axis, from arm 1 towards arm 2) or \"twist\" (a torque in N m "
+        "about +y_O, the grasp normal); default: the hard objects' of the campaign, [] for none",
+        "s, s, N (N m)", [[35.0, 2.0, -20.0], [53.0, 2.0, 20.0]], rows=3,
+        row_names=("t0", "duration", "force"), row_kinds=PUSH_KINDS)
 
 
 OBJECT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}\Z")
@@ -616,13 +623,22 @@ def convert_value(value: object, tp: Any, md: typing.Mapping[str, Any], where: s
             raise ConfigError(f"{where}: expected a list of [{', '.join(md['row_names'])}]")
         rows = []
         for k, row in enumerate(value):
-            if len(row) != md["rows"] or not all(_is_number(x) for x in row):
-                raise ConfigError(f"{where}[{k}]: expected {md['rows']} numbers "
-                                  f"[{', '.join(md['row_names'])}]")
+            kinds = md.get("row_kinds")
+            n = md["rows"]
+            kind: tuple[str, ...] = ()
+            if kinds and isinstance(row, list) and len(row) == n + 1:
+                if not isinstance(row[n], str) or row[n] not in kinds:
+                    raise ConfigError(f"{where}[{k}][{n}]: the kind must be one of "
+                                      f"{', '.join(kinds)}, got {shown(str(row[n]))}")
+                kind, row = (row[n],), row[:n]
+            if len(row) != n or not all(_is_number(x) for x in row):
+                more = f", optionally then a kind ({', '.join(kinds)})" if kinds else ""
+                raise ConfigError(f"{where}[{k}]: expected {n} numbers "
+                                  f"[{', '.join(md['row_names'])}]{more}")
             vals = tuple(float(x) for x in row)
             for j, x in enumerate(vals):
                 _check_range(x, {}, f"{where}[{k}][{j}]")
-            rows.append(vals)
+            rows.append(vals + kind)
         return tuple(rows)
     if tp is Placement:
         sensor = where.endswith("ft_frame")

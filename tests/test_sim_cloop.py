@@ -339,6 +339,42 @@ def test_events_agree(name: str) -> None:
     _check_agreement(tr_py, tr_c, py, c)
 
 
+PUSH_KINDS_CASE = {
+    # a push of each kind while the released box is held (release near 2.3 s), overlapping,
+    # and servos that differ between the arms and between the joints of arm 1
+    "plant.pushes": '[[2.6, 0.8, 15, "squeeze"], [3.0, 0.8, 0.8, "twist"], '
+                    '[3.4, 0.6, -10, "z"], [3.6, 0.4, -8, "squeeze"]]',
+    "plant.servo.tau_scale1": "[1, 0.5, 1, 1.5, 1, 2, 1, 0.8, 1]",
+    "plant.servo.tau_scale2": "[2.5]",
+}
+
+
+def test_push_kinds_and_servo_factors_agree() -> None:
+    """Squeeze and twist pushes and per-arm servo factors: the loops agree period by period.
+
+    And each is on in C: without the squeeze pushes, or the twist, or the factors, the
+    compiled trace is another.
+    """
+    ctrl = make_controller("c", "nnvsic")
+    scen = make_scenario("plastic", "circle", seed=9, duration=4.2, overrides=PUSH_KINDS_CASE)
+    tr_py, tr_c, py, c = _both(ctrl, scen)
+    assert 2.0 < py[-1]["t_released"] < 2.6
+    _check_agreement(tr_py, tr_c, py, c)
+    col = {n: tr_c[:, j] for j, n in enumerate(NAMES)}
+    pushes = json.loads(PUSH_KINDS_CASE["plant.pushes"])
+    for drop, column, size in (("squeeze", "N2", 2.0), ("twist", "obj_pitch", 0.05)):
+        kept = json.dumps([row for row in pushes if row[3] != drop])
+        other = simulate(ctrl, make_scenario("plastic", "circle", seed=9, duration=4.2,
+                                             overrides={**PUSH_KINDS_CASE,
+                                                        "plant.pushes": kept}), engine="c")
+        assert np.max(np.abs(other[column] - col[column])) > size, drop
+    for key in ("plant.servo.tau_scale1", "plant.servo.tau_scale2"):
+        other = simulate(ctrl, make_scenario("plastic", "circle", seed=9, duration=4.2,
+                                             overrides={**PUSH_KINDS_CASE, key: "[]"}),
+                         engine="c")
+        assert np.max(np.abs(other["f_true"] - col["f_true"])) > 0.05, key
+
+
 EFFECTS: dict[str, tuple[str, str, float, dict[str, str]]] = {
     # commands 1 + {0, 1, 2} periods late on top of a servo delay, readings 1 + {0, 1}
     "delay": ("plastic", "cic", 2.5, {

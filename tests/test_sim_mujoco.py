@@ -354,6 +354,34 @@ def test_pushes_move_the_object() -> None:
     assert dz[1] < dz[0] - 5e-4
 
 
+def test_squeeze_and_twist_pushes_mean_the_same_on_both_plants() -> None:
+    """Squeeze and twist pushes: the same on both plants.
+
+    A push along y_O loads arm 2's face and unloads arm 1's by its value; a torque about y_O
+    reaches the controller's external-wrench estimate f_e (its y torque) alike on both
+    plants, and leaves the normal forces alone.
+
+    At 3.3 s, 0.5 s into a 2 s push of 20 N (its value then 10 N) or 1 N m.
+    """
+    base = {**IDEAL, "plant.support.t_release": "2.7"}
+    twist = {}
+    for plant in ("analytic", "mujoco"):
+        runs = {kind: run_case("plastic", "circle", "nnvsic", duration=3.4, plant=plant,
+                               overrides={**base, "plant.pushes": pushes}).trace
+                for kind, pushes in (("none", "[]"),
+                                     ("squeeze", '[[2.8, 2.0, 20.0, "squeeze"]]'),
+                                     ("twist", '[[2.8, 2.0, 1.0, "twist"]]'))}
+        k = int(np.searchsorted(runs["none"]["t"], 3.3))
+        change = {(kind, col): float(runs[kind][col][k] - runs["none"][col][k])
+                  for kind in ("squeeze", "twist") for col in ("N1", "N2", "fe_ty")}
+        assert change["squeeze", "N2"] - change["squeeze", "N1"] == pytest.approx(10.0,
+                                                                                rel=0.15)
+        assert abs(change["twist", "N2"] - change["twist", "N1"]) < 0.5
+        twist[plant] = change["twist", "fe_ty"]
+    assert twist["analytic"] > 0.2
+    assert twist["mujoco"] == pytest.approx(twist["analytic"], rel=0.05)
+
+
 def test_release_at_t_release_drops_an_unsqueezed_object() -> None:
     res = run_case("plastic", "circle", "nnvsic", duration=1.5, force=0.0, plant="mujoco",
                    overrides={**IDEAL, "plant.support.t_release": "0.5",

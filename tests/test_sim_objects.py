@@ -75,6 +75,33 @@ def test_user_objects_are_read(object_file: Path) -> None:
     assert ball.label == "ball"
 
 
+def test_push_rows_name_their_kind(tmp_path: Path) -> None:
+    """A push row's optional fourth entry is its kind; --set pushes reads the same rows."""
+    from modelgen import config
+    from modelgen.sim import world
+    from modelgen.sim.scenarios import apply_overrides
+    from modelgen.sim.world import Push
+
+    assert config.PUSH_KINDS == world.PUSH_KINDS
+    rows = '[[35.0, 2.0, -20.0], [40.0, 1.0, 15.0, "squeeze"], [45.0, 1.0, 0.5, "twist"]]'
+    want = (Push(35.0, 2.0, -20.0), Push(40.0, 1.0, 15.0, "squeeze"),
+            Push(45.0, 1.0, 0.5, "twist"))
+    path = _object_file(tmp_path / "kinds.toml", pushes=rows)
+    by_file = make_scenario("lab", objects=load_objects(path), duration=30.0)
+    assert by_file.plant.pushes == want
+    base = make_scenario("lab", objects=load_objects(_object_file(tmp_path / "b.toml")),
+                         duration=30.0)
+    assert apply_overrides(base, {"pushes": rows}).plant.pushes == want
+    assert apply_overrides(base, {"plant.pushes": '[[1, 2, 3, "z"]]'}).plant.pushes == (
+        Push(1.0, 2.0, 3.0),)
+    for bad, msg in (('[[1, 2, 3, "roll"]]', "push kind must be one of z, squeeze, twist"),
+                     ("[[1, 2]]", "a push is [t0, duration, force] or"),
+                     ('[[1, 2, "x", "z"]]', "t0, duration and force of a push are numbers"),
+                     ("[[1, -2, 3]]", "the duration >= 0 s")):
+        with pytest.raises(NnvsicError, match=re.escape(msg)):
+            apply_overrides(base, {"pushes": bad})
+
+
 def test_the_scene_estimate_stands_for_a_user_object(scene_30: Path, object_file: Path) -> None:
     """Width, mass and f_d told to the controller are the scene's; nothing to note."""
     objs = load_objects(object_file)
@@ -133,6 +160,13 @@ BAD_OBJECTS = {
               'shape = "cone"\n', "[objects.a] shape: must be one of box, sphere"),
     "pushes": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n'
                'pushes = [[35.0, 2.0]]\n', "[objects.a] pushes[0]: expected 3 numbers"),
+    "push kind": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n'
+                  'pushes = [[35.0, 2.0, 5.0, "roll"]]\n',
+                  "[objects.a] pushes[0][3]: the kind must be one of z, squeeze, twist"),
+    "push kind alone": ('[objects.a]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n'
+                        'pushes = [[35.0, 2.0, "z"]]\n',
+                        "[objects.a] pushes[0]: expected 3 numbers [t0, duration, force], "
+                        "optionally then a kind (z, squeeze, twist)"),
     "preset name": ('[objects.plastic]\nsize = [0.1, 0.1, 0.1]\nstiffness = 5.0\nmass = 1.0\n',
                     "'plastic' is a preset of Table 1"),
     "not objects": ('[object]\nsize = 1\n', "unknown table [object]"),

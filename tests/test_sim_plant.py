@@ -29,6 +29,7 @@ from modelgen.sim.world import (
     ServoParams,
     SupportParams,
     push_force,
+    push_wrench,
 )
 from tests.tolerances import EFFECT_ELASTIC_REL, EFFECT_FILTER_LAG_REL
 
@@ -209,6 +210,111 @@ def test_push_moves_a_held_object(scene: tuple[SceneConfig, tuple[ArmModel, ArmM
     assert z_before - p.p_o[2] > 2e-4
     total_fz = p.wrench[0][2] + p.wrench[1][2]
     assert total_fz == pytest.approx(10.0 + 0.3 * 9.81, rel=0.1)
+
+
+def test_push_kinds_act_along_z_the_squeeze_axis_or_about_it() -> None:
+    """z: force along +Z of {W}; squeeze: force along y_O; twist: torque about y_O."""
+    rot = np.array(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5))
+    for kind, force, torque in (("z", [0, 0, 1], [0, 0, 0]), ("squeeze", rot[:, 1], [0, 0, 0]),
+                                ("twist", [0, 0, 0], rot[:, 1])):
+        f, t = push_wrench((Push(1.0, 2.0, 5.0, kind),), 2.0, rot)
+        np.testing.assert_allclose(f, 5.0 * np.asarray(force, float), atol=1e-12)
+        np.testing.assert_allclose(t, 5.0 * np.asarray(torque, float), atol=1e-12)
+        assert push_wrench((Push(1.0, 2.0, 5.0, kind),), 3.5, rot)[0].tolist() == [0.0] * 3
+    # the trace's push_z holds the pushes along Z only
+    assert push_force((Push(1.0, 2.0, 5.0, "squeeze"), Push(1.0, 2.0, 3.0)), 2.0) == 3.0
+    with pytest.raises(ValueError, match="push kind must be one of z, squeeze, twist"):
+        Push(1.0, 2.0, 5.0, "roll")
+
+
+def _held_box(scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]], *pushes: Push) -> Plant:
+    """The plant on a gripped 0.275 m box of 4000 N/m (arms still), released by the squeeze."""
+    return _plant(scene, PlantParams(obj=_box(0.275), sensor=QUIET, pushes=pushes,
+                                     support=SupportParams(release_force=20.0,
+                                                           t_release=math.inf)))
+
+
+def test_squeeze_push_loads_one_face_and_unloads_the_other(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """A 10 N push along +y_O (arms still): N2 - N1 rises by 10 N, the mean barely moves.
+
+    The object sits between two springs k_e (arms held): it moves F / (2 k_e) towards arm 2,
+    so each normal force changes by F / 2, in opposite senses.
+    """
+    p = _held_box(scene, Push(0.5, 1.0, 10.0, "squeeze"))
+    _run(p, 0.45)
+    before = np.array(p.normal)
+    y_before = float(p.R_o[:, 1] @ p.p_o)
+    _run(p, 0.55)  # to the peak of the push
+    change = np.array(p.normal) - before
+    assert change[1] - change[0] == pytest.approx(10.0, rel=0.05)
+    assert abs(change[0] + change[1]) < 0.2
+    assert float(p.R_o[:, 1] @ p.p_o) - y_before == pytest.approx(10.0 / (2 * 4000.0), rel=0.1)
+
+
+def test_twist_push_is_held_by_the_grip_torques(
+        scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]) -> None:
+    """A 0.5 N m torque about +y_O (arms still) is held by the grips' torques about y_O.
+
+    The object turns about y_O (on the grips' torsional springs) and the normal forces do not
+    change.
+    """
+    p = _held_box(scene, Push(0.5, 1.0, 0.5, "twist"))
+    _run(p, 0.45)
+    before = np.array(p.normal)
+    rot0 = p.R_o.copy()
+    _run(p, 0.55)
+    y_o = p.R_o[:, 1]
+    grip = float((p.wrench[0][3:] + p.wrench[1][3:]) @ y_o)
+    assert grip == pytest.approx(-0.5, rel=0.1)
+    turned = pin.log3(p.R_o @ rot0.T)
+    assert float(turned @ y_o) > 1e-3 and abs(float(turned @ y_o)) > 5 * np.linalg.norm(
+        turned - float(turned @ y_o) * y_o)
+    np.testing.assert_allclose(p.normal, before, atol=0.05)
+
+
+def test_servo_factor_slows_one_arm(scene: tuple[SceneConfig, tuple[ArmModel, ArmModel]]
+                                    ) -> None:
+    """tau_scale2 = 2: arm 2's joints lag with 40 ms; a per-joint factor of 0 follows at once."""
+    _, arms = scene
+    servo = ServoParams(tau=0.02, tau_scale1=(0.0,) + (1.0,) * (arms[0].n - 1),
+                        tau_scale2=(2.0,))
+    p = _plant(scene, PlantParams(obj=_box(0.22), sensor=QUIET, servo=servo))
+    q0 = (arms[0].q_rest.copy(), arms[1].q_rest.copy())
+    for _ in range(4):  # 20 ms
+        p.command(q0[0] + 0.01, q0[1] + 0.01)
+        p.advance()
+    moved = [(p.q[i] - q0[i]) / 0.01 for i in range(2)]
+    assert moved[0][0] == pytest.approx(1.0, rel=1e-12)
+    np.testing.assert_allclose(moved[0][1:], 1.0 - math.exp(-1.0), rtol=1e-9)
+    np.testing.assert_allclose(moved[1], 1.0 - math.exp(-0.5), rtol=1e-9)
+    for bad, match in (((1.0, 2.0), "tau_scale2: expected 1 or 9 values, got 2"),
+                       ((-1.0,), "tau_scale2: every factor must be finite and >= 0")):
+        with pytest.raises(NnvsicError, match=match):
+            _plant(scene, PlantParams(obj=_box(0.22), servo=ServoParams(tau_scale2=bad)))
+
+
+def _squeeze_deviation(kind: str, peak: float, **overrides: str) -> float:
+    """Largest change of the true squeeze a push at 6 s makes (plastic box held, NNVSIC)."""
+    from modelgen.experiments.case import run_case
+
+    runs = [run_case("plastic", "circle", "nnvsic", duration=9.0, seed=1,
+                     overrides={**overrides, "plant.pushes": pushes}).trace
+            for pushes in ("[]", f'[[6.0, 2.0, {peak}, "{kind}"]]')]
+    window = (runs[0]["t"] >= 6.0) & (runs[0]["t"] <= 9.0)
+    return float(np.max(np.abs(runs[1]["f_true"][window] - runs[0]["f_true"][window])))
+
+
+def test_squeeze_push_moves_the_true_squeeze_with_unequal_servos() -> None:
+    """The paper's mechanism (Fig. 14) on the stiff plastic box, closed loop.
+
+    A 20 N push along y_O moves both arms with the object: with equal servos each normal
+    force takes half the push and the mean stays (under 0.1 N); with arm 2's servo three
+    times slower the arms' tracking errors differ and the true squeeze moves by more than
+    1 N (bench/push_coupling.py: 0.004 N and 1.6 N).
+    """
+    assert _squeeze_deviation("squeeze", 20.0) < 0.1
+    assert _squeeze_deviation("squeeze", 20.0, **{"plant.servo.tau_scale2": "[3]"}) > 1.0
 
 
 def test_a_tool_deep_inside_has_passed_through(
@@ -435,6 +541,8 @@ def test_hardware_preset_turns_every_effect_on() -> None:
     ("plant.obj.stiffness_amplitude", "1", "stiffness_amplitude"),
     ("plant.obj.face_amplitude", "0.2", "amplitudes"),
     ("plant.obj.face_period", "0", "periods"),
+    ("plant.servo.tau_scale2", "[1, -1]", "tau_scale2: every factor must be finite and >= 0"),
+    ("plant.servo.tau_scale1", "nan", "tau_scale1: every factor must be finite"),
 ])
 def test_effect_overrides_are_checked(key: str, value: str, match: str) -> None:
     with pytest.raises(NnvsicError, match=match):
@@ -448,6 +556,10 @@ def test_effect_overrides_are_checked(key: str, value: str, match: str) -> None:
      "to 3600"),
     ("plant.elastic.stiffness=[1e4,2e4]",
      "nnvsic: error: plant.elastic.stiffness: expected 1 or 9 values, got 2"),
+    ("plant.servo.tau_scale1=[1,2]",
+     "nnvsic: error: plant.servo.tau_scale1: expected 1 or 9 values, got 2"),
+    ('plant.pushes=[[1,2,3,"roll"]]',
+     "nnvsic: error: plant.pushes: push kind must be one of z, squeeze, twist, got 'roll'"),
 ])
 def test_cli_refuses_a_bad_effect_in_one_line(setting: str, message: str,
                                               capsys: pytest.CaptureFixture[str],

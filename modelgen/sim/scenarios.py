@@ -57,7 +57,7 @@ from typing import Any
 from modelgen.config import MAX_MAGNITUDE, ObjectSection, ObjectTable, load_object_file
 from modelgen.errors import NnvsicError
 from modelgen.sim.trajectories import Trajectory, UserPath, make_trajectory
-from modelgen.sim.world import ObjectParams, PlantParams, Push, SupportParams
+from modelgen.sim.world import PUSH_KINDS, ObjectParams, PlantParams, Push, SupportParams
 
 __all__ = [
     "HARD",
@@ -71,6 +71,7 @@ __all__ = [
     "apply_overrides",
     "load_objects",
     "make_scenario",
+    "push_of_row",
     "resolve_object",
 ]
 
@@ -245,6 +246,35 @@ class Scenario:
         return min(starts) if starts else None
 
 
+def push_of_row(row: Any, where: str) -> Push:
+    """A :class:`Push` from a row ``[t0, duration, force]`` or ``[t0, duration, force, kind]``.
+
+    ``kind`` is one of :data:`modelgen.sim.world.PUSH_KINDS` (default ``z``).
+
+    Raises
+    ------
+    NnvsicError
+        For a row of another length, a value that is not a number, or an unknown kind.
+    """
+    items = list(row) if isinstance(row, list | tuple) else [row]
+    kinds = ", ".join(PUSH_KINDS)
+    if len(items) not in (3, 4):
+        raise NnvsicError(f"{where}: a push is [t0, duration, force] or [t0, duration, force, "
+                          f"kind] (kind: {kinds}), got {items!r}")
+    kind = str(items[3]) if len(items) == 4 else "z"
+    if kind not in PUSH_KINDS:
+        raise NnvsicError(f"{where}: push kind must be one of {kinds}, got {kind!r}")
+    try:
+        t0, dur, force = (float(x) for x in items[:3])
+    except (TypeError, ValueError) as exc:
+        raise NnvsicError(f"{where}: t0, duration and force of a push are numbers, got "
+                          f"{items[:3]!r}") from exc
+    if not all(math.isfinite(x) for x in (t0, dur, force)) or dur < 0.0:
+        raise NnvsicError(f"{where}: t0, duration and force of a push are finite and the "
+                          f"duration >= 0 s, got {items[:3]!r}")
+    return Push(t0, dur, force, kind)
+
+
 def _coerce(current: Any, raw: str, where: str) -> Any:
     """Turn the text ``raw`` into a value of the type of ``current``."""
     try:
@@ -267,7 +297,7 @@ def _coerce(current: Any, raw: str, where: str) -> Any:
         if isinstance(current, tuple):
             items = value if isinstance(value, list) else [value]
             if current and isinstance(current[0], Push) or where.endswith("pushes"):
-                return tuple(Push(*(float(x) for x in item)) for item in items)
+                return tuple(push_of_row(item, where) for item in items)
             return tuple(float(x) for x in items)
     except (TypeError, ValueError) as exc:
         raise NnvsicError(f"override {where}: cannot read {raw!r} as "
@@ -313,8 +343,9 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, str]) -> Scenari
     ``pushes``...), meaning what it means in an ``[objects.NAME]`` table, or the dotted path of
     any field of :class:`Scenario` (``plant.obj.mu``, ``plant.servo.tau``). Values are read as
     JSON where they parse (numbers, lists, booleans), else as text, and converted to the
-    field's type; pushes take a list of ``[t0, duration, force]``. The key ``preset`` applies
-    the named set of :data:`PRESETS` first, whatever its position.
+    field's type; pushes take a list of ``[t0, duration, force]`` or ``[t0, duration, force,
+    kind]`` (:func:`push_of_row`). The key ``preset`` applies the named set of
+    :data:`PRESETS` first, whatever its position.
 
     Raises
     ------
@@ -361,6 +392,10 @@ def _check(s: Scenario) -> None:
         (s.plant.servo.tau >= 0.0, f"servo time constant must be >= 0 s, got "
                                    f"{s.plant.servo.tau}"),
         (s.plant.servo.delay_cycles >= 0, "servo delay must be >= 0 cycles"),
+        *((all(math.isfinite(v) and v >= 0.0 for v in scale),
+           f"plant.servo.tau_scale{i + 1}: every factor must be finite and >= 0, got "
+           f"{list(scale)}")
+          for i, scale in enumerate((s.plant.servo.tau_scale1, s.plant.servo.tau_scale2))),
         (ob.shape in ("box", "sphere"), f"object shape must be box or sphere, got {ob.shape}"),
         (math.isfinite(s.duration) and s.duration <= 3600.0, "duration must be <= 3600 s"),
         (s.release_at >= 0.0, f"release time must be >= 0 s (inf: none), got {s.release_at}"),
@@ -401,7 +436,7 @@ def _spec_of(name: str, t: ObjectTable) -> ObjectSpec:
                        size=(size[0], size[1], size[2]), shape=t.shape,
                        width_amplitude=t.width_amplitude, width_period=t.width_period,
                        normal_damping_ratio=t.damping_ratio, mu=t.friction)
-    pushes = tuple(Push(float(r[0]), float(r[1]), float(r[2])) for r in t.pushes)
+    pushes = tuple(push_of_row(r, f"[objects.{name}] pushes") for r in t.pushes)
     return ObjectSpec(obj=obj, width_estimate=t.width_estimate, f_d=t.f_d, pushes=pushes,
                       hard=True, mass_estimate=t.mass_estimate, label=t.label or name,
                       paper_object=False)

@@ -107,10 +107,43 @@ class ServoParams:
         Time constant of the first-order lag of every joint (s); 0 follows instantly.
     delay_cycles : int
         Whole control periods between a command and the servo's use of it.
+    tau_scale1, tau_scale2 : tuple of float
+        Factor on ``tau`` for each joint of arm 1 and of arm 2 (one value for every joint of
+        the arm, or one per joint; 0 follows instantly): servos whose bandwidth differs
+        between the arms and between the joints of one arm. Default empty, a factor of 1 on
+        every joint, so the feature is off: the paper gives no figure for how its two arms'
+        servos differ (it reports only the consequence, Fig. 14: the internal force jumps by
+        about 8.6 N at each push, which it blames on position tracking errors on a stiff
+        box), and we have no other source for a size. What a size does was measured with
+        ``bench/push_coupling.py`` (docs/simulation.md, "Pushes and the squeeze"): on the held
+        plastic box, a 20 N push along y_O moves the true squeeze by 0.8, 1.6 and 7 N with
+        ``tau_scale2`` 2, 3 and 10, and a 20 N push along Z by at most 0.18 N.
     """
 
     tau: float = 0.02
     delay_cycles: int = 0
+    tau_scale1: tuple[float, ...] = ()
+    tau_scale2: tuple[float, ...] = ()
+
+    def joint_taus(self, arm: int, n: int) -> tuple[float, ...]:
+        """The time constant of each of the n joints of arm ``arm`` (0 or 1), in s.
+
+        Raises
+        ------
+        ValueError
+            When the scale holds neither 1 nor n values, or a negative or non-finite one.
+        """
+        scale = (self.tau_scale1, self.tau_scale2)[arm]
+        vals = list(scale) if scale else [1.0]
+        if len(vals) == 1:
+            vals = vals * n
+        if len(vals) != n:
+            raise ValueError(f"plant.servo.tau_scale{arm + 1}: expected 1 or {n} values, "
+                             f"got {len(vals)}")
+        if not all(math.isfinite(v) and v >= 0.0 for v in vals):
+            raise ValueError(f"plant.servo.tau_scale{arm + 1}: every factor must be finite "
+                             f"and >= 0, got {list(scale)}")
+        return tuple(self.tau * float(v) for v in vals)
 
 
 @dataclass(frozen=True)
@@ -325,9 +358,18 @@ class SensorParams:
     payload_com2: Vec3 = (0.0, 0.0, 0.0)
 
 
+PUSH_KINDS = ("z", "squeeze", "twist")
+"""What a push does (the fourth entry of an object file's push row; default ``z``):
+
+- ``z``: a force on the object's centre along +Z of {W} (N; the paper's Fig. 11/14 pushes);
+- ``squeeze``: a force on the object's centre along +y_O, the squeeze axis, from arm 1's face
+  towards arm 2's (N);
+- ``twist``: a torque on the object about +y_O, the grasp normal (N m)."""
+
+
 @dataclass(frozen=True)
 class Push:
-    """A disturbance force on the object's centre along Z of {W}.
+    """A disturbance on the object: a force along Z of {W} or along y_O, or a torque about y_O.
 
     The profile is ``force sin^2(pi (t - t0) / duration)`` for t0 <= t <= t0 + duration
     (smooth, peak ``force`` at mid-time, impulse ``force duration / 2``), zero elsewhere.
@@ -339,21 +381,61 @@ class Push:
     duration : float
         Length (s).
     force : float
-        Peak force along +Z (N); negative pushes down.
+        Peak value: N for ``z`` (along +Z; negative pushes down) and ``squeeze`` (along +y_O),
+        N m for ``twist`` (about +y_O).
+    kind : str
+        One of :data:`PUSH_KINDS`.
     """
 
     t0: float
     duration: float
     force: float
+    kind: str = "z"
+
+    def __post_init__(self) -> None:
+        if self.kind not in PUSH_KINDS:
+            raise ValueError(f"push kind must be one of {', '.join(PUSH_KINDS)}, got "
+                             f"{self.kind!r}")
+
+    def profile(self, t: float) -> float:
+        """The push's value at time t (N or N m; zero outside [t0, t0 + duration])."""
+        if self.t0 <= t <= self.t0 + self.duration and self.duration > 0.0:
+            return self.force * math.sin(math.pi * (t - self.t0) / self.duration) ** 2
+        return 0.0
+
+
+PUSH_KIND_CODE = {kind: k for k, kind in enumerate(PUSH_KINDS)}
+"""The compiled plant's code of each kind (``nnsim_plant_params.push[k][3]``)."""
 
 
 def push_force(pushes: tuple[Push, ...], t: float) -> float:
-    """Sum of the push profiles at time t (N along +Z)."""
+    """Sum of the ``z`` push profiles at time t (N along +Z; the trace's ``push_z``)."""
     total = 0.0
     for p in pushes:
-        if p.t0 <= t <= p.t0 + p.duration and p.duration > 0.0:
-            total += p.force * math.sin(math.pi * (t - p.t0) / p.duration) ** 2
+        if p.kind == "z":
+            total += p.profile(t)
     return total
+
+
+def push_wrench(pushes: tuple[Push, ...], t: float, rot: Array) -> tuple[Array, Array]:
+    """The pushes' force (3,) on the object's centre and torque (3,) on it, in {W}, at t.
+
+    ``rot`` is the object's orientation R_WO (3, 3): its column 1 is y_O. Units N and N m.
+    """
+    force = np.zeros(3)
+    torque = np.zeros(3)
+    y_o = np.asarray(rot, dtype=float)[:, 1]
+    for p in pushes:
+        v = p.profile(t)
+        if v == 0.0:
+            continue
+        if p.kind == "z":
+            force[2] += v
+        elif p.kind == "squeeze":
+            force = force + v * y_o
+        else:
+            torque = torque + v * y_o
+    return force, torque
 
 
 @dataclass(frozen=True)

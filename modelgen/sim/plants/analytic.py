@@ -9,9 +9,10 @@ Model (SI units; {W} z up; the object frame {O} sits at the object's centre, its
 squeeze axis, arm 1 grips the face at y_O = -w/2 and arm 2 the face at y_O = +w/2):
 
 - **Arms.** Each joint follows the applied command with a first-order lag,
-  ``dq/dt = (q_cmd - q) / tau`` (integrated exactly over each sub-step, the command held
+  ``dq/dt = (q_cmd - q) / tau_j`` (integrated exactly over each sub-step, the command held
   constant), the command being the one the controller sent ``delay_cycles`` control periods
-  earlier. The encoders report ``q`` exactly.
+  earlier; tau_j is ``servo.tau`` times the arm's per-joint factor ``servo.tau_scale1/2``
+  (servos that differ between the arms). The encoders report ``q`` exactly.
 - **Normal contact.** The penetration of tool i into its face is
   ``delta_i = w(t)/2 + sigma_i (p_Ti - p_o) . y_O`` (sigma_1 = +1, sigma_2 = -1), counted only
   when the tool point lies over the face (inside its x-z extent) and, for a new contact, when
@@ -27,8 +28,9 @@ squeeze axis, arm 1 grips the face at y_O = -w/2 and arm 2 the face at y_O = +w/
   capped at ``mu N_i r_p`` the same way (a contact patch of radius r_p). A lost squeeze
   therefore drops the object.
 - **Object.** A rigid 6-DOF body (mass, box or thin-shell-sphere inertia) under the two
-  contact wrenches, gravity and the pushes; semi-implicit Euler on (v, omega) then (p, R),
-  with ``R <- exp(omega h) R`` (exact rotation update, R stays orthonormal).
+  contact wrenches, gravity and the pushes (:func:`modelgen.sim.world.push_wrench`: a force
+  along Z of {W} or along y_O, or a torque about y_O); semi-implicit Euler on (v, omega)
+  then (p, R), with ``R <- exp(omega h) R`` (exact rotation update, R stays orthonormal).
 - **Support.** Until released, the object is held at its initial pose (a fixture: pose fixed,
   velocity zero). It is released when both normal forces have stayed above
   ``release_force`` for ``release_hold`` seconds, or at ``t_release`` at the latest (a hand
@@ -72,7 +74,7 @@ from modelgen.errors import NnvsicError
 from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.plants.effects import Links, SensorFilter, joint_transition, lag_factor
-from modelgen.sim.world import ArmMismatch, PlantParams, SensorParams, push_force
+from modelgen.sim.world import ArmMismatch, PlantParams, SensorParams, push_wrench
 
 Array = npt.NDArray[np.float64]
 
@@ -229,8 +231,9 @@ class PlantConstants:
         Sub-steps per control period.
     h : float
         Sub-step (s).
-    alpha : float
-        Servo lag per sub-step, ``1 - exp(-h / tau)`` (1 when tau = 0).
+    alpha : tuple of 2 ndarray, shape (n_i,)
+        Servo lag per sub-step of each joint of each arm, ``1 - exp(-h / tau_j)`` (1 when
+        tau_j = 0), tau_j from :meth:`modelgen.sim.world.ServoParams.joint_taus`.
     k_t, c_t : float
         Tangential grip stiffness (N/m) and damping (N s/m) of each contact.
     c_n : float
@@ -251,7 +254,7 @@ class PlantConstants:
 
     n_sub: int
     h: float
-    alpha: float
+    alpha: tuple[Array, Array]
     k_t: float
     c_t: float
     c_n: float
@@ -354,8 +357,7 @@ class Plant:
         self._c_r = self._c_t * ob.patch_radius ** 2
         self.n_sub = self._substeps()
         self.h = self.dt / self.n_sub
-        tau = params.servo.tau
-        self._alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
+        self._alpha = (self._servo_alpha(0), self._servo_alpha(1))
         self._joint_phi, self._joint_gamma = self._elastic_transitions()
         self.p_o = np.array(params.pose0[:3], dtype=float)
         self.R_o = np.array(pin.rpy.rpyToMatrix(*params.pose0[3:]))
@@ -383,6 +385,14 @@ class Plant:
             for i in range(2))
 
     # -- set-up ------------------------------------------------------------------------------
+    def _servo_alpha(self, i: int) -> Array:
+        """Per-sub-step lag factor of each joint of arm i, ``1 - exp(-h / tau_j)``."""
+        try:
+            taus = self.params.servo.joint_taus(i, self.q[i].size)
+        except ValueError as exc:
+            raise NnvsicError(str(exc)) from exc
+        return np.array([1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau) for tau in taus])
+
     def _per_joint(self, values: tuple[float, ...], n: int, what: str) -> Array:
         """One value for every joint, or one per joint, as an (n,) array."""
         v = np.array(values, dtype=float)
@@ -466,7 +476,9 @@ class Plant:
     @property
     def constants(self) -> PlantConstants:
         """The constants derived from the parameters (sub-step, servo factor, grip gains)."""
-        return PlantConstants(n_sub=self.n_sub, h=self.h, alpha=self._alpha, k_t=self._k_t,
+        return PlantConstants(n_sub=self.n_sub, h=self.h,
+                              alpha=(self._alpha[0].copy(), self._alpha[1].copy()),
+                              k_t=self._k_t,
                               c_t=self._c_t, c_n=self._c_n, k_r=self._k_r, c_r=self._c_r,
                               inertia=self._inertia_o.copy(),
                               inertia_inv=np.array(self._inertia_inv, dtype=float),
@@ -651,7 +663,7 @@ class Plant:
         q_cmd = self._queue[0]
         for i in range(2):
             q_old = self.q[i]
-            self.q[i] = q_old + self._alpha * (q_cmd[i] - q_old)
+            self.q[i] = q_old + self._alpha[i] * (q_cmd[i] - q_old)
             if self.params.elastic.enabled:
                 self._elastic_link(i, q_old)
             else:
@@ -670,13 +682,15 @@ class Plant:
             if not self.released:
                 return
         ob = self.params.obj
-        force = net[:3] + np.array([0.0, 0.0, push_force(self.params.pushes, self.t)
-                                    - ob.mass * self.params.gravity])
         rot = self.R_o
+        push_f, push_t = push_wrench(self.params.pushes, self.t, rot)
+        push_f[2] -= ob.mass * self.params.gravity
+        force = net[:3] + push_f
         w_b = rot.T @ self.w_o
         gyro = _skew_cross(w_b, self._inertia_o @ w_b)
         self.v_o = self.v_o + (h / ob.mass) * force
-        self.w_o = self.w_o + h * (rot @ (self._inertia_inv @ (rot.T @ net[3:] - gyro)))
+        self.w_o = self.w_o + h * (rot @ (self._inertia_inv @ (rot.T @ (net[3:] + push_t)
+                                                               - gyro)))
         self.p_o = self.p_o + h * self.v_o
         self.R_o = pin.exp3(self.w_o * h) @ self.R_o
         floor = self.params.support.floor_z

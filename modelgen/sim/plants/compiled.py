@@ -49,6 +49,7 @@ from modelgen.resources import cache_dir, checkout_root, default_library, resour
 from modelgen.sim.plants.analytic import Plant, TrueArm
 from modelgen.sim.scenarios import Scenario, release_period
 from modelgen.sim.trajectories import PathTrajectory
+from modelgen.sim.world import PUSH_KIND_CODE
 
 if TYPE_CHECKING:
     from modelgen.binding import Controller
@@ -176,7 +177,8 @@ def _structs(nq: int, qmax: int, pmax: int, path_max: int = PATH_MAX) -> dict[st
 
     class PlantParams(ctypes.Structure):
         _fields_ = [
-            ("dt", _D), ("h", _D), ("n_sub", _I), ("delay_cycles", _I), ("alpha", _D),
+            ("dt", _D), ("h", _D), ("n_sub", _I), ("delay_cycles", _I),
+            ("alpha", (_D * nq) * 2),
             ("n1", _I), ("n2", _I), ("q0", (_D * nq) * 2), ("arm", Arm * 2),
             ("stiffness", _D), ("mass", _D), ("size", _D * 3), ("sphere", _I),
             ("width_amplitude", _D), ("width_period", _D), ("mu", _D), ("patch_radius", _D),
@@ -186,7 +188,7 @@ def _structs(nq: int, qmax: int, pmax: int, path_max: int = PATH_MAX) -> dict[st
             ("release_force", _D), ("release_hold", _D),
             ("t_release", _D), ("floor_z", _D), ("noise_sd", _D * 6), ("bias", (_D * 6) * 2),
             ("sensor_R", (_D * 9) * 2), ("sensor_p", (_D * 3) * 2), ("sensor_sign", _D * 2),
-            ("n_push", _I), ("push", (_D * 3) * pmax),
+            ("n_push", _I), ("push", (_D * 4) * pmax),
             ("link_cycles", _I * LINKS), ("link_jitter", _I * LINKS), ("ft_filter", _I),
             ("ft_beta", _D), ("elastic", _I), ("joint_phi", ((_D * 4) * nq) * 2),
             ("joint_gamma", ((_D * 6) * nq) * 2), ("stiffness_amplitude", _D),
@@ -363,7 +365,9 @@ class LoopLibrary:
         const = ref.constants
         sc = self.types["Scenario"]()
         p = sc.plant
-        p.dt, p.h, p.n_sub, p.alpha = dt, const.h, const.n_sub, const.alpha
+        p.dt, p.h, p.n_sub = dt, const.h, const.n_sub
+        for i in range(2):
+            _fill(p.alpha[i], const.alpha[i])
         p.delay_cycles = pp.servo.delay_cycles
         p.n1, p.n2 = arms[0].n, arms[1].n
         for i in range(2):
@@ -398,7 +402,8 @@ class LoopLibrary:
             p.sensor_sign[i] = mounts[i].sign
         p.n_push = len(pp.pushes)
         for k, push in enumerate(pp.pushes):
-            _fill(p.push[k], [push.t0, push.duration, push.force])
+            _fill(p.push[k], [push.t0, push.duration, push.force,
+                              float(PUSH_KIND_CODE[push.kind])])
         dl = pp.delay
         for k, (cyc, jit) in enumerate(((dl.cycles, dl.jitter), (dl.cycles, dl.jitter),
                                         (dl.sensor_cycles, dl.sensor_jitter),

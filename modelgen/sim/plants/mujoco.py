@@ -12,8 +12,9 @@ Model:
   tool link, where the F/T sensor sits, stays a body), placed at the config's base (times the
   mismatch's base offset), with the URDF's masses and inertias and its joint limits. Each
   actuated joint has a position servo ``tau_j = kp (q_cmd - q) - kv dq`` with
-  ``kv = kp tau`` (tau the scenario's ``plant.servo.tau``): with kp large against the link
-  inertia this is the analytic plant's first-order lag dq/dt = (q_cmd - q)/tau. kp is scaled
+  ``kv = kp tau`` (tau the joint's time constant: ``plant.servo.tau`` times its factor of
+  ``plant.servo.tau_scale1/2``): with kp large against the link inertia this is the
+  analytic plant's first-order lag dq/dt = (q_cmd - q)/tau. kp is scaled
   by each joint's URDF effort limit (``kp = effort / servo_angle``), and the torque is capped
   at that limit. The arms are gravity compensated (``gravcomp``, as a robot's own controller
   does) and carry a rotor inertia (``armature``). The servo's delay of whole control periods
@@ -35,8 +36,10 @@ Model:
   the grip does not creep. The balloon's breathing moves the plates' spring rest positions.
 - **Support, pushes, floor.** A weld to the world holds the object at its initial pose until
   both normal forces have stayed above ``release_force`` for ``release_hold``, or until
-  ``t_release``, exactly the analytic rule. Pushes are applied forces (``xfrc_applied``) on the
-  core along Z of {W}. A floor plane at ``floor_z`` catches a dropped object.
+  ``t_release``, exactly the analytic rule. Pushes are applied wrenches (``xfrc_applied``) on
+  the core: a force along Z of {W} or along y_O, or a torque about y_O
+  (:func:`modelgen.sim.world.push_wrench`, on the core's orientation at the start of each
+  physics step). A floor plane at ``floor_z`` catches a dropped object.
 - **Collisions.** Every URDF collision geometry collides with the other arm and with the
   object (core and plates); an arm's self-collision is off (a chain's neighbouring collision
   cylinders overlap at their joints).
@@ -73,7 +76,7 @@ from modelgen.reference.sensor import SensorMount
 from modelgen.robots import ArmModel
 from modelgen.sim.plants.analytic import payload_reading
 from modelgen.sim.plants.effects import Links, SensorFilter
-from modelgen.sim.world import ArmMismatch, PlantParams, push_force
+from modelgen.sim.world import ArmMismatch, PlantParams, push_wrench
 
 __all__ = ["MujocoPlant", "MujocoSettings", "build_spec", "require_mujoco"]
 
@@ -378,8 +381,11 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
 
     names: dict[str, Any] = {"joints": [], "tools": [], "tool_bodies": [], "arm_bodies": []}
     mismatches = (params.mismatch1, params.mismatch2)
-    servo_tau = params.servo.tau
     for i, (arm, sec, path) in enumerate(zip(arms, cfg.arms, cfg.urdf_paths, strict=True)):
+        try:
+            servo_taus = params.servo.joint_taus(i, arm.n)
+        except ValueError as exc:
+            raise NnvsicError(str(exc)) from exc
         prefix = f"arm{i + 1}_"
         try:
             text, notes = readable_meshes(_resolve_meshes(path.read_text(),
@@ -420,7 +426,7 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
                 if moving:
                     b.pos = [mis.link_scale * float(x) for x in b.pos]
         jnames = []
-        for j in arm.joints:
+        for j, servo_tau in zip(arm.joints, servo_taus, strict=True):
             jn = prefix + j.name
             joint = spec.joint(jn)
             if joint is None:
@@ -682,7 +688,8 @@ class MujocoPlant:
         self._spring0 = np.array(m.qpos_spring[self._plate_qadr])
         self._apply_width(0.0)
         mj.mj_forward(m, d)
-        self._tune_servos(float(params.servo.tau))
+        self._tune_servos((params.servo.joint_taus(0, arms[0].n),
+                           params.servo.joint_taus(1, arms[1].n)))
         self.t = 0.0
         cmds = (np.array(q0[0], float), np.array(q0[1], float))
         self._queue: deque[tuple[Array, Array]] = deque(
@@ -724,8 +731,10 @@ class MujocoPlant:
                     return float(value)
         return 0.0
 
-    def _tune_servos(self, tau: float) -> None:
-        """Put each servo's slow pole at 1/tau: kv = kp tau + I_jj / tau.
+    def _tune_servos(self, taus: tuple[tuple[float, ...], tuple[float, ...]]) -> None:
+        """Put each servo's slow pole at 1/tau_j: kv = kp tau_j + I_jj / tau_j.
+
+        ``taus`` holds each arm's joint time constants (s; a joint with 0 keeps kv = 0).
 
         A joint of inertia I (its diagonal of the joint-space mass matrix at the initial
         posture, armature included) under ``kp (q_cmd - q) - kv dq`` has the poles of
@@ -733,12 +742,12 @@ class MujocoPlant:
         plant's lag, and the other at about -kp tau / I, far faster.
         """
         m, d, mj = self.model, self.data, self._mj
-        if tau <= 0.0:
-            return
         full = np.zeros((m.nv, m.nv))
         mj.mj_fullM(m, d, full)
-        for acts, vadr in zip(self._act, self._vadr, strict=True):
-            for a, v in zip(acts, vadr, strict=True):
+        for acts, vadr, arm_taus in zip(self._act, self._vadr, taus, strict=True):
+            for a, v, tau in zip(acts, vadr, arm_taus, strict=True):
+                if tau <= 0.0:
+                    continue
                 kp = float(m.actuator_gainprm[a, 0])
                 m.actuator_biasprm[a, 2] = -(kp * tau + float(full[v, v]) / tau)
 
@@ -940,8 +949,13 @@ class MujocoPlant:
         for k in range(self.n_sub):
             t_next = (step0 + k + 1) * h
             self._apply_width(t_next)
-            d.xfrc_applied[self._object_body, 2] = (push_force(self.params.pushes, t_next)
-                                                    if self.released else 0.0)
+            if self.released and self.params.pushes:
+                rot = np.array(d.xmat[self._object_body]).reshape(3, 3)
+                push_f, push_t = push_wrench(self.params.pushes, t_next, rot)
+                d.xfrc_applied[self._object_body, :3] = push_f
+                d.xfrc_applied[self._object_body, 3:] = push_t
+            else:
+                d.xfrc_applied[self._object_body, :] = 0.0
             mj.mj_step(m, d)
             self.t = t_next
             if self._filters is not None:  # the sensors' own filter runs at the physics step

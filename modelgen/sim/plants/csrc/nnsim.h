@@ -90,7 +90,7 @@ typedef struct {
     double h;                 /**< sub-step (s) */
     int32_t n_sub;            /**< sub-steps per control period */
     int32_t delay_cycles;     /**< servo delay in control periods (< NNSIM_QUEUE_MAX) */
-    double alpha;             /**< servo lag per sub-step, 1 - exp(-h / tau) */
+    double alpha[2][NNVSIC_NQ_MAX]; /**< servo lag per sub-step of each joint, 1 - exp(-h / tau_j) */
     int32_t n1, n2;           /**< joints of arm 1 and arm 2 */
     double q0[2][NNVSIC_NQ_MAX]; /**< initial joints (encoders) of both arms */
     nnsim_arm arm[2];         /**< the true arms */
@@ -127,7 +127,9 @@ typedef struct {
     double sensor_sign[2];    /**< +1: reports the wrench on the object; -1: on the robot */
     /* pushes */
     int32_t n_push;           /**< number of pushes */
-    double push[NNSIM_PUSH_MAX][3]; /**< t0 (s), duration (s), peak force along +Z (N) */
+    double push[NNSIM_PUSH_MAX][4]; /**< t0 (s), duration (s), peak (N or N m), kind: 0 force
+                                      *   along +Z of {W}, 1 force along +y_O, 2 torque about
+                                      *   +y_O (modelgen.sim.world.PUSH_KINDS) */
     /* effects (docs/simulation.md, "Effects") */
     int32_t link_cycles[NNSIM_LINKS]; /**< fixed delay of each link (control periods) */
     int32_t link_jitter[NNSIM_LINKS]; /**< largest extra delay of each link (periods) */

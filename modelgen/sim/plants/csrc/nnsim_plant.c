@@ -55,17 +55,52 @@ static double stiffness_at(const nnsim_plant_params *p, double t)
            * (1.0 + p->stiffness_amplitude * sin(2.0 * NNSIM_PI * t / p->stiffness_period));
 }
 
+static double push_profile(const nnsim_plant_params *p, int k, double t)
+{
+    double t0 = p->push[k][0], dur = p->push[k][1], f = p->push[k][2];
+    if (t0 <= t && t <= t0 + dur && dur > 0.0) {
+        return f * pow(sin(NNSIM_PI * (t - t0) / dur), 2.0);
+    }
+    return 0.0;
+}
+
 double nnsim_push_force(const nnsim_plant_params *p, double t)
 {
     double total = 0.0;
     int k;
     for (k = 0; k < p->n_push; ++k) {
-        double t0 = p->push[k][0], dur = p->push[k][1], f = p->push[k][2];
-        if (t0 <= t && t <= t0 + dur && dur > 0.0) {
-            total += f * pow(sin(NNSIM_PI * (t - t0) / dur), 2.0);
+        if (p->push[k][3] == 0.0) {
+            total += push_profile(p, k, t);
         }
     }
     return total;
+}
+
+void nnsim_push_wrench(const nnsim_plant_params *p, double t, const double *rot, double *force,
+                       double *torque)
+{
+    int k, j;
+    for (j = 0; j < 3; ++j) {
+        force[j] = 0.0;
+        torque[j] = 0.0;
+    }
+    for (k = 0; k < p->n_push; ++k) {
+        double v = push_profile(p, k, t);
+        if (v == 0.0) {
+            continue;
+        }
+        if (p->push[k][3] == 0.0) {
+            force[2] += v;
+        } else if (p->push[k][3] == 1.0) {
+            for (j = 0; j < 3; ++j) {
+                force[j] = force[j] + v * rot[3 * j + 1];
+            }
+        } else {
+            for (j = 0; j < 3; ++j) {
+                torque[j] = torque[j] + v * rot[3 * j + 1];
+            }
+        }
+    }
 }
 
 /* Plant._contacts(commit=True): contact wrenches from the current state; net wrench at the
@@ -360,13 +395,14 @@ static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
     const double h = p->h;
     double(*q_cmd)[NNVSIC_NQ_MAX] = s->queue[s->queue_head];
     double net[6], force[3], w_b[3], iw[3], gyro[3], tq[3], dw[3], rot[9], e[9], wh[3];
+    double push_f[3], push_t[3];
     int i, k, n;
     for (i = 0; i < 2; ++i) {
         double pT[3], RT[9], d[9], lg[3], q_old[NNVSIC_NQ_MAX];
         n = i == 0 ? p->n1 : p->n2;
         for (k = 0; k < n; ++k) {
             q_old[k] = s->q[i][k];
-            s->q[i][k] = q_old[k] + p->alpha * (q_cmd[i][k] - q_old[k]);
+            s->q[i][k] = q_old[k] + p->alpha[i][k] * (q_cmd[i][k] - q_old[k]);
         }
         if (p->elastic) {
             elastic_link(s, p, i, n, q_old);
@@ -400,17 +436,22 @@ static void substep(nnsim_plant_state *s, const nnsim_plant_params *p)
             return;
         }
     }
-    force[0] = net[0] + 0.0;
-    force[1] = net[1] + 0.0;
-    force[2] = net[2] + (nnsim_push_force(p, s->t) - p->mass * p->gravity);
     m3_copy(s->R_o, rot);
+    nnsim_push_wrench(p, s->t, rot, push_f, push_t);
+    push_f[2] = push_f[2] - p->mass * p->gravity;
+    for (k = 0; k < 3; ++k) {
+        force[k] = net[k] + push_f[k];
+    }
     m3_tvec(rot, s->w_o, w_b);
     m3_vec(p->inertia, w_b, iw);
     v3_cross(w_b, iw, gyro);
     for (k = 0; k < 3; ++k) {
         s->v_o[k] = s->v_o[k] + (h / p->mass) * force[k];
     }
-    m3_tvec(rot, net + 3, tq);
+    for (k = 0; k < 3; ++k) {
+        push_t[k] = net[3 + k] + push_t[k];
+    }
+    m3_tvec(rot, push_t, tq);
     for (k = 0; k < 3; ++k) {
         tq[k] = tq[k] - gyro[k];
     }

@@ -27,8 +27,13 @@ void nnsim_plant_advance(nnsim_plant_state *s, const nnsim_plant_params *p);
 /** ObjectParams.width: the true width w(t) (m). */
 double nnsim_plant_width(const nnsim_plant_params *p, double t);
 
-/** push_force: the sum of the push profiles at t (N along +Z). */
+/** push_force: the sum of the profiles of the pushes along +Z at t (N; the trace's push_z). */
 double nnsim_push_force(const nnsim_plant_params *p, double t);
+
+/** push_wrench: the pushes' force (3) on the object's centre and torque (3) on it, in {W}, at
+ * t; rot is R_WO (row-major 3 x 3, its column 1 y_O). */
+void nnsim_push_wrench(const nnsim_plant_params *p, double t, const double *rot, double *force,
+                       double *torque);
 
 /** Plant.object_pose: [p; rpy] of the object (m, rad). */
 void nnsim_plant_object_pose(const nnsim_plant_state *s, double *pose);
