@@ -238,6 +238,30 @@ def test_servo_is_the_first_order_lag(ctrl: ControllerLike) -> None:
     assert np.max(np.abs(err[4:])) < tol.MUJOCO_SERVO_TAIL_ABS  # from 25 ms on
 
 
+def test_servo_factor_slows_one_arm(ctrl: ControllerLike) -> None:
+    """plant.servo.tau_scale2 = 2: arm 2's elbow follows a 1 mrad step with 2 tau.
+
+    Arm 1's follows with tau: the factors reach MuJoCo's servos as in the analytic plant.
+    """
+    scen = make_scenario("plastic", overrides={"plant.support.t_release": "inf",
+                                               "plant.servo.tau_scale2": "[2]"})
+    pl = _plant(ctrl, scen)
+    q1, q2 = pl.read_joints()
+    t1, t2 = q1.copy(), q2.copy()
+    t1[3] += 0.001
+    t2[3] += 0.001
+    tau = scen.plant.servo.tau
+    err = []
+    for k in range(1, 21):
+        pl.command(t1, t2)
+        pl.advance()
+        now = pl.read_joints()
+        for moved, tau_i in ((now[0][3] - q1[3], tau), (now[1][3] - q2[3], 2.0 * tau)):
+            err.append(moved / 0.001 - (1.0 - np.exp(-k * 0.005 / tau_i)))
+    assert np.max(np.abs(err)) < tol.MUJOCO_SERVO_ABS
+    assert np.max(np.abs(err[8:])) < tol.MUJOCO_SERVO_TAIL_ABS
+
+
 # -- the cross-check on the ideal settings ---------------------------------------------------
 def _hold_rmse(res: object) -> float:
     tr = res.trace  # type: ignore[attr-defined]
