@@ -406,6 +406,38 @@ def test_squeeze_and_twist_pushes_mean_the_same_on_both_plants() -> None:
     assert twist["mujoco"] == pytest.approx(twist["analytic"], rel=0.05)
 
 
+def test_object_centre_of_mass_is_its_centre(ctrl: ControllerLike) -> None:
+    """The core's and each plate's centre of mass sit at their body's origin.
+
+    (MuJoCo 4.0.1 gives an explicit inertial without ipos the body's pos: the core's centre
+    of mass was 0.885 m above the object's centre, an inverted pendulum on the grips.)
+    """
+    pl = _plant(ctrl, make_scenario("plastic", overrides={}))
+    m, d = pl.model, pl.data
+    for name in ("object", "plate1", "plate2"):
+        b = m.body(name).id
+        np.testing.assert_allclose(d.xipos[b], d.xpos[b], atol=1e-12)
+    b = m.body("object").id
+    np.testing.assert_allclose(d.subtree_com[b], d.xpos[b], atol=1e-9)
+
+
+def test_squeeze_push_changes_the_true_squeeze_as_on_the_analytic_plant() -> None:
+    """A 20 N push along y_O on the held plastic box barely moves the true squeeze.
+
+    Under 0.5 N on both plants (bench/push_coupling.py: 0.004 N analytic, 0.008 N MuJoCo),
+    and the box does not roll. With the core's centre of mass 0.885 m too high the box
+    rolled by 0.29 rad in the grips and the squeeze rose by 79 N on MuJoCo.
+    """
+    for plant in ("analytic", "mujoco"):
+        runs = [run_case("plastic", "circle", "nnvsic", duration=8.5, seed=1, plant=plant,
+                         overrides={"plant.pushes": pushes}).trace
+                for pushes in ("[]", '[[6.0, 2.0, 20.0, "squeeze"]]')]
+        window = runs[0]["t"] >= 6.0
+        change = runs[1]["f_true"][window] - runs[0]["f_true"][window]
+        assert np.max(np.abs(change)) < 0.5, plant
+        assert np.max(np.abs(runs[1]["obj_roll"] - runs[0]["obj_roll"])) < 0.01, plant
+
+
 def test_release_at_t_release_drops_an_unsqueezed_object() -> None:
     res = run_case("plastic", "circle", "nnvsic", duration=1.5, force=0.0, plant="mujoco",
                    overrides={**IDEAL, "plant.support.t_release": "0.5",

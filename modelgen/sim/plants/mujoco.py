@@ -499,6 +499,12 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     core.mass = m_o - 2.0 * m_p
     core.inertia = [float(x) for x in core_i]
     core.explicitinertial = True
+    # the centre of mass at the body's origin, said explicitly: MuJoCo 4.0.1 compiled an
+    # explicit inertial without ipos with ipos = pos, which put the core's centre of mass
+    # 0.885 m above the object's centre (an inverted pendulum on the grips) and each plate's
+    # one lever further out
+    core.ipos = [0.0, 0.0, 0.0]
+    core.iquat = [1.0, 0.0, 0.0, 0.0]
     a, _, c = (float(x) for x in ob.size)
     inner = 0.5 * w0 - t_p - travel
     friction = [ob.mu, ob.mu * ob.patch_radius, 0.0]
@@ -527,6 +533,8 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
         pi = m_p * (t_p ** 2 + max(a, c) ** 2) / 12.0
         plate.inertia = [pi, pi, pi]
         plate.explicitinertial = True
+        plate.ipos = [0.0, 0.0, 0.0]
+        plate.iquat = [1.0, 0.0, 0.0, 0.0]
         plate.add_joint(name=f"plate{i + 1}_slide", type=mj.mjtJoint.mjJNT_SLIDE,
                         axis=[0.0, sig, 0.0], stiffness=ob.stiffness, damping=c_n,
                         armature=plate_armature,
