@@ -140,6 +140,12 @@ class MujocoSettings:
         against k_e even on the light plates.
     noslip_iterations : int
         Noslip solver iterations (0: the grip creeps under the soft contact).
+    condim : int
+        Contact dimensionality at the object: 4 (tangential and torsional friction in one
+        cone, the default), 3 (tangential only) or 6 (also rolling); a measurement knob of
+        docs/simulation.md, "Pushes and the squeeze" (bench/push_coupling.py).
+    cone : str
+        ``elliptic`` (default) or ``pyramidal`` friction cone.
     """
 
     timestep: float = 1e-3
@@ -152,6 +158,8 @@ class MujocoSettings:
     solref_timeconst: float = 0.004
     solimp: tuple[float, float, float] = (0.99, 0.999, 0.001)
     noslip_iterations: int = 2
+    condim: int = 4
+    cone: str = "elliptic"
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -366,7 +374,8 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     opt.timestep = settings.timestep
     opt.gravity = [0.0, 0.0, -params.gravity]
     opt.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
-    opt.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    opt.cone = (mj.mjtCone.mjCONE_PYRAMIDAL if settings.cone == "pyramidal"
+                else mj.mjtCone.mjCONE_ELLIPTIC)
     opt.noslip_iterations = settings.noslip_iterations
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
@@ -510,7 +519,7 @@ def build_spec(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], params: PlantP
     friction = [ob.mu, ob.mu * ob.patch_radius, 0.0]
     look = [0.85, 0.55, 0.25, 1.0] if ob.shape == "box" else [0.9, 0.2, 0.2, 0.35]
     common = {"contype": OBJECT_BIT, "conaffinity": ARM_BITS[0] | ARM_BITS[1] | FLOOR_BIT,
-              "condim": 4, "priority": 1, "friction": friction, "solref": solref,
+              "condim": settings.condim, "priority": 1, "friction": friction, "solref": solref,
               "solimp": solimp}
     if ob.shape == "sphere":
         core.add_geom(name="object_core", type=mj.mjtGeom.mjGEOM_SPHERE, size=[inner, 0, 0],
