@@ -12,7 +12,9 @@ pose (:mod:`modelgen.scene.targets`) on the object as the HIC moves it:
   ``[split] fe_deadband_force`` of f_e; semi-implicit Euler at ``[scene] dt``, as the cycle
   integrates it). The pushes are the object's (``--object``, ``--object-file``), else those
   of the paper's hard objects (20 N down at 35 s, up at 53 s, 2 s each): the largest of the
-  campaign;
+  campaign. Only the pushes along Z count: a ``squeeze`` push's give along y_O (about 17 mm
+  at 20 N on the plastic box, docs/simulation.md "Pushes and the squeeze") and a ``twist``
+  are not in the path;
 - **the half-widths** are the squeezed one, h_sq = w_est / 2 - inset (the tools end inside the
   estimated surface: by the size error and by the penetration f_d / k_e of each contact; with
   an object, inset = (w_est - w_true) / 2 + f_d / k_e + its width amplitude, else 2 cm), and
@@ -120,7 +122,7 @@ def inset_of(scenario: Scenario | None) -> float:
 
 
 def push_displacement(times: Array, pushes: Sequence[Push], cfg: SceneConfig) -> Array:
-    """The HIC's give e_z(t) under the pushes (m, along +Z), at ``times`` (s, increasing).
+    """The HIC's give e_z(t) under the pushes along Z (m, along +Z), at ``times`` (s, increasing).
 
     Integrates M_z e'' + B_z e' + mu_x K_z e = db(f_push) by semi-implicit Euler at the
     scene's dt from rest at t = 0 (module docstring).
