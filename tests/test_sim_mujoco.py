@@ -238,6 +238,30 @@ def test_servo_is_the_first_order_lag(ctrl: ControllerLike) -> None:
     assert np.max(np.abs(err[4:])) < tol.MUJOCO_SERVO_TAIL_ABS  # from 25 ms on
 
 
+def test_servo_factor_slows_one_arm(ctrl: ControllerLike) -> None:
+    """plant.servo.tau_scale2 = 2: arm 2's elbow follows a 1 mrad step with 2 tau.
+
+    Arm 1's follows with tau: the factors reach MuJoCo's servos as in the analytic plant.
+    """
+    scen = make_scenario("plastic", overrides={"plant.support.t_release": "inf",
+                                               "plant.servo.tau_scale2": "[2]"})
+    pl = _plant(ctrl, scen)
+    q1, q2 = pl.read_joints()
+    t1, t2 = q1.copy(), q2.copy()
+    t1[3] += 0.001
+    t2[3] += 0.001
+    tau = scen.plant.servo.tau
+    err = []
+    for k in range(1, 21):
+        pl.command(t1, t2)
+        pl.advance()
+        now = pl.read_joints()
+        for moved, tau_i in ((now[0][3] - q1[3], tau), (now[1][3] - q2[3], 2.0 * tau)):
+            err.append(moved / 0.001 - (1.0 - np.exp(-k * 0.005 / tau_i)))
+    assert np.max(np.abs(err)) < tol.MUJOCO_SERVO_ABS
+    assert np.max(np.abs(err[8:])) < tol.MUJOCO_SERVO_TAIL_ABS
+
+
 # -- the cross-check on the ideal settings ---------------------------------------------------
 def _hold_rmse(res: object) -> float:
     tr = res.trace  # type: ignore[attr-defined]
@@ -352,6 +376,66 @@ def test_pushes_move_the_object() -> None:
             for p in ("[]", "[[3.2, 0.6, -40.0]]")]
     dz = [float(np.min(r.trace["obj_z"][r.trace["t"] > 3.2])) for r in runs]
     assert dz[1] < dz[0] - 5e-4
+
+
+def test_squeeze_and_twist_pushes_mean_the_same_on_both_plants() -> None:
+    """Squeeze and twist pushes: the same on both plants.
+
+    A push along y_O loads arm 2's face and unloads arm 1's by its value; a torque about y_O
+    reaches the controller's external-wrench estimate f_e (its y torque) alike on both
+    plants, and leaves the normal forces alone.
+
+    At 3.3 s, 0.5 s into a 2 s push of 20 N (its value then 10 N) or 1 N m.
+    """
+    base = {**IDEAL, "plant.support.t_release": "2.7"}
+    twist = {}
+    for plant in ("analytic", "mujoco"):
+        runs = {kind: run_case("plastic", "circle", "nnvsic", duration=3.4, plant=plant,
+                               overrides={**base, "plant.pushes": pushes}).trace
+                for kind, pushes in (("none", "[]"),
+                                     ("squeeze", '[[2.8, 2.0, 20.0, "squeeze"]]'),
+                                     ("twist", '[[2.8, 2.0, 1.0, "twist"]]'))}
+        k = int(np.searchsorted(runs["none"]["t"], 3.3))
+        change = {(kind, col): float(runs[kind][col][k] - runs["none"][col][k])
+                  for kind in ("squeeze", "twist") for col in ("N1", "N2", "fe_ty")}
+        assert change["squeeze", "N2"] - change["squeeze", "N1"] == pytest.approx(10.0,
+                                                                                rel=0.15)
+        assert abs(change["twist", "N2"] - change["twist", "N1"]) < 0.5
+        twist[plant] = change["twist", "fe_ty"]
+    assert twist["analytic"] > 0.2
+    assert twist["mujoco"] == pytest.approx(twist["analytic"], rel=0.05)
+
+
+def test_object_centre_of_mass_is_its_centre(ctrl: ControllerLike) -> None:
+    """The core's and each plate's centre of mass sit at their body's origin.
+
+    (MuJoCo 4.0.1 gives an explicit inertial without ipos the body's pos: the core's centre
+    of mass was 0.885 m above the object's centre, an inverted pendulum on the grips.)
+    """
+    pl = _plant(ctrl, make_scenario("plastic", overrides={}))
+    m, d = pl.model, pl.data
+    for name in ("object", "plate1", "plate2"):
+        b = m.body(name).id
+        np.testing.assert_allclose(d.xipos[b], d.xpos[b], atol=1e-12)
+    b = m.body("object").id
+    np.testing.assert_allclose(d.subtree_com[b], d.xpos[b], atol=1e-9)
+
+
+def test_squeeze_push_changes_the_true_squeeze_as_on_the_analytic_plant() -> None:
+    """A 20 N push along y_O on the held plastic box barely moves the true squeeze.
+
+    Under 0.5 N on both plants (bench/push_coupling.py: 0.004 N analytic, 0.008 N MuJoCo),
+    and the box does not roll. With the core's centre of mass 0.885 m too high the box
+    rolled by 0.29 rad in the grips and the squeeze rose by 79 N on MuJoCo.
+    """
+    for plant in ("analytic", "mujoco"):
+        runs = [run_case("plastic", "circle", "nnvsic", duration=8.5, seed=1, plant=plant,
+                         overrides={"plant.pushes": pushes}).trace
+                for pushes in ("[]", '[[6.0, 2.0, 20.0, "squeeze"]]')]
+        window = runs[0]["t"] >= 6.0
+        change = runs[1]["f_true"][window] - runs[0]["f_true"][window]
+        assert np.max(np.abs(change)) < 0.5, plant
+        assert np.max(np.abs(runs[1]["obj_roll"] - runs[0]["obj_roll"])) < 0.01, plant
 
 
 def test_release_at_t_release_drops_an_unsqueezed_object() -> None:
