@@ -138,7 +138,7 @@ def test_a_failing_recipe_changes_nothing(tmp_path: Path) -> None:
 
 def test_the_registry_reaches_what_decides_the_numbers() -> None:
     names = [r.name for r in R.RESULTS]
-    assert names == ["campaign", "campaign-mujoco", "sweep", "readings"]
+    assert names == ["campaign", "campaign-mujoco", "pushes", "sweep", "readings"]
     camp = set(R.import_closure(R.RESULTS[0].modules))
     for mod in ("modelgen.sim.draws", "modelgen.sim.plants.compiled",
                 "modelgen.sim.plants.analytic",
@@ -345,3 +345,20 @@ def test_seeds_past_the_largest_seed_are_refused(tmp_path: Path) -> None:
         run_campaign(tmp_path, seed=2**63 - 2, seeds=3, progress=False,
                      cases=[Case("plastic", "circle", "cic")])
     assert not any(tmp_path.iterdir())
+
+
+def test_the_push_page_shows_each_kind_and_a_failed_cell() -> None:
+    from modelgen.experiments.push_cases import PUSHES, SERVOS, page_markdown
+
+    keys = {"push_peak_true_N": 1.5, "push_floor_true_N": 0.1, "push_peak_measured_N": 2.0,
+            "push_floor_measured_N": 0.5, "push_k_change_Npm": 150.0, "push_k_floor_Npm": 50.0,
+            "push_recovery_time_max_s": 0.0, "n_faults": 0}
+    ok = [_summary(k, dropped=False, **keys) for k in range(2)]
+    for s in ok:
+        s.verdict = {"tracked": True}
+    lost = [_summary(k, dropped=True, **keys) for k in range(2)]
+    text = page_markdown([("squeeze", "arm2-slow", ok), ("twist", "equal", lost)], 2)
+    assert set(PUSHES) == {"squeeze", "twist"} and set(SERVOS) == {"equal", "arm2-slow"}
+    assert "## squeeze pushes" in text and "## twist pushes" in text
+    assert "| Plastic box | arm2-slow | NNVSIC | 2/2 | 1.500 ± 0.000 | 0.100 ± 0.000 |" in text
+    assert "| Plastic box | equal | NNVSIC | 0/2 | failed: dropped 2/2 | — |" in text

@@ -133,6 +133,12 @@ RESULTS: tuple[Result, ...] = (
            libs=(*_CORE_LIBS, "mujoco"),
            what="the circle campaign on the MuJoCo plant (with the ablation rows), and beside "
                 "the analytic plant"),
+    Result("pushes",
+           ("{python}", "-m", "modelgen.experiments.push_cases", "--out", "{out}"),
+           (("push_cases.md", "docs/results/push_cases.md"),),
+           ("modelgen.experiments.push_cases",),
+           what="pushes along the squeeze axis and about the grasp normal, equal and unequal "
+                "servos, 5 seeds"),
     Result("sweep",
            ("{nnvsic}", "sweep", "--out", "{out}", "--jobs", "2", "--quiet"),
            (("sweep.csv", "docs/results/sweep_default.csv"),

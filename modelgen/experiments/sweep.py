@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -76,15 +77,16 @@ class SweepObject:
         m_o (kg), also given to the controller.
     f_d : float
         Desired internal force (N).
-    pushes : tuple of (t0 s, duration s, peak N)
-        Pushes along Z on the object.
+    pushes : tuple of (t0 s, duration s, peak N[, kind])
+        Pushes on the object (kind as in an object file: ``z``, ``squeeze``, ``twist``).
     """
 
     base: str = "plastic"
     size: tuple[float, float, float] = (0.2, 0.2, 0.2)
     mass: float = 0.1
     f_d: float = 2.5
-    pushes: tuple[tuple[float, float, float], ...] = ((45.0, 2.0, -0.5), (60.0, 2.0, 0.5))
+    pushes: tuple[tuple[float | str, ...], ...] = ((45.0, 2.0, 3.0, "squeeze"),
+                                                   (60.0, 2.0, -3.0, "squeeze"))
 
     @property
     def width(self) -> float:
@@ -99,8 +101,7 @@ class SweepObject:
             "plant.obj.size": f"[{self.size[0]!r}, {self.size[1]!r}, {self.size[2]!r}]",
             "plant.obj.mass": repr(self.mass),
             "mass_estimate": repr(self.mass),
-            "plant.pushes": "[" + ", ".join(f"[{a!r}, {b!r}, {c!r}]" for a, b, c in self.pushes)
-                            + "]",
+            "plant.pushes": json.dumps([list(p) for p in self.pushes]),
         }
 
 
@@ -114,7 +115,10 @@ SWEEP_OBJECT = SweepObject()
 
 f_d is small so that every stiffness of the default grid can be squeezed: at 50 N/m a squeeze
 of 2.5 N needs 5 cm per side, half of the box's half-width. The grip (mu = 0.6) then carries
-2 mu f_d = 3 N against a weight of 0.98 N plus the 0.5 N pushes."""
+2 mu f_d = 3 N against a weight of 0.98 N. The pushes, 3 N along the squeeze axis (+y_O, then
+-y_O), sit above the HIC's 2 N dead band, so the object-level controller sees them; along Z
+they could not (a 3 N push down would take the grip past its 3 N), and the 0.5 N Z pushes of
+before sat below the dead band."""
 
 DEFAULT_STIFFNESS = "50:50000:7"
 """k_e grid (N/m, logarithmic): 50, 158, 500, 1581, 5000, 15811, 50000."""
