@@ -718,8 +718,12 @@ def resolve_urdf(spec: str, base_dir: Path, where: str) -> Path:
     return path
 
 
-def parse_config(text: str, path: Path) -> SceneConfig:
-    """Validate the TOML text of a scene config; ``path`` names it and anchors relative paths."""
+def parse_config(text: str, path: Path, urdfs: tuple[Path, Path] | None = None) -> SceneConfig:
+    """Validate the TOML text of a scene config; ``path`` names it and anchors relative paths.
+
+    ``urdfs``: the two arms' URDF files to use instead of resolving the ``urdf`` fields (a
+    Dask worker's copies of the files the client read); the digest covers their bytes.
+    """
     label = check_text(path.name, "file", "config file name")
     try:
         raw = tomllib.loads(text)
@@ -743,8 +747,9 @@ def parse_config(text: str, path: Path) -> SceneConfig:
         raise ConfigError(f"{label} [ft] tare_at_reset: needs tare_cycles >= 1 (or set "
                           "tare_at_reset = false)")
     arms = (sections["arm1"], sections["arm2"])
-    urdfs = tuple(resolve_urdf(a.urdf, path.parent, f"{label} [arm{i + 1}] urdf")
-                  for i, a in enumerate(arms))
+    if urdfs is None:
+        urdfs = (resolve_urdf(arms[0].urdf, path.parent, f"{label} [arm1] urdf"),
+                 resolve_urdf(arms[1].urdf, path.parent, f"{label} [arm2] urdf"))
     h = hashlib.sha256(text.encode())
     for u in urdfs:
         h.update(u.read_bytes())

@@ -36,7 +36,7 @@ import dataclasses
 import json
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +48,13 @@ from modelgen.errors import NnvsicError
 from modelgen.experiments import metrics as metric_defs
 from modelgen.experiments.ablations import ABLATIONS, ablation_params, method_of
 from modelgen.experiments.case import jsonable, run_case, trajectory_record
-from modelgen.experiments.execute import Executor, controller_for, worker_info
+from modelgen.experiments.execute import (
+    NO_WORKER_TIMEOUT_S,
+    Executor,
+    SceneFiles,
+    controller_for,
+    worker_info,
+)
 from modelgen.experiments.paper_tables import paper_row
 from modelgen.experiments.store import CaseStore, run_stored
 from modelgen.experiments.tracking import tracked
@@ -158,6 +164,12 @@ class CampaignSettings:
     paths : tuple of (str, str)
         The path files the cases follow and the SHA-256 of their content (a changed file
         refuses a resume).
+    files : SceneFiles or None
+        The config's and URDFs' content, read where the command runs (what a worker uses;
+        not part of :meth:`record`: ``config_digest`` stands for it).
+    path_data : tuple of (str, UserPath)
+        Each path file's content, read where the command runs, by the name the cases give
+        (not part of :meth:`record`: ``paths`` holds the digests).
     """
 
     backend: str
@@ -171,6 +183,13 @@ class CampaignSettings:
     engine: str = "auto"
     objects: tuple[tuple[str, ObjectSpec], ...] = ()
     paths: tuple[tuple[str, str], ...] = ()
+    files: SceneFiles | None = field(default=None, compare=False, repr=False)
+    path_data: tuple[tuple[str, UserPath], ...] = field(default=(), compare=False, repr=False)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-ready dict (the store's settings; without the carried content)."""
+        doc = jsonable(dataclasses.asdict(dataclasses.replace(self, files=None, path_data=())))
+        return {k: v for k, v in doc.items() if k not in ("files", "path_data")}
 
 
 def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, Any], Any]:
@@ -183,9 +202,12 @@ def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, An
         by ``DECIMATE`` (rows x ``TRACE_COLUMNS``).
     """
     s, case = task
-    ctrl, reused = controller_for(s.backend, case.method, s.config)
+    # the carried content, never a file of the worker's (its folder does not matter)
+    ctrl, reused = controller_for(s.backend, case.method,
+                                  s.files if s.files is not None else s.config)
     cpu0 = time.process_time()
-    res = run_case(case.obj, case.trajectory, case.method, backend=s.backend, config=s.config,
+    traj: str | UserPath = dict(s.path_data).get(case.trajectory, case.trajectory)
+    res = run_case(case.obj, traj, case.method, backend=s.backend, config=s.config,
                    duration=s.duration, seed=s.seed, overrides=dict(s.overrides),
                    params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant,
                    engine=s.engine, objects=dict(s.objects) or None)
@@ -439,6 +461,7 @@ def run_campaign(
     objects: Mapping[str, ObjectSpec] | None = None,
     scheduler: str | None = None,
     resume: bool = False,
+    worker_timeout: float = NO_WORKER_TIMEOUT_S,
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -474,6 +497,10 @@ def run_campaign(
         Address of an existing Dask scheduler (then ``jobs`` is not used).
     resume
         Keep the valid results of an interrupted run with the same settings in ``out/cases``.
+    worker_timeout
+        With ``scheduler``: seconds without a live worker before the run stops
+        (:class:`modelgen.experiments.execute.ClusterError`; ``cases/_run.json`` says
+        ``failed``, the stored cases stay for ``--resume``).
 
     Returns
     -------
@@ -524,10 +551,15 @@ def run_campaign(
                                 overrides=tuple(sorted((overrides or {}).items())),
                                 cases=tuple(names), engine=engine,
                                 objects=tuple(sorted((objects or {}).items())),
-                                paths=digests)
+                                paths=digests, files=SceneFiles.read(config),
+                                path_data=tuple((k, v) for k, v in paths.items()
+                                                if isinstance(v, UserPath)))
+    if settings.files is not None and settings.files.digest != ctrl.cfg.digest:
+        raise NnvsicError(f"{ctrl.cfg.path.name}: the config or a URDF changed while read")
     t0 = time.perf_counter()
-    with Executor(jobs, scheduler) as executor, OutputLock(out, "campaign"):
-        store = CaseStore(out, "campaign", jsonable(dataclasses.asdict(settings)))
+    with Executor(jobs, scheduler, no_worker_timeout=worker_timeout) as executor, \
+            OutputLock(out, "campaign"):
+        store = CaseStore(out, "campaign", settings.record())
         results, ran = run_stored(executor, store, settings, todo_all, run_campaign_case,
                                   resume=resume, progress=progress, with_array=True)
         summaries = []

@@ -6,8 +6,10 @@ so an interrupted run keeps what finished):
 
 - ``jobs == 1`` and no scheduler: one after the other, in this process;
 - ``scheduler="ADDRESS"``: on an existing Dask cluster (``tcp://host:8786``), through a
-  :class:`distributed.Client`; the workers need ``modelgen`` installed and the config file
-  at the same path;
+  :class:`distributed.Client`; the workers need ``modelgen`` installed, nothing else: every
+  file a case reads (the scene config, its URDFs, a path file, an object file) is read here,
+  before any task is sent, and its content travels with the task (:class:`SceneFiles`), so
+  neither the worker's folder nor its files matter;
 - otherwise a local Dask cluster of ``jobs`` worker processes (one thread each, no
   dashboard, on 127.0.0.1) that lives as long as the call.
 
@@ -17,20 +19,29 @@ this process), then closes the cluster: the call returns within about a second. 
 existing cluster the queued tasks are cancelled; a task that is already running finishes on
 its worker, and its result is dropped.
 
-Each worker process builds the controller of a (backend, method, config) once and reuses it
+Every task is submitted under a key that holds the run's own id (``nnvsic-<run id>-<k>``,
+a fresh random id per :meth:`Executor.run`): two runs on one scheduler never share a key, so
+neither can receive the other's results (Dask hands a task with a known key the result it
+already has).
+
+Each worker process builds the controller of a (backend, method, scene) once and reuses it
 for every later case (:func:`controller_for`). :class:`Progress` draws the bar on stderr.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import logging
 import os
 import signal
 import sys
+import tempfile
 import threading
 import time
+import uuid
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -39,36 +50,143 @@ import numpy.typing as npt
 
 from modelgen.errors import NnvsicError
 
-__all__ = ["Executor", "Progress", "controller_for", "run_tasks", "worker_info"]
+__all__ = ["Executor", "Progress", "SceneFiles", "controller_for", "run_tasks", "worker_info"]
 
 Array = npt.NDArray[np.float64]
 
+@dataclass(frozen=True)
+class SceneFiles:
+    """A scene config and both its URDFs, read where the command runs: what a task carries.
+
+    A worker never opens the config path: :meth:`scene` parses :attr:`text` and uses the
+    URDF bytes carried here (the client's file when the worker sees the same bytes at the
+    same absolute path, so that meshes beside it resolve; else a copy in the cache,
+    ``<cache>/task-files/<sha256>/NAME``).
+
+    Attributes
+    ----------
+    path : str
+        The config's absolute path where the command runs (names it; anchors nothing).
+    text : str
+        The config file's content (UTF-8).
+    urdfs : tuple of 2 (str, bytes)
+        Arm 1's and arm 2's URDF: absolute path where the command runs, and content.
+    digest : str
+        :attr:`modelgen.config.SceneConfig.digest` of these files (hex).
+    """
+
+    path: str
+    text: str
+    urdfs: tuple[tuple[str, bytes], tuple[str, bytes]]
+    digest: str
+
+    @classmethod
+    def read(cls, config: str | Path | None) -> SceneFiles:
+        """Read ``config`` (None: the default scene) and its URDFs here, and check them.
+
+        Raises
+        ------
+        NnvsicError
+            (a ``ConfigError``) for a missing, unreadable or invalid config or URDF.
+        """
+        from modelgen.config import load_config
+
+        cfg = load_config(config)
+        text = cfg.path.read_text(encoding="utf-8")
+        u1, u2 = (str(p.resolve()) for p in cfg.urdf_paths)
+        files = cls(path=str(cfg.path.resolve()), text=text,
+                    urdfs=((u1, Path(u1).read_bytes()), (u2, Path(u2).read_bytes())),
+                    digest=cfg.digest)
+        if files.scene_digest() != cfg.digest:  # a file changed between the two reads
+            raise NnvsicError(f"{cfg.path.name}: the config or a URDF changed while read")
+        return files
+
+    def scene_digest(self) -> str:
+        """The digest of the carried content (as :func:`modelgen.config.parse_config`)."""
+        h = hashlib.sha256(self.text.encode())
+        for _, data in self.urdfs:
+            h.update(data)
+        return h.hexdigest()
+
+    def _urdf_here(self, where: str, data: bytes) -> Path:
+        p = Path(where)
+        with contextlib.suppress(OSError):
+            if p.is_file() and p.read_bytes() == data:
+                return p
+        from modelgen.resources import cache_dir
+
+        folder = cache_dir() / "task-files" / hashlib.sha256(data).hexdigest()[:32]
+        target = folder / p.name
+        if not (target.is_file() and target.read_bytes() == data):
+            folder.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=folder)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+            os.replace(tmp, target)
+        return target
+
+    def scene(self) -> Any:
+        """The :class:`modelgen.config.SceneConfig` of the carried files (on a worker)."""
+        from modelgen.config import parse_config
+
+        urdfs = (self._urdf_here(*self.urdfs[0]), self._urdf_here(*self.urdfs[1]))
+        cfg = parse_config(self.text, Path(self.path), urdfs=urdfs)
+        if cfg.digest != self.digest:  # pragma: no cover - the bytes are the ones hashed
+            raise NnvsicError(f"{Path(self.path).name}: the carried files do not match")
+        return cfg
+
+
 _CACHE: dict[tuple[str, str, str, int], tuple[Any, Array]] = {}
 BUILDS: list[tuple[str, str, str]] = []
-"""Every controller this process built (backend, method, config): for tests and reports."""
+"""Every controller this process built (backend, method, scene): for tests and reports."""
 
 
-def controller_for(backend: str, method: str, config: str | Path | None) -> tuple[Any, bool]:
+def _build(backend: str, method: str, config: str | Path | SceneFiles | None) -> Any:
+    from modelgen.sim.loop import make_controller
+
+    if not isinstance(config, SceneFiles):
+        return make_controller(backend, method, config)
+    from modelgen.cycle_layout import METHODS
+    from modelgen.robots import build_scene
+
+    if method not in METHODS:
+        raise NnvsicError(f"unknown method '{method}' (known: {', '.join(METHODS)})")
+    cfg = config.scene()
+    if backend == "c":
+        from modelgen.binding import Controller
+
+        return Controller(cfg, build_scene(cfg), method)
+    if backend == "python":
+        from modelgen.reference.controller import ReferenceController
+
+        return ReferenceController(cfg, build_scene(cfg), method)
+    raise NnvsicError(f"unknown backend '{backend}' (known: c, python)")
+
+
+def controller_for(backend: str, method: str,
+                   config: str | Path | SceneFiles | None) -> tuple[Any, bool]:
     """The controller of this process (and thread) for ``(backend, method, config)``.
 
-    The first call builds it (:func:`modelgen.sim.loop.make_controller`: loads the compiled
-    library or the reference); later calls return the same object with its ``params`` put
-    back to what they were when it was built, so no case sees the params of the one before.
+    The first call builds it (:func:`modelgen.sim.loop.make_controller` for a path or None;
+    the carried content of a :class:`SceneFiles`; loads the compiled library or the
+    reference); later calls return the same object with its ``params`` put back to what they
+    were when it was built, so no case sees the params of the one before. A
+    :class:`SceneFiles` is keyed by its digest: two scenes of one path never share one.
 
     Returns
     -------
     (controller, reused)
         ``reused`` is False when this call built it.
     """
-    from modelgen.sim.loop import make_controller
-
-    key = (backend, method, str(config or ""), threading.get_ident())
+    scene = (f"{config.path}@{config.digest}" if isinstance(config, SceneFiles)
+             else str(config or ""))
+    key = (backend, method, scene, threading.get_ident())
     hit = _CACHE.get(key)
     if hit is not None:
         ctrl, params0 = hit
         ctrl.params = params0.copy()
         return ctrl, True
-    ctrl = make_controller(backend, method, config)
+    ctrl = _build(backend, method, config)
     _CACHE[key] = (ctrl, np.array(ctrl.params, dtype=float))
     BUILDS.append(key[:3])
     return ctrl, False
@@ -222,6 +340,101 @@ def _kill_local(cluster: Any) -> None:
         cluster.close(timeout=2)
 
 
+CONNECT_TIMEOUT_S = 10.0
+"""Seconds within which ``--scheduler``'s address must answer as a Dask scheduler."""
+
+NO_WORKER_TIMEOUT_S = 60.0
+"""Seconds an existing scheduler may have no live worker, with tasks pending, before the run
+stops (:class:`ClusterError`)."""
+
+
+class ClusterError(NnvsicError):
+    """An existing Dask cluster stopped serving the run (no live worker): exit 1."""
+
+    exit_code = 1
+
+
+def _unreachable(address: str, why: str) -> str:
+    return f"--scheduler {address}: cannot reach the Dask scheduler ({one_line(why)})"
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line (whitespace runs become one space), at most 200 characters."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= 200 else flat[:197] + "..."
+
+
+def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """Check within ``timeout`` seconds that a Dask scheduler answers at ``address``.
+
+    Opens one Dask connection (the comm handshake) and asks for the server's identity; the
+    answer must say ``type: Scheduler``. Anything else (a refused port, a server that sends
+    a banner or waits for an HTTP request, a worker's address) is refused the same way.
+
+    Raises
+    ------
+    NnvsicError
+        ``--scheduler ADDRESS: cannot reach the Dask scheduler (WHY)``.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask() -> Any:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            with contextlib.suppress(Exception):
+                await comm.close()
+
+    try:
+        reply = asyncio.run(asyncio.wait_for(ask(), timeout))
+    except TimeoutError:
+        raise NnvsicError(_unreachable(address, f"no Dask answer within {timeout:g} s")
+                          ) from None
+    except Exception as exc:  # noqa: BLE001 - a banner can fail in any way (MemoryError too)
+        why = str(exc) or type(exc).__name__
+        if not isinstance(exc, OSError):
+            why = f"what answers is not a Dask scheduler: {type(exc).__name__}"
+        raise NnvsicError(_unreachable(address, why)) from None
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+        raise NnvsicError(_unreachable(address, f"what answers is not a Dask scheduler "
+                                                f"(it says it is a {kind})"))
+
+
+class _WorkerWatch:
+    """Raises :class:`ClusterError` once the scheduler has had no live worker too long."""
+
+    def __init__(self, client: Any, address: str | None, limit: float) -> None:
+        self.client = client
+        self.address = address
+        self.limit = limit
+        self.since: float | None = None
+        self.next_poll = 0.0
+
+    def check(self, done: int, total: int) -> None:
+        now = time.monotonic()
+        if now < self.next_poll:
+            return
+        self.next_poll = now + min(1.0, self.limit / 4)
+        try:
+            workers = len(self.client.nthreads())
+        except Exception:  # noqa: BLE001 - a scheduler that stopped answering: no worker
+            workers = 0
+        if workers:
+            self.since = None
+            return
+        if self.since is None:
+            self.since = now
+        elif now - self.since >= self.limit:
+            raise ClusterError(f"--scheduler {self.address}: no live Dask worker for "
+                               f"{self.limit:g} s; {done} of {total} cases of this run were "
+                               "stored (add --resume to finish)")
+
+
 class Executor:
     """Runs the tasks of one campaign or sweep (see the module docstring).
 
@@ -236,18 +449,30 @@ class Executor:
         ``scheduler``.
     scheduler
         Address of an existing Dask scheduler, or None.
+    connect_timeout
+        Seconds within which the scheduler must answer as a Dask scheduler
+        (:func:`probe_scheduler`).
+    no_worker_timeout
+        Seconds the scheduler may have no live worker while tasks are pending before the
+        run stops with :class:`ClusterError`.
 
     Raises
     ------
     NnvsicError
-        ``jobs < 1``, or the scheduler cannot be reached.
+        ``jobs < 1``, or the scheduler cannot be reached or is no Dask scheduler.
     """
 
-    def __init__(self, jobs: int = 1, scheduler: str | None = None) -> None:
+    def __init__(self, jobs: int = 1, scheduler: str | None = None, *,
+                 connect_timeout: float = CONNECT_TIMEOUT_S,
+                 no_worker_timeout: float = NO_WORKER_TIMEOUT_S) -> None:
         if jobs < 1:
             raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
         self.jobs = jobs
         self.scheduler = scheduler
+        self.connect_timeout = connect_timeout
+        self.no_worker_timeout = no_worker_timeout
+        self.run_ids: list[str] = []
+        """The id of every :meth:`run` that submitted tasks (in their keys), in order."""
         self._cluster: Any = None
         self._client: Any = None
 
@@ -256,11 +481,12 @@ class Executor:
             from distributed import Client
 
             _quiet_dask()
+            probe_scheduler(self.scheduler, self.connect_timeout)
             try:
-                self._client = Client(self.scheduler, timeout=10)
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise NnvsicError(f"--scheduler {self.scheduler}: cannot reach the Dask "
-                                  f"scheduler ({exc})") from None
+                self._client = Client(self.scheduler, timeout=self.connect_timeout)
+            except Exception as exc:  # noqa: BLE001 - any failure here is "cannot reach"
+                raise NnvsicError(_unreachable(self.scheduler, str(exc) or type(exc).__name__)
+                                  ) from None
         return self
 
     def _start_local(self, n_tasks: int) -> None:
@@ -310,14 +536,27 @@ class Executor:
         if self._client is None:
             self._start_local(len(tasks))
         client = self._client
-        futures = {client.submit(fn, task, pure=False, key=f"nnvsic-case-{k}"): task
+        run_id = uuid.uuid4().hex[:16]
+        self.run_ids.append(run_id)
+        futures = {client.submit(fn, task, pure=False, key=f"nnvsic-{run_id}-{k}"): task
                    for k, task in enumerate(tasks)}
         try:
-            for fut in as_completed(futures):
-                result = fut.result()
-                on_result(futures[fut], result)
-                if progress is not None:
-                    progress.advance()
+            done = as_completed(futures)
+            watch = _WorkerWatch(client, self.scheduler, self.no_worker_timeout) \
+                if self.scheduler is not None else None
+            stored = 0
+            while not done.is_empty():
+                if not done.has_ready():
+                    if watch is not None:
+                        watch.check(stored, len(futures))
+                    time.sleep(0.02)
+                    continue
+                for fut in done.next_batch(block=False):
+                    result = fut.result()
+                    on_result(futures[fut], result)
+                    stored += 1
+                    if progress is not None:
+                        progress.advance()
         except BaseException:
             _quiet_dask()
             with contextlib.suppress(Exception):

@@ -25,7 +25,7 @@ import io
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +34,13 @@ import numpy as np
 from modelgen.errors import NnvsicError
 from modelgen.experiments.ablations import LABELS, ablation_params, check_labels, method_of
 from modelgen.experiments.case import jsonable, run_case
-from modelgen.experiments.execute import Executor, controller_for, worker_info
+from modelgen.experiments.execute import (
+    NO_WORKER_TIMEOUT_S,
+    Executor,
+    SceneFiles,
+    controller_for,
+    worker_info,
+)
 from modelgen.experiments.store import CaseStore, run_stored
 from modelgen.experiments.tracking import tracked
 from modelgen.files import OutputLock, Staging, check_out
@@ -199,6 +205,12 @@ class SweepSettings:
         Seed of the sensor noise (every case).
     obj : SweepObject
         The object.
+    files : SceneFiles or None
+        The config's and URDFs' content, read where the command runs (what a worker uses;
+        not part of :meth:`as_dict`: the digest stands for it).
+    path : UserPath or None
+        The path file's content, read where the command runs (None for circle and
+        rectangle; not part of :meth:`as_dict`).
     """
 
     labels: tuple[str, ...]
@@ -213,10 +225,13 @@ class SweepSettings:
     duration: float | None = None
     seed: int = 0
     obj: SweepObject = SWEEP_OBJECT
+    files: SceneFiles | None = field(default=None, compare=False, repr=False)
+    path: UserPath | None = field(default=None, compare=False, repr=False)
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON-ready dict (the store's settings)."""
-        return dict(jsonable(asdict(self)))
+        """JSON-ready dict (the store's settings; without the carried content)."""
+        doc = jsonable(asdict(replace(self, files=None, path=None)))
+        return {k: v for k, v in doc.items() if k not in ("files", "path")}
 
 
 @dataclass(frozen=True)
@@ -271,12 +286,16 @@ def make_settings(*, methods: Sequence[str] | None = None, stiffness: str = DEFA
         raise NnvsicError(f"--seed must be >= 0, got {seed}")
     ctrl = make_controller(backend, method_of(labels[0]), config)
     path = scene_path(trajectory, ctrl.cfg.safety)
+    files = SceneFiles.read(config)  # what the workers use: read here, once
+    if files.digest != ctrl.cfg.digest:
+        raise NnvsicError(f"{ctrl.cfg.path.name}: the config or a URDF changed while read")
     settings = SweepSettings(labels=labels, stiffness=ks, width_errors=ws,
                              trajectory=trajectory,
                              trajectory_digest=path.digest if isinstance(path, UserPath) else "",
                              plant=plant, backend=backend,
                              config=config, config_digest=ctrl.cfg.digest, duration=duration,
-                             seed=seed, obj=obj)
+                             seed=seed, obj=obj, files=files,
+                             path=path if isinstance(path, UserPath) else None)
     for w in ws:  # every estimate a valid scenario (checked here, not in a worker)
         make_scenario(obj.base, path, duration=duration, width=obj.width,
                       width_estimate=obj.width + w, force=obj.f_d, stiffness=ks[0],
@@ -304,11 +323,14 @@ def run_sweep_case(task: tuple[SweepSettings, SweepCase]) -> dict[str, Any]:
     """
     s, case = task
     method = method_of(case.label)
-    ctrl, reused = controller_for(s.backend, method, s.config)
+    # the carried content, never a file of the worker's (its folder does not matter)
+    ctrl, reused = controller_for(s.backend, method, s.files if s.files is not None
+                                  else s.config)
     ob = s.obj
     estimate = float(f"{ob.width + case.width_error:.12g}")
     cpu0 = time.process_time()
-    res = run_case(ob.base, s.trajectory, method, backend=s.backend, config=s.config,
+    res = run_case(ob.base, s.path if s.path is not None else s.trajectory, method,
+                   backend=s.backend, config=s.config,
                    duration=s.duration, seed=s.seed, stiffness=case.stiffness, width=ob.width,
                    width_estimate=estimate, force=ob.f_d, overrides=ob.overrides(),
                    params=ablation_params(ctrl, case.label), controller=ctrl, plant=s.plant)
@@ -373,7 +395,8 @@ OUTPUT_FILES = ("sweep.csv", "tracked.png")
 
 def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
               scheduler: str | None = None, resume: bool = False, progress: bool = True,
-              figures: bool = True) -> list[dict[str, Any]]:
+              figures: bool = True, worker_timeout: float = NO_WORKER_TIMEOUT_S
+              ) -> list[dict[str, Any]]:
     """Run the sweep and write its files (see the module docstring).
 
     Parameters
@@ -393,6 +416,10 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
     figures
         Draw ``tracked.png`` and the heat maps (most of a small sweep's time); False writes
         ``sweep.csv`` only and removes the figures of an earlier sweep in ``out``.
+    worker_timeout
+        With ``scheduler``: seconds without a live worker before the run stops
+        (:class:`modelgen.experiments.execute.ClusterError`; ``cases/_run.json`` says
+        ``failed``, the stored cases stay for ``--resume``).
 
     Returns
     -------
@@ -402,7 +429,8 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
     Raises
     ------
     NnvsicError
-        For a bad output folder, a locked one, or a resume with other settings.
+        For a bad output folder, a locked one, or a resume with other settings; a scheduler
+        that cannot be reached, is no Dask scheduler or has no live worker.
     KeyboardInterrupt
         On SIGINT: ``out/cases`` keeps every finished case (state ``interrupted``), no final
         file is written.
@@ -413,7 +441,8 @@ def run_sweep(out: Path, settings: SweepSettings, *, jobs: int = 2,
         raise NnvsicError(f"--jobs must be >= 1, got {jobs}")
     check_out(out, OUTPUT_FILES)
     cases = sweep_cases(settings)
-    with Executor(jobs, scheduler) as executor, OutputLock(out, "sweep"):
+    with Executor(jobs, scheduler, no_worker_timeout=worker_timeout) as executor, \
+            OutputLock(out, "sweep"):
         store = CaseStore(out, "sweep", settings.as_dict())
         results, _ = run_stored(executor, store, settings, cases, run_sweep_case,
                                 resume=resume, progress=progress)
