@@ -141,6 +141,7 @@ def _check_jobs(args: argparse.Namespace) -> None:
         raise NnvsicError(f"--jobs must be <= 256, got {args.jobs}")
     if args.scheduler is not None and not args.scheduler.strip():
         raise NnvsicError("--scheduler expects an address such as tcp://host:8786")
+    check_positive("--worker-timeout", args.worker_timeout, most=86400.0)
     check_seed(args.seed)
 
 
@@ -172,7 +173,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                      seed=args.seed, jobs=args.jobs, cases=cases,
                      overrides=parse_pairs(args.set, "--set"), progress=not args.quiet,
                      engine=args.engine, plant=args.plant, objects=objects,
-                     scheduler=args.scheduler, resume=args.resume)
+                     scheduler=args.scheduler, resume=args.resume,
+                     worker_timeout=args.worker_timeout)
     except KeyboardInterrupt:
         return _interrupted(out)
     print(f"{len(cases)} cases: wrote {out / 'table.md'}, {out / 'results.json'} and the plots")
@@ -197,7 +199,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     try:
         records = run_sweep(out, settings, jobs=args.jobs, scheduler=args.scheduler,
                             resume=args.resume, progress=not args.quiet,
-                            figures=not args.no_figures)
+                            figures=not args.no_figures, worker_timeout=args.worker_timeout)
     except KeyboardInterrupt:
         return _interrupted(out)
     n = len(sweep_cases(settings))
@@ -287,6 +289,9 @@ def add_sim_commands(sub: Any) -> None:
     c.add_argument("--engine", default="auto", choices=ENGINES, help=_ENGINE_HELP)
     c.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on an existing Dask cluster (e.g. tcp://host:8786)")
+    c.add_argument("--worker-timeout", type=float, default=60.0, metavar="S",
+                   help="with --scheduler: stop (exit 1, cases kept for --resume) after S "
+                        "seconds without a live worker (default 60)")
     c.add_argument("--resume", action="store_true",
                    help="finish an interrupted run in --out: rerun only missing or invalid cases")
     c.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -315,6 +320,9 @@ def add_sim_commands(sub: Any) -> None:
                    help="plant model (default: analytic)")
     w.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on an existing Dask cluster (e.g. tcp://host:8786)")
+    w.add_argument("--worker-timeout", type=float, default=60.0, metavar="S",
+                   help="with --scheduler: stop (exit 1, cases kept for --resume) after S "
+                        "seconds without a live worker (default 60)")
     w.add_argument("--resume", action="store_true",
                    help="finish an interrupted run in --out: rerun only missing or invalid cases")
     w.add_argument("--backend", default="c", choices=("c", "python"))

@@ -46,9 +46,10 @@ class CaseStore:
     """Per-case results of one run in ``DIR/cases/``, and the run's settings.
 
     ``DIR/cases/_run.json`` holds ``{"format", "kind", "settings", "state"}`` with state
-    ``running``, ``interrupted`` or ``complete``. Each finished case is
-    ``DIR/cases/<name>.json`` (``{"format", "case", "record"}``) and, when the case has an
-    array, ``DIR/cases/<name>.npy``.
+    ``running``, ``interrupted`` (SIGINT), ``failed`` (the run stopped on an error, such as
+    a scheduler without live workers; ``"error"`` holds its line) or ``complete``. Each
+    finished case is ``DIR/cases/<name>.json`` (``{"format", "case", "record"}``) and, when
+    the case has an array, ``DIR/cases/<name>.npy``.
 
     Parameters
     ----------
@@ -111,10 +112,15 @@ class CaseStore:
         self.folder.mkdir(exist_ok=True)
         self.set_state("running")
 
-    def set_state(self, state: str) -> None:
-        """Record the run's state (``running``, ``interrupted``, ``complete``)."""
-        doc = {"format": STORE_FORMAT, "kind": self.kind, "settings": self.settings,
-               "state": state}
+    def set_state(self, state: str, error: str | None = None) -> None:
+        """Record the run's state (``running``, ``interrupted``, ``failed``, ``complete``).
+
+        ``error``: the one line that stopped a ``failed`` run (kept in ``"error"``).
+        """
+        doc: dict[str, Any] = {"format": STORE_FORMAT, "kind": self.kind,
+                               "settings": self.settings, "state": state}
+        if error is not None:
+            doc["error"] = error
         atomic_write_text(self.folder / self.RUN, json.dumps(doc, indent=1) + "\n")
 
     def put(self, name: str, record: Mapping[str, Any],
@@ -184,6 +190,8 @@ def run_stored(executor: Executor, store: CaseStore, settings: Any, cases: Seque
     ------
     NnvsicError
         From :meth:`CaseStore.open` (a resume with other settings, an unfinished run).
+        Also when a case or the cluster fails mid-run (``ClusterError``: no live worker),
+        after the store's state is set to ``failed`` with that line (the finished cases stay).
     KeyboardInterrupt
         On SIGINT, after the store's state is set to ``interrupted`` (the finished cases stay).
     """
@@ -198,6 +206,10 @@ def run_stored(executor: Executor, store: CaseStore, settings: Any, cases: Seque
     bar.start()
     try:
         executor.run([(settings, c) for c in todo], fn, on_result=keep, progress=bar)
+    except NnvsicError as exc:
+        bar.close()
+        store.set_state("failed", str(exc))
+        raise
     except BaseException:
         bar.close()
         store.set_state("interrupted")
