@@ -419,11 +419,16 @@ def test_a_sweep_on_a_scheduler_without_workers_exits_1_and_says_so(
     with LocalCluster(n_workers=0, processes=False, protocol="tcp://",
                       host="127.0.0.1",
                       dashboard_address=None) as lc:
-        rc = main(["sweep", "--out", str(out), "--methods", "cic", "--stiffness", "500:500:1",
-                   "--width-error", "0:0:1", "--duration", "0.5", "--quiet", "--backend",
-                   "python", "--scheduler", lc.scheduler_address, "--worker-timeout", "1"])
-    err = capsys.readouterr().err.splitlines()
-    assert rc == 1
+        try:  # a subprocess: a hang is a failure, not a stuck test run
+            r = subprocess.run([*NNVSIC, "sweep", "--out", str(out), "--methods", "cic",
+                                "--stiffness", "500:500:1", "--width-error", "0:0:1",
+                                "--duration", "0.5", "--quiet", "--backend", "python",
+                                "--scheduler", lc.scheduler_address, "--worker-timeout", "1"],
+                               env=_env(), capture_output=True, text=True, timeout=90)
+        except subprocess.TimeoutExpired:
+            pytest.fail("a scheduler without workers: no exit within 90 s")
+    err = r.stderr.splitlines()
+    assert r.returncode == 1, r.stderr
     assert len(err) == 1 and "no live Dask worker for 1 s; 0 of 1 cases" in err[0], err
     doc = json.loads((out / "cases" / "_run.json").read_text())
     assert doc["state"] == "failed" and "no live Dask worker" in doc["error"]
@@ -432,6 +437,28 @@ def test_a_sweep_on_a_scheduler_without_workers_exits_1_and_says_so(
                "--width-error", "0:0:1", "--duration", "0.5", "--quiet", "--backend",
                "python", "--jobs", "1"])
     assert rc == 2 and "holds an unfinished run" in capsys.readouterr().err
+    rc = main(["sweep", "--out", str(out), "--methods", "cic", "--stiffness", "500:500:1",
+               "--width-error", "0:0:1", "--duration", "0.5", "--quiet", "--backend",
+               "python", "--jobs", "1", "--resume"])
+    assert rc == 0
+    assert json.loads((out / "cases" / "_run.json").read_text())["state"] == "complete"
+
+
+def test_a_worker_that_joins_within_the_timeout_keeps_the_run_going(tmp_path: Path) -> None:
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=0, threads_per_worker=1, processes=False, protocol="tcp://",
+                      host="127.0.0.1", dashboard_address=None) as lc:
+        store = CaseStore(tmp_path, "sweep", {"x": 1})
+        joins = threading.Timer(1.0, lc.scale, args=(1,))  # 1 s without, then one worker
+        joins.start()
+        with Executor(scheduler=lc.scheduler_address, no_worker_timeout=10.0) as ex:
+            got = run_stored(ex, store, None, [_Case(k) for k in range(3)], _case_double,
+                             resume=False, progress=False)
+        joins.join()
+    results, ran = got
+    assert ran == 3 and [r["double"] for r, _ in results] == [0, 2, 4]
+    assert json.loads((tmp_path / "cases" / "_run.json").read_text())["state"] == "running"
 
 
 def test_worker_timeout_must_be_positive(capsys: pytest.CaptureFixture[str],
