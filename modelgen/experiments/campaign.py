@@ -36,7 +36,7 @@ import dataclasses
 import json
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -54,7 +54,13 @@ from modelgen.experiments.ablations import (
     trained_theta,
 )
 from modelgen.experiments.case import jsonable, run_case, trajectory_record
-from modelgen.experiments.execute import Executor, controller_for, worker_info
+from modelgen.experiments.execute import (
+    NO_WORKER_TIMEOUT_S,
+    Executor,
+    SceneFiles,
+    controller_for,
+    worker_info,
+)
 from modelgen.experiments.paper_tables import paper_row
 from modelgen.experiments.store import CaseStore, run_stored
 from modelgen.experiments.tracking import tracked
@@ -178,6 +184,12 @@ class CampaignSettings:
     paths : tuple of (str, str)
         The path files the cases follow and the SHA-256 of their content (a changed file
         refuses a resume).
+    files : SceneFiles or None
+        The config's and URDFs' content, read where the command runs (what a worker uses;
+        not part of :meth:`record`: ``config_digest`` stands for it).
+    path_data : tuple of (str, UserPath)
+        Each path file's content, read where the command runs, by the name the cases give
+        (not part of :meth:`record`: ``paths`` holds the digests).
     """
 
     backend: str
@@ -191,6 +203,13 @@ class CampaignSettings:
     engine: str = "auto"
     objects: tuple[tuple[str, ObjectSpec], ...] = ()
     paths: tuple[tuple[str, str], ...] = ()
+    files: SceneFiles | None = field(default=None, compare=False, repr=False)
+    path_data: tuple[tuple[str, UserPath], ...] = field(default=(), compare=False, repr=False)
+
+    def record(self) -> dict[str, Any]:
+        """JSON-ready dict (the store's settings; without the carried content)."""
+        doc = jsonable(dataclasses.asdict(dataclasses.replace(self, files=None, path_data=())))
+        return {k: v for k, v in doc.items() if k not in ("files", "path_data")}
 
 
 def case_params(ctrl: ControllerLike, case: Case, s: CampaignSettings) -> dict[str, Any]:
@@ -206,7 +225,8 @@ def case_params(ctrl: ControllerLike, case: Case, s: CampaignSettings) -> dict[s
         spec = OBJECTS.get(case.obj) or (objects or {}).get(case.obj)
         hard = bool(getattr(spec, "hard", True))
         seed = s.seed if case.seed is None else case.seed
-        run_case(trained_on(case.obj, hard), case.trajectory, "nnvsic", backend=s.backend,
+        traj: str | UserPath = dict(s.path_data).get(case.trajectory, case.trajectory)
+        run_case(trained_on(case.obj, hard), traj, "nnvsic", backend=s.backend,
                  config=s.config, duration=s.duration, seed=seed, overrides=dict(s.overrides),
                  controller=ctrl, plant=s.plant, engine=s.engine, objects=objects,
                  draws=case.seed is not None)
@@ -224,10 +244,13 @@ def run_campaign_case(task: tuple[CampaignSettings, Case]) -> tuple[dict[str, An
         by ``DECIMATE`` (rows x ``TRACE_COLUMNS``).
     """
     s, case = task
-    ctrl, reused = controller_for(s.backend, case.method, s.config)
+    # the carried content, never a file of the worker's (its folder does not matter)
+    ctrl, reused = controller_for(s.backend, case.method,
+                                  s.files if s.files is not None else s.config)
     cpu0 = time.process_time()
     seed = s.seed if case.seed is None else case.seed
-    res = run_case(case.obj, case.trajectory, case.method, backend=s.backend, config=s.config,
+    traj: str | UserPath = dict(s.path_data).get(case.trajectory, case.trajectory)
+    res = run_case(case.obj, traj, case.method, backend=s.backend, config=s.config,
                    duration=s.duration, seed=seed, overrides=dict(s.overrides),
                    params=case_params(ctrl, case, s), controller=ctrl, plant=s.plant,
                    engine=s.engine, objects=dict(s.objects) or None,
@@ -642,6 +665,7 @@ def run_campaign(
     scheduler: str | None = None,
     resume: bool = False,
     seeds: int | None = None,
+    worker_timeout: float = NO_WORKER_TIMEOUT_S,
 ) -> list[CaseSummary]:
     """Run the campaign and write its files into ``out`` (see the module docstring).
 
@@ -681,6 +705,10 @@ def run_campaign(
         Run each case with the seeds ``seed`` ... ``seed + seeds - 1``, each with its own
         draws of F/T bias and calibration (:mod:`modelgen.sim.draws`); the tables give mean
         ± sd. None (default): one run per case with ``seed`` and the plant's fixed bias.
+    worker_timeout
+        With ``scheduler``: seconds without a live worker before the run stops
+        (:class:`modelgen.experiments.execute.ClusterError`; ``cases/_run.json`` says
+        ``failed``, the stored cases stay for ``--resume``).
 
     Returns
     -------
@@ -741,10 +769,15 @@ def run_campaign(
                                 overrides=tuple(sorted((overrides or {}).items())),
                                 cases=tuple(names), engine=engine,
                                 objects=tuple(sorted((objects or {}).items())),
-                                paths=digests)
+                                paths=digests, files=SceneFiles.read(config),
+                                path_data=tuple((k, v) for k, v in paths.items()
+                                                if isinstance(v, UserPath)))
+    if settings.files is not None and settings.files.digest != ctrl.cfg.digest:
+        raise NnvsicError(f"{ctrl.cfg.path.name}: the config or a URDF changed while read")
     t0 = time.perf_counter()
-    with Executor(jobs, scheduler) as executor, OutputLock(out, "campaign"):
-        store = CaseStore(out, "campaign", jsonable(dataclasses.asdict(settings)))
+    with Executor(jobs, scheduler, no_worker_timeout=worker_timeout) as executor, \
+            OutputLock(out, "campaign"):
+        store = CaseStore(out, "campaign", settings.record())
         results, ran = run_stored(executor, store, settings, todo_all, run_campaign_case,
                                   resume=resume, progress=progress, with_array=True)
         summaries = []
