@@ -118,8 +118,10 @@ calibration: ``modelgen.sim.draws``)."""
 
 
 def _seeded(obj: str, label: str, params: dict[str, float] | None = None) -> list[Any]:
-    """The runs of ``label`` on ``obj`` (circle) over :data:`ACCEPT_SEEDS`, as summaries
-    (``params``: fields changed beyond the label's own)."""
+    """The runs of ``label`` on ``obj`` (circle) over :data:`ACCEPT_SEEDS`, as summaries.
+
+    ``params``: fields changed beyond the label's own.
+    """
     from modelgen.experiments.ablations import ablation_params, method_of
     from modelgen.experiments.campaign import Case, CaseSummary
     from modelgen.experiments.tracking import tracked
@@ -140,9 +142,10 @@ def _seeded(obj: str, label: str, params: dict[str, float] | None = None) -> lis
 
 @pytest.mark.parametrize("obj", list(OBJECTS))
 def test_adaptation_beats_freezing_and_a_matched_damper_beyond_the_spread(obj: str) -> None:
-    """NNVSIC enters the band and settles sooner than the WNN frozen at theta0 and than CIC
-    with NNVSIC's own M and B, on every object, by more than the seeds' spread (compare():
-    mean + sd below the other's mean - sd; no threshold fitted between two numbers).
+    """NNVSIC beats the WNN frozen at theta0 and CIC with its M and B, beyond the spread.
+
+    It enters the band and settles sooner, on every object, by more than the seeds' spread
+    (compare(): mean + sd below the other's mean - sd; no threshold fitted between two numbers).
 
     All three hold the squeeze (tracked on every seed): what the adaptation buys is the
     approach, and not merely because the frozen WNN starts at a bad theta0 (the matched CIC,
@@ -161,8 +164,10 @@ def test_adaptation_beats_freezing_and_a_matched_damper_beyond_the_spread(obj: s
 
 @pytest.mark.parametrize("obj", ["plastic", "sponge"])
 def test_the_centres_and_widths_carry_the_adaptation(obj: str) -> None:
-    """Adapting only c and b enters the band sooner than adapting only W, beyond the seeds'
-    spread (README)."""
+    """Adapting only c and b enters the band sooner than adapting only W, beyond the spread.
+
+    The spread is the seeds' (README).
+    """
     from modelgen.experiments.campaign import compare
 
     cb = _seeded(obj, "nnvsic", {"nnvsic_rate_w": 0.0})

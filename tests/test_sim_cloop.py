@@ -589,9 +589,12 @@ def test_cli_engine(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
 
 def test_a_lost_grasp_exits_1_with_one_line_and_keeps_the_metrics(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """A box squeezed with 2 N at friction 0.1 slides out of the tools after the support's
-    release (friction 2 x 0.1 x 2 N = 0.4 N against 4.9 N of weight): simulate says when, exits
-    1, and still writes metrics.json; the same case squeezed with 40 N is kept and exits 0."""
+    """A box squeezed with 2 N at friction 0.1 is lost: simulate says when and exits 1.
+
+    It slides out of the tools after the support's release (friction 2 x 0.1 x 2 N = 0.4 N
+    against 4.9 N of weight); simulate still writes metrics.json. The same case squeezed with
+    40 N is kept and exits 0.
+    """
     from modelgen.cli.main import main
 
     base = ["simulate", "--object", "plastic", "--trajectory", "circle", "--method", "nnvsic",
@@ -609,10 +612,12 @@ def test_a_lost_grasp_exits_1_with_one_line_and_keeps_the_metrics(
 
 
 def test_both_loops_start_from_the_params_they_were_given() -> None:
-    """A run with a changed nnvsic_theta0 (the trained comparator's) starts the WNN there on
-    both loops: the Python loop resets the controller after its params are set, as the compiled
-    loop's nnsim_init does (it reset before, and ran from the old theta0: the MuJoCo campaign's
-    trained row equalled the frozen one)."""
+    """A run with a changed nnvsic_theta0 starts the WNN there on both loops.
+
+    The changed theta0 is the trained comparator's. The Python loop resets the controller
+    after its params are set, as the compiled loop's nnsim_init does (it reset before, and ran
+    from the old theta0: the MuJoCo campaign's trained row equalled the frozen one).
+    """
     from modelgen.experiments.ablations import ablation_params
     from modelgen.sim.loop import make_controller
 

@@ -169,7 +169,9 @@ def test_push_window_metrics_compare_equal_windows_after_and_before() -> None:
     assert m["push_peak_true_N"] == pytest.approx(2.0 + 0.05 * np.sin(35.5), abs=0.01)
     assert m["push_floor_true_N"] == pytest.approx(
         np.max(np.abs(0.05 * np.sin(t[(t >= 30.0) & (t < 35.0)]))))
-    assert m["push_floor_measured_N"] > m["push_floor_true_N"]  # the sensor's noise
+    measured, true = m["push_floor_measured_N"], m["push_floor_true_N"]
+    assert measured is not None and true is not None
+    assert measured > true  # the sensor's noise
     assert m["push_k_change_Npm"] == 200.0 and m["push_k_floor_Npm"] == 0.0
     assert PUSH_WINDOW_S == 5.0
     none = push_window_metrics(t, f_i, f_true, k, 40.0, [])

@@ -515,10 +515,12 @@ def compare(a: Sequence[CaseSummary], b: Sequence[CaseSummary], key: str) -> str
     """
     if failed(a) or failed(b):
         return "failed"
-    va = [s.metrics.get(key) for s in a]
-    vb = [s.metrics.get(key) for s in b]
-    if len(va) < 2 or len(vb) < 2 or any(v is None for v in (*va, *vb)):
+    ra = [s.metrics.get(key) for s in a]
+    rb = [s.metrics.get(key) for s in b]
+    if len(ra) < 2 or len(rb) < 2 or any(v is None for v in (*ra, *rb)):
         return "—"
+    va = [float(v) for v in ra if v is not None]
+    vb = [float(v) for v in rb if v is not None]
     ma, sa = float(np.mean(va)), float(np.std(va, ddof=1))
     mb, sb = float(np.mean(vb)), float(np.std(vb, ddof=1))
     if ma + sa < mb - sb:
@@ -538,8 +540,8 @@ def comparisons_markdown(groups: Mapping[tuple[str, str, str], Sequence[CaseSumm
     if not cases or min(len(g) for g in groups.values()) < 2:
         return []
     out = ["## NNVSIC against each other row, over the seeds", "",
-           "Each cell says whether NNVSIC's value is lower than the other row's (better, on each of "
-           "these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
+           "Each cell says whether NNVSIC's value is lower than the other row's (better, on each "
+           "of these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
            "deviation stays below the other's mean minus its own, \"loses\" for the reverse, "
            "\"within the spread\" otherwise (no claim either way); \"failed\": one of the two "
            "rows dropped the object or faulted; —: a seed without a value (not settled).", "",
