@@ -94,7 +94,7 @@ const casadi_int* nnvsic_law_cic_sparsity_out(casadi_int i);
 int nnvsic_law_cic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int nnvsic_law_cic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define nnvsic_law_cic_SZ_ARG 8
-#define nnvsic_law_cic_SZ_RES 8
+#define nnvsic_law_cic_SZ_RES 9
 #define nnvsic_law_cic_SZ_IW 0
 #define nnvsic_law_cic_SZ_W 0
 int nnvsic_law_vdic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -112,7 +112,7 @@ const casadi_int* nnvsic_law_vdic_sparsity_out(casadi_int i);
 int nnvsic_law_vdic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int nnvsic_law_vdic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define nnvsic_law_vdic_SZ_ARG 8
-#define nnvsic_law_vdic_SZ_RES 8
+#define nnvsic_law_vdic_SZ_RES 9
 #define nnvsic_law_vdic_SZ_IW 0
 #define nnvsic_law_vdic_SZ_W 0
 int nnvsic_law_vsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -130,7 +130,7 @@ const casadi_int* nnvsic_law_vsic_sparsity_out(casadi_int i);
 int nnvsic_law_vsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int nnvsic_law_vsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define nnvsic_law_vsic_SZ_ARG 8
-#define nnvsic_law_vsic_SZ_RES 8
+#define nnvsic_law_vsic_SZ_RES 9
 #define nnvsic_law_vsic_SZ_IW 0
 #define nnvsic_law_vsic_SZ_W 0
 int nnvsic_law_nnvsic(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -148,7 +148,7 @@ const casadi_int* nnvsic_law_nnvsic_sparsity_out(casadi_int i);
 int nnvsic_law_nnvsic_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int nnvsic_law_nnvsic_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define nnvsic_law_nnvsic_SZ_ARG 8
-#define nnvsic_law_nnvsic_SZ_RES 8
+#define nnvsic_law_nnvsic_SZ_RES 9
 #define nnvsic_law_nnvsic_SZ_IW 0
 #define nnvsic_law_nnvsic_SZ_W 0
 int nnvsic_joint_arm1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);

@@ -68,41 +68,41 @@
 #define NNVSIC_OBJECT_SZ_IW 0
 #define NNVSIC_OBJECT_SZ_W 62
 
-/* nnvsic_law_cic: law stage of the CIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+/* nnvsic_law_cic: law stage of the CIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next, lyap)
  *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
- *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1], lyap[1x1]
  */
 #define NNVSIC_LAW_CIC_SZ_ARG 8
-#define NNVSIC_LAW_CIC_SZ_RES 8
+#define NNVSIC_LAW_CIC_SZ_RES 9
 #define NNVSIC_LAW_CIC_SZ_IW 0
 #define NNVSIC_LAW_CIC_SZ_W 16
 
-/* nnvsic_law_vdic: law stage of the VDIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+/* nnvsic_law_vdic: law stage of the VDIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next, lyap)
  *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
- *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1], lyap[1x1]
  */
 #define NNVSIC_LAW_VDIC_SZ_ARG 8
-#define NNVSIC_LAW_VDIC_SZ_RES 8
+#define NNVSIC_LAW_VDIC_SZ_RES 9
 #define NNVSIC_LAW_VDIC_SZ_IW 0
 #define NNVSIC_LAW_VDIC_SZ_W 18
 
-/* nnvsic_law_vsic: law stage of the VSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+/* nnvsic_law_vsic: law stage of the VSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next, lyap)
  *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
- *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1], lyap[1x1]
  */
 #define NNVSIC_LAW_VSIC_SZ_ARG 8
-#define NNVSIC_LAW_VSIC_SZ_RES 8
+#define NNVSIC_LAW_VSIC_SZ_RES 9
 #define NNVSIC_LAW_VSIC_SZ_IW 0
 #define NNVSIC_LAW_VSIC_SZ_W 17
 
-/* nnvsic_law_nnvsic: law stage of the NNVSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next)
+/* nnvsic_law_nnvsic: law stage of the NNVSIC method for one arm (docs/cycle.md §6): (e, de, df, contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, phi_next, k_next, lyap)
  *   inputs:  e[3x1], de[3x1], df[3x1], contact[1x1], theta[40x1], phi[1x1], k[1x1], params[195x1]
- *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1]
+ *   outputs: e_next[3x1], de_next[3x1], diag_e[3x1], K[1x1], Fhat[1x1], theta_next[40x1], phi_next[1x1], k_next[1x1], lyap[1x1]
  */
 #define NNVSIC_LAW_NNVSIC_SZ_ARG 8
-#define NNVSIC_LAW_NNVSIC_SZ_RES 8
+#define NNVSIC_LAW_NNVSIC_SZ_RES 9
 #define NNVSIC_LAW_NNVSIC_SZ_IW 0
-#define NNVSIC_LAW_NNVSIC_SZ_W 119
+#define NNVSIC_LAW_NNVSIC_SZ_W 120
 
 /* nnvsic_joint_arm1: joint stage of arm 1 (docs/cycle.md §7-8): commanded tool point and one damped least-squares step; also arm 2's when both have as many joints, and the retreat's
  *   inputs:  q[9x1], p_T[3x1], R_T[9x1], J[54x1], p_ref[3x1], R_ref[9x1], R_o[9x1], e[3x1], sigma[1x1], q_rest[9x1], q_lo[9x1], q_hi[9x1], params[195x1]
@@ -190,7 +190,8 @@
 #define NNVSIC_LAW_OUT_THETA_NEXT 5 /**< theta_next[40] */
 #define NNVSIC_LAW_OUT_PHI_NEXT 6 /**< phi_next[1] */
 #define NNVSIC_LAW_OUT_K_NEXT 7 /**< k_next[1] */
-#define NNVSIC_LAW_N_OUT 8
+#define NNVSIC_LAW_OUT_LYAP 8 /**< lyap[1] */
+#define NNVSIC_LAW_N_OUT 9
 
 /* Arguments of the nnvsic_joint_arm<i> stage (docs/cycle.md, "Stages"):
  * the index of each input in arg[] and of each output in res[] (with its length). */
@@ -481,7 +482,7 @@
 /* Layout of the flat `diag` vector of the control cycle (docs/cycle.md):
  * NNVSIC_DIAG_<BLOCK> is the offset of a block, NNVSIC_DIAG_<BLOCK>_N its
  * length. */
-#define NNVSIC_DIAG_SIZE 73
+#define NNVSIC_DIAG_SIZE 75
 #define NNVSIC_DIAG_F_I 0 /**< [N] tracked internal force 1/2 sum_i n_i . f_Ii (compression > 0) */
 #define NNVSIC_DIAG_F_I_N 1
 #define NNVSIC_DIAG_F_E 1 /**< [N|N m] external wrench estimate on the object, {W} */
@@ -502,25 +503,29 @@
 #define NNVSIC_DIAG_FHAT1_N 1
 #define NNVSIC_DIAG_FHAT2 46 /**< [N] WNN output of arm 2 */
 #define NNVSIC_DIAG_FHAT2_N 1
-#define NNVSIC_DIAG_E1 47 /**< [m] offset e_1 after this cycle */
+#define NNVSIC_DIAG_LYAP1 47 /**< [1/s] margin of the paper's Lyapunov condition for arm 1, min(alpha_1, alpha_2) (NNVSIC; 0 otherwise) */
+#define NNVSIC_DIAG_LYAP1_N 1
+#define NNVSIC_DIAG_LYAP2 48 /**< [1/s] the same for arm 2 */
+#define NNVSIC_DIAG_LYAP2_N 1
+#define NNVSIC_DIAG_E1 49 /**< [m] offset e_1 after this cycle */
 #define NNVSIC_DIAG_E1_N 3
-#define NNVSIC_DIAG_E2 50 /**< [m] offset e_2 after this cycle */
+#define NNVSIC_DIAG_E2 52 /**< [m] offset e_2 after this cycle */
 #define NNVSIC_DIAG_E2_N 3
-#define NNVSIC_DIAG_DF1 53 /**< [N] force error df_1 (signed {O} axes) */
+#define NNVSIC_DIAG_DF1 55 /**< [N] force error df_1 (signed {O} axes) */
 #define NNVSIC_DIAG_DF1_N 3
-#define NNVSIC_DIAG_DF2 56 /**< [N] force error df_2 */
+#define NNVSIC_DIAG_DF2 58 /**< [N] force error df_2 */
 #define NNVSIC_DIAG_DF2_N 3
-#define NNVSIC_DIAG_CONTACT1 59 /**< [-] 1 when tool 1 is in contact */
+#define NNVSIC_DIAG_CONTACT1 61 /**< [-] 1 when tool 1 is in contact */
 #define NNVSIC_DIAG_CONTACT1_N 1
-#define NNVSIC_DIAG_CONTACT2 60 /**< [-] 1 when tool 2 is in contact */
+#define NNVSIC_DIAG_CONTACT2 62 /**< [-] 1 when tool 2 is in contact */
 #define NNVSIC_DIAG_CONTACT2_N 1
-#define NNVSIC_DIAG_P_T1 61 /**< [m] measured tool point 1 (FK of q1), {W} */
+#define NNVSIC_DIAG_P_T1 63 /**< [m] measured tool point 1 (FK of q1), {W} */
 #define NNVSIC_DIAG_P_T1_N 3
-#define NNVSIC_DIAG_P_T2 64 /**< [m] measured tool point 2, {W} */
+#define NNVSIC_DIAG_P_T2 66 /**< [m] measured tool point 2, {W} */
 #define NNVSIC_DIAG_P_T2_N 3
-#define NNVSIC_DIAG_P_CMD1 67 /**< [m] commanded tool point 1 (x_1m), {W} */
+#define NNVSIC_DIAG_P_CMD1 69 /**< [m] commanded tool point 1 (x_1m), {W} */
 #define NNVSIC_DIAG_P_CMD1_N 3
-#define NNVSIC_DIAG_P_CMD2 70 /**< [m] commanded tool point 2, {W} */
+#define NNVSIC_DIAG_P_CMD2 72 /**< [m] commanded tool point 2, {W} */
 #define NNVSIC_DIAG_P_CMD2_N 3
 
 /** Work sizes that fit every exported function (entries of arg, res, iw and w). */

@@ -217,6 +217,9 @@ def cycle_layout(n1: int, n2: int, n_nodes: int) -> CycleLayout:
         Field("K2", 1, "N/m", "reported stiffness of arm 2"),
         Field("Fhat1", 1, "N", "WNN output of arm 1 (NNVSIC; 0 otherwise)"),
         Field("Fhat2", 1, "N", "WNN output of arm 2"),
+        Field("lyap1", 1, "1/s", "margin of the paper's Lyapunov condition for arm 1, "
+              "min(alpha_1, alpha_2) (NNVSIC; 0 otherwise)"),
+        Field("lyap2", 1, "1/s", "the same for arm 2"),
         Field("e1", 3, "m", "offset e_1 after this cycle"),
         Field("e2", 3, "m", "offset e_2 after this cycle"),
         Field("df1", 3, "N", "force error df_1 (signed {O} axes)"),

@@ -103,9 +103,10 @@ def test_table_prints_only_comparable_columns_beside_the_paper() -> None:
               "IAE, true (N s)", "IAE floor (N s)", "SSE, true (N)", "SSE floor (N)",
               "band entry (s)", "RMSE in motion, true (N)", "push peak, true (N)",
               "push floor, true (N)", "push peak, measured (N)", "push floor, measured (N)",
-              "K change at push (N/m)", "K change floor (N/m)", "push recovery (s)"):
+              "K change at push (N/m)", "K change floor (N/m)", "push recovery (s)",
+              "Lyapunov margin min (1/s)", "Lyapunov violated (share)"):
         assert f"| {h} |" in chead, h
-    assert len(CONTROL_COLUMNS) == 16
+    assert len(CONTROL_COLUMNS) == 18
     # a dropped object is a failure: the cell says so and no metric of the run is shown
     assert ("| Plastic box | Circle | NNVSIC, printed law | no, dropped | failed: dropped | — |"
             in ctl)

@@ -10,11 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from modelgen.config import load_config
 from modelgen.errors import NnvsicError
 from modelgen.experiments import law_readings as rd
 from modelgen.sim.loop import make_controller
 
 ROOT = Path(__file__).resolve().parents[1]
+BETA1 = load_config().nnvsic.beta1
 
 
 def test_each_reading_changes_what_it_says() -> None:
@@ -44,10 +46,19 @@ def test_the_sign_of_beta2_decides_and_k_is_not_fig_24() -> None:
         assert not printed.tracked and printed.k_max_10s > 9000.0
         descent = by[("eq28-descent", obj)]
         assert descent.tracked and abs(descent.k_end) < 10.0
+        # the paper's stability condition (docs/paper.md): the printed law breaks it on every
+        # cycle; the descent reaches it once Gamma has faded to 0, margin beta_1/2
+        assert eq28.lyap_violated == 1.0 and printed.lyap_violated == 1.0
+        assert eq28.lyap_min is not None and eq28.lyap_min < 0.0
+        assert descent.lyap_violated is not None and 0.0 < descent.lyap_violated < 1.0
+        lyap = descent.trace["lyap"]
+        assert lyap[-1] == pytest.approx(BETA1 / 2.0, rel=1e-6)
     text = rd.readings_markdown(rows)
     assert "| `eq28` | +β₂ΓᵀΔf | Γᵀė | force | printed | 0/2 (dropped) | never |" in text
     paper = (ROOT / "docs" / "paper.md").read_text()
     assert "| `eq28` | +β₂ΓᵀΔf | Γᵀė | force | printed | 0/4 (dropped) | never |" in paper
+    assert text.splitlines()[0].endswith("| Lyapunov margin min (1/s) | cycles violating it |")
+    assert "| -2,000 … -2,000 | 100.0 … 100.0 % |" in text.split("`eq28`")[1].splitlines()[0]
 
 
 def test_readings_cli_refuses_a_file_as_out(tmp_path: Path,

@@ -296,8 +296,11 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
     ("push_k_change_Npm", "K change at push (N/m)"),
     ("push_k_floor_Npm", "K change floor (N/m)"),
     ("push_recovery_time_max_s", "push recovery (s)"),
+    ("lyap_margin_min", "Lyapunov margin min (1/s)"),
+    ("lyap_violated_share", "Lyapunov violated (share)"),
 )
-"""The control measures (``modelgen.experiments.metrics.control_metrics``): key and column head."""
+"""The control measures (``modelgen.experiments.metrics.control_metrics``, and the margin of the
+paper's Lyapunov condition of ``stability_margin``, NNVSIC only): key and column head."""
 
 def not_comparable(summaries: Sequence[CaseSummary]) -> str:
     """What table.md says of the columns that it does not print beside the paper's."""

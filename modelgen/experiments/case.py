@@ -22,7 +22,12 @@ import numpy.typing as npt
 
 from modelgen.contract import FLAGS as FLAG_BITS
 from modelgen.contract import PHASE, ControllerLike
-from modelgen.experiments.metrics import control_metrics, force_metrics
+from modelgen.experiments.metrics import (
+    NO_MARGIN,
+    control_metrics,
+    force_metrics,
+    stability_margin,
+)
 from modelgen.sim.draws import drawn
 from modelgen.sim.loop import check_plant, make_controller, resolve_engine, simulate
 from modelgen.sim.scenarios import T_START, Scenario, make_scenario
@@ -44,7 +49,11 @@ preset object (the cardboard box, 0.1 m by 0.21 m by 0.15 m) and far beyond the 
 held object moves against the tools."""
 
 
-def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
+LAW_PHASES = ("APPROACH", "SQUEEZE", "HOLD", "RELEASE")
+"""The lifecycle's phases in which the law's state advances (the stability margin's cycles)."""
+
+
+def case_metrics(trace: Trace, scenario: Scenario, *, method: str) -> dict[str, Any]:
     """The metrics of a run (``modelgen.experiments.metrics``) plus what else went on.
 
     The force metrics of Tables 3-4 are taken from the start of the squeeze (the lifecycle's
@@ -66,7 +75,10 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
     (``warn_cmd_limited_cycles``, ``warn_joint_limit_cycles``, ``warn_tracking_cycles``), when
     it first held (``first_joint_limit_s``, ``first_tracking_s``), ``track_err_max_m`` (the
     largest distance of a measured tool point from its commanded point) and ``sat_joints``
-    (per arm, the joints that sat at a limit).
+    (per arm, the joints that sat at a limit); the stability margin of
+    :func:`modelgen.experiments.metrics.stability_margin` (``lyap_margin_min``,
+    ``lyap_violated_share``, ``lyap_first_violation_s``) over the cycles of
+    :data:`LAW_PHASES`, for ``method`` NNVSIC (None for the others, which have no WNN).
     """
     t = trace["t"]
     squeeze = _first_time(t, trace["phase"] == PHASE["SQUEEZE"])
@@ -108,6 +120,9 @@ def case_metrics(trace: Trace, scenario: Scenario) -> dict[str, Any]:
                                band=scenario.band,
                                steady_window=scenario.steady_window).as_dict())
     out.update(true_metrics(trace, scenario, t0=squeeze or 0.0))
+    law = np.isin(trace["phase"], [PHASE[name] for name in LAW_PHASES])
+    margin = (stability_margin(t, trace["lyap"], law) if method == "nnvsic" else NO_MARGIN)
+    out.update(margin.as_dict())
     out.update(warning_summary(trace))
     return out
 
@@ -334,7 +349,7 @@ def run_case(
     trace = simulate(ctrl, scen, params=params, progress=progress, engine=used, plant=plant,
                      observer=observer)
     wall = time.perf_counter() - t0
-    metrics = case_metrics(trace, scen)
+    metrics = case_metrics(trace, scen, method=method)
     metrics["wall_time_s"] = wall
     return CaseResult(scenario=scen, method=method, backend=backend, trace=trace,
                       metrics=metrics, engine=used, plant=plant)

@@ -120,7 +120,9 @@ class ReadingRow:
 
     ``band_entry_s`` counts from the start of the squeeze (the lifecycle's SQUEEZE phase, where
     Fig. 24's curve starts), ``k_at_1s`` is K 1 s into it, ``k_max_10s`` the largest K of the
-    first 10 s of the run.
+    first 10 s of the run. ``lyap_min`` (1/s) and ``lyap_violated`` (0-1) are the smallest
+    margin of the paper's Lyapunov condition and the share of cycles that violate it
+    (:func:`modelgen.experiments.metrics.stability_margin`).
     """
 
     reading: str
@@ -133,6 +135,8 @@ class ReadingRow:
     k_min: float
     k_end: float
     trace: Trace
+    lyap_min: float | None = None
+    lyap_violated: float | None = None
 
 
 def run_readings(names: Sequence[str] = tuple(READINGS),
@@ -156,7 +160,9 @@ def run_readings(names: Sequence[str] = tuple(READINGS),
                               else res.metrics["band_entry_s"] - squeeze),
                 k_at_1s=float(k[min(len(t) - 1, int(np.searchsorted(t, squeeze + 1.0)))]),
                 k_max_10s=float(np.max(k[t <= 10.0])), k_min=float(np.min(k)),
-                k_end=float(np.mean(k[t >= t[-1] - 10.0])), trace=res.trace))
+                k_end=float(np.mean(k[t >= t[-1] - 10.0])), trace=res.trace,
+                lyap_min=res.metrics["lyap_margin_min"],
+                lyap_violated=res.metrics["lyap_violated_share"]))
     return rows
 
 
@@ -164,12 +170,18 @@ def _k(x: float) -> str:
     return f"{x:,.0f}"
 
 
+def _margin(x: float) -> str:
+    """A margin (1/s): whole numbers when large, three decimals near the bound 0."""
+    return f"{x:,.0f}" if abs(x) >= 10.0 else f"{x:.3f}"
+
+
 def readings_markdown(rows: Sequence[ReadingRow]) -> str:
     """The table: one row per reading, the verdicts over the objects and K(t) of each."""
     head = ("| reading | β₂ term | Γ term | WNN output | rest of the law | tracked | "
             "band entry (s from the squeeze) | K 1 s into the squeeze (N/m) | "
-            "largest K in 0-10 s | smallest K | K, last 10 s |")
-    out = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+            "largest K in 0-10 s | smallest K | K, last 10 s | Lyapunov margin min (1/s) | "
+            "cycles violating it |")
+    out = [head, "| --- |" + " --- |" * 12]
     names = list(dict.fromkeys(r.reading for r in rows))
     for name in names:
         rd = READINGS[name]
@@ -183,12 +195,22 @@ def readings_markdown(rows: Sequence[ReadingRow]) -> str:
         def span(vals: list[float]) -> str:
             return f"{_k(min(vals))} … {_k(max(vals))}"
 
+        def share(vals: list[float | None]) -> str:
+            got = [v for v in vals if v is not None]
+            if not got:
+                return "—"
+            return f"{100 * min(got):.1f} … {100 * max(got):.1f} %"
+
+        margins = [r.lyap_min for r in rs if r.lyap_min is not None]
+
         out.append(
             f"| `{name}` | {'+β₂ΓᵀΔf' if rd.sign == '+' else '−β₂ΓᵀΔf'} | "
             f"Γᵀ{'ė' if rd.error == chr(101) + chr(39) else 'e'} | {rd.output} | {rd.rest} | "
             f"{verdict} | {entry} | {span([r.k_at_1s for r in rs])} | "
             f"{span([r.k_max_10s for r in rs])} | {span([r.k_min for r in rs])} | "
-            f"{span([r.k_end for r in rs])} |")
+            f"{span([r.k_end for r in rs])} | "
+            f"{_margin(min(margins)) + ' … ' + _margin(max(margins)) if margins else '—'} | "
+            f"{share([r.lyap_violated for r in rs])} |")
     return "\n".join(out) + "\n"
 
 

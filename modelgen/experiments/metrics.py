@@ -45,6 +45,15 @@ what the controller did is told apart from what the sensor adds:
   of f_d - f_true on each (IAE by the trapezoidal rule, RMSE over the samples; a part with
   fewer than two samples has IAE 0, and the hold of a run that never enters the band is
   empty: None).
+
+**Stability margin** (:func:`stability_margin`) reads the controller's margin of the paper's
+Lyapunov condition, min(α₁, α₂) of Section 4 (1/s, the diagnostics ``lyap1``/``lyap2``, the
+smaller of the two in the trace column ``lyap``; docs/paper.md, "The stability condition"),
+over the cycles in which the law's state advances (the lifecycle's approach, squeeze, hold
+and release): its minimum (``lyap_margin_min``), the share of those cycles where it is not
+positive, i.e. where the condition that the proof needs is violated (``lyap_violated_share``,
+0-1), and the first such cycle (``lyap_first_violation_s``, None if none). Only NNVSIC has
+the condition; for the other methods every value is None.
 """
 
 from __future__ import annotations
@@ -63,11 +72,14 @@ __all__ = [
     "push_response",
     "STEADY_WINDOW",
     "ForceMetrics",
+    "NO_MARGIN",
+    "StabilityMargin",
     "force_metrics",
     "iae",
     "overshoot_pct",
     "rmse",
     "settling_time",
+    "stability_margin",
     "steady_state_error",
 ]
 
@@ -371,4 +383,59 @@ def control_metrics(t: npt.ArrayLike, f_i: npt.ArrayLike, f_true: npt.ArrayLike,
         rmse_approach_N=rmse_a if rmse_a is not None else 0.0,
         rmse_hold_N=rmse_h,
         pushes=resp,
+    )
+
+
+@dataclass(frozen=True)
+class StabilityMargin:
+    """The margin of the paper's Lyapunov condition along a run (module docstring).
+
+    Attributes
+    ----------
+    lyap_margin_min : float or None
+        Smallest margin min(α₁, α₂) over the active cycles (1/s).
+    lyap_violated_share : float or None
+        Share of the active cycles with a margin <= 0 (0-1).
+    lyap_first_violation_s : float or None
+        Time of the first active cycle with a margin <= 0 (s); None if there is none.
+    """
+
+    lyap_margin_min: float | None
+    lyap_violated_share: float | None
+    lyap_first_violation_s: float | None
+
+    def as_dict(self) -> dict[str, float | None]:
+        """The values as a plain JSON-ready dict."""
+        return dict(asdict(self))
+
+
+NO_MARGIN = StabilityMargin(None, None, None)
+"""What a method without the condition (CIC, VDIC, VSIC) or a run without an active cycle
+reports."""
+
+
+def stability_margin(t: npt.ArrayLike, margin: npt.ArrayLike,
+                     active: npt.ArrayLike | None = None) -> StabilityMargin:
+    """Minimum, share violated and first violation of the Lyapunov margin (module docstring).
+
+    Parameters
+    ----------
+    t, margin
+        Sample times (s) and the margin min(α₁, α₂) of each cycle (1/s), same length.
+    active
+        Booleans, the cycles to count (default: all); no active cycle gives :data:`NO_MARGIN`.
+    """
+    ta, ma = _arrays(t, margin)
+    sel = np.ones(ta.shape, dtype=bool) if active is None else np.asarray(active, dtype=bool)
+    if sel.shape != ta.shape:
+        raise ValueError("active must have the length of t")
+    if not np.any(sel):
+        return NO_MARGIN
+    ts, ms = ta[sel], ma[sel]
+    bad = ms <= 0.0
+    first = np.flatnonzero(bad)
+    return StabilityMargin(
+        lyap_margin_min=float(ms.min()),
+        lyap_violated_share=float(np.count_nonzero(bad)) / float(ms.size),
+        lyap_first_violation_s=float(ts[first[0]]) if first.size else None,
     )

@@ -87,7 +87,7 @@ def _law(method: str) -> CasadiFunction:
         f"nnvsic_law_{method}",
         f"law stage of the {method.upper()} method for one arm (docs/cycle.md §6): (e, de, df, "
         "contact, theta, phi, k, params) -> (e_next, de_next, diag_e, K, Fhat, theta_next, "
-        "phi_next, k_next)",
+        "phi_next, k_next, lyap)",
         lambda cfg, arms: build_law_function(cfg, arms, method), method=method)
 
 

@@ -128,12 +128,16 @@ class _SqueezeLaw:
         WNN output F̂ (N); 0 for the methods without a WNN.
     adaptive : _Adaptive
         The adaptive state after this cycle's update.
+    margin : float
+        Margin of the paper's Lyapunov condition, min(α₁, α₂) (1/s; :func:`lyapunov_margin`);
+        0 for the methods without a WNN.
     """
 
     edd: float
     K: float
     Fhat: float
     adaptive: _Adaptive
+    margin: float = 0.0
 
 
 def _dead_band(x: Array, d: float) -> Array:
@@ -466,8 +470,9 @@ def _squeeze_nnvsic(
     Returns
     -------
     _SqueezeLaw
-        ë, the guarded K = F̂ e / (e² + k_eps²) (N/m), F̂ (N, from this cycle's theta) and the
-        state with theta⁺.
+        ë, the guarded K = F̂ e / (e² + k_eps²) (N/m), F̂ (N, from this cycle's theta), the
+        state with theta⁺ and the margin of the paper's Lyapunov condition at this cycle's
+        theta and X (:func:`lyapunov_margin`).
     """
     X = np.array([e / p.s("nnvsic_e_scale"), df / p.s("nnvsic_f_scale")])
     f_hat, gamma = wnn_eval(X, adaptive.theta, n_nodes, N_INPUTS, wavelet)
@@ -479,8 +484,34 @@ def _squeeze_nnvsic(
     theta_next = _wnn_update(adaptive.theta, gamma, rate_or_offset, df, hold, M, p, n_nodes)
     k_eps = p.s("nnvsic_k_eps")
     K = (1.0 - kout) * f_hat * e / (e * e + k_eps * k_eps) + kout * f_hat
+    margin = lyapunov_margin(gamma, M, p.s("nnvsic_B"), p.s("nnvsic_beta1"),
+                             p.s("nnvsic_beta2"))
     return _SqueezeLaw(edd=edd, K=K, Fhat=f_hat,
-                       adaptive=_Adaptive(theta=theta_next, phi=adaptive.phi, k=adaptive.k))
+                       adaptive=_Adaptive(theta=theta_next, phi=adaptive.phi, k=adaptive.k),
+                       margin=margin)
+
+
+def lyapunov_margin(gamma: Array, M: float, B: float, beta1: float, beta2: float) -> float:
+    """Margin of the stability condition of the paper's Lyapunov proof (1/s).
+
+    Section 4 of the paper bounds v̇ ≤ −α₁ ėᵀė − α₂ ϑ̃ᵀϑ̃ + Ξ (Eq. 52-53) with
+    α₁ = (B − ½)/M and α₂ = β₁/2 − β₂*, β₂* = (2β₂ + 1/(2M)) ΓᵀΓ, and needs
+    0 < ρ ≤ min(α₁, α₂) (Eq. 54). The margin is min(α₁, α₂): the condition holds when it is
+    positive.
+
+    Parameters
+    ----------
+    gamma : ndarray, shape (n(2N+1),)
+        Γ = ∂F̂/∂ϑ at this cycle's ϑ and X (the Γ of the update).
+    M, B : float
+        NNVSIC's inertia (kg) and damping (N s/m).
+    beta1, beta2 : float
+        The update law's leakage gain (1/s) and force-error gain.
+    """
+    alpha1 = (B - 0.5) / M
+    g2 = float(np.dot(gamma, gamma))
+    alpha2 = beta1 / 2.0 - (2.0 * beta2 + 1.0 / (2.0 * M)) * g2
+    return min(alpha1, alpha2)
 
 
 def _wnn_update(
@@ -826,7 +857,8 @@ class ReferenceCycle:
             q_cmd.append(_ik_step(qs[i], p_T[i], R_T, J, p_cmd, R_id[i],
                                   p.v(f"arm{k}_q_rest"), p.v("ik_q_lo" + k), p.v("ik_q_hi" + k), p))
             diag.update({
-                "K" + k: law.K, "Fhat" + k: law.Fhat, "e" + k: e_next, "df" + k: df[i],
+                "K" + k: law.K, "Fhat" + k: law.Fhat, "lyap" + k: law.margin,
+                "e" + k: e_next, "df" + k: df[i],
                 "contact" + k: contact[i], "p_T" + k: p_T[i], "p_cmd" + k: p_cmd,
             })
         return q_cmd[0], q_cmd[1], state_next, lay.diag.pack(diag)

@@ -275,7 +275,8 @@ def _python_loop(ctrl: ControllerLike, scenario: Scenario, *,
         k1, k2 = _scalar(d, "K1"), _scalar(d, "K2")
         row = [
             t, _scalar(d, "f_I"), f_d, 0.5 * (k1 + k2), k1, k2, _scalar(d, "Fhat1"),
-            _scalar(d, "Fhat2"), world.squeeze(), world.normal[0], world.normal[1],
+            _scalar(d, "Fhat2"), min(_scalar(d, "lyap1"), _scalar(d, "lyap2")),
+            world.squeeze(), world.normal[0], world.normal[1],
             world.penetration[0], world.penetration[1], world.width,
             float(d["e1"][1]), float(d["e2"][1]), _scalar(d, "contact1"),
             _scalar(d, "contact2"), float(r.status), push_force(scenario.plant.pushes, t),

@@ -30,6 +30,8 @@ TRACE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("K2", "N/m: reported stiffness of arm 2"),
     ("Fhat1", "N: WNN output of arm 1"),
     ("Fhat2", "N: WNN output of arm 2"),
+    ("lyap", "1/s: margin of the paper's Lyapunov condition, the smaller of lyap1 and lyap2 "
+             "(> 0: it holds; 0 without a WNN)"),
     ("f_true", "N: true squeeze, mean of the two normal contact forces"),
     ("N1", "N: true normal force of tool 1"),
     ("N2", "N: true normal force of tool 2"),

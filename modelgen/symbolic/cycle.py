@@ -12,7 +12,7 @@ size, wavelet, grasp weighting) is fixed at generation time.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 
@@ -115,10 +115,28 @@ class _SqueezeLaw:
     f_hat: ca.SX
     updates: dict[str, ca.SX]
     """State blocks (of this arm) that the law updates, with their next values."""
+    margin: ca.SX = field(default_factory=lambda: ca.SX(0.0))
+    """The margin of the paper's Lyapunov condition (:func:`lyapunov_margin`; 0 without a WNN)."""
 
 
 SqueezeBuilder = Callable[[int, ca.SX, ca.SX, ca.SX, ca.SX, _Blocks, _Blocks, SceneConfig],
                           _SqueezeLaw]
+
+
+def lyapunov_margin(gamma: ca.SX, p: _Blocks) -> ca.SX:
+    """min(alpha_1, alpha_2) of the paper's stability proof (Eq. 51-54), 1/s; > 0: it holds.
+
+    alpha_1 = M^-1 (B - 1/2) and alpha_2 = beta_1/2 - beta_2*, with
+    beta_2* = (2 beta_2 + M^-1/2) Gamma^T Gamma (after Eq. 50), on NNVSIC's M, B, beta_1,
+    beta_2 and this cycle's ``gamma`` = dF-hat/dtheta (n(2N+1)) at the theta and X the
+    update uses; the proof needs rho with 0 < rho <= min(alpha_1, alpha_2) (docs/paper.md,
+    "The stability condition").
+    """
+    m_inv = 1.0 / p["nnvsic_M"]
+    alpha1 = m_inv * (p["nnvsic_B"] - 0.5)
+    beta2_star = (2.0 * p["nnvsic_beta2"] + 0.5 * m_inv) * ca.dot(gamma, gamma)
+    alpha2 = 0.5 * p["nnvsic_beta1"] - beta2_star
+    return ca.fmin(alpha1, alpha2)
 
 
 def _law_cic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks, p: _Blocks,
@@ -181,7 +199,7 @@ def _law_nnvsic(i: int, e: ca.SX, de: ca.SX, df: ca.SX, hold: ca.SX, s: _Blocks,
     report_k = ((1 - kout) * f_hat * e / (e * e + p["nnvsic_k_eps"] * p["nnvsic_k_eps"])
                 + kout * f_hat)
     return _SqueezeLaw(edd=edd, report_k=report_k, f_hat=f_hat,
-                       updates={f"theta{i}": theta_next})
+                       updates={f"theta{i}": theta_next}, margin=lyapunov_margin(gamma, p))
 
 
 SQUEEZE_LAWS: dict[str, SqueezeBuilder] = {
@@ -278,7 +296,7 @@ def law_stage(lay: CycleLayout, method: str) -> Stage:
         (("e", 3), ("de", 3), ("df", 3), ("contact", 1), ("theta", lay.n_theta), ("phi", 1),
          ("k", 1), ("params", lay.params.size)),
         (("e_next", 3), ("de_next", 3), ("diag_e", 3), ("K", 1), ("Fhat", 1),
-         ("theta_next", lay.n_theta), ("phi_next", 1), ("k_next", 1)))
+         ("theta_next", lay.n_theta), ("phi_next", 1), ("k_next", 1), ("lyap", 1)))
 
 
 def joint_stage(lay: CycleLayout, arm_index: int) -> Stage:
@@ -382,7 +400,7 @@ def law_stage_exprs(cfg: SceneConfig, lay: CycleLayout, method: str,
     return {"e_next": e_next, "de_next": de_next, "diag_e": e_next, "K": law.report_k,
             "Fhat": law.f_hat, "theta_next": law.updates.get("theta1", ins["theta"]),
             "phi_next": law.updates.get("phi1", ins["phi"]),
-            "k_next": law.updates.get("k1", ins["k"])}
+            "k_next": law.updates.get("k1", ins["k"]), "lyap": law.margin}
 
 
 def joint_stage_exprs(lay: CycleLayout, ins: dict[str, ca.SX]) -> dict[str, ca.SX]:
@@ -470,7 +488,8 @@ def cycle_exprs(cfg: SceneConfig, arms: tuple[ArmModel, ArmModel], method: str,
         updates.update({f"e{i}": law["e_next"], f"de{i}": law["de_next"],
                         f"theta{i}": law["theta_next"], f"phi{i}": law["phi_next"],
                         f"k{i}": law["k_next"]})
-        diag.update({f"K{i}": law["K"], f"Fhat{i}": law["Fhat"], f"e{i}": law["diag_e"],
+        diag.update({f"K{i}": law["K"], f"Fhat{i}": law["Fhat"], f"lyap{i}": law["lyap"],
+                     f"e{i}": law["diag_e"],
                      f"df{i}": obj[f"df{i}"], f"contact{i}": obj[f"contact{i}"],
                      f"p_T{i}": obj[f"diag_p_T{i}"], f"p_cmd{i}": joint["p_cmd"]})
 

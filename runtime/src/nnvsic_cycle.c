@@ -29,6 +29,7 @@ static const int DIAG_CONTACT[2] = {NNVSIC_DIAG_CONTACT1, NNVSIC_DIAG_CONTACT2};
 static const int DIAG_E[2] = {NNVSIC_DIAG_E1, NNVSIC_DIAG_E2};
 static const int DIAG_K[2] = {NNVSIC_DIAG_K1, NNVSIC_DIAG_K2};
 static const int DIAG_FHAT[2] = {NNVSIC_DIAG_FHAT1, NNVSIC_DIAG_FHAT2};
+static const int DIAG_LYAP[2] = {NNVSIC_DIAG_LYAP1, NNVSIC_DIAG_LYAP2};
 static const int DIAG_P_CMD[2] = {NNVSIC_DIAG_P_CMD1, NNVSIC_DIAG_P_CMD2};
 static const int PARAM_Q_REST[2] = {NNVSIC_PARAM_ARM1_Q_REST, NNVSIC_PARAM_ARM2_Q_REST};
 static const int PARAM_Q_LO[2] = {NNVSIC_PARAM_IK_Q_LO1, NNVSIC_PARAM_IK_Q_LO2};
@@ -165,6 +166,8 @@ nnvsic_status nnvsic_cycle_stages(int method, const nnvsic_cycle_kin *kin,
         res[NNVSIC_LAW_OUT_THETA_NEXT] = sn + STATE_THETA[a];
         res[NNVSIC_LAW_OUT_PHI_NEXT] = sn + STATE_PHI[a];
         res[NNVSIC_LAW_OUT_K_NEXT] = sn + STATE_K[a];
+        /* the margin of the paper's Lyapunov condition (docs/paper.md; 0 without a WNN) */
+        res[NNVSIC_LAW_OUT_LYAP] = dg + DIAG_LYAP[a];
         if (law(arg, res, work->iw, work->w, 0) != 0) {
             return NNVSIC_E_EVAL;
         }

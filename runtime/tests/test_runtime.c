@@ -1777,6 +1777,56 @@ static int test_status_names(void)
     return 1;
 }
 
+/* The margin of the paper's Lyapunov condition, min(alpha_1, alpha_2) (docs/paper.md): per
+ * arm, from that arm's theta. Centres far outside the inputs make every wavelet and its
+ * derivative 0, so Gamma = 0 and the margin is min((B - 1/2)/M, beta_1/2); theta0 (W = 10)
+ * breaks the condition. Without a WNN (CIC) it is 0. */
+static int lyap_step(int method, const nnvsic_params *prm, int far_arm, nnvsic_output *out)
+{
+    nnvsic_ctx ctx;
+    nnvsic_input in;
+    nnvsic_real s[NNVSIC_STATE_SIZE];
+    int k;
+    if (nnvsic_init(&ctx, prm, method) != NNVSIC_OK) {
+        return 0;
+    }
+    hold_now(&ctx);
+    memcpy(s, nnvsic_state(&ctx), sizeof s);
+    for (k = 0; k < 2 * NNVSIC_WNN_NODES; ++k) {
+        s[(far_arm == 0 ? NNVSIC_STATE_THETA1 : NNVSIC_STATE_THETA2) + k] = 1000;
+    }
+    if (nnvsic_set_state(&ctx, s) != NNVSIC_OK) {
+        return 0;
+    }
+    rest_input(&in, 1);
+    return nnvsic_step(&ctx, &in, out) >= 0;
+}
+
+static int test_lyapunov_margin_per_arm(void)
+{
+    nnvsic_output out;
+    nnvsic_params prm = P;
+    const nnvsic_real half_beta1 = NNVSIC_R(0.5) * P.cycle[NNVSIC_PARAM_NNVSIC_BETA1];
+    int arm;
+    CHECK((P.cycle[NNVSIC_PARAM_NNVSIC_B] - NNVSIC_R(0.5)) / P.cycle[NNVSIC_PARAM_NNVSIC_M] >
+          half_beta1);
+    for (arm = 0; arm < 2; ++arm) {
+        const int mine = arm == 0 ? NNVSIC_DIAG_LYAP1 : NNVSIC_DIAG_LYAP2;
+        const int other = arm == 0 ? NNVSIC_DIAG_LYAP2 : NNVSIC_DIAG_LYAP1;
+        CHECK(lyap_step(NNVSIC_METHOD_NNVSIC, &P, arm, &out));
+        CHECK(fabs((double)(out.diag[mine] - half_beta1)) <= 1e-12);
+        CHECK(out.diag[other] < NNVSIC_R(-100.0)); /* theta0: W = 10 breaks it */
+    }
+    /* a damping that makes alpha_1 the smaller one: (20.5 - 1/2) / M */
+    prm.cycle[NNVSIC_PARAM_NNVSIC_B] = NNVSIC_R(20.5);
+    CHECK(lyap_step(NNVSIC_METHOD_NNVSIC, &prm, 1, &out));
+    CHECK(fabs((double)(out.diag[NNVSIC_DIAG_LYAP2] - 20.0 / P.cycle[NNVSIC_PARAM_NNVSIC_M])) <=
+          1e-12);
+    CHECK(lyap_step(NNVSIC_METHOD_CIC, &P, 0, &out));
+    CHECK(out.diag[NNVSIC_DIAG_LYAP1] == 0 && out.diag[NNVSIC_DIAG_LYAP2] == 0);
+    return 1;
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0); /* each line out before a sanitizer abort */
@@ -1833,6 +1883,7 @@ int main(void)
     run("lifecycle_refused_commands_change_nothing", test_lifecycle_refused_commands_change_nothing);
     run("joint_inside_its_margin_is_no_fault", test_joint_inside_its_margin_is_no_fault);
     run("order_entries_are_bounded", test_order_entries_are_bounded);
+    run("lyapunov_margin_per_arm", test_lyapunov_margin_per_arm);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail == 0 ? 0 : 1;
 }

@@ -47,7 +47,7 @@ extern "C" {
                                      jitter of sensor 1, sensor 2, command 1, command 2 */
 #define NNSIM_SAMPLE_MAX (NNVSIC_NQ_MAX > 6 ? NNVSIC_NQ_MAX : 6) /**< values per link sample */
 #define NNSIM_LINKS 4       /**< delay lines: command 1, command 2, sensor 1, sensor 2 */
-#define NNSIM_TRACE_BASE 63 /**< the scene-independent columns of a trace row
+#define NNSIM_TRACE_BASE 64 /**< the scene-independent columns of a trace row
                                  (modelgen.sim.trace.TRACE_COLUMNS) */
 /** Columns of one trace row: the base ones, then q1, q2, q_cmd1, q_cmd2 (JOINT_COLUMNS). */
 #define NNSIM_TRACE_COLS (NNSIM_TRACE_BASE + 2 * (NNVSIC_NQ1 + NNVSIC_NQ2))

@@ -14,7 +14,7 @@
 typedef char nnsim_needs_double_real[(sizeof(nnvsic_real) == sizeof(double)) ? 1 : -1];
 
 static const char TRACE_NAMES[] =
-    "t,f_I,f_d,K,K1,K2,Fhat1,Fhat2,f_true,N1,N2,pen1,pen2,width,e1_y,e2_y,contact1,contact2,"
+    "t,f_I,f_d,K,K1,K2,Fhat1,Fhat2,lyap,f_true,N1,N2,pen1,pen2,width,e1_y,e2_y,contact1,contact2,"
     "status,push_z,released,obj_x,obj_y,obj_z,obj_roll,obj_pitch,obj_yaw,des_x,des_y,des_z,"
     "des_roll,des_pitch,des_yaw,cmd_x,cmd_y,cmd_z,cmd_roll,cmd_pitch,cmd_yaw,fe_fx,fe_fy,"
     "fe_fz,fe_tx,fe_ty,fe_tz,tool1_x,tool1_y,tool1_z,tool2_x,tool2_y,tool2_z,cmdtool1_x,"
@@ -137,6 +137,7 @@ static void trace_row(const nnsim_loop *loop, double t, int status, const nnvsic
     row[c++] = k2;
     row[c++] = d[NNVSIC_DIAG_FHAT1];
     row[c++] = d[NNVSIC_DIAG_FHAT2];
+    row[c++] = fmin(d[NNVSIC_DIAG_LYAP1], d[NNVSIC_DIAG_LYAP2]);
     row[c++] = 0.5 * (s->normal[0] + s->normal[1]);
     row[c++] = s->normal[0];
     row[c++] = s->normal[1];
