@@ -10,9 +10,12 @@ the compiled cycle to the twin, and check the metric of a run.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
+from modelgen.binding import Controller
 from modelgen.binding.compiled import CompiledModel
 from modelgen.config import SceneConfig, load_config
 from modelgen.cycle_layout import (
@@ -28,6 +31,8 @@ from modelgen.experiments.metrics import NO_MARGIN, stability_margin
 from modelgen.reference.cycle import ReferenceCycle
 from modelgen.reference.wnn import wnn_eval
 from modelgen.robots import ArmModel, build_scene
+from modelgen.sim.loop import _python_loop, configure_controller, make_controller
+from modelgen.sim.scenarios import make_scenario
 from tests.tolerances import CYCLE_RANDOM_REL
 
 Scene = tuple[SceneConfig, tuple[ArmModel, ArmModel], CycleLayout]
@@ -173,3 +178,36 @@ def test_case_reports_the_margin_for_nnvsic_only() -> None:
     assert np.all(cic.trace["lyap"] == 0.0)
     assert cic.metrics["lyap_margin_min"] is None
     assert cic.metrics["lyap_violated_share"] is None
+
+
+def test_trace_column_is_the_smaller_arm() -> None:
+    """The trace's ``lyap`` is min(lyap1, lyap2) of each cycle, on a run whose arms differ.
+
+    In closed loop the two arms see the same e and df, so their margins are equal; here arm
+    2's centres start far from the inputs (Gamma = 0, margin beta_1/2) and arm 1 at theta0
+    (margin < 0), so min and max differ (until the projection brings arm 2's centres back).
+    """
+    ctrl = make_controller("c", "nnvsic")
+    assert isinstance(ctrl, Controller)
+    scen = make_scenario("plastic", "circle", seed=3, duration=0.5)
+    lay = ctrl.layout
+    m = lay.n_nodes * N_INPUTS
+    diags: list[tuple[float, float]] = []
+    step = ctrl.step
+
+    def recorded(*args: Any, **kwargs: Any) -> Any:
+        r = step(*args, **kwargs)
+        diags.append((float(r.diag["lyap1"][0]), float(r.diag["lyap2"][0])))
+        return r
+
+    ctrl.reset()
+    configure_controller(ctrl, scen)
+    state = lay.state.unpack(ctrl.state)
+    state["theta2"][:m] = 1000.0
+    ctrl.state = lay.state.pack(state)  # type: ignore[arg-type]
+    ctrl.step = recorded  # type: ignore[method-assign]
+    trace = _python_loop(ctrl, scen)
+    arms = np.array(diags)
+    assert arms[0, 0] < 0.0 < arms[0, 1]
+    assert np.all(arms[:, 0] < 0.0)
+    np.testing.assert_array_equal(trace["lyap"], arms.min(axis=1))
