@@ -319,8 +319,11 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
     ("push_k_change_Npm", "K change at push (N/m)"),
     ("push_k_floor_Npm", "K change floor (N/m)"),
     ("push_recovery_time_max_s", "push recovery (s)"),
+    ("lyap_margin_min", "Lyapunov margin min (1/s)"),
+    ("lyap_violated_share", "Lyapunov violated (share)"),
 )
-"""The control measures (``modelgen.experiments.metrics.control_metrics``): key and column head."""
+"""The control measures (``modelgen.experiments.metrics.control_metrics``, and the margin of the
+paper's Lyapunov condition of ``stability_margin``, NNVSIC only): key and column head."""
 
 def not_comparable(summaries: Sequence[CaseSummary]) -> str:
     """What table.md says of the columns that it does not print beside the paper's."""
@@ -538,14 +541,14 @@ def compare(a: Sequence[CaseSummary], b: Sequence[CaseSummary], key: str) -> str
     """
     if failed(a) or failed(b):
         return "failed"
-    va = [s.metrics.get(key) for s in a]
-    vb = [s.metrics.get(key) for s in b]
-    if len(va) < 2 or len(vb) < 2 or any(v is None for v in (*va, *vb)):
+    ra = [s.metrics.get(key) for s in a]
+    rb = [s.metrics.get(key) for s in b]
+    if len(ra) < 2 or len(rb) < 2 or any(v is None for v in (*ra, *rb)):
         return "—"
-    xa = np.array([float(v) for v in va if v is not None])
-    xb = np.array([float(v) for v in vb if v is not None])
-    ma, sa = float(np.mean(xa)), float(np.std(xa, ddof=1))
-    mb, sb = float(np.mean(xb)), float(np.std(xb, ddof=1))
+    va = [float(v) for v in ra if v is not None]
+    vb = [float(v) for v in rb if v is not None]
+    ma, sa = float(np.mean(va)), float(np.std(va, ddof=1))
+    mb, sb = float(np.mean(vb)), float(np.std(vb, ddof=1))
     if ma + sa < mb - sb:
         return "beats"
     if mb + sb < ma - sa:
@@ -565,8 +568,7 @@ def comparisons_markdown(groups: Mapping[tuple[str, str, str], Sequence[CaseSumm
         return []
     out = ["## NNVSIC against each other row, over the seeds", "",
            "Each cell says whether NNVSIC's value is lower than the other row's (better, on each "
-           "of "
-           "these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
+           "of these) by more than both spreads: \"beats\" when NNVSIC's mean plus its standard "
            "deviation stays below the other's mean minus its own, \"loses\" for the reverse, "
            "\"within the spread\" otherwise (no claim either way); \"failed\": one of the two "
            "rows dropped the object or faulted; —: a seed without a value (not settled).", "",
