@@ -197,7 +197,7 @@ def test_trace_column_is_the_smaller_arm() -> None:
 
     def recorded(*args: Any, **kwargs: Any) -> Any:
         r = step(*args, **kwargs)
-        diags.append((float(r.diag["lyap1"][0]), float(r.diag["lyap2"][0])))
+        diags.append((float(r.diag["lyap1"]), float(r.diag["lyap2"])))
         return r
 
     ctrl.reset()
