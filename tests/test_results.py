@@ -358,7 +358,7 @@ def test_the_push_page_shows_each_kind_and_a_failed_cell() -> None:
         s.verdict = {"tracked": True}
     lost = [_summary(k, dropped=True, **keys) for k in range(2)]
     text = page_markdown([("squeeze", "arm2-slow", ok), ("twist", "equal", lost)], 2)
-    assert set(PUSHES) == {"squeeze", "twist"} and set(SERVOS) == {"equal", "arm2-slow"}
+    assert set(PUSHES) == {"squeeze", "twist"} and set(SERVOS) == {"equal", "arm2-slow", "arm2-10x"}
     assert "## squeeze pushes" in text and "## twist pushes" in text
     assert "| Plastic box | arm2-slow | NNVSIC | 2/2 | 1.500 ± 0.000 | 0.100 ± 0.000 |" in text
     assert "| Plastic box | equal | NNVSIC | 0/2 | failed: dropped 2/2 | — |" in text

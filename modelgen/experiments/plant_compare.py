@@ -75,8 +75,8 @@ PAGE_HEAD = """# The circle campaign on both plants: ours (analytic) beside MuJo
 
 `nnvsic campaign --trajectories circle --no-variants --jobs 2 --plant analytic|mujoco`
 (the C backend, the campaign's settings: sensor noise and bias, the pushes of each object,
-90 s per case; one seed, 0, without the per-seed draws of the analytic campaign: MuJoCo is
-about ten times slower). The MuJoCo run's own table, with the paper's values, is
+90 s per case; one seed, 0, without the per-seed draws of the analytic campaign: MuJoCo runs
+on the Python loop, the analytic plant on the compiled one; the wall times are at the end). The MuJoCo run's own table, with the paper's values, is
 [campaign_table_mujoco.md](campaign_table_mujoco.md); the analytic one (both trajectories,
 over seeds) is [campaign_table.md](campaign_table.md). Written by `make results`
 (`python -m modelgen.experiments.plant_compare --run OUT`).

@@ -12,9 +12,10 @@ their draws (``modelgen.sim.draws``):
 - ``twist``: two torques about the grasp normal y_O (1 N m on the boxes, 0.2 N m on the soft
   objects, same times);
 
-each once with equal servos and once with arm 2's servos :data:`SLOW_FACTOR` times slower
-(``plant.servo.tau_scale2``): the tracking error between the arms that the paper names,
-at a size chosen to show the mechanism, not fitted to the paper's 8.6 N.
+each with equal servos, with arm 2's servos :data:`SLOW_FACTOR` times slower and
+:data:`SLOWER_FACTOR` times slower (``plant.servo.tau_scale2``): the tracking error between the
+arms that the paper names, at sizes chosen to show the mechanism and how much of it the paper's
+8.6 N would take, not fitted to it.
 
 ``python -m modelgen.experiments.push_cases --out OUT`` runs them into ``OUT/<kind>_<servos>_
 <class>/`` (a campaign folder each) and writes ``OUT/push_cases.md`` (:func:`page_markdown`):
@@ -50,6 +51,9 @@ SEEDS = 5
 SLOW_FACTOR = 3.0
 """Factor on arm 2's servo time constant in the unequal-servo runs."""
 
+SLOWER_FACTOR = 10.0
+"""A larger factor: how far the arms would have to differ to near the paper's 8.6 N."""
+
 PUSHES: dict[str, dict[str, str]] = {
     "squeeze": {"hard": '[[35.0, 2.0, 20.0, "squeeze"], [53.0, 2.0, -20.0, "squeeze"]]',
                 "soft": '[[45.0, 2.0, 3.0, "squeeze"], [60.0, 2.0, -3.0, "squeeze"]]'},
@@ -61,8 +65,10 @@ PUSHES: dict[str, dict[str, str]] = {
 SERVOS: dict[str, dict[str, str]] = {
     "equal": {},
     "arm2-slow": {"plant.servo.tau_scale2": f"[{SLOW_FACTOR!r}]"},
+    "arm2-10x": {"plant.servo.tau_scale2": f"[{SLOWER_FACTOR!r}]"},
 }
-"""The servo settings: equal arms, and arm 2 :data:`SLOW_FACTOR` times slower."""
+"""The servo settings: equal arms, arm 2 :data:`SLOW_FACTOR` and :data:`SLOWER_FACTOR` times
+slower."""
 
 _COLUMNS = (("push_peak_true_N", "peak, true (N)", 3), ("push_floor_true_N", "floor, true (N)", 3),
             ("push_peak_measured_N", "peak, measured (N)", 3),
@@ -95,8 +101,9 @@ def page_markdown(runs: Sequence[tuple[str, str, Sequence[CaseSummary]]], seeds:
            "the circle, the C backend on the analytic plant, each cell the mean ± the sample "
            f"standard deviation over {seeds} seeds with their draws. Squeeze pushes: 20 N (boxes) "
            "and 3 N (soft objects) along +y_O, then along -y_O; twists: 1 N m and 0.2 N m about "
-           "y_O, then back; both sin² over 2 s at the campaign's push times. `arm2-slow`: arm "
-           f"2's servo time constant {SLOW_FACTOR:g} times arm 1's. Peaks are over the 5 s after "
+           "y_O, then back; both sin² over 2 s at the campaign's push times. `arm2-slow` and "
+           f"`arm2-10x`: arm 2's servo time constant {SLOW_FACTOR:g} and {SLOWER_FACTOR:g} "
+           "times arm 1's. Peaks are over the 5 s after "
            "each push (the worse push), floors the same statistic over the 5 s before the "
            "first push (docs/simulation.md, \"Metrics\"); a run that dropped the object shows "
            "\"failed\".", ""]
