@@ -80,7 +80,7 @@ on the Python loop, the analytic plant on the compiled one; the wall times are a
 [campaign_table_mujoco.md](campaign_table_mujoco.md); the analytic one (both trajectories,
 over seeds) is [campaign_table.md](campaign_table.md). Written by `make results`
 (`python -m modelgen.experiments.plant_compare --run OUT`).
-"""
+"""  # noqa: E501  (the page's text, as committed in docs/results)
 
 
 def page_markdown(a: dict[str, Any], b: dict[str, Any]) -> str:
