@@ -145,7 +145,8 @@ def test_the_registry_reaches_what_decides_the_numbers() -> None:
                 "modelgen.experiments.metrics", "modelgen.experiments.ablations",
                 "modelgen.binding", "modelgen.config"):
         assert mod in camp, mod
-    assert "modelgen.cli.main" not in camp  # the command line does not decide a number
+    assert "modelgen.cli.sim" in camp  # the command's defaults (seed, backend) decide numbers
+    assert "matplotlib" in R.RESULTS[0].libs  # the figures' bytes are hashed
     assert "modelgen.sim.plants.mujoco" in set(R.import_closure(R.RESULTS[1].modules))
     files = {d for r in R.RESULTS for _, d in r.files}
     assert "docs/results/campaign_table.md" in files and "docs/paper.md#readings" in files

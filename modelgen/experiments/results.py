@@ -67,6 +67,8 @@ WORK = Path("build/results")
 _CORE_DATA = ("modelgen/data/**/*", "generated/**/*", "runtime/src/**/*",
               "runtime/include/**/*", "modelgen/sim/plants/csrc/**/*")
 _CORE_LIBS = ("numpy", "scipy", "pin", "casadi")
+_FIGURE_LIBS = (*_CORE_LIBS, "matplotlib")
+"""The libraries of a result with figures: matplotlib draws them (their bytes are hashed)."""
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,8 @@ RESULTS: tuple[Result, ...] = (
             "--quiet"),
            (("table.md", "docs/results/campaign_table.md"),
             *((f, f"docs/figures/{f}") for f in _CAMPAIGN_FIGS)),
-           ("modelgen.experiments.campaign",),
+           # the command's module too: its defaults (seed, backend, plant, cases) decide numbers
+           ("modelgen.experiments.campaign", "modelgen.cli.sim"), libs=_FIGURE_LIBS,
            what="Tables 3-4 on the analytic plant, both trajectories, every ablation, "
                 f"{SEEDS} seeds"),
     Result("campaign-mujoco",
@@ -143,13 +146,13 @@ RESULTS: tuple[Result, ...] = (
            ("{nnvsic}", "sweep", "--out", "{out}", "--jobs", "2", "--quiet"),
            (("sweep.csv", "docs/results/sweep_default.csv"),
             *((f, f"docs/figures/{g}") for f, g in _SWEEP_FIGS)),
-           ("modelgen.experiments.sweep",),
+           ("modelgen.experiments.sweep", "modelgen.cli.sim"), libs=_FIGURE_LIBS,
            what="the default stiffness x width sweep of every method"),
     Result("readings",
            ("{python}", "-m", "modelgen.experiments.law_readings", "--out", "{out}"),
            (("readings.md", "docs/paper.md#readings"),
             ("k_readings.png", "docs/figures/k_readings.png")),
-           ("modelgen.experiments.law_readings",),
+           ("modelgen.experiments.law_readings",), libs=_FIGURE_LIBS,
            what="the readings of Eq. 27-28 (docs/paper.md)"),
 )
 """Every committed result, in the order ``make results`` makes them."""
@@ -347,28 +350,45 @@ def _bin(name: str) -> str:
     return str(cand) if cand.exists() else name
 
 
-def _place(root: Path, work: Path, src: str, dest: str) -> bytes:
-    """Copy a made file (or block) into place; returns the bytes recorded in the manifest."""
-    path, block = _split_dest(dest)
-    made = work / src
-    if not made.is_file():
-        raise NnvsicError(f"the recipe did not write {src}")
-    target = root / path
-    if block is None:
-        tmp = target.with_name(target.name + ".tmp")
-        shutil.copyfile(made, tmp)
+def _place_all(root: Path, work: Path, pairs: Sequence[tuple[str, str]]) -> dict[str, str]:
+    """Put a recipe's files in place, all or none as far as the file system allows.
+
+    Every new text is written to a temporary file beside its target first (an ``OSError``
+    there leaves every target as it was); only then are they renamed over the targets, one
+    rename each. Returns the manifest's SHA-256 per destination.
+    """
+    staged: list[tuple[Path, Path]] = []
+    files: dict[str, str] = {}
+    try:
+        for src, dest in pairs:
+            path, block = _split_dest(dest)
+            target = root / path
+            made = work / src
+            if block is None:
+                data = made.read_bytes()
+                recorded = data
+            else:
+                text = target.read_text(encoding="utf-8")
+                begin, end = _markers(block)
+                _block(text, block, path)
+                body = "\n" + made.read_text(encoding="utf-8").strip("\n") + "\n"
+                new_block = begin + body + end
+                found = re.search(re.escape(begin) + ".*?" + re.escape(end), text, flags=re.S)
+                if found is None:  # pragma: no cover - _block checked the markers
+                    raise NnvsicError(f"{path}: no block between {begin} and {end}")
+                data = (text[:found.start()] + new_block + text[found.end():]).encode("utf-8")
+                recorded = body.encode()
+            tmp = target.with_name(f".{target.name}.results-tmp")
+            tmp.write_bytes(data)
+            staged.append((tmp, target))
+            files[dest] = _sha(recorded)
+    except BaseException:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise
+    for tmp, target in staged:
         os.replace(tmp, target)
-        return target.read_bytes()
-    text = target.read_text(encoding="utf-8")
-    begin, end = _markers(block)
-    _block(text, block, path)
-    body = "\n" + made.read_text(encoding="utf-8").strip("\n") + "\n"
-    new = re.sub(re.escape(begin) + ".*?" + re.escape(end),
-                 lambda _m: begin + body + end, text, count=1, flags=re.S)
-    tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(new, encoding="utf-8")
-    os.replace(tmp, target)
-    return body.encode()
+    return files
 
 
 def _write_manifest(root: Path, manifest: dict[str, dict[str, object]]) -> None:
@@ -420,7 +440,7 @@ def make(names: Sequence[str] | None = None, root: Path = ROOT,
             path, block = _split_dest(dest)
             if block is not None:
                 _block((root / path).read_text(encoding="utf-8"), block, path)
-        files = {dest: _sha(_place(root, work, src, dest)) for src, dest in res.files}
+        files = _place_all(root, work, res.files)
         times[res.name] = time.monotonic() - t0
         manifest[res.name] = {"digest": digest, "files": files, "command": list(res.argv),
                               "seconds": round(times[res.name], 1)}
@@ -443,6 +463,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             for r in RESULTS:
                 print(f"{r.name}: {result_digest(r)}  {r.what}")
             return 0
+        unknown = sorted(set(args.only or ()) - {r.name for r in RESULTS})
+        if unknown:
+            raise NnvsicError(f"results: unknown result '{unknown[0]}' (known: "
+                              f"{', '.join(r.name for r in RESULTS)})")
         if args.check:
             chosen = [r for r in RESULTS if not args.only or r.name in args.only]
             problems = check(ROOT, chosen)
@@ -459,8 +483,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"nnvsic: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("nnvsic: interrupted; the files already placed and the manifest agree",
-              file=sys.stderr)
+        print("nnvsic: interrupted; each result finished before is in place with its digest; "
+              "run make results-check to see which are not", file=sys.stderr)
         return 130
     return 0
 
